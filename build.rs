@@ -1,0 +1,87 @@
+//! Compiles every GLSL shader under `shaders/` to SPIR-V with shaderc and embeds the result.
+//!
+//! GLSL is the single source of truth: nothing is compiled at run time. A GLSL error fails
+//! the build with the file and line shaderc reports.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::{env, fs};
+
+const STAGES: &[(&str, shaderc::ShaderKind)] = &[
+    ("vert", shaderc::ShaderKind::Vertex),
+    ("frag", shaderc::ShaderKind::Fragment),
+    ("comp", shaderc::ShaderKind::Compute),
+    ("tesc", shaderc::ShaderKind::TessControl),
+    ("tese", shaderc::ShaderKind::TessEvaluation),
+    ("geom", shaderc::ShaderKind::Geometry),
+];
+
+fn main() {
+    let root = PathBuf::from(env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let shader_dir = root.join("shaders");
+    let include_dir = shader_dir.join("include");
+    let out_dir = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    println!("cargo:rerun-if-changed=shaders");
+
+    let mut sources: Vec<PathBuf> = fs::read_dir(&shader_dir)
+        .expect("shaders/ must exist")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| stage_of(p).is_some())
+        .collect();
+    sources.sort();
+
+    let compiler = shaderc::Compiler::new().expect("shaderc compiler");
+    let mut failures = Vec::new();
+    let mut table = String::from("/// Every shader under `shaders/`, by file name, as SPIR-V bytes.\n");
+    table.push_str("pub static ALL: &[(&str, &[u8])] = &[\n");
+
+    for path in &sources {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let kind = stage_of(path).unwrap();
+        let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut opts = shaderc::CompileOptions::new().expect("shaderc options");
+        opts.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_3 as u32);
+        opts.set_optimization_level(shaderc::OptimizationLevel::Performance);
+        opts.set_generate_debug_info();
+        opts.set_warnings_as_errors();
+        let inc = include_dir.clone();
+        opts.set_include_callback(move |requested, _ty, from, _depth| resolve_include(&inc, requested, from));
+        let shown = format!("shaders/{name}");
+        match compiler.compile_into_spirv(&text, kind, &shown, "main", Some(&opts)) {
+            Ok(art) => {
+                let spv = out_dir.join(format!("{name}.spv"));
+                fs::write(&spv, art.as_binary_u8()).expect("write SPIR-V");
+                writeln!(table, "    ({name:?}, include_bytes!({:?})),", spv.display().to_string()).unwrap();
+            }
+            Err(e) => failures.push(e.to_string()),
+        }
+    }
+    table.push_str("];\n");
+
+    if !failures.is_empty() {
+        for f in &failures {
+            for line in f.lines() {
+                println!("cargo:warning={line}");
+            }
+        }
+        eprintln!("GLSL compilation failed:\n{}", failures.join("\n"));
+        std::process::exit(1);
+    }
+    fs::write(out_dir.join("shaders.rs"), table).expect("write shaders.rs");
+}
+
+fn stage_of(path: &Path) -> Option<shaderc::ShaderKind> {
+    let ext = path.extension()?.to_str()?;
+    STAGES.iter().find(|(e, _)| *e == ext).map(|(_, k)| *k)
+}
+
+fn resolve_include(dir: &Path, requested: &str, from: &str) -> shaderc::IncludeCallbackResult {
+    let path = dir.join(requested);
+    match fs::read_to_string(&path) {
+        Ok(content) => Ok(shaderc::ResolvedInclude {
+            resolved_name: format!("shaders/include/{requested}"),
+            content,
+        }),
+        Err(e) => Err(format!("{from}: cannot include {requested:?} from shaders/include: {e}")),
+    }
+}

@@ -1,0 +1,133 @@
+//! The `ashlar` command line: thin; it parses, calls the library, prints.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context as _, Result};
+use ashlar::demo::{Cube, CubeOptions, TexturedQuad, Triangle};
+use ashlar::gpu::{list_devices, ColorFormat, ContextOptions};
+use ashlar::render::{Pass, Renderer, TargetDesc};
+use ashlar::Context;
+use clap::{Parser, Subcommand, ValueEnum};
+
+#[derive(Parser)]
+#[command(name = "ashlar", version, about = "A headless Vulkan renderer")]
+struct Cli {
+    /// Turn on the Vulkan validation layer (also ASHLAR_VALIDATION=1).
+    #[arg(long, global = true)]
+    validation: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List Vulkan devices, their API versions and the limits that matter to Ashlar.
+    Info,
+    /// Render a built-in demo scene to an image file (.png, .exr or .hdr).
+    Render {
+        #[arg(long, value_enum, default_value_t = Demo::Cube)]
+        demo: Demo,
+        #[arg(short, long, default_value = "out/cube.png")]
+        output: PathBuf,
+        #[arg(long, default_value_t = 800)]
+        width: u32,
+        #[arg(long, default_value_t = 600)]
+        height: u32,
+        /// MSAA samples per pixel (1, or what the device offers: 4 on lavapipe).
+        #[arg(long, default_value_t = 4)]
+        msaa: u32,
+        /// Target format: rgba8 (sRGB), rgba16f or rgba32f (float, for .exr/.hdr).
+        #[arg(long, default_value = "rgba8")]
+        format: String,
+        /// Cube rotation about y, in degrees.
+        #[arg(long, default_value_t = 35.0)]
+        yaw: f32,
+        /// Cube rotation about x, in degrees.
+        #[arg(long, default_value_t = 25.0)]
+        pitch: f32,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Demo {
+    Triangle,
+    Cube,
+    Textured,
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("ashlar: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn options(cli_validation: bool) -> ContextOptions {
+    let defaults = ContextOptions::default();
+    let validation = defaults.validation || cli_validation;
+    defaults.with_validation(validation)
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Info => info(),
+        Command::Render { demo, output, width, height, msaa, format, yaw, pitch } => {
+            let format: ColorFormat = format.parse()?;
+            let t0 = Instant::now();
+            let ctx = Context::new(&options(cli.validation))?;
+            let desc = TargetDesc::new(width, height).format(format).samples(msaa);
+            let mut renderer = Renderer::new(&ctx, desc)?;
+            renderer.clear = [0.02, 0.02, 0.03, 1.0];
+            let pass: Box<dyn Pass> = match demo {
+                Demo::Triangle => Box::new(Triangle::new(&ctx, &desc)?),
+                Demo::Cube => Box::new(Cube::new(&ctx, &desc, CubeOptions { yaw_degrees: yaw, pitch_degrees: pitch, ..Default::default() })?),
+                Demo::Textured => Box::new(TexturedQuad::new(&ctx, &desc)?),
+            };
+            renderer.render(&[pass.as_ref()])?;
+            let pixels = renderer.pixels()?;
+            if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            }
+            pixels.save(&output)?;
+            let errors = ctx.report().errors();
+            println!(
+                "ashlar: wrote {} ({width}x{height}, {format:?}, {msaa}x MSAA) on {} in {:.1} ms",
+                output.display(),
+                ctx.info().name,
+                t0.elapsed().as_secs_f64() * 1e3
+            );
+            if errors > 0 {
+                anyhow::bail!("the validation layer reported {errors} error(s)");
+            }
+            Ok(())
+        }
+    }
+}
+
+fn info() -> Result<()> {
+    let devices = list_devices()?;
+    if devices.is_empty() {
+        anyhow::bail!(ashlar::Error::NoDevice);
+    }
+    for (c, i) in devices {
+        println!("[{}] {} ({:?})", c.index, c.name, c.kind);
+        match &c.unusable {
+            None => println!("    usable by Ashlar"),
+            Some(why) => println!("    not usable: {why}"),
+        }
+        println!("    Vulkan {}, driver {}", i.api_version, i.driver);
+        println!("    MSAA sample counts (colour and depth): {:?}", i.msaa_counts);
+        println!("    max 2D image dimension: {}", i.max_image_dimension_2d);
+        println!("    max sampler anisotropy: {}", i.max_anisotropy);
+        println!("    tessellation shaders: {}", i.tessellation);
+        println!("    max push constants: {} bytes", i.max_push_constants_size);
+    }
+    Ok(())
+}

@@ -1,0 +1,91 @@
+//! An indexed mesh drawn with `mesh.vert` and one transform uniform; shared by the demos.
+
+use ash::vk;
+use glam::Mat4;
+
+use super::{Transform, Vertex};
+use crate::error::Result;
+use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::shader::Binding;
+use crate::gpu::{upload, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, Pipeline, Sampler};
+use crate::render::TargetDesc;
+
+pub(crate) struct MeshDraw {
+    pipeline: Pipeline,
+    sets: DescriptorSets,
+    vertices: Buffer,
+    indices: Buffer,
+    index_count: u32,
+    uniform: Buffer,
+}
+
+pub(crate) struct MeshDrawDesc<'a> {
+    pub name: &'a str,
+    pub fragment: &'a str,
+    pub cull: CullMode,
+    pub depth: DepthTest,
+    pub vertices: &'a [Vertex],
+    pub indices: &'a [u32],
+    pub texture: Option<(&'a Image, &'a Sampler)>,
+}
+
+const UNIFORM_ONLY: &[Binding] = &[Binding::uniform(0, 0)];
+const UNIFORM_AND_TEXTURE: &[Binding] = &[Binding::uniform(0, 0), Binding::texture(0, 1)];
+
+impl MeshDraw {
+    pub(crate) fn new(ctx: &Context, target: &TargetDesc, d: MeshDrawDesc<'_>) -> Result<MeshDraw> {
+        let dev = ctx.device();
+        let pipeline = Pipeline::graphics(
+            dev,
+            &GraphicsDesc {
+                name: d.name,
+                vertex: "mesh.vert",
+                fragment: d.fragment,
+                vertex_layout: Vertex::layout(),
+                color_format: target.format.vk(),
+                depth_format: target.depth_format(),
+                samples: target.samples,
+                cull: d.cull,
+                depth: if target.depth { d.depth } else { DepthTest::Off },
+                alpha_blend: false,
+                bindings: if d.texture.is_some() { UNIFORM_AND_TEXTURE } else { UNIFORM_ONLY },
+                push_constant_size: 0,
+            },
+        )?;
+        let mut cmds = Commands::new(dev, "mesh upload")?;
+        let vertices = upload::buffer(dev, &mut cmds, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(d.vertices), &format!("{} vertices", d.name))?;
+        let indices = upload::buffer(dev, &mut cmds, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(d.indices), &format!("{} indices", d.name))?;
+        let uniform_desc = BufferDesc {
+            size: std::mem::size_of::<Transform>() as u64,
+            usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
+            memory: BufferMemory::Upload,
+        };
+        let uniform = Buffer::new(dev, uniform_desc, &format!("{} transform", d.name))?;
+        let layout = pipeline.set_layouts.first().ok_or_else(|| crate::error::Error::LayoutMismatch(format!("mesh.vert + {} declare no set 0", d.fragment)))?;
+        let sets = DescriptorSets::new(dev, layout, 1, d.name)?;
+        let mut writes = vec![(0, Resource::Uniform(&uniform))];
+        if let Some((image, sampler)) = d.texture {
+            writes.push((1, Resource::Texture(image, sampler)));
+        }
+        sets.write(0, &writes)?;
+        Ok(MeshDraw { pipeline, sets, vertices, indices, index_count: d.indices.len() as u32, uniform })
+    }
+
+    /// Sets the clip-from-object matrix used by the next render.
+    pub(crate) fn set_transform(&mut self, clip_from_object: Mat4) -> Result<()> {
+        let t = Transform { clip_from_object: clip_from_object.to_cols_array() };
+        self.uniform.write(bytemuck::bytes_of(&t))
+    }
+
+    pub(crate) fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        // SAFETY: `cmd` is inside a rendering scope whose formats match the pipeline, and
+        // every bound resource lives as long as `self`.
+        unsafe {
+            dev.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
+            dev.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.layout, 0, &[self.sets.raw(0)], &[]);
+            dev.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.raw], &[0]);
+            dev.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
+            dev.cmd_draw_indexed(cmd, self.index_count, 1, 0, 0, 0);
+        }
+    }
+}

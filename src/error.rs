@@ -1,0 +1,80 @@
+//! The library's one error type. Every message names the input or limit at fault.
+
+use std::path::PathBuf;
+
+use ash::vk;
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("no Vulkan loader could be loaded ({0}); install the Debian package libvulkan1")]
+    NoLoader(String),
+    #[error(
+        "no Vulkan device found; install mesa-vulkan-drivers for lavapipe (Vulkan on the CPU) \
+         or the driver for your GPU"
+    )]
+    NoDevice,
+    #[error("no Vulkan device is usable by Ashlar: {0}")]
+    NoSuitableDevice(String),
+    #[error("ASHLAR_DEVICE={wanted:?} matches no usable device; devices: {available}")]
+    DeviceNotFound { wanted: String, available: String },
+    #[error(
+        "the validation layer VK_LAYER_KHRONOS_validation is not installed; \
+         install the Debian package vulkan-validationlayers"
+    )]
+    NoValidationLayer,
+    #[error("{what} failed: {result}")]
+    Vulkan { what: &'static str, result: vk::Result },
+    #[error("allocating GPU memory for {name}: {source}")]
+    Alloc {
+        name: String,
+        #[source]
+        source: gpu_allocator::AllocationError,
+    },
+    #[error("{samples}x MSAA is not supported by {device} for {format}; supported sample counts: {supported:?}")]
+    UnsupportedSamples { samples: u32, device: String, format: String, supported: Vec<u32> },
+    #[error("image size {width}x{height} is beyond the device limit maxImageDimension2D = {limit}")]
+    ImageTooLarge { width: u32, height: u32, limit: u32 },
+    #[error("image size {width}x{height} is invalid: width and height must be at least 1")]
+    ZeroSizedImage { width: u32, height: u32 },
+    #[error("format {format} does not support {feature} on this device")]
+    UnsupportedFormat { format: String, feature: &'static str },
+    #[error("shader {0:?} is not among the shaders compiled from shaders/")]
+    UnknownShader(String),
+    #[error("reflecting SPIR-V of shader {shader}: {message}")]
+    Reflection { shader: String, message: String },
+    #[error("shader/layout mismatch: {0}")]
+    LayoutMismatch(String),
+    #[error("{what}: {problem}")]
+    InvalidArgument { what: String, problem: String },
+    #[error("writing {}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("encoding {}: {source}", path.display())]
+    Encode {
+        path: PathBuf,
+        #[source]
+        source: image::ImageError,
+    },
+}
+
+impl Error {
+    pub(crate) fn invalid(what: impl Into<String>, problem: impl Into<String>) -> Self {
+        Error::InvalidArgument { what: what.into(), problem: problem.into() }
+    }
+}
+
+/// Attaches the name of the failed Vulkan call to a `vk::Result`.
+pub(crate) trait VkContext<T> {
+    fn vk(self, what: &'static str) -> Result<T>;
+}
+
+impl<T> VkContext<T> for std::result::Result<T, vk::Result> {
+    fn vk(self, what: &'static str) -> Result<T> {
+        self.map_err(|result| Error::Vulkan { what, result })
+    }
+}

@@ -1,0 +1,133 @@
+//! Image and buffer state transitions, turned into synchronization2 barriers in one place.
+
+use ash::vk;
+
+/// What an image is being used for. Each state implies a stage, an access and a layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ImageState {
+    /// Contents may be discarded.
+    Undefined,
+    ColorAttachment,
+    DepthAttachment,
+    TransferSrc,
+    TransferDst,
+    FragmentShaderRead,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StageAccess {
+    pub stage: vk::PipelineStageFlags2,
+    pub access: vk::AccessFlags2,
+    pub layout: vk::ImageLayout,
+}
+
+/// The stage, access and layout of a state when an image is used in it.
+pub fn state_info(state: ImageState) -> StageAccess {
+    use vk::AccessFlags2 as A;
+    use vk::PipelineStageFlags2 as S;
+    let (stage, access, layout) = match state {
+        ImageState::Undefined => (S::NONE, A::NONE, vk::ImageLayout::UNDEFINED),
+        ImageState::ColorAttachment => (
+            S::COLOR_ATTACHMENT_OUTPUT,
+            A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE,
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        ),
+        ImageState::DepthAttachment => (
+            S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
+            A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+        ),
+        ImageState::TransferSrc => (S::ALL_TRANSFER, A::TRANSFER_READ, vk::ImageLayout::TRANSFER_SRC_OPTIMAL),
+        ImageState::TransferDst => (S::ALL_TRANSFER, A::TRANSFER_WRITE, vk::ImageLayout::TRANSFER_DST_OPTIMAL),
+        ImageState::FragmentShaderRead => {
+            (S::FRAGMENT_SHADER, A::SHADER_SAMPLED_READ, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)
+        }
+    };
+    StageAccess { stage, access, layout }
+}
+
+/// The barrier that moves `image` from one state to another.
+///
+/// From `Undefined` the previous contents are discarded, but earlier writes of the same kind
+/// (last frame's attachment writes) are still waited for, so reusing an image across frames
+/// has no write-after-write hazard.
+pub fn image_transition(
+    image: vk::Image,
+    range: vk::ImageSubresourceRange,
+    from: ImageState,
+    to: ImageState,
+) -> vk::ImageMemoryBarrier2<'static> {
+    let src = state_info(from);
+    let dst = state_info(to);
+    let (src_stage, src_access) = if from == ImageState::Undefined {
+        (dst.stage, writes_of(dst.access))
+    } else {
+        (src.stage, writes_of(src.access))
+    };
+    vk::ImageMemoryBarrier2::default()
+        .src_stage_mask(src_stage)
+        .src_access_mask(src_access)
+        .dst_stage_mask(dst.stage)
+        .dst_access_mask(dst.access)
+        .old_layout(src.layout)
+        .new_layout(dst.layout)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image)
+        .subresource_range(range)
+}
+
+/// Only writes need to be made available; reads in the source scope need just the stage.
+fn writes_of(access: vk::AccessFlags2) -> vk::AccessFlags2 {
+    use vk::AccessFlags2 as A;
+    access & (A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::TRANSFER_WRITE | A::SHADER_WRITE)
+}
+
+/// Makes transfer writes to a buffer visible to the host after the fence wait.
+pub fn transfer_to_host(buffer: vk::Buffer) -> vk::BufferMemoryBarrier2<'static> {
+    vk::BufferMemoryBarrier2::default()
+        .src_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
+        .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+        .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+        .dst_access_mask(vk::AccessFlags2::HOST_READ)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(buffer)
+        .offset(0)
+        .size(vk::WHOLE_SIZE)
+}
+
+/// Records one synchronization2 barrier command.
+pub fn record(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    images: &[vk::ImageMemoryBarrier2],
+    buffers: &[vk::BufferMemoryBarrier2],
+) {
+    let dep = vk::DependencyInfo::default().image_memory_barriers(images).buffer_memory_barriers(buffers);
+    // SAFETY: `cmd` is in the recording state (callers hold it between begin and end).
+    unsafe { device.cmd_pipeline_barrier2(cmd, &dep) };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn undefined_to_attachment_waits_for_previous_writes() {
+        let b = image_transition(vk::Image::null(), Default::default(), ImageState::Undefined, ImageState::DepthAttachment);
+        assert_eq!(b.old_layout, vk::ImageLayout::UNDEFINED);
+        assert_eq!(b.new_layout, vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL);
+        assert!(b.src_access_mask.contains(vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE));
+        assert!(!b.src_access_mask.contains(vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ));
+    }
+
+    #[test]
+    fn attachment_to_transfer_src() {
+        let b = image_transition(vk::Image::null(), Default::default(), ImageState::ColorAttachment, ImageState::TransferSrc);
+        assert_eq!(b.src_stage_mask, vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT);
+        assert_eq!(b.src_access_mask, vk::AccessFlags2::COLOR_ATTACHMENT_WRITE);
+        assert_eq!(b.dst_access_mask, vk::AccessFlags2::TRANSFER_READ);
+        assert_eq!(b.new_layout, vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
+    }
+}

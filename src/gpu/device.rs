@@ -1,0 +1,316 @@
+//! Physical device choice, the logical device, its queue and its memory allocator.
+//!
+//! Drop order: every resource holds an `Arc<Device>`, so the device outlives them all; the
+//! device frees its allocator before `vkDestroyDevice`, and holds the instance, which is
+//! destroyed last.
+
+use std::ffi::CString;
+use std::mem::ManuallyDrop;
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+
+use super::conv;
+use super::instance::Instance;
+use crate::error::{Error, Result, VkContext};
+
+/// What a program may want to know about the chosen device.
+#[derive(Debug, Clone)]
+pub struct DeviceInfo {
+    pub name: String,
+    pub kind: DeviceKind,
+    pub api_version: String,
+    pub driver: String,
+    pub max_image_dimension_2d: u32,
+    /// Sample counts usable for both colour and depth attachments.
+    pub msaa_counts: Vec<u32>,
+    /// 1.0 where anisotropic filtering is not available.
+    pub max_anisotropy: f32,
+    pub timestamp_period_ns: f32,
+    pub tessellation: bool,
+    pub max_push_constants_size: u32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum DeviceKind {
+    Discrete,
+    Integrated,
+    Virtual,
+    Cpu,
+    Other,
+}
+
+impl DeviceKind {
+    fn from_vk(t: vk::PhysicalDeviceType) -> Self {
+        match t {
+            vk::PhysicalDeviceType::DISCRETE_GPU => DeviceKind::Discrete,
+            vk::PhysicalDeviceType::INTEGRATED_GPU => DeviceKind::Integrated,
+            vk::PhysicalDeviceType::VIRTUAL_GPU => DeviceKind::Virtual,
+            vk::PhysicalDeviceType::CPU => DeviceKind::Cpu,
+            _ => DeviceKind::Other,
+        }
+    }
+}
+
+/// One physical device as seen before choosing: whether Ashlar can use it, and why not.
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    pub index: usize,
+    pub name: String,
+    pub kind: DeviceKind,
+    pub unusable: Option<String>,
+}
+
+/// Picks a device: by `selector` (an index or a case-insensitive name fragment) when given,
+/// else the first usable discrete, then integrated, then virtual, then CPU device.
+pub fn choose_device(candidates: &[Candidate], selector: Option<&str>) -> Result<usize> {
+    let list = || {
+        candidates
+            .iter()
+            .map(|c| match &c.unusable {
+                None => format!("[{}] {}", c.index, c.name),
+                Some(why) => format!("[{}] {} (unusable: {why})", c.index, c.name),
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if candidates.is_empty() {
+        return Err(Error::NoDevice);
+    }
+    let usable = candidates.iter().filter(|c| c.unusable.is_none());
+    if let Some(sel) = selector.map(str::trim).filter(|s| !s.is_empty()) {
+        let wanted = sel.to_lowercase();
+        let hit = match sel.parse::<usize>() {
+            Ok(i) => usable.clone().find(|c| c.index == i),
+            Err(_) => usable.clone().find(|c| c.name.to_lowercase().contains(&wanted)),
+        };
+        return hit.map(|c| c.index).ok_or_else(|| Error::DeviceNotFound { wanted: sel.into(), available: list() });
+    }
+    usable.min_by_key(|c| (c.kind, c.index)).map(|c| c.index).ok_or_else(|| Error::NoSuitableDevice(list()))
+}
+
+pub struct Device {
+    pub(crate) raw: ash::Device,
+    pub(crate) physical: vk::PhysicalDevice,
+    pub(crate) queue_family: u32,
+    queue: Mutex<vk::Queue>,
+    allocator: ManuallyDrop<Mutex<Allocator>>,
+    debug_utils: Option<ash::ext::debug_utils::Device>,
+    pub(crate) info: DeviceInfo,
+    /// Dropped after `Device::drop` has destroyed the device.
+    pub(crate) instance: Arc<Instance>,
+}
+
+struct Probe {
+    candidate: Candidate,
+    physical: vk::PhysicalDevice,
+    queue_family: Option<u32>,
+}
+
+fn probe(instance: &ash::Instance, index: usize, physical: vk::PhysicalDevice) -> Probe {
+    // SAFETY: plain queries on a valid physical device handle.
+    let (props, families, f13) = unsafe {
+        let props = instance.get_physical_device_properties(physical);
+        let families = instance.get_physical_device_queue_family_properties(physical);
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
+        instance.get_physical_device_features2(physical, &mut f2);
+        (props, families, (f13.dynamic_rendering, f13.synchronization2))
+    };
+    let name = props.device_name_as_c_str().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let wanted = vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE;
+    let queue_family = families.iter().position(|f| f.queue_flags.contains(wanted)).map(|i| i as u32);
+    let unusable = if props.api_version < vk::API_VERSION_1_3 {
+        Some(format!("Vulkan {} < 1.3", conv::version_string(props.api_version)))
+    } else if f13.0 == vk::FALSE || f13.1 == vk::FALSE {
+        Some("no dynamic rendering or synchronization2".into())
+    } else if queue_family.is_none() {
+        Some("no queue family with graphics and compute".into())
+    } else {
+        None
+    };
+    Probe {
+        candidate: Candidate { index, name, kind: DeviceKind::from_vk(props.device_type), unusable },
+        physical,
+        queue_family,
+    }
+}
+
+/// Every physical device the loader reports, with whether Ashlar can use it.
+pub(crate) fn candidates(instance: &Instance) -> Result<Vec<(Candidate, vk::PhysicalDevice)>> {
+    // SAFETY: a plain query on a valid instance.
+    let physicals = unsafe { instance.raw.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
+    Ok(physicals.into_iter().enumerate().map(|(i, p)| {
+        let pr = probe(&instance.raw, i, p);
+        (pr.candidate, pr.physical)
+    }).collect())
+}
+
+pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice) -> DeviceInfo {
+    // SAFETY: plain queries on a valid physical device handle.
+    let (props, features, driver) = unsafe {
+        let mut driver = vk::PhysicalDeviceDriverProperties::default();
+        let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+        instance.get_physical_device_properties2(physical, &mut p2);
+        let props = p2.properties;
+        let driver_name = driver.driver_info_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        (props, instance.get_physical_device_features(physical), driver_name)
+    };
+    let l = &props.limits;
+    let counts = l.framebuffer_color_sample_counts & l.framebuffer_depth_sample_counts;
+    DeviceInfo {
+        name: props.device_name_as_c_str().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        kind: DeviceKind::from_vk(props.device_type),
+        api_version: conv::version_string(props.api_version),
+        driver,
+        max_image_dimension_2d: l.max_image_dimension2_d,
+        msaa_counts: conv::sample_counts(counts),
+        max_anisotropy: if features.sampler_anisotropy == vk::TRUE { l.max_sampler_anisotropy } else { 1.0 },
+        timestamp_period_ns: l.timestamp_period,
+        tessellation: features.tessellation_shader == vk::TRUE,
+        max_push_constants_size: l.max_push_constants_size,
+    }
+}
+
+impl Device {
+    pub(crate) fn new(instance: Arc<Instance>, selector: Option<&str>) -> Result<Device> {
+        let found = candidates(&instance)?;
+        let list: Vec<Candidate> = found.iter().map(|(c, _)| c.clone()).collect();
+        let index = choose_device(&list, selector)?;
+        let physical = found[index].1;
+        let queue_family = probe(&instance.raw, index, physical).queue_family.ok_or(Error::NoDevice)?;
+        let info = device_info(&instance.raw, physical);
+
+        let priorities = [1.0f32];
+        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
+        // Optional core features are enabled when present; later passes ask `info` for them.
+        let core = vk::PhysicalDeviceFeatures::default()
+            .sampler_anisotropy(info.max_anisotropy > 1.0)
+            .tessellation_shader(info.tessellation);
+        // maintenance4 (required by 1.3) relaxes stage interface matching: a fragment shader may
+        // ignore an output of the shared mesh vertex shader.
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true).maintenance4(true);
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().features(core).push_next(&mut f13);
+        let create = vk::DeviceCreateInfo::default().queue_create_infos(&queues).push_next(&mut f2);
+        // SAFETY: the physical device belongs to this instance; `create` points at live locals.
+        let raw = unsafe { instance.raw.create_device(physical, &create, None) }.vk("vkCreateDevice")?;
+        // SAFETY: family and index 0 were requested above.
+        let queue = unsafe { raw.get_device_queue(queue_family, 0) };
+
+        let allocator = Allocator::new(&AllocatorCreateDesc {
+            instance: instance.raw.clone(),
+            device: raw.clone(),
+            physical_device: physical,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        });
+        let allocator = match allocator {
+            Ok(a) => a,
+            Err(source) => {
+                // SAFETY: nothing was created from the device yet.
+                unsafe { raw.destroy_device(None) };
+                return Err(Error::Alloc { name: "the allocator".into(), source });
+            }
+        };
+        let debug_utils = instance.debug_utils.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
+        Ok(Device {
+            raw,
+            physical,
+            queue_family,
+            queue: Mutex::new(queue),
+            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            debug_utils,
+            info,
+            instance,
+        })
+    }
+
+    pub fn info(&self) -> &DeviceInfo {
+        &self.info
+    }
+
+    pub(crate) fn allocator(&self) -> MutexGuard<'_, Allocator> {
+        // A poisoned lock only means another thread panicked mid-allocation; the allocator's
+        // own state is still consistent, so keep using it.
+        self.allocator.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// The queue, locked: Vulkan requires external synchronization of submissions.
+    pub(crate) fn queue(&self) -> MutexGuard<'_, vk::Queue> {
+        self.queue.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Gives a Vulkan object a debug name, shown in validation messages and GPU debuggers.
+    pub(crate) fn set_name<H: vk::Handle>(&self, handle: H, name: &str) {
+        let Some(du) = &self.debug_utils else { return };
+        let Ok(cname) = CString::new(name.replace('\0', " ")) else { return };
+        let info = vk::DebugUtilsObjectNameInfoEXT::default().object_handle(handle).object_name(&cname);
+        // SAFETY: the handle is a live object of this device. Naming is best effort.
+        let _ = unsafe { du.set_debug_utils_object_name(&info) };
+    }
+
+    pub(crate) fn format_properties(&self, format: vk::Format) -> vk::FormatProperties {
+        // SAFETY: a plain query on the device's physical device.
+        unsafe { self.instance.raw.get_physical_device_format_properties(self.physical, format) }
+    }
+
+    pub(crate) fn wait_idle(&self) -> Result<()> {
+        let _queue = self.queue();
+        // SAFETY: the queue lock keeps other submissions out while we wait.
+        unsafe { self.raw.device_wait_idle() }.vk("vkDeviceWaitIdle")
+    }
+}
+
+impl Drop for Device {
+    fn drop(&mut self) {
+        // SAFETY: every resource holds an Arc<Device>, so none is alive now. The allocator
+        // frees its memory blocks while the device still exists, then the device goes.
+        unsafe {
+            let _ = self.raw.device_wait_idle();
+            ManuallyDrop::drop(&mut self.allocator);
+            self.raw.destroy_device(None);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(index: usize, name: &str, kind: DeviceKind, unusable: Option<&str>) -> Candidate {
+        Candidate { index, name: name.into(), kind, unusable: unusable.map(Into::into) }
+    }
+
+    #[test]
+    fn prefers_discrete_then_integrated_then_cpu() {
+        let list = [
+            c(0, "llvmpipe", DeviceKind::Cpu, None),
+            c(1, "Intel UHD", DeviceKind::Integrated, None),
+            c(2, "NVIDIA H100", DeviceKind::Discrete, None),
+        ];
+        assert_eq!(choose_device(&list, None).unwrap(), 2);
+        assert_eq!(choose_device(&list[..2], None).unwrap(), 1);
+        assert_eq!(choose_device(&list[..1], None).unwrap(), 0);
+    }
+
+    #[test]
+    fn skips_unusable_devices() {
+        let list = [c(0, "old gpu", DeviceKind::Discrete, Some("Vulkan 1.1 < 1.3")), c(1, "llvmpipe", DeviceKind::Cpu, None)];
+        assert_eq!(choose_device(&list, None).unwrap(), 1);
+        let err = choose_device(&list[..1], None).unwrap_err().to_string();
+        assert!(err.contains("old gpu (unusable: Vulkan 1.1 < 1.3)"), "{err}");
+    }
+
+    #[test]
+    fn selector_by_index_or_name() {
+        let list = [c(0, "llvmpipe (LLVM 15)", DeviceKind::Cpu, None), c(1, "NVIDIA H100", DeviceKind::Discrete, None)];
+        assert_eq!(choose_device(&list, Some("0")).unwrap(), 0);
+        assert_eq!(choose_device(&list, Some("LLVMPIPE")).unwrap(), 0);
+        assert_eq!(choose_device(&list, Some("h100")).unwrap(), 1);
+        let err = choose_device(&list, Some("radeon")).unwrap_err().to_string();
+        assert!(err.contains("ASHLAR_DEVICE=\"radeon\"") && err.contains("[1] NVIDIA H100"), "{err}");
+        assert!(matches!(choose_device(&[], None), Err(Error::NoDevice)));
+    }
+}

@@ -1,0 +1,163 @@
+//! 2D images and their views: raw handle + description + allocation, freed in `Drop`.
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::MemoryLocation;
+
+use super::conv::{self, ColorFormat, DEPTH_FORMAT};
+use super::device::Device;
+use crate::error::{Error, Result, VkContext};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ImageDesc {
+    pub width: u32,
+    pub height: u32,
+    pub format: vk::Format,
+    pub usage: vk::ImageUsageFlags,
+    pub samples: u32,
+    pub mip_levels: u32,
+}
+
+impl ImageDesc {
+    pub fn color(width: u32, height: u32, format: ColorFormat) -> Self {
+        ImageDesc {
+            width,
+            height,
+            format: format.vk(),
+            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            samples: 1,
+            mip_levels: 1,
+        }
+    }
+    pub fn depth(width: u32, height: u32) -> Self {
+        ImageDesc {
+            width,
+            height,
+            format: DEPTH_FORMAT,
+            usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            samples: 1,
+            mip_levels: 1,
+        }
+    }
+    /// A sampled texture filled by a transfer.
+    pub fn texture(width: u32, height: u32, format: ColorFormat) -> Self {
+        ImageDesc {
+            usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+            ..Self::color(width, height, format)
+        }
+    }
+    pub fn samples(self, samples: u32) -> Self {
+        ImageDesc { samples, ..self }
+    }
+    pub fn usage(self, usage: vk::ImageUsageFlags) -> Self {
+        ImageDesc { usage, ..self }
+    }
+    pub fn aspect(&self) -> vk::ImageAspectFlags {
+        if self.format == DEPTH_FORMAT {
+            vk::ImageAspectFlags::DEPTH
+        } else {
+            vk::ImageAspectFlags::COLOR
+        }
+    }
+}
+
+/// Checks a requested size against the device before anything is created.
+pub fn check_extent(device: &Device, width: u32, height: u32) -> Result<()> {
+    if width == 0 || height == 0 {
+        return Err(Error::ZeroSizedImage { width, height });
+    }
+    let limit = device.info.max_image_dimension_2d;
+    if width > limit || height > limit {
+        return Err(Error::ImageTooLarge { width, height, limit });
+    }
+    Ok(())
+}
+
+pub struct Image {
+    pub(crate) raw: vk::Image,
+    pub(crate) view: vk::ImageView,
+    pub desc: ImageDesc,
+    allocation: Option<Allocation>,
+    device: Arc<Device>,
+}
+
+impl Image {
+    pub fn new(device: &Arc<Device>, desc: ImageDesc, name: &str) -> Result<Image> {
+        check_extent(device, desc.width, desc.height)?;
+        let samples = conv::sample_count_flag(desc.samples)
+            .ok_or_else(|| Error::invalid(format!("image {name}"), format!("{} samples is not a power of two", desc.samples)))?;
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(desc.format)
+            .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
+            .mip_levels(desc.mip_levels)
+            .array_layers(1)
+            .samples(samples)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(desc.usage)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: a valid create info on a live device.
+        let raw = unsafe { device.raw.create_image(&info, None) }.vk("vkCreateImage")?;
+        let mut image = Image { raw, view: vk::ImageView::null(), desc, allocation: None, device: device.clone() };
+        // SAFETY: `raw` was just created on this device.
+        let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
+        let alloc = device
+            .allocator()
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location: MemoryLocation::GpuOnly,
+                linear: false,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            })
+            .map_err(|source| Error::Alloc { name: name.into(), source })?;
+        // SAFETY: the allocation satisfies the image's requirements.
+        let bound = unsafe { device.raw.bind_image_memory(raw, alloc.memory(), alloc.offset()) };
+        image.allocation = Some(alloc);
+        bound.vk("vkBindImageMemory")?;
+
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(raw)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(desc.format)
+            .subresource_range(image.full_range());
+        // SAFETY: the image is bound to memory and the range lies within it.
+        image.view = unsafe { device.raw.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+        device.set_name(raw, name);
+        device.set_name(image.view, &format!("{name} view"));
+        Ok(image)
+    }
+
+    pub fn full_range(&self) -> vk::ImageSubresourceRange {
+        vk::ImageSubresourceRange {
+            aspect_mask: self.desc.aspect(),
+            base_mip_level: 0,
+            level_count: self.desc.mip_levels,
+            base_array_layer: 0,
+            layer_count: 1,
+        }
+    }
+
+    pub fn extent(&self) -> vk::Extent2D {
+        vk::Extent2D { width: self.desc.width, height: self.desc.height }
+    }
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        // SAFETY: GPU work using the image has completed (frames wait on their fence).
+        unsafe {
+            if self.view != vk::ImageView::null() {
+                self.device.raw.destroy_image_view(self.view, None);
+            }
+            self.device.raw.destroy_image(self.raw, None);
+        }
+        if let Some(a) = self.allocation.take() {
+            if let Err(e) = self.device.allocator().free(a) {
+                log::error!("freeing image memory: {e}");
+            }
+        }
+    }
+}

@@ -1,0 +1,27 @@
+//! The Vulkan layer: one module per object family, nothing scene-specific.
+
+pub mod barrier;
+pub mod buffer;
+pub mod commands;
+pub mod context;
+pub mod conv;
+pub mod debug;
+pub mod descriptor;
+pub mod device;
+pub mod image;
+mod instance;
+pub mod pipeline;
+pub mod readback;
+pub mod sampler;
+pub mod shader;
+pub mod upload;
+
+pub use buffer::{Buffer, BufferDesc, BufferMemory};
+pub use commands::Commands;
+pub use context::{list_devices, Context, ContextOptions, StartupTimings};
+pub use conv::{ColorFormat, CullMode};
+pub use debug::DebugReport;
+pub use device::{Device, DeviceInfo, DeviceKind};
+pub use image::{Image, ImageDesc};
+pub use pipeline::{DepthTest, GraphicsDesc, Pipeline, VertexAttribute, VertexLayout};
+pub use sampler::{Sampler, SamplerDesc};

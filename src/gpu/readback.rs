@@ -1,0 +1,83 @@
+//! Copying a rendered image into host memory and out as `image` crate buffers.
+
+use std::sync::Arc;
+
+use ash::vk;
+use image::{Rgba32FImage, RgbaImage};
+
+use super::barrier;
+use super::buffer::{Buffer, BufferDesc, BufferMemory};
+use super::conv::ColorFormat;
+use super::device::Device;
+use super::image::Image;
+use crate::error::{Error, Result};
+
+/// A host-visible buffer the size of one colour image, reused frame after frame.
+pub struct Readback {
+    buffer: Buffer,
+    pub width: u32,
+    pub height: u32,
+    pub format: ColorFormat,
+}
+
+impl Readback {
+    pub fn new(device: &Arc<Device>, width: u32, height: u32, format: ColorFormat, name: &str) -> Result<Readback> {
+        let size = width as u64 * height as u64 * format.bytes_per_pixel();
+        let desc = BufferDesc { size, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
+        Ok(Readback { buffer: Buffer::new(device, desc, name)?, width, height, format })
+    }
+
+    /// Records the copy of a single-sampled image (already in TRANSFER_SRC layout) into the
+    /// buffer, and the barrier that makes it visible to the host after the fence wait.
+    pub fn record_copy(&self, dev: &ash::Device, cmd: vk::CommandBuffer, image: &Image) {
+        let region = [vk::BufferImageCopy::default()
+            .image_subresource(vk::ImageSubresourceLayers {
+                aspect_mask: image.desc.aspect(),
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            })
+            .image_extent(vk::Extent3D { width: self.width, height: self.height, depth: 1 })];
+        // SAFETY: the image is TRANSFER_SRC and the buffer is large enough for the extent.
+        unsafe { dev.cmd_copy_image_to_buffer(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, self.buffer.raw, &region) };
+        barrier::record(dev, cmd, &[], &[barrier::transfer_to_host(self.buffer.raw)]);
+    }
+
+    fn bytes(&self) -> Result<&[u8]> {
+        self.buffer.mapped().ok_or_else(|| Error::invalid("readback", "the readback buffer is not host-visible"))
+    }
+
+    /// The pixels as 8-bit RGBA, as stored (sRGB-encoded for an sRGB target).
+    pub fn rgba8(&self) -> Result<RgbaImage> {
+        let mut out = RgbaImage::new(self.width, self.height);
+        self.rgba8_into(&mut out)?;
+        Ok(out)
+    }
+
+    /// Like `rgba8`, into an existing image of the same size (no allocation per frame).
+    pub fn rgba8_into(&self, out: &mut RgbaImage) -> Result<()> {
+        if !matches!(self.format, ColorFormat::Rgba8Srgb | ColorFormat::Rgba8Unorm) {
+            return Err(Error::invalid("readback", format!("an 8-bit image was asked of a {:?} target", self.format)));
+        }
+        if out.dimensions() != (self.width, self.height) {
+            return Err(Error::invalid("readback", format!("output is {:?}, target is {}x{}", out.dimensions(), self.width, self.height)));
+        }
+        out.copy_from_slice(self.bytes()?);
+        Ok(())
+    }
+
+    /// The pixels as linear 32-bit float RGBA (from RGBA16F or RGBA32F targets).
+    pub fn rgba32f(&self) -> Result<Rgba32FImage> {
+        let bytes = self.bytes()?;
+        let floats: Vec<f32> = match self.format {
+            ColorFormat::Rgba32F => bytemuck::pod_collect_to_vec::<u8, f32>(bytes),
+            ColorFormat::Rgba16F => bytemuck::pod_collect_to_vec::<u8, u16>(bytes)
+                .into_iter()
+                .map(|h| half::f16::from_bits(h).to_f32())
+                .collect(),
+            other => return Err(Error::invalid("readback", format!("a float image was asked of a {other:?} target"))),
+        };
+        Rgba32FImage::from_raw(self.width, self.height, floats)
+            .ok_or_else(|| Error::invalid("readback", "buffer size does not match the image"))
+    }
+}

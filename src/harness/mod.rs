@@ -1,0 +1,4 @@
+//! Checking pictures: metrics against a reference, golden-image verdicts.
+
+pub mod compare;
+pub mod golden;

@@ -1,0 +1,162 @@
+//! The offscreen target: colour (multisampled when asked, with a resolve), depth, and the
+//! host buffer it is read back into. No swapchain.
+
+use ash::vk;
+
+use crate::error::{Error, Result};
+use crate::gpu::barrier::{self, ImageState};
+use crate::gpu::image::check_extent;
+use crate::gpu::readback::Readback;
+use crate::gpu::{ColorFormat, Context, Image, ImageDesc};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct TargetDesc {
+    pub width: u32,
+    pub height: u32,
+    pub format: ColorFormat,
+    /// MSAA sample count: 1, or a count the device supports (lavapipe: 4).
+    pub samples: u32,
+    pub depth: bool,
+}
+
+impl TargetDesc {
+    pub fn new(width: u32, height: u32) -> Self {
+        TargetDesc { width, height, format: ColorFormat::Rgba8Srgb, samples: 1, depth: true }
+    }
+    pub fn format(self, format: ColorFormat) -> Self {
+        TargetDesc { format, ..self }
+    }
+    pub fn samples(self, samples: u32) -> Self {
+        TargetDesc { samples, ..self }
+    }
+    pub fn depth_format(&self) -> Option<vk::Format> {
+        self.depth.then_some(crate::gpu::conv::DEPTH_FORMAT)
+    }
+}
+
+pub struct Target {
+    pub desc: TargetDesc,
+    /// Rendered into; multisampled when `samples > 1`.
+    color: Image,
+    /// The single-sampled image MSAA resolves into; absent without MSAA.
+    resolve: Option<Image>,
+    depth: Option<Image>,
+    pub(crate) readback: Readback,
+}
+
+/// Checks a target description against the device before anything is created.
+pub fn check(ctx: &Context, desc: &TargetDesc) -> Result<()> {
+    let info = ctx.info();
+    check_extent(&ctx.device, desc.width, desc.height)?;
+    if !info.msaa_counts.contains(&desc.samples) {
+        return Err(Error::UnsupportedSamples {
+            samples: desc.samples,
+            device: info.name.clone(),
+            format: format!("{:?} with D32_SFLOAT depth", desc.format),
+            supported: info.msaa_counts.clone(),
+        });
+    }
+    let features = ctx.device.format_properties(desc.format.vk()).optimal_tiling_features;
+    if !features.contains(vk::FormatFeatureFlags::COLOR_ATTACHMENT) {
+        return Err(Error::UnsupportedFormat { format: format!("{:?}", desc.format), feature: "colour attachment" });
+    }
+    Ok(())
+}
+
+impl Target {
+    pub fn new(ctx: &Context, desc: TargetDesc) -> Result<Target> {
+        check(ctx, &desc)?;
+        let dev = &ctx.device;
+        let (w, h) = (desc.width, desc.height);
+        let msaa = desc.samples > 1;
+        let color_desc = if msaa {
+            ImageDesc::color(w, h, desc.format)
+                .samples(desc.samples)
+                .usage(vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSIENT_ATTACHMENT)
+        } else {
+            ImageDesc::color(w, h, desc.format)
+        };
+        let color = Image::new(dev, color_desc, "target colour")?;
+        let resolve = if msaa { Some(Image::new(dev, ImageDesc::color(w, h, desc.format), "target resolve")?) } else { None };
+        let depth = if desc.depth {
+            Some(Image::new(dev, ImageDesc::depth(w, h).samples(desc.samples), "target depth")?)
+        } else {
+            None
+        };
+        let readback = Readback::new(dev, w, h, desc.format, "target readback")?;
+        Ok(Target { desc, color, resolve, depth, readback })
+    }
+
+    /// The single-sampled image that holds the final pixels.
+    fn output(&self) -> &Image {
+        self.resolve.as_ref().unwrap_or(&self.color)
+    }
+
+    /// Transitions the attachments and begins dynamic rendering, clearing colour and depth.
+    pub(crate) fn begin(&self, dev: &ash::Device, cmd: vk::CommandBuffer, clear: [f32; 4]) {
+        let to_attachment = |img: &Image, state| barrier::image_transition(img.raw, img.full_range(), ImageState::Undefined, state);
+        let mut barriers = vec![to_attachment(&self.color, ImageState::ColorAttachment)];
+        barriers.extend(self.resolve.iter().map(|r| to_attachment(r, ImageState::ColorAttachment)));
+        barriers.extend(self.depth.iter().map(|d| to_attachment(d, ImageState::DepthAttachment)));
+        barrier::record(dev, cmd, &barriers, &[]);
+
+        let mut color = vk::RenderingAttachmentInfo::default()
+            .image_view(self.color.view)
+            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: clear } });
+        if let Some(r) = &self.resolve {
+            // The multisampled samples are not needed once averaged into the resolve image.
+            color = color
+                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .resolve_mode(vk::ResolveModeFlags::AVERAGE)
+                .resolve_image_view(r.view)
+                .resolve_image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
+        }
+        let colors = [color];
+        // Reverse-Z: depth clears to 0 (infinitely far); nearer fragments are larger.
+        let depth = self.depth.as_ref().map(|d| {
+            vk::RenderingAttachmentInfo::default()
+                .image_view(d.view)
+                .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } })
+        });
+        let extent = self.color.extent();
+        let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+        let mut info = vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&colors);
+        if let Some(d) = depth.as_ref() {
+            info = info.depth_attachment(d);
+        }
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: extent.width as f32,
+            height: extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        // SAFETY: `cmd` is recording and the attachments are in the layouts named above.
+        unsafe {
+            dev.cmd_begin_rendering(cmd, &info);
+            dev.cmd_set_viewport(cmd, 0, &[viewport]);
+            dev.cmd_set_scissor(cmd, 0, &[area]);
+        }
+    }
+
+    /// Ends rendering and records the copy of the final pixels into the readback buffer.
+    pub(crate) fn end(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        // SAFETY: matches `begin`.
+        unsafe { dev.cmd_end_rendering(cmd) };
+        let out = self.output();
+        barrier::record(
+            dev,
+            cmd,
+            &[barrier::image_transition(out.raw, out.full_range(), ImageState::ColorAttachment, ImageState::TransferSrc)],
+            &[],
+        );
+        self.readback.record_copy(dev, cmd, out);
+    }
+}
