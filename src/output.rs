@@ -27,6 +27,8 @@ pub fn linear_to_srgb(c: f32) -> f32 {
     let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
     if c <= 0.003_130_8 {
         c * 12.92
+    } else if c >= 1.0 {
+        1.0 // the formula gives 0.99999994 in f32
     } else {
         1.055 * c.powf(1.0 / 2.4) - 0.055
     }

@@ -1,5 +1,6 @@
 //! The `Context`: created once per program, shared by everything that renders.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -19,6 +20,8 @@ pub struct ContextOptions {
     pub validation: bool,
     /// Device index or case-insensitive name fragment; `None` picks the best device.
     pub device: Option<String>,
+    /// A Vulkan loader library to use instead of the system's `libvulkan.so.1`.
+    pub loader: Option<PathBuf>,
 }
 
 impl Default for ContextOptions {
@@ -27,7 +30,7 @@ impl Default for ContextOptions {
         let validation = std::env::var(VALIDATION_ENV)
             .map(|v| matches!(v.to_ascii_lowercase().as_str(), "1" | "true" | "on" | "yes"))
             .unwrap_or(false);
-        ContextOptions { validation, device: std::env::var(DEVICE_ENV).ok() }
+        ContextOptions { validation, device: std::env::var(DEVICE_ENV).ok(), loader: None }
     }
 }
 
@@ -57,7 +60,7 @@ pub struct Context {
 impl Context {
     pub fn new(options: &ContextOptions) -> Result<Context> {
         let t0 = Instant::now();
-        let instance = Arc::new(Instance::new(options.validation)?);
+        let instance = Arc::new(Instance::new(options.validation, options.loader.as_deref())?);
         let t1 = Instant::now();
         let report = instance.report.clone();
         let device = Arc::new(Device::new(instance, options.device.as_deref())?);
@@ -87,7 +90,7 @@ impl Context {
 
 /// Every device the loader reports: whether Ashlar can use it, and its details.
 pub fn list_devices() -> Result<Vec<(Candidate, DeviceInfo)>> {
-    let instance = Instance::new(false)?;
+    let instance = Instance::new(false, None)?;
     let found = device::candidates(&instance)?;
     Ok(found.into_iter().map(|(c, p)| (c, device::device_info(&instance.raw, p))).collect())
 }

@@ -231,6 +231,11 @@ impl Device {
         &self.info
     }
 
+    /// The raw `ash` device, for programs that record their own Vulkan commands.
+    pub fn raw(&self) -> &ash::Device {
+        &self.raw
+    }
+
     pub(crate) fn allocator(&self) -> MutexGuard<'_, Allocator> {
         // A poisoned lock only means another thread panicked mid-allocation; the allocator's
         // own state is still consistent, so keep using it.

@@ -1,6 +1,7 @@
 //! The Vulkan loader, the instance, and the validation messenger that lives as long as it.
 
 use std::ffi::CStr;
+use std::path::Path;
 use std::sync::Arc;
 
 use ash::vk;
@@ -21,9 +22,14 @@ pub(crate) struct Instance {
 }
 
 impl Instance {
-    pub(crate) fn new(validation: bool) -> Result<Instance> {
-        // SAFETY: loading the system Vulkan loader; ash checks the entry points it finds.
-        let entry = unsafe { ash::Entry::load() }.map_err(|e| Error::NoLoader(e.to_string()))?;
+    /// `loader`: a path to a Vulkan loader library; `None` loads the system's.
+    pub(crate) fn new(validation: bool, loader: Option<&Path>) -> Result<Instance> {
+        // SAFETY: loading a Vulkan loader library; ash checks the entry points it finds.
+        let entry = match loader {
+            None => unsafe { ash::Entry::load() },
+            Some(path) => unsafe { ash::Entry::load_from(path) },
+        }
+        .map_err(|e| Error::NoLoader(e.to_string()))?;
         // SAFETY: a plain query on a loaded entry.
         let version = unsafe { entry.try_enumerate_instance_version() }
             .vk("vkEnumerateInstanceVersion")?
@@ -67,7 +73,12 @@ impl Instance {
             info = info.push_next(&mut chained);
         }
         // SAFETY: every pointer in `info` refers to locals that outlive the call.
-        let raw = unsafe { entry.create_instance(&info, None) }.vk("vkCreateInstance")?;
+        let raw = match unsafe { entry.create_instance(&info, None) } {
+            Ok(raw) => raw,
+            // The loader found no driver manifest (ICD) at all.
+            Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER) => return Err(Error::NoDevice),
+            Err(result) => return Err(Error::Vulkan { what: "vkCreateInstance", result }),
+        };
 
         let debug_utils = has_debug_utils.then(|| ash::ext::debug_utils::Instance::new(&entry, &raw));
         let mut messenger = vk::DebugUtilsMessengerEXT::null();

@@ -79,3 +79,36 @@ pub fn check(name: &str, actual: &RgbaImage, golden: &Path, out_dir: &Path, tole
     let difference = write("difference", &difference_image(actual, &expected))?;
     Ok(Verdict::Fail { comparison, actual: actual_path, difference })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use image::Rgba;
+
+    #[test]
+    fn missing_fails_unless_blessed_and_differences_leave_files() {
+        let dir = std::env::temp_dir().join(format!("ashlar-golden-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let golden = dir.join("golden/a.png");
+        let out = dir.join("out");
+        let img = RgbaImage::from_pixel(8, 8, Rgba([10, 20, 30, 255]));
+
+        let v = check("a", &img, &golden, &out, Tolerance::EXACT, false).unwrap();
+        assert!(matches!(v, Verdict::Missing { .. }) && !v.passed() && !golden.exists());
+        assert!(out.join("a-actual.png").exists());
+
+        let v = check("a", &img, &golden, &out, Tolerance::EXACT, true).unwrap();
+        assert!(matches!(v, Verdict::Blessed(_)) && golden.exists());
+        assert!(check("a", &img, &golden, &out, Tolerance::EXACT, false).unwrap().passed());
+
+        let mut changed = img.clone();
+        changed.put_pixel(3, 3, Rgba([200, 20, 30, 255]));
+        let v = check("a", &changed, &golden, &out, Tolerance::GOLDEN, true).unwrap();
+        let Verdict::Fail { comparison, difference, .. } = v else { panic!("a changed image must fail: {v}") };
+        assert_eq!(comparison.different_pixels, 1);
+        let diff = image::open(difference).unwrap().to_rgba8();
+        assert_eq!(diff.get_pixel(3, 3).0[0], 255);
+        assert_eq!(diff.get_pixel(0, 0).0[0], 0);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -1,0 +1,56 @@
+//! Shared by the integration tests: a validated context, and golden-image checks through
+//! the library's own comparison code.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use ashlar::gpu::DebugReport;
+use ashlar::harness::compare::Tolerance;
+use ashlar::harness::golden;
+use ashlar::{Context, ContextOptions};
+use image::RgbaImage;
+
+/// A context with the validation layer on. No device is a failure, never a skip: CI must
+/// really render.
+pub fn context() -> Context {
+    let _ = env_logger::builder().is_test(true).try_init();
+    match Context::new(&ContextOptions::default().with_validation(true)) {
+        Ok(ctx) => ctx,
+        Err(e) => panic!("no Vulkan context for the tests: {e}"),
+    }
+}
+
+/// Drops the context (and so, once every resource is gone, the device and instance) and
+/// fails if the validation layer reported any error, leaks at destruction included.
+pub fn finish(ctx: Context) {
+    let report = ctx.report();
+    drop(ctx);
+    assert_no_validation_errors(&report);
+}
+
+pub fn assert_no_validation_errors(report: &Arc<DebugReport>) {
+    assert_eq!(report.errors(), 0, "validation errors:\n{}", report.messages().join("\n"));
+}
+
+pub fn out_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output")
+}
+
+/// Compares with `tests/golden/NAME.png` at `Tolerance::GOLDEN`: at most 0.1% of pixels may
+/// differ by more than 2 levels in any channel (llvmpipe's sRGB rounding differs by one bit
+/// between CPUs). On failure `target/test-output/NAME-{actual,difference}.png` are written.
+/// A missing golden fails unless ASHLAR_BLESS=1.
+pub fn assert_golden(name: &str, actual: &RgbaImage) {
+    let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/{name}.png"));
+    let bless = std::env::var("ASHLAR_BLESS").is_ok_and(|v| v == "1");
+    let verdict = golden::check(name, actual, &golden, &out_dir(), Tolerance::GOLDEN, bless)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    println!("{name}: {verdict}");
+    assert!(verdict.passed(), "{name}: {verdict}");
+}
+
+/// How many pixels have exactly this RGB colour.
+pub fn count_color(img: &RgbaImage, rgb: [u8; 3]) -> usize {
+    img.pixels().filter(|p| p.0[..3] == rgb).count()
+}

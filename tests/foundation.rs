@@ -1,0 +1,213 @@
+//! The Vulkan core on the real device with validation on: ownership and drop order,
+//! validation that really counts, device limits, and every bad-input error.
+
+mod common;
+
+use ash::vk;
+use ashlar::demo::{Cube, CubeOptions, TexturedQuad, Triangle};
+use ashlar::gpu::shader::{self, Binding};
+use ashlar::gpu::{Buffer, BufferDesc, BufferMemory, CullMode, DepthTest, GraphicsDesc, Pipeline};
+use ashlar::render::{Renderer, TargetDesc};
+use ashlar::{Context, ContextOptions, Error};
+use common::{assert_no_validation_errors, context, finish};
+
+#[test]
+fn validation_counts_errors_and_reports_leaks() {
+    // A sampler created behind Ashlar's back and never destroyed: the layer must report it
+    // when the device is destroyed. This shows `finish` would catch a real leak.
+    let ctx = context();
+    let report = ctx.report();
+    let info = vk::SamplerCreateInfo::default();
+    // SAFETY: a valid create info on a live device; leaking the handle is the point.
+    let _leaked = unsafe { ctx.device().raw().create_sampler(&info, None) }.unwrap();
+    assert_eq!(report.errors(), 0);
+    drop(ctx);
+    assert!(report.errors() > 0, "the leaked sampler must be reported");
+    let text = report.messages().join("\n");
+    assert!(text.contains("VkSampler"), "the report should name the leaked object: {text}");
+}
+
+#[test]
+fn render_drop_everything_leaks_nothing() {
+    let ctx = context();
+    let desc = TargetDesc::new(64, 48).samples(4);
+    let mut renderer = Renderer::new(&ctx, desc).unwrap();
+    let cube = Cube::new(&ctx, &desc, CubeOptions::default()).unwrap();
+    let quad = TexturedQuad::new(&ctx, &desc).unwrap();
+    let tri = Triangle::new(&ctx, &desc).unwrap();
+    renderer.render(&[&quad, &cube, &tri]).unwrap();
+    let report = ctx.report();
+    // Resources hold the device: dropping the context first must still be safe, and the
+    // device must go only with the last resource.
+    drop(ctx);
+    drop((tri, quad, cube, renderer));
+    assert_no_validation_errors(&report);
+}
+
+#[test]
+fn resources_outlive_the_context_handle() {
+    let ctx = context();
+    let report = ctx.report();
+    let desc = BufferDesc { size: 256, usage: vk::BufferUsageFlags::UNIFORM_BUFFER, memory: BufferMemory::Upload };
+    let mut buffer = Buffer::new(ctx.device(), desc, "outliving buffer").unwrap();
+    drop(ctx);
+    buffer.write(&[7u8; 256]).unwrap();
+    assert_eq!(buffer.mapped().unwrap()[255], 7);
+    let err = buffer.write(&[0u8; 257]).unwrap_err().to_string();
+    assert!(err.contains("257 bytes do not fit in 256"), "{err}");
+    drop(buffer);
+    assert_no_validation_errors(&report);
+}
+
+#[test]
+fn device_reports_the_limits_that_matter() {
+    let ctx = context();
+    let info = ctx.info().clone();
+    assert!(info.msaa_counts.contains(&1) && info.max_image_dimension_2d >= 4096, "{info:?}");
+    assert!(info.api_version.starts_with("1.3") || info.api_version.starts_with("1.4"), "{}", info.api_version);
+    assert!(ctx.timings.instance.as_nanos() > 0 && ctx.timings.device.as_nanos() > 0);
+    let listed = ashlar::gpu::list_devices().unwrap();
+    assert!(listed.iter().any(|(c, i)| c.unusable.is_none() && i.name == info.name));
+    finish(ctx);
+}
+
+#[test]
+fn unknown_device_selector_names_the_devices() {
+    let opts = ContextOptions { device: Some("no-such-gpu-xyz".into()), ..ContextOptions::default().with_validation(true) };
+    let err = Context::new(&opts).err().expect("no device matches");
+    let text = err.to_string();
+    assert!(matches!(err, Error::DeviceNotFound { .. }), "{text}");
+    assert!(text.contains("ASHLAR_DEVICE=\"no-such-gpu-xyz\"") && text.contains("[0]"), "{text}");
+}
+
+#[test]
+fn missing_loader_says_what_to_install() {
+    let opts = ContextOptions { loader: Some("/nonexistent/libvulkan.so.1".into()), ..ContextOptions::default() };
+    let text = Context::new(&opts).err().expect("no loader there").to_string();
+    assert!(text.contains("install the Debian package libvulkan1"), "{text}");
+}
+
+#[test]
+fn missing_driver_says_what_to_install() {
+    // A loader that finds no driver manifest: run the CLI with the driver list pointed away.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .arg("info")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(stderr.contains("install mesa-vulkan-drivers"), "{stderr}");
+}
+
+#[test]
+fn unsupported_msaa_names_the_supported_counts() {
+    let ctx = context();
+    let supported = ctx.info().msaa_counts.clone();
+    let bad = [2u32, 8, 16, 64, 3].into_iter().find(|n| !supported.contains(n)).unwrap();
+    let err = Renderer::new(&ctx, TargetDesc::new(64, 64).samples(bad)).err().unwrap();
+    let text = err.to_string();
+    assert!(matches!(err, Error::UnsupportedSamples { .. }), "{text}");
+    assert!(text.contains(&format!("{bad}x MSAA")) && text.contains(&format!("{supported:?}")), "{text}");
+    finish(ctx);
+}
+
+#[test]
+fn image_sizes_beyond_the_device_name_the_limit() {
+    let ctx = context();
+    let limit = ctx.info().max_image_dimension_2d;
+    let err = Renderer::new(&ctx, TargetDesc::new(limit + 1, 16)).err().unwrap().to_string();
+    assert!(err.contains(&format!("maxImageDimension2D = {limit}")) && err.contains(&format!("{}x16", limit + 1)), "{err}");
+    let err = Renderer::new(&ctx, TargetDesc::new(0, 16)).err().unwrap().to_string();
+    assert!(err.contains("0x16") && err.contains("at least 1"), "{err}");
+    finish(ctx);
+}
+
+fn pipeline_with(ctx: &Context, fragment: &str, bindings: &[Binding], push: u32) -> ashlar::Result<Pipeline> {
+    Pipeline::graphics(
+        ctx.device(),
+        &GraphicsDesc {
+            name: "mismatch probe",
+            vertex: "mesh.vert",
+            fragment,
+            vertex_layout: ashlar::demo::Vertex::layout(),
+            color_format: vk::Format::R8G8B8A8_SRGB,
+            depth_format: None,
+            samples: 1,
+            cull: CullMode::Back,
+            depth: DepthTest::Off,
+            alpha_blend: false,
+            bindings,
+            push_constant_size: push,
+        },
+    )
+}
+
+#[test]
+fn shader_layout_mismatches_name_shader_and_binding() {
+    let ctx = context();
+    // Rust thinks binding 0 is a texture; the shader has a uniform block there.
+    let err = pipeline_with(&ctx, "color.frag", &[Binding::texture(0, 0)], 0).err().unwrap().to_string();
+    assert!(err.contains("mesh.vert + color.frag") && err.contains("set 0 binding 0"), "{err}");
+    assert!(err.contains("UNIFORM_BUFFER") && err.contains("COMBINED_IMAGE_SAMPLER"), "{err}");
+    // Rust forgets the texture the fragment shader samples.
+    let err = pipeline_with(&ctx, "textured.frag", &[Binding::uniform(0, 0)], 0).err().unwrap().to_string();
+    assert!(err.contains("set 0 binding 1") && err.contains("never binds"), "{err}");
+    // Rust binds something no shader declares.
+    let err = pipeline_with(&ctx, "color.frag", &[Binding::uniform(0, 0), Binding::uniform(1, 0)], 0).err().unwrap().to_string();
+    assert!(err.contains("set 1 binding 0") && err.contains("do not declare"), "{err}");
+    // Push constants the shaders do not expect.
+    let err = pipeline_with(&ctx, "color.frag", &[Binding::uniform(0, 0)], 16).err().unwrap().to_string();
+    assert!(err.contains("0 bytes of push constants") && err.contains("Rust pushes 16"), "{err}");
+    // A shader that was never compiled.
+    let err = pipeline_with(&ctx, "missing.frag", &[], 0).err().unwrap().to_string();
+    assert!(err.contains("\"missing.frag\""), "{err}");
+    // And the matching declaration works.
+    pipeline_with(&ctx, "textured.frag", &[Binding::uniform(0, 0), Binding::texture(0, 1)], 0).unwrap();
+    finish(ctx);
+}
+
+#[test]
+fn reflection_reads_bindings_and_stages() {
+    let vs = shader::reflect("mesh.vert").unwrap();
+    let fs = shader::reflect("textured.frag").unwrap();
+    let merged = shader::merge(&[("mesh.vert", vs), ("textured.frag", fs)]).unwrap();
+    let (ubo, ubo_stages) = merged.bindings[&(0, 0)];
+    let (tex, tex_stages) = merged.bindings[&(0, 1)];
+    assert_eq!(ubo, Binding::uniform(0, 0));
+    assert_eq!(ubo_stages, vk::ShaderStageFlags::VERTEX);
+    assert_eq!(tex, Binding::texture(0, 1));
+    assert_eq!(tex_stages, vk::ShaderStageFlags::FRAGMENT);
+    assert!(shader::names().count() >= 5);
+    for name in shader::names() {
+        shader::reflect(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+}
+
+#[test]
+fn output_to_an_unwritable_place_is_an_error_and_keeps_the_old_file() {
+    let ctx = context();
+    let desc = TargetDesc::new(32, 32);
+    let mut r = Renderer::new(&ctx, desc).unwrap();
+    let tri = Triangle::new(&ctx, &desc).unwrap();
+    r.render(&[&tri]).unwrap();
+    let pixels = r.pixels().unwrap();
+    let err = pixels.save(std::path::Path::new("/nonexistent-dir/x.png")).unwrap_err().to_string();
+    assert!(err.contains("/nonexistent-dir/x.png"), "{err}");
+    // A failed save leaves an existing file as it was.
+    let dir = common::out_dir();
+    std::fs::create_dir_all(&dir).unwrap();
+    let kept = dir.join("keep-me.bmpx");
+    std::fs::write(&kept, b"old").unwrap();
+    let err = pixels.save(&kept).unwrap_err().to_string();
+    assert!(err.contains("keep-me.bmpx"), "{err}");
+    assert_eq!(std::fs::read(&kept).unwrap(), b"old");
+    // Saving over an existing file replaces it whole.
+    let path = dir.join("replace-me.png");
+    std::fs::write(&path, b"old").unwrap();
+    pixels.save(&path).unwrap();
+    assert_eq!(image::open(&path).unwrap().to_rgba8(), r.rgba8().unwrap());
+    drop((tri, r));
+    finish(ctx);
+}
