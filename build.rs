@@ -2,6 +2,11 @@
 //!
 //! GLSL is the single source of truth: nothing is compiled at run time. A GLSL error fails
 //! the build with the file and line shaderc reports.
+//!
+//! A shader may declare build-time variants in a comment line of its own:
+//! `// variants: shadows=SHADOWS gouraud=GOURAUD` compiles `forward.frag` as is, and also as
+//! `forward.shadows.frag` with `#define SHADOWS` (and so on), so a scene that needs no
+//! shadows gets a shader without shadow bindings at all.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -39,21 +44,31 @@ fn main() {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let kind = stage_of(path).unwrap();
         let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let mut opts = shaderc::CompileOptions::new().expect("shaderc options");
-        opts.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_3 as u32);
-        opts.set_optimization_level(shaderc::OptimizationLevel::Performance);
-        opts.set_generate_debug_info();
-        opts.set_warnings_as_errors();
-        let inc = include_dir.clone();
-        opts.set_include_callback(move |requested, _ty, from, _depth| resolve_include(&inc, requested, from));
-        let shown = format!("shaders/{name}");
-        match compiler.compile_into_spirv(&text, kind, &shown, "main", Some(&opts)) {
-            Ok(art) => {
-                let spv = out_dir.join(format!("{name}.spv"));
-                fs::write(&spv, art.as_binary_u8()).expect("write SPIR-V");
-                writeln!(table, "    ({name:?}, include_bytes!({:?})),", spv.display().to_string()).unwrap();
+        let mut builds = vec![(name.clone(), Vec::new())];
+        for (variant, defines) in variants(&text) {
+            let (stem, ext) = name.rsplit_once('.').unwrap();
+            builds.push((format!("{stem}.{variant}.{ext}"), defines));
+        }
+        for (out_name, defines) in builds {
+            let mut opts = shaderc::CompileOptions::new().expect("shaderc options");
+            opts.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_3 as u32);
+            opts.set_optimization_level(shaderc::OptimizationLevel::Performance);
+            opts.set_generate_debug_info();
+            opts.set_warnings_as_errors();
+            for d in &defines {
+                opts.add_macro_definition(d, None);
             }
-            Err(e) => failures.push(e.to_string()),
+            let inc = include_dir.clone();
+            opts.set_include_callback(move |requested, _ty, from, _depth| resolve_include(&inc, requested, from));
+            let shown = format!("shaders/{name}");
+            match compiler.compile_into_spirv(&text, kind, &shown, "main", Some(&opts)) {
+                Ok(art) => {
+                    let spv = out_dir.join(format!("{out_name}.spv"));
+                    fs::write(&spv, art.as_binary_u8()).expect("write SPIR-V");
+                    writeln!(table, "    ({out_name:?}, include_bytes!({:?})),", spv.display().to_string()).unwrap();
+                }
+                Err(e) => failures.push(format!("{out_name} (defines {defines:?}): {e}")),
+            }
         }
     }
     table.push_str("];\n");
@@ -68,6 +83,16 @@ fn main() {
         std::process::exit(1);
     }
     fs::write(out_dir.join("shaders.rs"), table).expect("write shaders.rs");
+}
+
+/// `// variants: a=X b=Y,Z` -> [("a", ["X"]), ("b", ["Y", "Z"])]
+fn variants(text: &str) -> Vec<(String, Vec<String>)> {
+    text.lines()
+        .filter_map(|l| l.trim().strip_prefix("// variants:"))
+        .flat_map(|rest| rest.split_whitespace())
+        .filter_map(|v| v.split_once('='))
+        .map(|(name, defs)| (name.to_string(), defs.split(',').map(String::from).collect()))
+        .collect()
 }
 
 fn stage_of(path: &Path) -> Option<shaderc::ShaderKind> {

@@ -46,6 +46,10 @@ pub enum Error {
     Reflection { shader: String, message: String },
     #[error("shader/layout mismatch: {0}")]
     LayoutMismatch(String),
+    /// A problem in a scene: `file` is the scene file (or "scene" when built in code),
+    /// `key` the path of the offending key, like `objects[3].material`.
+    #[error("{file}: {key}: {problem}")]
+    Scene { file: String, key: String, problem: String },
     #[error("{what}: {problem}")]
     InvalidArgument { what: String, problem: String },
     #[error("writing {}: {source}", path.display())]

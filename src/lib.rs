@@ -16,6 +16,7 @@ pub mod harness;
 pub mod math;
 pub mod output;
 pub mod render;
+pub mod scene;
 
 pub use ash;
 pub use error::{Error, Result};

@@ -9,6 +9,28 @@ use crate::error::{Error, Result};
 /// Flips y so that world "up" is up in the picture under Vulkan's y-down clip space.
 const FLIP_Y: Mat4 = Mat4::from_cols_array(&[1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
 
+/// A right-handed perspective projection (view looks down -z) in Vulkan's conventions.
+/// `far: None` is an infinite far plane. `reverse`: near -> depth 1, far -> 0.
+pub fn perspective(fov_y_radians: f64, aspect: f64, near: f64, far: Option<f64>, reverse: bool) -> Mat4 {
+    let f = 1.0 / (fov_y_radians / 2.0).tan();
+    // clip.z = a * z + b, clip.w = -z; solved for depth(-near) and depth(-far).
+    let (a, b) = match (far, reverse) {
+        (None, true) => (0.0, near),
+        (None, false) => (-1.0, -near),
+        (Some(far), true) => (near / (far - near), near * far / (far - near)),
+        (Some(far), false) => (far / (near - far), near * far / (near - far)),
+    };
+    let m = glam::DMat4::from_cols_array(&[f / aspect, 0.0, 0.0, 0.0, 0.0, -f, 0.0, 0.0, 0.0, 0.0, a, -1.0, 0.0, 0.0, b, 0.0]);
+    m.as_mat4()
+}
+
+/// A right-handed orthographic projection of a view volume `height` tall.
+pub fn orthographic(height: f64, aspect: f64, near: f64, far: f64, reverse: bool) -> Mat4 {
+    let (sx, sy) = (2.0 / (height * aspect), 2.0 / height);
+    let (a, b) = if reverse { (1.0 / (far - near), far / (far - near)) } else { (-1.0 / (far - near), -near / (far - near)) };
+    glam::DMat4::from_cols_array(&[sx, 0.0, 0.0, 0.0, 0.0, -sy, 0.0, 0.0, 0.0, 0.0, a, 0.0, 0.0, 0.0, b, 1.0]).as_mat4()
+}
+
 /// A right-handed perspective projection with reverse-Z and an infinite far plane.
 pub fn perspective_reverse_z(fov_y_radians: f32, aspect: f32, near: f32) -> Result<Mat4> {
     if !(fov_y_radians > 0.0 && fov_y_radians < std::f32::consts::PI) {
@@ -47,6 +69,26 @@ mod tests {
         let far = p * Vec4::new(0.0, 0.0, -1e9, 1.0);
         assert!((near.z / near.w - 1.0).abs() < 1e-6);
         assert!((far.z / far.w).abs() < 1e-6);
+    }
+
+    #[test]
+    fn general_projections_hit_their_planes() {
+        let depth = |p: Mat4, z: f32| {
+            let c = p * Vec4::new(0.0, 0.0, z, 1.0);
+            c.z / c.w
+        };
+        let fov = 50f64.to_radians();
+        for (reverse, near_d, far_d) in [(true, 1.0, 0.0), (false, 0.0, 1.0)] {
+            let p = perspective(fov, 1.5, 0.5, Some(100.0), reverse);
+            assert!((depth(p, -0.5) - near_d).abs() < 1e-6 && (depth(p, -100.0) - far_d).abs() < 1e-5);
+            let o = orthographic(4.0, 1.5, 0.5, 100.0, reverse);
+            assert!((depth(o, -0.5) - near_d).abs() < 1e-6 && (depth(o, -100.0) - far_d).abs() < 1e-5);
+            let top = o * Vec4::new(0.0, 2.0, -1.0, 1.0);
+            assert!((top.y + 1.0).abs() < 1e-6, "the top of the ortho volume is clip y = -1");
+        }
+        let inf = perspective(fov, 1.0, 0.1, None, true);
+        let glam = FLIP_Y * Mat4::perspective_infinite_reverse_rh(fov as f32, 1.0, 0.1);
+        assert!(inf.abs_diff_eq(glam, 1e-6));
     }
 
     #[test]

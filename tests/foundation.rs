@@ -130,9 +130,9 @@ fn pipeline_with(ctx: &Context, fragment: &str, bindings: &[Binding], push: u32)
         &GraphicsDesc {
             name: "mismatch probe",
             vertex: "mesh.vert",
-            fragment,
+            fragment: Some(fragment),
             vertex_layout: ashlar::demo::Vertex::layout(),
-            color_format: vk::Format::R8G8B8A8_SRGB,
+            color_format: Some(vk::Format::R8G8B8A8_SRGB),
             depth_format: None,
             samples: 1,
             cull: CullMode::Back,
@@ -140,6 +140,8 @@ fn pipeline_with(ctx: &Context, fragment: &str, bindings: &[Binding], push: u32)
             alpha_blend: false,
             bindings,
             push_constant_size: push,
+            specialization: &[],
+            depth_bias: None,
         },
     )
 }

@@ -40,9 +40,9 @@ impl MeshDraw {
             &GraphicsDesc {
                 name: d.name,
                 vertex: "mesh.vert",
-                fragment: d.fragment,
+                fragment: Some(d.fragment),
                 vertex_layout: Vertex::layout(),
-                color_format: target.format.vk(),
+                color_format: Some(target.format.vk()),
                 depth_format: target.depth_format(),
                 samples: target.samples,
                 cull: d.cull,
@@ -50,6 +50,8 @@ impl MeshDraw {
                 alpha_blend: false,
                 bindings: if d.texture.is_some() { UNIFORM_AND_TEXTURE } else { UNIFORM_ONLY },
                 push_constant_size: 0,
+                specialization: &[],
+                depth_bias: None,
             },
         )?;
         let mut cmds = Commands::new(dev, "mesh upload")?;

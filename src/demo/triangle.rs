@@ -16,9 +16,9 @@ impl Triangle {
             &GraphicsDesc {
                 name: "triangle",
                 vertex: "triangle.vert",
-                fragment: "triangle.frag",
+                fragment: Some("triangle.frag"),
                 vertex_layout: VertexLayout::default(),
-                color_format: target.format.vk(),
+                color_format: Some(target.format.vk()),
                 depth_format: target.depth_format(),
                 samples: target.samples,
                 cull: CullMode::None,
@@ -26,6 +26,8 @@ impl Triangle {
                 alpha_blend: false,
                 bindings: &[],
                 push_constant_size: 0,
+                specialization: &[],
+                depth_bias: None,
             },
         )?;
         Ok(Triangle { pipeline })

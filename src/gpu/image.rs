@@ -18,6 +18,10 @@ pub struct ImageDesc {
     pub usage: vk::ImageUsageFlags,
     pub samples: u32,
     pub mip_levels: u32,
+    /// Array layers; with more than one (or `array_view`) the view is a 2D array and each
+    /// layer also gets a view of its own, for rendering into.
+    pub layers: u32,
+    pub array_view: bool,
 }
 
 impl ImageDesc {
@@ -29,6 +33,8 @@ impl ImageDesc {
             usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
             samples: 1,
             mip_levels: 1,
+            layers: 1,
+            array_view: false,
         }
     }
     pub fn depth(width: u32, height: u32) -> Self {
@@ -39,6 +45,8 @@ impl ImageDesc {
             usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             samples: 1,
             mip_levels: 1,
+            layers: 1,
+            array_view: false,
         }
     }
     /// A sampled texture filled by a transfer.
@@ -53,6 +61,10 @@ impl ImageDesc {
     }
     pub fn usage(self, usage: vk::ImageUsageFlags) -> Self {
         ImageDesc { usage, ..self }
+    }
+    /// A layered image seen as a 2D array (shadow maps: one layer per light).
+    pub fn array(self, layers: u32) -> Self {
+        ImageDesc { layers, array_view: true, ..self }
     }
     pub fn aspect(&self) -> vk::ImageAspectFlags {
         if self.format == DEPTH_FORMAT {
@@ -78,6 +90,8 @@ pub fn check_extent(device: &Device, width: u32, height: u32) -> Result<()> {
 pub struct Image {
     pub(crate) raw: vk::Image,
     pub(crate) view: vk::ImageView,
+    /// One view per layer of an array image; empty otherwise.
+    pub(crate) layer_views: Vec<vk::ImageView>,
     pub desc: ImageDesc,
     allocation: Option<Allocation>,
     device: Arc<Device>,
@@ -93,14 +107,15 @@ impl Image {
             .format(desc.format)
             .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
             .mip_levels(desc.mip_levels)
-            .array_layers(1)
+            .array_layers(desc.layers.max(1))
             .samples(samples)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(desc.usage)
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: a valid create info on a live device.
         let raw = unsafe { device.raw.create_image(&info, None) }.vk("vkCreateImage")?;
-        let mut image = Image { raw, view: vk::ImageView::null(), desc, allocation: None, device: device.clone() };
+        let mut image =
+            Image { raw, view: vk::ImageView::null(), layer_views: Vec::new(), desc, allocation: None, device: device.clone() };
         // SAFETY: `raw` was just created on this device.
         let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
         let alloc = device
@@ -118,13 +133,28 @@ impl Image {
         image.allocation = Some(alloc);
         bound.vk("vkBindImageMemory")?;
 
+        let is_array = desc.array_view || desc.layers > 1;
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
-            .view_type(vk::ImageViewType::TYPE_2D)
+            .view_type(if is_array { vk::ImageViewType::TYPE_2D_ARRAY } else { vk::ImageViewType::TYPE_2D })
             .format(desc.format)
             .subresource_range(image.full_range());
         // SAFETY: the image is bound to memory and the range lies within it.
         image.view = unsafe { device.raw.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+        if is_array {
+            for layer in 0..desc.layers {
+                let range = vk::ImageSubresourceRange { base_array_layer: layer, layer_count: 1, ..image.full_range() };
+                let info = vk::ImageViewCreateInfo::default()
+                    .image(raw)
+                    .view_type(vk::ImageViewType::TYPE_2D)
+                    .format(desc.format)
+                    .subresource_range(range);
+                // SAFETY: as above, one layer of the image.
+                let view = unsafe { device.raw.create_image_view(&info, None) }.vk("vkCreateImageView")?;
+                device.set_name(view, &format!("{name} layer {layer}"));
+                image.layer_views.push(view);
+            }
+        }
         device.set_name(raw, name);
         device.set_name(image.view, &format!("{name} view"));
         Ok(image)
@@ -136,7 +166,7 @@ impl Image {
             base_mip_level: 0,
             level_count: self.desc.mip_levels,
             base_array_layer: 0,
-            layer_count: 1,
+            layer_count: self.desc.layers.max(1),
         }
     }
 
@@ -149,6 +179,9 @@ impl Drop for Image {
     fn drop(&mut self) {
         // SAFETY: GPU work using the image has completed (frames wait on their fence).
         unsafe {
+            for v in self.layer_views.drain(..) {
+                self.device.raw.destroy_image_view(v, None);
+            }
             if self.view != vk::ImageView::null() {
                 self.device.raw.destroy_image_view(self.view, None);
             }

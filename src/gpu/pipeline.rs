@@ -28,15 +28,19 @@ pub enum DepthTest {
     Off,
     /// Reverse-Z: nearer is larger, cleared to 0.
     ReverseZ { write: bool },
+    /// Nearer is smaller, cleared to 1.
+    Conventional { write: bool },
 }
 
 #[derive(Debug, Clone)]
 pub struct GraphicsDesc<'a> {
     pub name: &'a str,
     pub vertex: &'a str,
-    pub fragment: &'a str,
+    /// `None` for depth-only pipelines.
+    pub fragment: Option<&'a str>,
     pub vertex_layout: VertexLayout,
-    pub color_format: vk::Format,
+    /// `None` for pipelines without a colour attachment.
+    pub color_format: Option<vk::Format>,
     pub depth_format: Option<vk::Format>,
     pub samples: u32,
     pub cull: CullMode,
@@ -45,6 +49,20 @@ pub struct GraphicsDesc<'a> {
     /// What the Rust side binds; checked against the shaders' reflected interface.
     pub bindings: &'a [Binding],
     pub push_constant_size: u32,
+    /// Specialization constants (constant_id, value), the same for every stage.
+    pub specialization: &'a [(u32, u32)],
+    /// Rasterizer depth bias (constant factor, slope factor), for shadow maps.
+    pub depth_bias: Option<(f32, f32)>,
+}
+
+impl GraphicsDesc<'_> {
+    /// The shader names joined for messages: `mesh.vert + color.frag`.
+    pub fn shader_names(&self) -> String {
+        match self.fragment {
+            Some(f) => format!("{} + {f}", self.vertex),
+            None => self.vertex.to_string(),
+        }
+    }
 }
 
 pub struct Pipeline {
@@ -56,8 +74,12 @@ pub struct Pipeline {
 
 impl Pipeline {
     pub fn graphics(device: &Arc<Device>, d: &GraphicsDesc<'_>) -> Result<Pipeline> {
-        let names = format!("{} + {}", d.vertex, d.fragment);
-        let iface = shader::merge(&[(d.vertex, shader::reflect(d.vertex)?), (d.fragment, shader::reflect(d.fragment)?)])?;
+        let names = d.shader_names();
+        let mut stages_iface = vec![(d.vertex, shader::reflect(d.vertex)?)];
+        if let Some(f) = d.fragment {
+            stages_iface.push((f, shader::reflect(f)?));
+        }
+        let iface = shader::merge(&stages_iface)?;
         shader::check(&names, &iface, d.bindings, d.push_constant_size)?;
         if d.push_constant_size > device.info.max_push_constants_size {
             return Err(Error::invalid(
@@ -87,11 +109,29 @@ impl Pipeline {
         device.set_name(layout, &format!("{} layout", d.name));
 
         let vs = ShaderModule::new(device, d.vertex)?;
-        let fs = ShaderModule::new(device, d.fragment)?;
-        let stages = [
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vs.raw).name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::FRAGMENT).module(fs.raw).name(c"main"),
-        ];
+        let fs = d.fragment.map(|f| ShaderModule::new(device, f)).transpose()?;
+        let entries: Vec<_> = d
+            .specialization
+            .iter()
+            .enumerate()
+            .map(|(i, (id, _))| vk::SpecializationMapEntry { constant_id: *id, offset: 4 * i as u32, size: 4 })
+            .collect();
+        let data: Vec<u8> = d.specialization.iter().flat_map(|(_, v)| v.to_ne_bytes()).collect();
+        let spec = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
+        let mut stages = vec![vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::VERTEX)
+            .module(vs.raw)
+            .name(c"main")
+            .specialization_info(&spec)];
+        if let Some(fs) = &fs {
+            stages.push(
+                vk::PipelineShaderStageCreateInfo::default()
+                    .stage(vk::ShaderStageFlags::FRAGMENT)
+                    .module(fs.raw)
+                    .name(c"main")
+                    .specialization_info(&spec),
+            );
+        }
         let vb = [vk::VertexInputBindingDescription { binding: 0, stride: d.vertex_layout.stride, input_rate: vk::VertexInputRate::VERTEX }];
         let attrs: Vec<_> = d
             .vertex_layout
@@ -105,11 +145,14 @@ impl Pipeline {
         }
         let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
         let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
-        let raster = vk::PipelineRasterizationStateCreateInfo::default()
+        let mut raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(d.cull.vk())
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);
+        if let Some((constant, slope)) = d.depth_bias {
+            raster = raster.depth_bias_enable(true).depth_bias_constant_factor(constant).depth_bias_slope_factor(slope);
+        }
         let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(samples);
         let depth = match d.depth {
             DepthTest::Off => vk::PipelineDepthStencilStateCreateInfo::default(),
@@ -117,6 +160,10 @@ impl Pipeline {
                 .depth_test_enable(true)
                 .depth_write_enable(write)
                 .depth_compare_op(vk::CompareOp::GREATER),
+            DepthTest::Conventional { write } => vk::PipelineDepthStencilStateCreateInfo::default()
+                .depth_test_enable(true)
+                .depth_write_enable(write)
+                .depth_compare_op(vk::CompareOp::LESS),
         };
         let blend_attachment = [if d.alpha_blend {
             vk::PipelineColorBlendAttachmentState::default()
@@ -131,10 +178,11 @@ impl Pipeline {
         } else {
             vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA)
         }];
-        let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachment);
+        let blend_attachments: &[_] = if d.color_format.is_some() { &blend_attachment } else { &[] };
+        let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-        let color_formats = [d.color_format];
+        let color_formats: Vec<vk::Format> = d.color_format.into_iter().collect();
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(&color_formats)
             .depth_attachment_format(d.depth_format.unwrap_or(vk::Format::UNDEFINED));

@@ -31,6 +31,8 @@ pub struct SamplerDesc {
     pub wrap: Wrap,
     /// 1 turns anisotropic filtering off; larger values are clamped to the device limit.
     pub anisotropy: f32,
+    /// Depth comparison for shadow maps (`sampler2DShadow`).
+    pub compare: Option<vk::CompareOp>,
 }
 
 impl SamplerDesc {
@@ -76,6 +78,8 @@ impl Sampler {
             .address_mode_w(map_wrap(desc.wrap))
             .anisotropy_enable(anisotropy > 1.0)
             .max_anisotropy(anisotropy)
+            .compare_enable(desc.compare.is_some())
+            .compare_op(desc.compare.unwrap_or(vk::CompareOp::ALWAYS))
             .max_lod(vk::LOD_CLAMP_NONE)
             .border_color(vk::BorderColor::FLOAT_TRANSPARENT_BLACK);
         // SAFETY: a valid create info on a live device.

@@ -17,11 +17,20 @@ pub struct TargetDesc {
     /// MSAA sample count: 1, or a count the device supports (lavapipe: 4).
     pub samples: u32,
     pub depth: bool,
+    /// Render this many times larger in each direction and filter down (1, 2, 4, 8).
+    pub supersampling: u32,
 }
 
 impl TargetDesc {
     pub fn new(width: u32, height: u32) -> Self {
-        TargetDesc { width, height, format: ColorFormat::Rgba8Srgb, samples: 1, depth: true }
+        TargetDesc { width, height, format: ColorFormat::Rgba8Srgb, samples: 1, depth: true, supersampling: 1 }
+    }
+    pub fn supersampling(self, supersampling: u32) -> Self {
+        TargetDesc { supersampling, ..self }
+    }
+    /// The size rendered at, before supersampling filters it down.
+    pub fn render_size(&self) -> (u32, u32) {
+        (self.width.saturating_mul(self.supersampling), self.height.saturating_mul(self.supersampling))
     }
     pub fn format(self, format: ColorFormat) -> Self {
         TargetDesc { format, ..self }
@@ -41,6 +50,8 @@ pub struct Target {
     /// The single-sampled image MSAA resolves into; absent without MSAA.
     resolve: Option<Image>,
     depth: Option<Image>,
+    /// Supersampling: each image half the size of the one before, the last at output size.
+    downsampled: Vec<Image>,
     pub(crate) readback: Readback,
 }
 
@@ -48,6 +59,11 @@ pub struct Target {
 pub fn check(ctx: &Context, desc: &TargetDesc) -> Result<()> {
     let info = ctx.info();
     check_extent(&ctx.device, desc.width, desc.height)?;
+    if ![1, 2, 4, 8].contains(&desc.supersampling) {
+        return Err(Error::invalid("supersampling", format!("{} is not 1, 2, 4 or 8", desc.supersampling)));
+    }
+    let (rw, rh) = desc.render_size();
+    check_extent(&ctx.device, rw, rh)?;
     if !info.msaa_counts.contains(&desc.samples) {
         return Err(Error::UnsupportedSamples {
             samples: desc.samples,
@@ -60,6 +76,10 @@ pub fn check(ctx: &Context, desc: &TargetDesc) -> Result<()> {
     if !features.contains(vk::FormatFeatureFlags::COLOR_ATTACHMENT) {
         return Err(Error::UnsupportedFormat { format: format!("{:?}", desc.format), feature: "colour attachment" });
     }
+    let blit = vk::FormatFeatureFlags::BLIT_SRC | vk::FormatFeatureFlags::BLIT_DST | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
+    if desc.supersampling > 1 && !features.contains(blit) {
+        return Err(Error::UnsupportedFormat { format: format!("{:?}", desc.format), feature: "linear blits (for supersampling)" });
+    }
     Ok(())
 }
 
@@ -67,7 +87,7 @@ impl Target {
     pub fn new(ctx: &Context, desc: TargetDesc) -> Result<Target> {
         check(ctx, &desc)?;
         let dev = &ctx.device;
-        let (w, h) = (desc.width, desc.height);
+        let (w, h) = desc.render_size();
         let msaa = desc.samples > 1;
         let color_desc = if msaa {
             ImageDesc::color(w, h, desc.format)
@@ -83,12 +103,19 @@ impl Target {
         } else {
             None
         };
-        let readback = Readback::new(dev, w, h, desc.format, "target readback")?;
-        Ok(Target { desc, color, resolve, depth, readback })
+        let mut downsampled = Vec::new();
+        let (mut dw, mut dh) = (w, h);
+        while dw > desc.width {
+            (dw, dh) = (dw / 2, dh / 2);
+            let usage = vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST;
+            downsampled.push(Image::new(dev, ImageDesc::color(dw, dh, desc.format).usage(usage), &format!("target {dw}x{dh}"))?);
+        }
+        let readback = Readback::new(dev, desc.width, desc.height, desc.format, "target readback")?;
+        Ok(Target { desc, color, resolve, depth, downsampled, readback })
     }
 
-    /// The single-sampled image that holds the final pixels.
-    fn output(&self) -> &Image {
+    /// The single-sampled image rendering ends in.
+    fn rendered(&self) -> &Image {
         self.resolve.as_ref().unwrap_or(&self.color)
     }
 
@@ -124,7 +151,7 @@ impl Target {
                 .store_op(vk::AttachmentStoreOp::DONT_CARE)
                 .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } })
         });
-        let extent = self.color.extent();
+        let extent = self.color.extent(); // the render size, before supersampling
         let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
         let mut info = vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&colors);
         if let Some(d) = depth.as_ref() {
@@ -150,13 +177,37 @@ impl Target {
     pub(crate) fn end(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
         // SAFETY: matches `begin`.
         unsafe { dev.cmd_end_rendering(cmd) };
-        let out = self.output();
-        barrier::record(
-            dev,
-            cmd,
-            &[barrier::image_transition(out.raw, out.full_range(), ImageState::ColorAttachment, ImageState::TransferSrc)],
-            &[],
-        );
-        self.readback.record_copy(dev, cmd, out);
+        let mut src = self.rendered();
+        let to_src = |img: &Image, from| barrier::image_transition(img.raw, img.full_range(), from, ImageState::TransferSrc);
+        barrier::record(dev, cmd, &[to_src(src, ImageState::ColorAttachment)], &[]);
+        // Each halving with a linear filter samples exactly between four source pixels: a
+        // 2x2 box filter, so a chain of them is the full box filter of the factor.
+        for dst in &self.downsampled {
+            barrier::record(dev, cmd, &[barrier::image_transition(dst.raw, dst.full_range(), ImageState::Undefined, ImageState::TransferDst)], &[]);
+            let layers = vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level: 0, base_array_layer: 0, layer_count: 1 };
+            let corner = |img: &Image| vk::Offset3D { x: img.desc.width as i32, y: img.desc.height as i32, z: 1 };
+            let region = vk::ImageBlit {
+                src_subresource: layers,
+                src_offsets: [vk::Offset3D::default(), corner(src)],
+                dst_subresource: layers,
+                dst_offsets: [vk::Offset3D::default(), corner(dst)],
+            };
+            // SAFETY: src is TRANSFER_SRC, dst TRANSFER_DST; the format supports linear blits
+            // (checked when the target was made).
+            unsafe {
+                dev.cmd_blit_image(
+                    cmd,
+                    src.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    dst.raw,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &[region],
+                    vk::Filter::LINEAR,
+                )
+            };
+            barrier::record(dev, cmd, &[to_src(dst, ImageState::TransferDst)], &[]);
+            src = dst;
+        }
+        self.readback.record_copy(dev, cmd, src);
     }
 }

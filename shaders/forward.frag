@@ -1,0 +1,67 @@
+#version 460
+// variants: shadows=SHADOWS
+// Per-fragment lighting for every lit model but Gouraud; the model is a specialization
+// constant, so each pipeline holds only the code of its own model.
+#include "scene.glsl"
+#include "lights.glsl"
+
+layout(constant_id = 0) const uint MODEL = MODEL_BLINN_PHONG;
+
+#ifdef SHADOWS
+layout(set = 0, binding = 4) uniform sampler2DArrayShadow u_shadow_maps;
+layout(std430, set = 0, binding = 5) readonly buffer Shadows { mat4 items[]; } b_shadows;
+
+// 3x3 percentage-closer filtering; each tap is itself a 2x2 bilinear compare.
+float shadow_factor(int layer, vec3 p) {
+    vec4 s = b_shadows.items[layer] * vec4(p, 1.0);
+    vec3 ndc = s.xyz / s.w;
+    vec2 uv = ndc.xy * 0.5 + 0.5;
+    if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || ndc.z < 0.0 || ndc.z > 1.0) {
+        return 1.0;
+    }
+    vec2 texel = 1.0 / vec2(textureSize(u_shadow_maps, 0).xy);
+    float lit = 0.0;
+    for (int y = -1; y <= 1; ++y) {
+        for (int x = -1; x <= 1; ++x) {
+            lit += texture(u_shadow_maps, vec4(uv + vec2(x, y) * texel, float(layer), ndc.z));
+        }
+    }
+    return lit / 9.0;
+}
+#endif
+
+layout(location = 0) in vec3 v_position;
+layout(location = 1) in vec3 v_normal;
+layout(location = 2) in vec3 v_tangent;
+layout(location = 3) in vec2 v_uv;
+layout(location = 4) flat in uint v_material;
+layout(location = 0) out vec4 o_color;
+
+void main() {
+    Material m = b_materials.items[v_material];
+    vec3 v = normalize(-v_position);
+    vec3 n;
+    if (MODEL == MODEL_FLAT) {
+        // The face's own normal, from how position changes across the screen.
+        n = normalize(cross(dFdx(v_position), dFdy(v_position)));
+        n = dot(n, v) < 0.0 ? -n : n;
+    } else {
+        n = normalize(v_normal);
+        n = gl_FrontFacing ? n : -n;
+    }
+    vec3 t = normalize(v_tangent - n * dot(n, v_tangent));
+    vec3 color = ambient_and_emissive(m);
+    for (uint i = 0u; i < u_frame.counts.x; ++i) {
+        Light light = b_lights.items[i];
+        vec3 l, radiance;
+        light_at(light, v_position, n, l, radiance);
+#ifdef SHADOWS
+        int layer = int(light.direction_shadow.w);
+        if (layer >= 0) {
+            radiance *= shadow_factor(layer, v_position);
+        }
+#endif
+        color += radiance * brdf_times_cos(MODEL, m, n, t, v, l);
+    }
+    o_color = vec4(color, m.diffuse_opacity.a);
+}

@@ -1,0 +1,47 @@
+#version 460
+// variants: gouraud=GOURAUD
+// Meshes with per-instance transforms. The GOURAUD variant lights each vertex (the Phong
+// model) and passes the colour on; the others pass what the fragment shader needs.
+#include "scene.glsl"
+#ifdef GOURAUD
+#include "lights.glsl"
+#endif
+
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec2 a_uv;
+
+layout(location = 0) out vec3 v_position;
+layout(location = 1) out vec3 v_normal;
+layout(location = 2) out vec3 v_tangent;
+layout(location = 3) out vec2 v_uv;
+layout(location = 4) flat out uint v_material;
+#ifdef GOURAUD
+layout(location = 5) out vec4 v_color;
+#endif
+
+void main() {
+    Instance inst = b_instances.items[gl_InstanceIndex];
+    vec4 world = inst.model * vec4(a_position, 1.0);
+    gl_Position = u_frame.view_proj * world;
+    v_position = world.xyz;
+    v_normal = normalize(mat3(inst.normal) * a_normal);
+    // Ward's anisotropy runs along the direction around the object's y axis.
+    vec3 around = cross(vec3(0.0, 1.0, 0.0), a_normal);
+    around = dot(around, around) > 1e-12 ? around : vec3(1.0, 0.0, 0.0);
+    v_tangent = normalize(mat3(inst.model) * around);
+    v_uv = a_uv;
+    v_material = inst.info.x;
+#ifdef GOURAUD
+    Material m = b_materials.items[inst.info.x];
+    vec3 n = v_normal;
+    vec3 v = normalize(-world.xyz);
+    vec3 color = ambient_and_emissive(m);
+    for (uint i = 0u; i < u_frame.counts.x; ++i) {
+        vec3 l, radiance;
+        light_at(b_lights.items[i], world.xyz, n, l, radiance);
+        color += radiance * brdf_times_cos(MODEL_GOURAUD, m, n, v_tangent, v, l);
+    }
+    v_color = vec4(color, m.diffuse_opacity.a);
+#endif
+}

@@ -1,0 +1,115 @@
+// The light buffer (set 0, binding 3) and the shading models. Needs scene.glsl.
+
+struct Light {
+    vec4 position_kind;    // xyz camera-relative position, w kind
+    vec4 direction_shadow; // xyz unit direction the light travels, w shadow layer or -1
+    vec4 color;            // rgb colour * intensity
+    vec4 attenuation;      // a, b, c of 1 / (a + b d + c d^2); w: spot exponent P
+    vec4 cone;             // x cos(inner), y cos(outer)
+};
+layout(std430, set = 0, binding = 3) readonly buffer Lights { Light items[]; } b_lights;
+
+const uint MODEL_UNLIT = 0u;
+const uint MODEL_FLAT = 1u;
+const uint MODEL_GOURAUD = 2u;
+const uint MODEL_PHONG = 3u;
+const uint MODEL_BLINN_PHONG = 4u;
+const uint MODEL_LAMBERT = 5u;
+const uint MODEL_WARD = 6u;
+const uint MODEL_WRAP = 7u;
+const uint MODEL_PBR = 8u;
+const float PI = 3.14159265358979;
+
+// The direction to the light and the radiance arriving from it at p (no shadow).
+void light_at(Light light, vec3 p, vec3 fallback_dir, out vec3 l, out vec3 radiance) {
+    uint kind = uint(light.position_kind.w);
+    radiance = light.color.rgb;
+    if (kind == LIGHT_DIRECTIONAL) {
+        l = -light.direction_shadow.xyz;
+        return;
+    }
+    vec3 to_light = light.position_kind.xyz - p;
+    float d = length(to_light);
+    // A light at the shaded point: any direction is as good; avoid 0/0.
+    l = d > 1e-12 ? to_light / d : fallback_dir;
+    vec3 abc = light.attenuation.xyz;
+    radiance /= max(abc.x + abc.y * d + abc.z * d * d, 1e-6);
+    if (kind == LIGHT_SPOT) {
+        float cos_angle = dot(-l, light.direction_shadow.xyz);
+        float falloff = pow(max(cos_angle, 0.0), light.attenuation.w);
+        radiance *= falloff * smoothstep(light.cone.y, light.cone.x, cos_angle);
+    }
+}
+
+vec3 fresnel_schlick(vec3 f0, float cos_theta) {
+    return f0 + (1.0 - f0) * pow(clamp(1.0 - cos_theta, 0.0, 1.0), 5.0);
+}
+
+// pow that is defined at 0^0 (= 1 for shininess 0) and never NaN for huge exponents.
+float safe_pow(float x, float e) {
+    return pow(max(x, 1e-30), e);
+}
+
+// Light reflected towards v by one light, for every model but unlit.
+// n, v, l unit; t unit tangent (Ward); radiance arriving.
+vec3 brdf_times_cos(uint model, Material m, vec3 n, vec3 t, vec3 v, vec3 l) {
+    vec3 kd = m.diffuse_opacity.rgb;
+    vec3 ks = m.specular_shininess.rgb;
+    float shininess = m.specular_shininess.w;
+    bool fresnel = m.params.w > 0.5;
+    float nl = dot(n, l);
+    if (model == MODEL_WRAP) {
+        float w = m.params.x;
+        return kd * max((nl + w) / (1.0 + w), 0.0);
+    }
+    if (nl <= 0.0) {
+        return vec3(0.0);
+    }
+    vec3 h = normalize(l + v);
+    if (model == MODEL_LAMBERT) {
+        return kd * nl;
+    }
+    if (model == MODEL_PBR) {
+        float metallic = m.ambient_metallic.w;
+        float rough = clamp(m.emissive_roughness.w, 0.02, 1.0);
+        float a2 = rough * rough * rough * rough;
+        float nv = max(dot(n, v), 1e-4);
+        float nh = max(dot(n, h), 0.0);
+        vec3 f0 = mix(vec3(0.04), kd, metallic);
+        vec3 f = fresnel_schlick(f0, max(dot(h, v), 0.0));
+        float dd = nh * nh * (a2 - 1.0) + 1.0;
+        float d = a2 / (PI * dd * dd);
+        float k = (rough + 1.0) * (rough + 1.0) / 8.0;
+        float g = (nl / (nl * (1.0 - k) + k)) * (nv / (nv * (1.0 - k) + k));
+        vec3 spec = d * g * f / (4.0 * nl * nv);
+        vec3 diffuse = (1.0 - f) * (1.0 - metallic) * kd / PI;
+        // Scaled by pi so that a white Lambertian surface matches the lambert model.
+        return PI * (diffuse + spec) * nl;
+    }
+    vec3 spec;
+    if (model == MODEL_PHONG || model == MODEL_GOURAUD) {
+        vec3 r = reflect(-l, n);
+        spec = ks * safe_pow(dot(r, v), shininess);
+    } else if (model == MODEL_WARD) {
+        float ax = max(m.params.y, 1e-3);
+        float ay = max(m.params.z, 1e-3);
+        vec3 b = cross(n, t);
+        float nv = max(dot(n, v), 1e-4);
+        float nh = max(dot(n, h), 1e-4);
+        float ht = dot(h, t) / ax;
+        float hb = dot(h, b) / ay;
+        float e = -(ht * ht + hb * hb) / (nh * nh);
+        spec = ks * exp(e) / (4.0 * PI * ax * ay * sqrt(nl * nv));
+    } else {
+        // Blinn-Phong, and flat (Blinn-Phong with the face normal).
+        spec = ks * safe_pow(dot(n, h), shininess);
+    }
+    if (fresnel) {
+        spec *= fresnel_schlick(ks, max(dot(h, v), 0.0)) / max(max(ks.r, max(ks.g, ks.b)), 1e-4);
+    }
+    return kd * nl + spec * nl;
+}
+
+vec3 ambient_and_emissive(Material m) {
+    return m.ambient_metallic.rgb * u_frame.ambient.rgb + m.emissive_roughness.rgb;
+}

@@ -1,0 +1,30 @@
+// Scene bindings, set 0. Mirrored by src/render/gpu_types.rs (std140 / std430; the Rust
+// side asserts its sizes). Positions are camera-relative world space: the eye is the origin.
+
+const uint LIGHT_DIRECTIONAL = 1u;
+const uint LIGHT_POINT = 2u;
+const uint LIGHT_SPOT = 3u;
+
+layout(set = 0, binding = 0) uniform Frame {
+    mat4 view;        // rotation only
+    mat4 proj;
+    mat4 view_proj;
+    vec4 ambient;     // sum of ambient lights, linear RGB
+    uvec4 counts;     // x: lights in the light buffer
+} u_frame;
+
+struct Instance {
+    mat4 model;       // object to camera-relative world
+    mat4 normal;      // inverse transpose of model's 3x3, in a mat4 for alignment
+    uvec4 info;       // x: material index
+};
+layout(std430, set = 0, binding = 1) readonly buffer Instances { Instance items[]; } b_instances;
+
+struct Material {
+    vec4 diffuse_opacity;
+    vec4 specular_shininess;
+    vec4 ambient_metallic;
+    vec4 emissive_roughness;
+    vec4 params;      // x: wrap, y: alpha_x, z: alpha_y, w: fresnel (0 or 1)
+};
+layout(std430, set = 0, binding = 2) readonly buffer Materials { Material items[]; } b_materials;

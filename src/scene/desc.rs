@@ -1,0 +1,383 @@
+//! What the user writes: the scene description as plain serde values. The file formats
+//! (TOML, JSON) are serde over these types, so a program can build them directly.
+//! Nothing here is checked beyond types; `validate` turns a `SceneDesc` into a `Scene`.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneDesc {
+    #[serde(default)]
+    pub output: OutputDesc,
+    #[serde(default)]
+    pub camera: CameraDesc,
+    /// By name; objects refer to them.
+    #[serde(default)]
+    pub materials: BTreeMap<String, MaterialDesc>,
+    #[serde(default)]
+    pub lights: Vec<LightDesc>,
+    #[serde(default)]
+    pub objects: Vec<ObjectDesc>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutputFormat {
+    /// 8-bit RGBA, sRGB-encoded.
+    #[default]
+    Srgb8,
+    /// Linear 32-bit float RGBA (write .exr or .hdr).
+    Hdr,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Tonemap {
+    /// Clamp to [0, 1].
+    #[default]
+    None,
+    /// c / (1 + c)
+    Reinhard,
+    /// Narkowicz's fit of the ACES filmic curve.
+    Aces,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Encoding {
+    /// The exact sRGB transfer function (by the framebuffer format when possible).
+    #[default]
+    Srgb,
+    /// A pure power law, c^(1/2.2).
+    Gamma22,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputDesc {
+    pub width: u32,
+    pub height: u32,
+    /// MSAA samples: 1 or a count the device offers (lavapipe: 4).
+    pub msaa: u32,
+    /// Render this many times larger in each direction and filter down: 1, 2, 4 or 8.
+    pub supersampling: u32,
+    /// Linear RGB or RGBA.
+    pub background: Vec<f32>,
+    pub format: OutputFormat,
+    /// For 8-bit output: how linear values above 1 are brought into range.
+    pub tonemap: Tonemap,
+    /// Linear scale applied before tone mapping.
+    pub exposure: f32,
+    pub encoding: Encoding,
+}
+
+impl Default for OutputDesc {
+    fn default() -> Self {
+        OutputDesc {
+            width: 800,
+            height: 600,
+            msaa: 1,
+            supersampling: 1,
+            background: vec![0.0, 0.0, 0.0, 1.0],
+            format: OutputFormat::Srgb8,
+            tonemap: Tonemap::None,
+            exposure: 1.0,
+            encoding: Encoding::Srgb,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Projection {
+    #[default]
+    Perspective,
+    Orthographic,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DepthMapping {
+    /// near -> 1, far -> 0: float32 precision spread evenly in relative terms.
+    #[default]
+    ReverseZ,
+    /// near -> 0, far -> 1: kept to show why reverse-Z is the default.
+    Conventional,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraDesc {
+    pub projection: Projection,
+    pub eye: [f64; 3],
+    pub target: [f64; 3],
+    pub up: [f64; 3],
+    /// A camera-to-world matrix (rows), instead of eye/target/up.
+    pub transform: Option<[[f64; 4]; 4]>,
+    /// Perspective: vertical field of view in degrees, in (0, 180).
+    pub fov_y: f64,
+    pub near: f64,
+    /// Perspective: absent means an infinite far plane. Orthographic: required.
+    pub far: Option<f64>,
+    /// Orthographic: the height of the view volume in world units.
+    pub height: Option<f64>,
+    pub depth: DepthMapping,
+}
+
+impl Default for CameraDesc {
+    fn default() -> Self {
+        CameraDesc {
+            projection: Projection::Perspective,
+            eye: [0.0, 0.0, 5.0],
+            target: [0.0, 0.0, 0.0],
+            up: [0.0, 1.0, 0.0],
+            transform: None,
+            fov_y: 45.0,
+            near: 0.1,
+            far: None,
+            height: None,
+            depth: DepthMapping::ReverseZ,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShadingModel {
+    /// The diffuse colour, no lighting.
+    Unlit,
+    /// Blinn-Phong with the face normal: one normal per triangle.
+    Flat,
+    /// The Phong model evaluated per vertex, colours interpolated.
+    Gouraud,
+    /// Per fragment, specular from the reflection vector: (R.V)^n.
+    Phong,
+    /// Per fragment, specular from the halfway vector: (N.H)^n.
+    #[default]
+    BlinnPhong,
+    /// Diffuse only: kd max(0, N.L).
+    Lambert,
+    /// Ward's anisotropic specular, alpha_x and alpha_y along the surface tangent.
+    Ward,
+    /// Wrapped diffuse: max(0, (N.L + w) / (1 + w)).
+    Wrap,
+    /// Metallic-roughness, GGX / Cook-Torrance.
+    Pbr,
+}
+
+impl ShadingModel {
+    pub const ALL: [ShadingModel; 9] = [
+        ShadingModel::Unlit,
+        ShadingModel::Flat,
+        ShadingModel::Gouraud,
+        ShadingModel::Phong,
+        ShadingModel::BlinnPhong,
+        ShadingModel::Lambert,
+        ShadingModel::Ward,
+        ShadingModel::Wrap,
+        ShadingModel::Pbr,
+    ];
+    /// The value of the `MODEL` specialization constant in the shaders.
+    pub fn id(self) -> u32 {
+        self as u32
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            ShadingModel::Unlit => "unlit",
+            ShadingModel::Flat => "flat",
+            ShadingModel::Gouraud => "gouraud",
+            ShadingModel::Phong => "phong",
+            ShadingModel::BlinnPhong => "blinn_phong",
+            ShadingModel::Lambert => "lambert",
+            ShadingModel::Ward => "ward",
+            ShadingModel::Wrap => "wrap",
+            ShadingModel::Pbr => "pbr",
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MaterialDesc {
+    pub model: ShadingModel,
+    /// Linear RGB colours. `ambient` is the reflectance for ambient light; absent, it is
+    /// the diffuse colour.
+    pub ambient: Option<[f32; 3]>,
+    pub diffuse: [f32; 3],
+    pub specular: [f32; 3],
+    /// Phong / Blinn-Phong exponent, >= 0.
+    pub shininess: f32,
+    /// PBR roughness in [0, 1]; `gloss = 1 - roughness` is accepted instead.
+    pub roughness: Option<f32>,
+    pub gloss: Option<f32>,
+    pub metallic: f32,
+    pub emissive: [f32; 3],
+    /// 1 is opaque; less is drawn blended, after opaque objects, back to front.
+    pub opacity: f32,
+    pub double_sided: bool,
+    /// Weight the specular term by Fresnel-Schlick (Phong, Blinn-Phong, Ward, Gouraud, flat).
+    pub fresnel: bool,
+    /// Wrap model: the wrap parameter w in [0, 1].
+    pub wrap: f32,
+    /// Ward model: roughness along the tangent and the bitangent.
+    pub alpha_x: f32,
+    pub alpha_y: f32,
+}
+
+impl Default for MaterialDesc {
+    fn default() -> Self {
+        MaterialDesc {
+            model: ShadingModel::BlinnPhong,
+            ambient: None,
+            diffuse: [0.8, 0.8, 0.8],
+            specular: [0.5, 0.5, 0.5],
+            shininess: 32.0,
+            roughness: None,
+            gloss: None,
+            metallic: 0.0,
+            emissive: [0.0, 0.0, 0.0],
+            opacity: 1.0,
+            double_sided: false,
+            fresnel: false,
+            wrap: 0.5,
+            alpha_x: 0.2,
+            alpha_y: 0.2,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LightKind {
+    Ambient,
+    #[default]
+    Directional,
+    Point,
+    Spot,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LightDesc {
+    pub kind: LightKind,
+    pub color: [f32; 3],
+    pub intensity: f32,
+    /// Point and spot lights.
+    pub position: [f64; 3],
+    /// Directional and spot lights: the direction the light travels.
+    pub direction: [f64; 3],
+    /// Point and spot: 1 / (a + b d + c d^2).
+    pub attenuation: [f32; 3],
+    /// Spot: full intensity inside the inner cone, none outside the outer (degrees).
+    pub inner_angle: f32,
+    pub outer_angle: f32,
+    /// Spot: the exponent P of the falloff max(-R.L, 0)^P.
+    pub exponent: f32,
+    /// Directional and spot lights: render a shadow map for this light.
+    pub shadow: bool,
+    pub shadow_resolution: u32,
+}
+
+impl Default for LightDesc {
+    fn default() -> Self {
+        LightDesc {
+            kind: LightKind::Directional,
+            color: [1.0, 1.0, 1.0],
+            intensity: 1.0,
+            position: [0.0, 0.0, 0.0],
+            direction: [0.0, -1.0, 0.0],
+            attenuation: [1.0, 0.0, 0.0],
+            inner_angle: 20.0,
+            outer_angle: 30.0,
+            exponent: 1.0,
+            shadow: false,
+            shadow_resolution: 2048,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Primitive {
+    Plane,
+    Cube,
+    Sphere,
+    Cylinder,
+    Cone,
+    Torus,
+}
+
+/// Exactly one of `obj` and `primitive`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MeshDesc {
+    /// An OBJ file; relative paths resolve against the scene file's folder.
+    pub obj: Option<PathBuf>,
+    pub primitive: Option<Primitive>,
+    /// Around the axis (sphere, cylinder, cone, torus).
+    pub segments: u32,
+    /// Along the axis (sphere latitude bands, torus tube).
+    pub rings: u32,
+    /// Torus tube radius (the ring radius is 1).
+    pub minor_radius: f32,
+}
+
+impl Default for MeshDesc {
+    fn default() -> Self {
+        MeshDesc { obj: None, primitive: None, segments: 32, rings: 16, minor_radius: 0.25 }
+    }
+}
+
+/// Exactly one of `euler`, `axis` + `angle`, `quaternion`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotationDesc {
+    /// Degrees about x, then y, then z (R = Rz Ry Rx).
+    pub euler: Option<[f64; 3]>,
+    pub axis: Option<[f64; 3]>,
+    /// Degrees, with `axis`.
+    pub angle: Option<f64>,
+    /// [x, y, z, w]; normalized on load.
+    pub quaternion: Option<[f64; 4]>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ScaleDesc {
+    Uniform(f64),
+    PerAxis([f64; 3]),
+}
+
+impl Default for ScaleDesc {
+    fn default() -> Self {
+        ScaleDesc::Uniform(1.0)
+    }
+}
+
+/// translate * rotate * scale, or a full matrix (rows) instead.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TransformDesc {
+    pub translate: [f64; 3],
+    pub rotate: Option<RotationDesc>,
+    pub scale: ScaleDesc,
+    pub matrix: Option<[[f64; 4]; 4]>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectDesc {
+    #[serde(default)]
+    pub name: Option<String>,
+    pub mesh: MeshDesc,
+    pub material: String,
+    #[serde(default)]
+    pub transform: TransformDesc,
+    /// Instancing: when given, the mesh is drawn once per transform here, each applied
+    /// after `transform`.
+    #[serde(default)]
+    pub instances: Vec<TransformDesc>,
+}

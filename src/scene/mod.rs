@@ -1,0 +1,16 @@
+//! The scene model: what the user wrote (`desc`, serde), checked and loaded (`Scene`).
+//! Data goes one way: file -> SceneDesc -> Scene -> (render) GPU scene.
+
+pub mod camera;
+pub mod desc;
+pub mod load;
+pub mod mesh;
+pub mod obj;
+pub mod primitives;
+pub mod transform;
+mod validate;
+
+pub use camera::Camera;
+pub use desc::*;
+pub use mesh::{Bounds, Mesh};
+pub use validate::{Light, Material, Object, Scene};

@@ -1,0 +1,314 @@
+//! SceneDesc -> Scene: every value checked, meshes loaded once each, errors naming the
+//! file and the key (`objects[3].material: no material named "rd"`).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use glam::{DMat4, DVec3};
+
+use super::camera::Camera;
+use super::desc::*;
+use super::mesh::{Bounds, Mesh};
+use super::{load, obj, primitives, transform};
+use crate::error::{Error, Result};
+
+/// A material with its parameters resolved (roughness from gloss, ambient from diffuse).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Material {
+    pub name: String,
+    pub desc: MaterialDesc,
+    pub ambient: [f32; 3],
+    pub roughness: f32,
+}
+
+impl Material {
+    pub fn transparent(&self) -> bool {
+        self.desc.opacity < 1.0
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Light {
+    pub kind: LightKind,
+    /// Colour times intensity, linear.
+    pub radiance: [f32; 3],
+    pub position: DVec3,
+    /// Unit direction the light travels.
+    pub direction: DVec3,
+    pub attenuation: [f32; 3],
+    pub cos_inner: f32,
+    pub cos_outer: f32,
+    pub outer_angle_degrees: f32,
+    pub exponent: f32,
+    pub shadow: bool,
+    pub shadow_resolution: u32,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Object {
+    pub name: String,
+    pub mesh: usize,
+    pub material: usize,
+    /// Object to world, in f64; one per instance.
+    pub transforms: Vec<DMat4>,
+}
+
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// The file the scene came from, or "scene" when built in code; used in errors.
+    pub source: String,
+    pub output: OutputDesc,
+    pub camera: Camera,
+    pub materials: Vec<Material>,
+    pub lights: Vec<Light>,
+    pub meshes: Vec<Mesh>,
+    pub bounds: Vec<Bounds>,
+    pub objects: Vec<Object>,
+    /// Time spent reading files and building meshes.
+    pub load_time: Duration,
+}
+
+struct Ctx<'a> {
+    file: &'a str,
+}
+
+impl Ctx<'_> {
+    fn err(&self, key: impl Into<String>, problem: impl Into<String>) -> Error {
+        Error::Scene { file: self.file.into(), key: key.into(), problem: problem.into() }
+    }
+}
+
+fn finite3(v: [f32; 3]) -> bool {
+    v.iter().all(|c| c.is_finite())
+}
+
+fn color(c: &Ctx, key: String, v: [f32; 3]) -> Result<[f32; 3]> {
+    if !finite3(v) || v.iter().any(|c| *c < 0.0) {
+        return Err(c.err(key, format!("{v:?} must be finite and non-negative")));
+    }
+    Ok(v)
+}
+
+impl Scene {
+    /// Reads and checks a scene file; relative mesh paths resolve against its folder.
+    pub fn load(path: &Path) -> Result<Scene> {
+        let start = Instant::now();
+        let desc = load::read_scene_file(path)?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let mut scene = Scene::from_desc(&desc, &base, &path.display().to_string())?;
+        scene.load_time = start.elapsed();
+        Ok(scene)
+    }
+
+    /// Checks a description built in code (or read elsewhere). `base` is the folder that
+    /// relative mesh paths resolve against; `source` names the scene in errors.
+    pub fn from_desc(desc: &SceneDesc, base: &Path, source: &str) -> Result<Scene> {
+        let start = Instant::now();
+        let c = Ctx { file: source };
+        let output = check_output(&c, &desc.output)?;
+        let camera = Camera::from_desc(&desc.camera).map_err(|(k, p)| c.err(k, p))?;
+
+        let mut materials = Vec::new();
+        let mut material_index = HashMap::new();
+        for (name, m) in &desc.materials {
+            material_index.insert(name.clone(), materials.len());
+            materials.push(check_material(&c, name, m)?);
+        }
+        let lights = desc.lights.iter().enumerate().map(|(i, l)| check_light(&c, i, l)).collect::<Result<Vec<_>>>()?;
+
+        let mut meshes = Vec::new();
+        let mut mesh_index: HashMap<String, usize> = HashMap::new();
+        let mut objects = Vec::new();
+        for (i, o) in desc.objects.iter().enumerate() {
+            let key = |k: &str| format!("objects[{i}].{k}");
+            let material = *material_index.get(&o.material).ok_or_else(|| {
+                let known: Vec<_> = desc.materials.keys().map(String::as_str).collect();
+                c.err(key("material"), format!("no material named {:?} (materials: {})", o.material, known.join(", ")))
+            })?;
+            let (cache_key, mesh) = mesh_source(&c, &key("mesh"), &o.mesh, base)?;
+            let mesh = match mesh_index.get(&cache_key) {
+                Some(&m) => m,
+                None => {
+                    let mut m = mesh()?;
+                    m.ensure_normals();
+                    meshes.push(m);
+                    mesh_index.insert(cache_key, meshes.len() - 1);
+                    meshes.len() - 1
+                }
+            };
+            let base_m = transform::matrix(&o.transform).map_err(|p| c.err(key("transform"), p))?;
+            let transforms = if o.instances.is_empty() {
+                vec![base_m]
+            } else {
+                o.instances
+                    .iter()
+                    .enumerate()
+                    .map(|(j, t)| transform::matrix(t).map(|m| base_m * m).map_err(|p| c.err(format!("objects[{i}].instances[{j}]"), p)))
+                    .collect::<Result<Vec<_>>>()?
+            };
+            for (j, t) in transforms.iter().enumerate() {
+                if transform::normal_matrix(t).is_none() {
+                    let k = if o.instances.is_empty() { key("transform") } else { format!("objects[{i}].instances[{j}]") };
+                    return Err(c.err(k, "the transform is singular (a zero scale?): normals are undefined"));
+                }
+            }
+            let name = o.name.clone().unwrap_or_else(|| format!("objects[{i}]"));
+            objects.push(Object { name, mesh, material, transforms });
+        }
+        let bounds = meshes.iter().map(Mesh::bounds).collect();
+        Ok(Scene {
+            source: source.into(),
+            output,
+            camera,
+            materials,
+            lights,
+            meshes,
+            bounds,
+            objects,
+            load_time: start.elapsed(),
+        })
+    }
+
+    /// Replaces the camera (for rendering the same scene from elsewhere).
+    pub fn set_camera(&mut self, desc: &CameraDesc) -> Result<()> {
+        let c = Ctx { file: &self.source };
+        self.camera = Camera::from_desc(desc).map_err(|(k, p)| c.err(k, p))?;
+        Ok(())
+    }
+
+    /// Replaces light `index`; whether it casts a shadow cannot change after loading.
+    pub fn set_light(&mut self, index: usize, desc: &LightDesc) -> Result<()> {
+        let c = Ctx { file: &self.source };
+        let old = self.lights.get(index).ok_or_else(|| c.err(format!("lights[{index}]"), "no such light"))?;
+        let new = check_light(&c, index, desc)?;
+        if new.shadow != old.shadow || new.kind != old.kind {
+            return Err(c.err(format!("lights[{index}]"), "a light's kind and shadow flag are fixed when the scene is loaded"));
+        }
+        self.lights[index] = new;
+        Ok(())
+    }
+
+    pub fn instance_count(&self) -> usize {
+        self.objects.iter().map(|o| o.transforms.len()).sum()
+    }
+}
+
+fn check_output(c: &Ctx, o: &OutputDesc) -> Result<OutputDesc> {
+    if o.width == 0 || o.height == 0 {
+        return Err(c.err("output", format!("width and height must be at least 1, not {}x{}", o.width, o.height)));
+    }
+    if ![1, 2, 4, 8].contains(&o.supersampling) {
+        return Err(c.err("output.supersampling", format!("{} is not 1, 2, 4 or 8", o.supersampling)));
+    }
+    if !(o.background.len() == 3 || o.background.len() == 4) || !o.background.iter().all(|v| v.is_finite()) {
+        return Err(c.err("output.background", "give 3 or 4 finite numbers (linear RGB or RGBA)"));
+    }
+    if !(o.exposure > 0.0 && o.exposure.is_finite()) {
+        return Err(c.err("output.exposure", format!("{} must be positive and finite", o.exposure)));
+    }
+    Ok(o.clone())
+}
+
+fn check_material(c: &Ctx, name: &str, m: &MaterialDesc) -> Result<Material> {
+    let key = |k: &str| format!("materials.{name}.{k}");
+    let diffuse = color(c, key("diffuse"), m.diffuse)?;
+    color(c, key("specular"), m.specular)?;
+    color(c, key("emissive"), m.emissive)?;
+    let ambient = match m.ambient {
+        Some(a) => color(c, key("ambient"), a)?,
+        None => diffuse,
+    };
+    if !(m.shininess >= 0.0 && m.shininess.is_finite()) {
+        return Err(c.err(key("shininess"), format!("{} must be finite and >= 0", m.shininess)));
+    }
+    let roughness = match (m.roughness, m.gloss) {
+        (Some(_), Some(_)) => return Err(c.err(key("gloss"), "give roughness or gloss (= 1 - roughness), not both")),
+        (Some(r), None) => r,
+        (None, Some(g)) => 1.0 - g,
+        (None, None) => 0.5,
+    };
+    let unit = [("roughness", roughness), ("metallic", m.metallic), ("opacity", m.opacity), ("wrap", m.wrap)];
+    for (k, v) in unit {
+        if !(0.0..=1.0).contains(&v) {
+            return Err(c.err(key(k), format!("{v} is not in [0, 1]")));
+        }
+    }
+    for (k, v) in [("alpha_x", m.alpha_x), ("alpha_y", m.alpha_y)] {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(c.err(key(k), format!("{v} must be positive and finite")));
+        }
+    }
+    Ok(Material { name: name.into(), desc: m.clone(), ambient, roughness })
+}
+
+fn check_light(c: &Ctx, i: usize, l: &LightDesc) -> Result<Light> {
+    let key = |k: &str| format!("lights[{i}].{k}");
+    color(c, key("color"), l.color)?;
+    if !(l.intensity >= 0.0 && l.intensity.is_finite()) {
+        return Err(c.err(key("intensity"), format!("{} must be finite and >= 0", l.intensity)));
+    }
+    let position = DVec3::from(l.position);
+    if !position.is_finite() {
+        return Err(c.err(key("position"), "has a NaN or infinite component"));
+    }
+    let dir = DVec3::from(l.direction);
+    let needs_dir = matches!(l.kind, LightKind::Directional | LightKind::Spot);
+    if needs_dir && !(dir.length() > 0.0 && dir.is_finite()) {
+        return Err(c.err(key("direction"), "must be finite and non-zero"));
+    }
+    if !finite3(l.attenuation) || l.attenuation.iter().any(|v| *v < 0.0) || l.attenuation.iter().sum::<f32>() <= 0.0 {
+        return Err(c.err(key("attenuation"), format!("{:?}: a, b, c must be >= 0 and not all 0", l.attenuation)));
+    }
+    if l.kind == LightKind::Spot && !(l.inner_angle >= 0.0 && l.inner_angle <= l.outer_angle && l.outer_angle > 0.0 && l.outer_angle < 89.0) {
+        return Err(c.err(key("outer_angle"), format!("spot cone angles need 0 <= inner ({}) <= outer ({}) < 89 degrees", l.inner_angle, l.outer_angle)));
+    }
+    if l.kind == LightKind::Spot && !(l.exponent >= 0.0 && l.exponent.is_finite()) {
+        return Err(c.err(key("exponent"), format!("{} must be finite and >= 0", l.exponent)));
+    }
+    if l.shadow && !needs_dir {
+        return Err(c.err(key("shadow"), format!("shadows are cast by directional and spot lights, not {:?}", l.kind)));
+    }
+    if l.shadow && !(16..=16384).contains(&l.shadow_resolution) {
+        return Err(c.err(key("shadow_resolution"), format!("{} is not in 16..=16384", l.shadow_resolution)));
+    }
+    let s = l.intensity;
+    Ok(Light {
+        kind: l.kind,
+        radiance: [l.color[0] * s, l.color[1] * s, l.color[2] * s],
+        position,
+        direction: if needs_dir { dir.normalize() } else { DVec3::NEG_Y },
+        attenuation: l.attenuation,
+        cos_inner: l.inner_angle.to_radians().cos(),
+        cos_outer: l.outer_angle.to_radians().cos(),
+        outer_angle_degrees: l.outer_angle,
+        exponent: l.exponent,
+        shadow: l.shadow,
+        shadow_resolution: l.shadow_resolution,
+    })
+}
+
+type MeshLoader<'a> = Box<dyn FnOnce() -> Result<Mesh> + 'a>;
+
+/// A key that identifies the mesh (to load each once) and how to build it.
+fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Path) -> Result<(String, MeshLoader<'a>)> {
+    let key = key.to_string();
+    match (&m.obj, m.primitive) {
+        (Some(path), None) => {
+            let full: PathBuf = if path.is_absolute() { path.clone() } else { base.join(path) };
+            let k = key.clone();
+            Ok((format!("obj:{}", full.display()), Box::new(move || obj::load(&full).map_err(|p| c.err(format!("{k}.obj"), p)))))
+        }
+        (None, Some(p)) => {
+            if m.segments < 3 || m.rings < 2 || m.segments > 4096 || m.rings > 4096 {
+                return Err(c.err(key, format!("segments ({}) must be in 3..=4096 and rings ({}) in 2..=4096", m.segments, m.rings)));
+            }
+            if !(m.minor_radius > 0.0 && m.minor_radius < 1.0) {
+                return Err(c.err(format!("{key}.minor_radius"), format!("{} is not in (0, 1)", m.minor_radius)));
+            }
+            let id = format!("prim:{p:?}:{}:{}:{}", m.segments, m.rings, m.minor_radius);
+            Ok((id, Box::new(move || Ok(primitives::build(p, m.segments, m.rings, m.minor_radius)))))
+        }
+        _ => Err(c.err(key, "give exactly one of obj (a file) and primitive")),
+    }
+}
