@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use image::{ImageFormat, Rgba32FImage, RgbaImage};
 
 use crate::error::{Error, Result};
+use crate::scene::{Encoding, Tonemap};
 
 /// A frame read back from the GPU.
 #[derive(Debug, Clone)]
@@ -32,6 +33,29 @@ pub fn linear_to_srgb(c: f32) -> f32 {
     } else {
         1.055 * c.powf(1.0 / 2.4) - 0.055
     }
+}
+
+/// Tone maps linear HDR pixels and encodes them to 8 bits.
+pub fn encode(hdr: &Rgba32FImage, tonemap: Tonemap, exposure: f32, encoding: Encoding) -> RgbaImage {
+    let map = |c: f32| {
+        let c = if c.is_finite() { (c * exposure).max(0.0) } else if c > 0.0 { f32::MAX } else { 0.0 };
+        let t = match tonemap {
+            Tonemap::None => c,
+            Tonemap::Reinhard => c / (1.0 + c),
+            // Narkowicz 2015, the ACES filmic curve fitted.
+            Tonemap::Aces => (c * (2.51 * c + 0.03)) / (c * (2.43 * c + 0.59) + 0.14),
+        };
+        let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 1.0 };
+        let e = match encoding {
+            Encoding::Srgb => linear_to_srgb(t),
+            Encoding::Gamma22 => t.powf(1.0 / 2.2),
+        };
+        (e * 255.0 + 0.5) as u8
+    };
+    RgbaImage::from_fn(hdr.width(), hdr.height(), |x, y| {
+        let p = hdr.get_pixel(x, y).0;
+        image::Rgba([map(p[0]), map(p[1]), map(p[2]), (p[3].clamp(0.0, 1.0) * 255.0 + 0.5) as u8])
+    })
 }
 
 impl Pixels {
@@ -115,6 +139,21 @@ mod tests {
         }
         assert_eq!(linear_to_srgb(f32::NAN), 0.0);
         assert_eq!(linear_to_srgb(10.0), 1.0);
+    }
+
+    #[test]
+    fn tone_maps_stay_in_range_and_are_monotonic() {
+        let values = [0.0f32, 0.01, 0.5, 1.0, 4.0, 1e6, f32::INFINITY, f32::NAN, -1.0];
+        for tm in [Tonemap::None, Tonemap::Reinhard, Tonemap::Aces] {
+            let img = Rgba32FImage::from_fn(values.len() as u32, 1, |x, _| image::Rgba([values[x as usize]; 4]));
+            let out = encode(&img, tm, 1.0, Encoding::Srgb);
+            let reds: Vec<u8> = out.pixels().map(|p| p.0[0]).collect();
+            assert!(reds[..7].windows(2).all(|w| w[0] <= w[1]), "{tm:?}: {reds:?}");
+            assert_eq!((reds[7], reds[8]), (0, 0), "{tm:?}: NaN and negatives go to black");
+            assert_eq!(reds[6], 255, "{tm:?}: infinity saturates");
+        }
+        let g = encode(&Rgba32FImage::from_pixel(1, 1, image::Rgba([0.5; 4])), Tonemap::None, 1.0, Encoding::Gamma22);
+        assert_eq!(g.get_pixel(0, 0).0[0], (0.5f32.powf(1.0 / 2.2) * 255.0 + 0.5) as u8);
     }
 
     #[test]

@@ -7,7 +7,8 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 use ashlar::demo::{Cube, CubeOptions, TexturedQuad, Triangle};
 use ashlar::gpu::{list_devices, ColorFormat, ContextOptions};
-use ashlar::render::{Pass, Renderer, TargetDesc};
+use ashlar::render::{Pass, Renderer, SceneRenderer, TargetDesc};
+use ashlar::scene::Scene;
 use ashlar::Context;
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -25,8 +26,14 @@ struct Cli {
 enum Command {
     /// List Vulkan devices, their API versions and the limits that matter to Ashlar.
     Info,
-    /// Render a built-in demo scene to an image file (.png, .exr or .hdr).
+    /// Render a scene file (.toml or .json), or a built-in demo, to an image file
+    /// (.png, .exr or .hdr).
     Render {
+        /// The scene file; without it, the demo named by --demo is rendered.
+        scene: Option<PathBuf>,
+        /// Print what was built (pipelines, passes, resources) and the time of each phase.
+        #[arg(long)]
+        stats: bool,
         #[arg(long, value_enum, default_value_t = Demo::Cube)]
         demo: Demo,
         #[arg(short, long, default_value = "out/cube.png")]
@@ -78,7 +85,21 @@ fn options(cli_validation: bool) -> ContextOptions {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Info => info(),
-        Command::Render { demo, output, width, height, msaa, format, yaw, pitch } => {
+        Command::Render { scene: Some(path), stats, output, .. } => {
+            let t0 = Instant::now();
+            let scene = Scene::load(&path)?;
+            let ctx = Context::new(&options(cli.validation))?;
+            let mut renderer = SceneRenderer::new(&ctx, &scene)?;
+            let pixels = renderer.render(&scene)?;
+            create_parent(&output)?;
+            pixels.save(&output)?;
+            println!("ashlar: wrote {} from {} on {} in {:.1} ms", output.display(), path.display(), ctx.info().name, t0.elapsed().as_secs_f64() * 1e3);
+            if stats {
+                println!("{}", renderer.stats());
+            }
+            check_validation(&ctx)
+        }
+        Command::Render { scene: None, demo, output, width, height, msaa, format, yaw, pitch, .. } => {
             let format: ColorFormat = format.parse()?;
             let t0 = Instant::now();
             let ctx = Context::new(&options(cli.validation))?;
@@ -92,23 +113,32 @@ fn run(cli: Cli) -> Result<()> {
             };
             renderer.render(&[pass.as_ref()])?;
             let pixels = renderer.pixels()?;
-            if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-            }
+            create_parent(&output)?;
             pixels.save(&output)?;
-            let errors = ctx.report().errors();
             println!(
                 "ashlar: wrote {} ({width}x{height}, {format:?}, {msaa}x MSAA) on {} in {:.1} ms",
                 output.display(),
                 ctx.info().name,
                 t0.elapsed().as_secs_f64() * 1e3
             );
-            if errors > 0 {
-                anyhow::bail!("the validation layer reported {errors} error(s)");
-            }
-            Ok(())
+            check_validation(&ctx)
         }
     }
+}
+
+fn create_parent(output: &std::path::Path) -> Result<()> {
+    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    Ok(())
+}
+
+fn check_validation(ctx: &Context) -> Result<()> {
+    let errors = ctx.report().errors();
+    if errors > 0 {
+        anyhow::bail!("the validation layer reported {errors} error(s)");
+    }
+    Ok(())
 }
 
 fn info() -> Result<()> {

@@ -1,5 +1,11 @@
 //! Rendering offscreen: a target, passes recorded into one command buffer, readback.
 
+pub mod frame;
+pub mod gpu_types;
+pub mod passes;
+pub mod plan;
+mod scene_renderer;
+pub mod stats;
 pub mod target;
 
 use ash::vk;
@@ -8,6 +14,8 @@ use image::{Rgba32FImage, RgbaImage};
 use crate::error::Result;
 use crate::gpu::{Commands, Context};
 use crate::output::Pixels;
+pub use scene_renderer::SceneRenderer;
+pub use stats::RenderStats;
 pub use target::{Target, TargetDesc};
 
 /// Something that records draws inside the target's rendering scope.
@@ -48,7 +56,8 @@ impl Renderer {
         let target = &self.target;
         let clear = self.clear;
         self.commands.run(|dev, cmd| {
-            target.begin(dev, cmd, clear);
+            // Reverse-Z: depth clears to 0, infinitely far.
+            target.begin(dev, cmd, clear, 0.0);
             let recorded = passes.iter().try_for_each(|p| p.record(dev, cmd));
             target.end(dev, cmd);
             recorded

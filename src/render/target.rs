@@ -120,7 +120,8 @@ impl Target {
     }
 
     /// Transitions the attachments and begins dynamic rendering, clearing colour and depth.
-    pub(crate) fn begin(&self, dev: &ash::Device, cmd: vk::CommandBuffer, clear: [f32; 4]) {
+    /// `depth_clear`: 0 for reverse-Z, 1 for conventional depth.
+    pub(crate) fn begin(&self, dev: &ash::Device, cmd: vk::CommandBuffer, clear: [f32; 4], depth_clear: f32) {
         let to_attachment = |img: &Image, state| barrier::image_transition(img.raw, img.full_range(), ImageState::Undefined, state);
         let mut barriers = vec![to_attachment(&self.color, ImageState::ColorAttachment)];
         barriers.extend(self.resolve.iter().map(|r| to_attachment(r, ImageState::ColorAttachment)));
@@ -142,14 +143,13 @@ impl Target {
                 .resolve_image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
         }
         let colors = [color];
-        // Reverse-Z: depth clears to 0 (infinitely far); nearer fragments are larger.
         let depth = self.depth.as_ref().map(|d| {
             vk::RenderingAttachmentInfo::default()
                 .image_view(d.view)
                 .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::CLEAR)
                 .store_op(vk::AttachmentStoreOp::DONT_CARE)
-                .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } })
+                .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: depth_clear, stencil: 0 } })
         });
         let extent = self.color.extent(); // the render size, before supersampling
         let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };

@@ -1,0 +1,249 @@
+//! Per-frame work on the CPU, pure: placement made camera-relative in f64 before it becomes
+//! f32, frustum culling, draw lists (opaque grouped, transparent sorted back to front),
+//! light data and shadow matrices. No GPU calls here.
+
+use glam::{DMat4, DVec3, Mat4};
+
+use super::gpu_types::*;
+use super::plan::FramePlan;
+use crate::math;
+use crate::scene::camera::look_at_rotation;
+use crate::scene::{Camera, LightKind, Projection, Scene};
+
+/// One instanced draw of a mesh with a pipeline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Draw {
+    pub pipeline: usize,
+    pub mesh: usize,
+    pub first_instance: u32,
+    pub instance_count: u32,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct Prepared {
+    pub frame: Option<FrameData>,
+    pub instances: Vec<InstanceData>,
+    pub opaque: Vec<Draw>,
+    pub transparent: Vec<Draw>,
+    /// Every opaque instance, culled or not: what shadow maps see.
+    pub shadow_casters: Vec<Draw>,
+    pub lights: Vec<LightData>,
+    pub shadow_matrices: Vec<Mat4>,
+    pub instances_drawn: usize,
+    pub instances_culled: usize,
+}
+
+/// Planes `n . p + d >= 0` bounding what the camera sees, in view space.
+pub struct Frustum {
+    planes: Vec<(DVec3, f64)>,
+}
+
+impl Frustum {
+    pub fn new(camera: &Camera, aspect: f64) -> Frustum {
+        let mut planes = vec![(DVec3::NEG_Z, -camera.near)];
+        if let Some(far) = camera.far {
+            planes.push((DVec3::Z, far));
+        }
+        match camera.projection {
+            Projection::Perspective => {
+                let ty = (camera.fov_y_degrees.to_radians() / 2.0).tan();
+                let tx = ty * aspect;
+                // Side planes through the eye; inward normals, normalized.
+                for n in [DVec3::new(-1.0, 0.0, -tx), DVec3::new(1.0, 0.0, -tx), DVec3::new(0.0, -1.0, -ty), DVec3::new(0.0, 1.0, -ty)] {
+                    planes.push((n.normalize(), 0.0));
+                }
+            }
+            Projection::Orthographic => {
+                let (hx, hy) = (camera.height * aspect / 2.0, camera.height / 2.0);
+                planes.extend([(DVec3::NEG_X, hx), (DVec3::X, hx), (DVec3::NEG_Y, hy), (DVec3::Y, hy)]);
+            }
+        }
+        Frustum { planes }
+    }
+
+    /// Whether a sphere (view space) may be visible.
+    pub fn sees(&self, center: DVec3, radius: f64) -> bool {
+        self.planes.iter().all(|(n, d)| n.dot(center) + d >= -radius)
+    }
+}
+
+fn mat(m: DMat4) -> [f32; 16] {
+    m.as_mat4().to_cols_array()
+}
+
+fn max_scale(m: &DMat4) -> f64 {
+    m.x_axis.truncate().length().max(m.y_axis.truncate().length()).max(m.z_axis.truncate().length())
+}
+
+fn instance(model_rel: DMat4, material: usize) -> InstanceData {
+    let normal = crate::scene::transform::normal_matrix(&model_rel).map(DMat4::from_mat3).unwrap_or(DMat4::IDENTITY);
+    InstanceData { model: mat(model_rel), normal: mat(normal), info: [material as u32, 0, 0, 0] }
+}
+
+/// The sphere around every instance, camera-relative.
+fn scene_sphere(scene: &Scene, to_rel: &DMat4) -> (DVec3, f64) {
+    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
+    let mut spheres = Vec::new();
+    for o in &scene.objects {
+        let b = scene.bounds[o.mesh];
+        for t in &o.transforms {
+            let m = *to_rel * *t;
+            let c = m.transform_point3(b.center.as_dvec3());
+            let r = b.radius as f64 * max_scale(&m);
+            lo = lo.min(c - r);
+            hi = hi.max(c + r);
+            spheres.push((c, r));
+        }
+    }
+    let c = (lo + hi) * 0.5;
+    let r = spheres.iter().map(|(s, r)| s.distance(c) + r).fold(1e-6, f64::max);
+    (c, r)
+}
+
+/// Clip-from-camera-relative-world for a shadow-casting light.
+fn shadow_matrix(kind: LightKind, pos_rel: DVec3, dir: DVec3, outer_degrees: f32, c: DVec3, r: f64) -> Mat4 {
+    let (eye, proj) = match kind {
+        LightKind::Spot => {
+            let dist = pos_rel.distance(c);
+            let far = dist + r;
+            let near = (dist - r).max(far * 1e-4);
+            let fov = (2.0 * outer_degrees as f64 + 2.0).min(178.0).to_radians();
+            (pos_rel, math::perspective(fov, 1.0, near, Some(far), true))
+        }
+        _ => (c - dir * 2.0 * r, math::orthographic(2.0 * r, 1.0, 0.5 * r, 3.5 * r, true)),
+    };
+    // look_at_rotation only fails for a zero direction, excluded by validation.
+    let rot = look_at_rotation(eye, eye + dir, DVec3::Y).unwrap_or_default();
+    proj * (DMat4::from_mat3(rot) * DMat4::from_translation(-eye)).as_mat4()
+}
+
+/// Everything the GPU needs for one frame. `pipeline_of` maps object index to the index of
+/// its forward pipeline in `plan.pipelines`.
+pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepared {
+    let cam = &scene.camera;
+    let aspect = plan.target.width as f64 / plan.target.height as f64;
+    let to_rel = DMat4::from_translation(-cam.eye);
+    let view = cam.view_relative();
+    let proj = cam.projection_matrix(aspect);
+    let frustum = Frustum::new(cam, aspect);
+    let mut p = Prepared::default();
+
+    let mut transparent = Vec::new();
+    for (oi, o) in scene.objects.iter().enumerate() {
+        let b = scene.bounds[o.mesh];
+        let first = p.instances.len() as u32;
+        let blend = plan.pipelines[pipeline_of[oi]].blend;
+        for t in &o.transforms {
+            let model_rel = to_rel * *t;
+            let center = (view * model_rel).transform_point3(b.center.as_dvec3());
+            if !frustum.sees(center, b.radius as f64 * max_scale(&model_rel)) {
+                p.instances_culled += 1;
+                continue;
+            }
+            p.instances_drawn += 1;
+            if blend {
+                transparent.push((center.length(), oi, instance(model_rel, o.material)));
+            } else {
+                p.instances.push(instance(model_rel, o.material));
+            }
+        }
+        let count = p.instances.len() as u32 - first;
+        if count > 0 {
+            p.opaque.push(Draw { pipeline: pipeline_of[oi], mesh: o.mesh, first_instance: first, instance_count: count });
+        }
+    }
+    // The painter's algorithm: farthest first, by distance from the eye to each centre.
+    transparent.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (_, oi, inst) in transparent {
+        let first = p.instances.len() as u32;
+        p.instances.push(inst);
+        p.transparent.push(Draw { pipeline: pipeline_of[oi], mesh: scene.objects[oi].mesh, first_instance: first, instance_count: 1 });
+    }
+
+    if plan.shadows() {
+        for (oi, o) in scene.objects.iter().enumerate() {
+            if plan.pipelines[pipeline_of[oi]].blend {
+                continue;
+            }
+            let first = p.instances.len() as u32;
+            p.instances.extend(o.transforms.iter().map(|t| instance(to_rel * *t, o.material)));
+            p.shadow_casters.push(Draw { pipeline: 0, mesh: o.mesh, first_instance: first, instance_count: o.transforms.len() as u32 });
+        }
+        let (c, r) = scene_sphere(scene, &to_rel);
+        for &li in &plan.shadow_lights {
+            let l = &scene.lights[li];
+            p.shadow_matrices.push(shadow_matrix(l.kind, l.position - cam.eye, l.direction, l.outer_angle_degrees, c, r));
+        }
+    }
+
+    let mut ambient = [0.0f32; 3];
+    for (li, l) in scene.lights.iter().enumerate() {
+        if l.kind == LightKind::Ambient {
+            (0..3).for_each(|i| ambient[i] += l.radiance[i]);
+            continue;
+        }
+        let kind = match l.kind {
+            LightKind::Directional => LIGHT_DIRECTIONAL,
+            LightKind::Point => LIGHT_POINT,
+            _ => LIGHT_SPOT,
+        };
+        let pos = (l.position - cam.eye).as_vec3();
+        let dir = l.direction.as_vec3();
+        let layer = plan.shadow_lights.iter().position(|i| *i == li).map_or(-1.0, |i| i as f32);
+        p.lights.push(LightData {
+            position_kind: [pos.x, pos.y, pos.z, kind],
+            direction_shadow: [dir.x, dir.y, dir.z, layer],
+            color: [l.radiance[0], l.radiance[1], l.radiance[2], 0.0],
+            attenuation: [l.attenuation[0], l.attenuation[1], l.attenuation[2], l.exponent],
+            cone: [l.cos_inner, l.cos_outer, 0.0, 0.0],
+        });
+    }
+    let (view32, proj32) = (view.as_mat4(), proj);
+    p.frame = Some(FrameData {
+        view: view32.to_cols_array(),
+        proj: proj32.to_cols_array(),
+        view_proj: (proj32 * view32).to_cols_array(),
+        ambient: [ambient[0], ambient[1], ambient[2], 0.0],
+        counts: [p.lights.len() as u32, plan.shadow_lights.len() as u32, 0, 0],
+    });
+    p
+}
+
+/// The material table as the GPU reads it.
+pub fn material_data(scene: &Scene) -> Vec<MaterialData> {
+    scene
+        .materials
+        .iter()
+        .map(|m| {
+            let d = &m.desc;
+            let [dr, dg, db] = d.diffuse;
+            let [sr, sg, sb] = d.specular;
+            let [ar, ag, ab] = m.ambient;
+            let [er, eg, eb] = d.emissive;
+            MaterialData {
+                diffuse_opacity: [dr, dg, db, d.opacity],
+                specular_shininess: [sr, sg, sb, d.shininess],
+                ambient_metallic: [ar, ag, ab, d.metallic],
+                emissive_roughness: [er, eg, eb, m.roughness],
+                params: [d.wrap, d.alpha_x, d.alpha_y, if d.fresnel { 1.0 } else { 0.0 }],
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::CameraDesc;
+
+    #[test]
+    fn frustum_keeps_what_is_in_front_and_drops_what_is_not() {
+        let cam = Camera::from_desc(&CameraDesc::default()).unwrap();
+        let f = Frustum::new(&cam, 1.0);
+        assert!(f.sees(DVec3::new(0.0, 0.0, -5.0), 1.0));
+        assert!(!f.sees(DVec3::new(0.0, 0.0, 5.0), 1.0), "behind the eye");
+        assert!(!f.sees(DVec3::new(100.0, 0.0, -5.0), 1.0), "far to the right");
+        assert!(f.sees(DVec3::new(2.5, 0.0, -5.0), 1.0), "straddles the right plane");
+        assert!(!f.sees(DVec3::new(0.0, 0.0, -0.01), 0.005), "in front of the near plane");
+    }
+}

@@ -1,0 +1,107 @@
+//! Recording the passes of a scene frame: shadow maps, then the forward pass (opaque
+//! groups, then transparent draws back to front).
+
+use ash::vk;
+
+use super::frame::Draw;
+use crate::gpu::barrier::{self, ImageState};
+use crate::gpu::descriptor::DescriptorSets;
+use crate::gpu::{Buffer, Image, Pipeline};
+
+/// Where each mesh lives in the shared vertex and index buffers.
+#[derive(Debug, Clone, Copy)]
+pub struct MeshRange {
+    pub first_index: u32,
+    pub index_count: u32,
+    pub vertex_offset: i32,
+}
+
+pub struct Geometry<'a> {
+    pub vertices: &'a Buffer,
+    pub indices: &'a Buffer,
+    pub ranges: &'a [MeshRange],
+}
+
+impl Geometry<'_> {
+    fn bind(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        // SAFETY: `cmd` is recording; the buffers outlive the frame.
+        unsafe {
+            dev.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.raw], &[0]);
+            dev.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
+        }
+    }
+
+    fn draw(&self, dev: &ash::Device, cmd: vk::CommandBuffer, d: &Draw) {
+        let r = self.ranges[d.mesh];
+        // SAFETY: the range lies in the bound buffers; instances lie in the instance buffer.
+        unsafe { dev.cmd_draw_indexed(cmd, r.index_count, d.instance_count, r.first_index, r.vertex_offset, d.first_instance) };
+    }
+}
+
+fn bind(dev: &ash::Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, sets: &DescriptorSets) {
+    // SAFETY: `cmd` is recording inside a rendering scope compatible with the pipeline.
+    unsafe {
+        dev.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+        dev.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.layout, 0, &[sets.raw(0)], &[]);
+    }
+}
+
+/// Draws groups in order, binding a pipeline only when it changes.
+pub fn record_draws(dev: &ash::Device, cmd: vk::CommandBuffer, geo: &Geometry<'_>, pipelines: &[(&Pipeline, &DescriptorSets)], draws: &[Draw]) {
+    geo.bind(dev, cmd);
+    let mut bound = usize::MAX;
+    for d in draws {
+        if d.pipeline != bound {
+            let (p, s) = pipelines[d.pipeline];
+            bind(dev, cmd, p, s);
+            bound = d.pipeline;
+        }
+        geo.draw(dev, cmd, d);
+    }
+}
+
+pub struct ShadowPass<'a> {
+    pub map: &'a Image,
+    pub pipeline: &'a Pipeline,
+    pub sets: &'a DescriptorSets,
+    /// The map was read by last frame's fragment shaders (else it is new).
+    pub was_read: bool,
+}
+
+/// One depth-only pass per shadow-casting light, each into its layer of the map; then the
+/// map is made readable by fragment shaders.
+pub fn record_shadows(dev: &ash::Device, cmd: vk::CommandBuffer, geo: &Geometry<'_>, pass: &ShadowPass<'_>, matrices: &[glam::Mat4], casters: &[Draw]) {
+    let map = pass.map;
+    let from = if pass.was_read { ImageState::FragmentShaderRead } else { ImageState::Undefined };
+    barrier::record(dev, cmd, &[barrier::image_transition(map.raw, map.full_range(), from, ImageState::DepthAttachment)], &[]);
+    let extent = vk::Extent2D { width: map.desc.width, height: map.desc.height };
+    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+    for (layer, m) in matrices.iter().enumerate() {
+        let depth = vk::RenderingAttachmentInfo::default()
+            .image_view(map.layer_views[layer])
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } });
+        let info = vk::RenderingInfo::default().render_area(area).layer_count(1).depth_attachment(&depth);
+        let viewport = vk::Viewport { width: extent.width as f32, height: extent.height as f32, max_depth: 1.0, ..Default::default() };
+        // SAFETY: the layer view is in DEPTH_ATTACHMENT layout; `cmd` is recording.
+        unsafe {
+            dev.cmd_begin_rendering(cmd, &info);
+            dev.cmd_set_viewport(cmd, 0, &[viewport]);
+            dev.cmd_set_scissor(cmd, 0, &[area]);
+        }
+        geo.bind(dev, cmd);
+        bind(dev, cmd, pass.pipeline, pass.sets);
+        // SAFETY: the pipeline's layout has a 64-byte vertex push-constant range.
+        unsafe {
+            dev.cmd_push_constants(cmd, pass.pipeline.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::bytes_of(&m.to_cols_array()));
+        }
+        for d in casters {
+            geo.draw(dev, cmd, d);
+        }
+        // SAFETY: matches the begin above.
+        unsafe { dev.cmd_end_rendering(cmd) };
+    }
+    barrier::record(dev, cmd, &[barrier::image_transition(map.raw, map.full_range(), ImageState::DepthAttachment, ImageState::FragmentShaderRead)], &[]);
+}

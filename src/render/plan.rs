@@ -1,0 +1,137 @@
+//! What a scene needs, and nothing else: the pipelines for the material models its objects
+//! use, a shadow pass only for shadow-casting lights, blending only for transparent
+//! materials, a light buffer only when something is lit.
+
+use ash::vk;
+
+use crate::gpu::shader::Binding;
+use crate::gpu::ColorFormat;
+use crate::render::TargetDesc;
+use crate::scene::{Encoding, OutputFormat, Scene, ShadingModel, Tonemap};
+
+/// One graphics pipeline of the forward pass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct PipelineKey {
+    pub model: ShadingModel,
+    pub double_sided: bool,
+    pub blend: bool,
+}
+
+pub const FRAME: Binding = Binding::uniform(0, 0);
+pub const INSTANCES: Binding = Binding::storage(0, 1);
+pub const MATERIALS: Binding = Binding::storage(0, 2);
+pub const LIGHTS: Binding = Binding::storage(0, 3);
+pub const SHADOW_MAPS: Binding = Binding::texture(0, 4);
+pub const SHADOW_MATRICES: Binding = Binding::storage(0, 5);
+
+impl PipelineKey {
+    pub fn lit(&self) -> bool {
+        self.model != ShadingModel::Unlit
+    }
+
+    /// The shaders, given whether the scene has shadows (Gouraud lights per vertex, so it
+    /// takes no shadows; unlit has no lights at all).
+    pub fn shaders(&self, shadows: bool) -> (&'static str, &'static str) {
+        match self.model {
+            ShadingModel::Unlit => ("forward.vert", "unlit.frag"),
+            ShadingModel::Gouraud => ("forward.gouraud.vert", "gouraud.frag"),
+            _ if shadows => ("forward.vert", "forward.shadows.frag"),
+            _ => ("forward.vert", "forward.frag"),
+        }
+    }
+
+    /// What Rust binds for these shaders; checked against their reflection.
+    pub fn bindings(&self, shadows: bool) -> Vec<Binding> {
+        let mut b = vec![FRAME, INSTANCES, MATERIALS];
+        if self.lit() {
+            b.push(LIGHTS);
+        }
+        if shadows && self.lit() && self.model != ShadingModel::Gouraud {
+            b.extend([SHADOW_MAPS, SHADOW_MATRICES]);
+        }
+        b
+    }
+
+    pub fn name(&self) -> String {
+        let mut n = self.model.name().to_string();
+        if self.double_sided {
+            n.push_str("+double_sided");
+        }
+        if self.blend {
+            n.push_str("+blend");
+        }
+        n
+    }
+}
+
+/// How the pixels get from the target to the output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Post {
+    /// The target is 8-bit sRGB: read back as is.
+    None,
+    /// The target is float: read back as is (HDR output).
+    Hdr,
+    /// The target is float: tone map and encode to 8 bits on the CPU.
+    Encode { tonemap: Tonemap, exposure: f32, encoding: Encoding },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct FramePlan {
+    pub pipelines: Vec<PipelineKey>,
+    /// Indices of the scene's shadow-casting lights, in shadow-map layer order.
+    pub shadow_lights: Vec<usize>,
+    pub shadow_resolution: u32,
+    pub needs_lights: bool,
+    pub has_transparent: bool,
+    pub target: TargetDesc,
+    pub post: Post,
+}
+
+impl FramePlan {
+    pub fn new(scene: &Scene) -> FramePlan {
+        let mut pipelines: Vec<PipelineKey> = scene
+            .objects
+            .iter()
+            .map(|o| {
+                let m = &scene.materials[o.material];
+                PipelineKey { model: m.desc.model, double_sided: m.desc.double_sided, blend: m.transparent() }
+            })
+            .collect();
+        pipelines.sort();
+        pipelines.dedup();
+        let needs_lights = pipelines.iter().any(PipelineKey::lit);
+        let casts = pipelines.iter().any(|p| !p.blend);
+        let shadow_lights: Vec<usize> = if needs_lights && casts {
+            scene.lights.iter().enumerate().filter(|(_, l)| l.shadow).map(|(i, _)| i).collect()
+        } else {
+            Vec::new()
+        };
+        let shadow_resolution = shadow_lights.iter().map(|i| scene.lights[*i].shadow_resolution).max().unwrap_or(0);
+        let o = &scene.output;
+        let post = match o.format {
+            OutputFormat::Hdr => Post::Hdr,
+            OutputFormat::Srgb8 if o.tonemap == Tonemap::None && o.encoding == Encoding::Srgb && o.exposure == 1.0 => Post::None,
+            OutputFormat::Srgb8 => Post::Encode { tonemap: o.tonemap, exposure: o.exposure, encoding: o.encoding },
+        };
+        // Float targets are 32-bit: half floats overflow to infinity above 65504.
+        let format = if post == Post::None { ColorFormat::Rgba8Srgb } else { ColorFormat::Rgba32F };
+        let target = TargetDesc {
+            width: o.width,
+            height: o.height,
+            format,
+            samples: o.msaa,
+            depth: true,
+            supersampling: o.supersampling,
+        };
+        let has_transparent = pipelines.iter().any(|p| p.blend);
+        FramePlan { pipelines, shadow_lights, shadow_resolution, needs_lights, has_transparent, target, post }
+    }
+
+    pub fn shadows(&self) -> bool {
+        !self.shadow_lights.is_empty()
+    }
+
+    pub fn depth_format(&self) -> vk::Format {
+        crate::gpu::conv::DEPTH_FORMAT
+    }
+}

@@ -1,0 +1,372 @@
+//! Renders a `Scene`: uploads it once, builds only the pipelines and passes its plan
+//! names, and renders it as often as asked (camera and lights may change in between).
+
+use std::time::Instant;
+
+use ash::vk;
+
+use super::frame::{self, Prepared};
+use super::gpu_types::{FrameData, InstanceData, LightData, MeshVertex};
+use super::passes::{self, Geometry, MeshRange, ShadowPass};
+use super::plan::{self, FramePlan, PipelineKey, Post};
+use super::stats::RenderStats;
+use super::Target;
+use crate::error::{Error, Result};
+use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::shader::Binding;
+use crate::gpu::{
+    upload, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline,
+    Sampler, SamplerDesc,
+};
+use crate::output::{self, Pixels};
+use crate::scene::Scene;
+
+struct Forward {
+    pipeline: Pipeline,
+    sets: DescriptorSets,
+}
+
+struct Shadows {
+    pipeline: Pipeline,
+    sets: DescriptorSets,
+    map: Image,
+    _sampler: Sampler,
+    matrices: Buffer,
+    was_read: bool,
+}
+
+/// Field order is drop order: GPU objects first, the context last.
+pub struct SceneRenderer {
+    commands: Commands,
+    forward: Vec<Forward>,
+    shadows: Option<Shadows>,
+    target: Target,
+    vertices: Buffer,
+    indices: Buffer,
+    ranges: Vec<MeshRange>,
+    frame_buffer: Buffer,
+    instances: Buffer,
+    materials: Buffer,
+    lights: Option<Buffer>,
+    instance_capacity: usize,
+    pipeline_of: Vec<usize>,
+    reverse_z: bool,
+    plan: FramePlan,
+    stats: RenderStats,
+    ctx: Context,
+}
+
+fn upload_buffer(desc: BufferDesc, ctx: &Context, name: &str, stats: &mut RenderStats) -> Result<Buffer> {
+    stats.resources.push((name.into(), desc.size));
+    Buffer::new(ctx.device(), desc, name)
+}
+
+fn host_buffer(ctx: &Context, size: u64, usage: vk::BufferUsageFlags, name: &str, stats: &mut RenderStats) -> Result<Buffer> {
+    upload_buffer(BufferDesc { size: size.max(16), usage, memory: BufferMemory::Upload }, ctx, name, stats)
+}
+
+impl SceneRenderer {
+    pub fn new(ctx: &Context, scene: &Scene) -> Result<SceneRenderer> {
+        let plan = FramePlan::new(scene);
+        let mut stats = RenderStats { load: scene.load_time, ..Default::default() };
+        let dev = ctx.device();
+        let t_upload = Instant::now();
+        let target = Target::new(ctx, plan.target)?;
+        let (rw, rh) = plan.target.render_size();
+        stats.resources.push((format!("target {rw}x{rh} {:?} x{} + D32 depth", plan.target.format, plan.target.samples), 0));
+        let mut commands = Commands::new(dev, "scene frame")?;
+
+        // All meshes in one vertex and one index buffer.
+        let (mut verts, mut idx, mut ranges) = (Vec::new(), Vec::new(), Vec::new());
+        for m in &scene.meshes {
+            ranges.push(MeshRange { first_index: idx.len() as u32, index_count: m.indices.len() as u32, vertex_offset: verts.len() as i32 });
+            idx.extend_from_slice(&m.indices);
+            for (i, p) in m.positions.iter().enumerate() {
+                verts.push(MeshVertex { position: *p, normal: m.normals[i], uv: m.uvs.get(i).copied().unwrap_or_default() });
+            }
+        }
+        if verts.is_empty() {
+            return Err(Error::Scene { file: scene.source.clone(), key: "objects".into(), problem: "the scene has no objects to draw".into() });
+        }
+        let vertices = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(&verts), "scene vertices")?;
+        let indices = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(&idx), "scene indices")?;
+        stats.resources.push(("scene vertices".into(), vertices.desc.size));
+        stats.resources.push(("scene indices".into(), indices.desc.size));
+        let material_bytes = frame::material_data(scene);
+        let materials = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::STORAGE_BUFFER, bytemuck::cast_slice(&material_bytes), "materials")?;
+        stats.resources.push(("materials".into(), materials.desc.size));
+
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let frame_buffer = host_buffer(ctx, std::mem::size_of::<FrameData>() as u64, vk::BufferUsageFlags::UNIFORM_BUFFER, "frame uniforms", &mut stats)?;
+        let instance_capacity = scene.instance_count() * if plan.shadows() { 2 } else { 1 };
+        let instances = host_buffer(ctx, (instance_capacity * std::mem::size_of::<InstanceData>()) as u64, storage, "instances", &mut stats)?;
+        let light_count = scene.lights.iter().filter(|l| l.kind != crate::scene::LightKind::Ambient).count();
+        let lights = if plan.needs_lights {
+            Some(host_buffer(ctx, (light_count.max(1) * std::mem::size_of::<LightData>()) as u64, storage, "lights", &mut stats)?)
+        } else {
+            None
+        };
+        let shadow_parts = if plan.shadows() {
+            let n = plan.shadow_lights.len() as u32;
+            let res = plan.shadow_resolution;
+            let usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED;
+            let map = Image::new(dev, ImageDesc::depth(res, res).usage(usage).array(n), "shadow maps")?;
+            stats.resources.push((format!("shadow maps {res}x{res} x{n} D32"), res as u64 * res as u64 * 4 * n as u64));
+            let sampler = Sampler::new(
+                dev,
+                SamplerDesc { wrap: crate::gpu::sampler::Wrap::ClampToEdge, compare: Some(vk::CompareOp::GREATER_OR_EQUAL), ..Default::default() },
+                "shadow sampler",
+            )?;
+            let matrices = host_buffer(ctx, 64 * n as u64, storage, "shadow matrices", &mut stats)?;
+            Some((map, sampler, matrices))
+        } else {
+            None
+        };
+        stats.upload = t_upload.elapsed();
+
+        let t_pipelines = Instant::now();
+        let reverse_z = scene.camera.reverse_z();
+        let depth = |write| if reverse_z { DepthTest::ReverseZ { write } } else { DepthTest::Conventional { write } };
+        let shadows_on = plan.shadows();
+        let mut forward = Vec::new();
+        for key in &plan.pipelines {
+            let (vs, fs) = key.shaders(shadows_on);
+            let bindings = key.bindings(shadows_on);
+            let name = key.name();
+            let pipeline = Pipeline::graphics(
+                dev,
+                &GraphicsDesc {
+                    name: &name,
+                    vertex: vs,
+                    fragment: Some(fs),
+                    vertex_layout: MeshVertex::layout(),
+                    color_format: Some(plan.target.format.vk()),
+                    depth_format: Some(plan.depth_format()),
+                    samples: plan.target.samples,
+                    cull: if key.double_sided { CullMode::None } else { CullMode::Back },
+                    depth: depth(!key.blend),
+                    alpha_blend: key.blend,
+                    bindings: &bindings,
+                    push_constant_size: 0,
+                    specialization: &[(0, key.model.id())],
+                    depth_bias: None,
+                },
+            )?;
+            stats.pipelines.push(format!("{name} ({vs} + {fs})"));
+            forward.push(Forward { sets: Self::sets(ctx, &pipeline, &name)?, pipeline });
+        }
+        let shadows = match shadow_parts {
+            Some((map, sampler, matrices)) => {
+                let pipeline = Pipeline::graphics(
+                    dev,
+                    &GraphicsDesc {
+                        name: "shadow depth",
+                        vertex: "shadow.vert",
+                        fragment: None,
+                        vertex_layout: MeshVertex::position_layout(),
+                        color_format: None,
+                        depth_format: Some(plan.depth_format()),
+                        samples: 1,
+                        // Both faces: open and double-sided meshes cast shadows too.
+                        cull: CullMode::None,
+                        depth: DepthTest::ReverseZ { write: true },
+                        alpha_blend: false,
+                        bindings: &[plan::INSTANCES],
+                        push_constant_size: 64,
+                        specialization: &[],
+                        // Reverse-Z: a negative bias pushes stored depth away from the light,
+                        // more on slopes, so lit surfaces do not shadow themselves.
+                        depth_bias: Some((-2.0, -2.5)),
+                    },
+                )?;
+                stats.pipelines.push("shadow depth (shadow.vert)".into());
+                let sets = Self::sets(ctx, &pipeline, "shadow depth")?;
+                Some(Shadows { pipeline, sets, map, _sampler: sampler, matrices, was_read: false })
+            }
+            None => None,
+        };
+        stats.pipeline_creation = t_pipelines.elapsed();
+
+        let pipeline_of = scene
+            .objects
+            .iter()
+            .map(|o| {
+                let m = &scene.materials[o.material];
+                let key = PipelineKey { model: m.desc.model, double_sided: m.desc.double_sided, blend: m.transparent() };
+                plan.pipelines.iter().position(|k| *k == key).unwrap_or(0)
+            })
+            .collect();
+
+        for (i, _) in plan.shadow_lights.iter().enumerate() {
+            stats.passes.push(format!("shadow map {i}"));
+        }
+        stats.passes.push("opaque".into());
+        if plan.has_transparent {
+            stats.passes.push("transparent (sorted back to front)".into());
+        }
+        if plan.target.samples > 1 {
+            stats.passes.push(format!("MSAA {}x resolve", plan.target.samples));
+        }
+        if plan.target.supersampling > 1 {
+            stats.passes.push(format!("supersampling {}x downsample (blits)", plan.target.supersampling));
+        }
+        stats.passes.push("readback".into());
+        if let Post::Encode { tonemap, .. } = plan.post {
+            stats.passes.push(format!("tone map ({tonemap:?}) and encode on the CPU"));
+        }
+
+        let mut r = SceneRenderer {
+            commands,
+            forward,
+            shadows,
+            target,
+            vertices,
+            indices,
+            ranges,
+            frame_buffer,
+            instances,
+            materials,
+            lights,
+            instance_capacity,
+            pipeline_of,
+            reverse_z,
+            plan,
+            stats,
+            ctx: ctx.clone(),
+        };
+        r.write_sets()?;
+        Ok(r)
+    }
+
+    fn sets(ctx: &Context, pipeline: &Pipeline, name: &str) -> Result<DescriptorSets> {
+        let layout = pipeline
+            .set_layouts
+            .first()
+            .ok_or_else(|| Error::LayoutMismatch(format!("pipeline {name} has no descriptor set 0")))?;
+        DescriptorSets::new(ctx.device(), layout, 1, name)
+    }
+
+    /// Points every pipeline's bindings at the scene's buffers; each layout has only what
+    /// its shaders use.
+    fn write_sets(&mut self) -> Result<()> {
+        let shadow_res = self.shadows.as_ref().map(|s| (&s.map, &s._sampler, &s.matrices));
+        let resource = |b: &Binding| -> Option<Resource<'_>> {
+            match *b {
+                x if x == plan::FRAME => Some(Resource::Uniform(&self.frame_buffer)),
+                x if x == plan::INSTANCES => Some(Resource::Storage(&self.instances)),
+                x if x == plan::MATERIALS => Some(Resource::Storage(&self.materials)),
+                x if x == plan::LIGHTS => self.lights.as_ref().map(Resource::Storage),
+                x if x == plan::SHADOW_MAPS => shadow_res.map(|(m, s, _)| Resource::Texture(m, s)),
+                x if x == plan::SHADOW_MATRICES => shadow_res.map(|(_, _, b)| Resource::Storage(b)),
+                _ => None,
+            }
+        };
+        let all_sets = self.forward.iter().map(|f| (&f.pipeline, &f.sets)).chain(self.shadows.iter().map(|s| (&s.pipeline, &s.sets)));
+        for (pipeline, sets) in all_sets {
+            let Some(layout) = pipeline.set_layouts.first() else { continue };
+            let mut writes = Vec::new();
+            for b in &layout.bindings {
+                let r = resource(b).ok_or_else(|| Error::LayoutMismatch(format!("nothing to bind at set {} binding {}", b.set, b.binding)))?;
+                writes.push((b.binding, r));
+            }
+            sets.write(0, &writes)?;
+        }
+        Ok(())
+    }
+
+    pub fn stats(&self) -> &RenderStats {
+        &self.stats
+    }
+
+    pub fn plan(&self) -> &FramePlan {
+        &self.plan
+    }
+
+    pub fn context(&self) -> &Context {
+        &self.ctx
+    }
+
+    fn check_same_scene(&self, scene: &Scene) -> Result<()> {
+        let problem = if scene.meshes.len() != self.ranges.len() || scene.objects.len() != self.pipeline_of.len() {
+            Some("its meshes or objects differ from the scene this renderer was made for")
+        } else if scene.instance_count() * if self.plan.shadows() { 2 } else { 1 } > self.instance_capacity {
+            Some("it has more instances than when the renderer was made")
+        } else if scene.camera.reverse_z() != self.reverse_z {
+            Some("the camera's depth mapping is fixed when the renderer is made")
+        } else if FramePlan::new(scene) != self.plan {
+            Some("its materials, shadows or output settings differ from the scene this renderer was made for")
+        } else {
+            None
+        };
+        match problem {
+            Some(p) => Err(Error::Scene { file: scene.source.clone(), key: "(scene)".into(), problem: format!("cannot render with this renderer: {p}") }),
+            None => Ok(()),
+        }
+    }
+
+    /// Renders a frame of `scene` (the one this renderer was made for, perhaps with another
+    /// camera, lights or transforms) and returns its pixels.
+    pub fn render(&mut self, scene: &Scene) -> Result<Pixels> {
+        self.check_same_scene(scene)?;
+        let t = Instant::now();
+        let p = frame::prepare(scene, &self.plan, &self.pipeline_of);
+        self.write_frame(&p)?;
+        let bg = &scene.output.background;
+        let clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
+        let depth_clear = if self.reverse_z { 0.0 } else { 1.0 };
+        let geo = Geometry { vertices: &self.vertices, indices: &self.indices, ranges: &self.ranges };
+        let pipelines: Vec<_> = self.forward.iter().map(|f| (&f.pipeline, &f.sets)).collect();
+        let (target, shadows) = (&self.target, &self.shadows);
+        self.commands.run(|dev, cmd| {
+            if let Some(s) = shadows {
+                let pass = ShadowPass { map: &s.map, pipeline: &s.pipeline, sets: &s.sets, was_read: s.was_read };
+                passes::record_shadows(dev, cmd, &geo, &pass, &p.shadow_matrices, &p.shadow_casters);
+            }
+            target.begin(dev, cmd, clear, depth_clear);
+            passes::record_draws(dev, cmd, &geo, &pipelines, &p.opaque);
+            passes::record_draws(dev, cmd, &geo, &pipelines, &p.transparent);
+            target.end(dev, cmd);
+            Ok(())
+        })?;
+        if let Some(s) = &mut self.shadows {
+            s.was_read = true;
+        }
+        self.stats.render = t.elapsed();
+        self.stats.instances_drawn = p.instances_drawn;
+        self.stats.instances_culled = p.instances_culled;
+        self.stats.triangles_drawn = p
+            .opaque
+            .iter()
+            .chain(&p.transparent)
+            .map(|d| self.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
+            .sum();
+
+        let t = Instant::now();
+        let pixels = match self.plan.post {
+            Post::None => Pixels::Ldr(self.target.readback.rgba8()?),
+            Post::Hdr => Pixels::Hdr(self.target.readback.rgba32f()?),
+            Post::Encode { tonemap, exposure, encoding } => {
+                Pixels::Ldr(output::encode(&self.target.readback.rgba32f()?, tonemap, exposure, encoding))
+            }
+        };
+        self.stats.readback = t.elapsed();
+        Ok(pixels)
+    }
+
+    fn write_frame(&mut self, p: &Prepared) -> Result<()> {
+        if let Some(f) = &p.frame {
+            self.frame_buffer.write(bytemuck::bytes_of(f))?;
+        }
+        if !p.instances.is_empty() {
+            self.instances.write(bytemuck::cast_slice(&p.instances))?;
+        }
+        if let (Some(b), false) = (&mut self.lights, p.lights.is_empty()) {
+            b.write(bytemuck::cast_slice(&p.lights))?;
+        }
+        if let Some(s) = &mut self.shadows {
+            let m: Vec<[f32; 16]> = p.shadow_matrices.iter().map(|m| m.to_cols_array()).collect();
+            s.matrices.write(bytemuck::cast_slice(&m))?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,55 @@
+//! What a renderer built and what a frame cost.
+
+use std::fmt;
+use std::time::Duration;
+
+#[derive(Debug, Clone, Default)]
+pub struct RenderStats {
+    /// Every graphics pipeline created, by name.
+    pub pipelines: Vec<String>,
+    /// The passes each frame records, in order.
+    pub passes: Vec<String>,
+    /// Every buffer and image created for the scene, by name and size in bytes.
+    pub resources: Vec<(String, u64)>,
+    pub instances_drawn: usize,
+    pub instances_culled: usize,
+    pub triangles_drawn: u64,
+    /// Reading files and building meshes.
+    pub load: Duration,
+    /// Creating buffers and images and filling them.
+    pub upload: Duration,
+    pub pipeline_creation: Duration,
+    /// The last frame: CPU preparation, recording, submission and the GPU's work.
+    pub render: Duration,
+    /// The last frame: host copy and any CPU post-processing (tone mapping).
+    pub readback: Duration,
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+impl fmt::Display for RenderStats {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "pipelines built ({}): {}", self.pipelines.len(), self.pipelines.join(", "))?;
+        writeln!(f, "passes per frame: {}", self.passes.join(" -> "))?;
+        writeln!(f, "resources ({}):", self.resources.len())?;
+        for (name, bytes) in &self.resources {
+            writeln!(f, "  {name}: {bytes} bytes")?;
+        }
+        writeln!(
+            f,
+            "instances drawn {}, culled {}; triangles drawn {}",
+            self.instances_drawn, self.instances_culled, self.triangles_drawn
+        )?;
+        write!(
+            f,
+            "time: load {:.2} ms, upload {:.2} ms, pipelines {:.2} ms, render {:.2} ms, readback {:.2} ms",
+            ms(self.load),
+            ms(self.upload),
+            ms(self.pipeline_creation),
+            ms(self.render),
+            ms(self.readback)
+        )
+    }
+}
