@@ -54,3 +54,58 @@ pub fn assert_golden(name: &str, actual: &RgbaImage) {
 pub fn count_color(img: &RgbaImage, rgb: [u8; 3]) -> usize {
     img.pixels().filter(|p| p.0[..3] == rgb).count()
 }
+
+use ashlar::output::Pixels;
+use ashlar::render::{RenderStats, SceneRenderer};
+use ashlar::scene::{MaterialDesc, MeshDesc, ObjectDesc, Primitive, Scene, SceneDesc, ShadingModel, TransformDesc};
+
+pub fn assets() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets")
+}
+
+/// Checks and renders a scene built in code, once, with validation on.
+pub fn render_desc(desc: &SceneDesc) -> (Pixels, RenderStats) {
+    let scene = Scene::from_desc(desc, &assets(), "test scene").unwrap_or_else(|e| panic!("{e}"));
+    let ctx = context();
+    let mut r = SceneRenderer::new(&ctx, &scene).unwrap_or_else(|e| panic!("{e}"));
+    let px = r.render(&scene).unwrap_or_else(|e| panic!("{e}"));
+    let stats = r.stats().clone();
+    drop(r);
+    finish(ctx);
+    (px, stats)
+}
+
+pub fn material(model: ShadingModel, diffuse: [f32; 3]) -> MaterialDesc {
+    MaterialDesc { model, diffuse, ..Default::default() }
+}
+
+pub fn primitive(p: Primitive, material: &str, transform: TransformDesc) -> ObjectDesc {
+    ObjectDesc {
+        mesh: MeshDesc { primitive: Some(p), ..Default::default() },
+        material: material.into(),
+        transform,
+        ..Default::default()
+    }
+}
+
+pub fn obj(file: &str, material: &str, transform: TransformDesc) -> ObjectDesc {
+    ObjectDesc { mesh: MeshDesc { obj: Some(file.into()), ..Default::default() }, material: material.into(), transform, ..Default::default() }
+}
+
+pub fn at(translate: [f64; 3], scale: f64) -> TransformDesc {
+    TransformDesc { translate, scale: ashlar::scene::ScaleDesc::Uniform(scale), ..Default::default() }
+}
+
+pub fn ldr(p: Pixels) -> RgbaImage {
+    match p {
+        Pixels::Ldr(i) => i,
+        Pixels::Hdr(_) => panic!("expected 8-bit pixels"),
+    }
+}
+
+pub fn hdr(p: Pixels) -> image::Rgba32FImage {
+    match p {
+        Pixels::Hdr(i) => i,
+        Pixels::Ldr(_) => panic!("expected float pixels"),
+    }
+}

@@ -1,0 +1,136 @@
+//! Shading models and lights on real models, against goldens and closed forms.
+
+mod common;
+
+use ashlar::scene::*;
+use common::*;
+
+fn lights() -> Vec<LightDesc> {
+    vec![
+        LightDesc { kind: LightKind::Ambient, color: [0.08, 0.08, 0.1], ..Default::default() },
+        LightDesc { kind: LightKind::Directional, direction: [-0.4, -0.7, -0.6], intensity: 1.0, ..Default::default() },
+        LightDesc { kind: LightKind::Point, position: [1.5, 1.2, 1.5], color: [0.4, 0.5, 0.9], attenuation: [1.0, 0.0, 0.4], ..Default::default() },
+    ]
+}
+
+fn bunny_scene(m: MaterialDesc, lights: Vec<LightDesc>) -> SceneDesc {
+    SceneDesc {
+        output: OutputDesc { width: 200, height: 150, msaa: 4, background: vec![0.02, 0.02, 0.03], ..Default::default() },
+        camera: CameraDesc { eye: [0.0, 0.65, 1.75], target: [0.0, 0.33, 0.0], fov_y: 40.0, ..Default::default() },
+        materials: [("m".to_string(), m)].into(),
+        lights,
+        objects: vec![obj("stanford-bunny.obj", "m", at([0.15, -0.33, 0.0], 6.0))],
+    }
+}
+
+#[test]
+fn every_shading_model_matches_its_golden_on_the_bunny() {
+    for model in ShadingModel::ALL {
+        let mut m = material(model, [0.8, 0.5, 0.35]);
+        m.specular = [0.5, 0.5, 0.5];
+        m.shininess = 40.0;
+        m.roughness = Some(0.35);
+        m.alpha_x = 0.08;
+        m.alpha_y = 0.4;
+        m.wrap = 0.6;
+        let (px, stats) = render_desc(&bunny_scene(m, lights()));
+        assert_eq!(stats.pipelines.len(), 1, "{model:?}: only its own pipeline: {:?}", stats.pipelines);
+        assert!(stats.pipelines[0].starts_with(model.name()), "{:?}", stats.pipelines);
+        assert_golden(&format!("model-{}", model.name()), &ldr(px));
+    }
+}
+
+#[test]
+fn every_light_kind_matches_its_golden() {
+    let kinds = [
+        ("ambient", LightDesc { kind: LightKind::Ambient, color: [0.4, 0.4, 0.4], ..Default::default() }),
+        ("directional", LightDesc { kind: LightKind::Directional, direction: [-0.5, -0.6, -0.6], ..Default::default() }),
+        ("point", LightDesc { kind: LightKind::Point, position: [0.6, 1.0, 0.8], attenuation: [0.2, 0.0, 1.0], ..Default::default() }),
+        (
+            "spot",
+            LightDesc {
+                kind: LightKind::Spot,
+                position: [0.0, 2.0, 1.2],
+                direction: [0.0, -1.0, -0.45],
+                inner_angle: 8.0,
+                outer_angle: 16.0,
+                exponent: 2.0,
+                intensity: 1.0,
+                ..Default::default()
+            },
+        ),
+    ];
+    for (name, light) in kinds {
+        let m = material(ShadingModel::BlinnPhong, [0.8, 0.8, 0.8]);
+        let (px, _) = render_desc(&bunny_scene(m, vec![light]));
+        assert_golden(&format!("light-{name}"), &ldr(px));
+    }
+}
+
+#[test]
+fn lambert_sphere_matches_the_closed_form() {
+    // Orthographic, a unit sphere, light straight from the viewer's upper left.
+    let l = glam::DVec3::new(-0.3, 0.4, 1.0).normalize();
+    let kd = 0.7f32;
+    let n = 256u32;
+    let desc = SceneDesc {
+        output: OutputDesc { width: n, height: n, format: OutputFormat::Hdr, ..Default::default() },
+        camera: CameraDesc { projection: Projection::Orthographic, height: Some(2.2), far: Some(10.0), ..Default::default() },
+        materials: [("m".to_string(), material(ShadingModel::Lambert, [kd; 3]))].into(),
+        lights: vec![LightDesc { kind: LightKind::Directional, direction: (-l).to_array(), ..Default::default() }],
+        objects: vec![ObjectDesc {
+            mesh: MeshDesc { primitive: Some(Primitive::Sphere), segments: 256, rings: 128, ..Default::default() },
+            material: "m".into(),
+            ..Default::default()
+        }],
+    };
+    let img = hdr(render_desc(&desc).0);
+    let (mut max_err, mut sum, mut count) = (0f64, 0f64, 0u32);
+    for y in 0..n {
+        for x in 0..n {
+            // Pixel centre to view coordinates: 2.2 units across, y up.
+            let px = ((x as f64 + 0.5) / n as f64 - 0.5) * 2.2;
+            let py = (0.5 - (y as f64 + 0.5) / n as f64) * 2.2;
+            let r2 = px * px + py * py;
+            // Stay off the silhouette, where the tessellated outline differs from the sphere.
+            if r2 > 0.95 * 0.95 {
+                continue;
+            }
+            let normal = glam::DVec3::new(px, py, (1.0 - r2).sqrt());
+            let expected = kd as f64 * normal.dot(l).max(0.0);
+            let got = img.get_pixel(x, y).0[0] as f64;
+            let err = (got - expected).abs();
+            max_err = max_err.max(err);
+            sum += err;
+            count += 1;
+        }
+    }
+    let mean = sum / count as f64;
+    println!("Lambert sphere vs kd max(0, n.l): {count} pixels, mean abs error {mean:.2e}, max {max_err:.2e}");
+    // Measured on lavapipe: mean 4.0e-5, max 2.7e-4 (the 256x128 tessellation).
+    assert!(mean < 2e-4 && max_err < 1e-3, "mean {mean}, max {max_err}");
+}
+
+/// A coarse quad (four vertices) with a point light right above its centre: Phong puts the
+/// highlight in the middle, Gouraud only interpolates the dark corner colours.
+#[test]
+fn gouraud_misses_a_highlight_between_vertices_that_phong_shows() {
+    let render = |model| {
+        let mut m = material(model, [0.2, 0.2, 0.2]);
+        m.specular = [1.0, 1.0, 1.0];
+        m.shininess = 60.0;
+        let desc = SceneDesc {
+            output: OutputDesc { width: 64, height: 64, format: OutputFormat::Hdr, ..Default::default() },
+            camera: CameraDesc { eye: [0.0, 3.0, 0.0], target: [0.0, 0.0, 0.0], up: [0.0, 0.0, -1.0], ..Default::default() },
+            materials: [("m".to_string(), m)].into(),
+            lights: vec![LightDesc { kind: LightKind::Point, position: [0.0, 3.0, 0.0], ..Default::default() }],
+            objects: vec![primitive(Primitive::Plane, "m", at([0.0; 3], 1.0))],
+        };
+        hdr(render_desc(&desc).0)
+    };
+    let (phong, gouraud) = (render(ShadingModel::Phong), render(ShadingModel::Gouraud));
+    let centre = |img: &image::Rgba32FImage| img.get_pixel(32, 32).0[0];
+    println!("centre: phong {}, gouraud {}", centre(&phong), centre(&gouraud));
+    assert!(centre(&phong) > 1.0, "Phong shows the highlight at the centre: {}", centre(&phong));
+    assert!(centre(&gouraud) < 0.4, "Gouraud has no highlight between vertices: {}", centre(&gouraud));
+}
