@@ -133,6 +133,16 @@ impl Image {
         image.allocation = Some(alloc);
         bound.vk("vkBindImageMemory")?;
 
+        // Transfer-only images (blit intermediates) cannot have views.
+        let viewable = vk::ImageUsageFlags::SAMPLED
+            | vk::ImageUsageFlags::STORAGE
+            | vk::ImageUsageFlags::COLOR_ATTACHMENT
+            | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+            | vk::ImageUsageFlags::INPUT_ATTACHMENT;
+        if !desc.usage.intersects(viewable) {
+            device.set_name(raw, name);
+            return Ok(image);
+        }
         let is_array = desc.array_view || desc.layers > 1;
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)

@@ -1,0 +1,146 @@
+//! Depth, culling, transparency and shadows: each asserted from geometry.
+
+mod common;
+
+use ashlar::scene::*;
+use common::*;
+
+const RED: [f32; 3] = [1.0, 0.0, 0.0];
+const BLUE: [f32; 3] = [0.0, 0.0, 1.0];
+
+fn unlit(colors: &[(&str, [f32; 3], f32)]) -> std::collections::BTreeMap<String, MaterialDesc> {
+    colors
+        .iter()
+        .map(|(n, c, opacity)| (n.to_string(), MaterialDesc { opacity: *opacity, ..material(ShadingModel::Unlit, *c) }))
+        .collect()
+}
+
+/// A quad facing +z (a plane rotated up), `half` wide, at distance `z` in front of a camera
+/// at the origin looking down -z.
+fn facing_quad(material: &str, z: f64, half: f64) -> ObjectDesc {
+    let rotate = Some(RotationDesc { euler: Some([90.0, 0.0, 0.0]), ..Default::default() });
+    let t = TransformDesc { translate: [0.0, 0.0, -z], rotate, scale: ScaleDesc::Uniform(half), ..Default::default() };
+    primitive(Primitive::Plane, material, t)
+}
+
+/// Two parallel quads `gap` apart at `distance`; the nearer is red. Returns the fraction of
+/// the overlap that shows red.
+fn near_quad_wins(distance: f64, gap: f64, near: f64, far: Option<f64>, depth: DepthMapping) -> f64 {
+    let desc = SceneDesc {
+        output: OutputDesc { width: 64, height: 64, ..Default::default() },
+        camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near, far, depth, ..Default::default() },
+        materials: unlit(&[("red", RED, 1.0), ("blue", BLUE, 1.0)]),
+        lights: vec![],
+        // The farther quad is drawn first: the nearer one wins only where its depth is
+        // strictly nearer, so depth values that collapse to the same number show blue.
+        objects: vec![facing_quad("blue", distance + gap, distance), facing_quad("red", distance, distance)],
+    };
+    let img = ldr(render_desc(&desc).0);
+    count_color(&img, [255, 0, 0]) as f64 / (64.0 * 64.0)
+}
+
+#[test]
+fn reverse_z_resolves_a_centimetre_at_ten_thousand_units_and_conventional_does_not() {
+    // float32 depth near 1e4 with near = 1e-3: reverse-Z keeps ~1e4 * 1.2e-7 = 1.2e-3 of
+    // resolution, ten times finer than the 1e-2 gap.
+    let reverse = near_quad_wins(1e4, 1e-2, 1e-3, None, DepthMapping::ReverseZ);
+    // Conventional depth puts nearly all float precision near the eye: at 1e4 with near
+    // 1e-3 one step is ~1e4^2 / 1e-3 * 6e-8 = 6e6 units, so the two quads fight.
+    let conventional = near_quad_wins(1e4, 1e-2, 1e-3, Some(1e5), DepthMapping::Conventional);
+    println!("red (near) coverage: reverse-Z {reverse:.4}, conventional {conventional:.4}");
+    assert!(reverse > 0.999, "reverse-Z must resolve the pair: {reverse}");
+    assert!(conventional < 0.9, "conventional depth should z-fight here: {conventional}");
+    // Conventional depth does resolve the same pair when near is a sensible fraction.
+    let close = near_quad_wins(10.0, 1e-2, 1.0, Some(100.0), DepthMapping::Conventional);
+    assert!(close > 0.999, "{close}");
+}
+
+#[test]
+fn frustum_culling_counts_what_is_outside() {
+    // A row of 21 small spheres along x at z = -10: with a 45 degree fov the camera sees
+    // |x| < 10 tan(22.5) * aspect = 4.14, so the spheres at |x| <= 4 are drawn.
+    let instances: Vec<TransformDesc> = (-10..=10).map(|x| at([x as f64, 0.0, 0.0], 0.2)).collect();
+    let mut objects = vec![ObjectDesc {
+        mesh: MeshDesc { primitive: Some(Primitive::Sphere), ..Default::default() },
+        material: "red".into(),
+        transform: at([0.0, 0.0, -10.0], 1.0),
+        instances,
+        ..Default::default()
+    }];
+    // One behind the camera.
+    objects.push(primitive(Primitive::Cube, "red", at([0.0, 0.0, 10.0], 1.0)));
+    let desc = SceneDesc {
+        output: OutputDesc { width: 64, height: 64, ..Default::default() },
+        camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() },
+        materials: unlit(&[("red", RED, 1.0)]),
+        lights: vec![],
+        objects,
+    };
+    let (px, stats) = render_desc(&desc);
+    println!("{stats}");
+    assert_eq!((stats.instances_drawn, stats.instances_culled), (9, 13));
+    assert!(count_color(&ldr(px), [255, 0, 0]) > 0);
+}
+
+#[test]
+fn transparent_objects_are_blended_back_to_front() {
+    // Three half-transparent quads listed near to far: drawn in file order the far ones
+    // would be hidden by the depth test; sorted, each blends over the one behind it.
+    let colors = [("r", RED, 0.5), ("g", [0.0, 1.0, 0.0], 0.5), ("b", BLUE, 0.5)];
+    let desc = SceneDesc {
+        output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, background: vec![0.0, 0.0, 0.0, 1.0], ..Default::default() },
+        camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() },
+        materials: unlit(&colors),
+        lights: vec![],
+        objects: vec![facing_quad("r", 2.0, 5.0), facing_quad("g", 3.0, 5.0), facing_quad("b", 4.0, 5.0)],
+    };
+    let (px, stats) = render_desc(&desc);
+    assert!(stats.passes.iter().any(|p| p.contains("back to front")), "{:?}", stats.passes);
+    assert!(stats.pipelines.iter().all(|p| p.contains("+blend")), "{:?}", stats.pipelines);
+    let p = hdr(px).get_pixel(16, 16).0;
+    // Blue over black, then green over that, then red: c = 0.5 src + 0.5 dst each time.
+    let expected = [0.5, 0.25, 0.125];
+    for c in 0..3 {
+        assert!((p[c] - expected[c]).abs() < 1e-3, "channel {c}: {p:?} vs {expected:?}");
+    }
+}
+
+#[test]
+fn a_shadow_falls_where_the_geometry_puts_it() {
+    // A unit cube floating over a floor, the light straight down: the floor under the cube
+    // is in shadow, the floor beside it is lit. Seen from straight above, the cube hides
+    // its own shadow, so the light is tilted 45 degrees in x: the shadow of the cube
+    // (its bottom at y = 1) lands shifted by 1..3 units in +x.
+    let floor = material(ShadingModel::Lambert, [1.0, 1.0, 1.0]);
+    let desc = SceneDesc {
+        output: OutputDesc { width: 128, height: 128, format: OutputFormat::Hdr, ..Default::default() },
+        camera: CameraDesc {
+            projection: Projection::Orthographic,
+            eye: [0.0, 10.0, 0.0],
+            target: [0.0, 0.0, 0.0],
+            up: [0.0, 0.0, -1.0],
+            height: Some(8.0),
+            far: Some(20.0),
+            ..Default::default()
+        },
+        materials: [("floor".to_string(), floor.clone()), ("cube".to_string(), floor)].into(),
+        lights: vec![LightDesc { kind: LightKind::Directional, direction: [1.0, -1.0, 0.0], shadow: true, ..Default::default() }],
+        objects: vec![primitive(Primitive::Plane, "floor", at([0.0; 3], 4.0)), primitive(Primitive::Cube, "cube", at([-1.0, 2.0, 0.0], 0.5))],
+    };
+    let (px, stats) = render_desc(&desc);
+    assert!(stats.passes[0].starts_with("shadow map"), "{:?}", stats.passes);
+    let img = hdr(px);
+    // World x maps to pixel (x + 4) / 8 * 128, z likewise (up is -z, so rows follow +z).
+    let at_world = |x: f64, z: f64| img.get_pixel(((x + 4.0) / 8.0 * 128.0) as u32, ((z + 4.0) / 8.0 * 128.0) as u32).0[0];
+    // The cube spans x in [-1.5, -0.5], y in [1.5, 2.5]; light moving +x, -y: its shadow
+    // on y = 0 spans x in [-1.5 + 1.5, -0.5 + 2.5] = [0, 2], z in [-0.5, 0.5].
+    let lit = 1.0 / 2f32.sqrt(); // kd * n.l with l at 45 degrees
+    for (x, z, shadowed) in [(1.0, 0.0, true), (0.3, 0.2, true), (1.8, -0.3, true), (1.0, 1.5, false), (3.0, 0.0, false), (-3.0, 0.0, false)] {
+        let v = at_world(x, z);
+        if shadowed {
+            assert!(v < 0.05, "floor at ({x}, {z}) should be in shadow, has {v}");
+        } else {
+            assert!((v - lit).abs() < 0.02, "floor at ({x}, {z}) should be lit ({lit}), has {v}");
+        }
+    }
+}
