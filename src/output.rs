@@ -35,6 +35,21 @@ pub fn linear_to_srgb(c: f32) -> f32 {
     }
 }
 
+/// Lays equally sized images out in a grid, `columns` wide, row by row: for side-by-side
+/// comparisons. Empty input gives a 1x1 black image.
+pub fn tile(images: &[RgbaImage], columns: u32) -> RgbaImage {
+    let Some(first) = images.first() else { return RgbaImage::new(1, 1) };
+    let (w, h) = first.dimensions();
+    let columns = columns.max(1);
+    let rows = (images.len() as u32).div_ceil(columns);
+    let mut out = RgbaImage::new(w * columns.min(images.len() as u32), h * rows);
+    for (i, img) in images.iter().enumerate() {
+        let (x, y) = ((i as u32 % columns) * w, (i as u32 / columns) * h);
+        image::imageops::overlay(&mut out, img, x as i64, y as i64);
+    }
+    out
+}
+
 /// Tone maps linear HDR pixels and encodes them to 8 bits.
 pub fn encode(hdr: &Rgba32FImage, tonemap: Tonemap, exposure: f32, encoding: Encoding) -> RgbaImage {
     let map = |c: f32| {

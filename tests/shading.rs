@@ -134,3 +134,53 @@ fn gouraud_misses_a_highlight_between_vertices_that_phong_shows() {
     assert!(centre(&phong) > 1.0, "Phong shows the highlight at the centre: {}", centre(&phong));
     assert!(centre(&gouraud) < 0.4, "Gouraud has no highlight between vertices: {}", centre(&gouraud));
 }
+
+#[test]
+fn many_lights_live_in_a_buffer_and_each_one_counts() {
+    // 24 dim point lights in a ring; the last one alone is red and sits right in front of
+    // the sphere, so it must show if the shader reads past the first 16.
+    let mut lights: Vec<LightDesc> = (0..23)
+        .map(|i| {
+            let a = i as f64 / 23.0 * std::f64::consts::TAU;
+            LightDesc { kind: LightKind::Point, position: [3.0 * a.cos(), 3.0 * a.sin(), 1.0], color: [0.0, 0.03, 0.03], ..Default::default() }
+        })
+        .collect();
+    let render = |lights: Vec<LightDesc>| {
+        let desc = SceneDesc {
+            output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
+            materials: [("m".to_string(), material(ShadingModel::Lambert, [1.0; 3]))].into(),
+            lights,
+            objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
+            ..Default::default()
+        };
+        hdr(render_desc(&desc).0).get_pixel(16, 16).0
+    };
+    let without = render(lights.clone());
+    lights.push(LightDesc { kind: LightKind::Point, position: [0.0, 0.0, 3.0], color: [1.0, 0.0, 0.0], ..Default::default() });
+    let with = render(lights);
+    assert!(without[0] < 1e-6 && with[0] > 0.5, "light 24 must light the sphere red: {without:?} -> {with:?}");
+    assert!((with[1] - without[1]).abs() < 1e-5, "the other 23 lights are unchanged");
+}
+
+#[test]
+fn fresnel_schlick_brightens_specular_at_grazing_angles() {
+    // A plane seen at a grazing angle with the light mirrored: Schlick's factor rises
+    // towards 1 there, so with a dark specular colour the highlight gets much brighter.
+    let render = |fresnel| {
+        let mut m = material(ShadingModel::BlinnPhong, [0.0; 3]);
+        m.specular = [0.04; 3];
+        m.shininess = 20.0;
+        m.fresnel = fresnel;
+        let desc = SceneDesc {
+            output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
+            camera: CameraDesc { eye: [0.0, 0.3, 5.0], target: [0.0, 0.0, 0.0], ..Default::default() },
+            materials: [("m".to_string(), m)].into(),
+            lights: vec![LightDesc { kind: LightKind::Directional, direction: [0.0, -0.3, 5.0], ..Default::default() }],
+            objects: vec![primitive(Primitive::Plane, "m", at([0.0; 3], 10.0))],
+        };
+        hdr(render_desc(&desc).0).get_pixel(16, 20).0[0]
+    };
+    let (plain, schlick) = (render(false), render(true));
+    println!("grazing highlight: plain {plain}, with Fresnel-Schlick {schlick}");
+    assert!(plain > 0.0 && schlick > 5.0 * plain, "{plain} -> {schlick}");
+}

@@ -311,6 +311,8 @@ impl SceneRenderer {
         let t = Instant::now();
         let p = frame::prepare(scene, &self.plan, &self.pipeline_of);
         self.write_frame(&p)?;
+        self.stats.prepare = t.elapsed();
+        let t = Instant::now();
         let bg = &scene.output.background;
         let clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
         let depth_clear = if self.reverse_z { 0.0 } else { 1.0 };

@@ -19,7 +19,9 @@ pub struct RenderStats {
     /// Creating buffers and images and filling them.
     pub upload: Duration,
     pub pipeline_creation: Duration,
-    /// The last frame: CPU preparation, recording, submission and the GPU's work.
+    /// The last frame: culling, sorting, camera-relative transforms, buffer writes (CPU).
+    pub prepare: Duration,
+    /// The last frame: recording, submission and the GPU's work, up to the fence.
     pub render: Duration,
     /// The last frame: host copy and any CPU post-processing (tone mapping).
     pub readback: Duration,
@@ -44,10 +46,11 @@ impl fmt::Display for RenderStats {
         )?;
         write!(
             f,
-            "time: load {:.2} ms, upload {:.2} ms, pipelines {:.2} ms, render {:.2} ms, readback {:.2} ms",
+            "time: load {:.2} ms, upload {:.2} ms, pipelines {:.2} ms, prepare {:.2} ms, render {:.2} ms, readback {:.2} ms",
             ms(self.load),
             ms(self.upload),
             ms(self.pipeline_creation),
+            ms(self.prepare),
             ms(self.render),
             ms(self.readback)
         )
