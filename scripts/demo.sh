@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Installs what is missing and renders the demo scene to out/cube.png.
+# Installs what is missing and renders the demo scene (scenes/showcase.toml) to out/showcase.png.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-cargo run --release --quiet --bin ashlar -- render --demo cube -o out/cube.png "$@"
+cargo run --release --quiet --bin ashlar -- render scenes/showcase.toml -o out/showcase.png --stats "$@"

@@ -212,3 +212,13 @@ fn supersampling_is_a_box_filter_of_the_larger_render() {
     }
     assert!(max < 1e-4, "supersampled pixels must be the 4x4 mean of the large render, max error {max}");
 }
+
+#[test]
+fn every_toml_example_in_the_scene_format_doc_parses() {
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scene-format.md")).unwrap();
+    let blocks: Vec<&str> = doc.split("```toml\n").skip(1).map(|b| b.split("```").next().unwrap_or("")).collect();
+    assert!(blocks.len() >= 6, "found {} examples", blocks.len());
+    for b in blocks {
+        load::parse_toml(b).unwrap_or_else(|(k, p)| panic!("docs/scene-format.md example fails at {k}: {p}\n{b}"));
+    }
+}
