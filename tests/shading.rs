@@ -23,6 +23,17 @@ fn bunny_scene(m: MaterialDesc, lights: Vec<LightDesc>) -> SceneDesc {
     }
 }
 
+/// Spot the cow, which faces -z, seen from its front left.
+fn spot_scene(m: MaterialDesc, lights: Vec<LightDesc>) -> SceneDesc {
+    SceneDesc {
+        output: OutputDesc { width: 200, height: 150, msaa: 4, background: vec![0.02, 0.02, 0.03], ..Default::default() },
+        camera: CameraDesc { eye: [2.4, 0.8, -2.4], target: [0.0, 0.1, 0.2], fov_y: 38.0, ..Default::default() },
+        materials: [("m".to_string(), m)].into(),
+        lights,
+        objects: vec![obj("spot/spot_triangulated.obj", "m", at([0.0; 3], 1.0))],
+    }
+}
+
 #[test]
 fn every_shading_model_matches_its_golden_on_the_bunny() {
     for model in ShadingModel::ALL {
@@ -44,14 +55,14 @@ fn every_shading_model_matches_its_golden_on_the_bunny() {
 fn every_light_kind_matches_its_golden() {
     let kinds = [
         ("ambient", LightDesc { kind: LightKind::Ambient, color: [0.4, 0.4, 0.4], ..Default::default() }),
-        ("directional", LightDesc { kind: LightKind::Directional, direction: [-0.5, -0.6, -0.6], ..Default::default() }),
-        ("point", LightDesc { kind: LightKind::Point, position: [0.6, 1.0, 0.8], attenuation: [0.2, 0.0, 1.0], ..Default::default() }),
+        ("directional", LightDesc { kind: LightKind::Directional, direction: [-0.6, -0.5, 0.6], ..Default::default() }),
+        ("point", LightDesc { kind: LightKind::Point, position: [0.9, 0.9, -1.0], attenuation: [0.3, 0.0, 1.0], ..Default::default() }),
         (
             "spot",
             LightDesc {
                 kind: LightKind::Spot,
-                position: [0.0, 2.0, 1.2],
-                direction: [0.0, -1.0, -0.45],
+                position: [0.6, 2.0, -1.2],
+                direction: [-0.3, -1.0, 0.6],
                 inner_angle: 8.0,
                 outer_angle: 16.0,
                 exponent: 2.0,
@@ -62,7 +73,7 @@ fn every_light_kind_matches_its_golden() {
     ];
     for (name, light) in kinds {
         let m = material(ShadingModel::BlinnPhong, [0.8, 0.8, 0.8]);
-        let (px, _) = render_desc(&bunny_scene(m, vec![light]));
+        let (px, _) = render_desc(&spot_scene(m, vec![light]));
         assert_golden(&format!("light-{name}"), &ldr(px));
     }
 }
