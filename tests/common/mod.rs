@@ -6,8 +6,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use ashlar::gpu::DebugReport;
-use ashlar::harness::compare::Tolerance;
-use ashlar::harness::golden;
+use ashlar::harness::golden::{self, Thresholds};
 use ashlar::{Context, ContextOptions};
 use image::RgbaImage;
 
@@ -37,17 +36,21 @@ pub fn out_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output")
 }
 
-/// Compares with `tests/golden/NAME.png` at `Tolerance::GOLDEN`: at most 0.1% of pixels may
-/// differ by more than 2 levels in any channel (llvmpipe's sRGB rounding differs by one bit
-/// between CPUs). On failure `target/test-output/NAME-{actual,difference}.png` are written.
-/// A missing golden fails unless ASHLAR_BLESS=1.
+/// Compares with `tests/golden/NAME.png` through the harness's own verdict, at the default
+/// thresholds: at most 0.1% of pixels may differ by more than 2 levels in any channel
+/// (llvmpipe's sRGB rounding differs by one bit between CPUs) and the mean FLIP error must
+/// stay below 0.01. On failure `target/test-output/NAME-{actual,difference}.png` are
+/// written (the difference is the FLIP heat map). A missing golden fails unless
+/// ASHLAR_BLESS=1.
 pub fn assert_golden(name: &str, actual: &RgbaImage) {
     let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/{name}.png"));
     let bless = std::env::var("ASHLAR_BLESS").is_ok_and(|v| v == "1");
-    let verdict = golden::check(name, actual, &golden, &out_dir(), Tolerance::GOLDEN, bless)
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let verdict = golden::check(actual, &golden, &Thresholds::default(), bless).unwrap_or_else(|e| panic!("{name}: {e}"));
     println!("{name}: {verdict}");
-    assert!(verdict.passed(), "{name}: {verdict}");
+    if !verdict.passed() {
+        let files = golden::write_evidence(name, actual, &golden, &out_dir()).unwrap_or_default();
+        panic!("{name}: {verdict}; see {files:?}");
+    }
 }
 
 /// How many pixels have exactly this RGB colour.
