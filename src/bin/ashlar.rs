@@ -8,6 +8,9 @@ use anyhow::{Context as _, Result};
 use ashlar::demo::{Cube, CubeOptions, TexturedQuad, Triangle};
 use ashlar::gpu::{list_devices, ColorFormat, ContextOptions};
 use ashlar::render::{Pass, Renderer, SceneRenderer, TargetDesc};
+use ashlar::harness::report::write_report;
+use ashlar::harness::run::{run_suite, Status};
+use ashlar::harness::suite::Suite;
 use ashlar::scene::Scene;
 use ashlar::Context;
 use clap::{Parser, Subcommand, ValueEnum};
@@ -26,6 +29,17 @@ struct Cli {
 enum Command {
     /// List Vulkan devices, their API versions and the limits that matter to Ashlar.
     Info,
+    /// Render every scene of a suite file, compare each with its golden (FLIP, PSNR, SSIM,
+    /// max difference), write a report folder (HTML, JSON, JUnit XML); exit 1 on any failure.
+    Harness {
+        suite: PathBuf,
+        /// The report folder.
+        #[arg(short, long, default_value = "out/harness")]
+        out: PathBuf,
+        /// Write missing goldens (look at them before committing them).
+        #[arg(long)]
+        bless: bool,
+    },
     /// Render a scene file (.toml or .json), or a built-in demo, to an image file
     /// (.png, .exr or .hdr).
     Render {
@@ -85,6 +99,21 @@ fn options(cli_validation: bool) -> ContextOptions {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Info => info(),
+        Command::Harness { suite, out, bless } => {
+            let suite = Suite::load(&suite)?;
+            let ctx = Context::new(&options(cli.validation))?;
+            let report = run_suite(&ctx, &suite, &out, bless, true)?;
+            let files = write_report(&report, &out)?;
+            for r in report.results.iter().filter(|r| r.status == Status::Blessed) {
+                println!("blessed {} (look at it before committing it)", r.golden.display());
+            }
+            println!("ashlar harness: {} passed, {} failed; report: {}", report.passed, report.failed, files[0].display());
+            check_validation(&ctx)?;
+            if !report.success() {
+                anyhow::bail!("{} of {} scenes failed", report.failed, report.results.len());
+            }
+            Ok(())
+        }
         Command::Render { scene: Some(path), stats, output, .. } => {
             let t0 = Instant::now();
             let scene = Scene::load(&path)?;

@@ -1,5 +1,9 @@
-//! Checking pictures: metrics against a reference, golden-image verdicts.
+//! Checking pictures: metrics against a reference, golden verdicts, suites of scenes with
+//! reports (HTML, JSON, JUnit), and error-against-time sweeps.
 
 pub mod compare;
 pub mod golden;
 pub mod metrics;
+pub mod report;
+pub mod run;
+pub mod suite;

@@ -1,0 +1,151 @@
+//! Running a suite: render each scene, judge it against its golden, keep going past
+//! failures, and collect what the report needs.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use super::golden::{self, Verdict};
+use super::metrics::{flip_heatmap, Metrics};
+use super::suite::{Entry, Suite};
+use crate::error::{Error, Result};
+use crate::gpu::Context;
+use crate::output::Pixels;
+use crate::render::SceneRenderer;
+use crate::scene::Scene;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Pass,
+    Fail,
+    Blessed,
+    /// The scene could not be loaded or rendered.
+    Error,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SceneResult {
+    pub name: String,
+    pub scene: PathBuf,
+    pub golden: PathBuf,
+    pub status: Status,
+    pub message: String,
+    pub metrics: Option<Metrics>,
+    pub render_ms: f64,
+    /// Files written into the report folder, relative to it.
+    pub actual: Option<String>,
+    pub golden_copy: Option<String>,
+    pub difference: Option<String>,
+    #[serde(skip)]
+    pub elapsed: Duration,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SuiteReport {
+    pub suite: PathBuf,
+    pub device: String,
+    pub passed: usize,
+    pub failed: usize,
+    pub results: Vec<SceneResult>,
+}
+
+impl SuiteReport {
+    pub fn success(&self) -> bool {
+        self.failed == 0
+    }
+}
+
+fn render(ctx: &Context, e: &Entry) -> Result<(image::RgbaImage, f64)> {
+    let scene = Scene::load(&e.scene)?;
+    let mut r = SceneRenderer::new(ctx, &scene)?;
+    let t = Instant::now();
+    let px = r.render(&scene)?;
+    Ok((px.to_rgba8(), t.elapsed().as_secs_f64() * 1e3))
+}
+
+fn save(img: &image::RgbaImage, dir: &Path, name: &str, file: &str) -> Result<String> {
+    let rel = format!("{name}/{file}");
+    Pixels::Ldr(img.clone()).save(&dir.join(&rel))?;
+    Ok(rel)
+}
+
+fn run_one(ctx: &Context, e: &Entry, out: &Path, bless: bool) -> SceneResult {
+    let start = Instant::now();
+    let mut r = SceneResult {
+        name: e.name.clone(),
+        scene: e.scene.clone(),
+        golden: e.golden.clone(),
+        status: Status::Error,
+        message: String::new(),
+        metrics: None,
+        render_ms: 0.0,
+        actual: None,
+        golden_copy: None,
+        difference: None,
+        elapsed: Duration::ZERO,
+    };
+    let outcome = (|| -> Result<()> {
+        let (actual, ms) = render(ctx, e)?;
+        r.render_ms = ms;
+        std::fs::create_dir_all(out.join(&e.name)).map_err(|source| Error::Write { path: out.join(&e.name), source })?;
+        r.actual = Some(save(&actual, out, &e.name, "actual.png")?);
+        let verdict = golden::check(&actual, &e.golden, &e.thresholds, bless)?;
+        r.message = verdict.to_string();
+        r.metrics = verdict.metrics().copied();
+        r.status = match verdict {
+            Verdict::Pass { .. } => Status::Pass,
+            Verdict::Blessed(_) => Status::Blessed,
+            Verdict::Fail { .. } | Verdict::Missing(_) => Status::Fail,
+        };
+        if e.golden.exists() {
+            let g = golden::load_golden(&e.golden)?;
+            r.golden_copy = Some(save(&g, out, &e.name, "golden.png")?);
+            if g.dimensions() == actual.dimensions() {
+                r.difference = Some(save(&flip_heatmap(&actual, &g)?, out, &e.name, "difference.png")?);
+            }
+        }
+        Ok(())
+    })();
+    if let Err(err) = outcome {
+        r.status = Status::Error;
+        r.message = err.to_string();
+    }
+    r.elapsed = start.elapsed();
+    r
+}
+
+/// Runs every scene of the suite; a scene that fails or cannot render does not stop the
+/// others. With `progress`, a progress bar shows on a terminal and plain lines elsewhere.
+pub fn run_suite(ctx: &Context, suite: &Suite, out: &Path, bless: bool, progress: bool) -> Result<SuiteReport> {
+    std::fs::create_dir_all(out).map_err(|source| Error::Write { path: out.into(), source })?;
+    let n = suite.entries.len();
+    let bar = (progress && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(n as u64);
+        b.set_style(indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+        b
+    });
+    let mut results = Vec::new();
+    for (i, e) in suite.entries.iter().enumerate() {
+        if let Some(b) = &bar {
+            b.set_message(e.name.clone());
+        }
+        let r = run_one(ctx, e, out, bless);
+        match &bar {
+            Some(b) => {
+                b.println(format!("{}: {}", r.name, r.message));
+                b.inc(1);
+            }
+            None if progress => eprintln!("[{}/{n}] {}: {}", i + 1, r.name, r.message),
+            None => {}
+        }
+        results.push(r);
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let passed = results.iter().filter(|r| matches!(r.status, Status::Pass | Status::Blessed)).count();
+    Ok(SuiteReport { suite: suite.source.clone(), device: ctx.info().name.clone(), passed, failed: n - passed, results })
+}

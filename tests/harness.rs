@@ -1,0 +1,117 @@
+//! The CI render harness, tested by running it: the shipped suite passes; wrong, missing
+//! and broken entries fail without stopping the rest; reports are complete.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use ashlar::harness::report::write_report;
+use ashlar::harness::run::{run_suite, Status};
+use ashlar::harness::suite::Suite;
+use ashlar::render::SceneRenderer;
+use ashlar::scene::Scene;
+use common::{context, finish, out_dir};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn the_shipped_suite_passes_and_reports_in_every_format() {
+    let ctx = context();
+    let suite = Suite::load(&root().join("tests/suite.toml")).unwrap();
+    let out = out_dir().join("harness-pass");
+    let _ = std::fs::remove_dir_all(&out);
+    let report = run_suite(&ctx, &suite, &out, false, false).unwrap();
+    for r in &report.results {
+        println!("{}: {}", r.name, r.message);
+    }
+    assert!(report.success(), "{:?}", report.results.iter().map(|r| &r.message).collect::<Vec<_>>());
+    assert_eq!(report.passed, 3);
+    let files = write_report(&report, &out).unwrap();
+    let html = std::fs::read_to_string(&files[0]).unwrap();
+    assert_eq!(html.matches("data:image/png;base64,").count(), 9, "actual, golden, difference per scene, embedded");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&files[1]).unwrap()).unwrap();
+    assert_eq!(json["passed"], 3);
+    assert!(json["results"][0]["metrics"]["flip_mean"].as_f64().unwrap() < 0.01);
+    let junit = std::fs::read_to_string(&files[2]).unwrap();
+    assert!(junit.contains("tests=\"3\" failures=\"0\" errors=\"0\""), "{junit}");
+    for name in ["showcase", "shadows", "visibility"] {
+        for f in ["actual.png", "golden.png", "difference.png"] {
+            assert!(out.join(name).join(f).exists(), "{name}/{f}");
+        }
+    }
+    finish(ctx);
+}
+
+fn write_suite(dir: &Path, body: &str) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let p = dir.join("suite.toml");
+    std::fs::write(&p, body).unwrap();
+    p
+}
+
+#[test]
+fn failures_are_reported_and_do_not_stop_the_others() {
+    let dir = out_dir().join("harness-fail");
+    let _ = std::fs::remove_dir_all(&dir);
+    let scenes = root().join("scenes");
+    let golden = root().join("tests/golden/suite");
+    let suite = write_suite(
+        &dir,
+        &format!(
+            "[[scenes]]\nname = \"wrong-golden\"\nscene = \"{s}/shadows.toml\"\ngolden = \"{g}/visibility.png\"\n\
+             [[scenes]]\nname = \"missing-golden\"\nscene = \"{s}/visibility.json\"\ngolden = \"new/visibility.png\"\n\
+             [[scenes]]\nname = \"broken-scene\"\nscene = \"nope.toml\"\ngolden = \"x.png\"\n\
+             [[scenes]]\nname = \"good\"\nscene = \"{s}/visibility.json\"\ngolden = \"{g}/visibility.png\"\n",
+            s = scenes.display(),
+            g = golden.display()
+        ),
+    );
+    let ctx = context();
+    let report = run_suite(&ctx, &Suite::load(&suite).unwrap(), &dir.join("report"), false, false).unwrap();
+    let status: Vec<Status> = report.results.iter().map(|r| r.status).collect();
+    assert_eq!(status, [Status::Fail, Status::Fail, Status::Error, Status::Pass]);
+    assert!(report.results[0].message.contains("FLIP mean"), "{}", report.results[0].message);
+    assert!(report.results[1].message.contains("missing"), "{}", report.results[1].message);
+    assert!(report.results[2].message.contains("nope.toml"), "{}", report.results[2].message);
+    assert!(dir.join("report/wrong-golden/difference.png").exists());
+    let junit = write_report(&report, &dir.join("report")).unwrap();
+    let text = std::fs::read_to_string(&junit[2]).unwrap();
+    assert!(text.contains("failures=\"2\"") && text.contains("errors=\"1\""), "{text}");
+    finish(ctx);
+
+    // The command line: exit 1 on failure; --bless writes the missing golden and says so.
+    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_ashlar")).args(args).output().unwrap();
+    let out = run(&["harness", suite.to_str().unwrap(), "--out", dir.join("cli").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("[4/4] good: pass"));
+    let out = run(&["harness", suite.to_str().unwrap(), "--out", dir.join("cli").to_str().unwrap(), "--bless"]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("blessed"), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(dir.join("new/visibility.png").exists());
+}
+
+#[test]
+fn bad_suite_files_name_the_key() {
+    let dir = out_dir().join("harness-bad");
+    let p = write_suite(&dir, "[[scenes]]\nname = \"a\"\nscene = \"s.toml\"\ngoldn = \"g.png\"\n");
+    let e = Suite::load(&p).unwrap_err().to_string();
+    assert!(e.contains("scenes[0]") && e.contains("goldn"), "{e}");
+    let p = write_suite(&dir, "[[scenes]]\nname = \"a b\"\nscene = \"s.toml\"\ngolden = \"g.png\"\n");
+    assert!(Suite::load(&p).unwrap_err().to_string().contains("scenes[0].name"));
+    let p = write_suite(&dir, "[thresholds]\npsnr = \"high\"\n[[scenes]]\nname = \"a\"\nscene = \"s\"\ngolden = \"g\"\n");
+    assert!(Suite::load(&p).unwrap_err().to_string().contains("thresholds.psnr"));
+}
+
+#[test]
+fn the_same_scene_rendered_twice_in_one_process_is_bit_identical() {
+    let ctx = context();
+    for file in ["showcase.toml", "shadows.toml", "visibility.json"] {
+        let scene = Scene::load(&root().join("scenes").join(file)).unwrap();
+        let a = SceneRenderer::new(&ctx, &scene).unwrap().render(&scene).unwrap().to_rgba8();
+        let b = SceneRenderer::new(&ctx, &scene).unwrap().render(&scene).unwrap().to_rgba8();
+        assert!(a == b, "{file}: two renders differ");
+    }
+    finish(ctx);
+}
