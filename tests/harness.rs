@@ -115,3 +115,31 @@ fn the_same_scene_rendered_twice_in_one_process_is_bit_identical() {
     }
     finish(ctx);
 }
+
+#[test]
+fn a_sweep_measures_error_falling_as_quality_rises() {
+    use ashlar::harness::sweep::{self, Reference};
+    let mut desc = ashlar::scene::load::read_scene_file(&root().join("scenes/shadows.toml")).unwrap();
+    desc.output.width = 96;
+    desc.output.height = 60;
+    desc.lights.iter_mut().for_each(|l| l.shadow_resolution = 256);
+    let grid = vec![sweep::parse_axis("msaa=1,4").unwrap(), sweep::parse_axis("supersampling=1,2,4").unwrap()];
+    let reference = Reference::Settings(vec![("supersampling".into(), "8".into()), ("msaa".into(), "4".into())]);
+    let ctx = context();
+    let points = sweep::run_sweep(&ctx, &desc, &root().join("scenes"), &grid, &reference, 2).unwrap();
+    print!("{}", sweep::table(&points));
+    assert_eq!(points.len(), 6);
+    let flip = |label: &str| points.iter().find(|p| p.label() == label).unwrap().metrics.flip_mean;
+    // More samples, nearer the 8x8-supersampled reference.
+    assert!(flip("msaa=1 supersampling=4") < flip("msaa=1 supersampling=2"));
+    assert!(flip("msaa=1 supersampling=2") < flip("msaa=1 supersampling=1"));
+    assert!(flip("msaa=4 supersampling=1") < flip("msaa=1 supersampling=1"));
+    assert!(points.iter().any(|p| p.ratio == 1.0) && points.iter().all(|p| p.ratio >= 1.0));
+    let dir = out_dir().join("sweep");
+    std::fs::create_dir_all(&dir).unwrap();
+    sweep::plot(&points, "test sweep", &dir.join("sweep.png"), &dir.join("sweep.svg")).unwrap();
+    assert_eq!(image::open(dir.join("sweep.png")).unwrap().width(), 900);
+    assert!(std::fs::read_to_string(dir.join("sweep.svg")).unwrap().contains("mean FLIP error"));
+    assert_eq!(sweep::csv(&points).lines().count(), 7);
+    finish(ctx);
+}

@@ -11,6 +11,7 @@ use ashlar::render::{Pass, Renderer, SceneRenderer, TargetDesc};
 use ashlar::harness::report::write_report;
 use ashlar::harness::run::{run_suite, Status};
 use ashlar::harness::suite::Suite;
+use ashlar::harness::sweep;
 use ashlar::scene::Scene;
 use ashlar::Context;
 use clap::{Parser, Subcommand, ValueEnum};
@@ -39,6 +40,26 @@ enum Command {
         /// Write missing goldens (look at them before committing them).
         #[arg(long)]
         bless: bool,
+    },
+    /// Render one scene over a grid of quality settings, compare each with a reference, and
+    /// print error against median time; writes table.md, sweep.csv, sweep.png and sweep.svg.
+    Sweep {
+        scene: PathBuf,
+        /// An axis of the grid, `key=v1,v2,..` (msaa, supersampling); repeat for more axes.
+        #[arg(long = "grid", required = true)]
+        grid: Vec<String>,
+        /// The reference: the scene rendered with `key=value` (repeatable), e.g.
+        /// `--reference supersampling=8`.
+        #[arg(long, conflicts_with = "reference_image")]
+        reference: Vec<String>,
+        /// Or a reference image file.
+        #[arg(long)]
+        reference_image: Option<PathBuf>,
+        /// Timed renders per setting (after one warm-up); the median is reported.
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
+        #[arg(short, long, default_value = "out/sweep")]
+        out: PathBuf,
     },
     /// Render a scene file (.toml or .json), or a built-in demo, to an image file
     /// (.png, .exr or .hdr).
@@ -113,6 +134,28 @@ fn run(cli: Cli) -> Result<()> {
                 anyhow::bail!("{} of {} scenes failed", report.failed, report.results.len());
             }
             Ok(())
+        }
+        Command::Sweep { scene, grid, reference, reference_image, repeats, out } => {
+            let desc = ashlar::scene::load::read_scene_file(&scene)?;
+            let base = scene.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+            let grid = grid.iter().map(|g| sweep::parse_axis(g)).collect::<ashlar::Result<Vec<_>>>()?;
+            let reference = match reference_image {
+                Some(p) => sweep::Reference::Image(p),
+                None if reference.is_empty() => anyhow::bail!("give --reference key=value or --reference-image FILE"),
+                None => sweep::Reference::Settings(
+                    reference.iter().map(|r| sweep::parse_axis(r).map(|(k, v)| (k, v.join(",")))).collect::<ashlar::Result<Vec<_>>>()?,
+                ),
+            };
+            let ctx = Context::new(&options(cli.validation))?;
+            let points = sweep::run_sweep(&ctx, &desc, &base, &grid, &reference, repeats)?;
+            std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+            let table = sweep::table(&points);
+            std::fs::write(out.join("table.md"), &table)?;
+            std::fs::write(out.join("sweep.csv"), sweep::csv(&points))?;
+            let title = format!("{}: error against time on {}", scene.display(), ctx.info().name);
+            sweep::plot(&points, &title, &out.join("sweep.png"), &out.join("sweep.svg"))?;
+            println!("{title}\n{table}wrote {}/{{table.md,sweep.csv,sweep.png,sweep.svg}}", out.display());
+            check_validation(&ctx)
         }
         Command::Render { scene: Some(path), stats, output, .. } => {
             let t0 = Instant::now();

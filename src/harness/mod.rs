@@ -7,3 +7,4 @@ pub mod metrics;
 pub mod report;
 pub mod run;
 pub mod suite;
+pub mod sweep;
