@@ -242,11 +242,15 @@ fn check_material(c: &Ctx, name: &str, m: &MaterialDesc) -> Result<Material> {
     Ok(Material { name: name.into(), desc: m.clone(), ambient, roughness })
 }
 
+pub const MAX_INTENSITY: f32 = 1e30;
+
 fn check_light(c: &Ctx, i: usize, l: &LightDesc) -> Result<Light> {
     let key = |k: &str| format!("lights[{i}].{k}");
     color(c, key("color"), l.color)?;
-    if !(l.intensity >= 0.0 && l.intensity.is_finite()) {
-        return Err(c.err(key("intensity"), format!("{} must be finite and >= 0", l.intensity)));
+    // 1e30 times the largest BRDF peak (GGX at the roughness floor, ~2e6) and a colour of
+    // 1 stays below f32's maximum (3.4e38), so output is finite by construction.
+    if !(l.intensity >= 0.0 && l.intensity <= MAX_INTENSITY) || l.color.iter().any(|c| *c > 1e3) {
+        return Err(c.err(key("intensity"), format!("{} must be in [0, 1e30] (and color components at most 1e3)", l.intensity)));
     }
     let position = DVec3::from(l.position);
     if !position.is_finite() {
