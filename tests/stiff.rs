@@ -74,9 +74,9 @@ fn every_stiff_scene_is_finite_matches_its_golden_and_shows_what_it_must() {
     for s in ["scale-1e-6", "scale-1e6"] {
         let (a, b) = (img(s), img("scale-1"));
         let max = a.pixels().zip(b.pixels()).flat_map(|(p, q)| (0..4).map(move |c| (p.0[c] - q.0[c]).abs())).fold(0.0, f32::max);
-        let differing = a.pixels().zip(b.pixels()).filter(|(p, q)| (0..3).any(|c| (p.0[c] - q.0[c]).abs() > 1e-3)).count();
-        println!("{s} vs scale 1: max abs difference {max:.2e}, {differing} of 4096 pixels differ by more than 1e-3");
-        assert!(differing <= 8, "{s}: {differing} pixels differ (max {max})");
+        println!("{s} vs scale 1: max abs difference {max:.2e}");
+        // Measured: 1.9e-6 (1e-6) and 3.3e-6 (1e6).
+        assert!(max < 1e-4, "{s}: max abs difference {max}");
     }
     finish(ctx);
 }

@@ -166,7 +166,7 @@ fn plot_on<DB: plotters::prelude::DrawingBackend>(root: plotters::prelude::Drawi
     let floor = 1e-5;
     let ys: Vec<f64> = points.iter().map(|p| p.metrics.flip_mean.max(floor)).collect();
     let xs: Vec<f64> = points.iter().map(|p| p.median_ms).collect();
-    let (x0, x1) = (xs.iter().copied().fold(f64::INFINITY, f64::min) * 0.7, xs.iter().copied().fold(0.0, f64::max) * 1.4);
+    let (x0, x1) = (xs.iter().copied().fold(f64::INFINITY, f64::min) * 0.7, xs.iter().copied().fold(0.0, f64::max) * 2.4);
     let (y0, y1) = (ys.iter().copied().fold(f64::INFINITY, f64::min) * 0.5, ys.iter().copied().fold(0.0, f64::max) * 2.0);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 20))
