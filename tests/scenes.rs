@@ -63,7 +63,8 @@ fn bad_scenes_are_errors_naming_the_input() {
     let light = |l: LightDesc| SceneDesc { lights: vec![l], ..base.clone() };
     expect(&light(LightDesc { kind: LightKind::Point, shadow: true, ..Default::default() }), "lights[0].shadow", "directional and spot");
     expect(&light(LightDesc { direction: [0.0; 3], ..Default::default() }), "lights[0].direction", "non-zero");
-    expect(&light(LightDesc { intensity: f32::NAN, ..Default::default() }), "lights[0].intensity", "finite");
+    expect(&light(LightDesc { intensity: f32::NAN, ..Default::default() }), "lights[0].intensity", "in [0, 1e30]");
+    expect(&light(LightDesc { intensity: 1e31, ..Default::default() }), "lights[0].intensity", "in [0, 1e30]");
     let mat = |m: MaterialDesc| SceneDesc { materials: [("m".to_string(), m)].into(), ..base.clone() };
     expect(&mat(MaterialDesc { roughness: Some(1.5), ..Default::default() }), "materials.m.roughness", "not in [0, 1]");
     expect(&mat(MaterialDesc { shininess: -1.0, ..Default::default() }), "materials.m.shininess", ">= 0");
