@@ -4,9 +4,10 @@
 //! the build with the file and line shaderc reports.
 //!
 //! A shader may declare build-time variants in a comment line of its own:
-//! `// variants: shadows=SHADOWS gouraud=GOURAUD` compiles `forward.frag` as is, and also as
-//! `forward.shadows.frag` with `#define SHADOWS` (and so on), so a scene that needs no
-//! shadows gets a shader without shadow bindings at all.
+//! `// variants: shadows=SHADOWS | normal=NORMAL_MAP` compiles `forward.frag` as is and in
+//! every combination of the listed features: `forward.shadows.frag` with `#define SHADOWS`,
+//! `forward.normal.frag`, `forward.shadows.normal.frag` (names in the listed order). So a
+//! scene that needs no shadows gets a shader without shadow bindings at all.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -85,13 +86,22 @@ fn main() {
     fs::write(out_dir.join("shaders.rs"), table).expect("write shaders.rs");
 }
 
-/// `// variants: a=X b=Y,Z` -> [("a", ["X"]), ("b", ["Y", "Z"])]
+/// `// variants: a=X | b=Y,Z` -> every non-empty combination, in order:
+/// [("a", [X]), ("b", [Y, Z]), ("a.b", [X, Y, Z])]
 fn variants(text: &str) -> Vec<(String, Vec<String>)> {
-    text.lines()
+    let features: Vec<(String, Vec<String>)> = text
+        .lines()
         .filter_map(|l| l.trim().strip_prefix("// variants:"))
-        .flat_map(|rest| rest.split_whitespace())
+        .flat_map(|rest| rest.split('|').map(str::trim).collect::<Vec<_>>())
         .filter_map(|v| v.split_once('='))
-        .map(|(name, defs)| (name.to_string(), defs.split(',').map(String::from).collect()))
+        .map(|(name, defs)| (name.trim().to_string(), defs.split(',').map(|d| d.trim().to_string()).collect()))
+        .collect();
+    (1u32..(1 << features.len()))
+        .map(|mask| {
+            let chosen: Vec<_> = features.iter().enumerate().filter(|(i, _)| mask & (1 << i) != 0).map(|(_, f)| f).collect();
+            let name = chosen.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(".");
+            (name, chosen.iter().flat_map(|(_, d)| d.clone()).collect())
+        })
         .collect()
 }
 

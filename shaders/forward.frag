@@ -1,8 +1,9 @@
 #version 460
-// variants: shadows=SHADOWS
+// variants: shadows=SHADOWS | diffuse=DIFFUSE_MAP | normal=NORMAL_MAP | bump=BUMP_MAP
 // Per-fragment lighting for every lit model but Gouraud; the model is a specialization
 // constant, so each pipeline holds only the code of its own model.
 #include "scene.glsl"
+#include "sampling.glsl"
 #include "lights.glsl"
 
 layout(constant_id = 0) const uint MODEL = MODEL_BLINN_PHONG;
@@ -37,6 +38,32 @@ layout(location = 3) in vec2 v_uv;
 layout(location = 4) flat in uint v_material;
 layout(location = 0) out vec4 o_color;
 
+// The material's maps, set 1: bound per material, only in the variants that use them.
+#ifdef DIFFUSE_MAP
+layout(set = 1, binding = 0) uniform sampler2D u_diffuse_map;
+#endif
+#ifdef NORMAL_MAP
+layout(set = 1, binding = 1) uniform sampler2D u_normal_map;
+layout(location = 6) in float v_handedness;
+#endif
+#ifdef BUMP_MAP
+layout(set = 1, binding = 2) uniform sampler2D u_bump_map;
+
+// Bump mapping without tangents (Mikkelsen 2010, "Bump Mapping Unparametrized Surfaces on
+// the GPU"): the height's screen-space slope tilts the normal. The scale multiplies the
+// slope after differentiation, for the reason given at sample_scaled.
+vec3 bumped(vec3 p, vec3 n, float height, float scale) {
+    vec3 dpdx = dFdx(p);
+    vec3 dpdy = dFdy(p);
+    vec3 r1 = cross(dpdy, n);
+    vec3 r2 = cross(n, dpdx);
+    float det = dot(dpdx, r1);
+    vec3 grad = sign(det) * scale * (dFdx(height) * r1 + dFdy(height) * r2);
+    vec3 b = abs(det) * n - grad;
+    return dot(b, b) > 0.0 ? normalize(b) : n;
+}
+#endif
+
 void main() {
     Material m = b_materials.items[v_material];
     vec3 v = normalize(-v_position);
@@ -50,6 +77,23 @@ void main() {
         n = gl_FrontFacing ? n : -n;
     }
     vec3 t = normalize(v_tangent - n * dot(n, v_tangent));
+#ifdef NORMAL_MAP
+    {
+        vec3 tn = sample_scaled(u_normal_map, v_uv, m.map_scales.xy).xyz * 2.0 - 1.0;
+        tn.xy *= m.maps.w;
+        vec3 b = cross(n, t) * v_handedness;
+        vec3 mapped = t * tn.x + b * tn.y + n * tn.z;
+        n = dot(mapped, mapped) > 0.0 ? normalize(mapped) : n;
+    }
+#endif
+#ifdef BUMP_MAP
+    n = bumped(v_position, n, sample_scaled(u_bump_map, v_uv, m.map_scales.zw).r, m.maps.z);
+#endif
+#ifdef DIFFUSE_MAP
+    vec4 texel = sample_scaled(u_diffuse_map, v_uv, m.maps.xy);
+    m.diffuse_opacity *= texel;
+    m.ambient_metallic.rgb *= texel.rgb;
+#endif
     vec3 color = ambient_and_emissive(m);
     for (uint i = 0u; i < u_frame.counts.x; ++i) {
         Light light = b_lights.items[i];

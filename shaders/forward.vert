@@ -1,5 +1,5 @@
 #version 460
-// variants: gouraud=GOURAUD
+// variants: gouraud=GOURAUD | tangents=TANGENTS
 // Meshes with per-instance transforms. The GOURAUD variant lights each vertex (the Phong
 // model) and passes the colour on; the others pass what the fragment shader needs.
 #include "scene.glsl"
@@ -10,6 +10,11 @@
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
+#ifdef TANGENTS
+// MikkTSpace tangent and handedness, from a second vertex buffer (only for normal maps).
+layout(location = 3) in vec4 a_tangent;
+layout(location = 6) out float v_handedness;
+#endif
 
 layout(location = 0) out vec3 v_position;
 layout(location = 1) out vec3 v_normal;
@@ -30,6 +35,11 @@ void main() {
     vec3 around = cross(vec3(0.0, 1.0, 0.0), a_normal);
     around = dot(around, around) > 1e-12 ? around : vec3(1.0, 0.0, 0.0);
     v_tangent = normalize(mat3(inst.model) * around);
+#ifdef TANGENTS
+    v_tangent = mat3(inst.model) * a_tangent.xyz;
+    // A mirroring transform flips the bitangent too.
+    v_handedness = a_tangent.w * (determinant(mat3(inst.model)) < 0.0 ? -1.0 : 1.0);
+#endif
     v_uv = a_uv;
     v_material = inst.info.x;
 #ifdef GOURAUD

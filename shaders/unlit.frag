@@ -1,11 +1,21 @@
 #version 460
+// variants: diffuse=DIFFUSE_MAP
 // The unlit model: the material's diffuse colour (plus emission), no lights bound at all.
 #include "scene.glsl"
+#include "sampling.glsl"
 
+layout(location = 3) in vec2 v_uv;
 layout(location = 4) flat in uint v_material;
 layout(location = 0) out vec4 o_color;
+#ifdef DIFFUSE_MAP
+layout(set = 1, binding = 0) uniform sampler2D u_diffuse_map;
+#endif
 
 void main() {
     Material m = b_materials.items[v_material];
-    o_color = vec4(m.diffuse_opacity.rgb + m.emissive_roughness.rgb, m.diffuse_opacity.a);
+    vec4 diffuse = m.diffuse_opacity;
+#ifdef DIFFUSE_MAP
+    diffuse *= sample_scaled(u_diffuse_map, v_uv, m.maps.xy);
+#endif
+    o_color = vec4(diffuse.rgb + m.emissive_roughness.rgb, diffuse.a);
 }

@@ -26,5 +26,8 @@ struct Material {
     vec4 ambient_metallic;
     vec4 emissive_roughness;
     vec4 params;      // x: wrap, y: alpha_x, z: alpha_y, w: fresnel (0 or 1)
+    vec4 maps;        // xy: diffuse map uv scale, z: bump scale, w: normal scale
+    vec4 map_scales;  // xy: normal map uv scale, zw: bump map uv scale
 };
 layout(std430, set = 0, binding = 2) readonly buffer Materials { Material items[]; } b_materials;
+

@@ -34,6 +34,7 @@ impl Vertex {
                 f(1, vk::Format::R32G32B32_SFLOAT, 12),
                 f(2, vk::Format::R32G32_SFLOAT, 24),
             ],
+            extra_buffers: Vec::new(),
         }
     }
 }

@@ -9,6 +9,7 @@ pub mod debug;
 pub mod descriptor;
 pub mod device;
 pub mod image;
+pub mod mipmaps;
 mod instance;
 pub mod pipeline;
 pub mod readback;

@@ -17,10 +17,12 @@ pub struct VertexAttribute {
     pub offset: u32,
 }
 
+/// Vertex buffer 0 (stride and attributes), then any further buffers, bound at 1, 2, ...
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
 pub struct VertexLayout {
     pub stride: u32,
     pub attributes: Vec<VertexAttribute>,
+    pub extra_buffers: Vec<(u32, Vec<VertexAttribute>)>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -132,13 +134,18 @@ impl Pipeline {
                     .specialization_info(&spec),
             );
         }
-        let vb = [vk::VertexInputBindingDescription { binding: 0, stride: d.vertex_layout.stride, input_rate: vk::VertexInputRate::VERTEX }];
-        let attrs: Vec<_> = d
-            .vertex_layout
-            .attributes
-            .iter()
-            .map(|a| vk::VertexInputAttributeDescription { location: a.location, binding: 0, format: a.format, offset: a.offset })
-            .collect();
+        let layouts = std::iter::once((d.vertex_layout.stride, &d.vertex_layout.attributes))
+            .chain(d.vertex_layout.extra_buffers.iter().map(|(s, a)| (*s, a)));
+        let (mut vb, mut attrs) = (Vec::new(), Vec::new());
+        for (binding, (stride, attributes)) in layouts.enumerate() {
+            vb.push(vk::VertexInputBindingDescription { binding: binding as u32, stride, input_rate: vk::VertexInputRate::VERTEX });
+            attrs.extend(attributes.iter().map(|a| vk::VertexInputAttributeDescription {
+                location: a.location,
+                binding: binding as u32,
+                format: a.format,
+                offset: a.offset,
+            }));
+        }
         let mut vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
         if !attrs.is_empty() {
             vertex_input = vertex_input.vertex_binding_descriptions(&vb).vertex_attribute_descriptions(&attrs);

@@ -33,6 +33,18 @@ pub struct SamplerDesc {
     pub anisotropy: f32,
     /// Depth comparison for shadow maps (`sampler2DShadow`).
     pub compare: Option<vk::CompareOp>,
+    /// With `ClampToBorder`.
+    pub border: Border,
+    /// Sample only the base level, even of a mipmapped image.
+    pub base_level_only: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Border {
+    #[default]
+    TransparentBlack,
+    Black,
+    White,
 }
 
 impl SamplerDesc {
@@ -80,8 +92,12 @@ impl Sampler {
             .max_anisotropy(anisotropy)
             .compare_enable(desc.compare.is_some())
             .compare_op(desc.compare.unwrap_or(vk::CompareOp::ALWAYS))
-            .max_lod(vk::LOD_CLAMP_NONE)
-            .border_color(vk::BorderColor::FLOAT_TRANSPARENT_BLACK);
+            .max_lod(if desc.base_level_only { 0.0 } else { vk::LOD_CLAMP_NONE })
+            .border_color(match desc.border {
+                Border::TransparentBlack => vk::BorderColor::FLOAT_TRANSPARENT_BLACK,
+                Border::Black => vk::BorderColor::FLOAT_OPAQUE_BLACK,
+                Border::White => vk::BorderColor::FLOAT_OPAQUE_WHITE,
+            });
         // SAFETY: a valid create info on a live device.
         let raw = unsafe { device.raw.create_sampler(&info, None) }.vk("vkCreateSampler")?;
         device.set_name(raw, name);

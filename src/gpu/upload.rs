@@ -10,6 +10,7 @@ use super::commands::Commands;
 use super::conv::ColorFormat;
 use super::device::Device;
 use super::image::{Image, ImageDesc};
+use super::mipmaps;
 use crate::error::{Error, Result};
 
 fn staging(device: &Arc<Device>, bytes: &[u8], name: &str) -> Result<Buffer> {
@@ -37,6 +38,82 @@ pub fn buffer(
         Ok(())
     })?;
     Ok(dst)
+}
+
+/// How a texture's mip chain was made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MipPath {
+    /// One level only: nothing samples it with mipmaps.
+    None,
+    /// Linear blits on the GPU, level by level.
+    Blit,
+    /// Built on the CPU: the format has no linear blit support on this device.
+    Cpu,
+}
+
+/// A sampled texture from tightly packed pixels, with a full mip chain when `mipmapped`,
+/// left ready for fragment shaders.
+pub fn mipmapped_texture(
+    device: &Arc<Device>,
+    cmds: &mut Commands,
+    width: u32,
+    height: u32,
+    format: ColorFormat,
+    pixels: &[u8],
+    mipmapped: bool,
+    name: &str,
+) -> Result<(Image, MipPath)> {
+    let levels = if mipmapped { mipmaps::level_count(width, height) } else { 1 };
+    let path = match (levels > 1, mipmaps::can_blit(device, format.vk())) {
+        (false, _) => MipPath::None,
+        (true, true) => MipPath::Blit,
+        (true, false) => {
+            log::info!("texture {name}: {format:?} has no linear blits here; building its mip chain on the CPU");
+            MipPath::Cpu
+        }
+    };
+    let cpu = if path == MipPath::Cpu { mipmaps::cpu_levels(width, height, format, pixels) } else { Vec::new() };
+    let mut bytes = pixels.to_vec();
+    let mut offsets = vec![0u64];
+    for l in &cpu {
+        offsets.push(bytes.len() as u64);
+        bytes.extend_from_slice(l);
+    }
+    let staging = staging(device, &bytes, name)?;
+    let mut desc = ImageDesc::texture(width, height, format);
+    desc.mip_levels = levels;
+    if path == MipPath::Blit {
+        desc.usage |= vk::ImageUsageFlags::TRANSFER_SRC;
+    }
+    let image = Image::new(device, desc, name)?;
+    cmds.run(|dev, cmd| {
+        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, image.full_range(), ImageState::Undefined, ImageState::TransferDst)], &[]);
+        let regions: Vec<_> = offsets
+            .iter()
+            .enumerate()
+            .map(|(level, offset)| {
+                let (w, h) = mipmaps::level_size(width, height, level as u32);
+                vk::BufferImageCopy::default()
+                    .buffer_offset(*offset)
+                    .image_subresource(vk::ImageSubresourceLayers {
+                        aspect_mask: vk::ImageAspectFlags::COLOR,
+                        mip_level: level as u32,
+                        base_array_layer: 0,
+                        layer_count: 1,
+                    })
+                    .image_extent(vk::Extent3D { width: w, height: h, depth: 1 })
+            })
+            .collect();
+        // SAFETY: every level is TRANSFER_DST; the staging buffer holds each region.
+        unsafe { dev.cmd_copy_buffer_to_image(cmd, staging.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &regions) };
+        if path == MipPath::Blit {
+            mipmaps::record_blits(dev, cmd, &image);
+        } else {
+            barrier::record(dev, cmd, &[barrier::image_transition(image.raw, image.full_range(), ImageState::TransferDst, ImageState::FragmentShaderRead)], &[]);
+        }
+        Ok(())
+    })?;
+    Ok((image, path))
 }
 
 /// A sampled 2D texture (one mip level) from tightly packed pixels, left ready for fragment

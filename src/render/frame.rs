@@ -15,6 +15,8 @@ use crate::scene::{Camera, LightKind, Projection, Scene};
 pub struct Draw {
     pub pipeline: usize,
     pub mesh: usize,
+    /// For per-material bindings (texture maps).
+    pub material: usize,
     pub first_instance: u32,
     pub instance_count: u32,
 }
@@ -149,7 +151,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         }
         let count = p.instances.len() as u32 - first;
         if count > 0 {
-            p.opaque.push(Draw { pipeline: pipeline_of[oi], mesh: o.mesh, first_instance: first, instance_count: count });
+            p.opaque.push(Draw { pipeline: pipeline_of[oi], mesh: o.mesh, material: o.material, first_instance: first, instance_count: count });
         }
     }
     // The painter's algorithm: farthest first, by distance from the eye to each centre.
@@ -157,7 +159,8 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
     for (_, oi, inst) in transparent {
         let first = p.instances.len() as u32;
         p.instances.push(inst);
-        p.transparent.push(Draw { pipeline: pipeline_of[oi], mesh: scene.objects[oi].mesh, first_instance: first, instance_count: 1 });
+        let o = &scene.objects[oi];
+        p.transparent.push(Draw { pipeline: pipeline_of[oi], mesh: o.mesh, material: o.material, first_instance: first, instance_count: 1 });
     }
 
     if plan.shadows() {
@@ -167,7 +170,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
             }
             let first = p.instances.len() as u32;
             p.instances.extend(o.transforms.iter().map(|t| instance(to_rel * *t, o.material)));
-            p.shadow_casters.push(Draw { pipeline: 0, mesh: o.mesh, first_instance: first, instance_count: o.transforms.len() as u32 });
+            p.shadow_casters.push(Draw { pipeline: 0, mesh: o.mesh, material: o.material, first_instance: first, instance_count: o.transforms.len() as u32 });
         }
         let (c, r) = scene_sphere(scene, &to_rel);
         for &li in &plan.shadow_lights {
@@ -209,6 +212,10 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
     p
 }
 
+fn uv_scale(t: &Option<crate::scene::TextureDesc>) -> [f32; 2] {
+    t.as_ref().map_or([1.0, 1.0], |t| t.scale)
+}
+
 /// The material table as the GPU reads it.
 pub fn material_data(scene: &Scene) -> Vec<MaterialData> {
     scene
@@ -226,6 +233,8 @@ pub fn material_data(scene: &Scene) -> Vec<MaterialData> {
                 ambient_metallic: [ar, ag, ab, d.metallic],
                 emissive_roughness: [er, eg, eb, m.roughness],
                 params: [d.wrap, d.alpha_x, d.alpha_y, if d.fresnel { 1.0 } else { 0.0 }],
+                maps: [uv_scale(&d.diffuse_map)[0], uv_scale(&d.diffuse_map)[1], d.bump_scale, d.normal_scale],
+                map_scales: [uv_scale(&d.normal_map)[0], uv_scale(&d.normal_map)[1], uv_scale(&d.bump_map)[0], uv_scale(&d.bump_map)[1]],
             }
         })
         .collect()

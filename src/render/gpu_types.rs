@@ -25,8 +25,15 @@ impl MeshVertex {
                 f(1, vk::Format::R32G32B32_SFLOAT, 12),
                 f(2, vk::Format::R32G32_SFLOAT, 24),
             ],
+            extra_buffers: Vec::new(),
         }
     }
+}
+
+/// The tangent stream (binding 1, location 3), present only when a normal map is drawn.
+pub fn with_tangents(mut layout: VertexLayout) -> VertexLayout {
+    layout.extra_buffers.push((16, vec![VertexAttribute { location: 3, format: vk::Format::R32G32B32A32_SFLOAT, offset: 0 }]));
+    layout
 }
 
 impl MeshVertex {
@@ -67,6 +74,8 @@ pub struct MaterialData {
     pub ambient_metallic: [f32; 4],
     pub emissive_roughness: [f32; 4],
     pub params: [f32; 4],
+    pub maps: [f32; 4],
+    pub map_scales: [f32; 4],
 }
 
 /// `Light`, std430.
@@ -87,5 +96,5 @@ pub const LIGHT_SPOT: f32 = 3.0;
 const _: () = assert!(std::mem::size_of::<MeshVertex>() == 32);
 const _: () = assert!(std::mem::size_of::<FrameData>() == 224);
 const _: () = assert!(std::mem::size_of::<InstanceData>() == 144);
-const _: () = assert!(std::mem::size_of::<MaterialData>() == 80);
+const _: () = assert!(std::mem::size_of::<MaterialData>() == 112);
 const _: () = assert!(std::mem::size_of::<LightData>() == 80);

@@ -19,6 +19,8 @@ pub struct MeshRange {
 pub struct Geometry<'a> {
     pub vertices: &'a Buffer,
     pub indices: &'a Buffer,
+    /// The tangent stream (binding 1), only when a normal map is drawn.
+    pub tangents: Option<&'a Buffer>,
     pub ranges: &'a [MeshRange],
 }
 
@@ -27,6 +29,9 @@ impl Geometry<'_> {
         // SAFETY: `cmd` is recording; the buffers outlive the frame.
         unsafe {
             dev.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.raw], &[0]);
+            if let Some(t) = self.tangents {
+                dev.cmd_bind_vertex_buffers(cmd, 1, &[t.raw], &[0]);
+            }
             dev.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
         }
     }
@@ -46,15 +51,27 @@ fn bind(dev: &ash::Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, sets: &D
     }
 }
 
-/// Draws groups in order, binding a pipeline only when it changes.
-pub fn record_draws(dev: &ash::Device, cmd: vk::CommandBuffer, geo: &Geometry<'_>, pipelines: &[(&Pipeline, &DescriptorSets)], draws: &[Draw]) {
+/// Draws groups in order, binding a pipeline only when it changes, and a material's maps
+/// (set 1) when the material has them.
+pub fn record_draws(
+    dev: &ash::Device,
+    cmd: vk::CommandBuffer,
+    geo: &Geometry<'_>,
+    pipelines: &[(&Pipeline, &DescriptorSets)],
+    material_sets: &[Option<&DescriptorSets>],
+    draws: &[Draw],
+) {
     geo.bind(dev, cmd);
     let mut bound = usize::MAX;
     for d in draws {
+        let (p, s) = pipelines[d.pipeline];
         if d.pipeline != bound {
-            let (p, s) = pipelines[d.pipeline];
             bind(dev, cmd, p, s);
             bound = d.pipeline;
+        }
+        if let Some(Some(m)) = material_sets.get(d.material) {
+            // SAFETY: the pipeline's layout has set 1 for this material's maps.
+            unsafe { dev.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout, 1, &[m.raw(0)], &[]) };
         }
         geo.draw(dev, cmd, d);
     }

@@ -15,6 +15,22 @@ pub struct PipelineKey {
     pub model: ShadingModel,
     pub double_sided: bool,
     pub blend: bool,
+    /// Diffuse, normal and bump maps present.
+    pub maps: [bool; 3],
+}
+
+impl PipelineKey {
+    pub fn of(m: &crate::scene::Material) -> PipelineKey {
+        PipelineKey {
+            model: m.desc.model,
+            double_sided: m.desc.double_sided,
+            blend: m.transparent(),
+            maps: [m.maps[0].is_some(), m.maps[1].is_some(), m.maps[2].is_some()],
+        }
+    }
+    pub fn tangents(&self) -> bool {
+        self.maps[1]
+    }
 }
 
 pub const FRAME: Binding = Binding::uniform(0, 0);
@@ -31,13 +47,28 @@ impl PipelineKey {
 
     /// The shaders, given whether the scene has shadows (Gouraud lights per vertex, so it
     /// takes no shadows; unlit has no lights at all).
-    pub fn shaders(&self, shadows: bool) -> (&'static str, &'static str) {
+    pub fn shaders(&self, shadows: bool) -> (String, String) {
+        let vertex = if self.tangents() { "forward.tangents.vert" } else { "forward.vert" };
+        let mut features = Vec::new();
         match self.model {
-            ShadingModel::Unlit => ("forward.vert", "unlit.frag"),
-            ShadingModel::Gouraud => ("forward.gouraud.vert", "gouraud.frag"),
-            _ if shadows => ("forward.vert", "forward.shadows.frag"),
-            _ => ("forward.vert", "forward.frag"),
+            ShadingModel::Gouraud => return ("forward.gouraud.vert".into(), "gouraud.frag".into()),
+            ShadingModel::Unlit => {
+                if self.maps[0] {
+                    features.push("diffuse");
+                }
+                return (vertex.into(), variant("unlit", &features));
+            }
+            _ => {}
         }
+        if shadows {
+            features.push("shadows");
+        }
+        for (on, name) in self.maps.iter().zip(["diffuse", "normal", "bump"]) {
+            if *on {
+                features.push(name);
+            }
+        }
+        (vertex.into(), variant("forward", &features))
     }
 
     /// What Rust binds for these shaders; checked against their reflection.
@@ -48,6 +79,11 @@ impl PipelineKey {
         }
         if shadows && self.lit() && self.model != ShadingModel::Gouraud {
             b.extend([SHADOW_MAPS, SHADOW_MATRICES]);
+        }
+        for (slot, on) in self.maps.iter().enumerate() {
+            if *on {
+                b.push(Binding::texture(1, slot as u32));
+            }
         }
         b
     }
@@ -60,8 +96,24 @@ impl PipelineKey {
         if self.blend {
             n.push_str("+blend");
         }
+        for (on, name) in self.maps.iter().zip(["+diffuse_map", "+normal_map", "+bump_map"]) {
+            if *on {
+                n.push_str(name);
+            }
+        }
         n
     }
+}
+
+/// `forward` + [shadows, normal] -> `forward.shadows.normal.frag`: build.rs's variant names.
+fn variant(stem: &str, features: &[&str]) -> String {
+    let mut n = stem.to_string();
+    for f in features {
+        n.push('.');
+        n.push_str(f);
+    }
+    n.push_str(".frag");
+    n
 }
 
 /// How the pixels get from the target to the output.
@@ -83,6 +135,7 @@ pub struct FramePlan {
     pub shadow_resolution: u32,
     pub needs_lights: bool,
     pub has_transparent: bool,
+    pub needs_tangents: bool,
     pub target: TargetDesc,
     pub post: Post,
 }
@@ -92,10 +145,7 @@ impl FramePlan {
         let mut pipelines: Vec<PipelineKey> = scene
             .objects
             .iter()
-            .map(|o| {
-                let m = &scene.materials[o.material];
-                PipelineKey { model: m.desc.model, double_sided: m.desc.double_sided, blend: m.transparent() }
-            })
+            .map(|o| PipelineKey::of(&scene.materials[o.material]))
             .collect();
         pipelines.sort();
         pipelines.dedup();
@@ -124,7 +174,8 @@ impl FramePlan {
             supersampling: o.supersampling,
         };
         let has_transparent = pipelines.iter().any(|p| p.blend);
-        FramePlan { pipelines, shadow_lights, shadow_resolution, needs_lights, has_transparent, target, post }
+        let needs_tangents = pipelines.iter().any(PipelineKey::tangents);
+        FramePlan { pipelines, shadow_lights, shadow_resolution, needs_lights, has_transparent, needs_tangents, target, post }
     }
 
     pub fn shadows(&self) -> bool {

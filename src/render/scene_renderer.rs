@@ -6,7 +6,7 @@ use std::time::Instant;
 use ash::vk;
 
 use super::frame::{self, Prepared};
-use super::gpu_types::{FrameData, InstanceData, LightData, MeshVertex};
+use super::gpu_types::{with_tangents, FrameData, InstanceData, LightData, MeshVertex};
 use super::passes::{self, Geometry, MeshRange, ShadowPass};
 use super::plan::{self, FramePlan, PipelineKey, Post};
 use super::stats::RenderStats;
@@ -18,12 +18,43 @@ use crate::gpu::{
     upload, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline,
     Sampler, SamplerDesc,
 };
+use crate::gpu::sampler::{Border, Filter, Wrap};
 use crate::output::{self, Pixels};
-use crate::scene::Scene;
+use crate::scene::{BorderColor, FilterMode, MipMode, Scene, TextureDesc, WrapMode, MAP_SLOTS};
 
 struct Forward {
     pipeline: Pipeline,
     sets: DescriptorSets,
+}
+
+/// A material's maps: their descriptor set (set 1) and samplers. The images live in
+/// `SceneRenderer::textures`.
+struct MaterialMaps {
+    sets: DescriptorSets,
+    _samplers: Vec<Sampler>,
+}
+
+fn sampler_desc(t: &TextureDesc) -> SamplerDesc {
+    let filter = |f: FilterMode| if f == FilterMode::Nearest { Filter::Nearest } else { Filter::Linear };
+    SamplerDesc {
+        mag: filter(t.mag_filter),
+        min: filter(t.min_filter),
+        mipmap: if t.mipmap == MipMode::Linear { Filter::Linear } else { Filter::Nearest },
+        wrap: match t.wrap {
+            WrapMode::Repeat => Wrap::Repeat,
+            WrapMode::MirroredRepeat => Wrap::MirroredRepeat,
+            WrapMode::ClampToEdge => Wrap::ClampToEdge,
+            WrapMode::ClampToBorder => Wrap::ClampToBorder,
+        },
+        anisotropy: t.anisotropy,
+        compare: None,
+        border: match t.border {
+            BorderColor::TransparentBlack => Border::TransparentBlack,
+            BorderColor::Black => Border::Black,
+            BorderColor::White => Border::White,
+        },
+        base_level_only: t.mipmap == MipMode::None,
+    }
 }
 
 struct Shadows {
@@ -38,8 +69,12 @@ struct Shadows {
 /// Field order is drop order: GPU objects first, the context last.
 pub struct SceneRenderer {
     commands: Commands,
+    material_maps: Vec<Option<MaterialMaps>>,
     forward: Vec<Forward>,
     shadows: Option<Shadows>,
+    /// Referenced by the material sets above; `None` for textures no drawn material uses.
+    _textures: Vec<Option<Image>>,
+    tangents: Option<Buffer>,
     target: Target,
     vertices: Buffer,
     indices: Buffer,
@@ -92,6 +127,40 @@ impl SceneRenderer {
         let indices = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(&idx), "scene indices")?;
         stats.resources.push(("scene vertices".into(), vertices.desc.size));
         stats.resources.push(("scene indices".into(), indices.desc.size));
+        // The tangent stream, beside the vertices, only when some normal map is drawn.
+        let tangents = if plan.needs_tangents {
+            let t: Vec<[f32; 4]> = scene
+                .meshes
+                .iter()
+                .zip(&scene.tangents)
+                .flat_map(|(m, t)| t.clone().unwrap_or_else(|| vec![[1.0, 0.0, 0.0, 1.0]; m.positions.len()]))
+                .collect();
+            let b = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(&t), "tangents")?;
+            stats.resources.push(("tangents".into(), b.desc.size));
+            Some(b)
+        } else {
+            None
+        };
+        // Textures that some drawn material samples, each once, with its mip chain if any
+        // map samples it with mipmaps.
+        let used: Vec<bool> = (0..scene.materials.len()).map(|i| scene.objects.iter().any(|o| o.material == i)).collect();
+        let mut textures: Vec<Option<Image>> = Vec::new();
+        for (ti, t) in scene.textures.iter().enumerate() {
+            let needed = scene.materials.iter().zip(&used).any(|(m, u)| *u && m.maps.iter().flatten().any(|r| r.texture == ti));
+            if !needed {
+                textures.push(None);
+                continue;
+            }
+            let d = &t.data;
+            let limit = ctx.info().max_image_dimension_2d;
+            if d.width > limit || d.height > limit {
+                return Err(Error::ImageTooLarge { width: d.width, height: d.height, limit });
+            }
+            let name = t.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let (img, path) = upload::mipmapped_texture(dev, &mut commands, d.width, d.height, d.format, &d.pixels, t.mipmapped, &name)?;
+            stats.resources.push((format!("texture {name} {}x{} {:?}, {} levels ({path:?})", d.width, d.height, d.format, img.desc.mip_levels), d.pixels.len() as u64));
+            textures.push(Some(img));
+        }
         let material_bytes = frame::material_data(scene);
         let materials = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::STORAGE_BUFFER, bytemuck::cast_slice(&material_bytes), "materials")?;
         stats.resources.push(("materials".into(), materials.desc.size));
@@ -131,15 +200,17 @@ impl SceneRenderer {
         let mut forward = Vec::new();
         for key in &plan.pipelines {
             let (vs, fs) = key.shaders(shadows_on);
+            let (vs, fs) = (vs.as_str(), fs.as_str());
             let bindings = key.bindings(shadows_on);
             let name = key.name();
+            let layout = if key.tangents() { with_tangents(MeshVertex::layout()) } else { MeshVertex::layout() };
             let pipeline = Pipeline::graphics(
                 dev,
                 &GraphicsDesc {
                     name: &name,
                     vertex: vs,
                     fragment: Some(fs),
-                    vertex_layout: MeshVertex::layout(),
+                    vertex_layout: layout,
                     color_format: Some(plan.target.format.vk()),
                     depth_format: Some(plan.depth_format()),
                     samples: plan.target.samples,
@@ -187,15 +258,36 @@ impl SceneRenderer {
         };
         stats.pipeline_creation = t_pipelines.elapsed();
 
-        let pipeline_of = scene
+        let pipeline_of: Vec<usize> = scene
             .objects
             .iter()
-            .map(|o| {
-                let m = &scene.materials[o.material];
-                let key = PipelineKey { model: m.desc.model, double_sided: m.desc.double_sided, blend: m.transparent() };
-                plan.pipelines.iter().position(|k| *k == key).unwrap_or(0)
-            })
+            .map(|o| plan.pipelines.iter().position(|k| *k == PipelineKey::of(&scene.materials[o.material])).unwrap_or(0))
             .collect();
+
+        // Set 1 of each drawn material with maps, from the layout of its pipeline.
+        let mut material_maps = Vec::new();
+        for (mi, m) in scene.materials.iter().enumerate() {
+            let pipeline = plan.pipelines.iter().position(|k| *k == PipelineKey::of(m)).filter(|_| used[mi] && m.has_maps());
+            let Some(pi) = pipeline else {
+                material_maps.push(None);
+                continue;
+            };
+            let layout = forward[pi].pipeline.set_layouts.get(1).ok_or_else(|| Error::LayoutMismatch(format!("pipeline {} has no set 1 for maps", plan.pipelines[pi].name())))?;
+            let sets = DescriptorSets::new(dev, layout, 1, &format!("material {} maps", m.name))?;
+            let mut samplers = Vec::new();
+            for (slot, map) in m.maps.iter().enumerate() {
+                if let Some(map) = map {
+                    samplers.push((slot, Sampler::new(dev, sampler_desc(&map.sampling), &format!("{} {}", m.name, MAP_SLOTS[slot]))?, map.texture));
+                }
+            }
+            let mut writes = Vec::new();
+            for (slot, sampler, texture) in &samplers {
+                let image = textures[*texture].as_ref().ok_or_else(|| Error::invalid("texture", "a used texture was not uploaded"))?;
+                writes.push((*slot as u32, Resource::Texture(image, sampler)));
+            }
+            sets.write(0, &writes)?;
+            material_maps.push(Some(MaterialMaps { sets, _samplers: samplers.into_iter().map(|(_, s, _)| s).collect() }));
+        }
 
         for (i, _) in plan.shadow_lights.iter().enumerate() {
             stats.passes.push(format!("shadow map {i}"));
@@ -217,8 +309,11 @@ impl SceneRenderer {
 
         let mut r = SceneRenderer {
             commands,
+            material_maps,
             forward,
             shadows,
+            _textures: textures,
+            tangents,
             target,
             vertices,
             indices,
@@ -316,8 +411,9 @@ impl SceneRenderer {
         let bg = &scene.output.background;
         let clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
         let depth_clear = if self.reverse_z { 0.0 } else { 1.0 };
-        let geo = Geometry { vertices: &self.vertices, indices: &self.indices, ranges: &self.ranges };
+        let geo = Geometry { vertices: &self.vertices, indices: &self.indices, tangents: self.tangents.as_ref(), ranges: &self.ranges };
         let pipelines: Vec<_> = self.forward.iter().map(|f| (&f.pipeline, &f.sets)).collect();
+        let material_sets: Vec<_> = self.material_maps.iter().map(|m| m.as_ref().map(|m| &m.sets)).collect();
         let (target, shadows) = (&self.target, &self.shadows);
         self.commands.run(|dev, cmd| {
             if let Some(s) = shadows {
@@ -325,8 +421,8 @@ impl SceneRenderer {
                 passes::record_shadows(dev, cmd, &geo, &pass, &p.shadow_matrices, &p.shadow_casters);
             }
             target.begin(dev, cmd, clear, depth_clear);
-            passes::record_draws(dev, cmd, &geo, &pipelines, &p.opaque);
-            passes::record_draws(dev, cmd, &geo, &pipelines, &p.transparent);
+            passes::record_draws(dev, cmd, &geo, &pipelines, &material_sets, &p.opaque);
+            passes::record_draws(dev, cmd, &geo, &pipelines, &material_sets, &p.transparent);
             target.end(dev, cmd);
             Ok(())
         })?;

@@ -225,6 +225,18 @@ pub struct MaterialDesc {
     /// Ward model: roughness along the tangent and the bitangent.
     pub alpha_x: f32,
     pub alpha_y: f32,
+    /// Multiplies `diffuse` (and its alpha multiplies `opacity`); sRGB by default.
+    pub diffuse_map: Option<TextureDesc>,
+    /// A tangent-space normal map (RGB = XYZ * 0.5 + 0.5, MikkTSpace); linear by default.
+    /// Needs texture coordinates; tangents are generated.
+    pub normal_map: Option<TextureDesc>,
+    /// A grey height map for bump mapping (normals perturbed by its screen-space slope);
+    /// linear by default.
+    pub bump_map: Option<TextureDesc>,
+    /// Height of a bump map's white, in object units.
+    pub bump_scale: f32,
+    /// Scales the normal map's x and y (0 flattens it).
+    pub normal_scale: f32,
 }
 
 impl Default for MaterialDesc {
@@ -245,6 +257,94 @@ impl Default for MaterialDesc {
             wrap: 0.5,
             alpha_x: 0.2,
             alpha_y: 0.2,
+            diffuse_map: None,
+            normal_map: None,
+            bump_map: None,
+            bump_scale: 0.02,
+            normal_scale: 1.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ColorSpace {
+    /// Colour data, decoded to linear by the sampler.
+    Srgb,
+    /// Data (normals, heights) used as stored.
+    Linear,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WrapMode {
+    #[default]
+    Repeat,
+    MirroredRepeat,
+    ClampToEdge,
+    ClampToBorder,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BorderColor {
+    #[default]
+    TransparentBlack,
+    Black,
+    White,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FilterMode {
+    Nearest,
+    #[default]
+    Linear,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MipMode {
+    /// Only the base level: no mip chain is built.
+    None,
+    Nearest,
+    /// Trilinear between levels.
+    #[default]
+    Linear,
+}
+
+/// An image texture and how it is sampled.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TextureDesc {
+    /// PNG, JPEG, Radiance HDR or OpenEXR; relative to the scene file's folder.
+    pub file: PathBuf,
+    /// Absent: sRGB for `diffuse_map`, linear for data maps.
+    pub color_space: Option<ColorSpace>,
+    pub wrap: WrapMode,
+    /// With `clamp_to_border`.
+    pub border: BorderColor,
+    pub mag_filter: FilterMode,
+    pub min_filter: FilterMode,
+    pub mipmap: MipMode,
+    /// 1 is off; up to 16, clamped to the device's limit.
+    pub anisotropy: f32,
+    /// Texture coordinates are multiplied by this (tiling).
+    pub scale: [f32; 2],
+}
+
+impl Default for TextureDesc {
+    fn default() -> Self {
+        TextureDesc {
+            file: PathBuf::new(),
+            color_space: None,
+            wrap: WrapMode::Repeat,
+            border: BorderColor::TransparentBlack,
+            mag_filter: FilterMode::Linear,
+            min_filter: FilterMode::Linear,
+            mipmap: MipMode::Linear,
+            anisotropy: 1.0,
+            scale: [1.0, 1.0],
         }
     }
 }
@@ -323,12 +423,32 @@ pub struct MeshDesc {
     pub rings: u32,
     /// Torus tube radius (the ring radius is 1).
     pub minor_radius: f32,
+    /// Texture coordinates: the mesh's own, or made by a projector function from the
+    /// object-space positions.
+    pub uv: UvSource,
 }
 
 impl Default for MeshDesc {
     fn default() -> Self {
-        MeshDesc { obj: None, primitive: None, segments: 32, rings: 16, minor_radius: 0.25 }
+        MeshDesc { obj: None, primitive: None, segments: 32, rings: 16, minor_radius: 0.25, uv: UvSource::Mesh }
     }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UvSource {
+    /// From the OBJ file or the primitive.
+    #[default]
+    Mesh,
+    /// u = x, v = z over the mesh's bounding box: an image projected from above, its top
+    /// towards -z.
+    Planar,
+    /// Each vertex projected along the axis its normal is nearest to.
+    Box,
+    /// Longitude and latitude about the bounding-box centre.
+    Spherical,
+    /// Angle about y and height.
+    Cylindrical,
 }
 
 /// Exactly one of `euler`, `axis` + `angle`, `quaternion`.

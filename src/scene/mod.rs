@@ -7,10 +7,12 @@ pub mod load;
 pub mod mesh;
 pub mod obj;
 pub mod primitives;
+pub mod surface;
+pub mod texture;
 pub mod transform;
 mod validate;
 
 pub use camera::Camera;
 pub use desc::*;
 pub use mesh::{Bounds, Mesh};
-pub use validate::{Light, Material, Object, Scene};
+pub use validate::{Light, MapRef, Material, Object, Scene, Texture, MAP_SLOTS};

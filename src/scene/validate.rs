@@ -10,7 +10,9 @@ use glam::{DMat4, DVec3};
 use super::camera::Camera;
 use super::desc::*;
 use super::mesh::{Bounds, Mesh};
-use super::{load, obj, primitives, transform};
+use super::texture::{self, TextureData};
+use super::{load, obj, primitives, surface, transform};
+use crate::gpu::ColorFormat;
 use crate::error::{Error, Result};
 
 /// A material with its parameters resolved (roughness from gloss, ambient from diffuse).
@@ -20,11 +22,35 @@ pub struct Material {
     pub desc: MaterialDesc,
     pub ambient: [f32; 3],
     pub roughness: f32,
+    /// Diffuse, normal and bump maps, in that order: an index into `Scene::textures` and
+    /// how it is sampled.
+    pub maps: [Option<MapRef>; 3],
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapRef {
+    pub texture: usize,
+    pub sampling: TextureDesc,
+}
+
+/// Map slots, in `Material::maps` order.
+pub const MAP_SLOTS: [&str; 3] = ["diffuse_map", "normal_map", "bump_map"];
+
+/// An image loaded once however many maps use it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Texture {
+    pub path: PathBuf,
+    pub data: TextureData,
+    /// Some map samples it with mipmaps: build the chain.
+    pub mipmapped: bool,
 }
 
 impl Material {
     pub fn transparent(&self) -> bool {
         self.desc.opacity < 1.0
+    }
+    pub fn has_maps(&self) -> bool {
+        self.maps.iter().any(Option::is_some)
     }
 }
 
@@ -63,7 +89,10 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
     pub meshes: Vec<Mesh>,
+    /// MikkTSpace tangents, only for meshes drawn with a normal map.
+    pub tangents: Vec<Option<Vec<[f32; 4]>>>,
     pub bounds: Vec<Bounds>,
+    pub textures: Vec<Texture>,
     pub objects: Vec<Object>,
     /// Time spent reading files and building meshes.
     pub load_time: Duration,
@@ -111,9 +140,35 @@ impl Scene {
 
         let mut materials = Vec::new();
         let mut material_index = HashMap::new();
+        let mut textures: Vec<Texture> = Vec::new();
         for (name, m) in &desc.materials {
             material_index.insert(name.clone(), materials.len());
-            materials.push(check_material(&c, name, m)?);
+            let mut mat = check_material(&c, name, m)?;
+            let slots = [&m.diffuse_map, &m.normal_map, &m.bump_map];
+            for (slot, t) in slots.iter().enumerate() {
+                let Some(t) = t else { continue };
+                let key = format!("materials.{name}.{}", MAP_SLOTS[slot]);
+                check_sampling(&c, &key, t)?;
+                if m.model == ShadingModel::Unlit && slot > 0 {
+                    return Err(c.err(key, "unlit materials are not lit, so a normal or bump map would do nothing"));
+                }
+                if m.model == ShadingModel::Gouraud {
+                    return Err(c.err(key, "gouraud lights vertices, so it cannot use texture maps; use phong or blinn_phong"));
+                }
+                let space = t.color_space.unwrap_or(if slot == 0 { ColorSpace::Srgb } else { ColorSpace::Linear });
+                let path = if t.file.is_absolute() { t.file.clone() } else { base.join(&t.file) };
+                let index = match textures.iter().position(|x| x.path == path && (x.data.format == ColorFormat::Rgba8Srgb) == (space == ColorSpace::Srgb)) {
+                    Some(i) => i,
+                    None => {
+                        let data = texture::load(&path, space).map_err(|p| c.err(format!("{key}.file"), p))?;
+                        textures.push(Texture { path, data, mipmapped: false });
+                        textures.len() - 1
+                    }
+                };
+                textures[index].mipmapped |= t.mipmap != MipMode::None;
+                mat.maps[slot] = Some(MapRef { texture: index, sampling: t.clone() });
+            }
+            materials.push(mat);
         }
         let lights = desc.lights.iter().enumerate().map(|(i, l)| check_light(&c, i, l)).collect::<Result<Vec<_>>>()?;
 
@@ -126,12 +181,14 @@ impl Scene {
                 let known: Vec<_> = desc.materials.keys().map(String::as_str).collect();
                 c.err(key("material"), format!("no material named {:?} (materials: {})", o.material, known.join(", ")))
             })?;
-            let (cache_key, mesh) = mesh_source(&c, &key("mesh"), &o.mesh, base)?;
+            let (mut cache_key, mesh) = mesh_source(&c, &key("mesh"), &o.mesh, base)?;
+            cache_key.push_str(&format!(":{:?}", o.mesh.uv));
             let mesh = match mesh_index.get(&cache_key) {
                 Some(&m) => m,
                 None => {
                     let mut m = mesh()?;
                     m.ensure_normals();
+                    surface::project_uvs(&mut m, o.mesh.uv);
                     meshes.push(m);
                     mesh_index.insert(cache_key, meshes.len() - 1);
                     meshes.len() - 1
@@ -153,10 +210,26 @@ impl Scene {
                     return Err(c.err(k, "the transform is singular (a zero scale?): normals are undefined"));
                 }
             }
+            let mat = &materials[material];
+            if mat.has_maps() && meshes[mesh].uvs.is_empty() {
+                let slot = mat.maps.iter().position(Option::is_some).map_or("a map", |s| MAP_SLOTS[s]);
+                return Err(c.err(
+                    key("mesh"),
+                    format!("material {:?} has a {slot}, but the mesh has no texture coordinates (set mesh.uv to a projector)", o.material),
+                ));
+            }
             let name = o.name.clone().unwrap_or_else(|| format!("objects[{i}]"));
             objects.push(Object { name, mesh, material, transforms });
         }
         let bounds = meshes.iter().map(Mesh::bounds).collect();
+        let mut tangents: Vec<Option<Vec<[f32; 4]>>> = vec![None; meshes.len()];
+        for o in &objects {
+            if materials[o.material].maps[1].is_some() && tangents[o.mesh].is_none() {
+                let t = surface::tangents(&meshes[o.mesh])
+                    .ok_or_else(|| c.err(format!("objects.{}", o.name), "tangent generation failed for the normal map"))?;
+                tangents[o.mesh] = Some(t);
+            }
+        }
         Ok(Scene {
             source: source.into(),
             output,
@@ -164,7 +237,9 @@ impl Scene {
             materials,
             lights,
             meshes,
+            tangents,
             bounds,
+            textures,
             objects,
             load_time: start.elapsed(),
         })
@@ -239,7 +314,25 @@ fn check_material(c: &Ctx, name: &str, m: &MaterialDesc) -> Result<Material> {
             return Err(c.err(key(k), format!("{v} must be positive and finite")));
         }
     }
-    Ok(Material { name: name.into(), desc: m.clone(), ambient, roughness })
+    for (k, v) in [("bump_scale", m.bump_scale), ("normal_scale", m.normal_scale)] {
+        if !v.is_finite() {
+            return Err(c.err(key(k), format!("{v} must be finite")));
+        }
+    }
+    Ok(Material { name: name.into(), desc: m.clone(), ambient, roughness, maps: [None, None, None] })
+}
+
+fn check_sampling(c: &Ctx, key: &str, t: &TextureDesc) -> Result<()> {
+    if !(1.0..=16.0).contains(&t.anisotropy) {
+        return Err(c.err(format!("{key}.anisotropy"), format!("{} is not in [1, 16]", t.anisotropy)));
+    }
+    if !t.scale.iter().all(|v| v.is_finite() && *v != 0.0) {
+        return Err(c.err(format!("{key}.scale"), "must be finite and non-zero"));
+    }
+    if t.file.as_os_str().is_empty() {
+        return Err(c.err(format!("{key}.file"), "is required"));
+    }
+    Ok(())
 }
 
 pub const MAX_INTENSITY: f32 = 1e30;

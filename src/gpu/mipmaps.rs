@@ -1,0 +1,136 @@
+//! Mip chains: generated on the GPU with `vkCmdBlitImage`, level by level, where the format
+//! supports linear blits; otherwise built on the CPU and uploaded level by level. The choice
+//! is logged and reported, never a validation error.
+
+use ash::vk;
+
+use super::barrier::{self, ImageState};
+use super::conv::ColorFormat;
+use super::device::Device;
+use super::image::Image;
+use crate::output::{linear_to_srgb, srgb_to_linear};
+
+/// Levels of a full chain: each `max(1, size >> 1)` down to 1x1.
+pub fn level_count(width: u32, height: u32) -> u32 {
+    32 - width.max(height).max(1).leading_zeros()
+}
+
+pub fn level_size(width: u32, height: u32, level: u32) -> (u32, u32) {
+    ((width >> level).max(1), (height >> level).max(1))
+}
+
+/// Whether the device can blit-filter this format (checked, never assumed).
+pub fn can_blit(device: &Device, format: vk::Format) -> bool {
+    let needed = vk::FormatFeatureFlags::BLIT_SRC | vk::FormatFeatureFlags::BLIT_DST | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;
+    device.format_properties(format).optimal_tiling_features.contains(needed)
+}
+
+fn level_range(image: &Image, level: u32) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange { base_mip_level: level, level_count: 1, ..image.full_range() }
+}
+
+/// Records the chain for an image whose every level is in TRANSFER_DST and whose level 0
+/// holds the picture; leaves every level ready for fragment shaders.
+pub fn record_blits(dev: &ash::Device, cmd: vk::CommandBuffer, image: &Image) {
+    let (w, h) = (image.desc.width, image.desc.height);
+    for level in 1..image.desc.mip_levels {
+        let src = level_range(image, level - 1);
+        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, src, ImageState::TransferDst, ImageState::TransferSrc)], &[]);
+        let (sw, sh) = level_size(w, h, level - 1);
+        let (dw, dh) = level_size(w, h, level);
+        let layers = |mip_level| vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level, base_array_layer: 0, layer_count: 1 };
+        let blit = vk::ImageBlit {
+            src_subresource: layers(level - 1),
+            src_offsets: [vk::Offset3D::default(), vk::Offset3D { x: sw as i32, y: sh as i32, z: 1 }],
+            dst_subresource: layers(level),
+            dst_offsets: [vk::Offset3D::default(), vk::Offset3D { x: dw as i32, y: dh as i32, z: 1 }],
+        };
+        // SAFETY: level-1 is TRANSFER_SRC, level is TRANSFER_DST, and the format supports
+        // linear blits (the caller checked `can_blit`).
+        unsafe {
+            dev.cmd_blit_image(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &[blit], vk::Filter::LINEAR)
+        };
+    }
+    // Every level but the last is TRANSFER_SRC now; the last is still TRANSFER_DST.
+    let last = image.desc.mip_levels - 1;
+    let mut to_read = Vec::new();
+    if last > 0 {
+        let upper = vk::ImageSubresourceRange { base_mip_level: 0, level_count: last, ..image.full_range() };
+        to_read.push(barrier::image_transition(image.raw, upper, ImageState::TransferSrc, ImageState::FragmentShaderRead));
+    }
+    to_read.push(barrier::image_transition(image.raw, level_range(image, last), ImageState::TransferDst, ImageState::FragmentShaderRead));
+    barrier::record(dev, cmd, &to_read, &[]);
+}
+
+/// The chain below level 0 on the CPU: each texel the mean of the 2x2 (or fewer, at odd
+/// edges) texels above it, averaged in linear light for sRGB data.
+pub fn cpu_levels(width: u32, height: u32, format: ColorFormat, base: &[u8]) -> Vec<Vec<u8>> {
+    let to_f = |bytes: &[u8]| -> Vec<f32> {
+        match format {
+            ColorFormat::Rgba32F => bytemuck::pod_collect_to_vec(bytes),
+            ColorFormat::Rgba8Srgb => bytes.chunks(4).flat_map(|p| [srgb_to_linear(p[0] as f32 / 255.0), srgb_to_linear(p[1] as f32 / 255.0), srgb_to_linear(p[2] as f32 / 255.0), p[3] as f32 / 255.0]).collect(),
+            _ => bytes.iter().map(|b| *b as f32 / 255.0).collect(),
+        }
+    };
+    let from_f = |v: &[f32]| -> Vec<u8> {
+        match format {
+            ColorFormat::Rgba32F => bytemuck::cast_slice(v).to_vec(),
+            ColorFormat::Rgba8Srgb => v
+                .chunks(4)
+                .flat_map(|p| [linear_to_srgb(p[0]), linear_to_srgb(p[1]), linear_to_srgb(p[2]), p[3]].map(|c| (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8))
+                .collect(),
+            _ => v.iter().map(|c| (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8).collect(),
+        }
+    };
+    let mut out = Vec::new();
+    let mut prev = to_f(base);
+    let (mut pw, mut ph) = (width, height);
+    for level in 1..level_count(width, height) {
+        let (w, h) = level_size(width, height, level);
+        let mut next = vec![0f32; (w * h * 4) as usize];
+        for y in 0..h {
+            for x in 0..w {
+                let (mut sum, mut n) = ([0f32; 4], 0.0);
+                for (sx, sy) in [(2 * x, 2 * y), (2 * x + 1, 2 * y), (2 * x, 2 * y + 1), (2 * x + 1, 2 * y + 1)] {
+                    if sx < pw && sy < ph {
+                        let i = ((sy * pw + sx) * 4) as usize;
+                        (0..4).for_each(|c| sum[c] += prev[i + c]);
+                        n += 1.0;
+                    }
+                }
+                let o = ((y * w + x) * 4) as usize;
+                (0..4).for_each(|c| next[o + c] = sum[c] / n);
+            }
+        }
+        out.push(from_f(&next));
+        prev = next;
+        (pw, ph) = (w, h);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn level_sizes_halve_to_one_for_any_size() {
+        assert_eq!(level_count(1, 1), 1);
+        assert_eq!(level_count(4096, 4096), 13);
+        assert_eq!(level_count(300, 7), 9);
+        assert_eq!(level_size(300, 7, 3), (37, 1));
+        assert_eq!(level_size(300, 7, 8), (1, 1));
+    }
+
+    #[test]
+    fn cpu_chain_keeps_the_mean() {
+        // Odd, non-square, in linear 8-bit: the mean of each level stays the base mean.
+        let (w, h) = (6u32, 4u32);
+        let base: Vec<u8> = (0..w * h).flat_map(|i| [(i * 10) as u8, 50, 200, 255]).collect();
+        let levels = cpu_levels(w, h, ColorFormat::Rgba8Unorm, &base);
+        assert_eq!(levels.len(), 2);
+        let mean = |px: &[u8]| px.chunks(4).map(|p| p[0] as f64).sum::<f64>() / (px.len() / 4) as f64;
+        assert!((mean(&levels[0]) - mean(&base)).abs() < 1.0 && (mean(&levels[1]) - mean(&base)).abs() < 1.0);
+        assert_eq!(levels[1].len(), 4 * 2);
+    }
+}

@@ -1,0 +1,95 @@
+//! Texture images from files through `image`, with decoder limits against decompression
+//! bombs. Colour images become 8-bit RGBA (sRGB or linear); Radiance HDR and OpenEXR stay
+//! linear float.
+
+use std::path::Path;
+
+use crate::gpu::ColorFormat;
+
+use super::desc::ColorSpace;
+
+/// Larger than any device's maxImageDimension2D that Ashlar has met; the device's own limit
+/// is checked again at upload.
+pub const MAX_DIMENSION: u32 = 16384;
+/// The most a decoder may allocate for one image.
+pub const MAX_DECODE_BYTES: u64 = 1 << 30;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextureData {
+    pub width: u32,
+    pub height: u32,
+    pub format: ColorFormat,
+    /// Tightly packed rows of `format`.
+    pub pixels: Vec<u8>,
+}
+
+/// Reads an image file; `Err` names the file and the problem.
+pub fn load(path: &Path, space: ColorSpace) -> Result<TextureData, String> {
+    let name = path.display();
+    let reader = image::ImageReader::open(path).map_err(|e| format!("texture {name}: cannot open: {e}"))?;
+    let mut reader = reader.with_guessed_format().map_err(|e| format!("texture {name}: {e}"))?;
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_DIMENSION);
+    limits.max_image_height = Some(MAX_DIMENSION);
+    limits.max_alloc = Some(MAX_DECODE_BYTES);
+    reader.limits(limits);
+    let img = reader.decode().map_err(|e| format!("texture {name}: {e}"))?;
+    let (width, height) = (img.width(), img.height());
+    if width == 0 || height == 0 {
+        return Err(format!("texture {name}: the image is {width}x{height}"));
+    }
+    let float = matches!(img.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
+    Ok(if float {
+        // HDR and EXR hold linear values whatever the slot asks.
+        TextureData { width, height, format: ColorFormat::Rgba32F, pixels: bytemuck::cast_slice(img.to_rgba32f().as_raw()).to_vec() }
+    } else {
+        // RGB images are expanded to RGBA: 3-channel formats lack blit support on lavapipe
+        // (and many GPUs), and RGBA keeps one upload and mip path for everything.
+        let format = if space == ColorSpace::Srgb { ColorFormat::Rgba8Srgb } else { ColorFormat::Rgba8Unorm };
+        TextureData { width, height, format, pixels: img.to_rgba8().into_raw() }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_files_name_the_file() {
+        let dir = std::env::temp_dir().join(format!("ashlar-tex-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let missing = load(&dir.join("nope.png"), ColorSpace::Srgb).unwrap_err();
+        assert!(missing.contains("nope.png") && missing.contains("cannot open"), "{missing}");
+        let corrupt = dir.join("corrupt.png");
+        std::fs::write(&corrupt, b"\x89PNG\r\n\x1a\nnot really").unwrap();
+        assert!(load(&corrupt, ColorSpace::Srgb).unwrap_err().contains("corrupt.png"));
+        // A PNG header claiming 100000x100000 pixels: refused by the limits, not allocated.
+        let crc32 = |bytes: &[u8]| {
+            let mut c = !0u32;
+            for b in bytes {
+                c ^= *b as u32;
+                for _ in 0..8 {
+                    c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+                }
+            }
+            !c
+        };
+        let mut ihdr = b"IHDR".to_vec();
+        ihdr.extend(100_000u32.to_be_bytes());
+        ihdr.extend(100_000u32.to_be_bytes());
+        ihdr.extend([8, 6, 0, 0, 0]);
+        let mut bomb = b"\x89PNG\r\n\x1a\n\x00\x00\x00\x0d".to_vec();
+        bomb.extend(&ihdr);
+        bomb.extend(crc32(&ihdr).to_be_bytes());
+        let path = dir.join("bomb.png");
+        std::fs::write(&path, bomb).unwrap();
+        let e = load(&path, ColorSpace::Srgb).unwrap_err();
+        assert!(e.contains("bomb.png") && e.to_lowercase().contains("limit"), "{e}");
+        let ok = dir.join("ok.png");
+        image::RgbImage::from_pixel(3, 2, image::Rgb([10, 20, 30])).save(&ok).unwrap();
+        let t = load(&ok, ColorSpace::Linear).unwrap();
+        assert_eq!((t.width, t.height, t.format, t.pixels.len()), (3, 2, ColorFormat::Rgba8Unorm, 24));
+        assert_eq!(&t.pixels[..4], &[10, 20, 30, 255]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
