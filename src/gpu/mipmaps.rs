@@ -62,13 +62,17 @@ pub fn record_blits(dev: &ash::Device, cmd: vk::CommandBuffer, image: &Image) {
     barrier::record(dev, cmd, &to_read, &[]);
 }
 
-/// The chain below level 0 on the CPU: each texel the mean of the 2x2 (or fewer, at odd
-/// edges) texels above it, averaged in linear light for sRGB data.
+/// The chain below level 0 on the CPU: each texel the area-weighted mean of the source
+/// texels it covers (fractional at odd sizes, so every level keeps the base's mean),
+/// averaged in linear light for sRGB data.
 pub fn cpu_levels(width: u32, height: u32, format: ColorFormat, base: &[u8]) -> Vec<Vec<u8>> {
     let to_f = |bytes: &[u8]| -> Vec<f32> {
         match format {
             ColorFormat::Rgba32F => bytemuck::pod_collect_to_vec(bytes),
-            ColorFormat::Rgba8Srgb => bytes.chunks(4).flat_map(|p| [srgb_to_linear(p[0] as f32 / 255.0), srgb_to_linear(p[1] as f32 / 255.0), srgb_to_linear(p[2] as f32 / 255.0), p[3] as f32 / 255.0]).collect(),
+            ColorFormat::Rgba8Srgb => bytes
+                .chunks(4)
+                .flat_map(|p| [srgb_to_linear(p[0] as f32 / 255.0), srgb_to_linear(p[1] as f32 / 255.0), srgb_to_linear(p[2] as f32 / 255.0), p[3] as f32 / 255.0])
+                .collect(),
             _ => bytes.iter().map(|b| *b as f32 / 255.0).collect(),
         }
     };
@@ -82,6 +86,11 @@ pub fn cpu_levels(width: u32, height: u32, format: ColorFormat, base: &[u8]) -> 
             _ => v.iter().map(|c| (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8).collect(),
         }
     };
+    // The source texels [x0, x1) covers and how much of each.
+    let footprint = |i: u32, dst: u32, src: u32| -> Vec<(u32, f64)> {
+        let (a, b) = (i as f64 * src as f64 / dst as f64, (i + 1) as f64 * src as f64 / dst as f64);
+        (a.floor() as u32..(b.ceil() as u32).min(src)).map(|s| (s, (b.min(s as f64 + 1.0) - a.max(s as f64)).max(0.0))).collect()
+    };
     let mut out = Vec::new();
     let mut prev = to_f(base);
     let (mut pw, mut ph) = (width, height);
@@ -89,17 +98,19 @@ pub fn cpu_levels(width: u32, height: u32, format: ColorFormat, base: &[u8]) -> 
         let (w, h) = level_size(width, height, level);
         let mut next = vec![0f32; (w * h * 4) as usize];
         for y in 0..h {
+            let fy = footprint(y, h, ph);
             for x in 0..w {
-                let (mut sum, mut n) = ([0f32; 4], 0.0);
-                for (sx, sy) in [(2 * x, 2 * y), (2 * x + 1, 2 * y), (2 * x, 2 * y + 1), (2 * x + 1, 2 * y + 1)] {
-                    if sx < pw && sy < ph {
+                let fx = footprint(x, w, pw);
+                let (mut sum, mut total) = ([0f64; 4], 0f64);
+                for &(sy, wy) in &fy {
+                    for &(sx, wx) in &fx {
                         let i = ((sy * pw + sx) * 4) as usize;
-                        (0..4).for_each(|c| sum[c] += prev[i + c]);
-                        n += 1.0;
+                        (0..4).for_each(|c| sum[c] += prev[i + c] as f64 * wx * wy);
+                        total += wx * wy;
                     }
                 }
                 let o = ((y * w + x) * 4) as usize;
-                (0..4).for_each(|c| next[o + c] = sum[c] / n);
+                (0..4).for_each(|c| next[o + c] = (sum[c] / total) as f32);
             }
         }
         out.push(from_f(&next));
@@ -131,6 +142,6 @@ mod tests {
         assert_eq!(levels.len(), 2);
         let mean = |px: &[u8]| px.chunks(4).map(|p| p[0] as f64).sum::<f64>() / (px.len() / 4) as f64;
         assert!((mean(&levels[0]) - mean(&base)).abs() < 1.0 && (mean(&levels[1]) - mean(&base)).abs() < 1.0);
-        assert_eq!(levels[1].len(), 4 * 2);
+        assert_eq!((levels[0].len(), levels[1].len()), (3 * 2 * 4, 4));
     }
 }

@@ -63,8 +63,7 @@ pub fn mipmapped_texture(
     mipmapped: bool,
     name: &str,
 ) -> Result<(Image, MipPath)> {
-    let levels = if mipmapped { mipmaps::level_count(width, height) } else { 1 };
-    let path = match (levels > 1, mipmaps::can_blit(device, format.vk())) {
+    let path = match (mipmapped && mipmaps::level_count(width, height) > 1, mipmaps::can_blit(device, format.vk())) {
         (false, _) => MipPath::None,
         (true, true) => MipPath::Blit,
         (true, false) => {
@@ -72,6 +71,26 @@ pub fn mipmapped_texture(
             MipPath::Cpu
         }
     };
+    texture_by(device, cmds, width, height, format, pixels, path, name).map(|i| (i, path))
+}
+
+/// Like `mipmapped_texture`, with the way the chain is made chosen by the caller (tests
+/// compare both ways). `MipPath::Blit` must only be asked for where `can_blit` holds.
+#[allow(clippy::too_many_arguments)]
+pub fn texture_by(
+    device: &Arc<Device>,
+    cmds: &mut Commands,
+    width: u32,
+    height: u32,
+    format: ColorFormat,
+    pixels: &[u8],
+    path: MipPath,
+    name: &str,
+) -> Result<Image> {
+    if path == MipPath::Blit && !mipmaps::can_blit(device, format.vk()) {
+        return Err(Error::UnsupportedFormat { format: format!("{format:?}"), feature: "linear blits (for mip generation)" });
+    }
+    let levels = if path == MipPath::None { 1 } else { mipmaps::level_count(width, height) };
     let cpu = if path == MipPath::Cpu { mipmaps::cpu_levels(width, height, format, pixels) } else { Vec::new() };
     let mut bytes = pixels.to_vec();
     let mut offsets = vec![0u64];
@@ -82,9 +101,8 @@ pub fn mipmapped_texture(
     let staging = staging(device, &bytes, name)?;
     let mut desc = ImageDesc::texture(width, height, format);
     desc.mip_levels = levels;
-    if path == MipPath::Blit {
-        desc.usage |= vk::ImageUsageFlags::TRANSFER_SRC;
-    }
+    // Blits read levels; readback (tests, tools) reads them too.
+    desc.usage |= vk::ImageUsageFlags::TRANSFER_SRC;
     let image = Image::new(device, desc, name)?;
     cmds.run(|dev, cmd| {
         barrier::record(dev, cmd, &[barrier::image_transition(image.raw, image.full_range(), ImageState::Undefined, ImageState::TransferDst)], &[]);
@@ -113,7 +131,31 @@ pub fn mipmapped_texture(
         }
         Ok(())
     })?;
-    Ok((image, path))
+    Ok(image)
+}
+
+/// Reads one mip level of a texture (in FragmentShaderRead) back to the host, tightly packed.
+pub fn read_level(device: &Arc<Device>, cmds: &mut Commands, image: &Image, level: u32) -> Result<Vec<u8>> {
+    let (w, h) = mipmaps::level_size(image.desc.width, image.desc.height, level);
+    let bpp = match image.desc.format {
+        vk::Format::R32G32B32A32_SFLOAT => 16,
+        vk::Format::R16G16B16A16_SFLOAT => 8,
+        _ => 4,
+    };
+    let desc = BufferDesc { size: w as u64 * h as u64 * bpp, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
+    let buffer = Buffer::new(device, desc, "level readback")?;
+    let range = vk::ImageSubresourceRange { base_mip_level: level, level_count: 1, ..image.full_range() };
+    cmds.run(|dev, cmd| {
+        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, range, ImageState::FragmentShaderRead, ImageState::TransferSrc)], &[]);
+        let region = [vk::BufferImageCopy::default()
+            .image_subresource(vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level: level, base_array_layer: 0, layer_count: 1 })
+            .image_extent(vk::Extent3D { width: w, height: h, depth: 1 })];
+        // SAFETY: the level is TRANSFER_SRC and the buffer holds it.
+        unsafe { dev.cmd_copy_image_to_buffer(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, buffer.raw, &region) };
+        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, range, ImageState::TransferSrc, ImageState::FragmentShaderRead)], &[barrier::transfer_to_host(buffer.raw)]);
+        Ok(())
+    })?;
+    buffer.mapped().map(<[u8]>::to_vec).ok_or_else(|| Error::invalid("level readback", "buffer not host-visible"))
 }
 
 /// A sampled 2D texture (one mip level) from tightly packed pixels, left ready for fragment

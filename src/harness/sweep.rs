@@ -14,7 +14,20 @@ use crate::render::SceneRenderer;
 use crate::scene::{Scene, SceneDesc};
 
 /// The settings a sweep can vary, with what each means.
-pub const KNOBS: &[(&str, &str)] = &[("msaa", "output.msaa: samples per pixel"), ("supersampling", "output.supersampling: render n times larger, box-filter down")];
+pub const KNOBS: &[(&str, &str)] = &[
+    ("msaa", "output.msaa: samples per pixel"),
+    ("supersampling", "output.supersampling: render n times larger, box-filter down"),
+    ("mip", "every texture map's mipmap mode: none, nearest, linear"),
+    ("anisotropy", "every texture map's anisotropy, 1 to 16"),
+];
+
+fn each_map(desc: &mut SceneDesc, mut f: impl FnMut(&mut crate::scene::TextureDesc)) {
+    for m in desc.materials.values_mut() {
+        for t in [&mut m.diffuse_map, &mut m.normal_map, &mut m.bump_map].into_iter().flatten() {
+            f(t);
+        }
+    }
+}
 
 /// `key=v1,v2,...` -> (key, [v1, v2, ...])
 pub fn parse_axis(s: &str) -> Result<(String, Vec<String>)> {
@@ -32,6 +45,19 @@ pub fn apply(desc: &mut SceneDesc, key: &str, value: &str) -> Result<()> {
     match key {
         "msaa" => desc.output.msaa = num()?,
         "supersampling" => desc.output.supersampling = num()?,
+        "mip" => {
+            let mode = match value {
+                "none" => crate::scene::MipMode::None,
+                "nearest" => crate::scene::MipMode::Nearest,
+                "linear" => crate::scene::MipMode::Linear,
+                _ => return Err(Error::invalid(format!("sweep setting mip={value}"), "expected none, nearest or linear")),
+            };
+            each_map(desc, |t| t.mipmap = mode);
+        }
+        "anisotropy" => {
+            let a = value.parse::<f32>().map_err(|_| Error::invalid(format!("sweep setting anisotropy={value}"), "expected a number"))?;
+            each_map(desc, |t| t.anisotropy = a);
+        }
         _ => {
             let known: Vec<&str> = KNOBS.iter().map(|(k, _)| *k).collect();
             return Err(Error::invalid(format!("sweep setting {key:?}"), format!("unknown; known settings: {}", known.join(", "))));
@@ -109,11 +135,16 @@ pub fn run_sweep(ctx: &Context, base: &SceneDesc, base_dir: &Path, grid: &[(Stri
         let metrics = measure(&img, &reference_img)?;
         points.push(Point { settings, metrics, median_ms, min_ms, ratio: 0.0 });
     }
+    set_ratios(&mut points);
+    Ok(points)
+}
+
+/// Each point's median time over the cheapest point's (after merging sweeps, too).
+pub fn set_ratios(points: &mut [Point]) {
     let cheapest = points.iter().map(|p| p.median_ms).fold(f64::INFINITY, f64::min);
-    for p in &mut points {
+    for p in points {
         p.ratio = p.median_ms / cheapest;
     }
-    Ok(points)
 }
 
 /// A Markdown table: setting, each metric, time, ratio to the cheapest.
@@ -225,7 +256,7 @@ mod tests {
         assert!(parse_axis("msaa").is_err() && parse_axis("msaa=").is_err());
         let mut d = SceneDesc::default();
         assert!(apply(&mut d, "msaa", "x").unwrap_err().to_string().contains("whole number"));
-        assert!(apply(&mut d, "fancy", "1").unwrap_err().to_string().contains("known settings: msaa, supersampling"));
+        assert!(apply(&mut d, "fancy", "1").unwrap_err().to_string().contains("known settings: msaa, supersampling, mip, anisotropy"));
         apply(&mut d, "supersampling", "4").unwrap();
         assert_eq!(d.output.supersampling, 4);
     }
