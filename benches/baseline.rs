@@ -38,6 +38,8 @@ fn memory_type(props: &vk::PhysicalDeviceMemoryProperties, bits: u32, want: &[vk
 }
 
 impl Baseline {
+    /// # Safety
+    /// Plain raw Vulkan on the system's first device, with no checks: for the benchmark only.
     pub unsafe fn new(width: u32, height: u32, vert: &[u8], frag: &[u8]) -> Baseline {
         let t0 = Instant::now();
         let entry = ash::Entry::load().unwrap();
@@ -175,6 +177,9 @@ impl Baseline {
     }
 
     /// One frame: record, submit, wait, copy the pixels out of the mapping into `out`.
+    ///
+    /// # Safety
+    /// `out` must be `width * height * 4` bytes.
     pub unsafe fn frame(&mut self, out: &mut [u8]) {
         let d = &self.device;
         let range = vk::ImageSubresourceRange { aspect_mask: vk::ImageAspectFlags::COLOR, level_count: 1, layer_count: 1, ..Default::default() };

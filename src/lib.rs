@@ -9,6 +9,9 @@
 //! - [`demo`]: the built-in first pictures (triangle, cube, textured quad).
 //! - [`harness`]: image comparison and golden checks.
 
+// `!(x > 0.0)` is how this crate rejects NaN along with the out-of-range values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod demo;
 pub mod error;
 pub mod gpu;

@@ -115,7 +115,7 @@ fn spot_renders_with_its_own_texture() {
     let mut desc = load::read_scene_file(&path).unwrap();
     desc.output.width = 240;
     desc.output.height = 180;
-    let scene = Scene::from_desc(&desc, &path.parent().unwrap(), "spot").unwrap();
+    let scene = Scene::from_desc(&desc, path.parent().unwrap(), "spot").unwrap();
     let ctx = context();
     let mut r = ashlar::render::SceneRenderer::new(&ctx, &scene).unwrap();
     let img = ldr(r.render(&scene).unwrap());

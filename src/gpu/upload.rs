@@ -53,6 +53,7 @@ pub enum MipPath {
 
 /// A sampled texture from tightly packed pixels, with a full mip chain when `mipmapped`,
 /// left ready for fragment shaders.
+#[allow(clippy::too_many_arguments)]
 pub fn mipmapped_texture(
     device: &Arc<Device>,
     cmds: &mut Commands,
@@ -89,6 +90,13 @@ pub fn texture_by(
 ) -> Result<Image> {
     if path == MipPath::Blit && !mipmaps::can_blit(device, format.vk()) {
         return Err(Error::UnsupportedFormat { format: format!("{format:?}"), feature: "linear blits (for mip generation)" });
+    }
+    let expected = width as u64 * height as u64 * format.bytes_per_pixel();
+    if pixels.len() as u64 != expected {
+        return Err(Error::invalid(
+            format!("texture {name}"),
+            format!("{} bytes given for {width}x{height} {format:?}, expected {expected}", pixels.len()),
+        ));
     }
     let levels = if path == MipPath::None { 1 } else { mipmaps::level_count(width, height) };
     let cpu = if path == MipPath::Cpu { mipmaps::cpu_levels(width, height, format, pixels) } else { Vec::new() };
@@ -158,8 +166,7 @@ pub fn read_level(device: &Arc<Device>, cmds: &mut Commands, image: &Image, leve
     buffer.mapped().map(<[u8]>::to_vec).ok_or_else(|| Error::invalid("level readback", "buffer not host-visible"))
 }
 
-/// A sampled 2D texture (one mip level) from tightly packed pixels, left ready for fragment
-/// shaders to read.
+/// A sampled 2D texture with one mip level, from tightly packed pixels.
 pub fn texture(
     device: &Arc<Device>,
     cmds: &mut Commands,
@@ -169,35 +176,5 @@ pub fn texture(
     pixels: &[u8],
     name: &str,
 ) -> Result<Image> {
-    let expected = width as u64 * height as u64 * format.bytes_per_pixel();
-    if pixels.len() as u64 != expected {
-        return Err(Error::invalid(
-            format!("texture {name}"),
-            format!("{} bytes given for {width}x{height} {format:?}, expected {expected}", pixels.len()),
-        ));
-    }
-    let staging = staging(device, pixels, name)?;
-    let image = Image::new(device, ImageDesc::texture(width, height, format), name)?;
-    cmds.run(|dev, cmd| {
-        let range = image.full_range();
-        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, range, ImageState::Undefined, ImageState::TransferDst)], &[]);
-        let region = [vk::BufferImageCopy::default()
-            .image_subresource(vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                mip_level: 0,
-                base_array_layer: 0,
-                layer_count: 1,
-            })
-            .image_extent(vk::Extent3D { width, height, depth: 1 })];
-        // SAFETY: the image is in TRANSFER_DST layout and the buffer holds the whole level.
-        unsafe { dev.cmd_copy_buffer_to_image(cmd, staging.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &region) };
-        barrier::record(
-            dev,
-            cmd,
-            &[barrier::image_transition(image.raw, range, ImageState::TransferDst, ImageState::FragmentShaderRead)],
-            &[],
-        );
-        Ok(())
-    })?;
-    Ok(image)
+    texture_by(device, cmds, width, height, format, pixels, MipPath::None, name)
 }
