@@ -1,5 +1,5 @@
 #version 460
-// variants: shadows=SHADOWS | diffuse=DIFFUSE_MAP | normal=NORMAL_MAP | bump=BUMP_MAP
+// variants: shadows=SHADOWS | diffuse=DIFFUSE_MAP | normal=NORMAL_MAP | bump=BUMP_MAP | procedural=PROCEDURAL
 // Per-fragment lighting for every lit model but Gouraud; the model is a specialization
 // constant, so each pipeline holds only the code of its own model.
 #include "scene.glsl"
@@ -41,6 +41,19 @@ layout(location = 0) out vec4 o_color;
 // The material's maps, set 1: bound per material, only in the variants that use them.
 #ifdef DIFFUSE_MAP
 layout(set = 1, binding = 0) uniform sampler2D u_diffuse_map;
+#endif
+#ifdef PROCEDURAL
+#include "noise.glsl"
+layout(location = 7) in vec3 v_object;
+
+// The procedural pattern's colour. The footprint comes from the varying's derivative and is
+// scaled afterwards (see sample_scaled).
+vec3 procedural_color(Material m) {
+    float scale = m.procedural.y;
+    vec3 w = fwidth(v_object) * scale;
+    float t = procedural_mix(uint(m.procedural.x), v_object * scale, w, int(m.procedural.z), m.procedural.w);
+    return mix(m.procedural_a.rgb, m.procedural_b.rgb, t);
+}
 #endif
 #ifdef NORMAL_MAP
 layout(set = 1, binding = 1) uniform sampler2D u_normal_map;
@@ -93,6 +106,11 @@ void main() {
     vec4 texel = sample_scaled(u_diffuse_map, v_uv, m.maps.xy);
     m.diffuse_opacity *= texel;
     m.ambient_metallic.rgb *= texel.rgb;
+#endif
+#ifdef PROCEDURAL
+    vec3 pattern = procedural_color(m);
+    m.diffuse_opacity.rgb *= pattern;
+    m.ambient_metallic.rgb *= pattern;
 #endif
     vec3 color = ambient_and_emissive(m);
     for (uint i = 0u; i < u_frame.counts.x; ++i) {

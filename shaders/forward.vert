@@ -1,5 +1,5 @@
 #version 460
-// variants: gouraud=GOURAUD | tangents=TANGENTS
+// variants: gouraud=GOURAUD | tangents=TANGENTS | procedural=PROCEDURAL
 // Meshes with per-instance transforms. The GOURAUD variant lights each vertex (the Phong
 // model) and passes the colour on; the others pass what the fragment shader needs.
 #include "scene.glsl"
@@ -24,6 +24,10 @@ layout(location = 4) flat out uint v_material;
 #ifdef GOURAUD
 layout(location = 5) out vec4 v_color;
 #endif
+#ifdef PROCEDURAL
+// Object-space position: procedural textures stick to the object as it moves.
+layout(location = 7) out vec3 v_object;
+#endif
 
 void main() {
     Instance inst = b_instances.items[gl_InstanceIndex];
@@ -42,6 +46,9 @@ void main() {
 #endif
     v_uv = a_uv;
     v_material = inst.info.x;
+#ifdef PROCEDURAL
+    v_object = a_position;
+#endif
 #ifdef GOURAUD
     Material m = b_materials.items[inst.info.x];
     vec3 n = v_normal;

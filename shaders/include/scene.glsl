@@ -28,6 +28,9 @@ struct Material {
     vec4 params;      // x: wrap, y: alpha_x, z: alpha_y, w: fresnel (0 or 1)
     vec4 maps;        // xy: diffuse map uv scale, z: bump scale, w: normal scale
     vec4 map_scales;  // xy: normal map uv scale, zw: bump map uv scale
+    vec4 procedural;  // x: kind (0 none), y: scale, z: octaves, w: turbulence
+    vec4 procedural_a;
+    vec4 procedural_b;
 };
 layout(std430, set = 0, binding = 2) readonly buffer Materials { Material items[]; } b_materials;
 

@@ -235,6 +235,9 @@ pub fn material_data(scene: &Scene) -> Vec<MaterialData> {
                 params: [d.wrap, d.alpha_x, d.alpha_y, if d.fresnel { 1.0 } else { 0.0 }],
                 maps: [uv_scale(&d.diffuse_map)[0], uv_scale(&d.diffuse_map)[1], d.bump_scale, d.normal_scale],
                 map_scales: [uv_scale(&d.normal_map)[0], uv_scale(&d.normal_map)[1], uv_scale(&d.bump_map)[0], uv_scale(&d.bump_map)[1]],
+                procedural: d.procedural.as_ref().map_or([0.0; 4], |p| [p.kind.id() as f32, p.scale, p.octaves as f32, p.turbulence]),
+                procedural_a: d.procedural.as_ref().map_or([0.0; 4], |p| [p.colors[0][0], p.colors[0][1], p.colors[0][2], 0.0]),
+                procedural_b: d.procedural.as_ref().map_or([0.0; 4], |p| [p.colors[1][0], p.colors[1][1], p.colors[1][2], 0.0]),
             }
         })
         .collect()

@@ -17,6 +17,7 @@ pub struct PipelineKey {
     pub blend: bool,
     /// Diffuse, normal and bump maps present.
     pub maps: [bool; 3],
+    pub procedural: bool,
 }
 
 impl PipelineKey {
@@ -26,6 +27,7 @@ impl PipelineKey {
             double_sided: m.desc.double_sided,
             blend: m.transparent(),
             maps: [m.maps[0].is_some(), m.maps[1].is_some(), m.maps[2].is_some()],
+            procedural: m.desc.procedural.is_some(),
         }
     }
     pub fn tangents(&self) -> bool {
@@ -48,7 +50,15 @@ impl PipelineKey {
     /// The shaders, given whether the scene has shadows (Gouraud lights per vertex, so it
     /// takes no shadows; unlit has no lights at all).
     pub fn shaders(&self, shadows: bool) -> (String, String) {
-        let vertex = if self.tangents() { "forward.tangents.vert" } else { "forward.vert" };
+        let mut vertex_features = Vec::new();
+        if self.tangents() {
+            vertex_features.push("tangents");
+        }
+        if self.procedural {
+            vertex_features.push("procedural");
+        }
+        let vertex = variant("forward", &vertex_features, "vert");
+        let vertex = vertex.as_str();
         let mut features = Vec::new();
         match self.model {
             ShadingModel::Gouraud => return ("forward.gouraud.vert".into(), "gouraud.frag".into()),
@@ -56,7 +66,10 @@ impl PipelineKey {
                 if self.maps[0] {
                     features.push("diffuse");
                 }
-                return (vertex.into(), variant("unlit", &features));
+                if self.procedural {
+                    features.push("procedural");
+                }
+                return (vertex.into(), variant("unlit", &features, "frag"));
             }
             _ => {}
         }
@@ -68,7 +81,10 @@ impl PipelineKey {
                 features.push(name);
             }
         }
-        (vertex.into(), variant("forward", &features))
+        if self.procedural {
+            features.push("procedural");
+        }
+        (vertex.into(), variant("forward", &features, "frag"))
     }
 
     /// What Rust binds for these shaders; checked against their reflection.
@@ -101,18 +117,22 @@ impl PipelineKey {
                 n.push_str(name);
             }
         }
+        if self.procedural {
+            n.push_str("+procedural");
+        }
         n
     }
 }
 
 /// `forward` + [shadows, normal] -> `forward.shadows.normal.frag`: build.rs's variant names.
-fn variant(stem: &str, features: &[&str]) -> String {
+fn variant(stem: &str, features: &[&str], ext: &str) -> String {
     let mut n = stem.to_string();
     for f in features {
         n.push('.');
         n.push_str(f);
     }
-    n.push_str(".frag");
+    n.push('.');
+    n.push_str(ext);
     n
 }
 

@@ -237,6 +237,35 @@ pub struct MaterialDesc {
     pub bump_scale: f32,
     /// Scales the normal map's x and y (0 flattens it).
     pub normal_scale: f32,
+    /// A pattern computed on the GPU from the object-space position; it multiplies
+    /// `diffuse` like a diffuse map.
+    pub procedural: Option<ProceduralDesc>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ProceduralDesc {
+    pub kind: super::procedural::ProceduralKind,
+    /// Object-space positions are multiplied by this before evaluation (pattern frequency).
+    pub scale: f32,
+    /// fBm octaves (noise, marble, wood), 1..=12.
+    pub octaves: u32,
+    /// How much fBm bends marble's stripes and wood's rings.
+    pub turbulence: f32,
+    /// Linear RGB at 0 and at 1 of the pattern.
+    pub colors: [[f32; 3]; 2],
+}
+
+impl Default for ProceduralDesc {
+    fn default() -> Self {
+        ProceduralDesc {
+            kind: super::procedural::ProceduralKind::Checker,
+            scale: 4.0,
+            octaves: 5,
+            turbulence: 1.0,
+            colors: [[0.1, 0.1, 0.1], [0.9, 0.9, 0.9]],
+        }
+    }
 }
 
 impl Default for MaterialDesc {
@@ -262,6 +291,7 @@ impl Default for MaterialDesc {
             bump_map: None,
             bump_scale: 0.02,
             normal_scale: 1.0,
+            procedural: None,
         }
     }
 }

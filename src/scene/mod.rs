@@ -7,6 +7,7 @@ pub mod load;
 pub mod mesh;
 pub mod obj;
 pub mod primitives;
+pub mod procedural;
 pub mod surface;
 pub mod texture;
 pub mod transform;

@@ -314,6 +314,20 @@ fn check_material(c: &Ctx, name: &str, m: &MaterialDesc) -> Result<Material> {
             return Err(c.err(key(k), format!("{v} must be positive and finite")));
         }
     }
+    if let Some(p) = &m.procedural {
+        if m.model == ShadingModel::Gouraud {
+            return Err(c.err(key("procedural"), "gouraud lights vertices, so it cannot use a procedural texture; use phong or blinn_phong"));
+        }
+        if !(p.scale.is_finite() && p.scale > 0.0) || !p.turbulence.is_finite() {
+            return Err(c.err(key("procedural"), "scale must be positive and finite, turbulence finite"));
+        }
+        if !(1..=12).contains(&p.octaves) {
+            return Err(c.err(key("procedural.octaves"), format!("{} is not in 1..=12", p.octaves)));
+        }
+        for (i, col) in p.colors.iter().enumerate() {
+            color(c, key(&format!("procedural.colors[{i}]")), *col)?;
+        }
+    }
     for (k, v) in [("bump_scale", m.bump_scale), ("normal_scale", m.normal_scale)] {
         if !v.is_finite() {
             return Err(c.err(key(k), format!("{v} must be finite")));
