@@ -1,5 +1,5 @@
 #version 460
-// variants: shadows=SHADOWS | diffuse=DIFFUSE_MAP | normal=NORMAL_MAP | bump=BUMP_MAP | procedural=PROCEDURAL
+// variants: shadows=SHADOWS | diffuse=DIFFUSE_MAP | normal=NORMAL_MAP | bump=BUMP_MAP | procedural=PROCEDURAL | env=ENVIRONMENT
 // Per-fragment lighting for every lit model but Gouraud; the model is a specialization
 // constant, so each pipeline holds only the code of its own model.
 #include "scene.glsl"
@@ -53,6 +53,30 @@ vec3 procedural_color(Material m) {
     vec3 w = fwidth(v_object) * scale;
     float t = procedural_mix(uint(m.procedural.x), v_object * scale, w, int(m.procedural.z), m.procedural.w);
     return mix(m.procedural_a.rgb, m.procedural_b.rgb, t);
+}
+#endif
+#ifdef ENVIRONMENT
+layout(set = 0, binding = 6) uniform samplerCube u_environment;
+
+// Environment mapping in world orientation (positions are camera-relative, so the view
+// vector is -position): R = I - 2(N.I)N as GLSL's reflect, T by Snell's law, mixed by
+// Fresnel-Schlick with F0 = ((n - 1) / (n + 1))^2.
+vec3 environment_term(Material m, vec3 tint, vec3 n, vec3 v) {
+    uint mode = uint(m.environment.x);
+    float ior = m.environment.y;
+    vec3 i = -v;
+    vec3 reflected = texture(u_environment, reflect(i, n)).rgb;
+    vec3 t = refract(i, n, 1.0 / ior);
+    // Total internal reflection gives t = 0: all is reflected then.
+    vec3 refracted = dot(t, t) > 0.0 ? texture(u_environment, t).rgb : reflected;
+    if (mode == 1u) {
+        return m.specular_shininess.rgb * reflected;
+    } else if (mode == 2u) {
+        return tint * refracted;
+    }
+    float f0 = (ior - 1.0) / (ior + 1.0);
+    float f = f0 * f0 + (1.0 - f0 * f0) * pow(clamp(1.0 - dot(n, v), 0.0, 1.0), 5.0);
+    return mix(tint * refracted, reflected, f);
 }
 #endif
 #ifdef NORMAL_MAP
@@ -112,6 +136,15 @@ void main() {
     m.diffuse_opacity.rgb *= pattern;
     m.ambient_metallic.rgb *= pattern;
 #endif
+#ifdef ENVIRONMENT
+    // A refracting surface transmits instead of scattering: its diffuse colour tints what
+    // comes through and takes no part in the lighting.
+    vec3 tint = m.diffuse_opacity.rgb;
+    if (uint(m.environment.x) >= 2u) {
+        m.diffuse_opacity.rgb = vec3(0.0);
+        m.ambient_metallic.rgb = vec3(0.0);
+    }
+#endif
     vec3 color = ambient_and_emissive(m);
     for (uint i = 0u; i < u_frame.counts.x; ++i) {
         Light light = b_lights.items[i];
@@ -125,5 +158,8 @@ void main() {
 #endif
         color += radiance * brdf_times_cos(MODEL, m, n, t, v, l);
     }
+#ifdef ENVIRONMENT
+    color += environment_term(m, tint, n, v);
+#endif
     o_color = vec4(color, m.diffuse_opacity.a);
 }

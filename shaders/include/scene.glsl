@@ -31,6 +31,7 @@ struct Material {
     vec4 procedural;  // x: kind (0 none), y: scale, z: octaves, w: turbulence
     vec4 procedural_a;
     vec4 procedural_b;
+    vec4 environment; // x: mode (0 none, 1 reflect, 2 refract, 3 fresnel), y: ior
 };
 layout(std430, set = 0, binding = 2) readonly buffer Materials { Material items[]; } b_materials;
 

@@ -22,6 +22,8 @@ pub struct ImageDesc {
     /// layer also gets a view of its own, for rendering into.
     pub layers: u32,
     pub array_view: bool,
+    /// Six layers seen as a cube map.
+    pub cube: bool,
 }
 
 impl ImageDesc {
@@ -35,6 +37,7 @@ impl ImageDesc {
             mip_levels: 1,
             layers: 1,
             array_view: false,
+            cube: false,
         }
     }
     pub fn depth(width: u32, height: u32) -> Self {
@@ -47,6 +50,7 @@ impl ImageDesc {
             mip_levels: 1,
             layers: 1,
             array_view: false,
+            cube: false,
         }
     }
     /// A sampled texture filled by a transfer.
@@ -65,6 +69,10 @@ impl ImageDesc {
     /// A layered image seen as a 2D array (shadow maps: one layer per light).
     pub fn array(self, layers: u32) -> Self {
         ImageDesc { layers, array_view: true, ..self }
+    }
+    /// A cube map: six square layers (+x, -x, +y, -y, +z, -z).
+    pub fn cube(self) -> Self {
+        ImageDesc { layers: 6, cube: true, ..self }
     }
     pub fn aspect(&self) -> vk::ImageAspectFlags {
         if self.format == DEPTH_FORMAT {
@@ -103,6 +111,7 @@ impl Image {
         let samples = conv::sample_count_flag(desc.samples)
             .ok_or_else(|| Error::invalid(format!("image {name}"), format!("{} samples is not a power of two", desc.samples)))?;
         let info = vk::ImageCreateInfo::default()
+            .flags(if desc.cube { vk::ImageCreateFlags::CUBE_COMPATIBLE } else { vk::ImageCreateFlags::empty() })
             .image_type(vk::ImageType::TYPE_2D)
             .format(desc.format)
             .extent(vk::Extent3D { width: desc.width, height: desc.height, depth: 1 })
@@ -143,10 +152,15 @@ impl Image {
             device.set_name(raw, name);
             return Ok(image);
         }
-        let is_array = desc.array_view || desc.layers > 1;
+        let is_array = !desc.cube && (desc.array_view || desc.layers > 1);
+        let view_type = match (desc.cube, is_array) {
+            (true, _) => vk::ImageViewType::CUBE,
+            (false, true) => vk::ImageViewType::TYPE_2D_ARRAY,
+            (false, false) => vk::ImageViewType::TYPE_2D,
+        };
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
-            .view_type(if is_array { vk::ImageViewType::TYPE_2D_ARRAY } else { vk::ImageViewType::TYPE_2D })
+            .view_type(view_type)
             .format(desc.format)
             .subresource_range(image.full_range());
         // SAFETY: the image is bound to memory and the range lies within it.

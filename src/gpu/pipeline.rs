@@ -32,6 +32,8 @@ pub enum DepthTest {
     ReverseZ { write: bool },
     /// Nearer is smaller, cleared to 1.
     Conventional { write: bool },
+    /// Passes only where nothing was drawn (depth still at the far plane): the skybox.
+    Far { reverse: bool },
 }
 
 #[derive(Debug, Clone)]
@@ -171,6 +173,10 @@ impl Pipeline {
                 .depth_test_enable(true)
                 .depth_write_enable(write)
                 .depth_compare_op(vk::CompareOp::LESS),
+            DepthTest::Far { reverse } => vk::PipelineDepthStencilStateCreateInfo::default()
+                .depth_test_enable(true)
+                .depth_write_enable(false)
+                .depth_compare_op(if reverse { vk::CompareOp::GREATER_OR_EQUAL } else { vk::CompareOp::LESS_OR_EQUAL }),
         };
         let blend_attachment = [if d.alpha_blend {
             vk::PipelineColorBlendAttachmentState::default()

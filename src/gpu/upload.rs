@@ -178,3 +178,29 @@ pub fn texture(
 ) -> Result<Image> {
     texture_by(device, cmds, width, height, format, pixels, MipPath::None, name)
 }
+
+/// A cube map (one level) from six tightly packed faces in the order +x, -x, +y, -y, +z, -z.
+pub fn cube(device: &Arc<Device>, cmds: &mut Commands, size: u32, format: ColorFormat, faces: &[&[u8]; 6], name: &str) -> Result<Image> {
+    let face_bytes = size as u64 * size as u64 * format.bytes_per_pixel();
+    if faces.iter().any(|f| f.len() as u64 != face_bytes) {
+        return Err(Error::invalid(format!("cube map {name}"), format!("each face must be {face_bytes} bytes")));
+    }
+    let staging = staging(device, &faces.concat(), name)?;
+    let image = Image::new(device, ImageDesc::texture(size, size, format).cube(), name)?;
+    cmds.run(|dev, cmd| {
+        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, image.full_range(), ImageState::Undefined, ImageState::TransferDst)], &[]);
+        let regions: Vec<_> = (0..6u32)
+            .map(|layer| {
+                vk::BufferImageCopy::default()
+                    .buffer_offset(layer as u64 * face_bytes)
+                    .image_subresource(vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level: 0, base_array_layer: layer, layer_count: 1 })
+                    .image_extent(vk::Extent3D { width: size, height: size, depth: 1 })
+            })
+            .collect();
+        // SAFETY: the six layers are TRANSFER_DST and the staging buffer holds them.
+        unsafe { dev.cmd_copy_buffer_to_image(cmd, staging.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &regions) };
+        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, image.full_range(), ImageState::TransferDst, ImageState::FragmentShaderRead)], &[]);
+        Ok(())
+    })?;
+    Ok(image)
+}

@@ -79,6 +79,7 @@ pub struct MaterialData {
     pub procedural: [f32; 4],
     pub procedural_a: [f32; 4],
     pub procedural_b: [f32; 4],
+    pub environment: [f32; 4],
 }
 
 /// `Light`, std430.
@@ -99,5 +100,5 @@ pub const LIGHT_SPOT: f32 = 3.0;
 const _: () = assert!(std::mem::size_of::<MeshVertex>() == 32);
 const _: () = assert!(std::mem::size_of::<FrameData>() == 224);
 const _: () = assert!(std::mem::size_of::<InstanceData>() == 144);
-const _: () = assert!(std::mem::size_of::<MaterialData>() == 160);
+const _: () = assert!(std::mem::size_of::<MaterialData>() == 176);
 const _: () = assert!(std::mem::size_of::<LightData>() == 80);

@@ -122,3 +122,11 @@ pub fn record_shadows(dev: &ash::Device, cmd: vk::CommandBuffer, geo: &Geometry<
     }
     barrier::record(dev, cmd, &[barrier::image_transition(map.raw, map.full_range(), ImageState::DepthAttachment, ImageState::FragmentShaderRead)], &[]);
 }
+
+/// The skybox, after opaque geometry: one screen-covering triangle that passes the depth test
+/// only where nothing was drawn.
+pub fn record_skybox(dev: &ash::Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, sets: &DescriptorSets) {
+    bind(dev, cmd, pipeline, sets);
+    // SAFETY: inside the forward pass's rendering scope; the pipeline has no vertex input.
+    unsafe { dev.cmd_draw(cmd, 3, 1, 0, 0) };
+}

@@ -18,6 +18,7 @@ pub struct PipelineKey {
     /// Diffuse, normal and bump maps present.
     pub maps: [bool; 3],
     pub procedural: bool,
+    pub environment: bool,
 }
 
 impl PipelineKey {
@@ -28,6 +29,7 @@ impl PipelineKey {
             blend: m.transparent(),
             maps: [m.maps[0].is_some(), m.maps[1].is_some(), m.maps[2].is_some()],
             procedural: m.desc.procedural.is_some(),
+            environment: m.desc.environment != crate::scene::EnvironmentMode::None,
         }
     }
     pub fn tangents(&self) -> bool {
@@ -41,6 +43,7 @@ pub const MATERIALS: Binding = Binding::storage(0, 2);
 pub const LIGHTS: Binding = Binding::storage(0, 3);
 pub const SHADOW_MAPS: Binding = Binding::texture(0, 4);
 pub const SHADOW_MATRICES: Binding = Binding::storage(0, 5);
+pub const ENVIRONMENT: Binding = Binding::texture(0, 6);
 
 impl PipelineKey {
     pub fn lit(&self) -> bool {
@@ -84,6 +87,9 @@ impl PipelineKey {
         if self.procedural {
             features.push("procedural");
         }
+        if self.environment {
+            features.push("env");
+        }
         (vertex.into(), variant("forward", &features, "frag"))
     }
 
@@ -95,6 +101,9 @@ impl PipelineKey {
         }
         if shadows && self.lit() && self.model != ShadingModel::Gouraud {
             b.extend([SHADOW_MAPS, SHADOW_MATRICES]);
+        }
+        if self.environment {
+            b.push(ENVIRONMENT);
         }
         for (slot, on) in self.maps.iter().enumerate() {
             if *on {
@@ -119,6 +128,9 @@ impl PipelineKey {
         }
         if self.procedural {
             n.push_str("+procedural");
+        }
+        if self.environment {
+            n.push_str("+environment");
         }
         n
     }

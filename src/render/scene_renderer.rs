@@ -57,6 +57,13 @@ fn sampler_desc(t: &TextureDesc) -> SamplerDesc {
     }
 }
 
+/// The environment cube map and, when the scene has a skybox, its pipeline.
+struct Environment {
+    cube: Image,
+    sampler: Sampler,
+    skybox: Option<(Pipeline, DescriptorSets)>,
+}
+
 struct Shadows {
     pipeline: Pipeline,
     sets: DescriptorSets,
@@ -72,6 +79,7 @@ pub struct SceneRenderer {
     material_maps: Vec<Option<MaterialMaps>>,
     forward: Vec<Forward>,
     shadows: Option<Shadows>,
+    environment: Option<Environment>,
     /// Referenced by the material sets above; `None` for textures no drawn material uses.
     _textures: Vec<Option<Image>>,
     tangents: Option<Buffer>,
@@ -161,6 +169,17 @@ impl SceneRenderer {
             stats.resources.push((format!("texture {name} {}x{} {:?}, {} levels ({path:?})", d.width, d.height, d.format, img.desc.mip_levels), d.pixels.len() as u64));
             textures.push(Some(img));
         }
+        let env_parts = match &scene.environment {
+            Some(c) => {
+                let faces: Vec<&[u8]> = c.faces.iter().map(|f| bytemuck::cast_slice::<f32, u8>(f.as_raw())).collect();
+                let faces: [&[u8]; 6] = [faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]];
+                let cube = upload::cube(dev, &mut commands, c.size, crate::gpu::ColorFormat::Rgba32F, &faces, "environment")?;
+                stats.resources.push((format!("environment cube {0}x{0} x6 RGBA32F", c.size), 6 * c.size as u64 * c.size as u64 * 16));
+                let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, "environment sampler")?;
+                Some((cube, sampler))
+            }
+            None => None,
+        };
         let material_bytes = frame::material_data(scene);
         let materials = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::STORAGE_BUFFER, bytemuck::cast_slice(&material_bytes), "materials")?;
         stats.resources.push(("materials".into(), materials.desc.size));
@@ -256,6 +275,38 @@ impl SceneRenderer {
             }
             None => None,
         };
+        let environment = match env_parts {
+            Some((cube, sampler)) => {
+                let skybox = if scene.skybox {
+                    let pipeline = Pipeline::graphics(
+                        dev,
+                        &GraphicsDesc {
+                            name: "skybox",
+                            vertex: "skybox.vert",
+                            fragment: Some("skybox.frag"),
+                            vertex_layout: Default::default(),
+                            color_format: Some(plan.target.format.vk()),
+                            depth_format: Some(plan.depth_format()),
+                            samples: plan.target.samples,
+                            cull: CullMode::None,
+                            depth: DepthTest::Far { reverse: reverse_z },
+                            alpha_blend: false,
+                            bindings: &[plan::FRAME, plan::ENVIRONMENT],
+                            push_constant_size: 0,
+                            specialization: &[(0, reverse_z as u32)],
+                            depth_bias: None,
+                        },
+                    )?;
+                    stats.pipelines.push("skybox (skybox.vert + skybox.frag)".into());
+                    let sets = Self::sets(ctx, &pipeline, "skybox")?;
+                    Some((pipeline, sets))
+                } else {
+                    None
+                };
+                Some(Environment { cube, sampler, skybox })
+            }
+            None => None,
+        };
         stats.pipeline_creation = t_pipelines.elapsed();
 
         let pipeline_of: Vec<usize> = scene
@@ -293,6 +344,9 @@ impl SceneRenderer {
             stats.passes.push(format!("shadow map {i}"));
         }
         stats.passes.push("opaque".into());
+        if environment.as_ref().is_some_and(|e| e.skybox.is_some()) {
+            stats.passes.push("skybox".into());
+        }
         if plan.has_transparent {
             stats.passes.push("transparent (sorted back to front)".into());
         }
@@ -312,6 +366,7 @@ impl SceneRenderer {
             material_maps,
             forward,
             shadows,
+            environment,
             _textures: textures,
             tangents,
             target,
@@ -345,6 +400,7 @@ impl SceneRenderer {
     /// its shaders use.
     fn write_sets(&mut self) -> Result<()> {
         let shadow_res = self.shadows.as_ref().map(|s| (&s.map, &s._sampler, &s.matrices));
+        let env = self.environment.as_ref().map(|e| (&e.cube, &e.sampler));
         let resource = |b: &Binding| -> Option<Resource<'_>> {
             match *b {
                 x if x == plan::FRAME => Some(Resource::Uniform(&self.frame_buffer)),
@@ -353,10 +409,17 @@ impl SceneRenderer {
                 x if x == plan::LIGHTS => self.lights.as_ref().map(Resource::Storage),
                 x if x == plan::SHADOW_MAPS => shadow_res.map(|(m, s, _)| Resource::Texture(m, s)),
                 x if x == plan::SHADOW_MATRICES => shadow_res.map(|(_, _, b)| Resource::Storage(b)),
+                x if x == plan::ENVIRONMENT => env.map(|(c, s)| Resource::Texture(c, s)),
                 _ => None,
             }
         };
-        let all_sets = self.forward.iter().map(|f| (&f.pipeline, &f.sets)).chain(self.shadows.iter().map(|s| (&s.pipeline, &s.sets)));
+        let skybox = self.environment.as_ref().and_then(|e| e.skybox.as_ref()).map(|(p, s)| (p, s));
+        let all_sets = self
+            .forward
+            .iter()
+            .map(|f| (&f.pipeline, &f.sets))
+            .chain(self.shadows.iter().map(|s| (&s.pipeline, &s.sets)))
+            .chain(skybox);
         for (pipeline, sets) in all_sets {
             let Some(layout) = pipeline.set_layouts.first() else { continue };
             let mut writes = Vec::new();
@@ -415,6 +478,7 @@ impl SceneRenderer {
         let pipelines: Vec<_> = self.forward.iter().map(|f| (&f.pipeline, &f.sets)).collect();
         let material_sets: Vec<_> = self.material_maps.iter().map(|m| m.as_ref().map(|m| &m.sets)).collect();
         let (target, shadows) = (&self.target, &self.shadows);
+        let skybox = self.environment.as_ref().and_then(|e| e.skybox.as_ref());
         self.commands.run(|dev, cmd| {
             if let Some(s) = shadows {
                 let pass = ShadowPass { map: &s.map, pipeline: &s.pipeline, sets: &s.sets, was_read: s.was_read };
@@ -422,6 +486,9 @@ impl SceneRenderer {
             }
             target.begin(dev, cmd, clear, depth_clear);
             passes::record_draws(dev, cmd, &geo, &pipelines, &material_sets, &p.opaque);
+            if let Some((pipeline, sets)) = skybox {
+                passes::record_skybox(dev, cmd, pipeline, sets);
+            }
             passes::record_draws(dev, cmd, &geo, &pipelines, &material_sets, &p.transparent);
             target.end(dev, cmd);
             Ok(())

@@ -21,6 +21,42 @@ pub struct SceneDesc {
     pub lights: Vec<LightDesc>,
     #[serde(default)]
     pub objects: Vec<ObjectDesc>,
+    /// What reflective and refractive materials see, and the skybox.
+    #[serde(default)]
+    pub environment: Option<EnvironmentDesc>,
+}
+
+/// At most one of `faces` and `equirect`; neither is a procedural sky.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvironmentDesc {
+    /// Six square images: +x, -x, +y, -y, +z, -z.
+    pub faces: Option<[PathBuf; 6]>,
+    /// A longitude-latitude image (Radiance HDR or OpenEXR for real light).
+    pub equirect: Option<PathBuf>,
+    /// Cube face size for `equirect` and the procedural sky.
+    pub size: u32,
+    /// Draw the environment behind everything.
+    pub skybox: bool,
+}
+
+impl Default for EnvironmentDesc {
+    fn default() -> Self {
+        EnvironmentDesc { faces: None, equirect: None, size: 256, skybox: true }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EnvironmentMode {
+    #[default]
+    None,
+    /// Adds specular x environment(R), R = reflect(I, N).
+    Reflect,
+    /// Adds diffuse x environment(T), T by Snell's law with `ior`.
+    Refract,
+    /// Both, mixed by Fresnel-Schlick with F0 from `ior`.
+    Fresnel,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -240,6 +276,10 @@ pub struct MaterialDesc {
     /// A pattern computed on the GPU from the object-space position; it multiplies
     /// `diffuse` like a diffuse map.
     pub procedural: Option<ProceduralDesc>,
+    /// Environment mapping: reflection, refraction, or both by Fresnel.
+    pub environment: EnvironmentMode,
+    /// Index of refraction for `refract` and `fresnel` (glass 1.5, water 1.33).
+    pub ior: f32,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -292,6 +332,8 @@ impl Default for MaterialDesc {
             bump_scale: 0.02,
             normal_scale: 1.0,
             procedural: None,
+            environment: EnvironmentMode::None,
+            ior: 1.5,
         }
     }
 }

@@ -3,6 +3,7 @@
 
 pub mod camera;
 pub mod desc;
+pub mod environment;
 pub mod load;
 pub mod mesh;
 pub mod obj;

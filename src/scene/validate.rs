@@ -10,6 +10,7 @@ use glam::{DMat4, DVec3};
 use super::camera::Camera;
 use super::desc::*;
 use super::mesh::{Bounds, Mesh};
+use super::environment::{self, CubeMap};
 use super::texture::{self, TextureData};
 use super::{load, obj, primitives, surface, transform};
 use crate::gpu::ColorFormat;
@@ -94,6 +95,9 @@ pub struct Scene {
     pub bounds: Vec<Bounds>,
     pub textures: Vec<Texture>,
     pub objects: Vec<Object>,
+    /// The environment cube map, when a material reflects or refracts or a skybox is asked.
+    pub environment: Option<CubeMap>,
+    pub skybox: bool,
     /// Time spent reading files and building meshes.
     pub load_time: Duration,
 }
@@ -222,6 +226,30 @@ impl Scene {
             objects.push(Object { name, mesh, material, transforms });
         }
         let bounds = meshes.iter().map(Mesh::bounds).collect();
+        let env_used = objects.iter().any(|o| materials[o.material].desc.environment != EnvironmentMode::None);
+        let env_desc = desc.environment.clone().unwrap_or_default();
+        let skybox = desc.environment.as_ref().is_some_and(|e| e.skybox);
+        let environment = if env_used || skybox {
+            if !(1..=4096).contains(&env_desc.size) {
+                return Err(c.err("environment.size", format!("{} is not in 1..=4096", env_desc.size)));
+            }
+            let cube = match (&env_desc.faces, &env_desc.equirect) {
+                (Some(_), Some(_)) => return Err(c.err("environment", "give faces or equirect, not both")),
+                (Some(f), None) => {
+                    let paths: Vec<PathBuf> = f.iter().map(|p| base.join(p)).collect();
+                    let refs: [&Path; 6] = [&paths[0], &paths[1], &paths[2], &paths[3], &paths[4], &paths[5]];
+                    environment::from_faces(&refs).map_err(|p| c.err("environment.faces", p))?
+                }
+                (None, Some(e)) => environment::from_equirect(&base.join(e), env_desc.size).map_err(|p| c.err("environment.equirect", p))?,
+                (None, None) => {
+                    let sun = lights.iter().find(|l| l.kind == LightKind::Directional).map_or(DVec3::new(-0.3, -1.0, -0.4), |l| l.direction);
+                    environment::procedural_sky(env_desc.size, sun.as_vec3())
+                }
+            };
+            Some(cube)
+        } else {
+            None
+        };
         let mut tangents: Vec<Option<Vec<[f32; 4]>>> = vec![None; meshes.len()];
         for o in &objects {
             if materials[o.material].maps[1].is_some() && tangents[o.mesh].is_none() {
@@ -241,6 +269,8 @@ impl Scene {
             bounds,
             textures,
             objects,
+            environment,
+            skybox,
             load_time: start.elapsed(),
         })
     }
@@ -313,6 +343,12 @@ fn check_material(c: &Ctx, name: &str, m: &MaterialDesc) -> Result<Material> {
         if !(v > 0.0 && v.is_finite()) {
             return Err(c.err(key(k), format!("{v} must be positive and finite")));
         }
+    }
+    if m.environment != EnvironmentMode::None && matches!(m.model, ShadingModel::Gouraud | ShadingModel::Unlit) {
+        return Err(c.err(key("environment"), "environment mapping needs a per-fragment lit model (not gouraud or unlit)"));
+    }
+    if !(m.ior >= 1.0 && m.ior <= 4.0) {
+        return Err(c.err(key("ior"), format!("{} is not in [1, 4]", m.ior)));
     }
     if let Some(p) = &m.procedural {
         if m.model == ShadingModel::Gouraud {
