@@ -20,7 +20,7 @@ fn main() -> anyhow::Result<()> {
             wrap: 0.6,
             ..Default::default()
         };
-        let desc = SceneDesc {
+        let desc = SceneDesc { environment: None,
             output: OutputDesc { width: 320, height: 240, msaa: 4, background: vec![0.02, 0.02, 0.03], ..Default::default() },
             camera: CameraDesc { eye: [0.0, 0.65, 1.75], target: [0.0, 0.33, 0.0], fov_y: 40.0, ..Default::default() },
             materials: [("m".to_string(), m)].into(),

@@ -76,7 +76,7 @@ fn horizon() -> SceneDesc {
         diffuse_map: Some(TextureDesc { scale: [24.0, 24.0], ..tex(assets().join("checker.png")) }),
         ..Default::default()
     };
-    SceneDesc {
+    SceneDesc { environment: None,
         // Small: any anisotropy above 1 takes lavapipe (Mesa 22.3) onto a slow path, about
         // 40,000 times the cost of trilinear filtering (docs/harness.md has the sweep).
         output: OutputDesc { width: 48, height: 27, background: vec![0.5, 0.5, 0.5, 1.0], ..Default::default() },
@@ -130,7 +130,7 @@ fn spot_renders_with_its_own_texture() {
 
 /// A plane seen from above, lit from +x at 45 degrees, with the given material.
 fn lit_plane(m: MaterialDesc) -> f32 {
-    let desc = SceneDesc {
+    let desc = SceneDesc { environment: None,
         output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc { eye: [0.0, 3.0, 0.0], target: [0.0; 3], up: [0.0, 0.0, -1.0], ..Default::default() },
         materials: [("m".to_string(), m)].into(),

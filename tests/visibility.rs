@@ -26,7 +26,7 @@ fn facing_quad(material: &str, z: f64, half: f64) -> ObjectDesc {
 /// Two parallel quads `gap` apart at `distance`; the nearer is red. Returns the fraction of
 /// the overlap that shows red.
 fn near_quad_wins(distance: f64, gap: f64, near: f64, far: Option<f64>, depth: DepthMapping) -> f64 {
-    let desc = SceneDesc {
+    let desc = SceneDesc { environment: None,
         output: OutputDesc { width: 64, height: 64, ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near, far, depth, ..Default::default() },
         materials: unlit(&[("red", RED, 1.0), ("blue", BLUE, 1.0)]),
@@ -69,7 +69,7 @@ fn frustum_culling_counts_what_is_outside() {
     }];
     // One behind the camera.
     objects.push(primitive(Primitive::Cube, "red", at([0.0, 0.0, 10.0], 1.0)));
-    let desc = SceneDesc {
+    let desc = SceneDesc { environment: None,
         output: OutputDesc { width: 64, height: 64, ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() },
         materials: unlit(&[("red", RED, 1.0)]),
@@ -87,7 +87,7 @@ fn transparent_objects_are_blended_back_to_front() {
     // Three half-transparent quads listed near to far: drawn in file order the far ones
     // would be hidden by the depth test; sorted, each blends over the one behind it.
     let colors = [("r", RED, 0.5), ("g", [0.0, 1.0, 0.0], 0.5), ("b", BLUE, 0.5)];
-    let desc = SceneDesc {
+    let desc = SceneDesc { environment: None,
         output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, background: vec![0.0, 0.0, 0.0, 1.0], ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() },
         materials: unlit(&colors),
@@ -112,7 +112,7 @@ fn a_shadow_falls_where_the_geometry_puts_it() {
     // its own shadow, so the light is tilted 45 degrees in x: the shadow of the cube
     // (its bottom at y = 1) lands shifted by 1..3 units in +x.
     let floor = material(ShadingModel::Lambert, [1.0, 1.0, 1.0]);
-    let desc = SceneDesc {
+    let desc = SceneDesc { environment: None,
         output: OutputDesc { width: 128, height: 128, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc {
             projection: Projection::Orthographic,

@@ -354,7 +354,7 @@ fn check_material(c: &Ctx, name: &str, m: &MaterialDesc) -> Result<Material> {
         if m.model == ShadingModel::Gouraud {
             return Err(c.err(key("procedural"), "gouraud lights vertices, so it cannot use a procedural texture; use phong or blinn_phong"));
         }
-        if !(p.scale.is_finite() && p.scale > 0.0) || !p.turbulence.is_finite() {
+        if !(p.scale.is_finite() && p.scale > 0.0 && p.turbulence.is_finite()) {
             return Err(c.err(key("procedural"), "scale must be positive and finite, turbulence finite"));
         }
         if !(1..=12).contains(&p.octaves) {
