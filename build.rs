@@ -113,10 +113,7 @@ fn stage_of(path: &Path) -> Option<shaderc::ShaderKind> {
 fn resolve_include(dir: &Path, requested: &str, from: &str) -> shaderc::IncludeCallbackResult {
     let path = dir.join(requested);
     match fs::read_to_string(&path) {
-        Ok(content) => Ok(shaderc::ResolvedInclude {
-            resolved_name: format!("shaders/include/{requested}"),
-            content,
-        }),
+        Ok(content) => Ok(shaderc::ResolvedInclude { resolved_name: format!("shaders/include/{requested}"), content }),
         Err(e) => Err(format!("{from}: cannot include {requested:?} from shaders/include: {e}")),
     }
 }

@@ -77,30 +77,40 @@ impl Baseline {
         let req = device.get_image_memory_requirements(image);
         let image_mem = device
             .allocate_memory(
-                &vk::MemoryAllocateInfo::default()
-                    .allocation_size(req.size)
-                    .memory_type_index(memory_type(&mem, req.memory_type_bits, &[vk::MemoryPropertyFlags::DEVICE_LOCAL])),
+                &vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(memory_type(
+                    &mem,
+                    req.memory_type_bits,
+                    &[vk::MemoryPropertyFlags::DEVICE_LOCAL],
+                )),
                 None,
             )
             .unwrap();
         device.bind_image_memory(image, image_mem, 0).unwrap();
-        let range = vk::ImageSubresourceRange { aspect_mask: vk::ImageAspectFlags::COLOR, level_count: 1, layer_count: 1, ..Default::default() };
+        let range =
+            vk::ImageSubresourceRange { aspect_mask: vk::ImageAspectFlags::COLOR, level_count: 1, layer_count: 1, ..Default::default() };
         let view = device
             .create_image_view(
-                &vk::ImageViewCreateInfo::default().image(image).view_type(vk::ImageViewType::TYPE_2D).format(format).subresource_range(range),
+                &vk::ImageViewCreateInfo::default()
+                    .image(image)
+                    .view_type(vk::ImageViewType::TYPE_2D)
+                    .format(format)
+                    .subresource_range(range),
                 None,
             )
             .unwrap();
 
         let size = width as u64 * height as u64 * 4;
-        let buffer = device.create_buffer(&vk::BufferCreateInfo::default().size(size).usage(vk::BufferUsageFlags::TRANSFER_DST), None).unwrap();
+        let buffer =
+            device.create_buffer(&vk::BufferCreateInfo::default().size(size).usage(vk::BufferUsageFlags::TRANSFER_DST), None).unwrap();
         let req = device.get_buffer_memory_requirements(buffer);
         let host = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
         let buffer_mem = device
             .allocate_memory(
-                &vk::MemoryAllocateInfo::default()
-                    .allocation_size(req.size)
-                    .memory_type_index(memory_type(&mem, req.memory_type_bits, &[host | vk::MemoryPropertyFlags::HOST_CACHED, host])),
+                &vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(memory_type(
+                    &mem,
+                    req.memory_type_bits,
+                    &[host | vk::MemoryPropertyFlags::HOST_CACHED, host],
+                )),
                 None,
             )
             .unwrap();
@@ -182,9 +192,11 @@ impl Baseline {
     /// `out` must be `width * height * 4` bytes.
     pub unsafe fn frame(&mut self, out: &mut [u8]) {
         let d = &self.device;
-        let range = vk::ImageSubresourceRange { aspect_mask: vk::ImageAspectFlags::COLOR, level_count: 1, layer_count: 1, ..Default::default() };
+        let range =
+            vk::ImageSubresourceRange { aspect_mask: vk::ImageAspectFlags::COLOR, level_count: 1, layer_count: 1, ..Default::default() };
         d.reset_command_buffer(self.cmd, vk::CommandBufferResetFlags::empty()).unwrap();
-        d.begin_command_buffer(self.cmd, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT)).unwrap();
+        d.begin_command_buffer(self.cmd, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT))
+            .unwrap();
         let to_attachment = [vk::ImageMemoryBarrier2::default()
             .src_stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)
             .src_access_mask(vk::AccessFlags2::COLOR_ATTACHMENT_WRITE)
@@ -204,7 +216,11 @@ impl Baseline {
         let extent = vk::Extent2D { width: self.width, height: self.height };
         let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
         d.cmd_begin_rendering(self.cmd, &vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&color));
-        d.cmd_set_viewport(self.cmd, 0, &[vk::Viewport { width: extent.width as f32, height: extent.height as f32, max_depth: 1.0, ..Default::default() }]);
+        d.cmd_set_viewport(
+            self.cmd,
+            0,
+            &[vk::Viewport { width: extent.width as f32, height: extent.height as f32, max_depth: 1.0, ..Default::default() }],
+        );
         d.cmd_set_scissor(self.cmd, 0, &[area]);
         d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
         d.cmd_draw(self.cmd, 3, 1, 0, 0);
@@ -220,7 +236,11 @@ impl Baseline {
             .subresource_range(range)];
         d.cmd_pipeline_barrier2(self.cmd, &vk::DependencyInfo::default().image_memory_barriers(&to_src));
         let region = [vk::BufferImageCopy::default()
-            .image_subresource(vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, layer_count: 1, ..Default::default() })
+            .image_subresource(vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                layer_count: 1,
+                ..Default::default()
+            })
             .image_extent(vk::Extent3D { width: self.width, height: self.height, depth: 1 })];
         d.cmd_copy_image_to_buffer(self.cmd, self.image, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, self.buffer, &region);
         let to_host = [vk::BufferMemoryBarrier2::default()

@@ -85,14 +85,23 @@ fn main() -> anyhow::Result<()> {
     let (a, b) = (stats(a), stats(b));
 
     println!("triangle {width}x{height} RGBA8 sRGB with readback, {frames} frames each, interleaved, on {}", ctx.info().name);
-    println!("start-up (Ashlar): instance {:.2} ms, device {:.2} ms (context total {:.2} ms), target {:.2} ms, pipelines {:.2} ms",
-        ms(ctx.timings.instance), ms(ctx.timings.device), ms(context_time), ms(target_time), ms(pipeline_time));
+    println!(
+        "start-up (Ashlar): instance {:.2} ms, device {:.2} ms (context total {:.2} ms), target {:.2} ms, pipelines {:.2} ms",
+        ms(ctx.timings.instance),
+        ms(ctx.timings.device),
+        ms(context_time),
+        ms(target_time),
+        ms(pipeline_time)
+    );
     // The baseline starts second, with the loader and driver libraries already mapped.
     println!("start-up (baseline, after Ashlar's): instance + device + resources + pipeline {:.2} ms", ms(base.setup));
     println!("{:<10} {:>12} {:>12}", "", "median ms", "min ms");
     println!("{:<10} {:>12.3} {:>12.3}", "ashlar", ms(a.median), ms(a.min));
     println!("{:<10} {:>12.3} {:>12.3}", "baseline", ms(b.median), ms(b.min));
-    println!("ratio ashlar/baseline: median {:.3}, min {:.3} (target <= 1.10)",
-        a.median.as_secs_f64() / b.median.as_secs_f64(), a.min.as_secs_f64() / b.min.as_secs_f64());
+    println!(
+        "ratio ashlar/baseline: median {:.3}, min {:.3} (target <= 1.10)",
+        a.median.as_secs_f64() / b.median.as_secs_f64(),
+        a.min.as_secs_f64() / b.min.as_secs_f64()
+    );
     Ok(())
 }

@@ -16,7 +16,8 @@ fn arg(name: &str, default: usize) -> usize {
 }
 
 fn bunny(model: ShadingModel, lights: Vec<LightDesc>) -> SceneDesc {
-    SceneDesc { environment: None,
+    SceneDesc {
+        environment: None,
         output: OutputDesc { width: 1920, height: 1080, msaa: 4, background: vec![0.05, 0.05, 0.06], ..Default::default() },
         camera: CameraDesc { eye: [0.0, 0.9, 2.2], target: [0.0, 0.35, 0.0], fov_y: 40.0, ..Default::default() },
         materials: [("m".to_string(), MaterialDesc { model, diffuse: [0.8, 0.5, 0.35], shininess: 40.0, ..Default::default() })].into(),
@@ -56,7 +57,13 @@ fn main() -> anyhow::Result<()> {
     let lights = vec![
         LightDesc { kind: LightKind::Ambient, color: [0.08, 0.08, 0.1], ..Default::default() },
         LightDesc { kind: LightKind::Directional, direction: [-0.4, -0.8, -0.5], shadow: true, ..Default::default() },
-        LightDesc { kind: LightKind::Point, position: [1.5, 1.2, 1.5], color: [0.4, 0.5, 0.9], attenuation: [1.0, 0.0, 0.4], ..Default::default() },
+        LightDesc {
+            kind: LightKind::Point,
+            position: [1.5, 1.2, 1.5],
+            color: [0.4, 0.5, 0.9],
+            attenuation: [1.0, 0.0, 0.4],
+            ..Default::default()
+        },
     ];
     for (name, desc) in [
         ("blinn_phong, 3 lights, 1 shadow, MSAA 4", bunny(ShadingModel::BlinnPhong, lights.clone())),
@@ -67,12 +74,25 @@ fn main() -> anyhow::Result<()> {
         let total = |s: &RenderStats| ms(s.prepare + s.render + s.readback);
         println!("\nbunny 1920x1080, {name}: {frames} frames");
         println!("  frame: median {:.2} ms, min {:.2} ms", total(med), total(min));
-        println!("  median frame by phase: prepare {:.2} ms, render (record + GPU) {:.2} ms, readback {:.2} ms", ms(med.prepare), ms(med.render), ms(med.readback));
-        println!("  once: load {:.2} ms, upload {:.2} ms, pipelines {:.2} ms", ms(built.load), ms(built.upload), ms(built.pipeline_creation));
+        println!(
+            "  median frame by phase: prepare {:.2} ms, render (record + GPU) {:.2} ms, readback {:.2} ms",
+            ms(med.prepare),
+            ms(med.render),
+            ms(med.readback)
+        );
+        println!(
+            "  once: load {:.2} ms, upload {:.2} ms, pipelines {:.2} ms",
+            ms(built.load),
+            ms(built.upload),
+            ms(built.pipeline_creation)
+        );
         println!("  pipelines built: {}", built.pipelines.join(", "));
         println!("  passes: {}", built.passes.join(" -> "));
         if desc.materials.values().all(|m| m.model == ShadingModel::Unlit) {
-            anyhow::ensure!(built.pipelines.len() == 1 && built.pipelines[0].starts_with("unlit"), "an unlit scene must build only the unlit pipeline");
+            anyhow::ensure!(
+                built.pipelines.len() == 1 && built.pipelines[0].starts_with("unlit"),
+                "an unlit scene must build only the unlit pipeline"
+            );
         }
     }
     Ok(())

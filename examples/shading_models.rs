@@ -20,14 +20,21 @@ fn main() -> anyhow::Result<()> {
             wrap: 0.6,
             ..Default::default()
         };
-        let desc = SceneDesc { environment: None,
+        let desc = SceneDesc {
+            environment: None,
             output: OutputDesc { width: 320, height: 240, msaa: 4, background: vec![0.02, 0.02, 0.03], ..Default::default() },
             camera: CameraDesc { eye: [0.0, 0.65, 1.75], target: [0.0, 0.33, 0.0], fov_y: 40.0, ..Default::default() },
             materials: [("m".to_string(), m)].into(),
             lights: vec![
                 LightDesc { kind: LightKind::Ambient, color: [0.08, 0.08, 0.1], ..Default::default() },
                 LightDesc { kind: LightKind::Directional, direction: [-0.4, -0.7, -0.6], ..Default::default() },
-                LightDesc { kind: LightKind::Point, position: [1.5, 1.2, 1.5], color: [0.4, 0.5, 0.9], attenuation: [1.0, 0.0, 0.4], ..Default::default() },
+                LightDesc {
+                    kind: LightKind::Point,
+                    position: [1.5, 1.2, 1.5],
+                    color: [0.4, 0.5, 0.9],
+                    attenuation: [1.0, 0.0, 0.4],
+                    ..Default::default()
+                },
             ],
             objects: vec![ObjectDesc {
                 mesh: MeshDesc { obj: Some("stanford-bunny.obj".into()), ..Default::default() },

@@ -53,7 +53,13 @@ pub fn tile(images: &[RgbaImage], columns: u32) -> RgbaImage {
 /// Tone maps linear HDR pixels and encodes them to 8 bits.
 pub fn encode(hdr: &Rgba32FImage, tonemap: Tonemap, exposure: f32, encoding: Encoding) -> RgbaImage {
     let map = |c: f32| {
-        let c = if c.is_finite() { (c * exposure).max(0.0) } else if c > 0.0 { f32::MAX } else { 0.0 };
+        let c = if c.is_finite() {
+            (c * exposure).max(0.0)
+        } else if c > 0.0 {
+            f32::MAX
+        } else {
+            0.0
+        };
         let t = match tonemap {
             Tonemap::None => c,
             Tonemap::Reinhard => c / (1.0 + c),

@@ -17,7 +17,15 @@ fn cube_faces() -> [PathBuf; 6] {
 fn sky_scene(dir: [f64; 3], depth: DepthMapping) -> SceneDesc {
     SceneDesc {
         output: OutputDesc { width: 16, height: 16, format: OutputFormat::Hdr, ..Default::default() },
-        camera: CameraDesc { eye: [0.0; 3], target: dir, up: if dir[1] != 0.0 { [0.0, 0.0, -1.0] } else { [0.0, 1.0, 0.0] }, far: Some(100.0), fov_y: 30.0, depth, ..Default::default() },
+        camera: CameraDesc {
+            eye: [0.0; 3],
+            target: dir,
+            up: if dir[1] != 0.0 { [0.0, 0.0, -1.0] } else { [0.0, 1.0, 0.0] },
+            far: Some(100.0),
+            fov_y: 30.0,
+            depth,
+            ..Default::default()
+        },
         materials: [("m".to_string(), material(ShadingModel::Unlit, [1.0; 3]))].into(),
         lights: vec![],
         objects: vec![primitive(Primitive::Cube, "m", at([0.0, 0.0, 0.0], 0.001))],
@@ -29,7 +37,12 @@ fn sky_scene(dir: [f64; 3], depth: DepthMapping) -> SceneDesc {
 fn the_skybox_shows_the_face_the_camera_looks_at_in_both_depth_mappings() {
     // Face colours as written, decoded to linear: +x red, -x cyan, +y green, -y magenta,
     // +z blue, -z yellow.
-    let cases = [([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]), ([0.0, 0.0, -1.0], [1.0, 1.0, 0.0]), ([0.0, 1.0, 0.0], [0.0, 1.0, 0.0]), ([0.0, 0.0, 1.0], [0.0, 0.0, 1.0])];
+    let cases = [
+        ([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        ([0.0, 0.0, -1.0], [1.0, 1.0, 0.0]),
+        ([0.0, 1.0, 0.0], [0.0, 1.0, 0.0]),
+        ([0.0, 0.0, 1.0], [0.0, 0.0, 1.0]),
+    ];
     for depth in [DepthMapping::ReverseZ, DepthMapping::Conventional] {
         for (dir, rgb) in cases {
             let (px, stats) = render_desc(&sky_scene(dir, depth));
@@ -56,7 +69,13 @@ fn ball(m: MaterialDesc, faces: bool) -> image::Rgba32FImage {
 
 #[test]
 fn a_mirror_reflects_and_index_1_glass_is_invisible() {
-    let mirror = MaterialDesc { model: ShadingModel::Phong, diffuse: [0.0; 3], specular: [1.0; 3], environment: EnvironmentMode::Reflect, ..Default::default() };
+    let mirror = MaterialDesc {
+        model: ShadingModel::Phong,
+        diffuse: [0.0; 3],
+        specular: [1.0; 3],
+        environment: EnvironmentMode::Reflect,
+        ..Default::default()
+    };
     let img = ball(mirror, true);
     // Straight on, the mirror sends the view back to the eye: +z, blue.
     let c = img.get_pixel(16, 16).0;
@@ -65,7 +84,14 @@ fn a_mirror_reflects_and_index_1_glass_is_invisible() {
     let top = img.get_pixel(16, 5).0;
     assert!(top[1] > 0.99 && top[2] < 0.01, "{top:?}");
     // Glass of index 1 bends nothing and, head on, reflects nothing: it shows what is behind.
-    let clear = MaterialDesc { model: ShadingModel::Phong, diffuse: [1.0; 3], specular: [0.0; 3], environment: EnvironmentMode::Fresnel, ior: 1.0, ..Default::default() };
+    let clear = MaterialDesc {
+        model: ShadingModel::Phong,
+        diffuse: [1.0; 3],
+        specular: [0.0; 3],
+        environment: EnvironmentMode::Fresnel,
+        ior: 1.0,
+        ..Default::default()
+    };
     let c = ball(clear, true).get_pixel(16, 16).0;
     assert!(c[0] > 0.99 && c[1] > 0.99 && c[2] < 0.01, "sees -z (yellow) through it: {c:?}");
 }
@@ -94,7 +120,10 @@ fn the_environment_costs_nothing_where_unused_and_bad_input_is_an_error() {
     let err = |d: SceneDesc| Scene::from_desc(&d, &assets(), "t.toml").err().map(|e| e.to_string()).unwrap_or_default();
     let mut faces = cube_faces();
     faces[3] = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/cube/small.png");
-    let e = err(SceneDesc { environment: Some(EnvironmentDesc { faces: Some(faces), ..Default::default() }), ..sky_scene([0.0, 0.0, -1.0], DepthMapping::ReverseZ) });
+    let e = err(SceneDesc {
+        environment: Some(EnvironmentDesc { faces: Some(faces), ..Default::default() }),
+        ..sky_scene([0.0, 0.0, -1.0], DepthMapping::ReverseZ)
+    });
     assert!(e.contains("environment.faces") && e.contains("small.png") && e.contains("8x8"), "{e}");
     let e = err(SceneDesc {
         environment: Some(EnvironmentDesc { faces: Some(cube_faces()), equirect: Some("x.hdr".into()), ..Default::default() }),

@@ -14,7 +14,8 @@ const N: u32 = 96;
 fn render(kind: ProceduralKind, scale: f32) -> image::Rgba32FImage {
     let p = ProceduralDesc { kind, scale, octaves: 5, turbulence: 1.0, colors: [[0.0; 3], [1.0; 3]] };
     let m = MaterialDesc { model: ShadingModel::Unlit, diffuse: [1.0; 3], procedural: Some(p), ..Default::default() };
-    let desc = SceneDesc { environment: None,
+    let desc = SceneDesc {
+        environment: None,
         output: OutputDesc { width: N, height: N, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc {
             projection: Projection::Orthographic,
@@ -34,7 +35,9 @@ fn render(kind: ProceduralKind, scale: f32) -> image::Rgba32FImage {
 
 #[test]
 fn gpu_and_cpu_procedurals_agree_at_every_pixel() {
-    for (kind, scale) in [(ProceduralKind::Noise, 4.0), (ProceduralKind::Marble, 2.0), (ProceduralKind::Wood, 1.5), (ProceduralKind::Checker, 3.0)] {
+    for (kind, scale) in
+        [(ProceduralKind::Noise, 4.0), (ProceduralKind::Marble, 2.0), (ProceduralKind::Wood, 1.5), (ProceduralKind::Checker, 3.0)]
+    {
         let img = render(kind, scale);
         let texel = 2.0 / N as f32;
         let (mut max, mut off) = (0f32, 0usize);

@@ -13,11 +13,15 @@ fn simple(model: ShadingModel) -> SceneDesc {
         output: OutputDesc { width: 96, height: 72, ..Default::default() },
         materials: [("m".to_string(), material(model, [0.8, 0.3, 0.2]))].into(),
         lights: vec![LightDesc { kind: LightKind::Directional, direction: [-0.3, -0.5, -1.0], ..Default::default() }],
-        objects: vec![primitive(Primitive::Torus, "m", TransformDesc {
-            rotate: Some(RotationDesc { axis: Some([1.0, 0.0, 0.0]), angle: Some(60.0), ..Default::default() }),
-            scale: ScaleDesc::Uniform(1.4),
-            ..Default::default()
-        })],
+        objects: vec![primitive(
+            Primitive::Torus,
+            "m",
+            TransformDesc {
+                rotate: Some(RotationDesc { axis: Some([1.0, 0.0, 0.0]), angle: Some(60.0), ..Default::default() }),
+                scale: ScaleDesc::Uniform(1.4),
+                ..Default::default()
+            },
+        )],
         ..Default::default()
     }
 }
@@ -48,7 +52,10 @@ fn bad_scenes_are_errors_naming_the_input() {
     expect(&with_object(primitive(Primitive::Cube, "rd", TransformDesc::default())), "objects[0].material", "no material named \"rd\"");
     expect(&with_object(primitive(Primitive::Cube, "m", at([f64::NAN, 0.0, 0.0], 1.0))), "objects[0].transform", "NaN");
     expect(&with_object(primitive(Primitive::Cube, "m", at([0.0; 3], 0.0))), "objects[0].transform", "singular");
-    let both = ObjectDesc { mesh: MeshDesc { obj: Some("a.obj".into()), primitive: Some(Primitive::Cube), ..Default::default() }, ..with_object(primitive(Primitive::Cube, "m", Default::default())).objects[0].clone() };
+    let both = ObjectDesc {
+        mesh: MeshDesc { obj: Some("a.obj".into()), primitive: Some(Primitive::Cube), ..Default::default() },
+        ..with_object(primitive(Primitive::Cube, "m", Default::default())).objects[0].clone()
+    };
     expect(&with_object(both), "objects[0].mesh", "exactly one");
 
     let out = |o: OutputDesc| SceneDesc { output: o, ..base.clone() };
@@ -141,7 +148,10 @@ fn only_what_the_scene_uses_is_built() {
     d.lights[0].shadow = true;
     d.output.msaa = 4;
     let (_, s) = render_desc(&d);
-    assert_eq!(s.pipelines, vec!["unlit+blend (forward.vert + unlit.frag)", "phong (forward.vert + forward.shadows.frag)", "shadow depth (shadow.vert)"]);
+    assert_eq!(
+        s.pipelines,
+        vec!["unlit+blend (forward.vert + unlit.frag)", "phong (forward.vert + forward.shadows.frag)", "shadow depth (shadow.vert)"]
+    );
     assert_eq!(s.passes, vec!["shadow map 0", "opaque", "transparent (sorted back to front)", "MSAA 4x resolve", "readback"]);
     assert!(s.resources.iter().any(|(n, _)| n == "lights"));
 }
@@ -155,7 +165,9 @@ fn rendering_again_reuses_everything_and_follows_the_camera() {
     let first = ldr(r.render(&scene).unwrap());
     let built = (r.stats().pipelines.clone(), r.stats().resources.clone(), r.stats().upload);
     scene.set_camera(&CameraDesc { eye: [3.0, 2.0, 4.0], ..Default::default() }).unwrap();
-    scene.set_light(0, &LightDesc { kind: LightKind::Directional, direction: [1.0, -0.2, -0.5], intensity: 0.5, ..Default::default() }).unwrap();
+    scene
+        .set_light(0, &LightDesc { kind: LightKind::Directional, direction: [1.0, -0.2, -0.5], intensity: 0.5, ..Default::default() })
+        .unwrap();
     let moved = ldr(r.render(&scene).unwrap());
     assert_ne!(first, moved);
     assert_eq!((r.stats().pipelines.clone(), r.stats().resources.clone(), r.stats().upload), built, "nothing rebuilt");
@@ -185,7 +197,12 @@ fn a_scene_far_from_the_origin_renders_like_the_same_scene_at_it() {
     let (origin, far) = (render_at(0.0), render_at(1e7));
     let lit = origin.pixels().filter(|p| p.0[0] > 40).count();
     assert!(lit > 1000, "the torus must be in the picture ({lit} lit pixels)");
-    let c = ashlar::harness::compare::compare(&far, &origin, ashlar::harness::compare::Tolerance { max_channel_diff: 2, max_different_fraction: 0.0 }).unwrap();
+    let c = ashlar::harness::compare::compare(
+        &far,
+        &origin,
+        ashlar::harness::compare::Tolerance { max_channel_diff: 2, max_different_fraction: 0.0 },
+    )
+    .unwrap();
     println!("offset 1e7 vs origin: {c}");
     assert!(c.passes(), "{c}");
 }

@@ -9,12 +9,19 @@ fn lights() -> Vec<LightDesc> {
     vec![
         LightDesc { kind: LightKind::Ambient, color: [0.08, 0.08, 0.1], ..Default::default() },
         LightDesc { kind: LightKind::Directional, direction: [-0.4, -0.7, -0.6], intensity: 1.0, ..Default::default() },
-        LightDesc { kind: LightKind::Point, position: [1.5, 1.2, 1.5], color: [0.4, 0.5, 0.9], attenuation: [1.0, 0.0, 0.4], ..Default::default() },
+        LightDesc {
+            kind: LightKind::Point,
+            position: [1.5, 1.2, 1.5],
+            color: [0.4, 0.5, 0.9],
+            attenuation: [1.0, 0.0, 0.4],
+            ..Default::default()
+        },
     ]
 }
 
 fn bunny_scene(m: MaterialDesc, lights: Vec<LightDesc>) -> SceneDesc {
-    SceneDesc { environment: None,
+    SceneDesc {
+        environment: None,
         output: OutputDesc { width: 200, height: 150, msaa: 4, background: vec![0.02, 0.02, 0.03], ..Default::default() },
         camera: CameraDesc { eye: [0.0, 0.65, 1.75], target: [0.0, 0.33, 0.0], fov_y: 40.0, ..Default::default() },
         materials: [("m".to_string(), m)].into(),
@@ -25,7 +32,8 @@ fn bunny_scene(m: MaterialDesc, lights: Vec<LightDesc>) -> SceneDesc {
 
 /// Spot the cow, which faces -z, seen from its front left.
 fn spot_scene(m: MaterialDesc, lights: Vec<LightDesc>) -> SceneDesc {
-    SceneDesc { environment: None,
+    SceneDesc {
+        environment: None,
         output: OutputDesc { width: 200, height: 150, msaa: 4, background: vec![0.02, 0.02, 0.03], ..Default::default() },
         camera: CameraDesc { eye: [2.4, 0.8, -2.4], target: [0.0, 0.1, 0.2], fov_y: 38.0, ..Default::default() },
         materials: [("m".to_string(), m)].into(),
@@ -84,7 +92,8 @@ fn lambert_sphere_matches_the_closed_form() {
     let l = glam::DVec3::new(-0.3, 0.4, 1.0).normalize();
     let kd = 0.7f32;
     let n = 256u32;
-    let desc = SceneDesc { environment: None,
+    let desc = SceneDesc {
+        environment: None,
         output: OutputDesc { width: n, height: n, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc { projection: Projection::Orthographic, height: Some(2.2), far: Some(10.0), ..Default::default() },
         materials: [("m".to_string(), material(ShadingModel::Lambert, [kd; 3]))].into(),
@@ -130,7 +139,8 @@ fn gouraud_misses_a_highlight_between_vertices_that_phong_shows() {
         let mut m = material(model, [0.2, 0.2, 0.2]);
         m.specular = [1.0, 1.0, 1.0];
         m.shininess = 60.0;
-        let desc = SceneDesc { environment: None,
+        let desc = SceneDesc {
+            environment: None,
             output: OutputDesc { width: 64, height: 64, format: OutputFormat::Hdr, ..Default::default() },
             camera: CameraDesc { eye: [0.0, 3.0, 0.0], target: [0.0, 0.0, 0.0], up: [0.0, 0.0, -1.0], ..Default::default() },
             materials: [("m".to_string(), m)].into(),
@@ -153,7 +163,12 @@ fn many_lights_live_in_a_buffer_and_each_one_counts() {
     let mut lights: Vec<LightDesc> = (0..23)
         .map(|i| {
             let a = i as f64 / 23.0 * std::f64::consts::TAU;
-            LightDesc { kind: LightKind::Point, position: [3.0 * a.cos(), 3.0 * a.sin(), 1.0], color: [0.0, 0.03, 0.03], ..Default::default() }
+            LightDesc {
+                kind: LightKind::Point,
+                position: [3.0 * a.cos(), 3.0 * a.sin(), 1.0],
+                color: [0.0, 0.03, 0.03],
+                ..Default::default()
+            }
         })
         .collect();
     let render = |lights: Vec<LightDesc>| {
@@ -182,7 +197,8 @@ fn fresnel_schlick_brightens_specular_at_grazing_angles() {
         m.specular = [0.04; 3];
         m.shininess = 20.0;
         m.fresnel = fresnel;
-        let desc = SceneDesc { environment: None,
+        let desc = SceneDesc {
+            environment: None,
             output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
             camera: CameraDesc { eye: [0.0, 0.3, 5.0], target: [0.0, 0.0, 0.0], ..Default::default() },
             materials: [("m".to_string(), m)].into(),

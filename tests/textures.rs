@@ -40,7 +40,11 @@ fn every_mip_level_keeps_the_base_mean_on_both_paths() {
     let spot = image::open(assets().join("spot/spot_texture.png")).unwrap().to_rgba8();
     let odd = image::RgbaImage::from_fn(300, 7, |x, y| image::Rgba([(x * 7 % 256) as u8, (y * 40) as u8, ((x ^ y) % 256) as u8, 255]));
     let checker = image::open(assets().join("checker.png")).unwrap().to_rgba8();
-    for (name, img, format) in [("spot 1024x1024 sRGB", &spot, ColorFormat::Rgba8Srgb), ("300x7 linear", &odd, ColorFormat::Rgba8Unorm), ("checker 256x256 sRGB", &checker, ColorFormat::Rgba8Srgb)] {
+    for (name, img, format) in [
+        ("spot 1024x1024 sRGB", &spot, ColorFormat::Rgba8Srgb),
+        ("300x7 linear", &odd, ColorFormat::Rgba8Unorm),
+        ("checker 256x256 sRGB", &checker, ColorFormat::Rgba8Srgb),
+    ] {
         for path in [MipPath::Blit, MipPath::Cpu] {
             let (w, h) = img.dimensions();
             let image = upload::texture_by(dev, &mut cmds, w, h, format, img.as_raw(), path, name).unwrap();
@@ -76,14 +80,19 @@ fn horizon() -> SceneDesc {
         diffuse_map: Some(TextureDesc { scale: [24.0, 24.0], ..tex(assets().join("checker.png")) }),
         ..Default::default()
     };
-    SceneDesc { environment: None,
+    SceneDesc {
+        environment: None,
         // Small: any anisotropy above 1 takes lavapipe (Mesa 22.3) onto a slow path, about
         // 40,000 times the cost of trilinear filtering (docs/harness.md has the sweep).
         output: OutputDesc { width: 48, height: 27, background: vec![0.5, 0.5, 0.5, 1.0], ..Default::default() },
         camera: CameraDesc { eye: [0.0, 0.6, 10.0], target: [0.0, 0.0, -10.0], fov_y: 50.0, near: 0.05, ..Default::default() },
         materials: [("floor".to_string(), floor)].into(),
         lights: vec![],
-        objects: vec![primitive(Primitive::Plane, "floor", TransformDesc { scale: ScaleDesc::PerAxis([20.0, 1.0, 20.0]), ..Default::default() })],
+        objects: vec![primitive(
+            Primitive::Plane,
+            "floor",
+            TransformDesc { scale: ScaleDesc::PerAxis([20.0, 1.0, 20.0]), ..Default::default() },
+        )],
     }
 }
 
@@ -120,7 +129,11 @@ fn spot_renders_with_its_own_texture() {
     let mut r = ashlar::render::SceneRenderer::new(&ctx, &scene).unwrap();
     let img = ldr(r.render(&scene).unwrap());
     let stats = r.stats().clone();
-    assert!(stats.resources.iter().any(|(n, _)| n.contains("spot_texture.png 1024x1024") && n.contains("11 levels (Blit)")), "{:?}", stats.resources);
+    assert!(
+        stats.resources.iter().any(|(n, _)| n.contains("spot_texture.png 1024x1024") && n.contains("11 levels (Blit)")),
+        "{:?}",
+        stats.resources
+    );
     assert!(!stats.resources.iter().any(|(n, _)| n == "tangents"), "no normal map, no tangent stream");
     assert!(stats.pipelines.iter().any(|p| p.contains("blinn_phong+diffuse_map")), "{:?}", stats.pipelines);
     drop(r);
@@ -130,7 +143,8 @@ fn spot_renders_with_its_own_texture() {
 
 /// A plane seen from above, lit from +x at 45 degrees, with the given material.
 fn lit_plane(m: MaterialDesc) -> f32 {
-    let desc = SceneDesc { environment: None,
+    let desc = SceneDesc {
+        environment: None,
         output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc { eye: [0.0, 3.0, 0.0], target: [0.0; 3], up: [0.0, 0.0, -1.0], ..Default::default() },
         materials: [("m".to_string(), m)].into(),
@@ -168,7 +182,8 @@ fn maps_cost_nothing_where_unused_and_bad_textures_are_errors() {
     });
     assert!(!s.resources.iter().any(|(n, _)| n.starts_with("texture") || n == "tangents"), "{:?}", s.resources);
 
-    let with = |m: MaterialDesc, o: ObjectDesc| SceneDesc { materials: [("m".to_string(), m)].into(), objects: vec![o], ..Default::default() };
+    let with =
+        |m: MaterialDesc, o: ObjectDesc| SceneDesc { materials: [("m".to_string(), m)].into(), objects: vec![o], ..Default::default() };
     let err = |d: SceneDesc| Scene::from_desc(&d, &assets(), "t.toml").err().map(|e| e.to_string()).unwrap_or_default();
     let sphere = primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0));
     let m = |t: TextureDesc| MaterialDesc { diffuse_map: Some(t), ..Default::default() };
@@ -186,7 +201,10 @@ fn maps_cost_nothing_where_unused_and_bad_textures_are_errors() {
     // A projector gives the bunny texture coordinates.
     let projected = ObjectDesc { mesh: MeshDesc { uv: UvSource::Spherical, ..bunny.mesh.clone() }, ..bunny };
     assert!(err(with(MaterialDesc { normal_map: Some(tex(data("normal-flat.png"))), ..Default::default() }, projected)).is_empty());
-    let e = err(with(MaterialDesc { model: ShadingModel::Gouraud, diffuse_map: Some(tex(assets().join("checker.png"))), ..Default::default() }, sphere.clone()));
+    let e = err(with(
+        MaterialDesc { model: ShadingModel::Gouraud, diffuse_map: Some(tex(assets().join("checker.png"))), ..Default::default() },
+        sphere.clone(),
+    ));
     assert!(e.contains("gouraud"), "{e}");
     let e = err(with(MaterialDesc { model: ShadingModel::Unlit, bump_map: Some(tex(data("ramp.png"))), ..Default::default() }, sphere));
     assert!(e.contains("unlit"), "{e}");

@@ -9,10 +9,7 @@ const RED: [f32; 3] = [1.0, 0.0, 0.0];
 const BLUE: [f32; 3] = [0.0, 0.0, 1.0];
 
 fn unlit(colors: &[(&str, [f32; 3], f32)]) -> std::collections::BTreeMap<String, MaterialDesc> {
-    colors
-        .iter()
-        .map(|(n, c, opacity)| (n.to_string(), MaterialDesc { opacity: *opacity, ..material(ShadingModel::Unlit, *c) }))
-        .collect()
+    colors.iter().map(|(n, c, opacity)| (n.to_string(), MaterialDesc { opacity: *opacity, ..material(ShadingModel::Unlit, *c) })).collect()
 }
 
 /// A quad facing +z (a plane rotated up), `half` wide, at distance `z` in front of a camera
@@ -26,7 +23,8 @@ fn facing_quad(material: &str, z: f64, half: f64) -> ObjectDesc {
 /// Two parallel quads `gap` apart at `distance`; the nearer is red. Returns the fraction of
 /// the overlap that shows red.
 fn near_quad_wins(distance: f64, gap: f64, near: f64, far: Option<f64>, depth: DepthMapping) -> f64 {
-    let desc = SceneDesc { environment: None,
+    let desc = SceneDesc {
+        environment: None,
         output: OutputDesc { width: 64, height: 64, ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near, far, depth, ..Default::default() },
         materials: unlit(&[("red", RED, 1.0), ("blue", BLUE, 1.0)]),
@@ -69,7 +67,8 @@ fn frustum_culling_counts_what_is_outside() {
     }];
     // One behind the camera.
     objects.push(primitive(Primitive::Cube, "red", at([0.0, 0.0, 10.0], 1.0)));
-    let desc = SceneDesc { environment: None,
+    let desc = SceneDesc {
+        environment: None,
         output: OutputDesc { width: 64, height: 64, ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() },
         materials: unlit(&[("red", RED, 1.0)]),
@@ -87,7 +86,8 @@ fn transparent_objects_are_blended_back_to_front() {
     // Three half-transparent quads listed near to far: drawn in file order the far ones
     // would be hidden by the depth test; sorted, each blends over the one behind it.
     let colors = [("r", RED, 0.5), ("g", [0.0, 1.0, 0.0], 0.5), ("b", BLUE, 0.5)];
-    let desc = SceneDesc { environment: None,
+    let desc = SceneDesc {
+        environment: None,
         output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, background: vec![0.0, 0.0, 0.0, 1.0], ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() },
         materials: unlit(&colors),
@@ -112,7 +112,8 @@ fn a_shadow_falls_where_the_geometry_puts_it() {
     // its own shadow, so the light is tilted 45 degrees in x: the shadow of the cube
     // (its bottom at y = 1) lands shifted by 1..3 units in +x.
     let floor = material(ShadingModel::Lambert, [1.0, 1.0, 1.0]);
-    let desc = SceneDesc { environment: None,
+    let desc = SceneDesc {
+        environment: None,
         output: OutputDesc { width: 128, height: 128, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc {
             projection: Projection::Orthographic,
@@ -125,7 +126,10 @@ fn a_shadow_falls_where_the_geometry_puts_it() {
         },
         materials: [("floor".to_string(), floor.clone()), ("cube".to_string(), floor)].into(),
         lights: vec![LightDesc { kind: LightKind::Directional, direction: [1.0, -1.0, 0.0], shadow: true, ..Default::default() }],
-        objects: vec![primitive(Primitive::Plane, "floor", at([0.0; 3], 4.0)), primitive(Primitive::Cube, "cube", at([-1.0, 2.0, 0.0], 0.5))],
+        objects: vec![
+            primitive(Primitive::Plane, "floor", at([0.0; 3], 4.0)),
+            primitive(Primitive::Cube, "cube", at([-1.0, 2.0, 0.0], 0.5)),
+        ],
     };
     let (px, stats) = render_desc(&desc);
     assert!(stats.passes[0].starts_with("shadow map"), "{:?}", stats.passes);
@@ -135,7 +139,9 @@ fn a_shadow_falls_where_the_geometry_puts_it() {
     // The cube spans x in [-1.5, -0.5], y in [1.5, 2.5]; light moving +x, -y: its shadow
     // on y = 0 spans x in [-1.5 + 1.5, -0.5 + 2.5] = [0, 2], z in [-0.5, 0.5].
     let lit = 1.0 / 2f32.sqrt(); // kd * n.l with l at 45 degrees
-    for (x, z, shadowed) in [(1.0, 0.0, true), (0.3, 0.2, true), (1.8, -0.3, true), (1.0, 1.5, false), (3.0, 0.0, false), (-3.0, 0.0, false)] {
+    for (x, z, shadowed) in
+        [(1.0, 0.0, true), (0.3, 0.2, true), (1.8, -0.3, true), (1.0, 1.5, false), (3.0, 0.0, false), (-3.0, 0.0, false)]
+    {
         let v = at_world(x, z);
         if shadowed {
             assert!(v < 0.05, "floor at ({x}, {z}) should be in shadow, has {v}");

@@ -7,11 +7,11 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 use ashlar::demo::{Cube, CubeOptions, TexturedQuad, Triangle};
 use ashlar::gpu::{list_devices, ColorFormat, ContextOptions};
-use ashlar::render::{Pass, Renderer, SceneRenderer, TargetDesc};
 use ashlar::harness::report::write_report;
 use ashlar::harness::run::{run_suite, Status};
 use ashlar::harness::suite::Suite;
 use ashlar::harness::sweep;
+use ashlar::render::{Pass, Renderer, SceneRenderer, TargetDesc};
 use ashlar::scene::Scene;
 use ashlar::Context;
 use clap::{Parser, Subcommand, ValueEnum};
@@ -165,7 +165,13 @@ fn run(cli: Cli) -> Result<()> {
             let pixels = renderer.render(&scene)?;
             create_parent(&output)?;
             pixels.save(&output)?;
-            println!("ashlar: wrote {} from {} on {} in {:.1} ms", output.display(), path.display(), ctx.info().name, t0.elapsed().as_secs_f64() * 1e3);
+            println!(
+                "ashlar: wrote {} from {} on {} in {:.1} ms",
+                output.display(),
+                path.display(),
+                ctx.info().name,
+                t0.elapsed().as_secs_f64() * 1e3
+            );
             if stats {
                 println!("{}", renderer.stats());
             }
@@ -180,7 +186,9 @@ fn run(cli: Cli) -> Result<()> {
             renderer.clear = [0.02, 0.02, 0.03, 1.0];
             let pass: Box<dyn Pass> = match demo {
                 Demo::Triangle => Box::new(Triangle::new(&ctx, &desc)?),
-                Demo::Cube => Box::new(Cube::new(&ctx, &desc, CubeOptions { yaw_degrees: yaw, pitch_degrees: pitch, ..Default::default() })?),
+                Demo::Cube => {
+                    Box::new(Cube::new(&ctx, &desc, CubeOptions { yaw_degrees: yaw, pitch_degrees: pitch, ..Default::default() })?)
+                }
                 Demo::Textured => Box::new(TexturedQuad::new(&ctx, &desc)?),
             };
             renderer.render(&[pass.as_ref()])?;

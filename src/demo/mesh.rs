@@ -7,7 +7,9 @@ use super::{Transform, Vertex};
 use crate::error::Result;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::Binding;
-use crate::gpu::{upload, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, Pipeline, Sampler};
+use crate::gpu::{
+    upload, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, Pipeline, Sampler,
+};
 use crate::render::TargetDesc;
 
 pub(crate) struct MeshDraw {
@@ -55,15 +57,30 @@ impl MeshDraw {
             },
         )?;
         let mut cmds = Commands::new(dev, "mesh upload")?;
-        let vertices = upload::buffer(dev, &mut cmds, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(d.vertices), &format!("{} vertices", d.name))?;
-        let indices = upload::buffer(dev, &mut cmds, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(d.indices), &format!("{} indices", d.name))?;
+        let vertices = upload::buffer(
+            dev,
+            &mut cmds,
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+            bytemuck::cast_slice(d.vertices),
+            &format!("{} vertices", d.name),
+        )?;
+        let indices = upload::buffer(
+            dev,
+            &mut cmds,
+            vk::BufferUsageFlags::INDEX_BUFFER,
+            bytemuck::cast_slice(d.indices),
+            &format!("{} indices", d.name),
+        )?;
         let uniform_desc = BufferDesc {
             size: std::mem::size_of::<Transform>() as u64,
             usage: vk::BufferUsageFlags::UNIFORM_BUFFER,
             memory: BufferMemory::Upload,
         };
         let uniform = Buffer::new(dev, uniform_desc, &format!("{} transform", d.name))?;
-        let layout = pipeline.set_layouts.first().ok_or_else(|| crate::error::Error::LayoutMismatch(format!("mesh.vert + {} declare no set 0", d.fragment)))?;
+        let layout = pipeline
+            .set_layouts
+            .first()
+            .ok_or_else(|| crate::error::Error::LayoutMismatch(format!("mesh.vert + {} declare no set 0", d.fragment)))?;
         let sets = DescriptorSets::new(dev, layout, 1, d.name)?;
         let mut writes = vec![(0, Resource::Uniform(&uniform))];
         if let Some((image, sampler)) = d.texture {

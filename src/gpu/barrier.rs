@@ -27,11 +27,9 @@ pub fn state_info(state: ImageState) -> StageAccess {
     use vk::PipelineStageFlags2 as S;
     let (stage, access, layout) = match state {
         ImageState::Undefined => (S::NONE, A::NONE, vk::ImageLayout::UNDEFINED),
-        ImageState::ColorAttachment => (
-            S::COLOR_ATTACHMENT_OUTPUT,
-            A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE,
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        ),
+        ImageState::ColorAttachment => {
+            (S::COLOR_ATTACHMENT_OUTPUT, A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        }
         ImageState::DepthAttachment => (
             S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
             A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
@@ -39,9 +37,7 @@ pub fn state_info(state: ImageState) -> StageAccess {
         ),
         ImageState::TransferSrc => (S::ALL_TRANSFER, A::TRANSFER_READ, vk::ImageLayout::TRANSFER_SRC_OPTIMAL),
         ImageState::TransferDst => (S::ALL_TRANSFER, A::TRANSFER_WRITE, vk::ImageLayout::TRANSFER_DST_OPTIMAL),
-        ImageState::FragmentShaderRead => {
-            (S::FRAGMENT_SHADER, A::SHADER_SAMPLED_READ, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)
-        }
+        ImageState::FragmentShaderRead => (S::FRAGMENT_SHADER, A::SHADER_SAMPLED_READ, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL),
     };
     StageAccess { stage, access, layout }
 }
@@ -59,11 +55,8 @@ pub fn image_transition(
 ) -> vk::ImageMemoryBarrier2<'static> {
     let src = state_info(from);
     let dst = state_info(to);
-    let (src_stage, src_access) = if from == ImageState::Undefined {
-        (dst.stage, writes_of(dst.access))
-    } else {
-        (src.stage, writes_of(src.access))
-    };
+    let (src_stage, src_access) =
+        if from == ImageState::Undefined { (dst.stage, writes_of(dst.access)) } else { (src.stage, writes_of(src.access)) };
     vk::ImageMemoryBarrier2::default()
         .src_stage_mask(src_stage)
         .src_access_mask(src_access)
@@ -98,12 +91,7 @@ pub fn transfer_to_host(buffer: vk::Buffer) -> vk::BufferMemoryBarrier2<'static>
 }
 
 /// Records one synchronization2 barrier command.
-pub fn record(
-    device: &ash::Device,
-    cmd: vk::CommandBuffer,
-    images: &[vk::ImageMemoryBarrier2],
-    buffers: &[vk::BufferMemoryBarrier2],
-) {
+pub fn record(device: &ash::Device, cmd: vk::CommandBuffer, images: &[vk::ImageMemoryBarrier2], buffers: &[vk::BufferMemoryBarrier2]) {
     let dep = vk::DependencyInfo::default().image_memory_barriers(images).buffer_memory_barriers(buffers);
     // SAFETY: `cmd` is in the recording state (callers hold it between begin and end).
     unsafe { device.cmd_pipeline_barrier2(cmd, &dep) };

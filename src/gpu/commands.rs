@@ -28,10 +28,8 @@ impl Commands {
         // SAFETY: valid create infos on a live device; each handle is owned by `this` at once.
         let pool = unsafe { device.raw.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
         let mut this = Commands { pool, cmd: vk::CommandBuffer::null(), fence: vk::Fence::null(), device: device.clone() };
-        let alloc = vk::CommandBufferAllocateInfo::default()
-            .command_pool(pool)
-            .level(vk::CommandBufferLevel::PRIMARY)
-            .command_buffer_count(1);
+        let alloc =
+            vk::CommandBufferAllocateInfo::default().command_pool(pool).level(vk::CommandBufferLevel::PRIMARY).command_buffer_count(1);
         this.cmd = unsafe { device.raw.allocate_command_buffers(&alloc) }.vk("vkAllocateCommandBuffers")?[0];
         this.fence = unsafe { device.raw.create_fence(&vk::FenceCreateInfo::default(), None) }.vk("vkCreateFence")?;
         device.set_name(pool, &format!("{name} pool"));

@@ -27,9 +27,8 @@ pub struct ContextOptions {
 impl Default for ContextOptions {
     /// Reads `ASHLAR_VALIDATION` and `ASHLAR_DEVICE`.
     fn default() -> Self {
-        let validation = std::env::var(VALIDATION_ENV)
-            .map(|v| matches!(v.to_ascii_lowercase().as_str(), "1" | "true" | "on" | "yes"))
-            .unwrap_or(false);
+        let validation =
+            std::env::var(VALIDATION_ENV).map(|v| matches!(v.to_ascii_lowercase().as_str(), "1" | "true" | "on" | "yes")).unwrap_or(false);
         ContextOptions { validation, device: std::env::var(DEVICE_ENV).ok(), loader: None }
     }
 }

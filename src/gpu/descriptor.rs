@@ -71,11 +71,8 @@ pub struct DescriptorSets {
 
 impl DescriptorSets {
     pub fn new(device: &Arc<Device>, layout: &DescriptorSetLayout, count: u32, name: &str) -> Result<Self> {
-        let sizes: Vec<_> = layout
-            .bindings
-            .iter()
-            .map(|b| vk::DescriptorPoolSize { ty: b.kind, descriptor_count: b.count * count })
-            .collect();
+        let sizes: Vec<_> =
+            layout.bindings.iter().map(|b| vk::DescriptorPoolSize { ty: b.kind, descriptor_count: b.count * count }).collect();
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(count).pool_sizes(&sizes);
         // SAFETY: a valid create info on a live device.
         let pool = unsafe { device.raw.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?;
@@ -98,9 +95,11 @@ impl DescriptorSets {
         let mut buffer_infos = Vec::new();
         let mut image_infos = Vec::new();
         for (binding, res) in writes {
-            let declared = self.bindings.iter().find(|b| b.binding == *binding).ok_or_else(|| {
-                Error::LayoutMismatch(format!("binding {binding} is not in the layout of this descriptor set"))
-            })?;
+            let declared = self
+                .bindings
+                .iter()
+                .find(|b| b.binding == *binding)
+                .ok_or_else(|| Error::LayoutMismatch(format!("binding {binding} is not in the layout of this descriptor set")))?;
             if declared.kind != res.kind() {
                 return Err(Error::LayoutMismatch(format!(
                     "binding {binding} is {:?} in the layout but was written with {:?}",

@@ -130,21 +130,21 @@ fn probe(instance: &ash::Instance, index: usize, physical: vk::PhysicalDevice) -
     } else {
         None
     };
-    Probe {
-        candidate: Candidate { index, name, kind: DeviceKind::from_vk(props.device_type), unusable },
-        physical,
-        queue_family,
-    }
+    Probe { candidate: Candidate { index, name, kind: DeviceKind::from_vk(props.device_type), unusable }, physical, queue_family }
 }
 
 /// Every physical device the loader reports, with whether Ashlar can use it.
 pub(crate) fn candidates(instance: &Instance) -> Result<Vec<(Candidate, vk::PhysicalDevice)>> {
     // SAFETY: a plain query on a valid instance.
     let physicals = unsafe { instance.raw.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
-    Ok(physicals.into_iter().enumerate().map(|(i, p)| {
-        let pr = probe(&instance.raw, i, p);
-        (pr.candidate, pr.physical)
-    }).collect())
+    Ok(physicals
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let pr = probe(&instance.raw, i, p);
+            (pr.candidate, pr.physical)
+        })
+        .collect())
 }
 
 pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice) -> DeviceInfo {
@@ -185,9 +185,8 @@ impl Device {
         let priorities = [1.0f32];
         let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
         // Optional core features are enabled when present; later passes ask `info` for them.
-        let core = vk::PhysicalDeviceFeatures::default()
-            .sampler_anisotropy(info.max_anisotropy > 1.0)
-            .tessellation_shader(info.tessellation);
+        let core =
+            vk::PhysicalDeviceFeatures::default().sampler_anisotropy(info.max_anisotropy > 1.0).tessellation_shader(info.tessellation);
         // maintenance4 (required by 1.3) relaxes stage interface matching: a fragment shader may
         // ignore an output of the shared mesh vertex shader.
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true).maintenance4(true);

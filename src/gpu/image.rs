@@ -55,10 +55,7 @@ impl ImageDesc {
     }
     /// A sampled texture filled by a transfer.
     pub fn texture(width: u32, height: u32, format: ColorFormat) -> Self {
-        ImageDesc {
-            usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
-            ..Self::color(width, height, format)
-        }
+        ImageDesc { usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST, ..Self::color(width, height, format) }
     }
     pub fn samples(self, samples: u32) -> Self {
         ImageDesc { samples, ..self }
@@ -123,8 +120,7 @@ impl Image {
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: a valid create info on a live device.
         let raw = unsafe { device.raw.create_image(&info, None) }.vk("vkCreateImage")?;
-        let mut image =
-            Image { raw, view: vk::ImageView::null(), layer_views: Vec::new(), desc, allocation: None, device: device.clone() };
+        let mut image = Image { raw, view: vk::ImageView::null(), layer_views: Vec::new(), desc, allocation: None, device: device.clone() };
         // SAFETY: `raw` was just created on this device.
         let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
         let alloc = device
@@ -158,11 +154,8 @@ impl Image {
             (false, true) => vk::ImageViewType::TYPE_2D_ARRAY,
             (false, false) => vk::ImageViewType::TYPE_2D,
         };
-        let view_info = vk::ImageViewCreateInfo::default()
-            .image(raw)
-            .view_type(view_type)
-            .format(desc.format)
-            .subresource_range(image.full_range());
+        let view_info =
+            vk::ImageViewCreateInfo::default().image(raw).view_type(view_type).format(desc.format).subresource_range(image.full_range());
         // SAFETY: the image is bound to memory and the range lies within it.
         image.view = unsafe { device.raw.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
         if is_array {

@@ -31,9 +31,7 @@ impl Instance {
         }
         .map_err(|e| Error::NoLoader(e.to_string()))?;
         // SAFETY: a plain query on a loaded entry.
-        let version = unsafe { entry.try_enumerate_instance_version() }
-            .vk("vkEnumerateInstanceVersion")?
-            .unwrap_or(vk::API_VERSION_1_0);
+        let version = unsafe { entry.try_enumerate_instance_version() }.vk("vkEnumerateInstanceVersion")?.unwrap_or(vk::API_VERSION_1_0);
         if version < vk::API_VERSION_1_3 {
             return Err(Error::NoSuitableDevice(format!(
                 "the Vulkan loader offers {}, Ashlar needs 1.3",
@@ -47,11 +45,8 @@ impl Instance {
         if validation && !has_layer {
             return Err(Error::NoValidationLayer);
         }
-        let exts = unsafe { entry.enumerate_instance_extension_properties(None) }
-            .vk("vkEnumerateInstanceExtensionProperties")?;
-        let has_debug_utils = exts
-            .iter()
-            .any(|e| e.extension_name_as_c_str().is_ok_and(|n| n == ash::ext::debug_utils::NAME));
+        let exts = unsafe { entry.enumerate_instance_extension_properties(None) }.vk("vkEnumerateInstanceExtensionProperties")?;
+        let has_debug_utils = exts.iter().any(|e| e.extension_name_as_c_str().is_ok_and(|n| n == ash::ext::debug_utils::NAME));
         if validation && !has_debug_utils {
             return Err(Error::NoSuitableDevice("the loader lacks VK_EXT_debug_utils, needed for validation".into()));
         }
@@ -60,15 +55,10 @@ impl Instance {
         let layer_names = if validation { vec![VALIDATION_LAYER.as_ptr()] } else { vec![] };
         // Debug utils also gives object names, useful in any tool that inspects Vulkan.
         let ext_names = if has_debug_utils { vec![ash::ext::debug_utils::NAME.as_ptr()] } else { vec![] };
-        let app = vk::ApplicationInfo::default()
-            .application_name(c"ashlar")
-            .engine_name(c"ashlar")
-            .api_version(vk::API_VERSION_1_3);
+        let app = vk::ApplicationInfo::default().application_name(c"ashlar").engine_name(c"ashlar").api_version(vk::API_VERSION_1_3);
         let mut chained = messenger_info(&report);
-        let mut info = vk::InstanceCreateInfo::default()
-            .application_info(&app)
-            .enabled_layer_names(&layer_names)
-            .enabled_extension_names(&ext_names);
+        let mut info =
+            vk::InstanceCreateInfo::default().application_info(&app).enabled_layer_names(&layer_names).enabled_extension_names(&ext_names);
         if validation {
             info = info.push_next(&mut chained);
         }

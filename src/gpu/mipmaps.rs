@@ -38,7 +38,12 @@ pub fn record_blits(dev: &ash::Device, cmd: vk::CommandBuffer, image: &Image) {
         barrier::record(dev, cmd, &[barrier::image_transition(image.raw, src, ImageState::TransferDst, ImageState::TransferSrc)], &[]);
         let (sw, sh) = level_size(w, h, level - 1);
         let (dw, dh) = level_size(w, h, level);
-        let layers = |mip_level| vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level, base_array_layer: 0, layer_count: 1 };
+        let layers = |mip_level| vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
         let blit = vk::ImageBlit {
             src_subresource: layers(level - 1),
             src_offsets: [vk::Offset3D::default(), vk::Offset3D { x: sw as i32, y: sh as i32, z: 1 }],
@@ -48,7 +53,15 @@ pub fn record_blits(dev: &ash::Device, cmd: vk::CommandBuffer, image: &Image) {
         // SAFETY: level-1 is TRANSFER_SRC, level is TRANSFER_DST, and the format supports
         // linear blits (the caller checked `can_blit`).
         unsafe {
-            dev.cmd_blit_image(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &[blit], vk::Filter::LINEAR)
+            dev.cmd_blit_image(
+                cmd,
+                image.raw,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                image.raw,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &[blit],
+                vk::Filter::LINEAR,
+            )
         };
     }
     // Every level but the last is TRANSFER_SRC now; the last is still TRANSFER_DST.
@@ -71,7 +84,14 @@ pub fn cpu_levels(width: u32, height: u32, format: ColorFormat, base: &[u8]) -> 
             ColorFormat::Rgba32F => bytemuck::pod_collect_to_vec(bytes),
             ColorFormat::Rgba8Srgb => bytes
                 .chunks(4)
-                .flat_map(|p| [srgb_to_linear(p[0] as f32 / 255.0), srgb_to_linear(p[1] as f32 / 255.0), srgb_to_linear(p[2] as f32 / 255.0), p[3] as f32 / 255.0])
+                .flat_map(|p| {
+                    [
+                        srgb_to_linear(p[0] as f32 / 255.0),
+                        srgb_to_linear(p[1] as f32 / 255.0),
+                        srgb_to_linear(p[2] as f32 / 255.0),
+                        p[3] as f32 / 255.0,
+                    ]
+                })
                 .collect(),
             _ => bytes.iter().map(|b| *b as f32 / 255.0).collect(),
         }
@@ -81,7 +101,10 @@ pub fn cpu_levels(width: u32, height: u32, format: ColorFormat, base: &[u8]) -> 
             ColorFormat::Rgba32F => bytemuck::cast_slice(v).to_vec(),
             ColorFormat::Rgba8Srgb => v
                 .chunks(4)
-                .flat_map(|p| [linear_to_srgb(p[0]), linear_to_srgb(p[1]), linear_to_srgb(p[2]), p[3]].map(|c| (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8))
+                .flat_map(|p| {
+                    [linear_to_srgb(p[0]), linear_to_srgb(p[1]), linear_to_srgb(p[2]), p[3]]
+                        .map(|c| (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8)
+                })
                 .collect(),
             _ => v.iter().map(|c| (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8).collect(),
         }

@@ -29,11 +29,17 @@ pub struct VertexLayout {
 pub enum DepthTest {
     Off,
     /// Reverse-Z: nearer is larger, cleared to 0.
-    ReverseZ { write: bool },
+    ReverseZ {
+        write: bool,
+    },
     /// Nearer is smaller, cleared to 1.
-    Conventional { write: bool },
+    Conventional {
+        write: bool,
+    },
     /// Passes only where nothing was drawn (depth still at the far plane): the skybox.
-    Far { reverse: bool },
+    Far {
+        reverse: bool,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -88,7 +94,10 @@ impl Pipeline {
         if d.push_constant_size > device.info.max_push_constants_size {
             return Err(Error::invalid(
                 format!("pipeline {}", d.name),
-                format!("{} bytes of push constants exceed maxPushConstantsSize = {}", d.push_constant_size, device.info.max_push_constants_size),
+                format!(
+                    "{} bytes of push constants exceed maxPushConstantsSize = {}",
+                    d.push_constant_size, device.info.max_push_constants_size
+                ),
             ));
         }
         let samples = conv::sample_count_flag(d.samples)

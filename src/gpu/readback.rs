@@ -71,10 +71,9 @@ impl Readback {
         let bytes = self.bytes()?;
         let floats: Vec<f32> = match self.format {
             ColorFormat::Rgba32F => bytemuck::pod_collect_to_vec::<u8, f32>(bytes),
-            ColorFormat::Rgba16F => bytemuck::pod_collect_to_vec::<u8, u16>(bytes)
-                .into_iter()
-                .map(|h| half::f16::from_bits(h).to_f32())
-                .collect(),
+            ColorFormat::Rgba16F => {
+                bytemuck::pod_collect_to_vec::<u8, u16>(bytes).into_iter().map(|h| half::f16::from_bits(h).to_f32()).collect()
+            }
             other => return Err(Error::invalid("readback", format!("a float image was asked of a {other:?} target"))),
         };
         Rgba32FImage::from_raw(self.width, self.height, floats)

@@ -21,13 +21,7 @@ fn staging(device: &Arc<Device>, bytes: &[u8], name: &str) -> Result<Buffer> {
 }
 
 /// A device-local buffer holding `bytes`.
-pub fn buffer(
-    device: &Arc<Device>,
-    cmds: &mut Commands,
-    usage: vk::BufferUsageFlags,
-    bytes: &[u8],
-    name: &str,
-) -> Result<Buffer> {
+pub fn buffer(device: &Arc<Device>, cmds: &mut Commands, usage: vk::BufferUsageFlags, bytes: &[u8], name: &str) -> Result<Buffer> {
     let staging = staging(device, bytes, name)?;
     let desc = BufferDesc { size: bytes.len() as u64, usage: usage | vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Device };
     let dst = Buffer::new(device, desc, name)?;
@@ -113,7 +107,12 @@ pub fn texture_by(
     desc.usage |= vk::ImageUsageFlags::TRANSFER_SRC;
     let image = Image::new(device, desc, name)?;
     cmds.run(|dev, cmd| {
-        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, image.full_range(), ImageState::Undefined, ImageState::TransferDst)], &[]);
+        barrier::record(
+            dev,
+            cmd,
+            &[barrier::image_transition(image.raw, image.full_range(), ImageState::Undefined, ImageState::TransferDst)],
+            &[],
+        );
         let regions: Vec<_> = offsets
             .iter()
             .enumerate()
@@ -135,7 +134,12 @@ pub fn texture_by(
         if path == MipPath::Blit {
             mipmaps::record_blits(dev, cmd, &image);
         } else {
-            barrier::record(dev, cmd, &[barrier::image_transition(image.raw, image.full_range(), ImageState::TransferDst, ImageState::FragmentShaderRead)], &[]);
+            barrier::record(
+                dev,
+                cmd,
+                &[barrier::image_transition(image.raw, image.full_range(), ImageState::TransferDst, ImageState::FragmentShaderRead)],
+                &[],
+            );
         }
         Ok(())
     })?;
@@ -154,13 +158,28 @@ pub fn read_level(device: &Arc<Device>, cmds: &mut Commands, image: &Image, leve
     let buffer = Buffer::new(device, desc, "level readback")?;
     let range = vk::ImageSubresourceRange { base_mip_level: level, level_count: 1, ..image.full_range() };
     cmds.run(|dev, cmd| {
-        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, range, ImageState::FragmentShaderRead, ImageState::TransferSrc)], &[]);
+        barrier::record(
+            dev,
+            cmd,
+            &[barrier::image_transition(image.raw, range, ImageState::FragmentShaderRead, ImageState::TransferSrc)],
+            &[],
+        );
         let region = [vk::BufferImageCopy::default()
-            .image_subresource(vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level: level, base_array_layer: 0, layer_count: 1 })
+            .image_subresource(vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: level,
+                base_array_layer: 0,
+                layer_count: 1,
+            })
             .image_extent(vk::Extent3D { width: w, height: h, depth: 1 })];
         // SAFETY: the level is TRANSFER_SRC and the buffer holds it.
         unsafe { dev.cmd_copy_image_to_buffer(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, buffer.raw, &region) };
-        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, range, ImageState::TransferSrc, ImageState::FragmentShaderRead)], &[barrier::transfer_to_host(buffer.raw)]);
+        barrier::record(
+            dev,
+            cmd,
+            &[barrier::image_transition(image.raw, range, ImageState::TransferSrc, ImageState::FragmentShaderRead)],
+            &[barrier::transfer_to_host(buffer.raw)],
+        );
         Ok(())
     })?;
     buffer.mapped().map(<[u8]>::to_vec).ok_or_else(|| Error::invalid("level readback", "buffer not host-visible"))
@@ -188,18 +207,33 @@ pub fn cube(device: &Arc<Device>, cmds: &mut Commands, size: u32, format: ColorF
     let staging = staging(device, &faces.concat(), name)?;
     let image = Image::new(device, ImageDesc::texture(size, size, format).cube(), name)?;
     cmds.run(|dev, cmd| {
-        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, image.full_range(), ImageState::Undefined, ImageState::TransferDst)], &[]);
+        barrier::record(
+            dev,
+            cmd,
+            &[barrier::image_transition(image.raw, image.full_range(), ImageState::Undefined, ImageState::TransferDst)],
+            &[],
+        );
         let regions: Vec<_> = (0..6u32)
             .map(|layer| {
                 vk::BufferImageCopy::default()
                     .buffer_offset(layer as u64 * face_bytes)
-                    .image_subresource(vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level: 0, base_array_layer: layer, layer_count: 1 })
+                    .image_subresource(vk::ImageSubresourceLayers {
+                        aspect_mask: vk::ImageAspectFlags::COLOR,
+                        mip_level: 0,
+                        base_array_layer: layer,
+                        layer_count: 1,
+                    })
                     .image_extent(vk::Extent3D { width: size, height: size, depth: 1 })
             })
             .collect();
         // SAFETY: the six layers are TRANSFER_DST and the staging buffer holds them.
         unsafe { dev.cmd_copy_buffer_to_image(cmd, staging.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &regions) };
-        barrier::record(dev, cmd, &[barrier::image_transition(image.raw, image.full_range(), ImageState::TransferDst, ImageState::FragmentShaderRead)], &[]);
+        barrier::record(
+            dev,
+            cmd,
+            &[barrier::image_transition(image.raw, image.full_range(), ImageState::TransferDst, ImageState::FragmentShaderRead)],
+            &[],
+        );
         Ok(())
     })?;
     Ok(image)

@@ -78,8 +78,15 @@ impl Thresholds {
 
 #[derive(Debug)]
 pub enum Verdict {
-    Pass { metrics: Metrics, comparison: Comparison },
-    Fail { metrics: Metrics, comparison: Comparison, reasons: Vec<String> },
+    Pass {
+        metrics: Metrics,
+        comparison: Comparison,
+    },
+    Fail {
+        metrics: Metrics,
+        comparison: Comparison,
+        reasons: Vec<String>,
+    },
     /// No golden existed; it was written because blessing was asked for.
     Blessed(PathBuf),
     /// No golden exists and blessing was not asked for.
@@ -101,7 +108,10 @@ impl Verdict {
 impl std::fmt::Display for Verdict {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let summary = |m: &Metrics| {
-            format!("FLIP mean {:.5} (p99 {:.4}), PSNR {:.2} dB, SSIM {:.5}, max abs {}", m.flip_mean, m.flip_p99, m.psnr, m.ssim, m.max_abs)
+            format!(
+                "FLIP mean {:.5} (p99 {:.4}), PSNR {:.2} dB, SSIM {:.5}, max abs {}",
+                m.flip_mean, m.flip_p99, m.psnr, m.ssim, m.max_abs
+            )
         };
         match self {
             Verdict::Pass { metrics, .. } => write!(f, "pass: {}", summary(metrics)),

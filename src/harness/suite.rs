@@ -56,7 +56,8 @@ impl Suite {
         let err = |key: String, problem: String| Error::Scene { file: path.display().to_string(), key, problem };
         let text = std::fs::read_to_string(path).map_err(|e| err("(file)".into(), format!("cannot read: {e}")))?;
         let de = toml::Deserializer::new(&text);
-        let desc: SuiteDesc = serde_path_to_error::deserialize(de).map_err(|e| err(e.path().to_string(), e.inner().message().to_string()))?;
+        let desc: SuiteDesc =
+            serde_path_to_error::deserialize(de).map_err(|e| err(e.path().to_string(), e.inner().message().to_string()))?;
         let base = path.parent().unwrap_or(Path::new("."));
         let mut names = std::collections::HashSet::new();
         let mut entries = Vec::new();

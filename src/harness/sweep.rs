@@ -114,7 +114,14 @@ fn combinations(grid: &[(String, Vec<String>)]) -> Vec<Vec<(String, String)>> {
     out
 }
 
-pub fn run_sweep(ctx: &Context, base: &SceneDesc, base_dir: &Path, grid: &[(String, Vec<String>)], reference: &Reference, repeats: usize) -> Result<Vec<Point>> {
+pub fn run_sweep(
+    ctx: &Context,
+    base: &SceneDesc,
+    base_dir: &Path,
+    grid: &[(String, Vec<String>)],
+    reference: &Reference,
+    repeats: usize,
+) -> Result<Vec<Point>> {
     let reference_img = match reference {
         Reference::Image(p) => image::open(p).map_err(|source| Error::Encode { path: p.clone(), source })?.to_rgba8(),
         Reference::Settings(s) => {
@@ -189,7 +196,11 @@ pub fn csv(points: &[Point]) -> String {
     s
 }
 
-fn plot_on<DB: plotters::prelude::DrawingBackend>(root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>, title: &str, points: &[Point]) -> std::result::Result<(), String> {
+fn plot_on<DB: plotters::prelude::DrawingBackend>(
+    root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    points: &[Point],
+) -> std::result::Result<(), String> {
     use plotters::prelude::*;
     let e = |x: &dyn std::fmt::Debug| format!("{x:?}");
     root.fill(&WHITE).map_err(|x| e(&x))?;
@@ -214,11 +225,11 @@ fn plot_on<DB: plotters::prelude::DrawingBackend>(root: plotters::prelude::Drawi
         .y_label_formatter(&|v| format!("{v:.0e}"))
         .draw()
         .map_err(|x| e(&x))?;
+    chart.draw_series(xs.iter().zip(&ys).map(|(x, y)| Circle::new((*x, *y), 5, BLUE.filled()))).map_err(|x| e(&x))?;
     chart
-        .draw_series(xs.iter().zip(&ys).map(|(x, y)| Circle::new((*x, *y), 5, BLUE.filled())))
-        .map_err(|x| e(&x))?;
-    chart
-        .draw_series(points.iter().zip(xs.iter().zip(&ys)).map(|(p, (x, y))| Text::new(format!("  {}", p.label()), (*x, *y), ("sans-serif", 13))))
+        .draw_series(
+            points.iter().zip(xs.iter().zip(&ys)).map(|(p, (x, y))| Text::new(format!("  {}", p.label()), (*x, *y), ("sans-serif", 13))),
+        )
         .map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))
 }

@@ -151,7 +151,13 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         }
         let count = p.instances.len() as u32 - first;
         if count > 0 {
-            p.opaque.push(Draw { pipeline: pipeline_of[oi], mesh: o.mesh, material: o.material, first_instance: first, instance_count: count });
+            p.opaque.push(Draw {
+                pipeline: pipeline_of[oi],
+                mesh: o.mesh,
+                material: o.material,
+                first_instance: first,
+                instance_count: count,
+            });
         }
     }
     // The painter's algorithm: farthest first, by distance from the eye to each centre.
@@ -160,7 +166,13 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         let first = p.instances.len() as u32;
         p.instances.push(inst);
         let o = &scene.objects[oi];
-        p.transparent.push(Draw { pipeline: pipeline_of[oi], mesh: o.mesh, material: o.material, first_instance: first, instance_count: 1 });
+        p.transparent.push(Draw {
+            pipeline: pipeline_of[oi],
+            mesh: o.mesh,
+            material: o.material,
+            first_instance: first,
+            instance_count: 1,
+        });
     }
 
     if plan.shadows() {
@@ -170,7 +182,13 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
             }
             let first = p.instances.len() as u32;
             p.instances.extend(o.transforms.iter().map(|t| instance(to_rel * *t, o.material)));
-            p.shadow_casters.push(Draw { pipeline: 0, mesh: o.mesh, material: o.material, first_instance: first, instance_count: o.transforms.len() as u32 });
+            p.shadow_casters.push(Draw {
+                pipeline: 0,
+                mesh: o.mesh,
+                material: o.material,
+                first_instance: first,
+                instance_count: o.transforms.len() as u32,
+            });
         }
         let (c, r) = scene_sphere(scene, &to_rel);
         for &li in &plan.shadow_lights {

@@ -87,7 +87,14 @@ pub struct ShadowPass<'a> {
 
 /// One depth-only pass per shadow-casting light, each into its layer of the map; then the
 /// map is made readable by fragment shaders.
-pub fn record_shadows(dev: &ash::Device, cmd: vk::CommandBuffer, geo: &Geometry<'_>, pass: &ShadowPass<'_>, matrices: &[glam::Mat4], casters: &[Draw]) {
+pub fn record_shadows(
+    dev: &ash::Device,
+    cmd: vk::CommandBuffer,
+    geo: &Geometry<'_>,
+    pass: &ShadowPass<'_>,
+    matrices: &[glam::Mat4],
+    casters: &[Draw],
+) {
     let map = pass.map;
     let from = if pass.was_read { ImageState::FragmentShaderRead } else { ImageState::Undefined };
     barrier::record(dev, cmd, &[barrier::image_transition(map.raw, map.full_range(), from, ImageState::DepthAttachment)], &[]);
@@ -120,7 +127,12 @@ pub fn record_shadows(dev: &ash::Device, cmd: vk::CommandBuffer, geo: &Geometry<
         // SAFETY: matches the begin above.
         unsafe { dev.cmd_end_rendering(cmd) };
     }
-    barrier::record(dev, cmd, &[barrier::image_transition(map.raw, map.full_range(), ImageState::DepthAttachment, ImageState::FragmentShaderRead)], &[]);
+    barrier::record(
+        dev,
+        cmd,
+        &[barrier::image_transition(map.raw, map.full_range(), ImageState::DepthAttachment, ImageState::FragmentShaderRead)],
+        &[],
+    );
 }
 
 /// The skybox, after opaque geometry: one screen-covering triangle that passes the depth test

@@ -174,11 +174,7 @@ pub struct FramePlan {
 
 impl FramePlan {
     pub fn new(scene: &Scene) -> FramePlan {
-        let mut pipelines: Vec<PipelineKey> = scene
-            .objects
-            .iter()
-            .map(|o| PipelineKey::of(&scene.materials[o.material]))
-            .collect();
+        let mut pipelines: Vec<PipelineKey> = scene.objects.iter().map(|o| PipelineKey::of(&scene.materials[o.material])).collect();
         pipelines.sort();
         pipelines.dedup();
         let needs_lights = pipelines.iter().any(PipelineKey::lit);
@@ -197,14 +193,7 @@ impl FramePlan {
         };
         // Float targets are 32-bit: half floats overflow to infinity above 65504.
         let format = if post == Post::None { ColorFormat::Rgba8Srgb } else { ColorFormat::Rgba32F };
-        let target = TargetDesc {
-            width: o.width,
-            height: o.height,
-            format,
-            samples: o.msaa,
-            depth: true,
-            supersampling: o.supersampling,
-        };
+        let target = TargetDesc { width: o.width, height: o.height, format, samples: o.msaa, depth: true, supersampling: o.supersampling };
         let has_transparent = pipelines.iter().any(|p| p.blend);
         let needs_tangents = pipelines.iter().any(PipelineKey::tangents);
         FramePlan { pipelines, shadow_lights, shadow_resolution, needs_lights, has_transparent, needs_tangents, target, post }

@@ -13,12 +13,12 @@ use super::stats::RenderStats;
 use super::Target;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::sampler::{Border, Filter, Wrap};
 use crate::gpu::shader::Binding;
 use crate::gpu::{
-    upload, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline,
-    Sampler, SamplerDesc,
+    upload, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline, Sampler,
+    SamplerDesc,
 };
-use crate::gpu::sampler::{Border, Filter, Wrap};
 use crate::output::{self, Pixels};
 use crate::scene::{BorderColor, FilterMode, MipMode, Scene, TextureDesc, WrapMode, MAP_SLOTS};
 
@@ -122,16 +122,25 @@ impl SceneRenderer {
         // All meshes in one vertex and one index buffer.
         let (mut verts, mut idx, mut ranges) = (Vec::new(), Vec::new(), Vec::new());
         for m in &scene.meshes {
-            ranges.push(MeshRange { first_index: idx.len() as u32, index_count: m.indices.len() as u32, vertex_offset: verts.len() as i32 });
+            ranges.push(MeshRange {
+                first_index: idx.len() as u32,
+                index_count: m.indices.len() as u32,
+                vertex_offset: verts.len() as i32,
+            });
             idx.extend_from_slice(&m.indices);
             for (i, p) in m.positions.iter().enumerate() {
                 verts.push(MeshVertex { position: *p, normal: m.normals[i], uv: m.uvs.get(i).copied().unwrap_or_default() });
             }
         }
         if verts.is_empty() {
-            return Err(Error::Scene { file: scene.source.clone(), key: "objects".into(), problem: "the scene has no objects to draw".into() });
+            return Err(Error::Scene {
+                file: scene.source.clone(),
+                key: "objects".into(),
+                problem: "the scene has no objects to draw".into(),
+            });
         }
-        let vertices = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(&verts), "scene vertices")?;
+        let vertices =
+            upload::buffer(dev, &mut commands, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(&verts), "scene vertices")?;
         let indices = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(&idx), "scene indices")?;
         stats.resources.push(("scene vertices".into(), vertices.desc.size));
         stats.resources.push(("scene indices".into(), indices.desc.size));
@@ -166,7 +175,10 @@ impl SceneRenderer {
             }
             let name = t.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             let (img, path) = upload::mipmapped_texture(dev, &mut commands, d.width, d.height, d.format, &d.pixels, t.mipmapped, &name)?;
-            stats.resources.push((format!("texture {name} {}x{} {:?}, {} levels ({path:?})", d.width, d.height, d.format, img.desc.mip_levels), d.pixels.len() as u64));
+            stats.resources.push((
+                format!("texture {name} {}x{} {:?}, {} levels ({path:?})", d.width, d.height, d.format, img.desc.mip_levels),
+                d.pixels.len() as u64,
+            ));
             textures.push(Some(img));
         }
         let env_parts = match &scene.environment {
@@ -181,13 +193,16 @@ impl SceneRenderer {
             None => None,
         };
         let material_bytes = frame::material_data(scene);
-        let materials = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::STORAGE_BUFFER, bytemuck::cast_slice(&material_bytes), "materials")?;
+        let materials =
+            upload::buffer(dev, &mut commands, vk::BufferUsageFlags::STORAGE_BUFFER, bytemuck::cast_slice(&material_bytes), "materials")?;
         stats.resources.push(("materials".into(), materials.desc.size));
 
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let frame_buffer = host_buffer(ctx, std::mem::size_of::<FrameData>() as u64, vk::BufferUsageFlags::UNIFORM_BUFFER, "frame uniforms", &mut stats)?;
+        let frame_buffer =
+            host_buffer(ctx, std::mem::size_of::<FrameData>() as u64, vk::BufferUsageFlags::UNIFORM_BUFFER, "frame uniforms", &mut stats)?;
         let instance_capacity = scene.instance_count() * if plan.shadows() { 2 } else { 1 };
-        let instances = host_buffer(ctx, (instance_capacity * std::mem::size_of::<InstanceData>()) as u64, storage, "instances", &mut stats)?;
+        let instances =
+            host_buffer(ctx, (instance_capacity * std::mem::size_of::<InstanceData>()) as u64, storage, "instances", &mut stats)?;
         let light_count = scene.lights.iter().filter(|l| l.kind != crate::scene::LightKind::Ambient).count();
         let lights = if plan.needs_lights {
             Some(host_buffer(ctx, (light_count.max(1) * std::mem::size_of::<LightData>()) as u64, storage, "lights", &mut stats)?)
@@ -202,7 +217,11 @@ impl SceneRenderer {
             stats.resources.push((format!("shadow maps {res}x{res} x{n} D32"), res as u64 * res as u64 * 4 * n as u64));
             let sampler = Sampler::new(
                 dev,
-                SamplerDesc { wrap: crate::gpu::sampler::Wrap::ClampToEdge, compare: Some(vk::CompareOp::GREATER_OR_EQUAL), ..Default::default() },
+                SamplerDesc {
+                    wrap: crate::gpu::sampler::Wrap::ClampToEdge,
+                    compare: Some(vk::CompareOp::GREATER_OR_EQUAL),
+                    ..Default::default()
+                },
                 "shadow sampler",
             )?;
             let matrices = host_buffer(ctx, 64 * n as u64, storage, "shadow matrices", &mut stats)?;
@@ -323,12 +342,20 @@ impl SceneRenderer {
                 material_maps.push(None);
                 continue;
             };
-            let layout = forward[pi].pipeline.set_layouts.get(1).ok_or_else(|| Error::LayoutMismatch(format!("pipeline {} has no set 1 for maps", plan.pipelines[pi].name())))?;
+            let layout = forward[pi]
+                .pipeline
+                .set_layouts
+                .get(1)
+                .ok_or_else(|| Error::LayoutMismatch(format!("pipeline {} has no set 1 for maps", plan.pipelines[pi].name())))?;
             let sets = DescriptorSets::new(dev, layout, 1, &format!("material {} maps", m.name))?;
             let mut samplers = Vec::new();
             for (slot, map) in m.maps.iter().enumerate() {
                 if let Some(map) = map {
-                    samplers.push((slot, Sampler::new(dev, sampler_desc(&map.sampling), &format!("{} {}", m.name, MAP_SLOTS[slot]))?, map.texture));
+                    samplers.push((
+                        slot,
+                        Sampler::new(dev, sampler_desc(&map.sampling), &format!("{} {}", m.name, MAP_SLOTS[slot]))?,
+                        map.texture,
+                    ));
                 }
             }
             let mut writes = Vec::new();
@@ -389,10 +416,8 @@ impl SceneRenderer {
     }
 
     fn sets(ctx: &Context, pipeline: &Pipeline, name: &str) -> Result<DescriptorSets> {
-        let layout = pipeline
-            .set_layouts
-            .first()
-            .ok_or_else(|| Error::LayoutMismatch(format!("pipeline {name} has no descriptor set 0")))?;
+        let layout =
+            pipeline.set_layouts.first().ok_or_else(|| Error::LayoutMismatch(format!("pipeline {name} has no descriptor set 0")))?;
         DescriptorSets::new(ctx.device(), layout, 1, name)
     }
 
@@ -414,17 +439,14 @@ impl SceneRenderer {
             }
         };
         let skybox = self.environment.as_ref().and_then(|e| e.skybox.as_ref()).map(|(p, s)| (p, s));
-        let all_sets = self
-            .forward
-            .iter()
-            .map(|f| (&f.pipeline, &f.sets))
-            .chain(self.shadows.iter().map(|s| (&s.pipeline, &s.sets)))
-            .chain(skybox);
+        let all_sets =
+            self.forward.iter().map(|f| (&f.pipeline, &f.sets)).chain(self.shadows.iter().map(|s| (&s.pipeline, &s.sets))).chain(skybox);
         for (pipeline, sets) in all_sets {
             let Some(layout) = pipeline.set_layouts.first() else { continue };
             let mut writes = Vec::new();
             for b in &layout.bindings {
-                let r = resource(b).ok_or_else(|| Error::LayoutMismatch(format!("nothing to bind at set {} binding {}", b.set, b.binding)))?;
+                let r =
+                    resource(b).ok_or_else(|| Error::LayoutMismatch(format!("nothing to bind at set {} binding {}", b.set, b.binding)))?;
                 writes.push((b.binding, r));
             }
             sets.write(0, &writes)?;
@@ -457,7 +479,11 @@ impl SceneRenderer {
             None
         };
         match problem {
-            Some(p) => Err(Error::Scene { file: scene.source.clone(), key: "(scene)".into(), problem: format!("cannot render with this renderer: {p}") }),
+            Some(p) => Err(Error::Scene {
+                file: scene.source.clone(),
+                key: "(scene)".into(),
+                problem: format!("cannot render with this renderer: {p}"),
+            }),
             None => Ok(()),
         }
     }
@@ -499,12 +525,8 @@ impl SceneRenderer {
         self.stats.render = t.elapsed();
         self.stats.instances_drawn = p.instances_drawn;
         self.stats.instances_culled = p.instances_culled;
-        self.stats.triangles_drawn = p
-            .opaque
-            .iter()
-            .chain(&p.transparent)
-            .map(|d| self.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
-            .sum();
+        self.stats.triangles_drawn =
+            p.opaque.iter().chain(&p.transparent).map(|d| self.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64).sum();
 
         let t = Instant::now();
         let pixels = match self.plan.post {

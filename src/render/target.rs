@@ -98,11 +98,7 @@ impl Target {
         };
         let color = Image::new(dev, color_desc, "target colour")?;
         let resolve = if msaa { Some(Image::new(dev, ImageDesc::color(w, h, desc.format), "target resolve")?) } else { None };
-        let depth = if desc.depth {
-            Some(Image::new(dev, ImageDesc::depth(w, h).samples(desc.samples), "target depth")?)
-        } else {
-            None
-        };
+        let depth = if desc.depth { Some(Image::new(dev, ImageDesc::depth(w, h).samples(desc.samples), "target depth")?) } else { None };
         let mut downsampled = Vec::new();
         let (mut dw, mut dh) = (w, h);
         while dw > desc.width {
@@ -157,14 +153,8 @@ impl Target {
         if let Some(d) = depth.as_ref() {
             info = info.depth_attachment(d);
         }
-        let viewport = vk::Viewport {
-            x: 0.0,
-            y: 0.0,
-            width: extent.width as f32,
-            height: extent.height as f32,
-            min_depth: 0.0,
-            max_depth: 1.0,
-        };
+        let viewport =
+            vk::Viewport { x: 0.0, y: 0.0, width: extent.width as f32, height: extent.height as f32, min_depth: 0.0, max_depth: 1.0 };
         // SAFETY: `cmd` is recording and the attachments are in the layouts named above.
         unsafe {
             dev.cmd_begin_rendering(cmd, &info);
@@ -183,8 +173,14 @@ impl Target {
         // Each halving with a linear filter samples exactly between four source pixels: a
         // 2x2 box filter, so a chain of them is the full box filter of the factor.
         for dst in &self.downsampled {
-            barrier::record(dev, cmd, &[barrier::image_transition(dst.raw, dst.full_range(), ImageState::Undefined, ImageState::TransferDst)], &[]);
-            let layers = vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level: 0, base_array_layer: 0, layer_count: 1 };
+            barrier::record(
+                dev,
+                cmd,
+                &[barrier::image_transition(dst.raw, dst.full_range(), ImageState::Undefined, ImageState::TransferDst)],
+                &[],
+            );
+            let layers =
+                vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level: 0, base_array_layer: 0, layer_count: 1 };
             let corner = |img: &Image| vk::Offset3D { x: img.desc.width as i32, y: img.desc.height as i32, z: 1 };
             let region = vk::ImageBlit {
                 src_subresource: layers,

@@ -100,16 +100,7 @@ impl Camera {
                 }
             }
         }
-        Ok(Camera {
-            eye,
-            rotation,
-            projection: d.projection,
-            depth: d.depth,
-            fov_y_degrees: d.fov_y,
-            near: d.near,
-            far: d.far,
-            height,
-        })
+        Ok(Camera { eye, rotation, projection: d.projection, depth: d.depth, fov_y_degrees: d.fov_y, near: d.near, far: d.far, height })
     }
 
     pub fn reverse_z(&self) -> bool {

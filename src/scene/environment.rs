@@ -7,8 +7,8 @@ use std::path::Path;
 use glam::Vec3;
 use image::Rgba32FImage;
 
-use super::texture;
 use super::desc::ColorSpace;
+use super::texture;
 
 /// Linear float RGBA faces in Vulkan's cube order: +x, -x, +y, -y, +z, -z.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,7 +34,9 @@ pub fn face_direction(face: usize, u: f32, v: f32) -> Vec3 {
 
 fn build(size: u32, f: impl Fn(Vec3) -> [f32; 4]) -> CubeMap {
     let face = |i: usize| {
-        Rgba32FImage::from_fn(size, size, |x, y| image::Rgba(f(face_direction(i, (x as f32 + 0.5) / size as f32, (y as f32 + 0.5) / size as f32))))
+        Rgba32FImage::from_fn(size, size, |x, y| {
+            image::Rgba(f(face_direction(i, (x as f32 + 0.5) / size as f32, (y as f32 + 0.5) / size as f32)))
+        })
     };
     CubeMap { size, faces: [face(0), face(1), face(2), face(3), face(4), face(5)] }
 }

@@ -37,10 +37,13 @@ pub fn parse_toml(text: &str) -> std::result::Result<SceneDesc, (String, String)
         let inner = e.into_inner();
         let line = inner.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
         let message = inner.message().trim().to_string();
-        (key, match line {
-            Some(l) => format!("{message} (line {l})"),
-            None => message,
-        })
+        (
+            key,
+            match line {
+                Some(l) => format!("{message} (line {l})"),
+                None => message,
+            },
+        )
     })
 }
 
@@ -64,7 +67,10 @@ mod tests {
         assert_eq!(key, "output.widht");
         assert!(problem.contains("unknown field `widht`") && problem.contains("line 2"), "{problem}");
 
-        let (key, problem) = parse_toml("[[objects]]\nmaterial = \"a\"\nmesh = { primitive = \"cube\" }\n[[objects]]\nmaterial = 3\nmesh = { primitive = \"cube\" }\n").unwrap_err();
+        let (key, problem) = parse_toml(
+            "[[objects]]\nmaterial = \"a\"\nmesh = { primitive = \"cube\" }\n[[objects]]\nmaterial = 3\nmesh = { primitive = \"cube\" }\n",
+        )
+        .unwrap_err();
         assert_eq!(key, "objects[1].material");
         assert!(problem.contains("invalid type"), "{problem}");
 

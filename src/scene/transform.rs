@@ -44,7 +44,9 @@ pub fn rotation(r: &RotationDesc) -> Result<DMat3, String> {
         if !finite(&[x, y, z]) {
             return Err("euler angles must be finite".into());
         }
-        return Ok(DMat3::from_rotation_z(z.to_radians()) * DMat3::from_rotation_y(y.to_radians()) * DMat3::from_rotation_x(x.to_radians()));
+        return Ok(DMat3::from_rotation_z(z.to_radians())
+            * DMat3::from_rotation_y(y.to_radians())
+            * DMat3::from_rotation_x(x.to_radians()));
     }
     if let Some(q) = r.quaternion {
         let q = DQuat::from_xyzw(q[0], q[1], q[2], q[3]);

@@ -9,12 +9,12 @@ use glam::{DMat4, DVec3};
 
 use super::camera::Camera;
 use super::desc::*;
-use super::mesh::{Bounds, Mesh};
 use super::environment::{self, CubeMap};
+use super::mesh::{Bounds, Mesh};
 use super::texture::{self, TextureData};
 use super::{load, obj, primitives, surface, transform};
-use crate::gpu::ColorFormat;
 use crate::error::{Error, Result};
+use crate::gpu::ColorFormat;
 
 /// A material with its parameters resolved (roughness from gloss, ambient from diffuse).
 #[derive(Debug, Clone, PartialEq)]
@@ -161,7 +161,10 @@ impl Scene {
                 }
                 let space = t.color_space.unwrap_or(if slot == 0 { ColorSpace::Srgb } else { ColorSpace::Linear });
                 let path = if t.file.is_absolute() { t.file.clone() } else { base.join(&t.file) };
-                let index = match textures.iter().position(|x| x.path == path && (x.data.format == ColorFormat::Rgba8Srgb) == (space == ColorSpace::Srgb)) {
+                let index = match textures
+                    .iter()
+                    .position(|x| x.path == path && (x.data.format == ColorFormat::Rgba8Srgb) == (space == ColorSpace::Srgb))
+                {
                     Some(i) => i,
                     None => {
                         let data = texture::load(&path, space).map_err(|p| c.err(format!("{key}.file"), p))?;
@@ -240,9 +243,12 @@ impl Scene {
                     let refs: [&Path; 6] = [&paths[0], &paths[1], &paths[2], &paths[3], &paths[4], &paths[5]];
                     environment::from_faces(&refs).map_err(|p| c.err("environment.faces", p))?
                 }
-                (None, Some(e)) => environment::from_equirect(&base.join(e), env_desc.size).map_err(|p| c.err("environment.equirect", p))?,
+                (None, Some(e)) => {
+                    environment::from_equirect(&base.join(e), env_desc.size).map_err(|p| c.err("environment.equirect", p))?
+                }
                 (None, None) => {
-                    let sun = lights.iter().find(|l| l.kind == LightKind::Directional).map_or(DVec3::new(-0.3, -1.0, -0.4), |l| l.direction);
+                    let sun =
+                        lights.iter().find(|l| l.kind == LightKind::Directional).map_or(DVec3::new(-0.3, -1.0, -0.4), |l| l.direction);
                     environment::procedural_sky(env_desc.size, sun.as_vec3())
                 }
             };
@@ -352,7 +358,9 @@ fn check_material(c: &Ctx, name: &str, m: &MaterialDesc) -> Result<Material> {
     }
     if let Some(p) = &m.procedural {
         if m.model == ShadingModel::Gouraud {
-            return Err(c.err(key("procedural"), "gouraud lights vertices, so it cannot use a procedural texture; use phong or blinn_phong"));
+            return Err(
+                c.err(key("procedural"), "gouraud lights vertices, so it cannot use a procedural texture; use phong or blinn_phong")
+            );
         }
         if !(p.scale.is_finite() && p.scale > 0.0 && p.turbulence.is_finite()) {
             return Err(c.err(key("procedural"), "scale must be positive and finite, turbulence finite"));
@@ -407,8 +415,12 @@ fn check_light(c: &Ctx, i: usize, l: &LightDesc) -> Result<Light> {
     if !finite3(l.attenuation) || l.attenuation.iter().any(|v| *v < 0.0) || l.attenuation.iter().sum::<f32>() <= 0.0 {
         return Err(c.err(key("attenuation"), format!("{:?}: a, b, c must be >= 0 and not all 0", l.attenuation)));
     }
-    if l.kind == LightKind::Spot && !(l.inner_angle >= 0.0 && l.inner_angle <= l.outer_angle && l.outer_angle > 0.0 && l.outer_angle < 89.0) {
-        return Err(c.err(key("outer_angle"), format!("spot cone angles need 0 <= inner ({}) <= outer ({}) < 89 degrees", l.inner_angle, l.outer_angle)));
+    if l.kind == LightKind::Spot && !(l.inner_angle >= 0.0 && l.inner_angle <= l.outer_angle && l.outer_angle > 0.0 && l.outer_angle < 89.0)
+    {
+        return Err(c.err(
+            key("outer_angle"),
+            format!("spot cone angles need 0 <= inner ({}) <= outer ({}) < 89 degrees", l.inner_angle, l.outer_angle),
+        ));
     }
     if l.kind == LightKind::Spot && !(l.exponent >= 0.0 && l.exponent.is_finite()) {
         return Err(c.err(key("exponent"), format!("{} must be finite and >= 0", l.exponent)));

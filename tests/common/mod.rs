@@ -83,16 +83,16 @@ pub fn material(model: ShadingModel, diffuse: [f32; 3]) -> MaterialDesc {
 }
 
 pub fn primitive(p: Primitive, material: &str, transform: TransformDesc) -> ObjectDesc {
+    ObjectDesc { mesh: MeshDesc { primitive: Some(p), ..Default::default() }, material: material.into(), transform, ..Default::default() }
+}
+
+pub fn obj(file: &str, material: &str, transform: TransformDesc) -> ObjectDesc {
     ObjectDesc {
-        mesh: MeshDesc { primitive: Some(p), ..Default::default() },
+        mesh: MeshDesc { obj: Some(file.into()), ..Default::default() },
         material: material.into(),
         transform,
         ..Default::default()
     }
-}
-
-pub fn obj(file: &str, material: &str, transform: TransformDesc) -> ObjectDesc {
-    ObjectDesc { mesh: MeshDesc { obj: Some(file.into()), ..Default::default() }, material: material.into(), transform, ..Default::default() }
 }
 
 pub fn at(translate: [f64; 3], scale: f64) -> TransformDesc {
