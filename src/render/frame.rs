@@ -31,6 +31,8 @@ pub struct Prepared {
     pub shadow_casters: Vec<Draw>,
     pub lights: Vec<LightData>,
     pub shadow_matrices: Vec<Mat4>,
+    /// Each billboard group's camera-relative positions (blended groups back to front).
+    pub billboards: Vec<Vec<[f32; 4]>>,
     pub instances_drawn: usize,
     pub instances_culled: usize,
 }
@@ -195,6 +197,15 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
             let l = &scene.lights[li];
             p.shadow_matrices.push(shadow_matrix(l.kind, l.position - cam.eye, l.direction, l.outer_angle_degrees, c, r));
         }
+    }
+
+    for b in &scene.billboards {
+        let mut rel: Vec<[f32; 4]> = b.positions.iter().map(|p| (*p - cam.eye).as_vec3().extend(1.0).to_array()).collect();
+        if b.alpha == crate::scene::AlphaMode::Blend {
+            let d = |p: &[f32; 4]| p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+            rel.sort_by(|a, b| d(b).total_cmp(&d(a)));
+        }
+        p.billboards.push(rel);
     }
 
     let mut ambient = [0.0f32; 3];

@@ -17,8 +17,9 @@ pub struct MeshRange {
 }
 
 pub struct Geometry<'a> {
-    pub vertices: &'a Buffer,
-    pub indices: &'a Buffer,
+    /// Absent in a scene of billboards only (which then has no mesh draws either).
+    pub vertices: Option<&'a Buffer>,
+    pub indices: Option<&'a Buffer>,
     /// The tangent stream (binding 1), only when a normal map is drawn.
     pub tangents: Option<&'a Buffer>,
     pub ranges: &'a [MeshRange],
@@ -27,12 +28,13 @@ pub struct Geometry<'a> {
 impl Geometry<'_> {
     fn bind(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
         // SAFETY: `cmd` is recording; the buffers outlive the frame.
+        let (Some(v), Some(i)) = (self.vertices, self.indices) else { return };
         unsafe {
-            dev.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.raw], &[0]);
+            dev.cmd_bind_vertex_buffers(cmd, 0, &[v.raw], &[0]);
             if let Some(t) = self.tangents {
                 dev.cmd_bind_vertex_buffers(cmd, 1, &[t.raw], &[0]);
             }
-            dev.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
+            dev.cmd_bind_index_buffer(cmd, i.raw, 0, vk::IndexType::UINT32);
         }
     }
 
@@ -141,4 +143,16 @@ pub fn record_skybox(dev: &ash::Device, cmd: vk::CommandBuffer, pipeline: &Pipel
     bind(dev, cmd, pipeline, sets);
     // SAFETY: inside the forward pass's rendering scope; the pipeline has no vertex input.
     unsafe { dev.cmd_draw(cmd, 3, 1, 0, 0) };
+}
+
+/// Billboard groups: six vertices per instance, the group's size, facing and colour pushed.
+pub fn record_billboards<'a>(dev: &ash::Device, cmd: vk::CommandBuffer, groups: impl Iterator<Item = (&'a Pipeline, &'a DescriptorSets, &'a [f32; 8], u32)>) {
+    for (pipeline, sets, push, count) in groups {
+        bind(dev, cmd, pipeline, sets);
+        // SAFETY: the layout's push range covers 32 bytes for both stages; no vertex input.
+        unsafe {
+            dev.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT, 0, bytemuck::cast_slice(push));
+            dev.cmd_draw(cmd, 6, count, 0, 0);
+        }
+    }
 }

@@ -44,6 +44,8 @@ pub const LIGHTS: Binding = Binding::storage(0, 3);
 pub const SHADOW_MAPS: Binding = Binding::texture(0, 4);
 pub const SHADOW_MATRICES: Binding = Binding::storage(0, 5);
 pub const ENVIRONMENT: Binding = Binding::texture(0, 6);
+pub const BILLBOARDS: Binding = Binding::storage(0, 7);
+pub const SPRITE: Binding = Binding::texture(0, 8);
 
 impl PipelineKey {
     pub fn lit(&self) -> bool {

@@ -57,6 +57,17 @@ fn sampler_desc(t: &TextureDesc) -> SamplerDesc {
     }
 }
 
+/// One group of billboards: camera-relative positions (rewritten each frame), its sprite.
+struct BillboardGroup {
+    positions: Buffer,
+    _sprite: Image,
+    _sampler: Sampler,
+    sets: DescriptorSets,
+    blend: bool,
+    push: [f32; 8],
+    count: u32,
+}
+
 /// The environment cube map and, when the scene has a skybox, its pipeline.
 struct Environment {
     cube: Image,
@@ -80,12 +91,16 @@ pub struct SceneRenderer {
     forward: Vec<Forward>,
     shadows: Option<Shadows>,
     environment: Option<Environment>,
+    billboards: Vec<BillboardGroup>,
+    /// Alpha-tested and blended billboard pipelines, each only if some group needs it.
+    billboard_pipelines: [Option<Pipeline>; 2],
     /// Referenced by the material sets above; `None` for textures no drawn material uses.
     _textures: Vec<Option<Image>>,
     tangents: Option<Buffer>,
     target: Target,
-    vertices: Buffer,
-    indices: Buffer,
+    /// Absent in a scene of billboards only.
+    vertices: Option<Buffer>,
+    indices: Option<Buffer>,
     ranges: Vec<MeshRange>,
     frame_buffer: Buffer,
     instances: Buffer,
@@ -132,18 +147,22 @@ impl SceneRenderer {
                 verts.push(MeshVertex { position: *p, normal: m.normals[i], uv: m.uvs.get(i).copied().unwrap_or_default() });
             }
         }
-        if verts.is_empty() {
+        if verts.is_empty() && scene.billboards.is_empty() {
             return Err(Error::Scene {
                 file: scene.source.clone(),
                 key: "objects".into(),
-                problem: "the scene has no objects to draw".into(),
+                problem: "the scene has no objects or billboards to draw".into(),
             });
         }
-        let vertices =
-            upload::buffer(dev, &mut commands, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(&verts), "scene vertices")?;
-        let indices = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(&idx), "scene indices")?;
-        stats.resources.push(("scene vertices".into(), vertices.desc.size));
-        stats.resources.push(("scene indices".into(), indices.desc.size));
+        let (vertices, indices) = if verts.is_empty() {
+            (None, None)
+        } else {
+            let v = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(&verts), "scene vertices")?;
+            let i = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(&idx), "scene indices")?;
+            stats.resources.push(("scene vertices".into(), v.desc.size));
+            stats.resources.push(("scene indices".into(), i.desc.size));
+            (Some(v), Some(i))
+        };
         // The tangent stream, beside the vertices, only when some normal map is drawn.
         let tangents = if plan.needs_tangents {
             let t: Vec<[f32; 4]> = scene
@@ -192,7 +211,11 @@ impl SceneRenderer {
             }
             None => None,
         };
-        let material_bytes = frame::material_data(scene);
+        let mut material_bytes = frame::material_data(scene);
+        if material_bytes.is_empty() {
+            // A scene of billboards only: one unused record, since buffers cannot be empty.
+            material_bytes.push(bytemuck::Zeroable::zeroed());
+        }
         let materials =
             upload::buffer(dev, &mut commands, vk::BufferUsageFlags::STORAGE_BUFFER, bytemuck::cast_slice(&material_bytes), "materials")?;
         stats.resources.push(("materials".into(), materials.desc.size));
@@ -326,6 +349,51 @@ impl SceneRenderer {
             }
             None => None,
         };
+        let mut billboard_pipelines: [Option<Pipeline>; 2] = [None, None];
+        for blend in [false, true] {
+            if !scene.billboards.iter().any(|b| (b.alpha == crate::scene::AlphaMode::Blend) == blend) {
+                continue;
+            }
+            let name = if blend { "billboards+blend" } else { "billboards+alpha_test" };
+            let pipeline = Pipeline::graphics(
+                dev,
+                &GraphicsDesc {
+                    name,
+                    vertex: "billboard.vert",
+                    fragment: Some("billboard.frag"),
+                    vertex_layout: Default::default(),
+                    color_format: Some(plan.target.format.vk()),
+                    depth_format: Some(plan.depth_format()),
+                    samples: plan.target.samples,
+                    cull: CullMode::None,
+                    depth: depth(!blend),
+                    alpha_blend: blend,
+                    bindings: &[plan::FRAME, plan::BILLBOARDS, plan::SPRITE],
+                    push_constant_size: 32,
+                    specialization: &[(0, !blend as u32)],
+                    depth_bias: None,
+                },
+            )?;
+            stats.pipelines.push(format!("{name} (billboard.vert + billboard.frag)"));
+            billboard_pipelines[blend as usize] = Some(pipeline);
+        }
+        let mut billboards = Vec::new();
+        for (i, b) in scene.billboards.iter().enumerate() {
+            let blend = b.alpha == crate::scene::AlphaMode::Blend;
+            let Some(pipeline) = &billboard_pipelines[blend as usize] else { continue };
+            let t = &b.texture;
+            let name = format!("billboards[{i}]");
+            let (sprite, path) = upload::mipmapped_texture(dev, &mut commands, t.width, t.height, t.format, &t.pixels, true, &name)?;
+            let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, &name)?;
+            let size = (b.positions.len() * 16) as u64;
+            let positions = host_buffer(ctx, size, vk::BufferUsageFlags::STORAGE_BUFFER, &format!("{name} positions"), &mut stats)?;
+            stats.resources.push((format!("{name} sprite {}x{}, {} levels ({path:?})", t.width, t.height, sprite.desc.mip_levels), t.pixels.len() as u64));
+            let sets = Self::sets(ctx, pipeline, &name)?;
+            sets.write(0, &[(0, Resource::Uniform(&frame_buffer)), (7, Resource::Storage(&positions)), (8, Resource::Texture(&sprite, &sampler))])?;
+            let facing = if b.facing == crate::scene::BillboardFacing::Axis { 1.0 } else { 0.0 };
+            let push = [b.size[0], b.size[1], facing, 0.0, b.color[0], b.color[1], b.color[2], 1.0];
+            billboards.push(BillboardGroup { positions, _sprite: sprite, _sampler: sampler, sets, blend, push, count: b.positions.len() as u32 });
+        }
         stats.pipeline_creation = t_pipelines.elapsed();
 
         let pipeline_of: Vec<usize> = scene
@@ -371,11 +439,17 @@ impl SceneRenderer {
             stats.passes.push(format!("shadow map {i}"));
         }
         stats.passes.push("opaque".into());
+        if billboards.iter().any(|b| !b.blend) {
+            stats.passes.push("billboards (alpha-tested)".into());
+        }
         if environment.as_ref().is_some_and(|e| e.skybox.is_some()) {
             stats.passes.push("skybox".into());
         }
         if plan.has_transparent {
             stats.passes.push("transparent (sorted back to front)".into());
+        }
+        if billboards.iter().any(|b| b.blend) {
+            stats.passes.push("billboards (blended, sorted back to front)".into());
         }
         if plan.target.samples > 1 {
             stats.passes.push(format!("MSAA {}x resolve", plan.target.samples));
@@ -394,6 +468,8 @@ impl SceneRenderer {
             forward,
             shadows,
             environment,
+            billboards,
+            billboard_pipelines,
             _textures: textures,
             tangents,
             target,
@@ -467,7 +543,9 @@ impl SceneRenderer {
     }
 
     fn check_same_scene(&self, scene: &Scene) -> Result<()> {
-        let problem = if scene.meshes.len() != self.ranges.len() || scene.objects.len() != self.pipeline_of.len() {
+        let sizes_changed = scene.billboards.len() != self.billboards.len()
+            || scene.billboards.iter().zip(&self.billboards).any(|(b, g)| b.positions.len() != g.count as usize);
+        let problem = if scene.meshes.len() != self.ranges.len() || scene.objects.len() != self.pipeline_of.len() || sizes_changed {
             Some("its meshes or objects differ from the scene this renderer was made for")
         } else if scene.instance_count() * if self.plan.shadows() { 2 } else { 1 } > self.instance_capacity {
             Some("it has more instances than when the renderer was made")
@@ -500,11 +578,16 @@ impl SceneRenderer {
         let bg = &scene.output.background;
         let clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
         let depth_clear = if self.reverse_z { 0.0 } else { 1.0 };
-        let geo = Geometry { vertices: &self.vertices, indices: &self.indices, tangents: self.tangents.as_ref(), ranges: &self.ranges };
+        let geo = Geometry { vertices: self.vertices.as_ref(), indices: self.indices.as_ref(), tangents: self.tangents.as_ref(), ranges: &self.ranges };
         let pipelines: Vec<_> = self.forward.iter().map(|f| (&f.pipeline, &f.sets)).collect();
         let material_sets: Vec<_> = self.material_maps.iter().map(|m| m.as_ref().map(|m| &m.sets)).collect();
         let (target, shadows) = (&self.target, &self.shadows);
         let skybox = self.environment.as_ref().and_then(|e| e.skybox.as_ref());
+        let groups: Vec<_> = self
+            .billboards
+            .iter()
+            .filter_map(|g| self.billboard_pipelines[g.blend as usize].as_ref().map(|p| (p, &g.sets, &g.push, g.count, g.blend)))
+            .collect();
         self.commands.run(|dev, cmd| {
             if let Some(s) = shadows {
                 let pass = ShadowPass { map: &s.map, pipeline: &s.pipeline, sets: &s.sets, was_read: s.was_read };
@@ -512,10 +595,12 @@ impl SceneRenderer {
             }
             target.begin(dev, cmd, clear, depth_clear);
             passes::record_draws(dev, cmd, &geo, &pipelines, &material_sets, &p.opaque);
+            passes::record_billboards(dev, cmd, groups.iter().filter(|g| !g.4).map(|g| (g.0, g.1, g.2, g.3)));
             if let Some((pipeline, sets)) = skybox {
                 passes::record_skybox(dev, cmd, pipeline, sets);
             }
             passes::record_draws(dev, cmd, &geo, &pipelines, &material_sets, &p.transparent);
+            passes::record_billboards(dev, cmd, groups.iter().filter(|g| g.4).map(|g| (g.0, g.1, g.2, g.3)));
             target.end(dev, cmd);
             Ok(())
         })?;
@@ -553,6 +638,9 @@ impl SceneRenderer {
         if let Some(s) = &mut self.shadows {
             let m: Vec<[f32; 16]> = p.shadow_matrices.iter().map(|m| m.to_cols_array()).collect();
             s.matrices.write(bytemuck::cast_slice(&m))?;
+        }
+        for (g, b) in self.billboards.iter_mut().zip(&p.billboards) {
+            g.positions.write(bytemuck::cast_slice(b))?;
         }
         Ok(())
     }

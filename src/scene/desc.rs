@@ -24,6 +24,71 @@ pub struct SceneDesc {
     /// What reflective and refractive materials see, and the skybox.
     #[serde(default)]
     pub environment: Option<EnvironmentDesc>,
+    /// Groups of textured quads that turn to face the camera.
+    #[serde(default)]
+    pub billboards: Vec<BillboardsDesc>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BillboardFacing {
+    /// Parallel to the image plane (impostors, sprites).
+    #[default]
+    View,
+    /// Upright, turning about world y only (trees).
+    Axis,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AlphaMode {
+    /// Texels with alpha below 0.5 are discarded; drawn with the opaque objects.
+    #[default]
+    Test,
+    /// Blended, drawn after opaque objects, sorted back to front.
+    Blend,
+}
+
+/// Billboards at explicit positions, or `scatter`ed in a box.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BillboardsDesc {
+    /// An RGBA image (sRGB colour, linear alpha).
+    pub texture: PathBuf,
+    pub facing: BillboardFacing,
+    pub alpha: AlphaMode,
+    /// Width and height in world units; the quad's bottom centre sits on its position for
+    /// `axis`, its centre for `view`.
+    pub size: [f32; 2],
+    pub positions: Vec<[f64; 3]>,
+    pub scatter: Option<ScatterDesc>,
+    /// Multiplies the texture.
+    pub color: [f32; 3],
+}
+
+impl Default for BillboardsDesc {
+    fn default() -> Self {
+        BillboardsDesc {
+            texture: PathBuf::new(),
+            facing: BillboardFacing::View,
+            alpha: AlphaMode::Test,
+            size: [1.0, 1.0],
+            positions: Vec::new(),
+            scatter: None,
+            color: [1.0, 1.0, 1.0],
+        }
+    }
+}
+
+/// `count` positions spread uniformly in the box from `min` to `max`, reproducibly by `seed`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScatterDesc {
+    pub count: u32,
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+    #[serde(default)]
+    pub seed: u64,
 }
 
 /// At most one of `faces` and `equirect`; neither is a procedural sky.

@@ -17,4 +17,4 @@ mod validate;
 pub use camera::Camera;
 pub use desc::*;
 pub use mesh::{Bounds, Mesh};
-pub use validate::{Light, MapRef, Material, Object, Scene, Texture, MAP_SLOTS};
+pub use validate::{Billboards, Light, MapRef, Material, Object, Scene, Texture, MAP_SLOTS, MAX_BILLBOARDS};

@@ -37,6 +37,59 @@ pub struct MapRef {
 /// Map slots, in `Material::maps` order.
 pub const MAP_SLOTS: [&str; 3] = ["diffuse_map", "normal_map", "bump_map"];
 
+/// A group of billboards, checked, with its positions generated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Billboards {
+    pub texture: TextureData,
+    pub facing: BillboardFacing,
+    pub alpha: AlphaMode,
+    pub size: [f32; 2],
+    pub color: [f32; 3],
+    /// World positions, f64 like all placement.
+    pub positions: Vec<DVec3>,
+}
+
+/// The largest billboard group: 2^22 quads.
+pub const MAX_BILLBOARDS: usize = 1 << 22;
+
+/// A small, fast, reproducible generator (SplitMix64) for scattering.
+fn splitmix(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn check_billboards(c: &Ctx, i: usize, b: &BillboardsDesc, base: &Path) -> Result<Billboards> {
+    let key = |k: &str| format!("billboards[{i}].{k}");
+    if !(b.size.iter().all(|v| v.is_finite() && *v > 0.0)) {
+        return Err(c.err(key("size"), "width and height must be positive and finite"));
+    }
+    color(c, key("color"), b.color)?;
+    let mut positions: Vec<DVec3> = b.positions.iter().map(|p| DVec3::from(*p)).collect();
+    if let Some((j, _)) = positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+        return Err(c.err(format!("billboards[{i}].positions[{j}]"), "has a NaN or infinite component"));
+    }
+    if let Some(s) = &b.scatter {
+        let (lo, hi) = (DVec3::from(s.min), DVec3::from(s.max));
+        if !lo.is_finite() || !hi.is_finite() || lo.cmpgt(hi).any() {
+            return Err(c.err(key("scatter"), "min and max must be finite with min <= max"));
+        }
+        let mut state = s.seed;
+        for _ in 0..s.count {
+            let t = DVec3::new(splitmix(&mut state), splitmix(&mut state), splitmix(&mut state));
+            positions.push(lo + (hi - lo) * t);
+        }
+    }
+    if positions.is_empty() || positions.len() > MAX_BILLBOARDS {
+        return Err(c.err(key("positions"), format!("{} billboards; give 1 to {MAX_BILLBOARDS} (positions or scatter)", positions.len())));
+    }
+    let path = if b.texture.is_absolute() { b.texture.clone() } else { base.join(&b.texture) };
+    let texture = texture::load(&path, ColorSpace::Srgb).map_err(|p| c.err(key("texture"), p))?;
+    Ok(Billboards { texture, facing: b.facing, alpha: b.alpha, size: b.size, color: b.color, positions })
+}
+
 /// An image loaded once however many maps use it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Texture {
@@ -98,6 +151,7 @@ pub struct Scene {
     /// The environment cube map, when a material reflects or refracts or a skybox is asked.
     pub environment: Option<CubeMap>,
     pub skybox: bool,
+    pub billboards: Vec<Billboards>,
     /// Time spent reading files and building meshes.
     pub load_time: Duration,
 }
@@ -228,6 +282,7 @@ impl Scene {
             let name = o.name.clone().unwrap_or_else(|| format!("objects[{i}]"));
             objects.push(Object { name, mesh, material, transforms });
         }
+        let billboards = desc.billboards.iter().enumerate().map(|(i, b)| check_billboards(&c, i, b, base)).collect::<Result<Vec<_>>>()?;
         let bounds = meshes.iter().map(Mesh::bounds).collect();
         let env_used = objects.iter().any(|o| materials[o.material].desc.environment != EnvironmentMode::None);
         let env_desc = desc.environment.clone().unwrap_or_default();
@@ -277,6 +332,7 @@ impl Scene {
             objects,
             environment,
             skybox,
+            billboards,
             load_time: start.elapsed(),
         })
     }
