@@ -24,7 +24,9 @@ fn main() -> anyhow::Result<()> {
     let mut cmds = Commands::new(dev, "bench uploads")?;
     let n = 4096u32;
     let pixels: Vec<u8> = (0..n * n).flat_map(|i| [(i % 251) as u8, (i / 4096 % 256) as u8, (i % 7 * 30) as u8, 255]).collect();
-    for (label, path) in [("upload only (1 level)", MipPath::None), ("upload + blit mip chain", MipPath::Blit), ("upload + CPU mip chain", MipPath::Cpu)] {
+    for (label, path) in
+        [("upload only (1 level)", MipPath::None), ("upload + blit mip chain", MipPath::Blit), ("upload + CPU mip chain", MipPath::Cpu)]
+    {
         let mut times = Vec::new();
         for _ in 0..5 {
             let t = Instant::now();

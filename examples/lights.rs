@@ -26,6 +26,7 @@ fn main() -> anyhow::Result<()> {
     let mut tiles = Vec::new();
     for light in lights {
         let desc = SceneDesc {
+            billboards: vec![],
             environment: None,
             output: OutputDesc { width: 320, height: 240, msaa: 4, background: vec![0.03, 0.03, 0.04], ..Default::default() },
             camera: CameraDesc { eye: [2.4, 0.8, -2.4], target: [0.0, 0.1, 0.2], fov_y: 38.0, ..Default::default() },

@@ -19,7 +19,13 @@ fn board(texture: &str, facing: BillboardFacing, alpha: AlphaMode, at: [f64; 3],
 fn scene(billboards: Vec<BillboardsDesc>, objects: Vec<ObjectDesc>) -> SceneDesc {
     SceneDesc {
         output: OutputDesc { width: 64, height: 64, format: OutputFormat::Hdr, background: vec![0.0, 0.0, 0.0, 1.0], ..Default::default() },
-        camera: CameraDesc { projection: Projection::Orthographic, eye: [0.0, 0.0, 10.0], height: Some(8.0), far: Some(50.0), ..Default::default() },
+        camera: CameraDesc {
+            projection: Projection::Orthographic,
+            eye: [0.0, 0.0, 10.0],
+            height: Some(8.0),
+            far: Some(50.0),
+            ..Default::default()
+        },
         materials: [("red".to_string(), material(ShadingModel::Unlit, [1.0, 0.0, 0.0]))].into(),
         billboards,
         objects,
@@ -52,12 +58,16 @@ fn billboards_land_where_placed_and_face_as_asked() {
 fn alpha_testing_cuts_the_sprite_and_blending_sorts_back_to_front() {
     // Left half opaque, right half clear, in front of a red quad: the clear half shows the
     // red behind (nothing written there, not even depth).
-    let red_wall = primitive(Primitive::Plane, "red", TransformDesc {
-        translate: [0.0, 0.0, -5.0],
-        rotate: Some(RotationDesc { euler: Some([90.0, 0.0, 0.0]), ..Default::default() }),
-        scale: ScaleDesc::Uniform(4.0),
-        ..Default::default()
-    });
+    let red_wall = primitive(
+        Primitive::Plane,
+        "red",
+        TransformDesc {
+            translate: [0.0, 0.0, -5.0],
+            rotate: Some(RotationDesc { euler: Some([90.0, 0.0, 0.0]), ..Default::default() }),
+            scale: ScaleDesc::Uniform(4.0),
+            ..Default::default()
+        },
+    );
     let s = scene(vec![board("half-alpha.png", BillboardFacing::View, AlphaMode::Test, [0.0; 3], [1.0; 3])], vec![red_wall]);
     let img = hdr(render_desc(&s).0);
     assert_eq!(img.get_pixel(28, 32).0[..3], [1.0, 1.0, 1.0], "the opaque half");

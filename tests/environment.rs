@@ -16,6 +16,7 @@ fn cube_faces() -> [PathBuf; 6] {
 /// one), a skybox of six flat-coloured faces.
 fn sky_scene(dir: [f64; 3], depth: DepthMapping) -> SceneDesc {
     SceneDesc {
+        billboards: vec![],
         output: OutputDesc { width: 16, height: 16, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc {
             eye: [0.0; 3],
@@ -57,6 +58,7 @@ fn the_skybox_shows_the_face_the_camera_looks_at_in_both_depth_mappings() {
 
 fn ball(m: MaterialDesc, faces: bool) -> image::Rgba32FImage {
     let desc = SceneDesc {
+        billboards: vec![],
         output: OutputDesc { width: 33, height: 33, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc { projection: Projection::Orthographic, height: Some(2.5), far: Some(10.0), ..Default::default() },
         materials: [("m".to_string(), m)].into(),

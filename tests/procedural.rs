@@ -15,6 +15,7 @@ fn render(kind: ProceduralKind, scale: f32) -> image::Rgba32FImage {
     let p = ProceduralDesc { kind, scale, octaves: 5, turbulence: 1.0, colors: [[0.0; 3], [1.0; 3]] };
     let m = MaterialDesc { model: ShadingModel::Unlit, diffuse: [1.0; 3], procedural: Some(p), ..Default::default() };
     let desc = SceneDesc {
+        billboards: vec![],
         environment: None,
         output: OutputDesc { width: N, height: N, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc {

@@ -21,6 +21,7 @@ fn lights() -> Vec<LightDesc> {
 
 fn bunny_scene(m: MaterialDesc, lights: Vec<LightDesc>) -> SceneDesc {
     SceneDesc {
+        billboards: vec![],
         environment: None,
         output: OutputDesc { width: 200, height: 150, msaa: 4, background: vec![0.02, 0.02, 0.03], ..Default::default() },
         camera: CameraDesc { eye: [0.0, 0.65, 1.75], target: [0.0, 0.33, 0.0], fov_y: 40.0, ..Default::default() },
@@ -33,6 +34,7 @@ fn bunny_scene(m: MaterialDesc, lights: Vec<LightDesc>) -> SceneDesc {
 /// Spot the cow, which faces -z, seen from its front left.
 fn spot_scene(m: MaterialDesc, lights: Vec<LightDesc>) -> SceneDesc {
     SceneDesc {
+        billboards: vec![],
         environment: None,
         output: OutputDesc { width: 200, height: 150, msaa: 4, background: vec![0.02, 0.02, 0.03], ..Default::default() },
         camera: CameraDesc { eye: [2.4, 0.8, -2.4], target: [0.0, 0.1, 0.2], fov_y: 38.0, ..Default::default() },
@@ -93,6 +95,7 @@ fn lambert_sphere_matches_the_closed_form() {
     let kd = 0.7f32;
     let n = 256u32;
     let desc = SceneDesc {
+        billboards: vec![],
         environment: None,
         output: OutputDesc { width: n, height: n, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc { projection: Projection::Orthographic, height: Some(2.2), far: Some(10.0), ..Default::default() },
@@ -140,6 +143,7 @@ fn gouraud_misses_a_highlight_between_vertices_that_phong_shows() {
         m.specular = [1.0, 1.0, 1.0];
         m.shininess = 60.0;
         let desc = SceneDesc {
+            billboards: vec![],
             environment: None,
             output: OutputDesc { width: 64, height: 64, format: OutputFormat::Hdr, ..Default::default() },
             camera: CameraDesc { eye: [0.0, 3.0, 0.0], target: [0.0, 0.0, 0.0], up: [0.0, 0.0, -1.0], ..Default::default() },
@@ -198,6 +202,7 @@ fn fresnel_schlick_brightens_specular_at_grazing_angles() {
         m.shininess = 20.0;
         m.fresnel = fresnel;
         let desc = SceneDesc {
+            billboards: vec![],
             environment: None,
             output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
             camera: CameraDesc { eye: [0.0, 0.3, 5.0], target: [0.0, 0.0, 0.0], ..Default::default() },

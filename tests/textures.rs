@@ -81,6 +81,7 @@ fn horizon() -> SceneDesc {
         ..Default::default()
     };
     SceneDesc {
+        billboards: vec![],
         environment: None,
         // Small: any anisotropy above 1 takes lavapipe (Mesa 22.3) onto a slow path, about
         // 40,000 times the cost of trilinear filtering (docs/harness.md has the sweep).
@@ -144,6 +145,7 @@ fn spot_renders_with_its_own_texture() {
 /// A plane seen from above, lit from +x at 45 degrees, with the given material.
 fn lit_plane(m: MaterialDesc) -> f32 {
     let desc = SceneDesc {
+        billboards: vec![],
         environment: None,
         output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc { eye: [0.0, 3.0, 0.0], target: [0.0; 3], up: [0.0, 0.0, -1.0], ..Default::default() },

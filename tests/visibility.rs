@@ -24,6 +24,7 @@ fn facing_quad(material: &str, z: f64, half: f64) -> ObjectDesc {
 /// the overlap that shows red.
 fn near_quad_wins(distance: f64, gap: f64, near: f64, far: Option<f64>, depth: DepthMapping) -> f64 {
     let desc = SceneDesc {
+        billboards: vec![],
         environment: None,
         output: OutputDesc { width: 64, height: 64, ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near, far, depth, ..Default::default() },
@@ -68,6 +69,7 @@ fn frustum_culling_counts_what_is_outside() {
     // One behind the camera.
     objects.push(primitive(Primitive::Cube, "red", at([0.0, 0.0, 10.0], 1.0)));
     let desc = SceneDesc {
+        billboards: vec![],
         environment: None,
         output: OutputDesc { width: 64, height: 64, ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() },
@@ -87,6 +89,7 @@ fn transparent_objects_are_blended_back_to_front() {
     // would be hidden by the depth test; sorted, each blends over the one behind it.
     let colors = [("r", RED, 0.5), ("g", [0.0, 1.0, 0.0], 0.5), ("b", BLUE, 0.5)];
     let desc = SceneDesc {
+        billboards: vec![],
         environment: None,
         output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, background: vec![0.0, 0.0, 0.0, 1.0], ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() },
@@ -113,6 +116,7 @@ fn a_shadow_falls_where_the_geometry_puts_it() {
     // (its bottom at y = 1) lands shifted by 1..3 units in +x.
     let floor = material(ShadingModel::Lambert, [1.0, 1.0, 1.0]);
     let desc = SceneDesc {
+        billboards: vec![],
         environment: None,
         output: OutputDesc { width: 128, height: 128, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc {

@@ -29,40 +29,44 @@ fn level_range(image: &Image, level: u32) -> vk::ImageSubresourceRange {
     vk::ImageSubresourceRange { base_mip_level: level, level_count: 1, ..image.full_range() }
 }
 
+/// Records a linear blit of `src`'s level `src_level` (in TRANSFER_SRC) onto the whole of
+/// `dst`'s level `dst_level` (in TRANSFER_DST). Halving a level this way samples exactly
+/// between four texels: a 2x2 box filter. The format must support linear blits (`can_blit`).
+pub fn blit_linear(dev: &ash::Device, cmd: vk::CommandBuffer, src: &Image, src_level: u32, dst: &Image, dst_level: u32) {
+    let layers =
+        |mip_level| vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level, base_array_layer: 0, layer_count: 1 };
+    let corner = |img: &Image, level: u32| {
+        let (w, h) = level_size(img.desc.width, img.desc.height, level);
+        vk::Offset3D { x: w as i32, y: h as i32, z: 1 }
+    };
+    let blit = vk::ImageBlit {
+        src_subresource: layers(src_level),
+        src_offsets: [vk::Offset3D::default(), corner(src, src_level)],
+        dst_subresource: layers(dst_level),
+        dst_offsets: [vk::Offset3D::default(), corner(dst, dst_level)],
+    };
+    // SAFETY: the caller has the levels in TRANSFER_SRC and TRANSFER_DST and checked that
+    // the format supports linear blits.
+    unsafe {
+        dev.cmd_blit_image(
+            cmd,
+            src.raw,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            dst.raw,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            &[blit],
+            vk::Filter::LINEAR,
+        )
+    };
+}
+
 /// Records the chain for an image whose every level is in TRANSFER_DST and whose level 0
 /// holds the picture; leaves every level ready for fragment shaders.
 pub fn record_blits(dev: &ash::Device, cmd: vk::CommandBuffer, image: &Image) {
-    let (w, h) = (image.desc.width, image.desc.height);
     for level in 1..image.desc.mip_levels {
         let src = level_range(image, level - 1);
         barrier::record(dev, cmd, &[barrier::image_transition(image.raw, src, ImageState::TransferDst, ImageState::TransferSrc)], &[]);
-        let (sw, sh) = level_size(w, h, level - 1);
-        let (dw, dh) = level_size(w, h, level);
-        let layers = |mip_level| vk::ImageSubresourceLayers {
-            aspect_mask: vk::ImageAspectFlags::COLOR,
-            mip_level,
-            base_array_layer: 0,
-            layer_count: 1,
-        };
-        let blit = vk::ImageBlit {
-            src_subresource: layers(level - 1),
-            src_offsets: [vk::Offset3D::default(), vk::Offset3D { x: sw as i32, y: sh as i32, z: 1 }],
-            dst_subresource: layers(level),
-            dst_offsets: [vk::Offset3D::default(), vk::Offset3D { x: dw as i32, y: dh as i32, z: 1 }],
-        };
-        // SAFETY: level-1 is TRANSFER_SRC, level is TRANSFER_DST, and the format supports
-        // linear blits (the caller checked `can_blit`).
-        unsafe {
-            dev.cmd_blit_image(
-                cmd,
-                image.raw,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                image.raw,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &[blit],
-                vk::Filter::LINEAR,
-            )
-        };
+        blit_linear(dev, cmd, image, level - 1, image, level);
     }
     // Every level but the last is TRANSFER_SRC now; the last is still TRANSFER_DST.
     let last = image.desc.mip_levels - 1;

@@ -13,6 +13,24 @@ use super::image::{Image, ImageDesc};
 use super::mipmaps;
 use crate::error::{Error, Result};
 
+/// Records: the whole image to TRANSFER_DST, then the staged regions copied in.
+fn record_fill(dev: &ash::Device, cmd: vk::CommandBuffer, staging: &Buffer, image: &Image, regions: &[vk::BufferImageCopy]) {
+    barrier::record(
+        dev,
+        cmd,
+        &[barrier::image_transition(image.raw, image.full_range(), ImageState::Undefined, ImageState::TransferDst)],
+        &[],
+    );
+    // SAFETY: the image is TRANSFER_DST and the caller sized the staging buffer for the regions.
+    unsafe { dev.cmd_copy_buffer_to_image(cmd, staging.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, regions) };
+}
+
+/// Records: every level and layer from TRANSFER_DST to readable by fragment shaders.
+fn record_ready(dev: &ash::Device, cmd: vk::CommandBuffer, image: &Image) {
+    let ready = barrier::image_transition(image.raw, image.full_range(), ImageState::TransferDst, ImageState::FragmentShaderRead);
+    barrier::record(dev, cmd, &[ready], &[]);
+}
+
 fn staging(device: &Arc<Device>, bytes: &[u8], name: &str) -> Result<Buffer> {
     let desc = BufferDesc { size: bytes.len() as u64, usage: vk::BufferUsageFlags::TRANSFER_SRC, memory: BufferMemory::Upload };
     let mut staging = Buffer::new(device, desc, &format!("{name} staging"))?;
@@ -107,12 +125,6 @@ pub fn texture_by(
     desc.usage |= vk::ImageUsageFlags::TRANSFER_SRC;
     let image = Image::new(device, desc, name)?;
     cmds.run(|dev, cmd| {
-        barrier::record(
-            dev,
-            cmd,
-            &[barrier::image_transition(image.raw, image.full_range(), ImageState::Undefined, ImageState::TransferDst)],
-            &[],
-        );
         let regions: Vec<_> = offsets
             .iter()
             .enumerate()
@@ -129,17 +141,11 @@ pub fn texture_by(
                     .image_extent(vk::Extent3D { width: w, height: h, depth: 1 })
             })
             .collect();
-        // SAFETY: every level is TRANSFER_DST; the staging buffer holds each region.
-        unsafe { dev.cmd_copy_buffer_to_image(cmd, staging.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &regions) };
+        record_fill(dev, cmd, &staging, &image, &regions);
         if path == MipPath::Blit {
             mipmaps::record_blits(dev, cmd, &image);
         } else {
-            barrier::record(
-                dev,
-                cmd,
-                &[barrier::image_transition(image.raw, image.full_range(), ImageState::TransferDst, ImageState::FragmentShaderRead)],
-                &[],
-            );
+            record_ready(dev, cmd, &image);
         }
         Ok(())
     })?;
@@ -207,12 +213,6 @@ pub fn cube(device: &Arc<Device>, cmds: &mut Commands, size: u32, format: ColorF
     let staging = staging(device, &faces.concat(), name)?;
     let image = Image::new(device, ImageDesc::texture(size, size, format).cube(), name)?;
     cmds.run(|dev, cmd| {
-        barrier::record(
-            dev,
-            cmd,
-            &[barrier::image_transition(image.raw, image.full_range(), ImageState::Undefined, ImageState::TransferDst)],
-            &[],
-        );
         let regions: Vec<_> = (0..6u32)
             .map(|layer| {
                 vk::BufferImageCopy::default()
@@ -226,14 +226,8 @@ pub fn cube(device: &Arc<Device>, cmds: &mut Commands, size: u32, format: ColorF
                     .image_extent(vk::Extent3D { width: size, height: size, depth: 1 })
             })
             .collect();
-        // SAFETY: the six layers are TRANSFER_DST and the staging buffer holds them.
-        unsafe { dev.cmd_copy_buffer_to_image(cmd, staging.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &regions) };
-        barrier::record(
-            dev,
-            cmd,
-            &[barrier::image_transition(image.raw, image.full_range(), ImageState::TransferDst, ImageState::FragmentShaderRead)],
-            &[],
-        );
+        record_fill(dev, cmd, &staging, &image, &regions);
+        record_ready(dev, cmd, &image);
         Ok(())
     })?;
     Ok(image)

@@ -146,12 +146,22 @@ pub fn record_skybox(dev: &ash::Device, cmd: vk::CommandBuffer, pipeline: &Pipel
 }
 
 /// Billboard groups: six vertices per instance, the group's size, facing and colour pushed.
-pub fn record_billboards<'a>(dev: &ash::Device, cmd: vk::CommandBuffer, groups: impl Iterator<Item = (&'a Pipeline, &'a DescriptorSets, &'a [f32; 8], u32)>) {
+pub fn record_billboards<'a>(
+    dev: &ash::Device,
+    cmd: vk::CommandBuffer,
+    groups: impl Iterator<Item = (&'a Pipeline, &'a DescriptorSets, &'a [f32; 8], u32)>,
+) {
     for (pipeline, sets, push, count) in groups {
         bind(dev, cmd, pipeline, sets);
         // SAFETY: the layout's push range covers 32 bytes for both stages; no vertex input.
         unsafe {
-            dev.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT, 0, bytemuck::cast_slice(push));
+            dev.cmd_push_constants(
+                cmd,
+                pipeline.layout,
+                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                0,
+                bytemuck::cast_slice(push),
+            );
             dev.cmd_draw(cmd, 6, count, 0, 0);
         }
     }

@@ -157,7 +157,8 @@ impl SceneRenderer {
         let (vertices, indices) = if verts.is_empty() {
             (None, None)
         } else {
-            let v = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(&verts), "scene vertices")?;
+            let v =
+                upload::buffer(dev, &mut commands, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(&verts), "scene vertices")?;
             let i = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(&idx), "scene indices")?;
             stats.resources.push(("scene vertices".into(), v.desc.size));
             stats.resources.push(("scene indices".into(), i.desc.size));
@@ -387,12 +388,26 @@ impl SceneRenderer {
             let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, &name)?;
             let size = (b.positions.len() * 16) as u64;
             let positions = host_buffer(ctx, size, vk::BufferUsageFlags::STORAGE_BUFFER, &format!("{name} positions"), &mut stats)?;
-            stats.resources.push((format!("{name} sprite {}x{}, {} levels ({path:?})", t.width, t.height, sprite.desc.mip_levels), t.pixels.len() as u64));
+            stats.resources.push((
+                format!("{name} sprite {}x{}, {} levels ({path:?})", t.width, t.height, sprite.desc.mip_levels),
+                t.pixels.len() as u64,
+            ));
             let sets = Self::sets(ctx, pipeline, &name)?;
-            sets.write(0, &[(0, Resource::Uniform(&frame_buffer)), (7, Resource::Storage(&positions)), (8, Resource::Texture(&sprite, &sampler))])?;
+            sets.write(
+                0,
+                &[(0, Resource::Uniform(&frame_buffer)), (7, Resource::Storage(&positions)), (8, Resource::Texture(&sprite, &sampler))],
+            )?;
             let facing = if b.facing == crate::scene::BillboardFacing::Axis { 1.0 } else { 0.0 };
             let push = [b.size[0], b.size[1], facing, 0.0, b.color[0], b.color[1], b.color[2], 1.0];
-            billboards.push(BillboardGroup { positions, _sprite: sprite, _sampler: sampler, sets, blend, push, count: b.positions.len() as u32 });
+            billboards.push(BillboardGroup {
+                positions,
+                _sprite: sprite,
+                _sampler: sampler,
+                sets,
+                blend,
+                push,
+                count: b.positions.len() as u32,
+            });
         }
         stats.pipeline_creation = t_pipelines.elapsed();
 
@@ -578,7 +593,12 @@ impl SceneRenderer {
         let bg = &scene.output.background;
         let clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
         let depth_clear = if self.reverse_z { 0.0 } else { 1.0 };
-        let geo = Geometry { vertices: self.vertices.as_ref(), indices: self.indices.as_ref(), tangents: self.tangents.as_ref(), ranges: &self.ranges };
+        let geo = Geometry {
+            vertices: self.vertices.as_ref(),
+            indices: self.indices.as_ref(),
+            tangents: self.tangents.as_ref(),
+            ranges: &self.ranges,
+        };
         let pipelines: Vec<_> = self.forward.iter().map(|f| (&f.pipeline, &f.sets)).collect();
         let material_sets: Vec<_> = self.material_maps.iter().map(|m| m.as_ref().map(|m| &m.sets)).collect();
         let (target, shadows) = (&self.target, &self.shadows);

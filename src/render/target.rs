@@ -6,6 +6,7 @@ use ash::vk;
 use crate::error::{Error, Result};
 use crate::gpu::barrier::{self, ImageState};
 use crate::gpu::image::check_extent;
+use crate::gpu::mipmaps;
 use crate::gpu::readback::Readback;
 use crate::gpu::{ColorFormat, Context, Image, ImageDesc};
 
@@ -179,28 +180,8 @@ impl Target {
                 &[barrier::image_transition(dst.raw, dst.full_range(), ImageState::Undefined, ImageState::TransferDst)],
                 &[],
             );
-            let layers =
-                vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level: 0, base_array_layer: 0, layer_count: 1 };
-            let corner = |img: &Image| vk::Offset3D { x: img.desc.width as i32, y: img.desc.height as i32, z: 1 };
-            let region = vk::ImageBlit {
-                src_subresource: layers,
-                src_offsets: [vk::Offset3D::default(), corner(src)],
-                dst_subresource: layers,
-                dst_offsets: [vk::Offset3D::default(), corner(dst)],
-            };
-            // SAFETY: src is TRANSFER_SRC, dst TRANSFER_DST; the format supports linear blits
-            // (checked when the target was made).
-            unsafe {
-                dev.cmd_blit_image(
-                    cmd,
-                    src.raw,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    dst.raw,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    &[region],
-                    vk::Filter::LINEAR,
-                )
-            };
+            // Checked when the target was made: the format supports linear blits.
+            mipmaps::blit_linear(dev, cmd, src, 0, dst, 0);
             barrier::record(dev, cmd, &[to_src(dst, ImageState::TransferDst)], &[]);
             src = dst;
         }
