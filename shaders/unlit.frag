@@ -11,17 +11,7 @@ layout(location = 0) out vec4 o_color;
 layout(set = 1, binding = 0) uniform sampler2D u_diffuse_map;
 #endif
 #ifdef PROCEDURAL
-#include "noise.glsl"
-layout(location = 7) in vec3 v_object;
-
-// The procedural pattern's colour. The footprint comes from the varying's derivative and is
-// scaled afterwards (see sample_scaled).
-vec3 procedural_color(Material m) {
-    float scale = m.procedural.y;
-    vec3 w = fwidth(v_object) * scale;
-    float t = procedural_mix(uint(m.procedural.x), v_object * scale, w, int(m.procedural.z), m.procedural.w);
-    return mix(m.procedural_a.rgb, m.procedural_b.rgb, t);
-}
+#include "procedural.glsl"
 #endif
 
 void main() {

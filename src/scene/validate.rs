@@ -14,7 +14,6 @@ use super::mesh::{Bounds, Mesh};
 use super::texture::{self, TextureData};
 use super::{load, obj, primitives, surface, transform};
 use crate::error::{Error, Result};
-use crate::gpu::ColorFormat;
 
 /// A material with its parameters resolved (roughness from gloss, ambient from diffuse).
 #[derive(Debug, Clone, PartialEq)]
@@ -95,6 +94,8 @@ fn check_billboards(c: &Ctx, i: usize, b: &BillboardsDesc, base: &Path) -> Resul
 pub struct Texture {
     pub path: PathBuf,
     pub data: TextureData,
+    /// As the map that loaded it asked; one file can be loaded once per colour space.
+    pub space: ColorSpace,
     /// Some map samples it with mipmaps: build the chain.
     pub mipmapped: bool,
 }
@@ -215,14 +216,11 @@ impl Scene {
                 }
                 let space = t.color_space.unwrap_or(if slot == 0 { ColorSpace::Srgb } else { ColorSpace::Linear });
                 let path = if t.file.is_absolute() { t.file.clone() } else { base.join(&t.file) };
-                let index = match textures
-                    .iter()
-                    .position(|x| x.path == path && (x.data.format == ColorFormat::Rgba8Srgb) == (space == ColorSpace::Srgb))
-                {
+                let index = match textures.iter().position(|x| x.path == path && x.space == space) {
                     Some(i) => i,
                     None => {
                         let data = texture::load(&path, space).map_err(|p| c.err(format!("{key}.file"), p))?;
-                        textures.push(Texture { path, data, mipmapped: false });
+                        textures.push(Texture { path, data, space, mipmapped: false });
                         textures.len() - 1
                     }
                 };
