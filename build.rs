@@ -53,6 +53,11 @@ fn main() {
         for (out_name, defines) in builds {
             let mut opts = shaderc::CompileOptions::new().expect("shaderc options");
             opts.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_3 as u32);
+            if kind == shaderc::ShaderKind::Compute {
+                // SPIR-V 1.6 states the workgroup size with LocalSizeId, which rspirv-reflect
+                // cannot parse; 1.5 keeps the plain LocalSize (Vulkan 1.3 accepts both).
+                opts.set_target_spirv(shaderc::SpirvVersion::V1_5);
+            }
             opts.set_optimization_level(shaderc::OptimizationLevel::Performance);
             opts.set_generate_debug_info();
             opts.set_warnings_as_errors();

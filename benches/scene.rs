@@ -17,8 +17,6 @@ fn arg(name: &str, default: usize) -> usize {
 
 fn bunny(model: ShadingModel, lights: Vec<LightDesc>) -> SceneDesc {
     SceneDesc {
-        billboards: vec![],
-        environment: None,
         output: OutputDesc { width: 1920, height: 1080, msaa: 4, background: vec![0.05, 0.05, 0.06], ..Default::default() },
         camera: CameraDesc { eye: [0.0, 0.9, 2.2], target: [0.0, 0.35, 0.0], fov_y: 40.0, ..Default::default() },
         materials: [("m".to_string(), MaterialDesc { model, diffuse: [0.8, 0.5, 0.35], shininess: 40.0, ..Default::default() })].into(),
@@ -29,6 +27,7 @@ fn bunny(model: ShadingModel, lights: Vec<LightDesc>) -> SceneDesc {
             transform: TransformDesc { translate: [0.15, -0.33, 0.0], scale: ScaleDesc::Uniform(6.0), ..Default::default() },
             ..Default::default()
         }],
+        ..Default::default()
     }
 }
 

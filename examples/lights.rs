@@ -26,8 +26,6 @@ fn main() -> anyhow::Result<()> {
     let mut tiles = Vec::new();
     for light in lights {
         let desc = SceneDesc {
-            billboards: vec![],
-            environment: None,
             output: OutputDesc { width: 320, height: 240, msaa: 4, background: vec![0.03, 0.03, 0.04], ..Default::default() },
             camera: CameraDesc { eye: [2.4, 0.8, -2.4], target: [0.0, 0.1, 0.2], fov_y: 38.0, ..Default::default() },
             materials: [("cow".to_string(), MaterialDesc { diffuse: [0.85, 0.85, 0.8], shininess: 30.0, ..Default::default() })].into(),
@@ -37,6 +35,7 @@ fn main() -> anyhow::Result<()> {
                 material: "cow".into(),
                 ..Default::default()
             }],
+            ..Default::default()
         };
         let scene = Scene::from_desc(&desc, "assets".as_ref(), "lights")?;
         tiles.push(SceneRenderer::new(&ctx, &scene)?.render(&scene)?.to_rgba8());

@@ -21,8 +21,6 @@ fn main() -> anyhow::Result<()> {
             ..Default::default()
         };
         let desc = SceneDesc {
-            billboards: vec![],
-            environment: None,
             output: OutputDesc { width: 320, height: 240, msaa: 4, background: vec![0.02, 0.02, 0.03], ..Default::default() },
             camera: CameraDesc { eye: [0.0, 0.65, 1.75], target: [0.0, 0.33, 0.0], fov_y: 40.0, ..Default::default() },
             materials: [("m".to_string(), m)].into(),
@@ -43,6 +41,7 @@ fn main() -> anyhow::Result<()> {
                 transform: TransformDesc { translate: [0.15, -0.33, 0.0], scale: ScaleDesc::Uniform(6.0), ..Default::default() },
                 ..Default::default()
             }],
+            ..Default::default()
         };
         let scene = Scene::from_desc(&desc, "assets".as_ref(), model.name())?;
         let mut r = SceneRenderer::new(&ctx, &scene)?;

@@ -16,7 +16,6 @@ fn cube_faces() -> [PathBuf; 6] {
 /// one), a skybox of six flat-coloured faces.
 fn sky_scene(dir: [f64; 3], depth: DepthMapping) -> SceneDesc {
     SceneDesc {
-        billboards: vec![],
         output: OutputDesc { width: 16, height: 16, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc {
             eye: [0.0; 3],
@@ -31,6 +30,7 @@ fn sky_scene(dir: [f64; 3], depth: DepthMapping) -> SceneDesc {
         lights: vec![],
         objects: vec![primitive(Primitive::Cube, "m", at([0.0, 0.0, 0.0], 0.001))],
         environment: Some(EnvironmentDesc { faces: Some(cube_faces()), ..Default::default() }),
+        ..Default::default()
     }
 }
 
@@ -58,13 +58,13 @@ fn the_skybox_shows_the_face_the_camera_looks_at_in_both_depth_mappings() {
 
 fn ball(m: MaterialDesc, faces: bool) -> image::Rgba32FImage {
     let desc = SceneDesc {
-        billboards: vec![],
         output: OutputDesc { width: 33, height: 33, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc { projection: Projection::Orthographic, height: Some(2.5), far: Some(10.0), ..Default::default() },
         materials: [("m".to_string(), m)].into(),
         lights: vec![],
         objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
         environment: Some(EnvironmentDesc { faces: faces.then(cube_faces), ..Default::default() }),
+        ..Default::default()
     };
     hdr(render_desc(&desc).0)
 }

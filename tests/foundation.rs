@@ -137,11 +137,12 @@ fn pipeline_with(ctx: &Context, fragment: &str, bindings: &[Binding], push: u32)
             samples: 1,
             cull: CullMode::Back,
             depth: DepthTest::Off,
-            alpha_blend: false,
+            blend: Default::default(),
             bindings,
             push_constant_size: push,
             specialization: &[],
             depth_bias: None,
+            tessellation: None,
         },
     )
 }

@@ -15,8 +15,6 @@ fn render(kind: ProceduralKind, scale: f32) -> image::Rgba32FImage {
     let p = ProceduralDesc { kind, scale, octaves: 5, turbulence: 1.0, colors: [[0.0; 3], [1.0; 3]] };
     let m = MaterialDesc { model: ShadingModel::Unlit, diffuse: [1.0; 3], procedural: Some(p), ..Default::default() };
     let desc = SceneDesc {
-        billboards: vec![],
-        environment: None,
         output: OutputDesc { width: N, height: N, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc {
             projection: Projection::Orthographic,
@@ -30,6 +28,7 @@ fn render(kind: ProceduralKind, scale: f32) -> image::Rgba32FImage {
         materials: [("m".to_string(), m)].into(),
         lights: vec![],
         objects: vec![primitive(Primitive::Plane, "m", at([0.0; 3], 1.0))],
+        ..Default::default()
     };
     hdr(render_desc(&desc).0)
 }

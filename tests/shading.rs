@@ -21,26 +21,24 @@ fn lights() -> Vec<LightDesc> {
 
 fn bunny_scene(m: MaterialDesc, lights: Vec<LightDesc>) -> SceneDesc {
     SceneDesc {
-        billboards: vec![],
-        environment: None,
         output: OutputDesc { width: 200, height: 150, msaa: 4, background: vec![0.02, 0.02, 0.03], ..Default::default() },
         camera: CameraDesc { eye: [0.0, 0.65, 1.75], target: [0.0, 0.33, 0.0], fov_y: 40.0, ..Default::default() },
         materials: [("m".to_string(), m)].into(),
         lights,
         objects: vec![obj("stanford-bunny.obj", "m", at([0.15, -0.33, 0.0], 6.0))],
+        ..Default::default()
     }
 }
 
 /// Spot the cow, which faces -z, seen from its front left.
 fn spot_scene(m: MaterialDesc, lights: Vec<LightDesc>) -> SceneDesc {
     SceneDesc {
-        billboards: vec![],
-        environment: None,
         output: OutputDesc { width: 200, height: 150, msaa: 4, background: vec![0.02, 0.02, 0.03], ..Default::default() },
         camera: CameraDesc { eye: [2.4, 0.8, -2.4], target: [0.0, 0.1, 0.2], fov_y: 38.0, ..Default::default() },
         materials: [("m".to_string(), m)].into(),
         lights,
         objects: vec![obj("spot/spot_triangulated.obj", "m", at([0.0; 3], 1.0))],
+        ..Default::default()
     }
 }
 
@@ -95,8 +93,6 @@ fn lambert_sphere_matches_the_closed_form() {
     let kd = 0.7f32;
     let n = 256u32;
     let desc = SceneDesc {
-        billboards: vec![],
-        environment: None,
         output: OutputDesc { width: n, height: n, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc { projection: Projection::Orthographic, height: Some(2.2), far: Some(10.0), ..Default::default() },
         materials: [("m".to_string(), material(ShadingModel::Lambert, [kd; 3]))].into(),
@@ -106,6 +102,7 @@ fn lambert_sphere_matches_the_closed_form() {
             material: "m".into(),
             ..Default::default()
         }],
+        ..Default::default()
     };
     let img = hdr(render_desc(&desc).0);
     let (mut max_err, mut sum, mut count) = (0f64, 0f64, 0u32);
@@ -143,13 +140,12 @@ fn gouraud_misses_a_highlight_between_vertices_that_phong_shows() {
         m.specular = [1.0, 1.0, 1.0];
         m.shininess = 60.0;
         let desc = SceneDesc {
-            billboards: vec![],
-            environment: None,
             output: OutputDesc { width: 64, height: 64, format: OutputFormat::Hdr, ..Default::default() },
             camera: CameraDesc { eye: [0.0, 3.0, 0.0], target: [0.0, 0.0, 0.0], up: [0.0, 0.0, -1.0], ..Default::default() },
             materials: [("m".to_string(), m)].into(),
             lights: vec![LightDesc { kind: LightKind::Point, position: [0.0, 3.0, 0.0], ..Default::default() }],
             objects: vec![primitive(Primitive::Plane, "m", at([0.0; 3], 1.0))],
+            ..Default::default()
         };
         hdr(render_desc(&desc).0)
     };
@@ -202,13 +198,12 @@ fn fresnel_schlick_brightens_specular_at_grazing_angles() {
         m.shininess = 20.0;
         m.fresnel = fresnel;
         let desc = SceneDesc {
-            billboards: vec![],
-            environment: None,
             output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
             camera: CameraDesc { eye: [0.0, 0.3, 5.0], target: [0.0, 0.0, 0.0], ..Default::default() },
             materials: [("m".to_string(), m)].into(),
             lights: vec![LightDesc { kind: LightKind::Directional, direction: [0.0, -0.3, 5.0], ..Default::default() }],
             objects: vec![primitive(Primitive::Plane, "m", at([0.0; 3], 10.0))],
+            ..Default::default()
         };
         hdr(render_desc(&desc).0).get_pixel(16, 20).0[0]
     };

@@ -114,13 +114,12 @@ fn parallel_surfaces_1e_5_apart_resolve_at_every_decade_from_1e_3_to_1e7() {
     // gives ~1.2e-7 relative resolution, so 1e-5 should hold with a margin near 100x.
     let unlit = |c: [f32; 3]| MaterialDesc { model: ShadingModel::Unlit, diffuse: c, ..Default::default() };
     let desc = SceneDesc {
-        billboards: vec![],
-        environment: None,
         output: OutputDesc { width: 16, height: 16, ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near: 1e-4, ..Default::default() },
         materials: [("blue".to_string(), unlit([0.0, 0.0, 1.0])), ("red".to_string(), unlit([1.0, 0.0, 0.0]))].into(),
         lights: vec![],
         objects: vec![primitive(Primitive::Plane, "blue", at([0.0; 3], 1.0)), primitive(Primitive::Plane, "red", at([0.0; 3], 1.0))],
+        ..Default::default()
     };
     let mut scene = Scene::from_desc(&desc, &assets(), "depth decades").unwrap();
     let ctx = context();

@@ -81,8 +81,6 @@ fn horizon() -> SceneDesc {
         ..Default::default()
     };
     SceneDesc {
-        billboards: vec![],
-        environment: None,
         // Small: any anisotropy above 1 takes lavapipe (Mesa 22.3) onto a slow path, about
         // 40,000 times the cost of trilinear filtering (docs/harness.md has the sweep).
         output: OutputDesc { width: 48, height: 27, background: vec![0.5, 0.5, 0.5, 1.0], ..Default::default() },
@@ -94,6 +92,7 @@ fn horizon() -> SceneDesc {
             "floor",
             TransformDesc { scale: ScaleDesc::PerAxis([20.0, 1.0, 20.0]), ..Default::default() },
         )],
+        ..Default::default()
     }
 }
 
@@ -145,13 +144,12 @@ fn spot_renders_with_its_own_texture() {
 /// A plane seen from above, lit from +x at 45 degrees, with the given material.
 fn lit_plane(m: MaterialDesc) -> f32 {
     let desc = SceneDesc {
-        billboards: vec![],
-        environment: None,
         output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc { eye: [0.0, 3.0, 0.0], target: [0.0; 3], up: [0.0, 0.0, -1.0], ..Default::default() },
         materials: [("m".to_string(), m)].into(),
         lights: vec![LightDesc { kind: LightKind::Directional, direction: [-1.0, -1.0, 0.0], ..Default::default() }],
         objects: vec![primitive(Primitive::Plane, "m", at([0.0; 3], 1.0))],
+        ..Default::default()
     };
     hdr(render_desc(&desc).0).get_pixel(16, 16).0[0]
 }

@@ -24,8 +24,6 @@ fn facing_quad(material: &str, z: f64, half: f64) -> ObjectDesc {
 /// the overlap that shows red.
 fn near_quad_wins(distance: f64, gap: f64, near: f64, far: Option<f64>, depth: DepthMapping) -> f64 {
     let desc = SceneDesc {
-        billboards: vec![],
-        environment: None,
         output: OutputDesc { width: 64, height: 64, ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near, far, depth, ..Default::default() },
         materials: unlit(&[("red", RED, 1.0), ("blue", BLUE, 1.0)]),
@@ -33,6 +31,7 @@ fn near_quad_wins(distance: f64, gap: f64, near: f64, far: Option<f64>, depth: D
         // The farther quad is drawn first: the nearer one wins only where its depth is
         // strictly nearer, so depth values that collapse to the same number show blue.
         objects: vec![facing_quad("blue", distance + gap, distance), facing_quad("red", distance, distance)],
+        ..Default::default()
     };
     let img = ldr(render_desc(&desc).0);
     count_color(&img, [255, 0, 0]) as f64 / (64.0 * 64.0)
@@ -69,13 +68,12 @@ fn frustum_culling_counts_what_is_outside() {
     // One behind the camera.
     objects.push(primitive(Primitive::Cube, "red", at([0.0, 0.0, 10.0], 1.0)));
     let desc = SceneDesc {
-        billboards: vec![],
-        environment: None,
         output: OutputDesc { width: 64, height: 64, ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() },
         materials: unlit(&[("red", RED, 1.0)]),
         lights: vec![],
         objects,
+        ..Default::default()
     };
     let (px, stats) = render_desc(&desc);
     println!("{stats}");
@@ -89,13 +87,12 @@ fn transparent_objects_are_blended_back_to_front() {
     // would be hidden by the depth test; sorted, each blends over the one behind it.
     let colors = [("r", RED, 0.5), ("g", [0.0, 1.0, 0.0], 0.5), ("b", BLUE, 0.5)];
     let desc = SceneDesc {
-        billboards: vec![],
-        environment: None,
         output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, background: vec![0.0, 0.0, 0.0, 1.0], ..Default::default() },
         camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() },
         materials: unlit(&colors),
         lights: vec![],
         objects: vec![facing_quad("r", 2.0, 5.0), facing_quad("g", 3.0, 5.0), facing_quad("b", 4.0, 5.0)],
+        ..Default::default()
     };
     let (px, stats) = render_desc(&desc);
     assert!(stats.passes.iter().any(|p| p.contains("back to front")), "{:?}", stats.passes);
@@ -116,8 +113,6 @@ fn a_shadow_falls_where_the_geometry_puts_it() {
     // (its bottom at y = 1) lands shifted by 1..3 units in +x.
     let floor = material(ShadingModel::Lambert, [1.0, 1.0, 1.0]);
     let desc = SceneDesc {
-        billboards: vec![],
-        environment: None,
         output: OutputDesc { width: 128, height: 128, format: OutputFormat::Hdr, ..Default::default() },
         camera: CameraDesc {
             projection: Projection::Orthographic,
@@ -134,6 +129,7 @@ fn a_shadow_falls_where_the_geometry_puts_it() {
             primitive(Primitive::Plane, "floor", at([0.0; 3], 4.0)),
             primitive(Primitive::Cube, "cube", at([-1.0, 2.0, 0.0], 0.5)),
         ],
+        ..Default::default()
     };
     let (px, stats) = render_desc(&desc);
     assert!(stats.passes[0].starts_with("shadow map"), "{:?}", stats.passes);

@@ -49,11 +49,12 @@ impl MeshDraw {
                 samples: target.samples,
                 cull: d.cull,
                 depth: if target.depth { d.depth } else { DepthTest::Off },
-                alpha_blend: false,
+                blend: Default::default(),
                 bindings: if d.texture.is_some() { UNIFORM_AND_TEXTURE } else { UNIFORM_ONLY },
                 push_constant_size: 0,
                 specialization: &[],
                 depth_bias: None,
+                tessellation: None,
             },
         )?;
         let mut cmds = Commands::new(dev, "mesh upload")?;

@@ -23,11 +23,12 @@ impl Triangle {
                 samples: target.samples,
                 cull: CullMode::None,
                 depth: DepthTest::Off,
-                alpha_blend: false,
+                blend: Default::default(),
                 bindings: &[],
                 push_constant_size: 0,
                 specialization: &[],
                 depth_bias: None,
+                tessellation: None,
             },
         )?;
         Ok(Triangle { pipeline })

@@ -90,6 +90,21 @@ pub fn transfer_to_host(buffer: vk::Buffer) -> vk::BufferMemoryBarrier2<'static>
         .size(vk::WHOLE_SIZE)
 }
 
+/// A global memory dependency: `src` writes made visible to `dst` accesses.
+pub fn memory(
+    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+) -> vk::MemoryBarrier2<'static> {
+    vk::MemoryBarrier2::default().src_stage_mask(src.0).src_access_mask(src.1).dst_stage_mask(dst.0).dst_access_mask(dst.1)
+}
+
+/// Records one synchronization2 barrier of global memory dependencies.
+pub fn record_memory(device: &ash::Device, cmd: vk::CommandBuffer, barriers: &[vk::MemoryBarrier2]) {
+    let dep = vk::DependencyInfo::default().memory_barriers(barriers);
+    // SAFETY: `cmd` is in the recording state.
+    unsafe { device.cmd_pipeline_barrier2(cmd, &dep) };
+}
+
 /// Records one synchronization2 barrier command.
 pub fn record(device: &ash::Device, cmd: vk::CommandBuffer, images: &[vk::ImageMemoryBarrier2], buffers: &[vk::BufferMemoryBarrier2]) {
     let dep = vk::DependencyInfo::default().image_memory_barriers(images).buffer_memory_barriers(buffers);

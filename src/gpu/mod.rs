@@ -24,5 +24,5 @@ pub use conv::{ColorFormat, CullMode};
 pub use debug::DebugReport;
 pub use device::{Device, DeviceInfo, DeviceKind};
 pub use image::{Image, ImageDesc};
-pub use pipeline::{DepthTest, GraphicsDesc, Pipeline, VertexAttribute, VertexLayout};
+pub use pipeline::{Blend, ComputeDesc, DepthTest, GraphicsDesc, Pipeline, Tessellation, VertexAttribute, VertexLayout};
 pub use sampler::{Sampler, SamplerDesc};

@@ -1,4 +1,5 @@
-//! Graphics pipelines for dynamic rendering, with layouts derived from shader reflection.
+//! Graphics pipelines for dynamic rendering and compute pipelines, with layouts derived from
+//! shader reflection.
 
 use std::sync::Arc;
 
@@ -25,24 +26,39 @@ pub struct VertexLayout {
     pub extra_buffers: Vec<(u32, Vec<VertexAttribute>)>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum DepthTest {
+    #[default]
     Off,
     /// Reverse-Z: nearer is larger, cleared to 0.
-    ReverseZ {
-        write: bool,
-    },
+    ReverseZ { write: bool },
     /// Nearer is smaller, cleared to 1.
-    Conventional {
-        write: bool,
-    },
+    Conventional { write: bool },
     /// Passes only where nothing was drawn (depth still at the far plane): the skybox.
-    Far {
-        reverse: bool,
-    },
+    Far { reverse: bool },
 }
 
-#[derive(Debug, Clone)]
+/// How fragments combine with the colour already in the target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Blend {
+    #[default]
+    Off,
+    /// Straight alpha, `src * a + dst * (1 - a)`: draw back to front.
+    Alpha,
+    /// `src * a + dst`: order-independent glow (fire, sparks).
+    Additive,
+}
+
+/// Tessellation control and evaluation shaders; the vertex stream is patches of
+/// `control_points` vertices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Tessellation<'a> {
+    pub control: &'a str,
+    pub evaluation: &'a str,
+    pub control_points: u32,
+}
+
+#[derive(Debug, Clone, Default)]
 pub struct GraphicsDesc<'a> {
     pub name: &'a str,
     pub vertex: &'a str,
@@ -55,7 +71,7 @@ pub struct GraphicsDesc<'a> {
     pub samples: u32,
     pub cull: CullMode,
     pub depth: DepthTest,
-    pub alpha_blend: bool,
+    pub blend: Blend,
     /// What the Rust side binds; checked against the shaders' reflected interface.
     pub bindings: &'a [Binding],
     pub push_constant_size: u32,
@@ -63,15 +79,33 @@ pub struct GraphicsDesc<'a> {
     pub specialization: &'a [(u32, u32)],
     /// Rasterizer depth bias (constant factor, slope factor), for shadow maps.
     pub depth_bias: Option<(f32, f32)>,
+    /// Between the vertex and fragment stages; the device must have the feature.
+    pub tessellation: Option<Tessellation<'a>>,
+}
+
+/// A compute pipeline: one shader, its layout from reflection.
+#[derive(Debug, Clone, Default)]
+pub struct ComputeDesc<'a> {
+    pub name: &'a str,
+    pub shader: &'a str,
+    pub bindings: &'a [Binding],
+    pub push_constant_size: u32,
+    pub specialization: &'a [(u32, u32)],
 }
 
 impl GraphicsDesc<'_> {
     /// The shader names joined for messages: `mesh.vert + color.frag`.
     pub fn shader_names(&self) -> String {
-        match self.fragment {
-            Some(f) => format!("{} + {f}", self.vertex),
-            None => self.vertex.to_string(),
+        self.stage_names().join(" + ")
+    }
+
+    fn stage_names(&self) -> Vec<&str> {
+        let mut names = vec![self.vertex];
+        if let Some(t) = &self.tessellation {
+            names.extend([t.control, t.evaluation]);
         }
+        names.extend(self.fragment);
+        names
     }
 }
 
@@ -79,36 +113,39 @@ pub struct Pipeline {
     pub(crate) raw: vk::Pipeline,
     pub(crate) layout: vk::PipelineLayout,
     pub set_layouts: Vec<DescriptorSetLayout>,
+    bind_point: vk::PipelineBindPoint,
     device: Arc<Device>,
 }
 
+/// Specialization map entries and data: each constant 4 bytes, in the order given.
+fn specialization(constants: &[(u32, u32)]) -> (Vec<vk::SpecializationMapEntry>, Vec<u8>) {
+    let entries = constants
+        .iter()
+        .enumerate()
+        .map(|(i, (id, _))| vk::SpecializationMapEntry { constant_id: *id, offset: 4 * i as u32, size: 4 })
+        .collect();
+    (entries, constants.iter().flat_map(|(_, v)| v.to_ne_bytes()).collect())
+}
+
 impl Pipeline {
-    pub fn graphics(device: &Arc<Device>, d: &GraphicsDesc<'_>) -> Result<Pipeline> {
-        let names = d.shader_names();
-        let mut stages_iface = vec![(d.vertex, shader::reflect(d.vertex)?)];
-        if let Some(f) = d.fragment {
-            stages_iface.push((f, shader::reflect(f)?));
-        }
+    /// The pipeline layout for `shaders`, after checking their joined interface against what
+    /// Rust binds; `raw` is filled in by the caller.
+    fn with_layout(device: &Arc<Device>, name: &str, shaders: &[&str], bindings: &[Binding], push_size: u32) -> Result<Pipeline> {
+        let stages_iface = shaders.iter().map(|s| Ok((*s, shader::reflect(s)?))).collect::<Result<Vec<_>>>()?;
         let iface = shader::merge(&stages_iface)?;
-        shader::check(&names, &iface, d.bindings, d.push_constant_size)?;
-        if d.push_constant_size > device.info.max_push_constants_size {
+        shader::check(&shaders.join(" + "), &iface, bindings, push_size)?;
+        if push_size > device.info.max_push_constants_size {
             return Err(Error::invalid(
-                format!("pipeline {}", d.name),
-                format!(
-                    "{} bytes of push constants exceed maxPushConstantsSize = {}",
-                    d.push_constant_size, device.info.max_push_constants_size
-                ),
+                format!("pipeline {name}"),
+                format!("{push_size} bytes of push constants exceed maxPushConstantsSize = {}", device.info.max_push_constants_size),
             ));
         }
-        let samples = conv::sample_count_flag(d.samples)
-            .ok_or_else(|| Error::invalid(format!("pipeline {}", d.name), format!("{} samples", d.samples)))?;
-
         // One set layout per set index up to the highest used, empty where a set is unused.
         let max_set = iface.bindings.keys().map(|(s, _)| *s + 1).max().unwrap_or(0);
         let mut set_layouts = Vec::new();
         for set in 0..max_set {
             let in_set: Vec<_> = iface.bindings.values().filter(|(b, _)| b.set == set).copied().collect();
-            set_layouts.push(DescriptorSetLayout::new(device, &in_set, &format!("{} set {set}", d.name))?);
+            set_layouts.push(DescriptorSetLayout::new(device, &in_set, &format!("{name} set {set}"))?);
         }
         let raw_sets: Vec<_> = set_layouts.iter().map(|l| l.raw).collect();
         let ranges = [vk::PushConstantRange { stage_flags: iface.push_stages, offset: 0, size: iface.push_constant_size }];
@@ -118,33 +155,57 @@ impl Pipeline {
         }
         // SAFETY: a valid create info on a live device.
         let layout = unsafe { device.raw.create_pipeline_layout(&layout_info, None) }.vk("vkCreatePipelineLayout")?;
-        let mut pipeline = Pipeline { raw: vk::Pipeline::null(), layout, set_layouts, device: device.clone() };
-        device.set_name(layout, &format!("{} layout", d.name));
+        device.set_name(layout, &format!("{name} layout"));
+        Ok(Pipeline { raw: vk::Pipeline::null(), layout, set_layouts, bind_point: vk::PipelineBindPoint::GRAPHICS, device: device.clone() })
+    }
 
-        let vs = ShaderModule::new(device, d.vertex)?;
-        let fs = d.fragment.map(|f| ShaderModule::new(device, f)).transpose()?;
-        let entries: Vec<_> = d
-            .specialization
-            .iter()
-            .enumerate()
-            .map(|(i, (id, _))| vk::SpecializationMapEntry { constant_id: *id, offset: 4 * i as u32, size: 4 })
-            .collect();
-        let data: Vec<u8> = d.specialization.iter().flat_map(|(_, v)| v.to_ne_bytes()).collect();
+    pub fn compute(device: &Arc<Device>, d: &ComputeDesc<'_>) -> Result<Pipeline> {
+        let mut pipeline = Self::with_layout(device, d.name, &[d.shader], d.bindings, d.push_constant_size)?;
+        pipeline.bind_point = vk::PipelineBindPoint::COMPUTE;
+        let module = ShaderModule::new(device, d.shader)?;
+        let (entries, data) = specialization(d.specialization);
         let spec = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
-        let mut stages = vec![vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::VERTEX)
-            .module(vs.raw)
+        let stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::COMPUTE)
+            .module(module.raw)
             .name(c"main")
-            .specialization_info(&spec)];
-        if let Some(fs) = &fs {
-            stages.push(
-                vk::PipelineShaderStageCreateInfo::default()
-                    .stage(vk::ShaderStageFlags::FRAGMENT)
-                    .module(fs.raw)
-                    .name(c"main")
-                    .specialization_info(&spec),
-            );
+            .specialization_info(&spec);
+        let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(pipeline.layout);
+        // SAFETY: every pointer in `info` refers to locals alive for the call.
+        let created = unsafe { device.raw.create_compute_pipelines(vk::PipelineCache::null(), &[info], None) };
+        pipeline.raw = created.map_err(|(_, result)| Error::Vulkan { what: "vkCreateComputePipelines", result })?[0];
+        device.set_name(pipeline.raw, d.name);
+        Ok(pipeline)
+    }
+
+    /// Binds the pipeline and its set 0.
+    pub fn bind(&self, dev: &ash::Device, cmd: vk::CommandBuffer, set0: vk::DescriptorSet) {
+        // SAFETY: `cmd` is recording (inside a rendering scope for graphics pipelines).
+        unsafe {
+            dev.cmd_bind_pipeline(cmd, self.bind_point, self.raw);
+            dev.cmd_bind_descriptor_sets(cmd, self.bind_point, self.layout, 0, &[set0], &[]);
         }
+    }
+
+    pub fn graphics(device: &Arc<Device>, d: &GraphicsDesc<'_>) -> Result<Pipeline> {
+        if d.tessellation.is_some() && !device.info.tessellation {
+            return Err(Error::invalid(format!("pipeline {}", d.name), "the device has no tessellation shaders"));
+        }
+        let samples = conv::sample_count_flag(d.samples)
+            .ok_or_else(|| Error::invalid(format!("pipeline {}", d.name), format!("{} samples", d.samples)))?;
+        let mut pipeline = Self::with_layout(device, d.name, &d.stage_names(), d.bindings, d.push_constant_size)?;
+        let layout = pipeline.layout;
+
+        let modules =
+            d.stage_names().iter().map(|n| Ok((shader::stage_of(n)?, ShaderModule::new(device, n)?))).collect::<Result<Vec<_>>>()?;
+        let (entries, data) = specialization(d.specialization);
+        let spec = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
+        let stages: Vec<_> = modules
+            .iter()
+            .map(|(stage, m)| {
+                vk::PipelineShaderStageCreateInfo::default().stage(*stage).module(m.raw).name(c"main").specialization_info(&spec)
+            })
+            .collect();
         let layouts = std::iter::once((d.vertex_layout.stride, &d.vertex_layout.attributes))
             .chain(d.vertex_layout.extra_buffers.iter().map(|(s, a)| (*s, a)));
         let (mut vb, mut attrs) = (Vec::new(), Vec::new());
@@ -161,7 +222,10 @@ impl Pipeline {
         if !attrs.is_empty() {
             vertex_input = vertex_input.vertex_binding_descriptions(&vb).vertex_attribute_descriptions(&attrs);
         }
-        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let topology = if d.tessellation.is_some() { vk::PrimitiveTopology::PATCH_LIST } else { vk::PrimitiveTopology::TRIANGLE_LIST };
+        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(topology);
+        let tess_state =
+            vk::PipelineTessellationStateCreateInfo::default().patch_control_points(d.tessellation.map_or(1, |t| t.control_points));
         let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
         let mut raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
@@ -187,18 +251,23 @@ impl Pipeline {
                 .depth_write_enable(false)
                 .depth_compare_op(if reverse { vk::CompareOp::GREATER_OR_EQUAL } else { vk::CompareOp::LESS_OR_EQUAL }),
         };
-        let blend_attachment = [if d.alpha_blend {
-            vk::PipelineColorBlendAttachmentState::default()
-                .blend_enable(true)
-                .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+        let on = vk::PipelineColorBlendAttachmentState::default()
+            .blend_enable(true)
+            .color_blend_op(vk::BlendOp::ADD)
+            .alpha_blend_op(vk::BlendOp::ADD)
+            .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+            .color_write_mask(vk::ColorComponentFlags::RGBA);
+        let blend_attachment = [match d.blend {
+            Blend::Off => vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA),
+            Blend::Alpha => on
                 .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-                .color_blend_op(vk::BlendOp::ADD)
                 .src_alpha_blend_factor(vk::BlendFactor::ONE)
-                .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-                .alpha_blend_op(vk::BlendOp::ADD)
-                .color_write_mask(vk::ColorComponentFlags::RGBA)
-        } else {
-            vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA)
+                .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA),
+            // Alpha is left as it was: glow adds light, not coverage.
+            Blend::Additive => on
+                .dst_color_blend_factor(vk::BlendFactor::ONE)
+                .src_alpha_blend_factor(vk::BlendFactor::ZERO)
+                .dst_alpha_blend_factor(vk::BlendFactor::ONE),
         }];
         let blend_attachments: &[_] = if d.color_format.is_some() { &blend_attachment } else { &[] };
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(blend_attachments);
@@ -208,7 +277,7 @@ impl Pipeline {
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(&color_formats)
             .depth_attachment_format(d.depth_format.unwrap_or(vk::Format::UNDEFINED));
-        let info = vk::GraphicsPipelineCreateInfo::default()
+        let mut info = vk::GraphicsPipelineCreateInfo::default()
             .stages(&stages)
             .vertex_input_state(&vertex_input)
             .input_assembly_state(&input_assembly)
@@ -220,6 +289,9 @@ impl Pipeline {
             .dynamic_state(&dynamic)
             .layout(layout)
             .push_next(&mut rendering);
+        if d.tessellation.is_some() {
+            info = info.tessellation_state(&tess_state);
+        }
         // SAFETY: every pointer in `info` refers to locals alive for the call.
         let created = unsafe { device.raw.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
         pipeline.raw = created.map_err(|(_, result)| Error::Vulkan { what: "vkCreateGraphicsPipelines", result })?[0];

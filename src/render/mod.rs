@@ -2,6 +2,7 @@
 
 pub mod frame;
 pub mod gpu_types;
+pub mod particles;
 pub mod passes;
 pub mod plan;
 mod scene_renderer;

@@ -7,6 +7,7 @@ use ash::vk;
 
 use super::frame::{self, Prepared};
 use super::gpu_types::{with_tangents, FrameData, InstanceData, LightData, MeshVertex};
+use super::particles::{DrawTarget, ParticleSystems};
 use super::passes::{self, Geometry, MeshRange, ShadowPass};
 use super::plan::{self, FramePlan, PipelineKey, Post};
 use super::stats::RenderStats;
@@ -16,8 +17,8 @@ use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::sampler::{Border, Filter, Wrap};
 use crate::gpu::shader::Binding;
 use crate::gpu::{
-    upload, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline, Sampler,
-    SamplerDesc,
+    upload, Blend, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline,
+    Sampler, SamplerDesc,
 };
 use crate::output::{self, Pixels};
 use crate::scene::{BorderColor, FilterMode, MipMode, Scene, TextureDesc, WrapMode, MAP_SLOTS};
@@ -94,6 +95,8 @@ pub struct SceneRenderer {
     billboards: Vec<BillboardGroup>,
     /// Alpha-tested and blended billboard pipelines, each only if some group needs it.
     billboard_pipelines: [Option<Pipeline>; 2],
+    /// Only in scenes with emitters.
+    particles: Option<ParticleSystems>,
     /// Referenced by the material sets above; `None` for textures no drawn material uses.
     _textures: Vec<Option<Image>>,
     tangents: Option<Buffer>,
@@ -147,11 +150,11 @@ impl SceneRenderer {
                 verts.push(MeshVertex { position: *p, normal: m.normals[i], uv: m.uvs.get(i).copied().unwrap_or_default() });
             }
         }
-        if verts.is_empty() && scene.billboards.is_empty() {
+        if verts.is_empty() && scene.billboards.is_empty() && scene.particles.is_empty() {
             return Err(Error::Scene {
                 file: scene.source.clone(),
                 key: "objects".into(),
-                problem: "the scene has no objects or billboards to draw".into(),
+                problem: "the scene has no objects, billboards or particles to draw".into(),
             });
         }
         let (vertices, indices) = if verts.is_empty() {
@@ -278,11 +281,12 @@ impl SceneRenderer {
                     samples: plan.target.samples,
                     cull: if key.double_sided { CullMode::None } else { CullMode::Back },
                     depth: depth(!key.blend),
-                    alpha_blend: key.blend,
+                    blend: if key.blend { Blend::Alpha } else { Blend::Off },
                     bindings: &bindings,
                     push_constant_size: 0,
                     specialization: &[(0, key.model.id())],
                     depth_bias: None,
+                    tessellation: None,
                 },
             )?;
             stats.pipelines.push(format!("{name} ({vs} + {fs})"));
@@ -303,13 +307,14 @@ impl SceneRenderer {
                         // Both faces: open and double-sided meshes cast shadows too.
                         cull: CullMode::None,
                         depth: DepthTest::ReverseZ { write: true },
-                        alpha_blend: false,
+                        blend: Blend::Off,
                         bindings: &[plan::INSTANCES],
                         push_constant_size: 64,
                         specialization: &[],
                         // Reverse-Z: a negative bias pushes stored depth away from the light,
                         // more on slopes, so lit surfaces do not shadow themselves.
                         depth_bias: Some((-2.0, -2.5)),
+                        tessellation: None,
                     },
                 )?;
                 stats.pipelines.push("shadow depth (shadow.vert)".into());
@@ -333,11 +338,12 @@ impl SceneRenderer {
                             samples: plan.target.samples,
                             cull: CullMode::None,
                             depth: DepthTest::Far { reverse: reverse_z },
-                            alpha_blend: false,
+                            blend: Blend::Off,
                             bindings: &[plan::FRAME, plan::ENVIRONMENT],
                             push_constant_size: 0,
                             specialization: &[(0, reverse_z as u32)],
                             depth_bias: None,
+                            tessellation: None,
                         },
                     )?;
                     stats.pipelines.push("skybox (skybox.vert + skybox.frag)".into());
@@ -368,11 +374,12 @@ impl SceneRenderer {
                     samples: plan.target.samples,
                     cull: CullMode::None,
                     depth: depth(!blend),
-                    alpha_blend: blend,
+                    blend: if blend { Blend::Alpha } else { Blend::Off },
                     bindings: &[plan::FRAME, plan::BILLBOARDS, plan::SPRITE],
                     push_constant_size: 32,
                     specialization: &[(0, !blend as u32)],
                     depth_bias: None,
+                    tessellation: None,
                 },
             )?;
             stats.pipelines.push(format!("{name} (billboard.vert + billboard.frag)"));
@@ -409,6 +416,9 @@ impl SceneRenderer {
                 count: b.positions.len() as u32,
             });
         }
+        let draw_target =
+            DrawTarget { color: plan.target.format.vk(), depth: plan.depth_format(), samples: plan.target.samples, reverse_z };
+        let particles = ParticleSystems::new(ctx, scene, &mut commands, &frame_buffer, &draw_target, &mut stats)?;
         stats.pipeline_creation = t_pipelines.elapsed();
 
         let pipeline_of: Vec<usize> = scene
@@ -450,6 +460,7 @@ impl SceneRenderer {
             material_maps.push(Some(MaterialMaps { sets, _samplers: samplers.into_iter().map(|(_, s, _)| s).collect() }));
         }
 
+        // The particle systems pushed their compute passes, which run first.
         for (i, _) in plan.shadow_lights.iter().enumerate() {
             stats.passes.push(format!("shadow map {i}"));
         }
@@ -465,6 +476,12 @@ impl SceneRenderer {
         }
         if billboards.iter().any(|b| b.blend) {
             stats.passes.push("billboards (blended, sorted back to front)".into());
+        }
+        if scene.particles.iter().any(|e| e.blend == crate::scene::ParticleBlend::Alpha) {
+            stats.passes.push("particles (alpha, sorted back to front)".into());
+        }
+        if scene.particles.iter().any(|e| e.blend == crate::scene::ParticleBlend::Additive) {
+            stats.passes.push("particles (additive)".into());
         }
         if plan.target.samples > 1 {
             stats.passes.push(format!("MSAA {}x resolve", plan.target.samples));
@@ -485,6 +502,7 @@ impl SceneRenderer {
             environment,
             billboards,
             billboard_pipelines,
+            particles,
             _textures: textures,
             tangents,
             target,
@@ -560,8 +578,14 @@ impl SceneRenderer {
     fn check_same_scene(&self, scene: &Scene) -> Result<()> {
         let sizes_changed = scene.billboards.len() != self.billboards.len()
             || scene.billboards.iter().zip(&self.billboards).any(|(b, g)| b.positions.len() != g.count as usize);
+        let particles_changed = match &self.particles {
+            Some(p) => !p.matches(scene),
+            None => !scene.particles.is_empty(),
+        };
         let problem = if scene.meshes.len() != self.ranges.len() || scene.objects.len() != self.pipeline_of.len() || sizes_changed {
             Some("its meshes or objects differ from the scene this renderer was made for")
+        } else if particles_changed {
+            Some("its particle emitters differ from the scene this renderer was made for")
         } else if scene.instance_count() * if self.plan.shadows() { 2 } else { 1 } > self.instance_capacity {
             Some("it has more instances than when the renderer was made")
         } else if scene.camera.reverse_z() != self.reverse_z {
@@ -608,7 +632,10 @@ impl SceneRenderer {
             .iter()
             .filter_map(|g| self.billboard_pipelines[g.blend as usize].as_ref().map(|p| (p, &g.sets, &g.push, g.count, g.blend)))
             .collect();
-        self.commands.run(|dev, cmd| {
+        let eye = scene.camera.eye;
+        let particles = &mut self.particles;
+        let steps = self.commands.run(|dev, cmd| {
+            let steps = particles.as_mut().map_or(0, |p| p.record_compute(dev, cmd, eye));
             if let Some(s) = shadows {
                 let pass = ShadowPass { map: &s.map, pipeline: &s.pipeline, sets: &s.sets, was_read: s.was_read };
                 passes::record_shadows(dev, cmd, &geo, &pass, &p.shadow_matrices, &p.shadow_casters);
@@ -621,9 +648,13 @@ impl SceneRenderer {
             }
             passes::record_draws(dev, cmd, &geo, &pipelines, &material_sets, &p.transparent);
             passes::record_billboards(dev, cmd, groups.iter().filter(|g| g.4).map(|g| (g.0, g.1, g.2, g.3)));
+            if let Some(p) = particles.as_ref() {
+                p.record_draws(dev, cmd, eye);
+            }
             target.end(dev, cmd);
-            Ok(())
+            Ok(steps)
         })?;
+        self.stats.simulation_steps = steps;
         if let Some(s) = &mut self.shadows {
             s.was_read = true;
         }
@@ -643,6 +674,36 @@ impl SceneRenderer {
         };
         self.stats.readback = t.elapsed();
         Ok(pixels)
+    }
+
+    /// Moves every particle system `frames` fixed steps on; the next render shows the result.
+    pub fn advance(&mut self, frames: u64) {
+        if let Some(p) = &mut self.particles {
+            p.wanted += frames;
+        }
+    }
+
+    /// The simulation step the next frame shows (0 without particles).
+    pub fn frame_number(&self) -> u64 {
+        self.particles.as_ref().map_or(0, |p| p.wanted)
+    }
+
+    /// Emitter `index`'s particles at the step the next frame shows (running the steps
+    /// still due), read back from the GPU: for tests and tools.
+    pub fn read_particles(&mut self, index: usize) -> Result<Vec<crate::scene::particles::Particle>> {
+        let Some(systems) = &mut self.particles else { return Err(Error::invalid("particles", "the scene has no particle emitters")) };
+        let size = systems.state_size(index).ok_or_else(|| Error::invalid(format!("particles[{index}]"), "no such emitter"))?;
+        let desc = BufferDesc { size, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
+        let readback = Buffer::new(self.ctx.device(), desc, "particle readback")?;
+        // The keys need an eye; the order they give is not read here.
+        let eye = glam::DVec3::ZERO;
+        self.commands.run(|dev, cmd| {
+            systems.record_compute(dev, cmd, eye);
+            systems.record_copy(dev, cmd, index, &readback);
+            Ok(())
+        })?;
+        let bytes = readback.mapped().ok_or_else(|| Error::invalid("particle readback", "the buffer is not host-visible"))?;
+        Ok(bytemuck::pod_collect_to_vec(bytes))
     }
 
     fn write_frame(&mut self, p: &Prepared) -> Result<()> {

@@ -14,6 +14,8 @@ pub struct RenderStats {
     pub instances_drawn: usize,
     pub instances_culled: usize,
     pub triangles_drawn: u64,
+    /// Particle simulation steps the last frame ran.
+    pub simulation_steps: u64,
     /// Reading files and building meshes.
     pub load: Duration,
     /// Creating buffers and images and filling them.
@@ -41,8 +43,8 @@ impl fmt::Display for RenderStats {
         }
         writeln!(
             f,
-            "instances drawn {}, culled {}; triangles drawn {}",
-            self.instances_drawn, self.instances_culled, self.triangles_drawn
+            "instances drawn {}, culled {}; triangles drawn {}; particle steps {}",
+            self.instances_drawn, self.instances_culled, self.triangles_drawn, self.simulation_steps
         )?;
         write!(
             f,

@@ -27,6 +27,11 @@ pub struct SceneDesc {
     /// Groups of textured quads that turn to face the camera.
     #[serde(default)]
     pub billboards: Vec<BillboardsDesc>,
+    /// Particle emitters, simulated on the GPU in the steps `simulation` gives.
+    #[serde(default)]
+    pub particles: Vec<super::particles::ParticlesDesc>,
+    #[serde(default)]
+    pub simulation: super::particles::SimulationDesc,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]

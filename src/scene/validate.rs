@@ -153,6 +153,8 @@ pub struct Scene {
     pub environment: Option<CubeMap>,
     pub skybox: bool,
     pub billboards: Vec<Billboards>,
+    pub particles: Vec<super::particles::Emitter>,
+    pub simulation: super::particles::SimulationDesc,
     /// Time spent reading files and building meshes.
     pub load_time: Duration,
 }
@@ -281,6 +283,13 @@ impl Scene {
             objects.push(Object { name, mesh, material, transforms });
         }
         let billboards = desc.billboards.iter().enumerate().map(|(i, b)| check_billboards(&c, i, b, base)).collect::<Result<Vec<_>>>()?;
+        super::particles::check_simulation(&desc.simulation).map_err(|(k, p)| c.err(format!("simulation.{k}"), p))?;
+        let particles = desc
+            .particles
+            .iter()
+            .enumerate()
+            .map(|(i, p)| super::particles::check(p, &desc.simulation, base).map_err(|(k, e)| c.err(format!("particles[{i}].{k}"), e)))
+            .collect::<Result<Vec<_>>>()?;
         let bounds = meshes.iter().map(Mesh::bounds).collect();
         let env_used = objects.iter().any(|o| materials[o.material].desc.environment != EnvironmentMode::None);
         let env_desc = desc.environment.clone().unwrap_or_default();
@@ -331,6 +340,8 @@ impl Scene {
             environment,
             skybox,
             billboards,
+            particles,
+            simulation: desc.simulation,
             load_time: start.elapsed(),
         })
     }

@@ -1,0 +1,390 @@
+//! Particle systems on the GPU: state buffers simulated in fixed steps by a compute shader,
+//! blended emitters sorted back to front by a bitonic sort, all drawn as textured quads.
+//! Built only for scenes with emitters; the sort only when one of them blends with alpha.
+
+use ash::vk;
+use glam::DVec3;
+
+use super::plan;
+use super::stats::RenderStats;
+use crate::error::{Error, Result};
+use crate::gpu::barrier;
+use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::sampler::Wrap;
+use crate::gpu::shader::Binding;
+use crate::gpu::{
+    upload, Blend, Buffer, BufferDesc, BufferMemory, Commands, ComputeDesc, Context, CullMode, DepthTest, GraphicsDesc, Image, Pipeline,
+    Sampler, SamplerDesc,
+};
+use crate::scene::particles::{self, Emitter, Particle, ParticleBlend};
+use crate::scene::Scene;
+
+pub const PARTICLES: Binding = Binding::storage(0, 9);
+pub const PARTICLE_ORDER: Binding = Binding::storage(0, 10);
+const STATE: Binding = Binding::storage(0, 0);
+const ORDER: Binding = Binding::storage(0, 1);
+const GROUP: u32 = 256;
+
+/// `particles.comp`'s push constants.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct StepPush {
+    velocity_cos: [f32; 4],
+    gravity_drag: [f32; 4],
+    timing: [f32; 4],
+    shape: [f32; 4],
+    spawn: [u32; 4],
+    slot: [u32; 4],
+}
+
+struct EmitterGpu {
+    state: Buffer,
+    /// (key, index) pairs, a power of two of them; only for alpha-blended emitters.
+    order: Option<Buffer>,
+    simulate_sets: DescriptorSets,
+    sort_sets: Option<(DescriptorSets, DescriptorSets)>,
+    draw_sets: DescriptorSets,
+    _sprite: Image,
+    _sampler: Sampler,
+    emitter: Emitter,
+}
+
+impl EmitterGpu {
+    fn padded(&self) -> u32 {
+        self.emitter.capacity.next_power_of_two()
+    }
+}
+
+/// Field order is drop order: descriptor sets and buffers before the pipelines' layouts.
+pub struct ParticleSystems {
+    emitters: Vec<EmitterGpu>,
+    simulate: Pipeline,
+    sort: Option<(Pipeline, Pipeline)>,
+    /// Additive, then alpha-blended (sorted) draw pipelines, each only if an emitter uses it.
+    draw: [Option<Pipeline>; 2],
+    step: f64,
+    /// Steps recorded so far, and the step the next frame shows.
+    simulated: u64,
+    pub wanted: u64,
+    fresh: bool,
+}
+
+fn blend_index(b: ParticleBlend) -> usize {
+    (b == ParticleBlend::Alpha) as usize
+}
+
+fn sets(ctx: &Context, pipeline: &Pipeline, name: &str) -> Result<DescriptorSets> {
+    let layout = pipeline.set_layouts.first().ok_or_else(|| Error::LayoutMismatch(format!("pipeline {name} has no set 0")))?;
+    DescriptorSets::new(ctx.device(), layout, 1, name)
+}
+
+/// The target the particles are drawn into.
+pub struct DrawTarget {
+    pub color: vk::Format,
+    pub depth: vk::Format,
+    pub samples: u32,
+    pub reverse_z: bool,
+}
+
+impl ParticleSystems {
+    pub fn new(
+        ctx: &Context,
+        scene: &Scene,
+        commands: &mut Commands,
+        frame: &Buffer,
+        target: &DrawTarget,
+        stats: &mut RenderStats,
+    ) -> Result<Option<ParticleSystems>> {
+        if scene.particles.is_empty() {
+            return Ok(None);
+        }
+        let dev = ctx.device();
+        let simulate = Pipeline::compute(
+            dev,
+            &ComputeDesc {
+                name: "particles simulate",
+                shader: "particles.comp",
+                bindings: &[STATE],
+                push_constant_size: std::mem::size_of::<StepPush>() as u32,
+                specialization: &[],
+            },
+        )?;
+        stats.pipelines.push("particles simulate (particles.comp)".into());
+        let sorted = scene.particles.iter().any(|e| e.blend == ParticleBlend::Alpha);
+        let sort = if sorted {
+            let keys = Pipeline::compute(
+                dev,
+                &ComputeDesc {
+                    name: "particle keys",
+                    shader: "particle_keys.comp",
+                    bindings: &[STATE, ORDER],
+                    push_constant_size: 24,
+                    ..Default::default()
+                },
+            )?;
+            let bitonic = Pipeline::compute(
+                dev,
+                &ComputeDesc {
+                    name: "bitonic sort",
+                    shader: "bitonic.comp",
+                    bindings: &[ORDER],
+                    push_constant_size: 12,
+                    ..Default::default()
+                },
+            )?;
+            stats.pipelines.push("particle sort (particle_keys.comp, bitonic.comp)".into());
+            Some((keys, bitonic))
+        } else {
+            None
+        };
+        let mut draw: [Option<Pipeline>; 2] = [None, None];
+        for blend in [ParticleBlend::Additive, ParticleBlend::Alpha] {
+            if !scene.particles.iter().any(|e| e.blend == blend) {
+                continue;
+            }
+            let alpha = blend == ParticleBlend::Alpha;
+            let (name, vertex) = if alpha { ("particles+alpha", "particle.sorted.vert") } else { ("particles+additive", "particle.vert") };
+            let mut bindings = vec![plan::FRAME, plan::SPRITE, PARTICLES];
+            if alpha {
+                bindings.push(PARTICLE_ORDER);
+            }
+            let pipeline = Pipeline::graphics(
+                dev,
+                &GraphicsDesc {
+                    name,
+                    vertex,
+                    fragment: Some("particle.frag"),
+                    color_format: Some(target.color),
+                    depth_format: Some(target.depth),
+                    samples: target.samples,
+                    cull: CullMode::None,
+                    // Tested against the scene, never written: particles do not hide each other.
+                    depth: if target.reverse_z { DepthTest::ReverseZ { write: false } } else { DepthTest::Conventional { write: false } },
+                    blend: if alpha { Blend::Alpha } else { Blend::Additive },
+                    bindings: &bindings,
+                    push_constant_size: 64,
+                    ..Default::default()
+                },
+            )?;
+            stats.pipelines.push(format!("{name} ({vertex} + particle.frag)"));
+            draw[blend_index(blend)] = Some(pipeline);
+        }
+
+        let mut emitters = Vec::new();
+        for (i, e) in scene.particles.iter().enumerate() {
+            let name = format!("particles[{i}]");
+            let size = e.capacity as u64 * std::mem::size_of::<Particle>() as u64;
+            let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::TRANSFER_SRC;
+            let state = Buffer::new(dev, BufferDesc { size, usage, memory: BufferMemory::Device }, &format!("{name} state"))?;
+            stats.resources.push((format!("{name} state, {} particles", e.capacity), size));
+            let order = if e.blend == ParticleBlend::Alpha {
+                let n = e.capacity.next_power_of_two() as u64;
+                let b = Buffer::new(
+                    dev,
+                    BufferDesc { size: n * 8, usage: vk::BufferUsageFlags::STORAGE_BUFFER, memory: BufferMemory::Device },
+                    &format!("{name} sort order"),
+                )?;
+                stats.resources.push((format!("{name} sort order, {n} entries"), n * 8));
+                Some(b)
+            } else {
+                None
+            };
+            let t = &e.texture;
+            let (sprite, path) = upload::mipmapped_texture(dev, commands, t.width, t.height, t.format, &t.pixels, true, &name)?;
+            stats.resources.push((
+                format!("{name} sprite {}x{}, {} levels ({path:?})", t.width, t.height, sprite.desc.mip_levels),
+                t.pixels.len() as u64,
+            ));
+            let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, &name)?;
+
+            let simulate_sets = sets(ctx, &simulate, &name)?;
+            simulate_sets.write(0, &[(0, Resource::Storage(&state))])?;
+            let sort_sets = match (&sort, &order) {
+                (Some((keys, bitonic)), Some(order)) => {
+                    let k = sets(ctx, keys, &format!("{name} keys"))?;
+                    k.write(0, &[(0, Resource::Storage(&state)), (1, Resource::Storage(order))])?;
+                    let b = sets(ctx, bitonic, &format!("{name} sort"))?;
+                    b.write(0, &[(1, Resource::Storage(order))])?;
+                    Some((k, b))
+                }
+                _ => None,
+            };
+            let pipeline = draw[blend_index(e.blend)].as_ref().ok_or_else(|| Error::invalid(&name, "no draw pipeline"))?;
+            let draw_sets = sets(ctx, pipeline, &name)?;
+            let mut writes = vec![(0, Resource::Uniform(frame)), (8, Resource::Texture(&sprite, &sampler)), (9, Resource::Storage(&state))];
+            if let Some(o) = &order {
+                writes.push((10, Resource::Storage(o)));
+            }
+            draw_sets.write(0, &writes)?;
+            emitters.push(EmitterGpu {
+                state,
+                order,
+                simulate_sets,
+                sort_sets,
+                draw_sets,
+                _sprite: sprite,
+                _sampler: sampler,
+                emitter: e.clone(),
+            });
+        }
+        stats.passes.push("particles simulate (compute)".into());
+        if sorted {
+            stats.passes.push("particles sort (compute, bitonic)".into());
+        }
+        Ok(Some(ParticleSystems {
+            emitters,
+            simulate,
+            sort,
+            draw,
+            step: scene.simulation.step,
+            simulated: 0,
+            wanted: scene.simulation.frames,
+            fresh: true,
+        }))
+    }
+
+    /// The step the state is at once recorded work has run.
+    pub fn simulated(&self) -> u64 {
+        self.simulated
+    }
+
+    /// Whether `scene` has the emitters these systems were built for.
+    pub fn matches(&self, scene: &Scene) -> bool {
+        scene.particles.len() == self.emitters.len()
+            && scene.particles.iter().zip(&self.emitters).all(|(a, b)| a.capacity == b.emitter.capacity && a.blend == b.emitter.blend)
+    }
+
+    /// Records the steps from where the state is to `wanted` (clearing it first on the first
+    /// frame), then the sort keys for `eye`; returns the steps recorded.
+    pub fn record_compute(&mut self, dev: &ash::Device, cmd: vk::CommandBuffer, eye: DVec3) -> u64 {
+        use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
+        let shader_rw = (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE);
+        if self.fresh {
+            for e in &self.emitters {
+                // SAFETY: the buffer was made with TRANSFER_DST; `cmd` is recording.
+                unsafe { dev.cmd_fill_buffer(cmd, e.state.raw, 0, vk::WHOLE_SIZE, 0) };
+            }
+            barrier::record_memory(dev, cmd, &[barrier::memory((S::ALL_TRANSFER, A::TRANSFER_WRITE), shader_rw)]);
+            self.fresh = false;
+        } else {
+            // Last frame's vertex shaders read the state this frame's steps write.
+            barrier::record_memory(dev, cmd, &[barrier::memory((S::VERTEX_SHADER, A::SHADER_STORAGE_READ), shader_rw)]);
+        }
+        let steps = self.wanted.saturating_sub(self.simulated);
+        for f in self.simulated..self.wanted {
+            for e in &self.emitters {
+                let x = &e.emitter;
+                let sp = particles::spawns(x.rate, self.step, f);
+                let push = StepPush {
+                    velocity_cos: x.velocity.extend(x.cos_spread).to_array(),
+                    gravity_drag: x.gravity.extend(x.drag).to_array(),
+                    timing: [x.rate as f32, x.lifetime, self.step as f32, x.speed_jitter],
+                    shape: [x.radius, sp.phase, 0.0, 0.0],
+                    spawn: [sp.first as u32, sp.count, x.seed, x.capacity],
+                    slot: [(sp.first % x.capacity as u64) as u32, 0, 0, 0],
+                };
+                self.simulate.bind(dev, cmd, e.simulate_sets.raw(0));
+                // SAFETY: the layout has a compute push range of this size.
+                unsafe {
+                    dev.cmd_push_constants(cmd, self.simulate.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));
+                    dev.cmd_dispatch(cmd, x.capacity.div_ceil(GROUP), 1, 1);
+                }
+            }
+            barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, shader_rw)]);
+        }
+        self.simulated = self.wanted;
+        if let Some((keys, bitonic)) = &self.sort {
+            for e in &self.emitters {
+                let (Some((key_sets, sort_sets)), Some(_)) = (&e.sort_sets, &e.order) else { continue };
+                let n = e.padded();
+                let origin = (e.emitter.origin - eye).as_vec3();
+                let mut push = [0u32; 6];
+                push[..3].copy_from_slice(&origin.to_array().map(f32::to_bits));
+                push[4] = e.emitter.capacity;
+                push[5] = n;
+                keys.bind(dev, cmd, key_sets.raw(0));
+                // SAFETY: the keys layout has a 24-byte compute push range.
+                unsafe {
+                    dev.cmd_push_constants(cmd, keys.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::cast_slice(&push));
+                    dev.cmd_dispatch(cmd, n.div_ceil(GROUP), 1, 1);
+                }
+                barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, shader_rw)]);
+                bitonic.bind(dev, cmd, sort_sets.raw(0));
+                let mut k = 2;
+                while k <= n {
+                    let mut j = k / 2;
+                    while j > 0 {
+                        // SAFETY: the sort layout has a 12-byte compute push range.
+                        unsafe {
+                            dev.cmd_push_constants(cmd, bitonic.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::cast_slice(&[k, j, n]));
+                            dev.cmd_dispatch(cmd, n.div_ceil(GROUP), 1, 1);
+                        }
+                        barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, shader_rw)]);
+                        j /= 2;
+                    }
+                    k *= 2;
+                }
+            }
+        }
+        barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, (S::VERTEX_SHADER, A::SHADER_STORAGE_READ))]);
+        steps
+    }
+
+    /// Draws every emitter inside the forward pass: blended ones far to near by their
+    /// origins, then additive ones (whose order does not matter).
+    pub fn record_draws(&self, dev: &ash::Device, cmd: vk::CommandBuffer, eye: DVec3) {
+        let mut order: Vec<&EmitterGpu> = self.emitters.iter().collect();
+        let dist = |e: &EmitterGpu| (e.emitter.origin - eye).length_squared();
+        order.sort_by(|a, b| {
+            (b.emitter.blend == ParticleBlend::Alpha).cmp(&(a.emitter.blend == ParticleBlend::Alpha)).then(dist(b).total_cmp(&dist(a)))
+        });
+        for e in order {
+            let Some(pipeline) = &self.draw[blend_index(e.emitter.blend)] else { continue };
+            let x = &e.emitter;
+            let o = (x.origin - eye).as_vec3();
+            let push: [f32; 16] = [
+                o.x,
+                o.y,
+                o.z,
+                x.lifetime,
+                x.color_start[0],
+                x.color_start[1],
+                x.color_start[2],
+                x.color_start[3],
+                x.color_end[0],
+                x.color_end[1],
+                x.color_end[2],
+                x.color_end[3],
+                x.size_start,
+                x.size_end,
+                0.0,
+                0.0,
+            ];
+            pipeline.bind(dev, cmd, e.draw_sets.raw(0));
+            // SAFETY: inside the forward pass; the layout has a 64-byte vertex push range.
+            unsafe {
+                dev.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::cast_slice(&push));
+                dev.cmd_draw(cmd, 6, x.capacity, 0, 0);
+            }
+        }
+    }
+
+    /// Records a copy of emitter `index`'s state into `into` (a readback buffer).
+    pub fn record_copy(&self, dev: &ash::Device, cmd: vk::CommandBuffer, index: usize, into: &Buffer) {
+        use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
+        let e = &self.emitters[index];
+        barrier::record_memory(
+            dev,
+            cmd,
+            &[barrier::memory((S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::ALL_TRANSFER, A::TRANSFER_READ))],
+        );
+        let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: e.state.desc.size };
+        // SAFETY: both buffers hold at least `size` bytes and have the transfer usages.
+        unsafe { dev.cmd_copy_buffer(cmd, e.state.raw, into.raw, &[region]) };
+        barrier::record(dev, cmd, &[], &[barrier::transfer_to_host(into.raw)]);
+    }
+
+    pub fn state_size(&self, index: usize) -> Option<u64> {
+        self.emitters.get(index).map(|e| e.state.desc.size)
+    }
+}
