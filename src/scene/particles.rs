@@ -246,7 +246,9 @@ pub fn spawns(rate: f64, step: f64, frame: u64) -> StepSpawns {
     let per_step = rate * step;
     let start = frame as f64 * per_step;
     let first = start.ceil() as u64;
-    let end = (start + per_step).ceil() as u64;
+    // From the frame number, not start + per_step, so one step's end is the next one's start
+    // to the bit and no spawn is counted twice or lost.
+    let end = ((frame + 1) as f64 * per_step).ceil() as u64;
     StepSpawns { first, count: (end - first) as u32, phase: (first as f64 - start) as f32 }
 }
 
@@ -339,7 +341,8 @@ mod tests {
     fn spawn_counts_add_up_over_any_number_of_steps() {
         for rate in [1.0, 7.5, 60.0, 1000.0, 123_456.7] {
             let total: u64 = (0..600).map(|f| spawns(rate, 1.0 / 60.0, f).count as u64).sum();
-            assert_eq!(total, (rate * 10.0).ceil() as u64, "rate {rate}");
+            assert_eq!(total, (600.0 * (rate * (1.0 / 60.0))).ceil() as u64, "rate {rate}");
+            assert!(total.abs_diff((rate * 10.0).ceil() as u64) <= 1, "rate {rate}: {total}");
             for f in [0, 1, 599, 1_000_000] {
                 let s = spawns(rate, 1.0 / 60.0, f);
                 assert!((0.0..1.0).contains(&s.phase), "phase {}", s.phase);
