@@ -67,6 +67,8 @@ pub struct ParticleSystems {
     simulated: u64,
     pub wanted: u64,
     fresh: bool,
+    /// The eye of the last frame, for sorting again when the state is read back.
+    pub last_eye: DVec3,
 }
 
 fn blend_index(b: ParticleBlend) -> usize {
@@ -181,7 +183,11 @@ impl ParticleSystems {
                 let n = e.capacity.next_power_of_two() as u64;
                 let b = Buffer::new(
                     dev,
-                    BufferDesc { size: n * 8, usage: vk::BufferUsageFlags::STORAGE_BUFFER, memory: BufferMemory::Device },
+                    BufferDesc {
+                        size: n * 8,
+                        usage: vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC,
+                        memory: BufferMemory::Device,
+                    },
                     &format!("{name} sort order"),
                 )?;
                 stats.resources.push((format!("{name} sort order, {n} entries"), n * 8));
@@ -240,6 +246,7 @@ impl ParticleSystems {
             simulated: 0,
             wanted: scene.simulation.frames,
             fresh: true,
+            last_eye: scene.camera.eye,
         }))
     }
 
@@ -257,6 +264,7 @@ impl ParticleSystems {
     /// Records the steps from where the state is to `wanted` (clearing it first on the first
     /// frame), then the sort keys for `eye`; returns the steps recorded.
     pub fn record_compute(&mut self, dev: &ash::Device, cmd: vk::CommandBuffer, eye: DVec3) -> u64 {
+        self.last_eye = eye;
         use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
         let shader_rw = (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE);
         if self.fresh {
@@ -369,22 +377,27 @@ impl ParticleSystems {
         }
     }
 
-    /// Records a copy of emitter `index`'s state into `into` (a readback buffer).
-    pub fn record_copy(&self, dev: &ash::Device, cmd: vk::CommandBuffer, index: usize, into: &Buffer) {
+    /// Emitter `index`'s state buffer, or its sort order (`order`; alpha emitters only).
+    pub fn buffer(&self, index: usize, order: bool) -> Option<&Buffer> {
+        let e = self.emitters.get(index)?;
+        if order {
+            e.order.as_ref()
+        } else {
+            Some(&e.state)
+        }
+    }
+
+    /// Records a copy of `from` (one of `buffer`'s) into `into`, a readback buffer.
+    pub fn record_copy(dev: &ash::Device, cmd: vk::CommandBuffer, from: &Buffer, into: &Buffer) {
         use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
-        let e = &self.emitters[index];
         barrier::record_memory(
             dev,
             cmd,
             &[barrier::memory((S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::ALL_TRANSFER, A::TRANSFER_READ))],
         );
-        let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: e.state.desc.size };
+        let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: from.desc.size };
         // SAFETY: both buffers hold at least `size` bytes and have the transfer usages.
-        unsafe { dev.cmd_copy_buffer(cmd, e.state.raw, into.raw, &[region]) };
+        unsafe { dev.cmd_copy_buffer(cmd, from.raw, into.raw, &[region]) };
         barrier::record(dev, cmd, &[], &[barrier::transfer_to_host(into.raw)]);
-    }
-
-    pub fn state_size(&self, index: usize) -> Option<u64> {
-        self.emitters.get(index).map(|e| e.state.desc.size)
     }
 }

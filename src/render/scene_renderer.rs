@@ -691,19 +691,35 @@ impl SceneRenderer {
     /// Emitter `index`'s particles at the step the next frame shows (running the steps
     /// still due), read back from the GPU: for tests and tools.
     pub fn read_particles(&mut self, index: usize) -> Result<Vec<crate::scene::particles::Particle>> {
+        Ok(bytemuck::pod_collect_to_vec(&self.read_particle_buffer(index, false)?))
+    }
+
+    /// The draw order of alpha emitter `index` as the last frame's eye sorted it: particle
+    /// indices, far to near, dead ones last, then padding past the capacity.
+    pub fn read_particle_order(&mut self, index: usize) -> Result<Vec<u32>> {
+        let pairs: Vec<[u32; 2]> = bytemuck::pod_collect_to_vec(&self.read_particle_buffer(index, true)?);
+        Ok(pairs.iter().map(|p| p[1]).collect())
+    }
+
+    fn read_particle_buffer(&mut self, index: usize, order: bool) -> Result<Vec<u8>> {
         let Some(systems) = &mut self.particles else { return Err(Error::invalid("particles", "the scene has no particle emitters")) };
-        let size = systems.state_size(index).ok_or_else(|| Error::invalid(format!("particles[{index}]"), "no such emitter"))?;
+        let what = if order { "an alpha emitter's sort order" } else { "an emitter" };
+        let size = systems
+            .buffer(index, order)
+            .map(|b| b.desc.size)
+            .ok_or_else(|| Error::invalid(format!("particles[{index}]"), format!("is not {what}")))?;
         let desc = BufferDesc { size, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
         let readback = Buffer::new(self.ctx.device(), desc, "particle readback")?;
-        // The keys need an eye; the order they give is not read here.
-        let eye = glam::DVec3::ZERO;
+        let eye = systems.last_eye;
         self.commands.run(|dev, cmd| {
             systems.record_compute(dev, cmd, eye);
-            systems.record_copy(dev, cmd, index, &readback);
+            if let Some(from) = systems.buffer(index, order) {
+                ParticleSystems::record_copy(dev, cmd, from, &readback);
+            }
             Ok(())
         })?;
         let bytes = readback.mapped().ok_or_else(|| Error::invalid("particle readback", "the buffer is not host-visible"))?;
-        Ok(bytemuck::pod_collect_to_vec(bytes))
+        Ok(bytes.to_vec())
     }
 
     fn write_frame(&mut self, p: &Prepared) -> Result<()> {
