@@ -77,15 +77,15 @@ layout(location = 6) in float v_handedness;
 layout(set = 1, binding = 2) uniform sampler2D u_bump_map;
 
 // Bump mapping without tangents (Mikkelsen 2010, "Bump Mapping Unparametrized Surfaces on
-// the GPU"): the height's screen-space slope tilts the normal. The scale multiplies the
-// slope after differentiation, for the reason given at sample_scaled.
-vec3 bumped(vec3 p, vec3 n, float height, float scale) {
+// the GPU"): the height's screen-space slope tilts the normal. The slope comes from
+// height_and_slope, for the reason given there.
+vec3 bumped(vec3 p, vec3 n, vec2 slope, float scale) {
     vec3 dpdx = dFdx(p);
     vec3 dpdy = dFdy(p);
     vec3 r1 = cross(dpdy, n);
     vec3 r2 = cross(n, dpdx);
     float det = dot(dpdx, r1);
-    vec3 grad = sign(det) * scale * (dFdx(height) * r1 + dFdy(height) * r2);
+    vec3 grad = sign(det) * scale * (slope.x * r1 + slope.y * r2);
     vec3 b = abs(det) * n - grad;
     return dot(b, b) > 0.0 ? normalize(b) : n;
 }
@@ -114,7 +114,7 @@ void main() {
     }
 #endif
 #ifdef BUMP_MAP
-    n = bumped(v_position, n, sample_scaled(u_bump_map, v_uv, m.map_scales.zw).r, m.maps.z);
+    n = bumped(v_position, n, height_and_slope(u_bump_map, v_uv, m.map_scales.zw).yz, m.maps.z);
 #endif
 #ifdef DIFFUSE_MAP
     vec4 texel = sample_scaled(u_diffuse_map, v_uv, m.maps.xy);

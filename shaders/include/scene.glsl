@@ -32,6 +32,8 @@ struct Material {
     vec4 procedural_a;
     vec4 procedural_b;
     vec4 environment; // x: mode (0 none, 1 reflect, 2 refract, 3 fresnel), y: ior
+    vec4 displacement; // x: scale, y: midlevel, z: tessellation level
+    vec4 displacement_uv; // xy: displacement map uv scale, z: 1 for linear filtering
 };
 layout(std430, set = 0, binding = 2) readonly buffer Materials { Material items[]; } b_materials;
 

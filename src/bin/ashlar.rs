@@ -11,7 +11,7 @@ use ashlar::harness::report::write_report;
 use ashlar::harness::run::{run_suite, Status};
 use ashlar::harness::suite::Suite;
 use ashlar::harness::sweep;
-use ashlar::render::{Pass, Renderer, SceneRenderer, TargetDesc};
+use ashlar::render::{DisplacementPath, Pass, RenderOptions, Renderer, SceneRenderer, TargetDesc};
 use ashlar::scene::Scene;
 use ashlar::Context;
 use clap::{Parser, Subcommand, ValueEnum};
@@ -69,6 +69,10 @@ enum Command {
         /// Print what was built (pipelines, passes, resources) and the time of each phase.
         #[arg(long)]
         stats: bool,
+        /// How displacement maps are applied: tessellation shaders where the device has them
+        /// (auto), or CPU subdivision at load (cpu).
+        #[arg(long, value_enum, default_value_t = Displacement::Auto)]
+        displacement: Displacement,
         #[arg(long, value_enum, default_value_t = Demo::Cube)]
         demo: Demo,
         #[arg(short, long, default_value = "out/cube.png")]
@@ -90,6 +94,12 @@ enum Command {
         #[arg(long, default_value_t = 25.0)]
         pitch: f32,
     },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Displacement {
+    Auto,
+    Cpu,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -157,11 +167,15 @@ fn run(cli: Cli) -> Result<()> {
             println!("{title}\n{table}wrote {}/{{table.md,sweep.csv,sweep.png,sweep.svg}}", out.display());
             check_validation(&ctx)
         }
-        Command::Render { scene: Some(path), stats, output, .. } => {
+        Command::Render { scene: Some(path), stats, output, displacement, .. } => {
             let t0 = Instant::now();
             let scene = Scene::load(&path)?;
             let ctx = Context::new(&options(cli.validation))?;
-            let mut renderer = SceneRenderer::new(&ctx, &scene)?;
+            let displacement = match displacement {
+                Displacement::Auto => DisplacementPath::Auto,
+                Displacement::Cpu => DisplacementPath::Cpu,
+            };
+            let mut renderer = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement })?;
             let pixels = renderer.render(&scene)?;
             create_parent(&output)?;
             pixels.save(&output)?;

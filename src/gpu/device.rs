@@ -29,6 +29,8 @@ pub struct DeviceInfo {
     pub max_anisotropy: f32,
     pub timestamp_period_ns: f32,
     pub tessellation: bool,
+    /// maxTessellationGenerationLevel (0 without tessellation shaders).
+    pub max_tessellation_level: u32,
     pub max_push_constants_size: u32,
 }
 
@@ -169,6 +171,7 @@ pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice
         max_anisotropy: if features.sampler_anisotropy == vk::TRUE { l.max_sampler_anisotropy } else { 1.0 },
         timestamp_period_ns: l.timestamp_period,
         tessellation: features.tessellation_shader == vk::TRUE,
+        max_tessellation_level: if features.tessellation_shader == vk::TRUE { l.max_tessellation_generation_level } else { 0 },
         max_push_constants_size: l.max_push_constants_size,
     }
 }

@@ -19,11 +19,12 @@ pub const KNOBS: &[(&str, &str)] = &[
     ("supersampling", "output.supersampling: render n times larger, box-filter down"),
     ("mip", "every texture map's mipmap mode: none, nearest, linear"),
     ("anisotropy", "every texture map's anisotropy, 1 to 16"),
+    ("tessellation", "every material's tessellation level (displacement), 1 to 64"),
 ];
 
 fn each_map(desc: &mut SceneDesc, mut f: impl FnMut(&mut crate::scene::TextureDesc)) {
     for m in desc.materials.values_mut() {
-        for t in [&mut m.diffuse_map, &mut m.normal_map, &mut m.bump_map].into_iter().flatten() {
+        for t in [&mut m.diffuse_map, &mut m.normal_map, &mut m.bump_map, &mut m.displacement_map].into_iter().flatten() {
             f(t);
         }
     }
@@ -57,6 +58,10 @@ pub fn apply(desc: &mut SceneDesc, key: &str, value: &str) -> Result<()> {
         "anisotropy" => {
             let a = value.parse::<f32>().map_err(|_| Error::invalid(format!("sweep setting anisotropy={value}"), "expected a number"))?;
             each_map(desc, |t| t.anisotropy = a);
+        }
+        "tessellation" => {
+            let level = num()?;
+            desc.materials.values_mut().for_each(|m| m.tessellation = level);
         }
         _ => {
             let known: Vec<&str> = KNOBS.iter().map(|(k, _)| *k).collect();
@@ -267,7 +272,10 @@ mod tests {
         assert!(parse_axis("msaa").is_err() && parse_axis("msaa=").is_err());
         let mut d = SceneDesc::default();
         assert!(apply(&mut d, "msaa", "x").unwrap_err().to_string().contains("whole number"));
-        assert!(apply(&mut d, "fancy", "1").unwrap_err().to_string().contains("known settings: msaa, supersampling, mip, anisotropy"));
+        assert!(apply(&mut d, "fancy", "1")
+            .unwrap_err()
+            .to_string()
+            .contains("known settings: msaa, supersampling, mip, anisotropy, tessellation"));
         apply(&mut d, "supersampling", "4").unwrap();
         assert_eq!(d.output.supersampling, 4);
     }

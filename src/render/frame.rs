@@ -13,12 +13,17 @@ use crate::scene::{Camera, LightKind, Projection, Scene};
 /// One instanced draw of a mesh with a pipeline.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Draw {
+    /// The object drawn (the renderer may swap its mesh for a displaced one).
+    pub object: usize,
     pub pipeline: usize,
     pub mesh: usize,
     /// For per-material bindings (texture maps).
     pub material: usize,
     pub first_instance: u32,
     pub instance_count: u32,
+    /// For tessellated draws, the triangles each patch may become (else 0): the draw is
+    /// split so that no single draw generates too many.
+    pub patch_triangles: u32,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -93,7 +98,7 @@ fn scene_sphere(scene: &Scene, to_rel: &DMat4) -> (DVec3, f64) {
         for t in &o.transforms {
             let m = *to_rel * *t;
             let c = m.transform_point3(b.center.as_dvec3());
-            let r = b.radius as f64 * max_scale(&m);
+            let r = (b.radius + scene.materials[o.material].displacement_reach()) as f64 * max_scale(&m);
             lo = lo.min(c - r);
             hi = hi.max(c + r);
             spheres.push((c, r));
@@ -140,7 +145,8 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         for t in &o.transforms {
             let model_rel = to_rel * *t;
             let center = (view * model_rel).transform_point3(b.center.as_dvec3());
-            if !frustum.sees(center, b.radius as f64 * max_scale(&model_rel)) {
+            let reach = scene.materials[o.material].displacement_reach();
+            if !frustum.sees(center, (b.radius + reach) as f64 * max_scale(&model_rel)) {
                 p.instances_culled += 1;
                 continue;
             }
@@ -154,11 +160,13 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         let count = p.instances.len() as u32 - first;
         if count > 0 {
             p.opaque.push(Draw {
+                object: oi,
                 pipeline: pipeline_of[oi],
                 mesh: o.mesh,
                 material: o.material,
                 first_instance: first,
                 instance_count: count,
+                patch_triangles: 0,
             });
         }
     }
@@ -169,11 +177,13 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         p.instances.push(inst);
         let o = &scene.objects[oi];
         p.transparent.push(Draw {
+            object: oi,
             pipeline: pipeline_of[oi],
             mesh: o.mesh,
             material: o.material,
             first_instance: first,
             instance_count: 1,
+            patch_triangles: 0,
         });
     }
 
@@ -185,11 +195,13 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
             let first = p.instances.len() as u32;
             p.instances.extend(o.transforms.iter().map(|t| instance(to_rel * *t, o.material)));
             p.shadow_casters.push(Draw {
+                object: oi,
                 pipeline: 0,
                 mesh: o.mesh,
                 material: o.material,
                 first_instance: first,
                 instance_count: o.transforms.len() as u32,
+                patch_triangles: 0,
             });
         }
         let (c, r) = scene_sphere(scene, &to_rel);
@@ -268,6 +280,13 @@ pub fn material_data(scene: &Scene) -> Vec<MaterialData> {
                 procedural_a: d.procedural.as_ref().map_or([0.0; 4], |p| [p.colors[0][0], p.colors[0][1], p.colors[0][2], 0.0]),
                 procedural_b: d.procedural.as_ref().map_or([0.0; 4], |p| [p.colors[1][0], p.colors[1][1], p.colors[1][2], 0.0]),
                 environment: [d.environment as u32 as f32, d.ior, 0.0, 0.0],
+                displacement: [d.displacement_scale, d.displacement_midlevel, d.tessellation as f32, 0.0],
+                displacement_uv: [
+                    uv_scale(&d.displacement_map)[0],
+                    uv_scale(&d.displacement_map)[1],
+                    d.displacement_map.as_ref().map_or(0.0, |t| (t.mag_filter == crate::scene::FilterMode::Linear) as u32 as f32),
+                    0.0,
+                ],
             }
         })
         .collect()

@@ -80,6 +80,10 @@ pub struct MaterialData {
     pub procedural_a: [f32; 4],
     pub procedural_b: [f32; 4],
     pub environment: [f32; 4],
+    /// x: scale, y: midlevel, z: tessellation level.
+    pub displacement: [f32; 4],
+    /// xy: the displacement map's UV scale; z: 1 for linear filtering.
+    pub displacement_uv: [f32; 4],
 }
 
 /// `Light`, std430.
@@ -100,5 +104,5 @@ pub const LIGHT_SPOT: f32 = 3.0;
 const _: () = assert!(std::mem::size_of::<MeshVertex>() == 32);
 const _: () = assert!(std::mem::size_of::<FrameData>() == 224);
 const _: () = assert!(std::mem::size_of::<InstanceData>() == 144);
-const _: () = assert!(std::mem::size_of::<MaterialData>() == 176);
+const _: () = assert!(std::mem::size_of::<MaterialData>() == 208);
 const _: () = assert!(std::mem::size_of::<LightData>() == 80);

@@ -15,7 +15,7 @@ use image::{Rgba32FImage, RgbaImage};
 use crate::error::Result;
 use crate::gpu::{Commands, Context};
 use crate::output::Pixels;
-pub use scene_renderer::SceneRenderer;
+pub use scene_renderer::{DisplacementPath, RenderOptions, SceneRenderer};
 pub use stats::RenderStats;
 pub use target::{Target, TargetDesc};
 

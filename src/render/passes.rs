@@ -40,9 +40,48 @@ impl Geometry<'_> {
 
     fn draw(&self, dev: &ash::Device, cmd: vk::CommandBuffer, d: &Draw) {
         let r = self.ranges[d.mesh];
-        // SAFETY: the range lies in the bound buffers; instances lie in the instance buffer.
-        unsafe { dev.cmd_draw_indexed(cmd, r.index_count, d.instance_count, r.first_index, r.vertex_offset, d.first_instance) };
+        if d.patch_triangles == 0 {
+            // SAFETY: the range lies in the bound buffers; instances lie in the instance buffer.
+            unsafe { dev.cmd_draw_indexed(cmd, r.index_count, d.instance_count, r.first_index, r.vertex_offset, d.first_instance) };
+            return;
+        }
+        for (first_index, index_count, first_instance, instance_count) in patch_batches(r, d) {
+            // SAFETY: as above; each batch is a sub-range of the mesh's whole patches.
+            unsafe { dev.cmd_draw_indexed(cmd, index_count, instance_count, first_index, r.vertex_offset, first_instance) };
+        }
     }
+}
+
+/// The most triangles one tessellated draw may generate. lavapipe (Mesa 22.3) silently drops
+/// patches once a draw generates more than about 2^19 triangles (measured: 2,304 patches at
+/// level 15 draw whole, at level 16 whole rows go missing); half that leaves a margin.
+pub const MAX_TESSELLATED_TRIANGLES: u64 = 1 << 14;
+
+/// Splits a tessellated draw into (first index, index count, first instance, instance count)
+/// batches of whole patches that each stay under `MAX_TESSELLATED_TRIANGLES`.
+pub fn patch_batches(r: MeshRange, d: &Draw) -> Vec<(u32, u32, u32, u32)> {
+    let per_patch = d.patch_triangles.max(1) as u64;
+    let patches = (r.index_count / 3) as u64;
+    let patches_per_batch = (MAX_TESSELLATED_TRIANGLES / per_patch).max(1);
+    let mut out = Vec::new();
+    if patches * per_patch * d.instance_count as u64 <= MAX_TESSELLATED_TRIANGLES {
+        return vec![(r.first_index, r.index_count, d.first_instance, d.instance_count)];
+    }
+    // Instances a batch of the whole mesh may carry; meshes larger than a batch go one
+    // instance at a time, in slices of patches.
+    let instances_per_batch = (MAX_TESSELLATED_TRIANGLES / (patches * per_patch).max(1)).max(1) as u32;
+    let mut inst = 0;
+    while inst < d.instance_count {
+        let n = instances_per_batch.min(d.instance_count - inst);
+        let mut p = 0u64;
+        while p < patches {
+            let count = patches_per_batch.min(patches - p);
+            out.push((r.first_index + 3 * p as u32, 3 * count as u32, d.first_instance + inst, n));
+            p += count;
+        }
+        inst += n;
+    }
+    out
 }
 
 fn bind(dev: &ash::Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, sets: &DescriptorSets) {
@@ -163,6 +202,35 @@ pub fn record_billboards<'a>(
                 bytemuck::cast_slice(push),
             );
             dev.cmd_draw(cmd, 6, count, 0, 0);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn draw(patch_triangles: u32, instance_count: u32) -> Draw {
+        Draw { object: 0, pipeline: 0, mesh: 0, material: 0, first_instance: 5, instance_count, patch_triangles }
+    }
+
+    #[test]
+    fn tessellated_draws_split_into_whole_patches_under_the_limit() {
+        let r = MeshRange { first_index: 30, index_count: 3 * 2304, vertex_offset: 0 };
+        for (per_patch, instances) in [(1, 1), (256, 1), (256, 7), (4096, 3), (1 << 20, 2)] {
+            let batches = patch_batches(r, &draw(per_patch, instances));
+            let mut covered = vec![0u32; 2304 * instances as usize];
+            for &(first, count, first_inst, n) in &batches {
+                assert_eq!(count % 3, 0);
+                assert!(count as u64 / 3 * per_patch as u64 * n as u64 <= MAX_TESSELLATED_TRIANGLES || count == 3 && n == 1);
+                for i in 0..n {
+                    for p in 0..count / 3 {
+                        let patch = (first - 30) / 3 + p;
+                        covered[((first_inst - 5 + i) * 2304 + patch) as usize] += 1;
+                    }
+                }
+            }
+            assert!(covered.iter().all(|c| *c == 1), "per_patch {per_patch} x{instances}: every patch of every instance once");
         }
     }
 }

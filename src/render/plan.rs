@@ -19,6 +19,28 @@ pub struct PipelineKey {
     pub maps: [bool; 3],
     pub procedural: bool,
     pub environment: bool,
+    /// A displacement map: tessellation stages, or (without them) a CPU-subdivided mesh.
+    pub displaced: bool,
+}
+
+/// A forward pipeline's shader stages.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Stages {
+    pub vertex: String,
+    /// Control and evaluation shaders.
+    pub tessellation: Option<(String, String)>,
+    pub fragment: String,
+}
+
+impl Stages {
+    pub fn names(&self) -> String {
+        let mut n = vec![self.vertex.as_str()];
+        if let Some((c, e)) = &self.tessellation {
+            n.extend([c.as_str(), e.as_str()]);
+        }
+        n.push(&self.fragment);
+        n.join(" + ")
+    }
 }
 
 impl PipelineKey {
@@ -30,6 +52,7 @@ impl PipelineKey {
             maps: [m.maps[0].is_some(), m.maps[1].is_some(), m.maps[2].is_some()],
             procedural: m.desc.procedural.is_some(),
             environment: m.desc.environment != crate::scene::EnvironmentMode::None,
+            displaced: m.maps[crate::scene::DISPLACEMENT_SLOT].is_some(),
         }
     }
     pub fn tangents(&self) -> bool {
@@ -52,9 +75,20 @@ impl PipelineKey {
         self.model != ShadingModel::Unlit
     }
 
-    /// The shaders, given whether the scene has shadows (Gouraud lights per vertex, so it
-    /// takes no shadows; unlit has no lights at all).
-    pub fn shaders(&self, shadows: bool) -> (String, String) {
+    /// The shader stages, given whether the scene has shadows and whether displacement is
+    /// tessellated on the GPU (else the mesh was subdivided on the CPU and draws as any other).
+    pub fn stages(&self, shadows: bool, tessellate: bool) -> Stages {
+        let (vertex, fragment) = self.shaders(shadows);
+        if self.displaced && tessellate {
+            let tese = if self.procedural { "displace.procedural.tese" } else { "displace.tese" };
+            return Stages { vertex: "displace.vert".into(), tessellation: Some(("displace.tesc".into(), tese.into())), fragment };
+        }
+        Stages { vertex, tessellation: None, fragment }
+    }
+
+    /// The vertex and fragment shaders, given whether the scene has shadows (Gouraud lights
+    /// per vertex, so it takes no shadows; unlit has no lights at all).
+    fn shaders(&self, shadows: bool) -> (String, String) {
         let mut vertex_features = Vec::new();
         if self.tangents() {
             vertex_features.push("tangents");
@@ -96,7 +130,7 @@ impl PipelineKey {
     }
 
     /// What Rust binds for these shaders; checked against their reflection.
-    pub fn bindings(&self, shadows: bool) -> Vec<Binding> {
+    pub fn bindings(&self, shadows: bool, tessellate: bool) -> Vec<Binding> {
         let mut b = vec![FRAME, INSTANCES, MATERIALS];
         if self.lit() {
             b.push(LIGHTS);
@@ -112,7 +146,15 @@ impl PipelineKey {
                 b.push(Binding::texture(1, slot as u32));
             }
         }
+        if self.displaced && tessellate {
+            b.push(Binding::texture(1, crate::scene::DISPLACEMENT_SLOT as u32));
+        }
         b
+    }
+
+    /// Whether the pipeline binds a set 1 of material maps.
+    pub fn has_map_set(&self, tessellate: bool) -> bool {
+        self.maps.iter().any(|m| *m) || (self.displaced && tessellate)
     }
 
     pub fn name(&self) -> String {
@@ -133,6 +175,9 @@ impl PipelineKey {
         }
         if self.environment {
             n.push_str("+environment");
+        }
+        if self.displaced {
+            n.push_str("+displacement");
         }
         n
     }

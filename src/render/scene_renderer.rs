@@ -18,10 +18,11 @@ use crate::gpu::sampler::{Border, Filter, Wrap};
 use crate::gpu::shader::Binding;
 use crate::gpu::{
     upload, Blend, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline,
-    Sampler, SamplerDesc,
+    Sampler, SamplerDesc, Tessellation,
 };
 use crate::output::{self, Pixels};
-use crate::scene::{BorderColor, FilterMode, MipMode, Scene, TextureDesc, WrapMode, MAP_SLOTS};
+use crate::scene::displace::{self, HeightMap};
+use crate::scene::{BorderColor, FilterMode, MipMode, Scene, TextureDesc, WrapMode, DISPLACEMENT_SLOT, MAP_SLOTS};
 
 struct Forward {
     pipeline: Pipeline,
@@ -85,6 +86,22 @@ struct Shadows {
     was_read: bool,
 }
 
+/// How displacement maps are applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DisplacementPath {
+    /// Tessellation shaders where the device has them, else CPU subdivision.
+    #[default]
+    Auto,
+    /// Always subdivide and displace on the CPU at load.
+    Cpu,
+}
+
+/// Choices a renderer makes once, when it is made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RenderOptions {
+    pub displacement: DisplacementPath,
+}
+
 /// Field order is drop order: GPU objects first, the context last.
 pub struct SceneRenderer {
     commands: Commands,
@@ -105,6 +122,14 @@ pub struct SceneRenderer {
     vertices: Option<Buffer>,
     indices: Option<Buffer>,
     ranges: Vec<MeshRange>,
+    /// Per object, the range it draws with and the one it casts shadows with: its own mesh,
+    /// or a CPU-displaced copy appended after the scene's meshes.
+    draw_mesh: Vec<usize>,
+    shadow_mesh: Vec<usize>,
+    /// The scene's own meshes, the first ranges.
+    scene_meshes: usize,
+    /// Displacement runs in tessellation shaders (else displaced meshes were made on the CPU).
+    tessellate: bool,
     frame_buffer: Buffer,
     instances: Buffer,
     materials: Buffer,
@@ -115,6 +140,90 @@ pub struct SceneRenderer {
     plan: FramePlan,
     stats: RenderStats,
     ctx: Context,
+}
+
+/// Appends a CPU-subdivided, displaced copy of each (mesh, material) pair that needs one to
+/// the vertex and index lists; returns each object's draw and shadow mesh ranges.
+#[allow(clippy::too_many_arguments)]
+fn displaced_meshes(
+    scene: &Scene,
+    plan: &FramePlan,
+    tessellate: bool,
+    verts: &mut Vec<MeshVertex>,
+    idx: &mut Vec<u32>,
+    ranges: &mut Vec<MeshRange>,
+    stats: &mut RenderStats,
+) -> Result<(Vec<usize>, Vec<usize>)> {
+    let mut made: std::collections::HashMap<(usize, usize), usize> = std::collections::HashMap::new();
+    let (mut draw, mut shadow) = (Vec::new(), Vec::new());
+    for o in &scene.objects {
+        let m = &scene.materials[o.material];
+        let Some(map) = &m.maps[DISPLACEMENT_SLOT] else {
+            draw.push(o.mesh);
+            shadow.push(o.mesh);
+            continue;
+        };
+        let casts = plan.shadows() && !m.transparent();
+        if tessellate && !casts {
+            draw.push(o.mesh);
+            shadow.push(o.mesh);
+            continue;
+        }
+        let range = match made.get(&(o.mesh, o.material)) {
+            Some(r) => *r,
+            None => {
+                let height = HeightMap {
+                    data: &scene.textures[map.texture].data,
+                    sampling: &map.sampling,
+                    scale: m.desc.displacement_scale,
+                    midlevel: m.desc.displacement_midlevel,
+                };
+                let base = &scene.meshes[o.mesh];
+                // A shadow caster for the tessellated path only needs its outline: its
+                // level is lowered until the mesh fits a quarter of the CPU path's limit.
+                let mut level = m.desc.tessellation;
+                while tessellate && level > 1 && base.indices.len() / 3 * (level * level) as usize > displace::MAX_TRIANGLES / 4 {
+                    level -= 1;
+                }
+                let key = if o.name.starts_with("objects[") { o.name.clone() } else { format!("objects.{}", o.name) };
+                let mesh = displace::subdivide(base, &height, level).map_err(|problem| Error::Scene {
+                    file: scene.source.clone(),
+                    key,
+                    problem,
+                })?;
+                let what = if tessellate { "shadow caster displaced on the CPU" } else { "displaced on the CPU" };
+                stats.resources.push((
+                    format!("{} {what}, level {level}: {} triangles", o.name, mesh.indices.len() / 3),
+                    (mesh.positions.len() * std::mem::size_of::<MeshVertex>() + mesh.indices.len() * 4) as u64,
+                ));
+                ranges.push(MeshRange {
+                    first_index: idx.len() as u32,
+                    index_count: mesh.indices.len() as u32,
+                    vertex_offset: verts.len() as i32,
+                });
+                idx.extend_from_slice(&mesh.indices);
+                verts.extend(mesh.positions.iter().zip(&mesh.normals).zip(&mesh.uvs).map(|((p, n), uv)| MeshVertex {
+                    position: *p,
+                    normal: *n,
+                    uv: *uv,
+                }));
+                made.insert((o.mesh, o.material), ranges.len() - 1);
+                ranges.len() - 1
+            }
+        };
+        draw.push(if tessellate { o.mesh } else { range });
+        shadow.push(range);
+    }
+    Ok((draw, shadow))
+}
+
+/// A material's maps that are sampled on the GPU: the displacement map only when tessellating.
+fn gpu_maps(m: &crate::scene::Material, tessellate: bool) -> Vec<(usize, crate::scene::MapRef)> {
+    m.maps
+        .iter()
+        .enumerate()
+        .filter_map(|(slot, r)| r.clone().filter(|_| tessellate || slot != DISPLACEMENT_SLOT).map(|r| (slot, r)))
+        .collect()
 }
 
 fn upload_buffer(desc: BufferDesc, ctx: &Context, name: &str, stats: &mut RenderStats) -> Result<Buffer> {
@@ -128,7 +237,12 @@ fn host_buffer(ctx: &Context, size: u64, usage: vk::BufferUsageFlags, name: &str
 
 impl SceneRenderer {
     pub fn new(ctx: &Context, scene: &Scene) -> Result<SceneRenderer> {
+        Self::with_options(ctx, scene, &RenderOptions::default())
+    }
+
+    pub fn with_options(ctx: &Context, scene: &Scene, options: &RenderOptions) -> Result<SceneRenderer> {
         let plan = FramePlan::new(scene);
+        let tessellate = options.displacement == DisplacementPath::Auto && ctx.info().tessellation;
         let mut stats = RenderStats { load: scene.load_time, ..Default::default() };
         let dev = ctx.device();
         let t_upload = Instant::now();
@@ -150,6 +264,9 @@ impl SceneRenderer {
                 verts.push(MeshVertex { position: *p, normal: m.normals[i], uv: m.uvs.get(i).copied().unwrap_or_default() });
             }
         }
+        // Displaced objects drawn without tessellation, and displaced shadow casters (the
+        // shadow pass has no tessellation stages), use a mesh subdivided on the CPU.
+        let (draw_mesh, shadow_mesh) = displaced_meshes(scene, &plan, tessellate, &mut verts, &mut idx, &mut ranges, &mut stats)?;
         if verts.is_empty() && scene.billboards.is_empty() && scene.particles.is_empty() {
             return Err(Error::Scene {
                 file: scene.source.clone(),
@@ -184,9 +301,11 @@ impl SceneRenderer {
         // Textures that some drawn material samples, each once, with its mip chain if any
         // map samples it with mipmaps.
         let used: Vec<bool> = (0..scene.materials.len()).map(|i| scene.objects.iter().any(|o| o.material == i)).collect();
+        // The displacement map is sampled on the GPU only when tessellating.
+        let gpu_maps = |m: &crate::scene::Material| gpu_maps(m, tessellate);
         let mut textures: Vec<Option<Image>> = Vec::new();
         for (ti, t) in scene.textures.iter().enumerate() {
-            let needed = scene.materials.iter().zip(&used).any(|(m, u)| *u && m.maps.iter().flatten().any(|r| r.texture == ti));
+            let needed = scene.materials.iter().zip(&used).any(|(m, u)| *u && gpu_maps(m).iter().any(|(_, r)| r.texture == ti));
             if !needed {
                 textures.push(None);
                 continue;
@@ -264,17 +383,19 @@ impl SceneRenderer {
         let shadows_on = plan.shadows();
         let mut forward = Vec::new();
         for key in &plan.pipelines {
-            let (vs, fs) = key.shaders(shadows_on);
-            let (vs, fs) = (vs.as_str(), fs.as_str());
-            let bindings = key.bindings(shadows_on);
+            let tess = tessellate && key.displaced;
+            let stages = key.stages(shadows_on, tessellate);
+            let bindings = key.bindings(shadows_on, tessellate);
             let name = key.name();
             let layout = if key.tangents() { with_tangents(MeshVertex::layout()) } else { MeshVertex::layout() };
+            let max_level = ctx.info().max_tessellation_level.min(crate::scene::displace::MAX_LEVEL);
+            let specialization = [(0, key.model.id()), (1, max_level)];
             let pipeline = Pipeline::graphics(
                 dev,
                 &GraphicsDesc {
                     name: &name,
-                    vertex: vs,
-                    fragment: Some(fs),
+                    vertex: &stages.vertex,
+                    fragment: Some(&stages.fragment),
                     vertex_layout: layout,
                     color_format: Some(plan.target.format.vk()),
                     depth_format: Some(plan.depth_format()),
@@ -284,12 +405,13 @@ impl SceneRenderer {
                     blend: if key.blend { Blend::Alpha } else { Blend::Off },
                     bindings: &bindings,
                     push_constant_size: 0,
-                    specialization: &[(0, key.model.id())],
+                    specialization: if tess { &specialization } else { &specialization[..1] },
                     depth_bias: None,
-                    tessellation: None,
+                    tessellation: stages.tessellation.as_ref().map(|(c, e)| Tessellation { control: c, evaluation: e, control_points: 3 }),
                 },
             )?;
-            stats.pipelines.push(format!("{name} ({vs} + {fs})"));
+            let how = if key.displaced && !tess { ", displaced on the CPU" } else { "" };
+            stats.pipelines.push(format!("{name} ({}{how})", stages.names()));
             forward.push(Forward { sets: Self::sets(ctx, &pipeline, &name)?, pipeline });
         }
         let shadows = match shadow_parts {
@@ -430,7 +552,11 @@ impl SceneRenderer {
         // Set 1 of each drawn material with maps, from the layout of its pipeline.
         let mut material_maps = Vec::new();
         for (mi, m) in scene.materials.iter().enumerate() {
-            let pipeline = plan.pipelines.iter().position(|k| *k == PipelineKey::of(m)).filter(|_| used[mi] && m.has_maps());
+            let pipeline = plan
+                .pipelines
+                .iter()
+                .position(|k| *k == PipelineKey::of(m))
+                .filter(|p| used[mi] && plan.pipelines[*p].has_map_set(tessellate));
             let Some(pi) = pipeline else {
                 material_maps.push(None);
                 continue;
@@ -442,14 +568,12 @@ impl SceneRenderer {
                 .ok_or_else(|| Error::LayoutMismatch(format!("pipeline {} has no set 1 for maps", plan.pipelines[pi].name())))?;
             let sets = DescriptorSets::new(dev, layout, 1, &format!("material {} maps", m.name))?;
             let mut samplers = Vec::new();
-            for (slot, map) in m.maps.iter().enumerate() {
-                if let Some(map) = map {
-                    samplers.push((
-                        slot,
-                        Sampler::new(dev, sampler_desc(&map.sampling), &format!("{} {}", m.name, MAP_SLOTS[slot]))?,
-                        map.texture,
-                    ));
-                }
+            for (slot, map) in gpu_maps(m) {
+                samplers.push((
+                    slot,
+                    Sampler::new(dev, sampler_desc(&map.sampling), &format!("{} {}", m.name, MAP_SLOTS[slot]))?,
+                    map.texture,
+                ));
             }
             let mut writes = Vec::new();
             for (slot, sampler, texture) in &samplers {
@@ -509,6 +633,10 @@ impl SceneRenderer {
             vertices,
             indices,
             ranges,
+            draw_mesh,
+            shadow_mesh,
+            scene_meshes: scene.meshes.len(),
+            tessellate,
             frame_buffer,
             instances,
             materials,
@@ -582,7 +710,8 @@ impl SceneRenderer {
             Some(p) => !p.matches(scene),
             None => !scene.particles.is_empty(),
         };
-        let problem = if scene.meshes.len() != self.ranges.len() || scene.objects.len() != self.pipeline_of.len() || sizes_changed {
+        let meshes_changed = scene.meshes.len() != self.scene_meshes || scene.objects.len() != self.pipeline_of.len();
+        let problem = if meshes_changed || sizes_changed {
             Some("its meshes or objects differ from the scene this renderer was made for")
         } else if particles_changed {
             Some("its particle emitters differ from the scene this renderer was made for")
@@ -610,7 +739,18 @@ impl SceneRenderer {
     pub fn render(&mut self, scene: &Scene) -> Result<Pixels> {
         self.check_same_scene(scene)?;
         let t = Instant::now();
-        let p = frame::prepare(scene, &self.plan, &self.pipeline_of);
+        let mut p = frame::prepare(scene, &self.plan, &self.pipeline_of);
+        for d in p.opaque.iter_mut().chain(&mut p.transparent) {
+            d.mesh = self.draw_mesh[d.object];
+            if self.tessellate && self.plan.pipelines[d.pipeline].displaced {
+                let n = scene.materials[d.material].desc.tessellation.min(self.ctx.info().max_tessellation_level) as u64;
+                // A triangle patch at level n becomes about 1.5 n^2 triangles (13 at n = 3).
+                d.patch_triangles = (3 * n * n / 2 + 3 * n) as u32;
+            }
+        }
+        for d in &mut p.shadow_casters {
+            d.mesh = self.shadow_mesh[d.object];
+        }
         self.write_frame(&p)?;
         self.stats.prepare = t.elapsed();
         let t = Instant::now();

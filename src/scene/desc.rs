@@ -343,6 +343,15 @@ pub struct MaterialDesc {
     pub bump_scale: f32,
     /// Scales the normal map's x and y (0 flattens it).
     pub normal_scale: f32,
+    /// A grey height map that moves vertices along the normal (on a mesh subdivided by
+    /// tessellation shaders, or on the CPU where the device has none): silhouettes change.
+    /// Linear by default; needs texture coordinates.
+    pub displacement_map: Option<TextureDesc>,
+    /// Object units a height of 1 moves a vertex; heights are measured from `displacement_midlevel`.
+    pub displacement_scale: f32,
+    pub displacement_midlevel: f32,
+    /// Each triangle is cut into about level^2 triangles before displacement, 1..=64.
+    pub tessellation: u32,
     /// A pattern computed on the GPU from the object-space position; it multiplies
     /// `diffuse` like a diffuse map.
     pub procedural: Option<ProceduralDesc>,
@@ -401,6 +410,10 @@ impl Default for MaterialDesc {
             bump_map: None,
             bump_scale: 0.02,
             normal_scale: 1.0,
+            displacement_map: None,
+            displacement_scale: 0.1,
+            displacement_midlevel: 0.0,
+            tessellation: 16,
             procedural: None,
             environment: EnvironmentMode::None,
             ior: 1.5,

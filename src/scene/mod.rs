@@ -3,6 +3,7 @@
 
 pub mod camera;
 pub mod desc;
+pub mod displace;
 pub mod environment;
 pub mod load;
 pub mod mesh;
@@ -19,4 +20,4 @@ pub use camera::Camera;
 pub use desc::*;
 pub use mesh::{Bounds, Mesh};
 pub use particles::{Emitter, ParticleBlend, ParticlesDesc, SimulationDesc};
-pub use validate::{Billboards, Light, MapRef, Material, Object, Scene, Texture, MAP_SLOTS, MAX_BILLBOARDS};
+pub use validate::{Billboards, Light, MapRef, Material, Object, Scene, Texture, DISPLACEMENT_SLOT, MAP_SLOTS, MAX_BILLBOARDS};

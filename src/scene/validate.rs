@@ -24,7 +24,7 @@ pub struct Material {
     pub roughness: f32,
     /// Diffuse, normal and bump maps, in that order: an index into `Scene::textures` and
     /// how it is sampled.
-    pub maps: [Option<MapRef>; 3],
+    pub maps: [Option<MapRef>; 4],
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -34,7 +34,9 @@ pub struct MapRef {
 }
 
 /// Map slots, in `Material::maps` order.
-pub const MAP_SLOTS: [&str; 3] = ["diffuse_map", "normal_map", "bump_map"];
+pub const MAP_SLOTS: [&str; 4] = ["diffuse_map", "normal_map", "bump_map", "displacement_map"];
+/// The slot of the displacement map in `Material::maps`.
+pub const DISPLACEMENT_SLOT: usize = 3;
 
 /// A group of billboards, checked, with its positions generated.
 #[derive(Debug, Clone, PartialEq)]
@@ -106,6 +108,14 @@ impl Material {
     }
     pub fn has_maps(&self) -> bool {
         self.maps.iter().any(Option::is_some)
+    }
+
+    /// How far displacement may move the surface off its mesh (0 without a displacement map).
+    pub fn displacement_reach(&self) -> f32 {
+        match self.maps[DISPLACEMENT_SLOT] {
+            Some(_) => super::displace::reach(self.desc.displacement_scale, self.desc.displacement_midlevel),
+            None => 0.0,
+        }
     }
 }
 
@@ -205,16 +215,19 @@ impl Scene {
         for (name, m) in &desc.materials {
             material_index.insert(name.clone(), materials.len());
             let mut mat = check_material(&c, name, m)?;
-            let slots = [&m.diffuse_map, &m.normal_map, &m.bump_map];
+            let slots = [&m.diffuse_map, &m.normal_map, &m.bump_map, &m.displacement_map];
             for (slot, t) in slots.iter().enumerate() {
                 let Some(t) = t else { continue };
                 let key = format!("materials.{name}.{}", MAP_SLOTS[slot]);
                 check_sampling(&c, &key, t)?;
-                if m.model == ShadingModel::Unlit && slot > 0 {
+                if m.model == ShadingModel::Unlit && (slot == 1 || slot == 2) {
                     return Err(c.err(key, "unlit materials are not lit, so a normal or bump map would do nothing"));
                 }
                 if m.model == ShadingModel::Gouraud {
                     return Err(c.err(key, "gouraud lights vertices, so it cannot use texture maps; use phong or blinn_phong"));
+                }
+                if slot == DISPLACEMENT_SLOT && m.normal_map.is_some() {
+                    return Err(c.err(key, "a displaced surface cannot also take a normal map (its tangents move); use a bump map"));
                 }
                 let space = t.color_space.unwrap_or(if slot == 0 { ColorSpace::Srgb } else { ColorSpace::Linear });
                 let path = if t.file.is_absolute() { t.file.clone() } else { base.join(&t.file) };
@@ -415,6 +428,14 @@ fn check_material(c: &Ctx, name: &str, m: &MaterialDesc) -> Result<Material> {
             return Err(c.err(key(k), format!("{v} must be positive and finite")));
         }
     }
+    for (k, v) in [("displacement_scale", m.displacement_scale), ("displacement_midlevel", m.displacement_midlevel)] {
+        if !v.is_finite() {
+            return Err(c.err(key(k), format!("{v} must be finite")));
+        }
+    }
+    if !(1..=super::displace::MAX_LEVEL).contains(&m.tessellation) {
+        return Err(c.err(key("tessellation"), format!("{} is not in 1..={}", m.tessellation, super::displace::MAX_LEVEL)));
+    }
     if m.environment != EnvironmentMode::None && matches!(m.model, ShadingModel::Gouraud | ShadingModel::Unlit) {
         return Err(c.err(key("environment"), "environment mapping needs a per-fragment lit model (not gouraud or unlit)"));
     }
@@ -442,7 +463,7 @@ fn check_material(c: &Ctx, name: &str, m: &MaterialDesc) -> Result<Material> {
             return Err(c.err(key(k), format!("{v} must be finite")));
         }
     }
-    Ok(Material { name: name.into(), desc: m.clone(), ambient, roughness, maps: [None, None, None] })
+    Ok(Material { name: name.into(), desc: m.clone(), ambient, roughness, maps: [None, None, None, None] })
 }
 
 fn check_sampling(c: &Ctx, key: &str, t: &TextureDesc) -> Result<()> {
