@@ -33,11 +33,20 @@ void basis(vec3 n, out vec3 t, out vec3 b) {
     b = vec3(c, s + n.y * n.y * a, -n.y);
 }
 
+// Exactly over h under gravity g and linear drag k (dv/dt = g - k v), so any step and any drag
+// are stable and the step size costs no accuracy:
+//   v' = v e^(-kh) + g G,  p' = p + v G + g (h - G) / k,  G = (1 - e^(-kh)) / k,
+// with series where k h is small (k = 0 gives v + g h and p + v h + g h^2 / 2).
 void integrate(inout Particle p, float h) {
     vec3 v = p.velocity_alive.xyz;
-    v += (p_step.gravity_drag.xyz - p_step.gravity_drag.w * v) * h;
-    p.velocity_alive.xyz = v;
-    p.position_age.xyz += v * h;
+    vec3 g = p_step.gravity_drag.xyz;
+    float k = p_step.gravity_drag.w;
+    float kh = k * h;
+    float decay = exp(-kh);
+    float gain = kh < 1e-3 ? h * (1.0 - kh * (0.5 - kh / 6.0)) : (1.0 - decay) / k;
+    float rest = kh < 1e-3 ? h * h * (0.5 - kh / 6.0) : (h - gain) / k;
+    p.position_age.xyz += v * gain + g * rest;
+    p.velocity_alive.xyz = v * decay + g * gain;
     p.position_age.w += h;
     if (p.position_age.w >= p_step.timing.y) {
         p.velocity_alive.w = 0.0;

@@ -192,3 +192,68 @@ fn bad_particle_settings_are_errors_naming_the_key() {
     let e = toml::from_str::<SceneDesc>("[[particles]]\nlifetme = 2.0").unwrap_err().to_string();
     assert!(e.contains("lifetme"), "{e}");
 }
+
+/// The simulation step would be a quality knob, but each step integrates gravity and drag
+/// exactly: against the closed-form trajectory the error is float rounding at every step
+/// size, while the cost grows with the number of steps.
+#[test]
+fn the_step_size_error_against_time_table() {
+    let d = ParticlesDesc {
+        rate: 100.0,
+        lifetime: 3.0,
+        velocity: [1.0, 6.0, 0.0],
+        spread: 20.0,
+        speed_jitter: 0.2,
+        drag: 0.8,
+        ..emitter(ParticleBlend::Additive)
+    };
+    let ctx = context();
+    let mut errors = Vec::new();
+    println!("| step (s) | steps for 1 s | max position error | time to simulate 1 s (ms) |\n|---|---|---|---|");
+    for steps in [30u64, 60, 120, 240] {
+        let mut desc = scene(vec![d.clone()], steps);
+        desc.simulation.step = 1.0 / steps as f64;
+        let s = load(&desc);
+        let e = &s.particles[0];
+        let mut r = SceneRenderer::new(&ctx, &s).unwrap();
+        let t = std::time::Instant::now();
+        let state = r.read_particles(0).unwrap();
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        let (g, k) = (e.gravity, e.drag);
+        let mut max_err = 0f32;
+        // One second at 100 per second: spawns 0..99, each in the slot of its number.
+        for (slot, p) in state.iter().enumerate().filter(|(_, p)| p.alive > 0.0) {
+            let (p0, v0) = particles::birth(e, slot as u64);
+            let a = p.age;
+            let exact = p0 + g * a / k + (v0 - g / k) * (1.0 - (-k * a).exp()) / k;
+            max_err = max_err.max((glam::Vec3::from(p.position) - exact).length());
+        }
+        assert_eq!(state.iter().filter(|p| p.alive > 0.0).count(), 100);
+        println!("| 1/{steps} | {steps} | {max_err:.1e} | {ms:.2} |");
+        errors.push(max_err);
+    }
+    // Positions are up to ~6 units from the origin: a few f32 ulps of them, summed over steps.
+    assert!(errors.iter().all(|e| *e < 1e-4), "{errors:?}");
+    finish(ctx);
+}
+
+#[test]
+fn a_far_off_emitter_draws_like_one_at_the_origin() {
+    let far = [1.0e7, -3.0e6, 2.0e7];
+    let near = scene(vec![emitter(ParticleBlend::Alpha), emitter(ParticleBlend::Additive)], 40);
+    let mut off = near.clone();
+    for p in &mut off.particles {
+        for k in 0..3 {
+            p.position[k] += far[k];
+        }
+    }
+    for k in 0..3 {
+        off.camera.eye[k] += far[k];
+        off.camera.target[k] += far[k];
+    }
+    let (a, b) = (ldr(render_desc(&near).0), ldr(render_desc(&off).0));
+    // Particles live relative to their emitter and the emitter is placed camera-relative in
+    // f64, so 1e7 away the picture is the same.
+    let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert!(differ == 0, "{differ} pixels differ at 1e7");
+}

@@ -1,7 +1,8 @@
 //! Particle emitters: what the user writes (`ParticlesDesc`, `SimulationDesc`), the checked
 //! `Emitter`, and a CPU twin of `shaders/particles.comp` that tests hold the GPU to.
 //!
-//! The simulation is deterministic by construction. Time advances in fixed steps; spawn
+//! Each step integrates gravity and linear drag exactly, so the step size and any drag cost
+//! neither accuracy nor stability. The simulation is deterministic by construction. Time advances in fixed steps; spawn
 //! number `m` is born at `m / rate` seconds into slot `m % capacity`, its random draws come
 //! from a hash of (seed, m), and no step depends on the order threads run in. So frame N is
 //! the same however it was reached, and capacity `ceil(rate * lifetime)` is always enough.
@@ -43,7 +44,8 @@ pub struct ParticlesDesc {
     pub speed_jitter: f32,
     /// Acceleration, world units per second squared.
     pub gravity: [f32; 3],
-    /// Linear drag per second: dv/dt = gravity - drag * v.
+    /// Linear drag per second: dv/dt = gravity - drag * v (integrated exactly, so any value is
+    /// stable).
     pub drag: f32,
     /// Linear RGBA at birth and at death, interpolated over life.
     pub color_start: [f32; 4],
@@ -290,12 +292,16 @@ pub fn birth(e: &Emitter, m: u64) -> (Vec3, Vec3) {
     (Vec3::new(rho * a.cos(), rho * a.sin(), z) * r, dir * speed)
 }
 
-/// Semi-implicit Euler over `h` seconds.
+/// Over `h` seconds, exactly under gravity and linear drag (so any step and any drag are
+/// stable, and the step size costs no accuracy); see `integrate` in shaders/particles.comp.
 fn integrate(e: &Emitter, p: &mut Particle, h: f32) {
-    let mut v = Vec3::from(p.velocity);
-    v += (e.gravity - e.drag * v) * h;
-    p.velocity = v.into();
-    p.position = (Vec3::from(p.position) + v * h).into();
+    let (k, kh) = (e.drag, e.drag * h);
+    let decay = (-kh).exp();
+    let gain = if kh < 1e-3 { h * (1.0 - kh * (0.5 - kh / 6.0)) } else { (1.0 - decay) / k };
+    let rest = if kh < 1e-3 { h * h * (0.5 - kh / 6.0) } else { (h - gain) / k };
+    let v = Vec3::from(p.velocity);
+    p.position = (Vec3::from(p.position) + v * gain + e.gravity * rest).into();
+    p.velocity = (v * decay + e.gravity * gain).into();
     p.age += h;
     if p.age >= e.lifetime {
         p.alive = 0.0;
@@ -372,14 +378,24 @@ mod tests {
         let e = check(&d, &SimulationDesc::default(), Path::new(".")).unwrap();
         // Spawn 0 is born at t = 0; after 60 steps of 1/60 s, t = 1.
         let p = simulate(&e, 1.0 / 60.0, 60)[0];
-        // Semi-implicit Euler over n steps of h: y = v0 t - g h^2 n (n + 1) / 2, which is the
-        // exact 5 t - g t^2 / 2 plus a first-order error of g t h / 2 = 0.082.
-        let (h, n) = (1.0f32 / 60.0, 60.0f32);
-        let y = 5.0 - 9.81 * h * h * n * (n + 1.0) / 2.0;
+        // Exact integration: the closed form 5 t - g t^2 / 2 whatever the step.
+        let y = 5.0 - 0.5 * 9.81;
         assert!((p.position[1] - y).abs() < 1e-4, "{} vs {y}", p.position[1]);
-        assert!((y - (5.0 - 0.5 * 9.81) + 9.81 * h / 2.0).abs() < 1e-4);
         assert!((p.velocity[1] - (5.0 - 9.81)).abs() < 1e-4);
         assert!((p.age - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn stiff_drag_stays_finite_and_reaches_terminal_velocity() {
+        // k h = 1000 / 60: explicit Euler would blow up (|1 - k h| > 1) within a few steps.
+        let d = ParticlesDesc { rate: 10.0, lifetime: 5.0, drag: 1000.0, velocity: [0.0, 50.0, 0.0], ..Default::default() };
+        let e = check(&d, &SimulationDesc::default(), Path::new(".")).unwrap();
+        let p = simulate(&e, 1.0 / 60.0, 120);
+        let terminal = -9.81 / 1000.0;
+        for q in p.iter().filter(|q| q.alive > 0.0 && q.age > 0.1) {
+            assert!(q.position.iter().chain(&q.velocity).all(|c| c.is_finite()));
+            assert!((q.velocity[1] - terminal).abs() < 1e-6, "{:?}", q.velocity);
+        }
     }
 
     #[test]
