@@ -179,3 +179,36 @@ fn bad_displacement_settings_are_errors_naming_the_key() {
     let e = Scene::from_desc(&d, &assets(), "bad.toml").map(|_| ()).unwrap_err().to_string();
     assert!(e.contains("displacement_map") && e.contains("texture coordinates"), "{e}");
 }
+
+#[test]
+fn extreme_displacement_stays_finite() {
+    // A sphere's pole triangles have a zero-length edge and UVs that meet in a point; a scale
+    // of 1e4 throws the bumps far past the camera. Both paths: every HDR pixel finite.
+    for (scale, level) in [(1e4f32, 16), (-1e4, 64), (1e-7, 1)] {
+        let m = MaterialDesc {
+            displacement_map: Some(bumps()),
+            displacement_scale: scale,
+            tessellation: level,
+            ..material(ShadingModel::BlinnPhong, [0.8; 3])
+        };
+        let mut d = sphere(m);
+        d.output.format = OutputFormat::Hdr;
+        d.lights = vec![LightDesc { kind: LightKind::Directional, direction: [-0.3, -0.5, -1.0], ..Default::default() }];
+        for path in [DisplacementPath::Auto, DisplacementPath::Cpu] {
+            let scene = Scene::from_desc(&d, &assets(), "stiff displacement").unwrap();
+            let ctx = context();
+            if path == DisplacementPath::Cpu && level == 64 {
+                // 2,208 x 64^2 triangles is over the CPU path's limit: an error naming the object.
+                let e = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path }).map(|_| ()).unwrap_err();
+                assert!(e.to_string().contains("objects[0]") && e.to_string().contains("at most 8388608"), "{e}");
+                finish(ctx);
+                continue;
+            }
+            let mut r = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path }).unwrap();
+            let img = hdr(r.render(&scene).unwrap());
+            drop(r);
+            finish(ctx);
+            assert!(img.pixels().all(|p| p.0.iter().all(|c| c.is_finite())), "scale {scale}, {path:?}: a non-finite pixel");
+        }
+    }
+}
