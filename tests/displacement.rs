@@ -131,10 +131,12 @@ fn only_displaced_materials_build_tessellation_stages() {
     // No shadows here, so no CPU mesh either.
     assert!(tess.resources.iter().all(|(n, _)| !n.contains("displaced on the CPU")), "{:?}", tess.resources);
     assert!(tess.resources.iter().any(|(n, _)| n.contains("bumps.png")));
+    assert_eq!((tess.patches_tessellated, plain.patches_tessellated), (2208, 0));
 
     let (_, cpu) = render(&sphere(m), DisplacementPath::Cpu);
     assert!(cpu.pipelines.iter().any(|p| p.contains("displaced on the CPU")), "{:?}", cpu.pipelines);
     assert!(cpu.resources.iter().any(|(n, _)| n.contains("displaced on the CPU, level 16: 565248 triangles")), "{:?}", cpu.resources);
+    assert_eq!(cpu.patches_tessellated, 0);
     // The height map is not uploaded when nothing samples it on the GPU.
     assert!(cpu.resources.iter().all(|(n, _)| !n.contains("bumps.png")), "{:?}", cpu.resources);
 }

@@ -250,7 +250,7 @@ fn info() -> Result<()> {
         println!("    MSAA sample counts (colour and depth): {:?}", i.msaa_counts);
         println!("    max 2D image dimension: {}", i.max_image_dimension_2d);
         println!("    max sampler anisotropy: {}", i.max_anisotropy);
-        println!("    tessellation shaders: {}", i.tessellation);
+        println!("    tessellation shaders: {} (max level {})", i.tessellation, i.max_tessellation_level);
         println!("    max push constants: {} bytes", i.max_push_constants_size);
     }
     Ok(())

@@ -803,6 +803,13 @@ impl SceneRenderer {
         self.stats.instances_culled = p.instances_culled;
         self.stats.triangles_drawn =
             p.opaque.iter().chain(&p.transparent).map(|d| self.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64).sum();
+        self.stats.patches_tessellated = p
+            .opaque
+            .iter()
+            .chain(&p.transparent)
+            .filter(|d| d.patch_triangles > 0)
+            .map(|d| self.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
+            .sum();
 
         let t = Instant::now();
         let pixels = match self.plan.post {

@@ -14,6 +14,9 @@ pub struct RenderStats {
     pub instances_drawn: usize,
     pub instances_culled: usize,
     pub triangles_drawn: u64,
+    /// Base triangles drawn as tessellation patches (displacement), counted once each in
+    /// `triangles_drawn` too, before subdivision.
+    pub patches_tessellated: u64,
     /// Particle simulation steps the last frame ran.
     pub simulation_steps: u64,
     /// Reading files and building meshes.
@@ -43,8 +46,8 @@ impl fmt::Display for RenderStats {
         }
         writeln!(
             f,
-            "instances drawn {}, culled {}; triangles drawn {}; particle steps {}",
-            self.instances_drawn, self.instances_culled, self.triangles_drawn, self.simulation_steps
+            "instances drawn {}, culled {}; triangles drawn {} ({} of them tessellated patches); particle steps {}",
+            self.instances_drawn, self.instances_culled, self.triangles_drawn, self.patches_tessellated, self.simulation_steps
         )?;
         write!(
             f,
