@@ -242,15 +242,10 @@ fn a_far_off_emitter_draws_like_one_at_the_origin() {
     let far = [1.0e7, -3.0e6, 2.0e7];
     let near = scene(vec![emitter(ParticleBlend::Alpha), emitter(ParticleBlend::Additive)], 40);
     let mut off = near.clone();
-    for p in &mut off.particles {
-        for k in 0..3 {
-            p.position[k] += far[k];
-        }
-    }
-    for k in 0..3 {
-        off.camera.eye[k] += far[k];
-        off.camera.target[k] += far[k];
-    }
+    let shift = |v: &mut [f64; 3]| v.iter_mut().zip(far).for_each(|(c, f)| *c += f);
+    off.particles.iter_mut().for_each(|p| shift(&mut p.position));
+    shift(&mut off.camera.eye);
+    shift(&mut off.camera.target);
     let (a, b) = (ldr(render_desc(&near).0), ldr(render_desc(&off).0));
     // Particles live relative to their emitter and the emitter is placed camera-relative in
     // f64, so 1e7 away the picture is the same.
