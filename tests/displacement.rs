@@ -143,21 +143,11 @@ fn only_displaced_materials_build_tessellation_stages() {
 
 #[test]
 fn the_displacement_demo_scene() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut desc = ashlar::scene::load::read_scene_file(&root.join("scenes/displacement.toml")).unwrap();
-    desc.output.width = 320;
-    desc.output.height = 160;
-    let scene = Scene::from_desc(&desc, &root.join("scenes"), "scenes/displacement.toml").unwrap();
-    let ctx = context();
-    let mut r = SceneRenderer::new(&ctx, &scene).unwrap();
-    let img = ldr(r.render(&scene).unwrap());
-    let stats = r.stats().clone();
-    drop(r);
-    finish(ctx);
+    let (px, stats) = render_desc(&scene_file("displacement.toml", 320, 160));
     // The displaced sphere casts its shadow from a CPU-subdivided mesh (the shadow pass has
     // no tessellation stages).
     assert!(stats.resources.iter().any(|(n, _)| n.contains("shadow caster displaced on the CPU")), "{:?}", stats.resources);
-    assert_golden("displacement", &img);
+    assert_golden("displacement", &ldr(px));
 }
 
 #[test]

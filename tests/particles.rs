@@ -161,17 +161,9 @@ fn only_what_the_emitters_need_is_built() {
 
 #[test]
 fn the_particle_demo_scene() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut desc = ashlar::scene::load::read_scene_file(&root.join("scenes/particles.toml")).unwrap();
-    desc.output.width = 320;
-    desc.output.height = 180;
-    let s = Scene::from_desc(&desc, &root.join("scenes"), "scenes/particles.toml").unwrap();
-    let ctx = context();
-    let mut r = SceneRenderer::new(&ctx, &s).unwrap();
-    let img = ldr(r.render(&s).unwrap());
-    drop(r);
-    finish(ctx);
-    assert_golden("particles", &img);
+    let (px, stats) = render_desc(&scene_file("particles.toml", 320, 180));
+    assert!(stats.resources.iter().any(|(n, _)| n.contains("particles[0] sprite 32x32")), "the sparks' glow.png: {:?}", stats.resources);
+    assert_golden("particles", &ldr(px));
 }
 
 #[test]

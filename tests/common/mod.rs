@@ -66,6 +66,16 @@ pub fn assets() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets")
 }
 
+/// A shipped scene file, `scenes/NAME`, resized for a test. Its paths are relative to
+/// `scenes/`, which `render_desc`'s base (`assets/`) resolves alike (`../assets/...`).
+pub fn scene_file(name: &str, width: u32, height: u32) -> SceneDesc {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
+    let mut desc = ashlar::scene::load::read_scene_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    desc.output.width = width;
+    desc.output.height = height;
+    desc
+}
+
 /// Checks and renders a scene built in code, once, with validation on.
 pub fn render_desc(desc: &SceneDesc) -> (Pixels, RenderStats) {
     let scene = Scene::from_desc(desc, &assets(), "test scene").unwrap_or_else(|e| panic!("{e}"));
