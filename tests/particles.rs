@@ -101,7 +101,14 @@ fn frame_n_is_the_same_however_it_is_reached() {
 
 #[test]
 fn blended_particles_are_drawn_far_to_near() {
-    let desc = scene(vec![emitter(ParticleBlend::Alpha)], 70);
+    // 480 slots (45 passes of the sort) and 9,600, padded to 16,384 (105 passes).
+    for rate in [400.0, 8000.0] {
+        sorted_far_to_near(rate);
+    }
+}
+
+fn sorted_far_to_near(rate: f32) {
+    let desc = scene(vec![ParticlesDesc { rate, ..emitter(ParticleBlend::Alpha) }], 70);
     let mut s = load(&desc);
     let ctx = context();
     let mut r = SceneRenderer::new(&ctx, &s).unwrap();
