@@ -1,6 +1,6 @@
 #version 460
-// Billboards: six vertices per instance, the quad built here. Positions are camera-relative
-// (written each frame from f64 placement), so the eye is the origin.
+// Billboards: a four-vertex triangle strip per instance, the quad built here. Positions are
+// camera-relative (written each frame from f64 placement), so the eye is the origin.
 #include "scene.glsl"
 
 layout(std430, set = 0, binding = 7) readonly buffer Billboards { vec4 items[]; } b_billboards;
@@ -11,7 +11,7 @@ layout(push_constant) uniform Push {
 
 layout(location = 0) out vec2 v_uv;
 
-const vec2 CORNERS[6] = vec2[](vec2(0, 0), vec2(1, 0), vec2(0, 1), vec2(0, 1), vec2(1, 0), vec2(1, 1));
+const vec2 CORNERS[4] = vec2[](vec2(0, 0), vec2(1, 0), vec2(0, 1), vec2(1, 1));
 
 void main() {
     vec3 centre = b_billboards.items[gl_InstanceIndex].xyz;

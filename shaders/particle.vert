@@ -1,6 +1,6 @@
 #version 460
 // variants: sorted=SORTED
-// Particles as camera-facing quads, six vertices per instance; the SORTED variant draws
+// Particles as camera-facing quads, a four-vertex triangle strip per instance; the SORTED variant draws
 // them in the order the bitonic sort left (far to near). Colour and size follow age.
 #define PARTICLE_BINDING 9
 #include "scene.glsl"
@@ -24,7 +24,7 @@ layout(push_constant) uniform Draw {
 layout(location = 0) out vec2 v_uv;
 layout(location = 1) out vec4 v_color;
 
-const vec2 CORNERS[6] = vec2[](vec2(0, 0), vec2(1, 0), vec2(0, 1), vec2(0, 1), vec2(1, 0), vec2(1, 1));
+const vec2 CORNERS[4] = vec2[](vec2(0, 0), vec2(1, 0), vec2(0, 1), vec2(1, 1));
 
 void main() {
 #ifdef SORTED

@@ -143,6 +143,7 @@ fn pipeline_with(ctx: &Context, fragment: &str, bindings: &[Binding], push: u32)
             specialization: &[],
             depth_bias: None,
             tessellation: None,
+            strip: false,
         },
     )
 }

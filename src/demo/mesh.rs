@@ -55,6 +55,7 @@ impl MeshDraw {
                 specialization: &[],
                 depth_bias: None,
                 tessellation: None,
+                strip: false,
             },
         )?;
         let mut cmds = Commands::new(dev, "mesh upload")?;

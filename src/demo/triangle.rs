@@ -29,6 +29,7 @@ impl Triangle {
                 specialization: &[],
                 depth_bias: None,
                 tessellation: None,
+                strip: false,
             },
         )?;
         Ok(Triangle { pipeline })

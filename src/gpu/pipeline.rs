@@ -81,6 +81,8 @@ pub struct GraphicsDesc<'a> {
     pub depth_bias: Option<(f32, f32)>,
     /// Between the vertex and fragment stages; the device must have the feature.
     pub tessellation: Option<Tessellation<'a>>,
+    /// Triangle strips instead of lists (a quad in four vertices).
+    pub strip: bool,
 }
 
 /// A compute pipeline: one shader, its layout from reflection.
@@ -222,7 +224,11 @@ impl Pipeline {
         if !attrs.is_empty() {
             vertex_input = vertex_input.vertex_binding_descriptions(&vb).vertex_attribute_descriptions(&attrs);
         }
-        let topology = if d.tessellation.is_some() { vk::PrimitiveTopology::PATCH_LIST } else { vk::PrimitiveTopology::TRIANGLE_LIST };
+        let topology = match (d.tessellation.is_some(), d.strip) {
+            (true, _) => vk::PrimitiveTopology::PATCH_LIST,
+            (false, true) => vk::PrimitiveTopology::TRIANGLE_STRIP,
+            (false, false) => vk::PrimitiveTopology::TRIANGLE_LIST,
+        };
         let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(topology);
         let tess_state =
             vk::PipelineTessellationStateCreateInfo::default().patch_control_points(d.tessellation.map_or(1, |t| t.control_points));

@@ -165,6 +165,8 @@ impl ParticleSystems {
                     blend: if alpha { Blend::Alpha } else { Blend::Additive },
                     bindings: &bindings,
                     push_constant_size: 64,
+                    // Four vertices a quad instead of six: a third fewer vertex shader runs.
+                    strip: true,
                     ..Default::default()
                 },
             )?;
@@ -372,7 +374,7 @@ impl ParticleSystems {
             // SAFETY: inside the forward pass; the layout has a 64-byte vertex push range.
             unsafe {
                 dev.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::cast_slice(&push));
-                dev.cmd_draw(cmd, 6, x.capacity, 0, 0);
+                dev.cmd_draw(cmd, 4, x.capacity, 0, 0);
             }
         }
     }

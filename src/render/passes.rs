@@ -184,7 +184,7 @@ pub fn record_skybox(dev: &ash::Device, cmd: vk::CommandBuffer, pipeline: &Pipel
     unsafe { dev.cmd_draw(cmd, 3, 1, 0, 0) };
 }
 
-/// Billboard groups: six vertices per instance, the group's size, facing and colour pushed.
+/// Billboard groups: a four-vertex strip per instance, the group's size, facing and colour pushed.
 pub fn record_billboards<'a>(
     dev: &ash::Device,
     cmd: vk::CommandBuffer,
@@ -201,7 +201,7 @@ pub fn record_billboards<'a>(
                 0,
                 bytemuck::cast_slice(push),
             );
-            dev.cmd_draw(cmd, 6, count, 0, 0);
+            dev.cmd_draw(cmd, 4, count, 0, 0);
         }
     }
 }

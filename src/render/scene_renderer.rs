@@ -408,6 +408,7 @@ impl SceneRenderer {
                     specialization: if tess { &specialization } else { &specialization[..1] },
                     depth_bias: None,
                     tessellation: stages.tessellation.as_ref().map(|(c, e)| Tessellation { control: c, evaluation: e, control_points: 3 }),
+                    strip: false,
                 },
             )?;
             let how = if key.displaced && !tess { ", displaced on the CPU" } else { "" };
@@ -437,6 +438,7 @@ impl SceneRenderer {
                         // more on slopes, so lit surfaces do not shadow themselves.
                         depth_bias: Some((-2.0, -2.5)),
                         tessellation: None,
+                        strip: false,
                     },
                 )?;
                 stats.pipelines.push("shadow depth (shadow.vert)".into());
@@ -466,6 +468,7 @@ impl SceneRenderer {
                             specialization: &[(0, reverse_z as u32)],
                             depth_bias: None,
                             tessellation: None,
+                            strip: false,
                         },
                     )?;
                     stats.pipelines.push("skybox (skybox.vert + skybox.frag)".into());
@@ -502,6 +505,7 @@ impl SceneRenderer {
                     specialization: &[(0, !blend as u32)],
                     depth_bias: None,
                     tessellation: None,
+                    strip: true,
                 },
             )?;
             stats.pipelines.push(format!("{name} (billboard.vert + billboard.frag)"));
