@@ -142,6 +142,24 @@ fn only_displaced_materials_build_tessellation_stages() {
 }
 
 #[test]
+fn displacement_combines_with_procedural_textures_and_environment_maps() {
+    let m = MaterialDesc {
+        displacement_map: Some(bumps()),
+        procedural: Some(ProceduralDesc { kind: ashlar::scene::procedural::ProceduralKind::Marble, ..Default::default() }),
+        environment: EnvironmentMode::Reflect,
+        ..material(ShadingModel::Phong, [0.8; 3])
+    };
+    let mut d = sphere(m);
+    d.lights = vec![LightDesc { kind: LightKind::Directional, direction: [-0.3, -0.5, -1.0], ..Default::default() }];
+    for path in [DisplacementPath::Auto, DisplacementPath::Cpu] {
+        let (img, stats) = render(&d, path);
+        let want = if path == DisplacementPath::Auto { "displace.procedural.tese + forward.procedural.env.frag" } else { "forward.procedural.env.frag" };
+        assert!(stats.pipelines.iter().any(|p| p.contains(want)), "{path:?}: {:?}", stats.pipelines);
+        assert!(mask(&img).iter().filter(|x| **x).count() > 1000, "{path:?}: the sphere must show");
+    }
+}
+
+#[test]
 fn the_displacement_demo_scene() {
     let (px, stats) = render_desc(&scene_file("displacement.toml", 320, 160));
     // The displaced sphere casts its shadow from a CPU-subdivided mesh (the shadow pass has
