@@ -67,7 +67,8 @@ fn main() -> anyhow::Result<()> {
 }
 
 /// 1,000,000 particles alive (rate 500,000/s, 2 s lifetimes, 120 warm-up steps), then frames
-/// that step once and draw, against frames that only draw; the difference is the update.
+/// that step once and draw, against frames that only draw. One step is too short against
+/// the noise of a draw, so its cost is taken from the warm-up frame: (warm-up - draw) / 120.
 fn particles(ctx: &Context, blend: ParticleBlend) -> anyhow::Result<()> {
     let desc = SceneDesc {
         output: OutputDesc { width: 1920, height: 1080, background: vec![0.0, 0.0, 0.0, 1.0], ..Default::default() },
@@ -96,7 +97,7 @@ fn particles(ctx: &Context, blend: ParticleBlend) -> anyhow::Result<()> {
     let warm = t.elapsed().as_secs_f64() * 1e3;
     let alive = r.read_particles(0)?.iter().filter(|p| p.alive > 0.0).count();
     let (mut both, mut draw) = (Vec::new(), Vec::new());
-    for _ in 0..5 {
+    for _ in 0..7 {
         r.advance(1);
         let t = Instant::now();
         r.render(&scene)?;
@@ -106,12 +107,17 @@ fn particles(ctx: &Context, blend: ParticleBlend) -> anyhow::Result<()> {
         draw.push(t.elapsed());
     }
     let ((b, bmin), (d, dmin)) = (median(both), median(draw));
-    let what = if blend == ParticleBlend::Alpha { "alpha, sorted" } else { "additive" };
-    println!(
-        "{alive} particles ({what}), 1920x1080: update + draw median {b:.1} ms (min {bmin:.1}); {} median {d:.1} ms (min {dmin:.1}); \
-         update ~ {:.1} ms; first frame with 120 warm-up steps {warm:.0} ms",
-        if blend == ParticleBlend::Alpha { "sort + draw" } else { "draw only" },
-        b - d
-    );
+    if blend == ParticleBlend::Alpha {
+        println!(
+            "{alive} particles (alpha, sorted back to front), 1920x1080: update + sort + draw median {b:.1} ms (min {bmin:.1}); \
+             sort + draw median {d:.1} ms (min {dmin:.1}); first frame with 120 warm-up steps {warm:.0} ms"
+        );
+    } else {
+        println!(
+            "{alive} particles (additive), 1920x1080: update + draw median {b:.1} ms (min {bmin:.1}); draw only median {d:.1} ms \
+             (min {dmin:.1}); first frame with 120 warm-up steps {warm:.0} ms, so one update step ~ {:.1} ms",
+            (warm - d) / 120.0
+        );
+    }
     Ok(())
 }
