@@ -153,7 +153,11 @@ fn displacement_combines_with_procedural_textures_and_environment_maps() {
     d.lights = vec![LightDesc { kind: LightKind::Directional, direction: [-0.3, -0.5, -1.0], ..Default::default() }];
     for path in [DisplacementPath::Auto, DisplacementPath::Cpu] {
         let (img, stats) = render(&d, path);
-        let want = if path == DisplacementPath::Auto { "displace.procedural.tese + forward.procedural.env.frag" } else { "forward.procedural.env.frag" };
+        let want = if path == DisplacementPath::Auto {
+            "displace.procedural.tese + forward.procedural.env.frag"
+        } else {
+            "forward.procedural.env.frag"
+        };
         assert!(stats.pipelines.iter().any(|p| p.contains(want)), "{path:?}: {:?}", stats.pipelines);
         assert!(mask(&img).iter().filter(|x| **x).count() > 1000, "{path:?}: the sphere must show");
     }

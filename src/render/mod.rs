@@ -1,6 +1,8 @@
 //! Rendering offscreen: a target, passes recorded into one command buffer, readback.
 
+pub mod billboards;
 pub mod frame;
+pub mod geometry;
 pub mod gpu_types;
 pub mod particles;
 pub mod passes;

@@ -5,6 +5,7 @@
 use ash::vk;
 use glam::DVec3;
 
+use super::passes::DrawTarget;
 use super::plan;
 use super::stats::RenderStats;
 use crate::error::{Error, Result};
@@ -13,8 +14,8 @@ use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::sampler::Wrap;
 use crate::gpu::shader::Binding;
 use crate::gpu::{
-    upload, Blend, Buffer, BufferDesc, BufferMemory, Commands, ComputeDesc, Context, CullMode, DepthTest, GraphicsDesc, Image, Pipeline,
-    Sampler, SamplerDesc,
+    upload, Blend, Buffer, BufferDesc, BufferMemory, Commands, ComputeDesc, Context, CullMode, GraphicsDesc, Image, Pipeline, Sampler,
+    SamplerDesc,
 };
 use crate::scene::particles::{self, Emitter, Particle, ParticleBlend};
 use crate::scene::Scene;
@@ -78,14 +79,6 @@ fn blend_index(b: ParticleBlend) -> usize {
 fn sets(ctx: &Context, pipeline: &Pipeline, name: &str) -> Result<DescriptorSets> {
     let layout = pipeline.set_layouts.first().ok_or_else(|| Error::LayoutMismatch(format!("pipeline {name} has no set 0")))?;
     DescriptorSets::new(ctx.device(), layout, 1, name)
-}
-
-/// The target the particles are drawn into.
-pub struct DrawTarget {
-    pub color: vk::Format,
-    pub depth: vk::Format,
-    pub samples: u32,
-    pub reverse_z: bool,
 }
 
 impl ParticleSystems {
@@ -161,7 +154,7 @@ impl ParticleSystems {
                     samples: target.samples,
                     cull: CullMode::None,
                     // Tested against the scene, never written: particles do not hide each other.
-                    depth: if target.reverse_z { DepthTest::ReverseZ { write: false } } else { DepthTest::Conventional { write: false } },
+                    depth: target.depth_test(false),
                     blend: if alpha { Blend::Alpha } else { Blend::Additive },
                     bindings: &bindings,
                     push_constant_size: 64,

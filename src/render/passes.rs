@@ -6,7 +6,26 @@ use ash::vk;
 use super::frame::Draw;
 use crate::gpu::barrier::{self, ImageState};
 use crate::gpu::descriptor::DescriptorSets;
-use crate::gpu::{Buffer, Image, Pipeline};
+use crate::gpu::{Buffer, DepthTest, Image, Pipeline};
+
+/// The colour and depth target a pass's pipelines draw into.
+pub struct DrawTarget {
+    pub color: vk::Format,
+    pub depth: vk::Format,
+    pub samples: u32,
+    pub reverse_z: bool,
+}
+
+impl DrawTarget {
+    /// The depth test for this target's mapping, writing depth or not.
+    pub fn depth_test(&self, write: bool) -> DepthTest {
+        if self.reverse_z {
+            DepthTest::ReverseZ { write }
+        } else {
+            DepthTest::Conventional { write }
+        }
+    }
+}
 
 /// Where each mesh lives in the shared vertex and index buffers.
 #[derive(Debug, Clone, Copy)]

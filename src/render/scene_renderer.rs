@@ -5,10 +5,12 @@ use std::time::Instant;
 
 use ash::vk;
 
+use super::billboards::Billboards;
 use super::frame::{self, Prepared};
+use super::geometry::SceneGeometry;
 use super::gpu_types::{with_tangents, FrameData, InstanceData, LightData, MeshVertex};
-use super::particles::{DrawTarget, ParticleSystems};
-use super::passes::{self, Geometry, MeshRange, ShadowPass};
+use super::particles::ParticleSystems;
+use super::passes::{self, DrawTarget, ShadowPass};
 use super::plan::{self, FramePlan, PipelineKey, Post};
 use super::stats::RenderStats;
 use super::Target;
@@ -21,7 +23,6 @@ use crate::gpu::{
     Sampler, SamplerDesc, Tessellation,
 };
 use crate::output::{self, Pixels};
-use crate::scene::displace::{self, HeightMap};
 use crate::scene::{BorderColor, FilterMode, MipMode, Scene, TextureDesc, WrapMode, DISPLACEMENT_SLOT, MAP_SLOTS};
 
 struct Forward {
@@ -57,17 +58,6 @@ fn sampler_desc(t: &TextureDesc) -> SamplerDesc {
         },
         base_level_only: t.mipmap == MipMode::None,
     }
-}
-
-/// One group of billboards: camera-relative positions (rewritten each frame), its sprite.
-struct BillboardGroup {
-    positions: Buffer,
-    _sprite: Image,
-    _sampler: Sampler,
-    sets: DescriptorSets,
-    blend: bool,
-    push: [f32; 8],
-    count: u32,
 }
 
 /// The environment cube map and, when the scene has a skybox, its pipeline.
@@ -109,25 +99,14 @@ pub struct SceneRenderer {
     forward: Vec<Forward>,
     shadows: Option<Shadows>,
     environment: Option<Environment>,
-    billboards: Vec<BillboardGroup>,
-    /// Alpha-tested and blended billboard pipelines, each only if some group needs it.
-    billboard_pipelines: [Option<Pipeline>; 2],
+    /// Only in scenes with billboards.
+    billboards: Option<Billboards>,
     /// Only in scenes with emitters.
     particles: Option<ParticleSystems>,
     /// Referenced by the material sets above; `None` for textures no drawn material uses.
     _textures: Vec<Option<Image>>,
-    tangents: Option<Buffer>,
     target: Target,
-    /// Absent in a scene of billboards only.
-    vertices: Option<Buffer>,
-    indices: Option<Buffer>,
-    ranges: Vec<MeshRange>,
-    /// Per object, the range it draws with and the one it casts shadows with: its own mesh,
-    /// or a CPU-displaced copy appended after the scene's meshes.
-    draw_mesh: Vec<usize>,
-    shadow_mesh: Vec<usize>,
-    /// The scene's own meshes, the first ranges.
-    scene_meshes: usize,
+    geometry: SceneGeometry,
     /// Displacement runs in tessellation shaders (else displaced meshes were made on the CPU).
     tessellate: bool,
     frame_buffer: Buffer,
@@ -140,81 +119,6 @@ pub struct SceneRenderer {
     plan: FramePlan,
     stats: RenderStats,
     ctx: Context,
-}
-
-/// Appends a CPU-subdivided, displaced copy of each (mesh, material) pair that needs one to
-/// the vertex and index lists; returns each object's draw and shadow mesh ranges.
-#[allow(clippy::too_many_arguments)]
-fn displaced_meshes(
-    scene: &Scene,
-    plan: &FramePlan,
-    tessellate: bool,
-    verts: &mut Vec<MeshVertex>,
-    idx: &mut Vec<u32>,
-    ranges: &mut Vec<MeshRange>,
-    stats: &mut RenderStats,
-) -> Result<(Vec<usize>, Vec<usize>)> {
-    let mut made: std::collections::HashMap<(usize, usize), usize> = std::collections::HashMap::new();
-    let (mut draw, mut shadow) = (Vec::new(), Vec::new());
-    for o in &scene.objects {
-        let m = &scene.materials[o.material];
-        let Some(map) = &m.maps[DISPLACEMENT_SLOT] else {
-            draw.push(o.mesh);
-            shadow.push(o.mesh);
-            continue;
-        };
-        let casts = plan.shadows() && !m.transparent();
-        if tessellate && !casts {
-            draw.push(o.mesh);
-            shadow.push(o.mesh);
-            continue;
-        }
-        let range = match made.get(&(o.mesh, o.material)) {
-            Some(r) => *r,
-            None => {
-                let height = HeightMap {
-                    data: &scene.textures[map.texture].data,
-                    sampling: &map.sampling,
-                    scale: m.desc.displacement_scale,
-                    midlevel: m.desc.displacement_midlevel,
-                };
-                let base = &scene.meshes[o.mesh];
-                // A shadow caster for the tessellated path only needs its outline: its
-                // level is lowered until the mesh fits a quarter of the CPU path's limit.
-                let mut level = m.desc.tessellation;
-                while tessellate && level > 1 && base.indices.len() / 3 * (level * level) as usize > displace::MAX_TRIANGLES / 4 {
-                    level -= 1;
-                }
-                let key = if o.name.starts_with("objects[") { o.name.clone() } else { format!("objects.{}", o.name) };
-                let mesh = displace::subdivide(base, &height, level).map_err(|problem| Error::Scene {
-                    file: scene.source.clone(),
-                    key,
-                    problem,
-                })?;
-                let what = if tessellate { "shadow caster displaced on the CPU" } else { "displaced on the CPU" };
-                stats.resources.push((
-                    format!("{} {what}, level {level}: {} triangles", o.name, mesh.indices.len() / 3),
-                    (mesh.positions.len() * std::mem::size_of::<MeshVertex>() + mesh.indices.len() * 4) as u64,
-                ));
-                ranges.push(MeshRange {
-                    first_index: idx.len() as u32,
-                    index_count: mesh.indices.len() as u32,
-                    vertex_offset: verts.len() as i32,
-                });
-                idx.extend_from_slice(&mesh.indices);
-                verts.extend(mesh.positions.iter().zip(&mesh.normals).zip(&mesh.uvs).map(|((p, n), uv)| MeshVertex {
-                    position: *p,
-                    normal: *n,
-                    uv: *uv,
-                }));
-                made.insert((o.mesh, o.material), ranges.len() - 1);
-                ranges.len() - 1
-            }
-        };
-        draw.push(if tessellate { o.mesh } else { range });
-        shadow.push(range);
-    }
-    Ok((draw, shadow))
 }
 
 /// A material's maps that are sampled on the GPU: the displacement map only when tessellating.
@@ -251,53 +155,14 @@ impl SceneRenderer {
         stats.resources.push((format!("target {rw}x{rh} {:?} x{} + D32 depth", plan.target.format, plan.target.samples), 0));
         let mut commands = Commands::new(dev, "scene frame")?;
 
-        // All meshes in one vertex and one index buffer.
-        let (mut verts, mut idx, mut ranges) = (Vec::new(), Vec::new(), Vec::new());
-        for m in &scene.meshes {
-            ranges.push(MeshRange {
-                first_index: idx.len() as u32,
-                index_count: m.indices.len() as u32,
-                vertex_offset: verts.len() as i32,
-            });
-            idx.extend_from_slice(&m.indices);
-            for (i, p) in m.positions.iter().enumerate() {
-                verts.push(MeshVertex { position: *p, normal: m.normals[i], uv: m.uvs.get(i).copied().unwrap_or_default() });
-            }
-        }
-        // Displaced objects drawn without tessellation, and displaced shadow casters (the
-        // shadow pass has no tessellation stages), use a mesh subdivided on the CPU.
-        let (draw_mesh, shadow_mesh) = displaced_meshes(scene, &plan, tessellate, &mut verts, &mut idx, &mut ranges, &mut stats)?;
-        if verts.is_empty() && scene.billboards.is_empty() && scene.particles.is_empty() {
+        let geometry = SceneGeometry::upload(ctx, scene, &plan, tessellate, &mut commands, &mut stats)?;
+        if geometry.vertices.is_none() && scene.billboards.is_empty() && scene.particles.is_empty() {
             return Err(Error::Scene {
                 file: scene.source.clone(),
                 key: "objects".into(),
                 problem: "the scene has no objects, billboards or particles to draw".into(),
             });
         }
-        let (vertices, indices) = if verts.is_empty() {
-            (None, None)
-        } else {
-            let v =
-                upload::buffer(dev, &mut commands, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(&verts), "scene vertices")?;
-            let i = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(&idx), "scene indices")?;
-            stats.resources.push(("scene vertices".into(), v.desc.size));
-            stats.resources.push(("scene indices".into(), i.desc.size));
-            (Some(v), Some(i))
-        };
-        // The tangent stream, beside the vertices, only when some normal map is drawn.
-        let tangents = if plan.needs_tangents {
-            let t: Vec<[f32; 4]> = scene
-                .meshes
-                .iter()
-                .zip(&scene.tangents)
-                .flat_map(|(m, t)| t.clone().unwrap_or_else(|| vec![[1.0, 0.0, 0.0, 1.0]; m.positions.len()]))
-                .collect();
-            let b = upload::buffer(dev, &mut commands, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(&t), "tangents")?;
-            stats.resources.push(("tangents".into(), b.desc.size));
-            Some(b)
-        } else {
-            None
-        };
         // Textures that some drawn material samples, each once, with its mip chain if any
         // map samples it with mipmaps.
         let used: Vec<bool> = (0..scene.materials.len()).map(|i| scene.objects.iter().any(|o| o.material == i)).collect();
@@ -481,69 +346,9 @@ impl SceneRenderer {
             }
             None => None,
         };
-        let mut billboard_pipelines: [Option<Pipeline>; 2] = [None, None];
-        for blend in [false, true] {
-            if !scene.billboards.iter().any(|b| (b.alpha == crate::scene::AlphaMode::Blend) == blend) {
-                continue;
-            }
-            let name = if blend { "billboards+blend" } else { "billboards+alpha_test" };
-            let pipeline = Pipeline::graphics(
-                dev,
-                &GraphicsDesc {
-                    name,
-                    vertex: "billboard.vert",
-                    fragment: Some("billboard.frag"),
-                    vertex_layout: Default::default(),
-                    color_format: Some(plan.target.format.vk()),
-                    depth_format: Some(plan.depth_format()),
-                    samples: plan.target.samples,
-                    cull: CullMode::None,
-                    depth: depth(!blend),
-                    blend: if blend { Blend::Alpha } else { Blend::Off },
-                    bindings: &[plan::FRAME, plan::BILLBOARDS, plan::SPRITE],
-                    push_constant_size: 32,
-                    specialization: &[(0, !blend as u32)],
-                    depth_bias: None,
-                    tessellation: None,
-                    strip: true,
-                },
-            )?;
-            stats.pipelines.push(format!("{name} (billboard.vert + billboard.frag)"));
-            billboard_pipelines[blend as usize] = Some(pipeline);
-        }
-        let mut billboards = Vec::new();
-        for (i, b) in scene.billboards.iter().enumerate() {
-            let blend = b.alpha == crate::scene::AlphaMode::Blend;
-            let Some(pipeline) = &billboard_pipelines[blend as usize] else { continue };
-            let t = &b.texture;
-            let name = format!("billboards[{i}]");
-            let (sprite, path) = upload::mipmapped_texture(dev, &mut commands, t.width, t.height, t.format, &t.pixels, true, &name)?;
-            let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, &name)?;
-            let size = (b.positions.len() * 16) as u64;
-            let positions = host_buffer(ctx, size, vk::BufferUsageFlags::STORAGE_BUFFER, &format!("{name} positions"), &mut stats)?;
-            stats.resources.push((
-                format!("{name} sprite {}x{}, {} levels ({path:?})", t.width, t.height, sprite.desc.mip_levels),
-                t.pixels.len() as u64,
-            ));
-            let sets = Self::sets(ctx, pipeline, &name)?;
-            sets.write(
-                0,
-                &[(0, Resource::Uniform(&frame_buffer)), (7, Resource::Storage(&positions)), (8, Resource::Texture(&sprite, &sampler))],
-            )?;
-            let facing = if b.facing == crate::scene::BillboardFacing::Axis { 1.0 } else { 0.0 };
-            let push = [b.size[0], b.size[1], facing, 0.0, b.color[0], b.color[1], b.color[2], 1.0];
-            billboards.push(BillboardGroup {
-                positions,
-                _sprite: sprite,
-                _sampler: sampler,
-                sets,
-                blend,
-                push,
-                count: b.positions.len() as u32,
-            });
-        }
         let draw_target =
             DrawTarget { color: plan.target.format.vk(), depth: plan.depth_format(), samples: plan.target.samples, reverse_z };
+        let billboards = Billboards::new(ctx, scene, &mut commands, &frame_buffer, &draw_target, &mut stats)?;
         let particles = ParticleSystems::new(ctx, scene, &mut commands, &frame_buffer, &draw_target, &mut stats)?;
         stats.pipeline_creation = t_pipelines.elapsed();
 
@@ -593,7 +398,7 @@ impl SceneRenderer {
             stats.passes.push(format!("shadow map {i}"));
         }
         stats.passes.push("opaque".into());
-        if billboards.iter().any(|b| !b.blend) {
+        if billboards.as_ref().is_some_and(|b| b.has(false)) {
             stats.passes.push("billboards (alpha-tested)".into());
         }
         if environment.as_ref().is_some_and(|e| e.skybox.is_some()) {
@@ -602,7 +407,7 @@ impl SceneRenderer {
         if plan.has_transparent {
             stats.passes.push("transparent (sorted back to front)".into());
         }
-        if billboards.iter().any(|b| b.blend) {
+        if billboards.as_ref().is_some_and(|b| b.has(true)) {
             stats.passes.push("billboards (blended, sorted back to front)".into());
         }
         if scene.particles.iter().any(|e| e.blend == crate::scene::ParticleBlend::Alpha) {
@@ -629,17 +434,10 @@ impl SceneRenderer {
             shadows,
             environment,
             billboards,
-            billboard_pipelines,
             particles,
             _textures: textures,
-            tangents,
             target,
-            vertices,
-            indices,
-            ranges,
-            draw_mesh,
-            shadow_mesh,
-            scene_meshes: scene.meshes.len(),
+            geometry,
             tessellate,
             frame_buffer,
             instances,
@@ -708,13 +506,15 @@ impl SceneRenderer {
     }
 
     fn check_same_scene(&self, scene: &Scene) -> Result<()> {
-        let sizes_changed = scene.billboards.len() != self.billboards.len()
-            || scene.billboards.iter().zip(&self.billboards).any(|(b, g)| b.positions.len() != g.count as usize);
+        let sizes_changed = match &self.billboards {
+            Some(b) => !b.matches(scene),
+            None => !scene.billboards.is_empty(),
+        };
         let particles_changed = match &self.particles {
             Some(p) => !p.matches(scene),
             None => !scene.particles.is_empty(),
         };
-        let meshes_changed = scene.meshes.len() != self.scene_meshes || scene.objects.len() != self.pipeline_of.len();
+        let meshes_changed = scene.meshes.len() != self.geometry.scene_meshes || scene.objects.len() != self.pipeline_of.len();
         let problem = if meshes_changed || sizes_changed {
             Some("its meshes or objects differ from the scene this renderer was made for")
         } else if particles_changed {
@@ -745,7 +545,7 @@ impl SceneRenderer {
         let t = Instant::now();
         let mut p = frame::prepare(scene, &self.plan, &self.pipeline_of);
         for d in p.opaque.iter_mut().chain(&mut p.transparent) {
-            d.mesh = self.draw_mesh[d.object];
+            d.mesh = self.geometry.draw_mesh[d.object];
             if self.tessellate && self.plan.pipelines[d.pipeline].displaced {
                 let n = scene.materials[d.material].desc.tessellation.min(self.ctx.info().max_tessellation_level) as u64;
                 // A triangle patch at level n becomes about 1.5 n^2 triangles (13 at n = 3).
@@ -753,7 +553,7 @@ impl SceneRenderer {
             }
         }
         for d in &mut p.shadow_casters {
-            d.mesh = self.shadow_mesh[d.object];
+            d.mesh = self.geometry.shadow_mesh[d.object];
         }
         self.write_frame(&p)?;
         self.stats.prepare = t.elapsed();
@@ -761,21 +561,12 @@ impl SceneRenderer {
         let bg = &scene.output.background;
         let clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
         let depth_clear = if self.reverse_z { 0.0 } else { 1.0 };
-        let geo = Geometry {
-            vertices: self.vertices.as_ref(),
-            indices: self.indices.as_ref(),
-            tangents: self.tangents.as_ref(),
-            ranges: &self.ranges,
-        };
+        let geo = self.geometry.view();
         let pipelines: Vec<_> = self.forward.iter().map(|f| (&f.pipeline, &f.sets)).collect();
         let material_sets: Vec<_> = self.material_maps.iter().map(|m| m.as_ref().map(|m| &m.sets)).collect();
         let (target, shadows) = (&self.target, &self.shadows);
         let skybox = self.environment.as_ref().and_then(|e| e.skybox.as_ref());
-        let groups: Vec<_> = self
-            .billboards
-            .iter()
-            .filter_map(|g| self.billboard_pipelines[g.blend as usize].as_ref().map(|p| (p, &g.sets, &g.push, g.count, g.blend)))
-            .collect();
+        let billboards = self.billboards.as_ref();
         let eye = scene.camera.eye;
         let particles = &mut self.particles;
         let steps = self.commands.run(|dev, cmd| {
@@ -786,12 +577,16 @@ impl SceneRenderer {
             }
             target.begin(dev, cmd, clear, depth_clear);
             passes::record_draws(dev, cmd, &geo, &pipelines, &material_sets, &p.opaque);
-            passes::record_billboards(dev, cmd, groups.iter().filter(|g| !g.4).map(|g| (g.0, g.1, g.2, g.3)));
+            if let Some(b) = billboards {
+                b.record(dev, cmd, false);
+            }
             if let Some((pipeline, sets)) = skybox {
                 passes::record_skybox(dev, cmd, pipeline, sets);
             }
             passes::record_draws(dev, cmd, &geo, &pipelines, &material_sets, &p.transparent);
-            passes::record_billboards(dev, cmd, groups.iter().filter(|g| g.4).map(|g| (g.0, g.1, g.2, g.3)));
+            if let Some(b) = billboards {
+                b.record(dev, cmd, true);
+            }
             if let Some(p) = particles.as_ref() {
                 p.record_draws(dev, cmd, eye);
             }
@@ -805,14 +600,18 @@ impl SceneRenderer {
         self.stats.render = t.elapsed();
         self.stats.instances_drawn = p.instances_drawn;
         self.stats.instances_culled = p.instances_culled;
-        self.stats.triangles_drawn =
-            p.opaque.iter().chain(&p.transparent).map(|d| self.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64).sum();
+        self.stats.triangles_drawn = p
+            .opaque
+            .iter()
+            .chain(&p.transparent)
+            .map(|d| self.geometry.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
+            .sum();
         self.stats.patches_tessellated = p
             .opaque
             .iter()
             .chain(&p.transparent)
             .filter(|d| d.patch_triangles > 0)
-            .map(|d| self.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
+            .map(|d| self.geometry.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
             .sum();
 
         let t = Instant::now();
@@ -887,8 +686,8 @@ impl SceneRenderer {
             let m: Vec<[f32; 16]> = p.shadow_matrices.iter().map(|m| m.to_cols_array()).collect();
             s.matrices.write(bytemuck::cast_slice(&m))?;
         }
-        for (g, b) in self.billboards.iter_mut().zip(&p.billboards) {
-            g.positions.write(bytemuck::cast_slice(b))?;
+        if let Some(b) = &mut self.billboards {
+            b.write_positions(&p.billboards)?;
         }
         Ok(())
     }

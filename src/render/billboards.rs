@@ -1,0 +1,126 @@
+//! Billboard groups on the GPU: camera-relative positions rewritten each frame, a sprite per
+//! group, and an alpha-tested and a blended pipeline, each only if some group needs it.
+
+use ash::vk;
+
+use super::passes::{self, DrawTarget};
+use super::plan;
+use super::stats::RenderStats;
+use crate::error::{Error, Result};
+use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::sampler::Wrap;
+use crate::gpu::{
+    upload, Blend, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, GraphicsDesc, Image, Pipeline, Sampler, SamplerDesc,
+};
+use crate::scene::{AlphaMode, BillboardFacing, Scene};
+
+struct Group {
+    positions: Buffer,
+    _sprite: Image,
+    _sampler: Sampler,
+    sets: DescriptorSets,
+    blend: bool,
+    /// Size, facing and colour, pushed per group.
+    push: [f32; 8],
+    count: u32,
+}
+
+/// Field order is drop order: the groups' sets before the pipelines' layouts.
+pub struct Billboards {
+    groups: Vec<Group>,
+    /// Alpha-tested, then blended.
+    pipelines: [Option<Pipeline>; 2],
+}
+
+impl Billboards {
+    pub fn new(
+        ctx: &Context,
+        scene: &Scene,
+        commands: &mut Commands,
+        frame: &Buffer,
+        target: &DrawTarget,
+        stats: &mut RenderStats,
+    ) -> Result<Option<Billboards>> {
+        if scene.billboards.is_empty() {
+            return Ok(None);
+        }
+        let dev = ctx.device();
+        let mut pipelines: [Option<Pipeline>; 2] = [None, None];
+        for blend in [false, true] {
+            if !scene.billboards.iter().any(|b| (b.alpha == AlphaMode::Blend) == blend) {
+                continue;
+            }
+            let name = if blend { "billboards+blend" } else { "billboards+alpha_test" };
+            let pipeline = Pipeline::graphics(
+                dev,
+                &GraphicsDesc {
+                    name,
+                    vertex: "billboard.vert",
+                    fragment: Some("billboard.frag"),
+                    color_format: Some(target.color),
+                    depth_format: Some(target.depth),
+                    samples: target.samples,
+                    cull: CullMode::None,
+                    depth: target.depth_test(!blend),
+                    blend: if blend { Blend::Alpha } else { Blend::Off },
+                    bindings: &[plan::FRAME, plan::BILLBOARDS, plan::SPRITE],
+                    push_constant_size: 32,
+                    specialization: &[(0, !blend as u32)],
+                    strip: true,
+                    ..Default::default()
+                },
+            )?;
+            stats.pipelines.push(format!("{name} (billboard.vert + billboard.frag)"));
+            pipelines[blend as usize] = Some(pipeline);
+        }
+        let mut groups = Vec::new();
+        for (i, b) in scene.billboards.iter().enumerate() {
+            let blend = b.alpha == AlphaMode::Blend;
+            let pipeline = pipelines[blend as usize].as_ref().ok_or_else(|| Error::invalid("billboards", "no pipeline for a group"))?;
+            let t = &b.texture;
+            let name = format!("billboards[{i}]");
+            let (sprite, path) = upload::mipmapped_texture(dev, commands, t.width, t.height, t.format, &t.pixels, true, &name)?;
+            let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, &name)?;
+            let size = (b.positions.len() * 16) as u64;
+            let desc = BufferDesc { size, usage: vk::BufferUsageFlags::STORAGE_BUFFER, memory: BufferMemory::Upload };
+            let positions = Buffer::new(dev, desc, &format!("{name} positions"))?;
+            stats.resources.push((format!("{name} positions"), size));
+            stats.resources.push((
+                format!("{name} sprite {}x{}, {} levels ({path:?})", t.width, t.height, sprite.desc.mip_levels),
+                t.pixels.len() as u64,
+            ));
+            let layout = pipeline.set_layouts.first().ok_or_else(|| Error::LayoutMismatch(format!("pipeline {name} has no set 0")))?;
+            let sets = DescriptorSets::new(dev, layout, 1, &name)?;
+            sets.write(0, &[(0, Resource::Uniform(frame)), (7, Resource::Storage(&positions)), (8, Resource::Texture(&sprite, &sampler))])?;
+            let facing = if b.facing == BillboardFacing::Axis { 1.0 } else { 0.0 };
+            let push = [b.size[0], b.size[1], facing, 0.0, b.color[0], b.color[1], b.color[2], 1.0];
+            groups.push(Group { positions, _sprite: sprite, _sampler: sampler, sets, blend, push, count: b.positions.len() as u32 });
+        }
+        Ok(Some(Billboards { groups, pipelines }))
+    }
+
+    /// Whether `scene` has the groups, of the sizes, these were built for.
+    pub fn matches(&self, scene: &Scene) -> bool {
+        scene.billboards.len() == self.groups.len()
+            && scene.billboards.iter().zip(&self.groups).all(|(b, g)| b.positions.len() == g.count as usize)
+    }
+
+    pub fn has(&self, blend: bool) -> bool {
+        self.groups.iter().any(|g| g.blend == blend)
+    }
+
+    /// This frame's camera-relative positions, one list per group.
+    pub fn write_positions(&mut self, positions: &[Vec<[f32; 4]>]) -> Result<()> {
+        for (g, p) in self.groups.iter_mut().zip(positions) {
+            g.positions.write(bytemuck::cast_slice(p))?;
+        }
+        Ok(())
+    }
+
+    /// Draws the alpha-tested groups, or the blended ones.
+    pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer, blend: bool) {
+        let groups = self.groups.iter().filter(|g| g.blend == blend);
+        let drawn = groups.filter_map(|g| self.pipelines[g.blend as usize].as_ref().map(|p| (p, &g.sets, &g.push, g.count)));
+        passes::record_billboards(dev, cmd, drawn);
+    }
+}
