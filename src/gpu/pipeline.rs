@@ -6,7 +6,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::conv::{self, CullMode};
-use super::descriptor::DescriptorSetLayout;
+use super::descriptor::{DescriptorSetLayout, DescriptorSets};
 use super::device::Device;
 use super::shader::{self, Binding, ShaderModule};
 use crate::error::{Error, Result, VkContext};
@@ -178,6 +178,12 @@ impl Pipeline {
         pipeline.raw = created.map_err(|(_, result)| Error::Vulkan { what: "vkCreateComputePipelines", result })?[0];
         device.set_name(pipeline.raw, d.name);
         Ok(pipeline)
+    }
+
+    /// One descriptor set of this pipeline's set-0 layout.
+    pub fn set0(&self, name: &str) -> Result<DescriptorSets> {
+        let layout = self.set_layouts.first().ok_or_else(|| Error::LayoutMismatch(format!("pipeline {name} has no descriptor set 0")))?;
+        DescriptorSets::new(&self.device, layout, 1, name)
     }
 
     /// Binds the pipeline and its set 0.

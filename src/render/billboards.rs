@@ -89,8 +89,7 @@ impl Billboards {
                 format!("{name} sprite {}x{}, {} levels ({path:?})", t.width, t.height, sprite.desc.mip_levels),
                 t.pixels.len() as u64,
             ));
-            let layout = pipeline.set_layouts.first().ok_or_else(|| Error::LayoutMismatch(format!("pipeline {name} has no set 0")))?;
-            let sets = DescriptorSets::new(dev, layout, 1, &name)?;
+            let sets = pipeline.set0(&name)?;
             sets.write(0, &[(0, Resource::Uniform(frame)), (7, Resource::Storage(&positions)), (8, Resource::Texture(&sprite, &sampler))])?;
             let facing = if b.facing == BillboardFacing::Axis { 1.0 } else { 0.0 };
             let push = [b.size[0], b.size[1], facing, 0.0, b.color[0], b.color[1], b.color[2], 1.0];

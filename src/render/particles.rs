@@ -76,11 +76,6 @@ fn blend_index(b: ParticleBlend) -> usize {
     (b == ParticleBlend::Alpha) as usize
 }
 
-fn sets(ctx: &Context, pipeline: &Pipeline, name: &str) -> Result<DescriptorSets> {
-    let layout = pipeline.set_layouts.first().ok_or_else(|| Error::LayoutMismatch(format!("pipeline {name} has no set 0")))?;
-    DescriptorSets::new(ctx.device(), layout, 1, name)
-}
-
 impl ParticleSystems {
     pub fn new(
         ctx: &Context,
@@ -198,20 +193,20 @@ impl ParticleSystems {
             ));
             let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, &name)?;
 
-            let simulate_sets = sets(ctx, &simulate, &name)?;
+            let simulate_sets = simulate.set0(&name)?;
             simulate_sets.write(0, &[(0, Resource::Storage(&state))])?;
             let sort_sets = match (&sort, &order) {
                 (Some((keys, bitonic)), Some(order)) => {
-                    let k = sets(ctx, keys, &format!("{name} keys"))?;
+                    let k = keys.set0(&format!("{name} keys"))?;
                     k.write(0, &[(0, Resource::Storage(&state)), (1, Resource::Storage(order))])?;
-                    let b = sets(ctx, bitonic, &format!("{name} sort"))?;
+                    let b = bitonic.set0(&format!("{name} sort"))?;
                     b.write(0, &[(1, Resource::Storage(order))])?;
                     Some((k, b))
                 }
                 _ => None,
             };
             let pipeline = draw[blend_index(e.blend)].as_ref().ok_or_else(|| Error::invalid(&name, "no draw pipeline"))?;
-            let draw_sets = sets(ctx, pipeline, &name)?;
+            let draw_sets = pipeline.set0(&name)?;
             let mut writes = vec![(0, Resource::Uniform(frame)), (8, Resource::Texture(&sprite, &sampler)), (9, Resource::Storage(&state))];
             if let Some(o) = &order {
                 writes.push((10, Resource::Storage(o)));

@@ -278,7 +278,7 @@ impl SceneRenderer {
             )?;
             let how = if key.displaced && !tess { ", displaced on the CPU" } else { "" };
             stats.pipelines.push(format!("{name} ({}{how})", stages.names()));
-            forward.push(Forward { sets: Self::sets(ctx, &pipeline, &name)?, pipeline });
+            forward.push(Forward { sets: pipeline.set0(&name)?, pipeline });
         }
         let shadows = match shadow_parts {
             Some((map, sampler, matrices)) => {
@@ -307,7 +307,7 @@ impl SceneRenderer {
                     },
                 )?;
                 stats.pipelines.push("shadow depth (shadow.vert)".into());
-                let sets = Self::sets(ctx, &pipeline, "shadow depth")?;
+                let sets = pipeline.set0("shadow depth")?;
                 Some(Shadows { pipeline, sets, map, _sampler: sampler, matrices, was_read: false })
             }
             None => None,
@@ -337,7 +337,7 @@ impl SceneRenderer {
                         },
                     )?;
                     stats.pipelines.push("skybox (skybox.vert + skybox.frag)".into());
-                    let sets = Self::sets(ctx, &pipeline, "skybox")?;
+                    let sets = pipeline.set0("skybox")?;
                     Some((pipeline, sets))
                 } else {
                     None
@@ -452,12 +452,6 @@ impl SceneRenderer {
         };
         r.write_sets()?;
         Ok(r)
-    }
-
-    fn sets(ctx: &Context, pipeline: &Pipeline, name: &str) -> Result<DescriptorSets> {
-        let layout =
-            pipeline.set_layouts.first().ok_or_else(|| Error::LayoutMismatch(format!("pipeline {name} has no descriptor set 0")))?;
-        DescriptorSets::new(ctx.device(), layout, 1, name)
     }
 
     /// Points every pipeline's bindings at the scene's buffers; each layout has only what
