@@ -54,13 +54,30 @@ impl Instance {
         let report = Arc::new(DebugReport::default());
         let layer_names = if validation { vec![VALIDATION_LAYER.as_ptr()] } else { vec![] };
         // Debug utils also gives object names, useful in any tool that inspects Vulkan.
-        let ext_names = if has_debug_utils { vec![ash::ext::debug_utils::NAME.as_ptr()] } else { vec![] };
+        let mut ext_names = if has_debug_utils { vec![ash::ext::debug_utils::NAME.as_ptr()] } else { vec![] };
+        // With validation, synchronization validation too: a missing barrier is an error
+        // like any other (the layer provides VK_EXT_validation_features).
+        // SAFETY: a valid layer name; the loader is loaded.
+        let layer_exts = if validation {
+            unsafe { entry.enumerate_instance_extension_properties(Some(VALIDATION_LAYER)) }.vk("vkEnumerateInstanceExtensionProperties")?
+        } else {
+            Vec::new()
+        };
+        let has_features = layer_exts.iter().any(|e| e.extension_name_as_c_str().is_ok_and(|n| n == ash::ext::validation_features::NAME));
+        if has_features {
+            ext_names.push(ash::ext::validation_features::NAME.as_ptr());
+        }
+        let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+        let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
         let app = vk::ApplicationInfo::default().application_name(c"ashlar").engine_name(c"ashlar").api_version(vk::API_VERSION_1_3);
         let mut chained = messenger_info(&report);
         let mut info =
             vk::InstanceCreateInfo::default().application_info(&app).enabled_layer_names(&layer_names).enabled_extension_names(&ext_names);
         if validation {
             info = info.push_next(&mut chained);
+        }
+        if has_features {
+            info = info.push_next(&mut features);
         }
         // SAFETY: every pointer in `info` refers to locals that outlive the call.
         let raw = match unsafe { entry.create_instance(&info, None) } {
