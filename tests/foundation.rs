@@ -28,6 +28,32 @@ fn validation_counts_errors_and_reports_leaks() {
 }
 
 #[test]
+fn synchronization_validation_catches_a_missing_barrier() {
+    // A fill, then a copy from the filled buffer with no barrier between: a read-after-write
+    // hazard that only synchronization validation sees. This shows the tests would catch a
+    // barrier missing from a pass.
+    let ctx = context();
+    let report = ctx.report();
+    let usage = vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
+    let desc = BufferDesc { size: 1024, usage, memory: BufferMemory::Device };
+    let (a, b) = (Buffer::new(ctx.device(), desc, "hazard a").unwrap(), Buffer::new(ctx.device(), desc, "hazard b").unwrap());
+    let mut cmds = ashlar::gpu::Commands::new(ctx.device(), "hazard").unwrap();
+    cmds.run(|dev, cmd| {
+        // SAFETY: both buffers are live and have the transfer usages; the hazard is the point.
+        unsafe {
+            dev.cmd_fill_buffer(cmd, a.handle(), 0, vk::WHOLE_SIZE, 7);
+            dev.cmd_copy_buffer(cmd, a.handle(), b.handle(), &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size: 1024 }]);
+        }
+        Ok(())
+    })
+    .unwrap();
+    let text = report.messages().join("\n");
+    assert!(report.errors() > 0 && text.contains("SYNC-HAZARD-READ-AFTER-WRITE"), "the hazard must be reported: {text}");
+    drop((cmds, a, b));
+    drop(ctx);
+}
+
+#[test]
 fn render_drop_everything_leaks_nothing() {
     let ctx = context();
     let desc = TargetDesc::new(64, 48).samples(4);

@@ -67,6 +67,11 @@ impl Buffer {
     }
 
     /// The mapped bytes of a host-visible buffer.
+    /// The Vulkan handle, for code that records its own commands on Ashlar's device.
+    pub fn handle(&self) -> vk::Buffer {
+        self.raw
+    }
+
     pub fn mapped(&self) -> Option<&[u8]> {
         let a = self.allocation.as_ref()?;
         a.mapped_slice().map(|s| &s[..self.desc.size as usize])
