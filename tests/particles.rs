@@ -95,6 +95,11 @@ fn frame_n_is_the_same_however_it_is_reached() {
     assert!(differ > 100, "{differ} pixels differ between frames 30 and 45");
     // Rendering again without advancing shows the same frame.
     assert!(ldr(b.render(&s).unwrap()) == jump);
+    // Emitters are fixed when the renderer is made: a changed one is an error, not ignored.
+    let mut changed = s.clone();
+    changed.particles[0].gravity.y = 0.0;
+    let e = b.render(&changed).unwrap_err().to_string();
+    assert!(e.contains("particle emitters differ"), "{e}");
     drop((a, b));
     finish(ctx);
 }

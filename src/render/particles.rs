@@ -245,10 +245,9 @@ impl ParticleSystems {
         self.simulated
     }
 
-    /// Whether `scene` has the emitters these systems were built for.
+    /// Whether `scene` has the emitters these systems were built for, setting for setting.
     pub fn matches(&self, scene: &Scene) -> bool {
-        scene.particles.len() == self.emitters.len()
-            && scene.particles.iter().zip(&self.emitters).all(|(a, b)| a.capacity == b.emitter.capacity && a.blend == b.emitter.blend)
+        scene.particles.len() == self.emitters.len() && scene.particles.iter().zip(&self.emitters).all(|(a, b)| a.same_as(&b.emitter))
     }
 
     /// Records the steps from where the state is to `wanted` (clearing it first on the first

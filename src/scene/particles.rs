@@ -125,6 +125,21 @@ pub struct Emitter {
     pub capacity: u32,
 }
 
+impl Emitter {
+    /// Equal in every setting, the sprite compared by its size and format (its pixels would
+    /// cost more to compare each frame than they tell).
+    pub fn same_as(&self, o: &Emitter) -> bool {
+        let (t, u) = (&self.texture, &o.texture);
+        (self.origin, self.radius, self.rate, self.lifetime, self.velocity, self.cos_spread)
+            == (o.origin, o.radius, o.rate, o.lifetime, o.velocity, o.cos_spread)
+            && (self.speed_jitter, self.gravity, self.drag, self.color_start, self.color_end)
+                == (o.speed_jitter, o.gravity, o.drag, o.color_start, o.color_end)
+            && (self.size_start, self.size_end, self.blend, self.seed, self.capacity)
+                == (o.size_start, o.size_end, o.blend, o.seed, o.capacity)
+            && (t.width, t.height, t.format) == (u.width, u.height, u.format)
+    }
+}
+
 fn finite(v: &[f32]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
