@@ -176,6 +176,12 @@ fn rendering_again_reuses_everything_and_follows_the_camera() {
     assert!(ldr(r.render(&scene).unwrap()) == first, "the same frame twice is bit-identical");
     let e = scene.set_light(0, &LightDesc { shadow: true, ..desc.lights[0].clone() }).unwrap_err().to_string();
     assert!(e.contains("fixed when the scene is loaded"), "{e}");
+    // Materials are uploaded once: a scene whose material changed is refused, not drawn stale.
+    let mut recoloured = desc.clone();
+    recoloured.materials.values_mut().for_each(|m| m.diffuse = [0.1, 0.9, 0.1]);
+    let other = Scene::from_desc(&recoloured, &assets(), "test").unwrap();
+    let e = r.render(&other).unwrap_err().to_string();
+    assert!(e.contains("its materials differ"), "{e}");
     drop(r);
     finish(ctx);
 }

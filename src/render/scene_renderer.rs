@@ -115,6 +115,10 @@ pub struct SceneRenderer {
     lights: Option<Buffer>,
     instance_capacity: usize,
     pipeline_of: Vec<usize>,
+    /// What the renderer was made for, to refuse a scene that changed: each object's (mesh,
+    /// material) and each material's settings.
+    object_parts: Vec<(usize, usize)>,
+    material_descs: Vec<crate::scene::MaterialDesc>,
     reverse_z: bool,
     plan: FramePlan,
     stats: RenderStats,
@@ -445,6 +449,8 @@ impl SceneRenderer {
             lights,
             instance_capacity,
             pipeline_of,
+            object_parts: scene.objects.iter().map(|o| (o.mesh, o.material)).collect(),
+            material_descs: scene.materials.iter().map(|m| m.desc.clone()).collect(),
             reverse_z,
             plan,
             stats,
@@ -508,9 +514,15 @@ impl SceneRenderer {
             Some(p) => !p.matches(scene),
             None => !scene.particles.is_empty(),
         };
-        let meshes_changed = scene.meshes.len() != self.geometry.scene_meshes || scene.objects.len() != self.pipeline_of.len();
+        let meshes_changed = scene.meshes.len() != self.geometry.scene_meshes
+            || scene.objects.len() != self.object_parts.len()
+            || scene.objects.iter().zip(&self.object_parts).any(|(o, p)| (o.mesh, o.material) != *p);
+        let materials_changed = scene.materials.len() != self.material_descs.len()
+            || scene.materials.iter().zip(&self.material_descs).any(|(m, d)| m.desc != *d);
         let problem = if meshes_changed || sizes_changed {
             Some("its meshes or objects differ from the scene this renderer was made for")
+        } else if materials_changed {
+            Some("its materials differ from the scene this renderer was made for (materials are uploaded once)")
         } else if particles_changed {
             Some("its particle emitters differ from the scene this renderer was made for")
         } else if scene.instance_count() * if self.plan.shadows() { 2 } else { 1 } > self.instance_capacity {
