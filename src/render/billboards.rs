@@ -5,13 +5,11 @@ use ash::vk;
 
 use super::passes::{self, DrawTarget};
 use super::plan;
+use super::sprite;
 use super::stats::RenderStats;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
-use crate::gpu::sampler::Wrap;
-use crate::gpu::{
-    upload, Blend, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, GraphicsDesc, Image, Pipeline, Sampler, SamplerDesc,
-};
+use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
 use crate::scene::{AlphaMode, BillboardFacing, Scene};
 
 struct Group {
@@ -79,16 +77,11 @@ impl Billboards {
             let pipeline = pipelines[blend as usize].as_ref().ok_or_else(|| Error::invalid("billboards", "no pipeline for a group"))?;
             let t = &b.texture;
             let name = format!("billboards[{i}]");
-            let (sprite, path) = upload::mipmapped_texture(dev, commands, t.width, t.height, t.format, &t.pixels, true, &name)?;
-            let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, &name)?;
+            let (sprite, sampler) = sprite::upload(ctx, commands, t, &name, stats)?;
             let size = (b.positions.len() * 16) as u64;
             let desc = BufferDesc { size, usage: vk::BufferUsageFlags::STORAGE_BUFFER, memory: BufferMemory::Upload };
             let positions = Buffer::new(dev, desc, &format!("{name} positions"))?;
             stats.resources.push((format!("{name} positions"), size));
-            stats.resources.push((
-                format!("{name} sprite {}x{}, {} levels ({path:?})", t.width, t.height, sprite.desc.mip_levels),
-                t.pixels.len() as u64,
-            ));
             let sets = pipeline.set0(&name)?;
             sets.write(0, &[(0, Resource::Uniform(frame)), (7, Resource::Storage(&positions)), (8, Resource::Texture(&sprite, &sampler))])?;
             let facing = if b.facing == BillboardFacing::Axis { 1.0 } else { 0.0 };

@@ -8,6 +8,7 @@ pub mod particles;
 pub mod passes;
 pub mod plan;
 mod scene_renderer;
+mod sprite;
 pub mod stats;
 pub mod target;
 

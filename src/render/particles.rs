@@ -7,15 +7,14 @@ use glam::DVec3;
 
 use super::passes::DrawTarget;
 use super::plan;
+use super::sprite;
 use super::stats::RenderStats;
 use crate::error::{Error, Result};
 use crate::gpu::barrier;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
-use crate::gpu::sampler::Wrap;
 use crate::gpu::shader::Binding;
 use crate::gpu::{
-    upload, Blend, Buffer, BufferDesc, BufferMemory, Commands, ComputeDesc, Context, CullMode, GraphicsDesc, Image, Pipeline, Sampler,
-    SamplerDesc,
+    Blend, Buffer, BufferDesc, BufferMemory, Commands, ComputeDesc, Context, CullMode, GraphicsDesc, Image, Pipeline, Sampler,
 };
 use crate::scene::particles::{self, Emitter, Particle, ParticleBlend};
 use crate::scene::Scene;
@@ -36,6 +35,25 @@ struct StepPush {
     shape: [f32; 4],
     spawn: [u32; 4],
     slot: [u32; 4],
+}
+
+/// `particle_keys.comp`'s push constants.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct KeysPush {
+    origin: [f32; 4],
+    count: u32,
+    padded: u32,
+}
+
+/// `particle.vert`'s push constants.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct DrawPush {
+    origin_lifetime: [f32; 4],
+    color_start: [f32; 4],
+    color_end: [f32; 4],
+    size: [f32; 4],
 }
 
 struct EmitterGpu {
@@ -108,7 +126,7 @@ impl ParticleSystems {
                     name: "particle keys",
                     shader: "particle_keys.comp",
                     bindings: &[STATE, ORDER],
-                    push_constant_size: 24,
+                    push_constant_size: std::mem::size_of::<KeysPush>() as u32,
                     ..Default::default()
                 },
             )?;
@@ -152,7 +170,7 @@ impl ParticleSystems {
                     depth: target.depth_test(false),
                     blend: if alpha { Blend::Alpha } else { Blend::Additive },
                     bindings: &bindings,
-                    push_constant_size: 64,
+                    push_constant_size: std::mem::size_of::<DrawPush>() as u32,
                     // Four vertices a quad instead of six: a third fewer vertex shader runs.
                     strip: true,
                     ..Default::default()
@@ -185,13 +203,7 @@ impl ParticleSystems {
             } else {
                 None
             };
-            let t = &e.texture;
-            let (sprite, path) = upload::mipmapped_texture(dev, commands, t.width, t.height, t.format, &t.pixels, true, &name)?;
-            stats.resources.push((
-                format!("{name} sprite {}x{}, {} levels ({path:?})", t.width, t.height, sprite.desc.mip_levels),
-                t.pixels.len() as u64,
-            ));
-            let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, &name)?;
+            let (sprite, sampler) = sprite::upload(ctx, commands, &e.texture, &name, stats)?;
 
             let simulate_sets = simulate.set0(&name)?;
             simulate_sets.write(0, &[(0, Resource::Storage(&state))])?;
@@ -295,14 +307,11 @@ impl ParticleSystems {
                 let (Some((key_sets, sort_sets)), Some(_)) = (&e.sort_sets, &e.order) else { continue };
                 let n = e.padded();
                 let origin = (e.emitter.origin - eye).as_vec3();
-                let mut push = [0u32; 6];
-                push[..3].copy_from_slice(&origin.to_array().map(f32::to_bits));
-                push[4] = e.emitter.capacity;
-                push[5] = n;
+                let push = KeysPush { origin: origin.extend(0.0).to_array(), count: e.emitter.capacity, padded: n };
                 keys.bind(dev, cmd, key_sets.raw(0));
                 // SAFETY: the keys layout has a 24-byte compute push range.
                 unsafe {
-                    dev.cmd_push_constants(cmd, keys.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::cast_slice(&push));
+                    dev.cmd_push_constants(cmd, keys.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));
                     dev.cmd_dispatch(cmd, n.div_ceil(GROUP), 1, 1);
                 }
                 barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, shader_rw)]);
@@ -339,28 +348,16 @@ impl ParticleSystems {
             let Some(pipeline) = &self.draw[blend_index(e.emitter.blend)] else { continue };
             let x = &e.emitter;
             let o = (x.origin - eye).as_vec3();
-            let push: [f32; 16] = [
-                o.x,
-                o.y,
-                o.z,
-                x.lifetime,
-                x.color_start[0],
-                x.color_start[1],
-                x.color_start[2],
-                x.color_start[3],
-                x.color_end[0],
-                x.color_end[1],
-                x.color_end[2],
-                x.color_end[3],
-                x.size_start,
-                x.size_end,
-                0.0,
-                0.0,
-            ];
+            let push = DrawPush {
+                origin_lifetime: o.extend(x.lifetime).to_array(),
+                color_start: x.color_start,
+                color_end: x.color_end,
+                size: [x.size_start, x.size_end, 0.0, 0.0],
+            };
             pipeline.bind(dev, cmd, e.draw_sets.raw(0));
             // SAFETY: inside the forward pass; the layout has a 64-byte vertex push range.
             unsafe {
-                dev.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::cast_slice(&push));
+                dev.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::bytes_of(&push));
                 dev.cmd_draw(cmd, 4, x.capacity, 0, 0);
             }
         }
