@@ -252,11 +252,6 @@ impl ParticleSystems {
         }))
     }
 
-    /// The step the state is at once recorded work has run.
-    pub fn simulated(&self) -> u64 {
-        self.simulated
-    }
-
     /// Whether `scene` has the emitters these systems were built for, setting for setting.
     pub fn matches(&self, scene: &Scene) -> bool {
         scene.particles.len() == self.emitters.len() && scene.particles.iter().zip(&self.emitters).all(|(a, b)| a.same_as(&b.emitter))
