@@ -26,12 +26,10 @@ pub enum Error {
     NoValidationLayer,
     #[error("{what} failed: {result}")]
     Vulkan { what: &'static str, result: vk::Result },
-    #[error("allocating GPU memory for {name}: {source}")]
-    Alloc {
-        name: String,
-        #[source]
-        source: gpu_allocator::AllocationError,
-    },
+    // The causes below are part of each message and deliberately not `#[source]`: a chain
+    // printer (anyhow's `{:#}`) would say them twice.
+    #[error("allocating GPU memory for {name}: {cause}")]
+    Alloc { name: String, cause: gpu_allocator::AllocationError },
     #[error("{samples}x MSAA is not supported by {device} for {format}; supported sample counts: {supported:?}")]
     UnsupportedSamples { samples: u32, device: String, format: String, supported: Vec<u32> },
     #[error("image size {width}x{height} is beyond the device limit maxImageDimension2D = {limit}")]
@@ -52,18 +50,10 @@ pub enum Error {
     Scene { file: String, key: String, problem: String },
     #[error("{what}: {problem}")]
     InvalidArgument { what: String, problem: String },
-    #[error("writing {}: {source}", path.display())]
-    Write {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("encoding {}: {source}", path.display())]
-    Encode {
-        path: PathBuf,
-        #[source]
-        source: image::ImageError,
-    },
+    #[error("writing {}: {cause}", path.display())]
+    Write { path: PathBuf, cause: std::io::Error },
+    #[error("encoding {}: {cause}", path.display())]
+    Encode { path: PathBuf, cause: image::ImageError },
 }
 
 impl Error {
@@ -80,5 +70,28 @@ pub(crate) trait VkContext<T> {
 impl<T> VkContext<T> for std::result::Result<T, vk::Result> {
     fn vk(self, what: &'static str) -> Result<T> {
         self.map_err(|result| Error::Vulkan { what, result })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Printed as a chain (anyhow's `{:#}`, what the CLI prints), each cause appears once.
+    #[test]
+    fn each_cause_is_said_once() {
+        let io = || std::io::Error::new(std::io::ErrorKind::IsADirectory, "Is a directory (os error 21)");
+        let errors = [
+            Error::Write { path: "out/x.png".into(), cause: io() },
+            Error::Encode { path: "out/x.png".into(), cause: image::ImageError::IoError(io()) },
+            Error::Alloc { name: "target colour".into(), cause: gpu_allocator::AllocationError::OutOfMemory },
+        ];
+        for e in errors {
+            let chain = format!("{:#}", anyhow::Error::from(e));
+            for cause in ["Is a directory (os error 21)", "Out of memory"] {
+                assert!(chain.matches(cause).count() <= 1, "{chain}");
+            }
+            assert!(chain.contains("out/x.png") || chain.contains("target colour"), "{chain}");
+        }
     }
 }

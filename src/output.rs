@@ -112,39 +112,92 @@ impl Pixels {
     }
 
     /// Writes the file named by `path`, choosing the format by its extension (`.png`,
-    /// `.exr`, `.hdr`). The file is written beside its final name and renamed into place,
-    /// so an existing file is never left half-overwritten.
+    /// `.exr`, `.hdr`). The image is encoded in memory first and the file written beside its
+    /// final name and renamed into place (`write_file`), so a failure leaves nothing new and
+    /// an existing file untouched.
     pub fn save(&self, path: &Path) -> Result<()> {
-        let format = ImageFormat::from_path(path).map_err(|e| Error::Encode { path: path.into(), source: e })?;
-        let tmp = temp_name(path);
-        let written = match format {
-            ImageFormat::Png => self.to_rgba8().save_with_format(&tmp, format),
-            ImageFormat::OpenExr => self.to_rgba32f().save_with_format(&tmp, format),
-            ImageFormat::Hdr => image::DynamicImage::ImageRgba32F(self.to_rgba32f()).to_rgb32f().save_with_format(&tmp, format),
-            _ => {
-                return Err(Error::invalid(
-                    format!("output {}", path.display()),
-                    "unsupported extension; use .png (8-bit) or .exr / .hdr (float)",
-                ))
-            }
+        let format = output_format(path)?;
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        let encoded = match format {
+            ImageFormat::Png => self.to_rgba8().write_to(&mut bytes, format),
+            ImageFormat::OpenExr => self.to_rgba32f().write_to(&mut bytes, format),
+            _ => image::DynamicImage::ImageRgba32F(self.to_rgba32f()).to_rgb32f().write_to(&mut bytes, format),
         };
-        if let Err(source) = written {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(Error::Encode { path: path.into(), source });
-        }
-        std::fs::rename(&tmp, path).map_err(|source| Error::Write { path: path.into(), source })
+        encoded.map_err(|cause| Error::Encode { path: path.into(), cause })?;
+        write_file(path, bytes.get_ref())
     }
 }
 
-fn temp_name(path: &Path) -> PathBuf {
-    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
-    name.push(".partial");
-    let mut tmp = path.with_file_name(name);
-    // Keep the real extension last so the encoder is chosen by the right format.
-    if let Some(ext) = path.extension() {
-        tmp.set_extension(format!("partial.{}", ext.to_string_lossy()));
+/// The image format an output path names: `.png`, `.exr` or `.hdr`, else an error that
+/// names the path. Pure, so callers check it before any rendering starts.
+pub fn output_format(path: &Path) -> Result<ImageFormat> {
+    let ext = path.extension().map(|e| e.to_string_lossy().to_lowercase()).unwrap_or_default();
+    match ext.as_str() {
+        "png" => Ok(ImageFormat::Png),
+        "exr" => Ok(ImageFormat::OpenExr),
+        "hdr" => Ok(ImageFormat::Hdr),
+        _ => Err(Error::invalid(
+            format!("output {}", path.display()),
+            format!(
+                "unsupported extension {}; use .png (8-bit) or .exr / .hdr (float)",
+                if ext.is_empty() { "(none)".to_string() } else { format!(".{ext}") }
+            ),
+        )),
     }
-    tmp
+}
+
+/// Checks, before any work, that an image can be written at `path`: a supported extension,
+/// not a directory, and a parent folder that exists (or that `create_parent` will make).
+pub fn check_output_path(path: &Path, create_parent: bool) -> Result<()> {
+    output_format(path)?;
+    check_writable(path, create_parent)
+}
+
+/// `path` is not a directory, and its folder exists or will be made.
+pub fn check_writable(path: &Path, create_parent: bool) -> Result<()> {
+    let fail = |problem: &str| Error::invalid(format!("output {}", path.display()), problem);
+    if path.is_dir() {
+        return Err(fail("is a directory; give a file name"));
+    }
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !create_parent && !parent.is_dir() {
+        return Err(fail(&format!("its folder {} does not exist", parent.display())));
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to `path` all or nothing: into a new temporary file beside it, renamed
+/// over `path` only once complete. On any failure the temporary file is removed, so nothing
+/// new is left behind and an existing file at `path` is untouched. Every output writer
+/// (images, reports, sweep tables and plots) goes through here.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    let fail = |cause| Error::Write { path: path.into(), cause };
+    if path.is_dir() {
+        return Err(fail(std::io::Error::new(std::io::ErrorKind::IsADirectory, "it is a directory")));
+    }
+    let tmp = temp_name(path);
+    let written = (|| {
+        use std::io::Write as _;
+        let mut f = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(cause) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail(cause));
+    }
+    Ok(())
+}
+
+/// A name beside `path` that no other writer (another process, another thread) uses.
+fn temp_name(path: &Path) -> PathBuf {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let mut name = std::ffi::OsString::from(".");
+    name.push(path.file_name().unwrap_or_default());
+    name.push(format!(".{}-{n}.partial", std::process::id()));
+    path.with_file_name(name)
 }
 
 #[cfg(test)]
@@ -177,8 +230,46 @@ mod tests {
         assert_eq!(g.get_pixel(0, 0).0[0], (0.5f32.powf(1.0 / 2.2) * 255.0 + 0.5) as u8);
     }
 
+    fn listing(dir: &Path) -> Vec<(String, Vec<u8>)> {
+        let mut v: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| {
+                let e = e.unwrap();
+                let bytes = if e.path().is_file() { std::fs::read(e.path()).unwrap() } else { Vec::new() };
+                (e.file_name().to_string_lossy().into_owned(), bytes)
+            })
+            .collect();
+        v.sort();
+        v
+    }
+
     #[test]
-    fn temp_name_keeps_extension() {
-        assert_eq!(temp_name(Path::new("out/a.png")), Path::new("out/a.png.partial.png"));
+    fn a_failed_write_leaves_nothing_new_and_clobbers_nothing() {
+        let dir = std::env::temp_dir().join(format!("ashlar-out-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("taken.png")).unwrap();
+        std::fs::write(dir.join("kept.png"), b"earlier picture").unwrap();
+        let before = listing(&dir);
+        let px = Pixels::Ldr(RgbaImage::new(2, 2));
+        // A directory where the file should go; a folder that does not exist; a bad extension.
+        for (path, says) in [
+            (dir.join("taken.png"), "directory"),
+            (dir.join("missing/a.png"), "No such file"),
+            (dir.join("kept.bmp"), "unsupported extension .bmp"),
+        ] {
+            let e = px.save(&path).unwrap_err().to_string();
+            assert!(e.contains(&path.display().to_string()) && e.contains(says), "{e}");
+            assert_eq!(listing(&dir), before, "{}: nothing new, nothing clobbered", path.display());
+        }
+        assert!(check_output_path(&dir.join("taken.png"), false).unwrap_err().to_string().contains("is a directory"));
+        assert!(check_output_path(&dir.join("missing/a.png"), false).unwrap_err().to_string().contains("does not exist"));
+        assert!(check_output_path(&dir.join("missing/a.png"), true).is_ok());
+        assert!(check_output_path(&dir.join("a.BMP"), true).unwrap_err().to_string().contains(".bmp"));
+        // A good write replaces the file whole and leaves no temporary beside it.
+        px.save(&dir.join("kept.png")).unwrap();
+        let after = listing(&dir);
+        assert_eq!(after.len(), before.len());
+        assert!(after.iter().any(|(n, b)| n == "kept.png" && b.starts_with(b"\x89PNG")));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -131,6 +131,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Info => info(),
         Command::Harness { suite, out, bless } => {
+            check_output_dir(&out)?;
             let suite = Suite::load(&suite)?;
             let ctx = Context::new(&options(cli.validation))?;
             let report = run_suite(&ctx, &suite, &out, bless, true)?;
@@ -146,6 +147,7 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Sweep { scene, grid, reference, reference_image, repeats, out } => {
+            check_output_dir(&out)?;
             let desc = ashlar::scene::load::read_scene_file(&scene)?;
             let base = scene.parent().map(|p| p.to_path_buf()).unwrap_or_default();
             let grid = grid.iter().map(|g| sweep::parse_axis(g)).collect::<ashlar::Result<Vec<_>>>()?;
@@ -160,14 +162,16 @@ fn run(cli: Cli) -> Result<()> {
             let points = sweep::run_sweep(&ctx, &desc, &base, &grid, &reference, repeats)?;
             std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
             let table = sweep::table(&points);
-            std::fs::write(out.join("table.md"), &table)?;
-            std::fs::write(out.join("sweep.csv"), sweep::csv(&points))?;
+            ashlar::output::write_file(&out.join("table.md"), table.as_bytes())?;
+            ashlar::output::write_file(&out.join("sweep.csv"), sweep::csv(&points).as_bytes())?;
             let title = format!("{}: error against time on {}", scene.display(), ctx.info().name);
             sweep::plot(&points, &title, &out.join("sweep.png"), &out.join("sweep.svg"))?;
             println!("{title}\n{table}wrote {}/{{table.md,sweep.csv,sweep.png,sweep.svg}}", out.display());
             check_validation(&ctx)
         }
         Command::Render { scene: Some(path), stats, output, displacement, .. } => {
+            // Everything that can be checked is checked before any GPU work starts.
+            ashlar::output::check_output_path(&output, true)?;
             let t0 = Instant::now();
             let scene = Scene::load(&path)?;
             let ctx = Context::new(&options(cli.validation))?;
@@ -193,6 +197,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Render { scene: None, demo, output, width, height, msaa, format, yaw, pitch, .. } => {
             let format: ColorFormat = format.parse()?;
+            ashlar::output::check_output_path(&output, true)?;
             let t0 = Instant::now();
             let ctx = Context::new(&options(cli.validation))?;
             let desc = TargetDesc::new(width, height).format(format).samples(msaa);
@@ -223,6 +228,14 @@ fn run(cli: Cli) -> Result<()> {
 fn create_parent(output: &std::path::Path) -> Result<()> {
     if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    Ok(())
+}
+
+/// A report folder must be a folder (or not exist yet): checked before any rendering.
+fn check_output_dir(out: &std::path::Path) -> Result<()> {
+    if out.exists() && !out.is_dir() {
+        anyhow::bail!("output folder {}: exists and is not a folder", out.display());
     }
     Ok(())
 }

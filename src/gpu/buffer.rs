@@ -58,7 +58,7 @@ impl Buffer {
         });
         // From here on `buffer` owns `raw`, so every early return frees it.
         let mut buffer = Buffer { raw, desc, allocation: None, device: device.clone() };
-        let alloc = alloc.map_err(|source| Error::Alloc { name: name.into(), source })?;
+        let alloc = alloc.map_err(|cause| Error::Alloc { name: name.into(), cause })?;
         // SAFETY: the allocation satisfies the buffer's requirements and is not bound elsewhere.
         unsafe { device.raw.bind_buffer_memory(raw, alloc.memory(), alloc.offset()) }.vk("vkBindBufferMemory")?;
         buffer.allocation = Some(alloc);

@@ -213,7 +213,7 @@ impl Device {
             Err(source) => {
                 // SAFETY: nothing was created from the device yet.
                 unsafe { raw.destroy_device(None) };
-                return Err(Error::Alloc { name: "the allocator".into(), source });
+                return Err(Error::Alloc { name: "the allocator".into(), cause: source });
             }
         };
         let debug_utils = instance.debug_utils.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance.raw, &raw));

@@ -132,7 +132,7 @@ impl Image {
                 linear: false,
                 allocation_scheme: AllocationScheme::GpuAllocatorManaged,
             })
-            .map_err(|source| Error::Alloc { name: name.into(), source })?;
+            .map_err(|cause| Error::Alloc { name: name.into(), cause })?;
         // SAFETY: the allocation satisfies the image's requirements.
         let bound = unsafe { device.raw.bind_image_memory(raw, alloc.memory(), alloc.offset()) };
         image.allocation = Some(alloc);

@@ -123,7 +123,7 @@ impl std::fmt::Display for Verdict {
 }
 
 pub fn load_golden(path: &Path) -> Result<RgbaImage> {
-    image::open(path).map(|i| i.to_rgba8()).map_err(|source| Error::Encode { path: path.into(), source })
+    image::open(path).map(|i| i.to_rgba8()).map_err(|cause| Error::Encode { path: path.into(), cause })
 }
 
 /// Compares `actual` with the golden at `golden`.
@@ -133,7 +133,7 @@ pub fn check(actual: &RgbaImage, golden: &Path, thresholds: &Thresholds, bless: 
             return Ok(Verdict::Missing(golden.into()));
         }
         if let Some(dir) = golden.parent() {
-            std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.into(), source })?;
+            std::fs::create_dir_all(dir).map_err(|cause| Error::Write { path: dir.into(), cause })?;
         }
         Pixels::Ldr(actual.clone()).save(golden)?;
         return Ok(Verdict::Blessed(golden.into()));
@@ -149,7 +149,7 @@ pub fn check(actual: &RgbaImage, golden: &Path, thresholds: &Thresholds, bless: 
 /// Writes `NAME-actual.png` and, when the golden exists, `NAME-difference.png` (the FLIP
 /// heat map) into `dir`, for a person to look at a failure.
 pub fn write_evidence(name: &str, actual: &RgbaImage, golden: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write { path: dir.into(), source })?;
+    std::fs::create_dir_all(dir).map_err(|cause| Error::Write { path: dir.into(), cause })?;
     let mut written = vec![dir.join(format!("{name}-actual.png"))];
     Pixels::Ldr(actual.clone()).save(&written[0])?;
     if golden.exists() {

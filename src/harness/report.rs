@@ -9,7 +9,7 @@ use super::run::{Status, SuiteReport};
 use crate::error::{Error, Result};
 
 fn write(path: PathBuf, bytes: &[u8]) -> Result<PathBuf> {
-    std::fs::write(&path, bytes).map_err(|source| Error::Write { path: path.clone(), source })?;
+    crate::output::write_file(&path, bytes)?;
     Ok(path)
 }
 

@@ -90,7 +90,7 @@ fn run_one(ctx: &Context, e: &Entry, out: &Path, bless: bool) -> SceneResult {
     let outcome = (|| -> Result<()> {
         let (actual, ms) = render(ctx, e)?;
         r.render_ms = ms;
-        std::fs::create_dir_all(out.join(&e.name)).map_err(|source| Error::Write { path: out.join(&e.name), source })?;
+        std::fs::create_dir_all(out.join(&e.name)).map_err(|cause| Error::Write { path: out.join(&e.name), cause })?;
         r.actual = Some(save(&actual, out, &e.name, "actual.png")?);
         let verdict = golden::check(&actual, &e.golden, &e.thresholds, bless)?;
         r.message = verdict.to_string();
@@ -120,7 +120,7 @@ fn run_one(ctx: &Context, e: &Entry, out: &Path, bless: bool) -> SceneResult {
 /// Runs every scene of the suite; a scene that fails or cannot render does not stop the
 /// others. With `progress`, a progress bar shows on a terminal and plain lines elsewhere.
 pub fn run_suite(ctx: &Context, suite: &Suite, out: &Path, bless: bool, progress: bool) -> Result<SuiteReport> {
-    std::fs::create_dir_all(out).map_err(|source| Error::Write { path: out.into(), source })?;
+    std::fs::create_dir_all(out).map_err(|cause| Error::Write { path: out.into(), cause })?;
     let n = suite.entries.len();
     let bar = (progress && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(n as u64);

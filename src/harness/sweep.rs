@@ -128,7 +128,7 @@ pub fn run_sweep(
     repeats: usize,
 ) -> Result<Vec<Point>> {
     let reference_img = match reference {
-        Reference::Image(p) => image::open(p).map_err(|source| Error::Encode { path: p.clone(), source })?.to_rgba8(),
+        Reference::Image(p) => image::open(p).map_err(|cause| Error::Encode { path: p.clone(), cause })?.to_rgba8(),
         Reference::Settings(s) => {
             let mut d = base.clone();
             for (k, v) in s {
@@ -250,7 +250,9 @@ pub fn plot(points: &[Point], title: &str, png: &Path, svg: &Path) -> Result<()>
     register_font();
     let (w, h) = (900u32, 600u32);
     let fail = |path: &Path, m: String| Error::invalid(format!("plot {}", path.display()), m);
-    plot_on(SVGBackend::new(svg, (w, h)).into_drawing_area(), title, points).map_err(|m| fail(svg, m))?;
+    let mut text = String::new();
+    plot_on(SVGBackend::with_string(&mut text, (w, h)).into_drawing_area(), title, points).map_err(|m| fail(svg, m))?;
+    crate::output::write_file(svg, text.as_bytes())?;
     let mut buf = vec![0u8; (w * h * 3) as usize];
     plot_on(BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(), title, points).map_err(|m| fail(png, m))?;
     let img = image::RgbImage::from_raw(w, h, buf).ok_or_else(|| fail(png, "buffer size".into()))?;

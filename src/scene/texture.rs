@@ -92,4 +92,33 @@ mod tests {
         assert_eq!(&t.pixels[..4], &[10, 20, 30, 255]);
         let _ = std::fs::remove_dir_all(&dir);
     }
+
+    /// assets/tiles.jpg was written by another encoder (libjpeg-turbo through Pillow, quality
+    /// 95, 4:4:4) from a closed form: 4x4 tiles of 64 px, colour (tx + ty) mod 4 of four,
+    /// 4-px grey grout at each tile's top and left. Its tile interiors must decode to those
+    /// colours within JPEG's error.
+    #[test]
+    fn a_real_jpeg_decodes_to_the_pattern_it_was_made_from() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/tiles.jpg");
+        let t = load(&path, ColorSpace::Srgb).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((t.width, t.height, t.format), (256, 256, ColorFormat::Rgba8Srgb));
+        let colors = [[200, 60, 40], [40, 160, 70], [50, 80, 200], [230, 200, 60]];
+        let mut worst = 0i32;
+        for y in 0..256usize {
+            for x in 0..256usize {
+                // Interiors only: JPEG rings for a few pixels at each sharp edge.
+                let (ix, iy) = (x % 64, y % 64);
+                if !(12..60).contains(&ix) || !(12..60).contains(&iy) {
+                    continue;
+                }
+                let want = colors[(x / 64 + y / 64) % 4];
+                let got = &t.pixels[(y * 256 + x) * 4..][..4];
+                for c in 0..3 {
+                    worst = worst.max((got[c] as i32 - want[c]).abs());
+                }
+                assert_eq!(got[3], 255);
+            }
+        }
+        assert!(worst <= 4, "tile interiors differ from the source by up to {worst} levels");
+    }
 }
