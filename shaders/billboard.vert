@@ -26,7 +26,8 @@ void main() {
         offset = c - 0.5;
     } else {
         up = vec3(0.0, 1.0, 0.0);
-        vec3 side = cross(up, -centre);
+        // Facing the viewer: the eye in perspective, the view axis in an orthographic view.
+        vec3 side = cross(up, u_frame.camera.w > 0.5 ? -u_frame.camera.xyz : -centre);
         // Straight above or below the eye any side will do.
         right = dot(side, side) > 1e-12 ? normalize(side) : vec3(1.0, 0.0, 0.0);
         offset = vec2(c.x - 0.5, c.y);

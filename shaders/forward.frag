@@ -48,8 +48,7 @@ layout(set = 1, binding = 0) uniform sampler2D u_diffuse_map;
 #ifdef ENVIRONMENT
 layout(set = 0, binding = 6) uniform samplerCube u_environment;
 
-// Environment mapping in world orientation (positions are camera-relative, so the view
-// vector is -position): R = I - 2(N.I)N as GLSL's reflect, T by Snell's law, mixed by
+// Environment mapping in world orientation (the view vector v from view_vector): R = I - 2(N.I)N as GLSL's reflect, T by Snell's law, mixed by
 // Fresnel-Schlick with F0 = ((n - 1) / (n + 1))^2.
 vec3 environment_term(Material m, vec3 tint, vec3 n, vec3 v) {
     uint mode = uint(m.environment.x);
@@ -93,7 +92,7 @@ vec3 bumped(vec3 p, vec3 n, vec2 slope, float scale) {
 
 void main() {
     Material m = b_materials.items[v_material];
-    vec3 v = normalize(-v_position);
+    vec3 v = view_vector(v_position);
     vec3 n;
     if (MODEL == MODEL_FLAT) {
         // The face's own normal, from how position changes across the screen.

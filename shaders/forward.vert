@@ -52,7 +52,7 @@ void main() {
 #ifdef GOURAUD
     Material m = b_materials.items[inst.info.x];
     vec3 n = v_normal;
-    vec3 v = normalize(-world.xyz);
+    vec3 v = view_vector(world.xyz);
     vec3 color = ambient_and_emissive(m);
     for (uint i = 0u; i < u_frame.counts.x; ++i) {
         vec3 l, radiance;

@@ -1,6 +1,6 @@
 #version 460
 // Sort keys for blended particles: squared distance to the eye (the origin of
-// camera-relative space), the dead nearest of all so they sort last, and padding to the
+// camera-relative space), or in an orthographic view the depth along the view axis; the dead nearest of all so they sort last, and padding to the
 // sort's power of two below even those.
 #include "particles.glsl"
 
@@ -14,6 +14,7 @@ layout(std430, set = 0, binding = 1) writeonly buffer Order { Entry items[]; } b
 
 layout(push_constant) uniform Keys {
     vec4 origin;  // the emitter's origin, camera-relative
+    vec4 axis;    // xyz: the view direction; w: 1 for an orthographic view
     uint count;   // slots; entries past this are padding
     uint padded;
 } p_keys;
@@ -27,7 +28,8 @@ void main() {
     if (i < p_keys.count) {
         Particle p = b_particles.items[i];
         vec3 d = p_keys.origin.xyz + p.position_age.xyz;
-        key = p.velocity_alive.w > 0.0 ? dot(d, d) : -3.0e38;
+        float far = p_keys.axis.w > 0.5 ? dot(d, p_keys.axis.xyz) : dot(d, d);
+        key = p.velocity_alive.w > 0.0 ? far : -3.0e38;
     }
     b_order.items[i] = Entry(key, i);
 }

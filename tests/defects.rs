@@ -46,3 +46,74 @@ fn output_paths_are_checked_before_any_gpu_work() {
     names.sort();
     assert_eq!(names, ["a-file", "a-folder.png"]);
 }
+
+use ashlar::scene::*;
+use common::*;
+
+fn cube_faces() -> [PathBuf; 6] {
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/cube");
+    ["px", "nx", "py", "ny", "pz", "nz"].map(|n| d.join(format!("{n}.png")))
+}
+
+/// Every model that uses the view vector, one sphere each, seen by an orthographic camera
+/// on the z axis `distance` away (far plane moved with it, so the view volume holds the same).
+fn ortho_models(distance: f64) -> SceneDesc {
+    let shiny = |model| MaterialDesc { model, diffuse: [0.5, 0.3, 0.2], specular: [0.6; 3], shininess: 40.0, ..Default::default() };
+    let materials = [
+        ("phong", shiny(ShadingModel::Phong)),
+        ("blinn", MaterialDesc { fresnel: true, ..shiny(ShadingModel::BlinnPhong) }),
+        ("ward", MaterialDesc { alpha_x: 0.1, alpha_y: 0.3, ..shiny(ShadingModel::Ward) }),
+        ("pbr", MaterialDesc { roughness: Some(0.3), metallic: 0.5, ..shiny(ShadingModel::Pbr) }),
+        ("gouraud", shiny(ShadingModel::Gouraud)),
+        ("reflect", MaterialDesc { environment: EnvironmentMode::Reflect, ..shiny(ShadingModel::BlinnPhong) }),
+        ("refract", MaterialDesc { environment: EnvironmentMode::Refract, ior: 1.5, ..shiny(ShadingModel::BlinnPhong) }),
+        ("fresnel", MaterialDesc { environment: EnvironmentMode::Fresnel, ior: 1.5, ..shiny(ShadingModel::BlinnPhong) }),
+    ];
+    let objects = materials
+        .iter()
+        .enumerate()
+        .map(|(i, (name, _))| primitive(Primitive::Sphere, name, at([(i % 4) as f64 * 1.1 - 1.65, (i / 4) as f64 * 1.1 - 0.55, 0.0], 0.5)))
+        .collect();
+    SceneDesc {
+        output: OutputDesc { width: 160, height: 80, format: OutputFormat::Hdr, ..Default::default() },
+        camera: CameraDesc {
+            projection: Projection::Orthographic,
+            eye: [0.0, 0.0, distance],
+            target: [0.0, 0.0, distance - 1.0],
+            height: Some(2.4),
+            near: 0.5,
+            far: Some(distance + 2.0),
+            ..Default::default()
+        },
+        materials: materials.iter().map(|(n, m)| (n.to_string(), m.clone())).collect(),
+        lights: vec![
+            LightDesc { direction: [-0.4, -0.5, -1.0], ..Default::default() },
+            LightDesc { kind: LightKind::Point, position: [2.0, 2.0, 3.0], intensity: 4.0, ..Default::default() },
+        ],
+        objects,
+        environment: Some(EnvironmentDesc { faces: Some(cube_faces()), ..Default::default() }),
+        ..Default::default()
+    }
+}
+
+/// Issue 9.2: in an orthographic view every view ray is parallel, so moving the eye back
+/// along its axis changes nothing that is seen: the pictures must match.
+#[test]
+fn an_orthographic_picture_does_not_change_when_the_eye_moves_along_its_axis() {
+    let near = hdr(render_desc(&ortho_models(3.0)).0);
+    let far = hdr(render_desc(&ortho_models(60.0)).0);
+    let mut worst = (0.0f32, 0, 0);
+    let mut lit = 0;
+    for (x, y, p) in near.enumerate_pixels() {
+        let q = far.get_pixel(x, y);
+        lit += (p.0[0] > 0.05) as usize;
+        for c in 0..3 {
+            let d = (p.0[c] - q.0[c]).abs();
+            if d > worst.0 {
+                worst = (d, x, y);
+            }
+        }
+    }
+    assert!(lit > 2000, "the spheres are there ({lit} lit pixels)");
+    assert!(worst.0 < 2e-3, "pictures differ by {} at {:?}", worst.0, (worst.1, worst.2));
+}

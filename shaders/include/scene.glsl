@@ -11,7 +11,15 @@ layout(set = 0, binding = 0) uniform Frame {
     mat4 view_proj;
     vec4 ambient;     // sum of ambient lights, linear RGB
     uvec4 counts;     // x: lights in the light buffer
+    vec4 camera;      // xyz: world direction the camera looks; w: 1 orthographic, 0 perspective
 } u_frame;
+
+// The unit vector from a camera-relative point towards the viewer (V of the shading
+// models): towards the eye in perspective; in an orthographic view every ray is parallel,
+// so it is the constant reverse view direction, wherever the eye sits along the axis.
+vec3 view_vector(vec3 p) {
+    return u_frame.camera.w > 0.5 ? -u_frame.camera.xyz : normalize(-p);
+}
 
 struct Instance {
     mat4 model;       // object to camera-relative world

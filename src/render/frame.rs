@@ -152,7 +152,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
             }
             p.instances_drawn += 1;
             if blend {
-                transparent.push((center.length(), oi, instance(model_rel, o.material)));
+                transparent.push((cam.sort_distance(model_rel.transform_point3(b.center.as_dvec3())), oi, instance(model_rel, o.material)));
             } else {
                 p.instances.push(instance(model_rel, o.material));
             }
@@ -170,7 +170,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
             });
         }
     }
-    // The painter's algorithm: farthest first, by distance from the eye to each centre.
+    // The painter's algorithm: farthest first, by each centre's distance from the viewer.
     transparent.sort_by(|a, b| b.0.total_cmp(&a.0));
     for (_, oi, inst) in transparent {
         let first = p.instances.len() as u32;
@@ -212,11 +212,11 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
     }
 
     for b in &scene.billboards {
-        let mut rel: Vec<[f32; 4]> = b.positions.iter().map(|p| (*p - cam.eye).as_vec3().extend(1.0).to_array()).collect();
+        let mut rel: Vec<DVec3> = b.positions.iter().map(|p| *p - cam.eye).collect();
         if b.alpha == crate::scene::AlphaMode::Blend {
-            let d = |p: &[f32; 4]| p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
-            rel.sort_by(|a, b| d(b).total_cmp(&d(a)));
+            rel.sort_by(|a, b| cam.sort_distance(*b).total_cmp(&cam.sort_distance(*a)));
         }
+        let rel: Vec<[f32; 4]> = rel.iter().map(|p| p.as_vec3().extend(1.0).to_array()).collect();
         p.billboards.push(rel);
     }
 
@@ -249,6 +249,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         view_proj: (proj32 * view32).to_cols_array(),
         ambient: [ambient[0], ambient[1], ambient[2], 0.0],
         counts: [p.lights.len() as u32, plan.shadow_lights.len() as u32, 0, 0],
+        camera: cam.forward().as_vec3().extend((cam.projection == Projection::Orthographic) as u32 as f32).to_array(),
     });
     p
 }

@@ -54,6 +54,8 @@ pub struct FrameData {
     pub view_proj: [f32; 16],
     pub ambient: [f32; 4],
     pub counts: [u32; 4],
+    /// xyz: the world direction the camera looks; w: 1 for orthographic.
+    pub camera: [f32; 4],
 }
 
 /// `Instance`, std430.
@@ -102,7 +104,7 @@ pub const LIGHT_POINT: f32 = 2.0;
 pub const LIGHT_SPOT: f32 = 3.0;
 
 const _: () = assert!(std::mem::size_of::<MeshVertex>() == 32);
-const _: () = assert!(std::mem::size_of::<FrameData>() == 224);
+const _: () = assert!(std::mem::size_of::<FrameData>() == 240);
 const _: () = assert!(std::mem::size_of::<InstanceData>() == 144);
 const _: () = assert!(std::mem::size_of::<MaterialData>() == 208);
 const _: () = assert!(std::mem::size_of::<LightData>() == 80);

@@ -42,6 +42,8 @@ struct StepPush {
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct KeysPush {
     origin: [f32; 4],
+    /// xyz: the view direction; w: 1 for an orthographic view (sort by depth, not distance).
+    axis: [f32; 4],
     count: u32,
     padded: u32,
 }
@@ -88,6 +90,8 @@ pub struct ParticleSystems {
     fresh: bool,
     /// The eye of the last frame, for sorting again when the state is read back.
     pub last_eye: DVec3,
+    /// The view axis of the last frame's orthographic camera (`None` in perspective).
+    pub last_axis: Option<DVec3>,
 }
 
 fn blend_index(b: ParticleBlend) -> usize {
@@ -249,6 +253,7 @@ impl ParticleSystems {
             wanted: scene.simulation.frames,
             fresh: true,
             last_eye: scene.camera.eye,
+            last_axis: None,
         }))
     }
 
@@ -259,8 +264,9 @@ impl ParticleSystems {
 
     /// Records the steps from where the state is to `wanted` (clearing it first on the first
     /// frame), then the sort keys for `eye`; returns the steps recorded.
-    pub fn record_compute(&mut self, dev: &ash::Device, cmd: vk::CommandBuffer, eye: DVec3) -> u64 {
+    pub fn record_compute(&mut self, dev: &ash::Device, cmd: vk::CommandBuffer, eye: DVec3, ortho_axis: Option<DVec3>) -> u64 {
         self.last_eye = eye;
+        self.last_axis = ortho_axis;
         use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
         let shader_rw = (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE);
         if self.fresh {
@@ -302,9 +308,10 @@ impl ParticleSystems {
                 let (Some((key_sets, sort_sets)), Some(_)) = (&e.sort_sets, &e.order) else { continue };
                 let n = e.padded();
                 let origin = (e.emitter.origin - eye).as_vec3();
-                let push = KeysPush { origin: origin.extend(0.0).to_array(), count: e.emitter.capacity, padded: n };
+                let axis = ortho_axis.map_or([0.0; 4], |a| a.as_vec3().extend(1.0).to_array());
+                let push = KeysPush { origin: origin.extend(0.0).to_array(), axis, count: e.emitter.capacity, padded: n };
                 keys.bind(dev, cmd, key_sets.raw(0));
-                // SAFETY: the keys layout has a 24-byte compute push range.
+                // SAFETY: the keys layout has a compute push range of KeysPush's size.
                 unsafe {
                     dev.cmd_push_constants(cmd, keys.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));
                     dev.cmd_dispatch(cmd, n.div_ceil(GROUP), 1, 1);
@@ -335,7 +342,8 @@ impl ParticleSystems {
     /// origins, then additive ones (whose order does not matter).
     pub fn record_draws(&self, dev: &ash::Device, cmd: vk::CommandBuffer, eye: DVec3) {
         let mut order: Vec<&EmitterGpu> = self.emitters.iter().collect();
-        let dist = |e: &EmitterGpu| (e.emitter.origin - eye).length_squared();
+        let rel = |e: &EmitterGpu| e.emitter.origin - eye;
+        let dist = |e: &EmitterGpu| self.last_axis.map_or_else(|| rel(e).length_squared(), |a| rel(e).dot(a));
         order.sort_by(|a, b| {
             (b.emitter.blend == ParticleBlend::Alpha).cmp(&(a.emitter.blend == ParticleBlend::Alpha)).then(dist(b).total_cmp(&dist(a)))
         });

@@ -574,9 +574,10 @@ impl SceneRenderer {
         let skybox = self.environment.as_ref().and_then(|e| e.skybox.as_ref());
         let billboards = self.billboards.as_ref();
         let eye = scene.camera.eye;
+        let ortho_axis = (scene.camera.projection == crate::scene::Projection::Orthographic).then(|| scene.camera.forward());
         let particles = &mut self.particles;
         let steps = self.commands.run(|dev, cmd| {
-            let steps = particles.as_mut().map_or(0, |p| p.record_compute(dev, cmd, eye));
+            let steps = particles.as_mut().map_or(0, |p| p.record_compute(dev, cmd, eye, ortho_axis));
             if let Some(s) = shadows {
                 let pass = ShadowPass { map: &s.map, pipeline: &s.pipeline, sets: &s.sets, was_read: s.was_read };
                 passes::record_shadows(dev, cmd, &geo, &pass, &p.shadow_matrices, &p.shadow_casters);
@@ -666,9 +667,9 @@ impl SceneRenderer {
             .ok_or_else(|| Error::invalid(format!("particles[{index}]"), format!("is not {what}")))?;
         let desc = BufferDesc { size, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
         let readback = Buffer::new(self.ctx.device(), desc, "particle readback")?;
-        let eye = systems.last_eye;
+        let (eye, axis) = (systems.last_eye, systems.last_axis);
         self.commands.run(|dev, cmd| {
-            systems.record_compute(dev, cmd, eye);
+            systems.record_compute(dev, cmd, eye, axis);
             if let Some(from) = systems.buffer(index, order) {
                 ParticleSystems::record_copy(dev, cmd, from, &readback);
             }

@@ -125,6 +125,17 @@ impl Camera {
     pub fn forward(&self) -> DVec3 {
         -self.rotation.transpose().z_axis
     }
+
+    /// How far a camera-relative point is from the viewer, for painter's sorts (larger is
+    /// farther): the distance to the eye in perspective, the depth along the view axis in an
+    /// orthographic view, where every view ray is parallel and the eye's position along the
+    /// axis must not change the order.
+    pub fn sort_distance(&self, rel: DVec3) -> f64 {
+        match self.projection {
+            Projection::Perspective => rel.length(),
+            Projection::Orthographic => rel.dot(self.forward()),
+        }
+    }
 }
 
 #[cfg(test)]
