@@ -117,3 +117,88 @@ fn an_orthographic_picture_does_not_change_when_the_eye_moves_along_its_axis() {
     assert!(lit > 2000, "the spheres are there ({lit} lit pixels)");
     assert!(worst.0 < 2e-3, "pictures differ by {} at {:?}", worst.0, (worst.1, worst.2));
 }
+
+use ashlar::render::{DisplacementPath, RenderOptions};
+
+/// A placement and, with `mirror`, the same placement reflected in the plane x = 0
+/// (S T R_z(a) R_y(b) K = T(S t) R_z(-a) R_y(-b) (S K) for S = diag(-1, 1, 1)).
+fn placed(t: [f64; 3], z_deg: f64, y_deg: f64, scale: f64, mirror: bool) -> TransformDesc {
+    let m = if mirror { -1.0 } else { 1.0 };
+    TransformDesc {
+        translate: [m * t[0], t[1], t[2]],
+        rotate: Some(RotationDesc { euler: Some([0.0, m * y_deg, m * z_deg]), ..Default::default() }),
+        scale: ScaleDesc::PerAxis([m * scale, scale, scale]),
+        ..Default::default()
+    }
+}
+
+/// Camera and lights symmetric about the plane x = 0, with asymmetric objects: culled and
+/// double-sided, instanced (one instance mirrored, one not), shadow casters and receivers, a
+/// displaced sphere. With `mirror` every object is reflected in x = 0 by its transform.
+fn mirror_scene(mirror: bool) -> SceneDesc {
+    let lit = |d: [f32; 3]| MaterialDesc { specular: [0.4; 3], shininess: 30.0, ..material(ShadingModel::BlinnPhong, d) };
+    let bumps = TextureDesc { file: assets().join("bumps.png"), ..Default::default() };
+    let materials = [
+        ("bunny", lit([0.8, 0.5, 0.3])),
+        ("cone", MaterialDesc { double_sided: true, ..lit([0.3, 0.6, 0.8]) }),
+        ("rough", MaterialDesc { displacement_map: Some(bumps), displacement_scale: 0.08, tessellation: 8, ..lit([0.7, 0.7, 0.4]) }),
+        ("floor", lit([0.5, 0.5, 0.5])),
+    ];
+    let mut cones = primitive(Primitive::Cone, "cone", placed([0.9, 0.3, 0.3], 35.0, 20.0, 0.4, mirror));
+    // Two instances, one of them mirrored within the object itself.
+    cones.instances = vec![TransformDesc::default(), TransformDesc { translate: [0.0, 0.0, -2.5], scale: ScaleDesc::PerAxis([1.0, 1.0, -1.0]), ..Default::default() }];
+    SceneDesc {
+        output: OutputDesc { width: 160, height: 120, ..Default::default() },
+        camera: CameraDesc { eye: [0.0, 1.6, 4.5], target: [0.0, 0.2, 0.0], fov_y: 40.0, ..Default::default() },
+        materials: materials.iter().map(|(n, m)| (n.to_string(), m.clone())).collect(),
+        lights: vec![
+            LightDesc { direction: [0.0, -1.0, -0.5], intensity: 0.6, shadow: true, ..Default::default() },
+            LightDesc { kind: LightKind::Point, position: [0.0, 2.0, 2.0], intensity: 0.5, ..Default::default() },
+            LightDesc { kind: LightKind::Ambient, intensity: 0.1, ..Default::default() },
+        ],
+        objects: vec![
+            obj("stanford-bunny.obj", "bunny", placed([-0.7, -0.33, 0.0], 10.0, 30.0, 8.0, mirror)),
+            cones,
+            primitive(Primitive::Sphere, "rough", placed([0.25, 0.35, -0.7], 0.0, 50.0, 0.45, mirror)),
+            primitive(Primitive::Plane, "floor", at([0.0, -0.1, 0.0], 6.0)),
+        ],
+        ..Default::default()
+    }
+}
+
+fn render_with(desc: &SceneDesc, path: DisplacementPath) -> image::RgbaImage {
+    let scene = Scene::from_desc(desc, &assets(), "mirror test").unwrap_or_else(|e| panic!("{e}"));
+    let ctx = context();
+    let mut r = ashlar::render::SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path }).unwrap();
+    let img = ldr(r.render(&scene).unwrap());
+    drop(r);
+    finish(ctx);
+    img
+}
+
+/// Issue 9.1: a reflected object must look like the reflection of the picture. With camera
+/// and lights symmetric about x = 0, the picture of the reflected scene is the picture of
+/// the scene flipped left to right, up to the rasterizer's edge rules (which are not
+/// symmetric): only pixels on edges may differ.
+#[test]
+fn mirroring_transforms_render_as_the_mirror_image() {
+    for path in [DisplacementPath::Auto, DisplacementPath::Cpu] {
+        let plain = render_with(&mirror_scene(false), path);
+        let mirrored = render_with(&mirror_scene(true), path);
+        let flipped = image::imageops::flip_horizontal(&plain);
+        let (w, h) = plain.dimensions();
+        let mut differ = 0;
+        for (x, y, p) in mirrored.enumerate_pixels() {
+            let q = flipped.get_pixel(x, y);
+            if (0..3).any(|c| (p.0[c] as i32 - q.0[c] as i32).abs() > 24) {
+                differ += 1;
+            }
+        }
+        let share = differ as f64 / (w * h) as f64;
+        if share > 0.01 {
+            mirrored.save(out_dir().join(format!("mirror-{path:?}.png"))).unwrap();
+            flipped.save(out_dir().join(format!("mirror-{path:?}-expected.png"))).unwrap();
+        }
+        assert!(share <= 0.01, "{path:?}: {differ} pixels ({:.2}%) differ from the flipped picture", share * 100.0);
+    }
+}

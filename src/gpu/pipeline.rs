@@ -283,7 +283,10 @@ impl Pipeline {
         }];
         let blend_attachments: &[_] = if d.color_format.is_some() { &blend_attachment } else { &[] };
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(blend_attachments);
-        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        // The front face is dynamic (core in Vulkan 1.3): a draw of mirrored instances (a
+        // transform with a negative determinant) flips it, so culling and gl_FrontFacing stay
+        // right. Every rendering scope sets it (`set_front_face`) before its first draw.
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR, vk::DynamicState::FRONT_FACE];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         let color_formats: Vec<vk::Format> = d.color_format.into_iter().collect();
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
@@ -322,4 +325,13 @@ impl Drop for Pipeline {
             self.device.raw.destroy_pipeline_layout(self.layout, None);
         }
     }
+}
+
+/// Sets which winding is front-facing for the draws that follow: counter-clockwise, or
+/// clockwise for instances whose transform mirrors (negative determinant), which reverses
+/// the winding of every triangle on screen.
+pub fn set_front_face(dev: &ash::Device, cmd: vk::CommandBuffer, mirrored: bool) {
+    let face = if mirrored { vk::FrontFace::CLOCKWISE } else { vk::FrontFace::COUNTER_CLOCKWISE };
+    // SAFETY: `cmd` is recording; every graphics pipeline has FRONT_FACE as dynamic state.
+    unsafe { dev.cmd_set_front_face(cmd, face) };
 }

@@ -24,6 +24,8 @@ pub struct Draw {
     /// For tessellated draws, the triangles each patch may become (else 0): the draw is
     /// split so that no single draw generates too many.
     pub patch_triangles: u32,
+    /// The instances' transforms mirror (negative determinant): clockwise is front-facing.
+    pub mirrored: bool,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -84,6 +86,11 @@ fn max_scale(m: &DMat4) -> f64 {
     m.x_axis.truncate().length().max(m.y_axis.truncate().length()).max(m.z_axis.truncate().length())
 }
 
+/// Whether a transform mirrors (negative determinant), reversing triangle winding.
+pub fn mirrors(m: &DMat4) -> bool {
+    glam::DMat3::from_mat4(*m).determinant() < 0.0
+}
+
 fn instance(model_rel: DMat4, material: usize) -> InstanceData {
     let normal = crate::scene::transform::normal_matrix(&model_rel).map(DMat4::from_mat3).unwrap_or(DMat4::IDENTITY);
     InstanceData { model: mat(model_rel), normal: mat(normal), info: [material as u32, 0, 0, 0] }
@@ -140,8 +147,10 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
     let mut transparent = Vec::new();
     for (oi, o) in scene.objects.iter().enumerate() {
         let b = scene.bounds[o.mesh];
-        let first = p.instances.len() as u32;
         let blend = plan.pipelines[pipeline_of[oi]].blend;
+        // Mirrored instances go in a draw of their own, with the front face flipped.
+        let mut mirrored_instances = Vec::new();
+        let first = p.instances.len() as u32;
         for t in &o.transforms {
             let model_rel = to_rel * *t;
             let center = (view * model_rel).transform_point3(b.center.as_dvec3());
@@ -151,28 +160,37 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
                 continue;
             }
             p.instances_drawn += 1;
+            let mirrored = mirrors(&model_rel);
             if blend {
-                transparent.push((cam.sort_distance(model_rel.transform_point3(b.center.as_dvec3())), oi, instance(model_rel, o.material)));
+                let distance = cam.sort_distance(model_rel.transform_point3(b.center.as_dvec3()));
+                transparent.push((distance, oi, mirrored, instance(model_rel, o.material)));
+            } else if mirrored {
+                mirrored_instances.push(instance(model_rel, o.material));
             } else {
                 p.instances.push(instance(model_rel, o.material));
             }
         }
-        let count = p.instances.len() as u32 - first;
-        if count > 0 {
-            p.opaque.push(Draw {
-                object: oi,
-                pipeline: pipeline_of[oi],
-                mesh: o.mesh,
-                material: o.material,
-                first_instance: first,
-                instance_count: count,
-                patch_triangles: 0,
-            });
+        let plain = p.instances.len() as u32 - first;
+        let flipped = mirrored_instances.len() as u32;
+        p.instances.append(&mut mirrored_instances);
+        for (first_instance, instance_count, mirrored) in [(first, plain, false), (first + plain, flipped, true)] {
+            if instance_count > 0 {
+                p.opaque.push(Draw {
+                    object: oi,
+                    pipeline: pipeline_of[oi],
+                    mesh: o.mesh,
+                    material: o.material,
+                    first_instance,
+                    instance_count,
+                    patch_triangles: 0,
+                    mirrored,
+                });
+            }
         }
     }
     // The painter's algorithm: farthest first, by each centre's distance from the viewer.
     transparent.sort_by(|a, b| b.0.total_cmp(&a.0));
-    for (_, oi, inst) in transparent {
+    for (_, oi, mirrored, inst) in transparent {
         let first = p.instances.len() as u32;
         p.instances.push(inst);
         let o = &scene.objects[oi];
@@ -184,6 +202,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
             first_instance: first,
             instance_count: 1,
             patch_triangles: 0,
+            mirrored,
         });
     }
 
@@ -202,6 +221,8 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
                 first_instance: first,
                 instance_count: o.transforms.len() as u32,
                 patch_triangles: 0,
+                // Casters draw both faces: winding does not matter.
+                mirrored: false,
             });
         }
         let (c, r) = scene_sphere(scene, &to_rel);

@@ -123,17 +123,25 @@ pub fn record_draws(
 ) {
     geo.bind(dev, cmd);
     let mut bound = usize::MAX;
+    let mut mirrored = false;
     for d in draws {
         let (p, s) = pipelines[d.pipeline];
         if d.pipeline != bound {
             bind(dev, cmd, p, s);
             bound = d.pipeline;
         }
+        if d.mirrored != mirrored {
+            crate::gpu::pipeline::set_front_face(dev, cmd, d.mirrored);
+            mirrored = d.mirrored;
+        }
         if let Some(Some(m)) = material_sets.get(d.material) {
             // SAFETY: the pipeline's layout has set 1 for this material's maps.
             unsafe { dev.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout, 1, &[m.raw(0)], &[]) };
         }
         geo.draw(dev, cmd, d);
+    }
+    if mirrored {
+        crate::gpu::pipeline::set_front_face(dev, cmd, false);
     }
 }
 
@@ -175,6 +183,8 @@ pub fn record_shadows(
             dev.cmd_set_viewport(cmd, 0, &[viewport]);
             dev.cmd_set_scissor(cmd, 0, &[area]);
         }
+        // Casters draw both faces, so winding does not matter here; the state must be set.
+        crate::gpu::pipeline::set_front_face(dev, cmd, false);
         geo.bind(dev, cmd);
         bind(dev, cmd, pass.pipeline, pass.sets);
         // SAFETY: the pipeline's layout has a 64-byte vertex push-constant range.
@@ -230,7 +240,7 @@ mod tests {
     use super::*;
 
     fn draw(patch_triangles: u32, instance_count: u32) -> Draw {
-        Draw { object: 0, pipeline: 0, mesh: 0, material: 0, first_instance: 5, instance_count, patch_triangles }
+        Draw { object: 0, pipeline: 0, mesh: 0, material: 0, first_instance: 5, instance_count, patch_triangles, mirrored: false }
     }
 
     #[test]

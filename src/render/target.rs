@@ -162,6 +162,7 @@ impl Target {
             dev.cmd_set_viewport(cmd, 0, &[viewport]);
             dev.cmd_set_scissor(cmd, 0, &[area]);
         }
+        crate::gpu::pipeline::set_front_face(dev, cmd, false);
     }
 
     /// Ends rendering and records the copy of the final pixels into the readback buffer.
