@@ -202,3 +202,70 @@ fn mirroring_transforms_render_as_the_mirror_image() {
         assert!(share <= 0.01, "{path:?}: {differ} pixels ({:.2}%) differ from the flipped picture", share * 100.0);
     }
 }
+
+/// A spot at height `h` over an endless Lambert floor, pointing straight down, seen from
+/// above by an orthographic camera `size` wide.
+fn spot_floor(inner: f32, outer: f32, exponent: f32, n: u32, size: f64, h: f64) -> SceneDesc {
+    SceneDesc {
+        output: OutputDesc { width: n, height: n, format: OutputFormat::Hdr, ..Default::default() },
+        camera: CameraDesc {
+            projection: Projection::Orthographic,
+            eye: [0.0, 5.0, 0.0],
+            target: [0.0, 0.0, 0.0],
+            up: [0.0, 0.0, -1.0],
+            height: Some(size),
+            far: Some(10.0),
+            ..Default::default()
+        },
+        materials: [("floor".to_string(), material(ShadingModel::Lambert, [0.8; 3]))].into(),
+        lights: vec![LightDesc {
+            kind: LightKind::Spot,
+            position: [0.0, h, 0.0],
+            direction: [0.0, -1.0, 0.0],
+            inner_angle: inner,
+            outer_angle: outer,
+            exponent,
+            ..Default::default()
+        }],
+        objects: vec![primitive(Primitive::Plane, "floor", at([0.0; 3], 50.0))],
+        ..Default::default()
+    }
+}
+
+/// Issue 9.5: the spot's cone against its closed form, E = kd cos^(P+1) cone(cos), for a
+/// smooth cone, a hard one (inner = outer), exponent 0, and outer = 0 (lights nothing).
+#[test]
+fn spot_cones_match_the_closed_form_at_their_edge_cases() {
+    let (n, size, h) = (96u32, 4.0, 1.0);
+    for (inner, outer, p) in [(20.0f32, 40.0f32, 2.0f32), (35.0, 35.0, 0.0), (0.0, 0.0, 1.0), (0.0, 30.0, 0.0)] {
+        let img = hdr(render_desc(&spot_floor(inner, outer, p, n, size, h)).0);
+        let (ci, co) = (inner.to_radians().cos() as f64, outer.to_radians().cos() as f64);
+        let mut worst = 0.0f64;
+        let mut lit = 0;
+        for (x, y, px) in img.enumerate_pixels() {
+            let wx = (x as f64 + 0.5) / n as f64 * size - size / 2.0;
+            let wz = (y as f64 + 0.5) / n as f64 * size - size / 2.0;
+            let c = h / (wx * wx + wz * wz + h * h).sqrt();
+            // A pixel whose footprint straddles a hard edge may go either way.
+            let pixel_angle = (size / n as f64) / h;
+            if inner == outer && outer > 0.0 && (c.acos() - (outer as f64).to_radians()).abs() < pixel_angle {
+                continue;
+            }
+            let cone = if c <= co {
+                0.0
+            } else if c >= ci {
+                1.0
+            } else {
+                let t = (c - co) / (ci - co);
+                t * t * (3.0 - 2.0 * t)
+            };
+            let want = 0.8 * c.powf(p as f64 + 1.0) * cone;
+            let got = px.0[0] as f64;
+            assert!(got.is_finite(), "({inner}, {outer}, {p}): not finite at {x},{y}");
+            lit += (got > 0.01) as usize;
+            worst = worst.max((got - want).abs());
+        }
+        assert!(worst < 2e-3, "spot ({inner}, {outer}, P {p}): off the closed form by {worst}");
+        assert_eq!(lit == 0, outer == 0.0, "spot ({inner}, {outer}): {lit} lit pixels");
+    }
+}

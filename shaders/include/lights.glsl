@@ -20,6 +20,21 @@ const uint MODEL_WRAP = 7u;
 const uint MODEL_PBR = 8u;
 const float PI = 3.14159265358979;
 
+// A spot's cone: 1 inside the inner cone, 0 outside the outer one and on its edge, a
+// smooth step between. Written out because smoothstep(e0, e1, x) is undefined for
+// e0 >= e1, which inner == outer (a hard edge) and outer == 0 (lights nothing) give.
+float spot_cone(float cos_angle, float cos_inner, float cos_outer) {
+    if (cos_angle <= cos_outer) {
+        return 0.0;
+    }
+    if (cos_angle >= cos_inner) {
+        return 1.0;
+    }
+    // Here cos_inner > cos_angle > cos_outer, so the division is by a positive number.
+    float t = (cos_angle - cos_outer) / (cos_inner - cos_outer);
+    return t * t * (3.0 - 2.0 * t);
+}
+
 // The direction to the light and the radiance arriving from it at p (no shadow).
 void light_at(Light light, vec3 p, vec3 fallback_dir, out vec3 l, out vec3 radiance) {
     uint kind = uint(light.position_kind.w);
@@ -36,8 +51,10 @@ void light_at(Light light, vec3 p, vec3 fallback_dir, out vec3 l, out vec3 radia
     radiance /= max(abc.x + abc.y * d + abc.z * d * d, 1e-6);
     if (kind == LIGHT_SPOT) {
         float cos_angle = dot(-l, light.direction_shadow.xyz);
-        float falloff = pow(max(cos_angle, 0.0), light.attenuation.w);
-        radiance *= falloff * smoothstep(light.cone.y, light.cone.x, cos_angle);
+        // pow(0, 0) is undefined in GLSL: an exponent of 0 is no falloff at all.
+        float p = light.attenuation.w;
+        float falloff = p > 0.0 ? pow(max(cos_angle, 0.0), p) : 1.0;
+        radiance *= falloff * spot_cone(cos_angle, light.cone.x, light.cone.y);
     }
 }
 

@@ -7,7 +7,7 @@ use glam::{DMat4, DVec3, Mat4};
 use super::gpu_types::*;
 use super::plan::FramePlan;
 use crate::math;
-use crate::scene::camera::look_at_rotation;
+use crate::scene::transform::orthonormal_basis;
 use crate::scene::{Camera, LightKind, Projection, Scene};
 
 /// One instanced draw of a mesh with a pipeline.
@@ -116,6 +116,15 @@ fn scene_sphere(scene: &Scene, to_rel: &DMat4) -> (DVec3, f64) {
     (c, r)
 }
 
+/// A light's view rotation (rows r, u, -f, looking down -z) from its direction alone. A
+/// light has no up vector of the user's, so none is borrowed (the camera's look-at would
+/// warn about `camera.up` for a light pointing straight down); any roll will do.
+pub fn light_rotation(dir: DVec3) -> glam::DMat3 {
+    let f = dir.normalize();
+    let (r, u) = orthonormal_basis(-f);
+    glam::DMat3::from_cols(r, u, -f).transpose()
+}
+
 /// Clip-from-camera-relative-world for a shadow-casting light.
 fn shadow_matrix(kind: LightKind, pos_rel: DVec3, dir: DVec3, outer_degrees: f32, c: DVec3, r: f64) -> Mat4 {
     let (eye, proj) = match kind {
@@ -128,8 +137,7 @@ fn shadow_matrix(kind: LightKind, pos_rel: DVec3, dir: DVec3, outer_degrees: f32
         }
         _ => (c - dir * 2.0 * r, math::orthographic(2.0 * r, 1.0, 0.5 * r, 3.5 * r, true)),
     };
-    // look_at_rotation only fails for a zero direction, excluded by validation.
-    let rot = look_at_rotation(eye, eye + dir, DVec3::Y).unwrap_or_default();
+    let rot = light_rotation(dir);
     proj * (DMat4::from_mat3(rot) * DMat4::from_translation(-eye)).as_mat4()
 }
 
@@ -258,7 +266,8 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         p.lights.push(LightData {
             position_kind: [pos.x, pos.y, pos.z, kind],
             direction_shadow: [dir.x, dir.y, dir.z, layer],
-            color: [l.radiance[0], l.radiance[1], l.radiance[2], 0.0],
+            // A zero-width spot lights nothing; rounding must not let it light the axis.
+            color: if l.lights_nothing() { [0.0; 4] } else { [l.radiance[0], l.radiance[1], l.radiance[2], 0.0] },
             attenuation: [l.attenuation[0], l.attenuation[1], l.attenuation[2], l.exponent],
             cone: [l.cos_inner, l.cos_outer, 0.0, 0.0],
         });

@@ -227,7 +227,7 @@ impl FramePlan {
         let needs_lights = pipelines.iter().any(PipelineKey::lit);
         let casts = pipelines.iter().any(|p| !p.blend);
         let shadow_lights: Vec<usize> = if needs_lights && casts {
-            scene.lights.iter().enumerate().filter(|(_, l)| l.shadow).map(|(i, _)| i).collect()
+            scene.lights.iter().enumerate().filter(|(_, l)| l.shadow && !l.lights_nothing()).map(|(i, _)| i).collect()
         } else {
             Vec::new()
         };

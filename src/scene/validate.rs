@@ -136,6 +136,13 @@ pub struct Light {
     pub shadow_resolution: u32,
 }
 
+impl Light {
+    /// A spot of zero width (`outer_angle = 0`): it lights nothing and casts no shadow.
+    pub fn lights_nothing(&self) -> bool {
+        self.kind == LightKind::Spot && self.outer_angle_degrees == 0.0
+    }
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Object {
     pub name: String,
@@ -501,8 +508,8 @@ fn check_light(c: &Ctx, i: usize, l: &LightDesc) -> Result<Light> {
     if !finite3(l.attenuation) || l.attenuation.iter().any(|v| *v < 0.0) || l.attenuation.iter().sum::<f32>() <= 0.0 {
         return Err(c.err(key("attenuation"), format!("{:?}: a, b, c must be >= 0 and not all 0", l.attenuation)));
     }
-    if l.kind == LightKind::Spot && !(l.inner_angle >= 0.0 && l.inner_angle <= l.outer_angle && l.outer_angle > 0.0 && l.outer_angle < 89.0)
-    {
+    // outer = 0 is a cone of zero width, which lights nothing (and casts no shadow).
+    if l.kind == LightKind::Spot && !(l.inner_angle >= 0.0 && l.inner_angle <= l.outer_angle && l.outer_angle < 89.0) {
         return Err(c.err(
             key("outer_angle"),
             format!("spot cone angles need 0 <= inner ({}) <= outer ({}) < 89 degrees", l.inner_angle, l.outer_angle),
