@@ -34,6 +34,8 @@ pub enum Error {
     UnsupportedSamples { samples: u32, device: String, format: String, supported: Vec<u32> },
     #[error("image size {width}x{height} is beyond the device limit maxImageDimension2D = {limit}")]
     ImageTooLarge { width: u32, height: u32, limit: u32 },
+    #[error("{what} needs {size} bytes, beyond the device limit {limit_name} = {limit}")]
+    TooLarge { what: String, size: u64, limit_name: &'static str, limit: u64 },
     #[error("image size {width}x{height} is invalid: width and height must be at least 1")]
     ZeroSizedImage { width: u32, height: u32 },
     #[error("format {format} does not support {feature} on this device")]

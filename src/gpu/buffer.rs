@@ -34,11 +34,32 @@ pub struct Buffer {
     device: Arc<Device>,
 }
 
+/// Checks a buffer's size against the device's limits before anything is created, so a
+/// huge readback or vertex list is an error naming the buffer and the limit, not an
+/// allocation failure (or a descriptor range past what the device can address).
+pub fn check_size(info: &super::DeviceInfo, desc: &BufferDesc, name: &str) -> Result<()> {
+    let mut limits = vec![
+        ("maxBufferSize", info.max_buffer_size),
+        ("maxMemoryAllocationSize", info.max_memory_allocation_size),
+    ];
+    if desc.usage.contains(vk::BufferUsageFlags::STORAGE_BUFFER) {
+        limits.push(("maxStorageBufferRange", info.max_storage_buffer_range as u64));
+    }
+    if desc.usage.contains(vk::BufferUsageFlags::UNIFORM_BUFFER) {
+        limits.push(("maxUniformBufferRange", info.max_uniform_buffer_range as u64));
+    }
+    match limits.into_iter().find(|(_, limit)| desc.size > *limit) {
+        Some((limit_name, limit)) => Err(Error::TooLarge { what: format!("buffer {name}"), size: desc.size, limit_name, limit }),
+        None => Ok(()),
+    }
+}
+
 impl Buffer {
     pub fn new(device: &Arc<Device>, desc: BufferDesc, name: &str) -> Result<Buffer> {
         if desc.size == 0 {
             return Err(Error::invalid(format!("buffer {name}"), "size is 0"));
         }
+        check_size(&device.info, &desc, name)?;
         let info = vk::BufferCreateInfo::default().size(desc.size).usage(desc.usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
         // SAFETY: a valid create info on a live device.
         let raw = unsafe { device.raw.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
@@ -60,8 +81,10 @@ impl Buffer {
         let mut buffer = Buffer { raw, desc, allocation: None, device: device.clone() };
         let alloc = alloc.map_err(|cause| Error::Alloc { name: name.into(), cause })?;
         // SAFETY: the allocation satisfies the buffer's requirements and is not bound elsewhere.
-        unsafe { device.raw.bind_buffer_memory(raw, alloc.memory(), alloc.offset()) }.vk("vkBindBufferMemory")?;
+        let bound = unsafe { device.raw.bind_buffer_memory(raw, alloc.memory(), alloc.offset()) };
+        // Owned before the bind's result is looked at, so a failed bind frees it in `Drop`.
         buffer.allocation = Some(alloc);
+        fail_bind_for_tests(bound).vk("vkBindBufferMemory")?;
         device.set_name(raw, name);
         Ok(buffer)
     }
@@ -102,6 +125,70 @@ impl Drop for Buffer {
             if let Err(e) = self.device.allocator().free(a) {
                 log::error!("freeing buffer memory: {e}");
             }
+        }
+    }
+}
+
+// Fault injection for the leak test: a bind that fails cannot be provoked on a real device.
+#[cfg(test)]
+thread_local! {
+    static FAIL_NEXT_BIND: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn fail_bind_for_tests(bound: ash::prelude::VkResult<()>) -> ash::prelude::VkResult<()> {
+    #[cfg(test)]
+    if FAIL_NEXT_BIND.with(|f| f.replace(false)) {
+        return Err(vk::Result::ERROR_OUT_OF_DEVICE_MEMORY);
+    }
+    bound
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Context, ContextOptions};
+
+    fn live_allocations(device: &Device) -> usize {
+        device.allocator().generate_report().allocations.len()
+    }
+
+    /// Issue 9.14: a buffer whose memory fails to bind frees that memory (it leaked before).
+    #[test]
+    fn a_failed_bind_frees_the_allocation() {
+        let ctx = Context::new(&ContextOptions::default().with_validation(true)).expect("a Vulkan device");
+        let dev = ctx.device();
+        let desc = BufferDesc { size: 4096, usage: vk::BufferUsageFlags::STORAGE_BUFFER, memory: BufferMemory::Upload };
+        let before = live_allocations(dev);
+        FAIL_NEXT_BIND.with(|f| f.set(true));
+        let err = Buffer::new(dev, desc, "doomed").err().expect("the injected bind failure");
+        assert!(err.to_string().contains("vkBindBufferMemory"), "{err}");
+        assert_eq!(live_allocations(dev), before, "the allocation was freed");
+        let ok = Buffer::new(dev, desc, "fine").unwrap();
+        assert_eq!(live_allocations(dev), before + 1);
+        drop(ok);
+        let report = ctx.report();
+        drop(ctx);
+        assert_eq!(report.errors(), 0, "{:?}", report.messages());
+    }
+
+    /// Issue 9.13: sizes past the device's limits are errors that name the buffer and limit.
+    #[test]
+    fn buffers_beyond_the_device_limits_name_the_limit() {
+        let ctx = Context::new(&ContextOptions::default().with_validation(true)).expect("a Vulkan device");
+        let info = ctx.info().clone();
+        let readback = BufferDesc { size: 16384 * 16384 * 16, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
+        let e = Buffer::new(ctx.device(), readback, "target readback").err().expect("4 GiB is beyond lavapipe's 2 GiB");
+        let text = e.to_string();
+        assert!(readback.size > info.max_memory_allocation_size.min(info.max_buffer_size), "{info:?}");
+        assert!(text.contains("target readback") && text.contains("4294967296") && text.contains("max"), "{text}");
+        let storage = BufferDesc {
+            size: info.max_storage_buffer_range as u64 + 16,
+            usage: vk::BufferUsageFlags::STORAGE_BUFFER,
+            memory: BufferMemory::Device,
+        };
+        if storage.size <= info.max_memory_allocation_size.min(info.max_buffer_size) {
+            let text = Buffer::new(ctx.device(), storage, "instances").err().unwrap().to_string();
+            assert!(text.contains("maxStorageBufferRange"), "{text}");
         }
     }
 }

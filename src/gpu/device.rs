@@ -32,6 +32,13 @@ pub struct DeviceInfo {
     /// maxTessellationGenerationLevel (0 without tessellation shaders).
     pub max_tessellation_level: u32,
     pub max_push_constants_size: u32,
+    /// maxMemoryAllocationSize (Vulkan 1.1): no single buffer or image may need more.
+    pub max_memory_allocation_size: u64,
+    /// maxBufferSize (Vulkan 1.3).
+    pub max_buffer_size: u64,
+    /// maxStorageBufferRange and maxUniformBufferRange: what one descriptor may span.
+    pub max_storage_buffer_range: u32,
+    pub max_uniform_buffer_range: u32,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -153,12 +160,17 @@ pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice
     // SAFETY: plain queries on a valid physical device handle.
     let (props, features, driver) = unsafe {
         let mut driver = vk::PhysicalDeviceDriverProperties::default();
-        let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+        let mut m3 = vk::PhysicalDeviceMaintenance3Properties::default();
+        let mut m4 = vk::PhysicalDeviceMaintenance4Properties::default();
+        let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver).push_next(&mut m3).push_next(&mut m4);
         instance.get_physical_device_properties2(physical, &mut p2);
         let props = p2.properties;
         let driver_name = driver.driver_info_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        (props, instance.get_physical_device_features(physical), driver_name)
+        (props, instance.get_physical_device_features(physical), (driver_name, m3.max_memory_allocation_size, m4.max_buffer_size))
     };
+    let (driver, max_allocation, max_buffer) = driver;
+    // 0 is a device that did not fill the structure in: no limit known beyond the others.
+    let known = |v: u64| if v == 0 { u64::MAX } else { v };
     let l = &props.limits;
     let counts = l.framebuffer_color_sample_counts & l.framebuffer_depth_sample_counts;
     DeviceInfo {
@@ -173,6 +185,10 @@ pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice
         tessellation: features.tessellation_shader == vk::TRUE,
         max_tessellation_level: if features.tessellation_shader == vk::TRUE { l.max_tessellation_generation_level } else { 0 },
         max_push_constants_size: l.max_push_constants_size,
+        max_memory_allocation_size: known(max_allocation),
+        max_buffer_size: known(max_buffer),
+        max_storage_buffer_range: l.max_storage_buffer_range,
+        max_uniform_buffer_range: l.max_uniform_buffer_range,
     }
 }
 

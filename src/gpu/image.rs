@@ -123,6 +123,15 @@ impl Image {
         let mut image = Image { raw, view: vk::ImageView::null(), layer_views: Vec::new(), desc, allocation: None, device: device.clone() };
         // SAFETY: `raw` was just created on this device.
         let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
+        // A 16384² RGBA32F image needs 4 GiB: name the image and the limit, not "out of memory".
+        if requirements.size > device.info.max_memory_allocation_size {
+            return Err(Error::TooLarge {
+                what: format!("image {name} ({}x{}, {:?}, {} samples)", desc.width, desc.height, desc.format, desc.samples),
+                size: requirements.size,
+                limit_name: "maxMemoryAllocationSize",
+                limit: device.info.max_memory_allocation_size,
+            });
+        }
         let alloc = device
             .allocator()
             .allocate(&AllocationCreateDesc {

@@ -97,7 +97,8 @@ pub fn cpu_levels(width: u32, height: u32, format: ColorFormat, base: &[u8]) -> 
                     ]
                 })
                 .collect(),
-            _ => bytes.iter().map(|b| *b as f32 / 255.0).collect(),
+            ColorFormat::Rgba16F => bytes.chunks_exact(2).map(|h| half::f16::from_le_bytes([h[0], h[1]]).to_f32()).collect(),
+            ColorFormat::Rgba8Unorm => bytes.iter().map(|b| *b as f32 / 255.0).collect(),
         }
     };
     let from_f = |v: &[f32]| -> Vec<u8> {
@@ -110,7 +111,8 @@ pub fn cpu_levels(width: u32, height: u32, format: ColorFormat, base: &[u8]) -> 
                         .map(|c| (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8)
                 })
                 .collect(),
-            _ => v.iter().map(|c| (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8).collect(),
+            ColorFormat::Rgba16F => v.iter().flat_map(|c| half::f16::from_f32(*c).to_le_bytes()).collect(),
+            ColorFormat::Rgba8Unorm => v.iter().map(|c| (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8).collect(),
         }
     };
     // The source texels [x0, x1) covers and how much of each.
@@ -123,7 +125,8 @@ pub fn cpu_levels(width: u32, height: u32, format: ColorFormat, base: &[u8]) -> 
     let (mut pw, mut ph) = (width, height);
     for level in 1..level_count(width, height) {
         let (w, h) = level_size(width, height, level);
-        let mut next = vec![0f32; (w * h * 4) as usize];
+        // Sizes in usize: w * h * 4 in u32 wraps past 2^32 (a 32768 x 32768 base).
+        let mut next = vec![0f32; w as usize * h as usize * 4];
         for y in 0..h {
             let fy = footprint(y, h, ph);
             for x in 0..w {
@@ -131,12 +134,12 @@ pub fn cpu_levels(width: u32, height: u32, format: ColorFormat, base: &[u8]) -> 
                 let (mut sum, mut total) = ([0f64; 4], 0f64);
                 for &(sy, wy) in &fy {
                     for &(sx, wx) in &fx {
-                        let i = ((sy * pw + sx) * 4) as usize;
+                        let i = (sy as usize * pw as usize + sx as usize) * 4;
                         (0..4).for_each(|c| sum[c] += prev[i + c] as f64 * wx * wy);
                         total += wx * wy;
                     }
                 }
-                let o = ((y * w + x) * 4) as usize;
+                let o = (y as usize * w as usize + x as usize) * 4;
                 (0..4).for_each(|c| next[o + c] = (sum[c] / total) as f32);
             }
         }
@@ -170,5 +173,20 @@ mod tests {
         let mean = |px: &[u8]| px.chunks(4).map(|p| p[0] as f64).sum::<f64>() / (px.len() / 4) as f64;
         assert!((mean(&levels[0]) - mean(&base)).abs() < 1.0 && (mean(&levels[1]) - mean(&base)).abs() < 1.0);
         assert_eq!((levels[0].len(), levels[1].len()), (3 * 2 * 4, 4));
+    }
+
+    #[test]
+    fn cpu_chain_averages_half_floats_as_numbers() {
+        // A 2x2 RGBA16F texture of HDR values: level 1 is their mean, not a mean of bytes.
+        let values = [[0.5f32, 2.0, 100.0, 1.0], [1.5, 4.0, -8.0, 0.0], [3.0, 0.25, 60000.0, 1.0], [7.0, 0.75, 0.125, 0.5]];
+        let base: Vec<u8> = values.iter().flatten().flat_map(|v| half::f16::from_f32(*v).to_le_bytes()).collect();
+        let levels = cpu_levels(2, 2, ColorFormat::Rgba16F, &base);
+        assert_eq!(levels.len(), 1);
+        assert_eq!(levels[0].len(), 8, "one RGBA16F texel");
+        for c in 0..4 {
+            let want = values.iter().map(|v| v[c]).sum::<f32>() / 4.0;
+            let got = half::f16::from_le_bytes([levels[0][2 * c], levels[0][2 * c + 1]]).to_f32();
+            assert!((got - want).abs() <= want.abs() * 1e-3, "channel {c}: {got}, want {want}");
+        }
     }
 }

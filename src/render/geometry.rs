@@ -36,21 +36,28 @@ struct Lists {
     ranges: Vec<MeshRange>,
 }
 
+/// A mesh's range in the shared lists, with the counts Vulkan's draw takes (u32 indices, an
+/// i32 vertex offset) checked rather than cast: past them the draw would wrap.
+pub fn mesh_range(first_index: usize, index_count: usize, vertex_offset: usize) -> Result<MeshRange> {
+    let too_many = |what: &str| Error::invalid("scene geometry", format!("{what} exceeds what one indexed draw can address"));
+    let first = u32::try_from(first_index).map_err(|_| too_many("the index total"))?;
+    let count = u32::try_from(index_count).map_err(|_| too_many("a mesh's index count"))?;
+    first.checked_add(count).ok_or_else(|| too_many("the index total"))?;
+    let offset = i32::try_from(vertex_offset).map_err(|_| too_many("the vertex total"))?;
+    Ok(MeshRange { first_index: first, index_count: count, vertex_offset: offset })
+}
+
 impl Lists {
     /// Appends a mesh; returns its range's index.
-    fn push(&mut self, m: &Mesh) -> usize {
-        self.ranges.push(MeshRange {
-            first_index: self.indices.len() as u32,
-            index_count: m.indices.len() as u32,
-            vertex_offset: self.vertices.len() as i32,
-        });
+    fn push(&mut self, m: &Mesh) -> Result<usize> {
+        self.ranges.push(mesh_range(self.indices.len(), m.indices.len(), self.vertices.len())?);
         self.indices.extend_from_slice(&m.indices);
         self.vertices.extend(m.positions.iter().enumerate().map(|(i, p)| MeshVertex {
             position: *p,
             normal: m.normals[i],
             uv: m.uvs.get(i).copied().unwrap_or_default(),
         }));
-        self.ranges.len() - 1
+        Ok(self.ranges.len() - 1)
     }
 }
 
@@ -66,7 +73,7 @@ impl SceneGeometry {
         let dev = ctx.device();
         let mut lists = Lists::default();
         for m in &scene.meshes {
-            lists.push(m);
+            lists.push(m)?;
         }
         let (draw_mesh, shadow_mesh) = displaced_meshes(scene, plan, tessellate, &mut lists, stats)?;
         let (vertices, indices) = if lists.vertices.is_empty() {
@@ -161,7 +168,7 @@ fn displaced_meshes(
                     format!("{} {what}, level {level}: {} triangles", o.name, mesh.indices.len() / 3),
                     (mesh.positions.len() * std::mem::size_of::<MeshVertex>() + mesh.indices.len() * 4) as u64,
                 ));
-                let r = lists.push(&mesh);
+                let r = lists.push(&mesh)?;
                 made.insert((o.mesh, o.material), r);
                 r
             }
@@ -170,4 +177,20 @@ fn displaced_meshes(
         shadow.push(range);
     }
     Ok((draw, shadow))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 9.13: totals past u32 / i32 are errors, not wrapped draw ranges.
+    #[test]
+    fn mesh_ranges_past_what_a_draw_addresses_are_errors() {
+        let r = mesh_range(3_000_000_000, 1_000_000_000, 2_000_000_000).unwrap();
+        assert_eq!((r.first_index, r.index_count, r.vertex_offset), (3_000_000_000, 1_000_000_000, 2_000_000_000));
+        for (first, count, offset) in [(3_000_000_000, 2_000_000_000, 0), (1 << 32, 3, 0), (0, 3, 1 << 31)] {
+            let e = mesh_range(first, count, offset).unwrap_err().to_string();
+            assert!(e.contains("scene geometry") && e.contains("exceeds"), "{e}");
+        }
+    }
 }
