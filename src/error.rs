@@ -24,6 +24,13 @@ pub enum Error {
          install the Debian package vulkan-validationlayers"
     )]
     NoValidationLayer,
+    #[error(
+        "{what}: the GPU did not finish within {seconds} s; the work may still be running, so this renderer \
+         refuses more until wait_idle() has waited it out"
+    )]
+    GpuTimeout { what: String, seconds: f64 },
+    #[error("{what}: an earlier submission timed out and may still be running; call wait_idle() before more work")]
+    GpuBusy { what: String },
     #[error("{what} failed: {result}")]
     Vulkan { what: &'static str, result: vk::Result },
     // The causes below are part of each message and deliberately not `#[source]`: a chain

@@ -269,3 +269,29 @@ fn spot_cones_match_the_closed_form_at_their_edge_cases() {
         assert_eq!(lit == 0, outer == 0.0, "spot ({inner}, {outer}): {lit} lit pixels");
     }
 }
+
+/// Issue 9.15: a frame whose fence wait times out leaves its submission pending. The renderer
+/// must refuse work until that is waited out (never reset or destroy what is in flight), and
+/// work again after: the validation layer (synchronization included) watches every step.
+#[test]
+fn a_timed_out_frame_is_waited_out_never_reused() {
+    let desc = scene_file("showcase.toml", 640, 480);
+    let scene = Scene::from_desc(&desc, &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes"), "timeout test").unwrap();
+    let ctx = context();
+    let mut r = ashlar::render::SceneRenderer::new(&ctx, &scene).unwrap();
+    let reference = r.render(&scene).unwrap().to_rgba8();
+    // No frame of this scene finishes within a microsecond on any device.
+    r.set_frame_timeout(std::time::Duration::from_micros(1));
+    let e = r.render(&scene).unwrap_err().to_string();
+    assert!(e.contains("did not finish within") && e.contains("wait_idle"), "{e}");
+    r.set_frame_timeout(ashlar::gpu::commands::FENCE_TIMEOUT);
+    let e = r.render(&scene).unwrap_err().to_string();
+    assert!(e.contains("timed out and may still be running"), "refused: {e}");
+    r.wait_idle().unwrap();
+    assert_eq!(r.render(&scene).unwrap().to_rgba8(), reference, "works again, same picture");
+    // A timed-out frame dropped at once: the drop waits before destroying anything.
+    r.set_frame_timeout(std::time::Duration::from_micros(1));
+    assert!(r.render(&scene).is_err());
+    drop(r);
+    finish(ctx);
+}

@@ -43,7 +43,7 @@ pub fn buffer(device: &Arc<Device>, cmds: &mut Commands, usage: vk::BufferUsageF
     let staging = staging(device, bytes, name)?;
     let desc = BufferDesc { size: bytes.len() as u64, usage: usage | vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Device };
     let dst = Buffer::new(device, desc, name)?;
-    cmds.run(|dev, cmd| {
+    cmds.run_settled(|dev, cmd| {
         let region = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size: desc.size }];
         // SAFETY: both buffers are live and large enough; `cmd` is recording.
         unsafe { dev.cmd_copy_buffer(cmd, staging.raw, dst.raw, &region) };
@@ -124,7 +124,7 @@ pub fn texture_by(
     // Blits read levels; readback (tests, tools) reads them too.
     desc.usage |= vk::ImageUsageFlags::TRANSFER_SRC;
     let image = Image::new(device, desc, name)?;
-    cmds.run(|dev, cmd| {
+    cmds.run_settled(|dev, cmd| {
         let regions: Vec<_> = offsets
             .iter()
             .enumerate()
@@ -163,7 +163,7 @@ pub fn read_level(device: &Arc<Device>, cmds: &mut Commands, image: &Image, leve
     let desc = BufferDesc { size: w as u64 * h as u64 * bpp, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
     let buffer = Buffer::new(device, desc, "level readback")?;
     let range = vk::ImageSubresourceRange { base_mip_level: level, level_count: 1, ..image.full_range() };
-    cmds.run(|dev, cmd| {
+    cmds.run_settled(|dev, cmd| {
         barrier::record(
             dev,
             cmd,
@@ -212,7 +212,7 @@ pub fn cube(device: &Arc<Device>, cmds: &mut Commands, size: u32, format: ColorF
     }
     let staging = staging(device, &faces.concat(), name)?;
     let image = Image::new(device, ImageDesc::texture(size, size, format).cube(), name)?;
-    cmds.run(|dev, cmd| {
+    cmds.run_settled(|dev, cmd| {
         let regions: Vec<_> = (0..6u32)
             .map(|layer| {
                 vk::BufferImageCopy::default()

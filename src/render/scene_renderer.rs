@@ -493,6 +493,17 @@ impl SceneRenderer {
         Ok(())
     }
 
+    /// How long a frame may take on the GPU before `render` reports a timeout (default
+    /// 300 s). After a timeout the renderer refuses work until `wait_idle` returns.
+    pub fn set_frame_timeout(&mut self, timeout: std::time::Duration) {
+        self.commands.set_timeout(timeout);
+    }
+
+    /// Waits, without a time limit, for a frame that timed out; then the renderer works again.
+    pub fn wait_idle(&mut self) -> Result<()> {
+        self.commands.wait_idle()
+    }
+
     pub fn stats(&self) -> &RenderStats {
         &self.stats
     }
@@ -668,7 +679,8 @@ impl SceneRenderer {
         let desc = BufferDesc { size, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
         let readback = Buffer::new(self.ctx.device(), desc, "particle readback")?;
         let (eye, axis) = (systems.last_eye, systems.last_axis);
-        self.commands.run(|dev, cmd| {
+        // The readback buffer is dropped on return: a timed-out copy is waited out first.
+        self.commands.run_settled(|dev, cmd| {
             systems.record_compute(dev, cmd, eye, axis);
             if let Some(from) = systems.buffer(index, order) {
                 ParticleSystems::record_copy(dev, cmd, from, &readback);
