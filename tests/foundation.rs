@@ -241,3 +241,43 @@ fn output_to_an_unwritable_place_is_an_error_and_keeps_the_old_file() {
     drop((tri, r));
     finish(ctx);
 }
+
+/// Issue 9.16: validation warnings fail a test like errors do (unless allow-listed with a
+/// reason in `gpu::debug::ALLOWED_WARNINGS`). A vertex attribute the vertex shader does not
+/// read is a (performance) warning of the core validation layer: the helper must reject it.
+#[test]
+fn validation_warnings_fail_tests_too() {
+    let ctx = context();
+    let report = ctx.report();
+    // A vertex attribute (location 7) that mesh.vert never reads.
+    let mut layout = ashlar::demo::Vertex::layout();
+    layout.attributes.push(ashlar::gpu::VertexAttribute { location: 7, format: vk::Format::R32_SFLOAT, offset: 0 });
+    let pipeline = Pipeline::graphics(
+        ctx.device(),
+        &GraphicsDesc {
+            name: "unread attribute",
+            vertex: "mesh.vert",
+            fragment: Some("color.frag"),
+            vertex_layout: layout,
+            color_format: Some(vk::Format::R8G8B8A8_SRGB),
+            depth_format: None,
+            samples: 1,
+            cull: CullMode::Back,
+            depth: DepthTest::Off,
+            blend: Default::default(),
+            bindings: &[Binding::uniform(0, 0)],
+            push_constant_size: 0,
+            specialization: &[],
+            depth_bias: None,
+            tessellation: None,
+            strip: false,
+        },
+    )
+    .unwrap();
+    drop(pipeline);
+    drop(ctx);
+    assert_eq!(report.errors(), 0);
+    assert!(report.warnings() > 0, "the unread output must be reported: {:?}", report.messages());
+    let rejected = std::panic::catch_unwind(|| assert_no_validation_errors(&report));
+    assert!(rejected.is_err(), "a warning must fail the check");
+}

@@ -241,9 +241,9 @@ fn check_output_dir(out: &std::path::Path) -> Result<()> {
 }
 
 fn check_validation(ctx: &Context) -> Result<()> {
-    let errors = ctx.report().errors();
-    if errors > 0 {
-        anyhow::bail!("the validation layer reported {errors} error(s)");
+    let (errors, warnings) = (ctx.report().errors(), ctx.report().warnings());
+    if errors > 0 || warnings > 0 {
+        anyhow::bail!("the validation layer reported {errors} error(s) and {warnings} warning(s)");
     }
     Ok(())
 }

@@ -12,9 +12,16 @@ use ash::vk;
 #[derive(Debug, Default)]
 pub struct DebugReport {
     errors: AtomicU32,
+    /// Warnings not in `ALLOWED_WARNINGS`: a test fails on them as on errors.
     warnings: AtomicU32,
+    allowed_warnings: AtomicU32,
     messages: Mutex<Vec<String>>,
 }
+
+/// Validation warnings that are wrong for a device Ashlar runs on, each with the reason:
+/// a message containing the pattern is counted apart and does not fail a test. Every other
+/// warning does.
+pub const ALLOWED_WARNINGS: &[(&str, &str)] = &[];
 
 const KEPT_MESSAGES: usize = 64;
 
@@ -22,8 +29,13 @@ impl DebugReport {
     pub fn errors(&self) -> u32 {
         self.errors.load(Ordering::SeqCst)
     }
+    /// Warnings that are not allow-listed.
     pub fn warnings(&self) -> u32 {
         self.warnings.load(Ordering::SeqCst)
+    }
+    /// Warnings matched by `ALLOWED_WARNINGS`.
+    pub fn allowed_warnings(&self) -> u32 {
+        self.allowed_warnings.load(Ordering::SeqCst)
     }
     /// The first error and warning messages (at most 64), for test failure output.
     pub fn messages(&self) -> Vec<String> {
@@ -36,6 +48,11 @@ impl DebugReport {
             log::error!("vulkan: {text}");
             "error"
         } else if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING) {
+            if let Some((_, why)) = ALLOWED_WARNINGS.iter().find(|(pattern, _)| text.contains(pattern)) {
+                self.allowed_warnings.fetch_add(1, Ordering::SeqCst);
+                log::debug!("vulkan (allowed warning: {why}): {text}");
+                return;
+            }
             self.warnings.fetch_add(1, Ordering::SeqCst);
             log::warn!("vulkan: {text}");
             "warning"

@@ -121,8 +121,14 @@ fn scene_sphere(scene: &Scene, to_rel: &DMat4) -> (DVec3, f64) {
 /// warn about `camera.up` for a light pointing straight down); any roll will do.
 pub fn light_rotation(dir: DVec3) -> glam::DMat3 {
     let f = dir.normalize();
-    let (r, u) = orthonormal_basis(-f);
-    glam::DMat3::from_cols(r, u, -f).transpose()
+    // World y as up where it is not parallel to the light; a basis of the direction where it is.
+    let mut side = f.cross(DVec3::Y);
+    if side.length() < 1e-9 {
+        let (t, _) = orthonormal_basis(f);
+        side = f.cross(t);
+    }
+    let r = side.normalize();
+    glam::DMat3::from_cols(r, r.cross(f), -f).transpose()
 }
 
 /// Clip-from-camera-relative-world for a shadow-casting light.

@@ -28,8 +28,11 @@ pub fn finish(ctx: Context) {
     assert_no_validation_errors(&report);
 }
 
+/// No validation error and no warning (but those `gpu::debug::ALLOWED_WARNINGS` lists, each
+/// with its reason).
 pub fn assert_no_validation_errors(report: &Arc<DebugReport>) {
     assert_eq!(report.errors(), 0, "validation errors:\n{}", report.messages().join("\n"));
+    assert_eq!(report.warnings(), 0, "validation warnings:\n{}", report.messages().join("\n"));
 }
 
 pub fn out_dir() -> PathBuf {
