@@ -295,3 +295,31 @@ fn a_timed_out_frame_is_waited_out_never_reused() {
     drop(r);
     finish(ctx);
 }
+
+/// Issue 9.7: `--stats` reports every target image with the memory it really holds: at
+/// least its texels (width x height x bytes per texel x samples), never 0.
+#[test]
+fn stats_report_the_real_size_of_every_target_image() {
+    let mut desc = scene_file("showcase.toml", 96, 64);
+    desc.output.msaa = 4;
+    desc.output.supersampling = 2;
+    let (_, stats) = render_desc(&desc);
+    let size = |prefix: &str| -> u64 {
+        let found: Vec<_> = stats.resources.iter().filter(|(n, _)| n.starts_with(prefix)).collect();
+        assert_eq!(found.len(), 1, "{prefix}: {:?}", stats.resources);
+        found[0].1
+    };
+    let (w, h) = (192u64, 128u64);
+    for (prefix, texels) in [
+        ("target colour", w * h * 4 * 4),
+        ("target resolve", w * h * 4),
+        ("target depth", w * h * 4 * 4),
+        ("target supersampling level 96x64", 96 * 64 * 4),
+        ("target readback", 96 * 64 * 4),
+    ] {
+        let bytes = size(prefix);
+        assert!(bytes >= texels && bytes <= texels * 2 + 65536, "{prefix}: {bytes} bytes for {texels} bytes of texels");
+    }
+    assert!(stats.resources.iter().all(|(n, b)| *b > 0 || n.contains("displaced")), "{:?}", stats.resources);
+    assert!(stats.to_string().contains("MiB of memory in all"));
+}

@@ -89,12 +89,17 @@ impl Buffer {
         Ok(buffer)
     }
 
-    /// The mapped bytes of a host-visible buffer.
+    /// The bytes of memory this buffer holds (its allocation, alignment included).
+    pub fn memory_size(&self) -> u64 {
+        self.allocation.as_ref().map_or(0, |a| a.size())
+    }
+
     /// The Vulkan handle, for code that records its own commands on Ashlar's device.
     pub fn handle(&self) -> vk::Buffer {
         self.raw
     }
 
+    /// The mapped bytes of a host-visible buffer.
     pub fn mapped(&self) -> Option<&[u8]> {
         let a = self.allocation.as_ref()?;
         a.mapped_slice().map(|s| &s[..self.desc.size as usize])

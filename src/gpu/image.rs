@@ -103,6 +103,11 @@ pub struct Image {
 }
 
 impl Image {
+    /// The bytes of device memory this image holds (its allocation, alignment included).
+    pub fn memory_size(&self) -> u64 {
+        self.allocation.as_ref().map_or(0, |a| a.size())
+    }
+
     pub fn new(device: &Arc<Device>, desc: ImageDesc, name: &str) -> Result<Image> {
         check_extent(device, desc.width, desc.height)?;
         let samples = conv::sample_count_flag(desc.samples)

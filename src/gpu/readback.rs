@@ -43,6 +43,11 @@ impl Readback {
         barrier::record(dev, cmd, &[], &[barrier::transfer_to_host(self.buffer.raw)]);
     }
 
+    /// The bytes of host memory the buffer holds.
+    pub fn memory_size(&self) -> u64 {
+        self.buffer.memory_size()
+    }
+
     fn bytes(&self) -> Result<&[u8]> {
         self.buffer.mapped().ok_or_else(|| Error::invalid("readback", "the readback buffer is not host-visible"))
     }

@@ -88,8 +88,8 @@ impl SceneGeometry {
             )?;
             let i =
                 upload::buffer(dev, commands, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(&lists.indices), "scene indices")?;
-            stats.resources.push(("scene vertices".into(), v.desc.size));
-            stats.resources.push(("scene indices".into(), i.desc.size));
+            stats.resources.push(("scene vertices".into(), v.memory_size()));
+            stats.resources.push(("scene indices".into(), i.memory_size()));
             (Some(v), Some(i))
         };
         // The tangent stream, only when some normal map is drawn (never on displaced meshes:
@@ -102,7 +102,7 @@ impl SceneGeometry {
                 .flat_map(|(m, t)| t.clone().unwrap_or_else(|| vec![[1.0, 0.0, 0.0, 1.0]; m.positions.len()]))
                 .collect();
             let b = upload::buffer(dev, commands, vk::BufferUsageFlags::VERTEX_BUFFER, bytemuck::cast_slice(&t), "tangents")?;
-            stats.resources.push(("tangents".into(), b.desc.size));
+            stats.resources.push(("tangents".into(), b.memory_size()));
             Some(b)
         } else {
             None

@@ -135,8 +135,9 @@ fn gpu_maps(m: &crate::scene::Material, tessellate: bool) -> Vec<(usize, crate::
 }
 
 fn upload_buffer(desc: BufferDesc, ctx: &Context, name: &str, stats: &mut RenderStats) -> Result<Buffer> {
-    stats.resources.push((name.into(), desc.size));
-    Buffer::new(ctx.device(), desc, name)
+    let buffer = Buffer::new(ctx.device(), desc, name)?;
+    stats.resources.push((name.into(), buffer.memory_size()));
+    Ok(buffer)
 }
 
 fn host_buffer(ctx: &Context, size: u64, usage: vk::BufferUsageFlags, name: &str, stats: &mut RenderStats) -> Result<Buffer> {
@@ -155,8 +156,7 @@ impl SceneRenderer {
         let dev = ctx.device();
         let t_upload = Instant::now();
         let target = Target::new(ctx, plan.target)?;
-        let (rw, rh) = plan.target.render_size();
-        stats.resources.push((format!("target {rw}x{rh} {:?} x{} + D32 depth", plan.target.format, plan.target.samples), 0));
+        stats.resources.extend(target.resources());
         let mut commands = Commands::new(dev, "scene frame")?;
 
         let geometry = SceneGeometry::upload(ctx, scene, &plan, tessellate, &mut commands, &mut stats)?;
@@ -188,7 +188,7 @@ impl SceneRenderer {
             let (img, path) = upload::mipmapped_texture(dev, &mut commands, d.width, d.height, d.format, &d.pixels, t.mipmapped, &name)?;
             stats.resources.push((
                 format!("texture {name} {}x{} {:?}, {} levels ({path:?})", d.width, d.height, d.format, img.desc.mip_levels),
-                d.pixels.len() as u64,
+                img.memory_size(),
             ));
             textures.push(Some(img));
         }
@@ -197,7 +197,7 @@ impl SceneRenderer {
                 let faces: Vec<&[u8]> = c.faces.iter().map(|f| bytemuck::cast_slice::<f32, u8>(f.as_raw())).collect();
                 let faces: [&[u8]; 6] = [faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]];
                 let cube = upload::cube(dev, &mut commands, c.size, crate::gpu::ColorFormat::Rgba32F, &faces, "environment")?;
-                stats.resources.push((format!("environment cube {0}x{0} x6 RGBA32F", c.size), 6 * c.size as u64 * c.size as u64 * 16));
+                stats.resources.push((format!("environment cube {0}x{0} x6 RGBA32F", c.size), cube.memory_size()));
                 let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, "environment sampler")?;
                 Some((cube, sampler))
             }
@@ -210,7 +210,7 @@ impl SceneRenderer {
         }
         let materials =
             upload::buffer(dev, &mut commands, vk::BufferUsageFlags::STORAGE_BUFFER, bytemuck::cast_slice(&material_bytes), "materials")?;
-        stats.resources.push(("materials".into(), materials.desc.size));
+        stats.resources.push(("materials".into(), materials.memory_size()));
 
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let frame_buffer =
@@ -229,7 +229,7 @@ impl SceneRenderer {
             let res = plan.shadow_resolution;
             let usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED;
             let map = Image::new(dev, ImageDesc::depth(res, res).usage(usage).array(n), "shadow maps")?;
-            stats.resources.push((format!("shadow maps {res}x{res} x{n} D32"), res as u64 * res as u64 * 4 * n as u64));
+            stats.resources.push((format!("shadow maps {res}x{res} x{n} D32"), map.memory_size()));
             let sampler = Sampler::new(
                 dev,
                 SamplerDesc {

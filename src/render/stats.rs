@@ -9,7 +9,7 @@ pub struct RenderStats {
     pub pipelines: Vec<String>,
     /// The passes each frame records, in order.
     pub passes: Vec<String>,
-    /// Every buffer and image created for the scene, by name and size in bytes.
+    /// Every buffer and image created for the scene, by name and the bytes of memory it holds.
     pub resources: Vec<(String, u64)>,
     pub instances_drawn: usize,
     pub instances_culled: usize,
@@ -40,7 +40,8 @@ impl fmt::Display for RenderStats {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "pipelines built ({}): {}", self.pipelines.len(), self.pipelines.join(", "))?;
         writeln!(f, "passes per frame: {}", self.passes.join(" -> "))?;
-        writeln!(f, "resources ({}):", self.resources.len())?;
+        let total: u64 = self.resources.iter().map(|(_, b)| b).sum();
+        writeln!(f, "resources ({}, {:.1} MiB of memory in all):", self.resources.len(), total as f64 / (1 << 20) as f64)?;
         for (name, bytes) in &self.resources {
             writeln!(f, "  {name}: {bytes} bytes")?;
         }

@@ -111,6 +111,25 @@ impl Target {
         Ok(Target { desc, color, resolve, depth, downsampled, readback })
     }
 
+    /// Every image and buffer of the target by name, with the device memory each holds:
+    /// colour (multisampled with MSAA), resolve, depth, each supersampling level, readback.
+    pub fn resources(&self) -> Vec<(String, u64)> {
+        let d = &self.desc;
+        let (w, h) = d.render_size();
+        let mut out = vec![(format!("target colour {w}x{h} {:?} x{}", d.format, d.samples), self.color.memory_size())];
+        if let Some(r) = &self.resolve {
+            out.push((format!("target resolve {w}x{h} {:?}", d.format), r.memory_size()));
+        }
+        if let Some(z) = &self.depth {
+            out.push((format!("target depth {w}x{h} D32 x{}", d.samples), z.memory_size()));
+        }
+        for i in &self.downsampled {
+            out.push((format!("target supersampling level {}x{} {:?}", i.desc.width, i.desc.height, d.format), i.memory_size()));
+        }
+        out.push((format!("target readback {}x{} {:?}", d.width, d.height, d.format), self.readback.memory_size()));
+        out
+    }
+
     /// The single-sampled image rendering ends in.
     fn rendered(&self) -> &Image {
         self.resolve.as_ref().unwrap_or(&self.color)
