@@ -323,3 +323,43 @@ fn stats_report_the_real_size_of_every_target_image() {
     assert!(stats.resources.iter().all(|(n, b)| *b > 0 || n.contains("displaced")), "{:?}", stats.resources);
     assert!(stats.to_string().contains("MiB of memory in all"));
 }
+
+/// Issue 9.10: output settings beyond the device are scene errors naming the file, the key,
+/// the limit and the value, checked before the target is made.
+#[test]
+fn device_limit_errors_name_the_scene_file_and_key() {
+    let ctx = context();
+    let info = ctx.info().clone();
+    let limit = info.max_image_dimension_2d;
+    let try_output = |o: OutputDesc| -> String {
+        let mut desc = scene_file("showcase.toml", 8, 8);
+        desc.output = o;
+        let scene = Scene::from_desc(&desc, &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes"), "scenes/limits.toml").unwrap();
+        ashlar::render::SceneRenderer::new(&ctx, &scene).err().expect("beyond the device").to_string()
+    };
+    let base = OutputDesc { width: 64, height: 64, ..Default::default() };
+    let bad_msaa = [3u32, 2, 8, 16].into_iter().find(|n| !info.msaa_counts.contains(n)).unwrap();
+    let side = (limit / 4).max(1);
+    let cases = [
+        (OutputDesc { width: limit + 1, ..base.clone() }, vec!["output.width".to_string(), format!("{}", limit + 1), format!("= {limit}")]),
+        (OutputDesc { height: limit + 1, ..base.clone() }, vec!["output.height".into(), format!("= {limit}")]),
+        (OutputDesc { msaa: bad_msaa, ..base.clone() }, vec!["output.msaa".into(), format!("{bad_msaa} samples"), format!("{:?}", info.msaa_counts)]),
+        (
+            OutputDesc { width: side, height: 16, supersampling: 8, ..base.clone() },
+            vec!["output.supersampling".into(), format!("{}", side * 8), "at most 4x".into()],
+        ),
+    ];
+    for (output, wanted) in cases {
+        let e = try_output(output);
+        assert!(e.starts_with("scenes/limits.toml: "), "{e}");
+        for w in wanted {
+            assert!(e.contains(&w), "{e}: lacks {w:?}");
+        }
+    }
+    // A 16384² float target needs 4 GiB: beyond lavapipe's 2 GiB maxMemoryAllocationSize.
+    if 16384u64 * 16384 * 16 > info.max_memory_allocation_size && limit >= 16384 {
+        let e = try_output(OutputDesc { width: 16384, height: 16384, format: OutputFormat::Hdr, ..base.clone() });
+        assert!(e.starts_with("scenes/limits.toml: output: ") && e.contains("maxMemoryAllocationSize") && e.contains("16384x16384"), "{e}");
+    }
+    finish(ctx);
+}

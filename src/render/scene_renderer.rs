@@ -155,7 +155,16 @@ impl SceneRenderer {
         let mut stats = RenderStats { load: scene.load_time, ..Default::default() };
         let dev = ctx.device();
         let t_upload = Instant::now();
-        let target = Target::new(ctx, plan.target)?;
+        super::target::check_scene_output(ctx, &plan.target, &scene.source)?;
+        // Memory can still run out: say which input asked for it.
+        let target = Target::new(ctx, plan.target).map_err(|e| match e {
+            Error::Alloc { .. } | Error::TooLarge { .. } => Error::Scene {
+                file: scene.source.clone(),
+                key: "output".into(),
+                problem: format!("the render target does not fit in memory: {e}"),
+            },
+            e => e,
+        })?;
         stats.resources.extend(target.resources());
         let mut commands = Commands::new(dev, "scene frame")?;
 
@@ -182,7 +191,26 @@ impl SceneRenderer {
             let d = &t.data;
             let limit = ctx.info().max_image_dimension_2d;
             if d.width > limit || d.height > limit {
-                return Err(Error::ImageTooLarge { width: d.width, height: d.height, limit });
+                // Name the first map that uses the texture, like any other scene error.
+                let key = scene
+                    .materials
+                    .iter()
+                    .find_map(|m| {
+                        m.maps.iter().enumerate().find_map(|(slot, r)| {
+                            r.as_ref().filter(|r| r.texture == ti).map(|_| format!("materials.{}.{}", m.name, MAP_SLOTS[slot]))
+                        })
+                    })
+                    .unwrap_or_else(|| "materials".into());
+                return Err(Error::Scene {
+                    file: scene.source.clone(),
+                    key,
+                    problem: format!(
+                        "{} is {}x{}, above the device limit maxImageDimension2D = {limit}",
+                        t.path.display(),
+                        d.width,
+                        d.height
+                    ),
+                });
             }
             let name = t.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             let (img, path) = upload::mipmapped_texture(dev, &mut commands, d.width, d.height, d.format, &d.pixels, t.mipmapped, &name)?;

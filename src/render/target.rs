@@ -84,6 +84,46 @@ pub fn check(ctx: &Context, desc: &TargetDesc) -> Result<()> {
     Ok(())
 }
 
+/// Checks a scene's output settings against the device before any GPU work, with errors
+/// that name the scene file and the key at fault, the limit and the value.
+pub fn check_scene_output(ctx: &Context, desc: &TargetDesc, file: &str) -> Result<()> {
+    let info = ctx.info();
+    let fail = |key: &str, problem: String| Err(Error::Scene { file: file.into(), key: key.into(), problem });
+    let limit = info.max_image_dimension_2d;
+    for (key, v) in [("output.width", desc.width), ("output.height", desc.height)] {
+        if v > limit {
+            return fail(key, format!("{v} is above the device limit maxImageDimension2D = {limit} of {}", info.name));
+        }
+    }
+    let (rw, rh) = desc.render_size();
+    if rw > limit || rh > limit {
+        let fits = limit / desc.width.max(desc.height).max(1);
+        return fail(
+            "output.supersampling",
+            format!(
+                "{}x renders {}x{} x {} = {rw}x{rh}, above the device limit maxImageDimension2D = {limit}; at most {fits}x fits",
+                desc.supersampling, desc.width, desc.height, desc.supersampling
+            ),
+        );
+    }
+    if !info.msaa_counts.contains(&desc.samples) {
+        return fail("output.msaa", format!("{} samples is not offered by {}; it offers {:?}", desc.samples, info.name, info.msaa_counts));
+    }
+    // The largest single image: the (multisampled) colour target at the render size.
+    let bytes = rw as u64 * rh as u64 * desc.format.bytes_per_pixel() * desc.samples as u64;
+    if bytes > info.max_memory_allocation_size {
+        return fail(
+            "output",
+            format!(
+                "the colour target ({rw}x{rh}, {:?}, {}x MSAA) needs {bytes} bytes, above the device limit \
+                 maxMemoryAllocationSize = {}; lower width, height, supersampling or msaa",
+                desc.format, desc.samples, info.max_memory_allocation_size
+            ),
+        );
+    }
+    check(ctx, desc).map_err(|e| Error::Scene { file: file.into(), key: "output".into(), problem: e.to_string() })
+}
+
 impl Target {
     pub fn new(ctx: &Context, desc: TargetDesc) -> Result<Target> {
         check(ctx, &desc)?;
