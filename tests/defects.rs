@@ -343,7 +343,7 @@ fn device_limit_errors_name_the_scene_file_and_key() {
     let cases = [
         (OutputDesc { width: limit + 1, ..base.clone() }, vec!["output.width".to_string(), format!("{}", limit + 1), format!("= {limit}")]),
         (OutputDesc { height: limit + 1, ..base.clone() }, vec!["output.height".into(), format!("= {limit}")]),
-        (OutputDesc { msaa: bad_msaa, ..base.clone() }, vec!["output.msaa".into(), format!("{bad_msaa} samples"), format!("{:?}", info.msaa_counts)]),
+        (OutputDesc { msaa: bad_msaa, ..base.clone() }, vec!["output.msaa".into(), format!("{bad_msaa}x MSAA is not supported"), format!("{:?}", info.msaa_counts)]),
         (
             OutputDesc { width: side, height: 16, supersampling: 8, ..base.clone() },
             vec!["output.supersampling".into(), format!("{}", side * 8), "at most 4x".into()],
@@ -362,4 +362,94 @@ fn device_limit_errors_name_the_scene_file_and_key() {
         assert!(e.starts_with("scenes/limits.toml: output: ") && e.contains("maxMemoryAllocationSize") && e.contains("16384x16384"), "{e}");
     }
     finish(ctx);
+}
+
+/// A 150° spot (outer 75°) 2 above a 4 x 4 floor, a cube (half-size `half`, centre `c`)
+/// between them, a 256² shadow map; seen from straight above, `n` pixels across the floor.
+fn wide_spot(n: u32, c: [f64; 3], half: f64) -> SceneDesc {
+    let m = material(ShadingModel::Lambert, [0.8; 3]);
+    SceneDesc {
+        output: OutputDesc { width: n, height: n, format: OutputFormat::Hdr, ..Default::default() },
+        camera: CameraDesc {
+            projection: Projection::Orthographic,
+            eye: [0.0, 5.0, 0.0],
+            target: [0.0, 0.0, 0.0],
+            up: [0.0, 0.0, -1.0],
+            height: Some(4.0),
+            far: Some(10.0),
+            ..Default::default()
+        },
+        materials: [("m".to_string(), m)].into(),
+        lights: vec![LightDesc {
+            kind: LightKind::Spot,
+            position: [0.0, 2.0, 0.0],
+            direction: [0.0, -1.0, 0.0],
+            inner_angle: 70.0,
+            outer_angle: 75.0,
+            exponent: 0.0,
+            shadow: true,
+            shadow_resolution: 256,
+            ..Default::default()
+        }],
+        objects: vec![primitive(Primitive::Plane, "m", at([0.0; 3], 2.0)), primitive(Primitive::Cube, "m", at(c, half))],
+        ..Default::default()
+    }
+}
+
+/// Whether the segment from `a` to `b` passes through the box `c` ± `half` (slab test).
+fn segment_hits_box(a: [f64; 3], b: [f64; 3], c: [f64; 3], half: f64) -> bool {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for i in 0..3 {
+        let d = b[i] - a[i];
+        let (lo, hi) = (c[i] - half - a[i], c[i] + half - a[i]);
+        if d.abs() < 1e-12 {
+            if lo > 0.0 || hi < 0.0 {
+                return false;
+            }
+            continue;
+        }
+        let (u, v) = ((lo / d).min(hi / d), (lo / d).max(hi / d));
+        t0 = t0.max(u);
+        t1 = t1.min(v);
+    }
+    t0 <= t1
+}
+
+/// Issue 9.3: a wide spot's shadow map covers what it lights, not its whole cone, so the
+/// shadow edge follows the geometry. Checked against the shadow computed exactly (the
+/// segment from each floor point to the light against the cube): pixels classified wrong,
+/// away from the edge's own pixel, and the map's density from `--stats`.
+#[test]
+fn a_wide_spot_casts_a_sharp_shadow_where_the_geometry_puts_it() {
+    let (n, c, half) = (512u32, [0.35, 0.6, 0.2], 0.25);
+    let (img, stats) = render_desc(&wide_spot(n, c, half));
+    let img = hdr(img);
+    let light = [0.0, 2.0, 0.0];
+    let (mut wrong, mut shadowed) = (0, 0);
+    for (x, y, p) in img.enumerate_pixels() {
+        let (wx, wz) = ((x as f64 + 0.5) / n as f64 * 4.0 - 2.0, (y as f64 + 0.5) / n as f64 * 4.0 - 2.0);
+        // The floor seen beside the cube (the cube's top hides some floor from the camera).
+        if (wx - c[0]).abs() <= half + 0.05 && (wz - c[2]).abs() <= half + 0.05 {
+            continue;
+        }
+        let cos = 2.0 / (wx * wx + wz * wz + 4.0f64).sqrt();
+        let lit_value = 0.8 * cos;
+        let exact = segment_hits_box([wx, 0.0, wz], light, c, half);
+        // Pixels whose neighbours disagree lie on the edge itself: either answer is right.
+        let step = 4.0 / n as f64;
+        let edge = [(-1.0, 0.0), (1.0, 0.0), (0.0, -1.0), (0.0, 1.0)]
+            .iter()
+            .any(|(dx, dz)| segment_hits_box([wx + dx * step, 0.0, wz + dz * step], light, c, half) != exact);
+        shadowed += exact as usize;
+        let rendered_shadow = (p.0[0] as f64) < 0.5 * lit_value;
+        if rendered_shadow != exact && !edge {
+            wrong += 1;
+        }
+    }
+    assert!(shadowed > 4000, "the shadow is on the floor ({shadowed} pixels)");
+    println!("wide spot: {wrong} pixels off the exact shadow of {shadowed}; {:?}", stats.shadow_texels_per_unit);
+    assert!(wrong <= shadowed / 50, "{wrong} pixels off the exact shadow (of {shadowed} shadowed)");
+    // The floor spans tan = 1 each side of the axis: 256 texels over 2, not over 2 tan 76°.
+    assert_eq!(stats.shadow_texels_per_unit.len(), 1);
+    assert!((stats.shadow_texels_per_unit[0] - 128.0).abs() < 0.5, "{:?}", stats.shadow_texels_per_unit);
 }

@@ -6,7 +6,7 @@ use glam::{DMat4, DVec3, Mat4};
 
 use super::gpu_types::*;
 use super::plan::FramePlan;
-use crate::math;
+use super::shadow_fit::{self, PlacedBox};
 use crate::scene::transform::orthonormal_basis;
 use crate::scene::{Camera, LightKind, Projection, Scene};
 
@@ -38,6 +38,9 @@ pub struct Prepared {
     pub shadow_casters: Vec<Draw>,
     pub lights: Vec<LightData>,
     pub shadow_matrices: Vec<Mat4>,
+    /// Per shadow map, texels per unit length at distance 1 (spot) or per world unit
+    /// (directional): see `shadow_fit`.
+    pub shadow_texels_per_unit: Vec<f64>,
     /// Each billboard group's camera-relative positions (blended groups back to front).
     pub billboards: Vec<Vec<[f32; 4]>>,
     pub instances_drawn: usize,
@@ -131,22 +134,6 @@ pub fn light_rotation(dir: DVec3) -> glam::DMat3 {
     glam::DMat3::from_cols(r, r.cross(f), -f).transpose()
 }
 
-/// Clip-from-camera-relative-world for a shadow-casting light.
-fn shadow_matrix(kind: LightKind, pos_rel: DVec3, dir: DVec3, outer_degrees: f32, c: DVec3, r: f64) -> Mat4 {
-    let (eye, proj) = match kind {
-        LightKind::Spot => {
-            let dist = pos_rel.distance(c);
-            let far = dist + r;
-            let near = (dist - r).max(far * 1e-4);
-            let fov = (2.0 * outer_degrees as f64 + 2.0).min(178.0).to_radians();
-            (pos_rel, math::perspective(fov, 1.0, near, Some(far), true))
-        }
-        _ => (c - dir * 2.0 * r, math::orthographic(2.0 * r, 1.0, 0.5 * r, 3.5 * r, true)),
-    };
-    let rot = light_rotation(dir);
-    proj * (DMat4::from_mat3(rot) * DMat4::from_translation(-eye)).as_mat4()
-}
-
 /// Everything the GPU needs for one frame. `pipeline_of` maps object index to the index of
 /// its forward pipeline in `plan.pipelines`.
 pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepared {
@@ -159,9 +146,13 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
     let mut p = Prepared::default();
 
     let mut transparent = Vec::new();
+    // What the camera sees (shadow receivers) and, below, every opaque instance (casters).
+    let mut receivers = Vec::new();
+    let mut casters = Vec::new();
     for (oi, o) in scene.objects.iter().enumerate() {
         let b = scene.bounds[o.mesh];
         let blend = plan.pipelines[pipeline_of[oi]].blend;
+        let pad = scene.materials[o.material].displacement_reach();
         // Mirrored instances go in a draw of their own, with the front face flipped.
         let mut mirrored_instances = Vec::new();
         let first = p.instances.len() as u32;
@@ -174,6 +165,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
                 continue;
             }
             p.instances_drawn += 1;
+            receivers.push(PlacedBox { model: model_rel, bounds: b, pad });
             let mirrored = mirrors(&model_rel);
             if blend {
                 let distance = cam.sort_distance(model_rel.transform_point3(b.center.as_dvec3()));
@@ -227,6 +219,8 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
             }
             let first = p.instances.len() as u32;
             p.instances.extend(o.transforms.iter().map(|t| instance(to_rel * *t, o.material)));
+            let (bounds, pad) = (scene.bounds[o.mesh], scene.materials[o.material].displacement_reach());
+            casters.extend(o.transforms.iter().map(|t| PlacedBox { model: to_rel * *t, bounds, pad }));
             p.shadow_casters.push(Draw {
                 object: oi,
                 pipeline: 0,
@@ -242,7 +236,14 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         let (c, r) = scene_sphere(scene, &to_rel);
         for &li in &plan.shadow_lights {
             let l = &scene.lights[li];
-            p.shadow_matrices.push(shadow_matrix(l.kind, l.position - cam.eye, l.direction, l.outer_angle_degrees, c, r));
+            let rot = light_rotation(l.direction);
+            let n = plan.shadow_resolution;
+            let fit = match l.kind {
+                LightKind::Spot => shadow_fit::spot(rot, l.position - cam.eye, l.outer_angle_degrees, &receivers, &casters, n),
+                _ => shadow_fit::directional(rot, c, r, &receivers, &casters, n),
+            };
+            p.shadow_matrices.push(fit.matrix);
+            p.shadow_texels_per_unit.push(fit.texels_per_unit);
         }
     }
 

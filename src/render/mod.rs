@@ -7,6 +7,7 @@ pub mod gpu_types;
 pub mod particles;
 pub mod passes;
 pub mod plan;
+pub mod shadow_fit;
 mod scene_renderer;
 mod sprite;
 pub mod stats;

@@ -645,6 +645,7 @@ impl SceneRenderer {
         }
         self.stats.render = t.elapsed();
         self.stats.instances_drawn = p.instances_drawn;
+        self.stats.shadow_texels_per_unit = p.shadow_texels_per_unit.clone();
         self.stats.instances_culled = p.instances_culled;
         self.stats.triangles_drawn = p
             .opaque

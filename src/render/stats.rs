@@ -17,6 +17,9 @@ pub struct RenderStats {
     /// Base triangles drawn as tessellation patches (displacement), counted once each in
     /// `triangles_drawn` too, before subdivision.
     pub patches_tessellated: u64,
+    /// The last frame's shadow maps: texels per unit length at distance 1 from a spot, or per
+    /// world unit for a directional light (each map fitted to what the camera sees).
+    pub shadow_texels_per_unit: Vec<f64>,
     /// Particle simulation steps the last frame ran.
     pub simulation_steps: u64,
     /// Reading files and building meshes.
@@ -50,6 +53,10 @@ impl fmt::Display for RenderStats {
             "instances drawn {}, culled {}; triangles drawn {} ({} of them tessellated patches); particle steps {}",
             self.instances_drawn, self.instances_culled, self.triangles_drawn, self.patches_tessellated, self.simulation_steps
         )?;
+        if !self.shadow_texels_per_unit.is_empty() {
+            let d: Vec<String> = self.shadow_texels_per_unit.iter().map(|t| format!("{t:.1}")).collect();
+            writeln!(f, "shadow map texels per unit (at distance 1 for spots): {}", d.join(", "))?;
+        }
         write!(
             f,
             "time: load {:.2} ms, upload {:.2} ms, pipelines {:.2} ms, prepare {:.2} ms, render {:.2} ms, readback {:.2} ms",

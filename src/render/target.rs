@@ -107,7 +107,10 @@ pub fn check_scene_output(ctx: &Context, desc: &TargetDesc, file: &str) -> Resul
         );
     }
     if !info.msaa_counts.contains(&desc.samples) {
-        return fail("output.msaa", format!("{} samples is not offered by {}; it offers {:?}", desc.samples, info.name, info.msaa_counts));
+        return fail(
+            "output.msaa",
+            format!("{}x MSAA is not supported by {}; supported sample counts: {:?}", desc.samples, info.name, info.msaa_counts),
+        );
     }
     // The largest single image: the (multisampled) colour target at the render size.
     let bytes = rw as u64 * rh as u64 * desc.format.bytes_per_pixel() * desc.samples as u64;

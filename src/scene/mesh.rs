@@ -16,6 +16,8 @@ pub struct Mesh {
 pub struct Bounds {
     pub center: Vec3,
     pub radius: f32,
+    /// Half the size of the box of the positions, about `center`.
+    pub half_extent: Vec3,
 }
 
 /// Twice the area times the unit normal of each triangle: zero for a degenerate one.
@@ -84,7 +86,7 @@ impl Mesh {
         }
         let center = (lo + hi) * 0.5;
         let radius = self.positions.iter().map(|p| Vec3::from(*p).distance(center)).fold(0.0, f32::max);
-        Bounds { center, radius }
+        Bounds { center, radius, half_extent: (hi - lo).max(Vec3::ZERO) * 0.5 }
     }
 
     pub fn triangle_count(&self) -> usize {
