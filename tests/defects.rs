@@ -453,3 +453,46 @@ fn a_wide_spot_casts_a_sharp_shadow_where_the_geometry_puts_it() {
     assert_eq!(stats.shadow_texels_per_unit.len(), 1);
     assert!((stats.shadow_texels_per_unit[0] - 128.0).abs() < 0.5, "{:?}", stats.shadow_texels_per_unit);
 }
+
+/// Issue 9.4: a JPEG texture (written by another encoder, see assets/README.md) renders: an
+/// unlit floor seen from above shows the file's four tile colours, each where a tile is.
+#[test]
+fn a_jpeg_texture_renders_its_colours() {
+    let tex = TextureDesc {
+        file: assets().join("tiles.jpg"),
+        mag_filter: FilterMode::Nearest,
+        min_filter: FilterMode::Nearest,
+        mipmap: MipMode::None,
+        ..Default::default()
+    };
+    let m = MaterialDesc { diffuse_map: Some(tex), ..material(ShadingModel::Unlit, [1.0; 3]) };
+    let desc = SceneDesc {
+        output: OutputDesc { width: 64, height: 64, ..Default::default() },
+        camera: CameraDesc {
+            projection: Projection::Orthographic,
+            eye: [0.0, 5.0, 0.0],
+            target: [0.0, 0.0, 0.0],
+            up: [0.0, 0.0, -1.0],
+            height: Some(2.0),
+            far: Some(10.0),
+            ..Default::default()
+        },
+        materials: [("tiles".to_string(), m)].into(),
+        objects: vec![primitive(Primitive::Plane, "tiles", at([0.0; 3], 1.0))],
+        ..Default::default()
+    };
+    let img = ldr(render_desc(&desc).0);
+    let colors = [[200, 60, 40], [40, 160, 70], [50, 80, 200], [230, 200, 60]];
+    let mut seen = [0; 4];
+    for ty in 0..4 {
+        for tx in 0..4 {
+            let p = img.get_pixel(tx * 16 + 9, ty * 16 + 9).0;
+            let i = colors
+                .iter()
+                .position(|c| (0..3).all(|k| (p[k] as i32 - c[k]).abs() <= 6))
+                .unwrap_or_else(|| panic!("tile {tx},{ty}: {p:?} is none of the file's colours"));
+            seen[i] += 1;
+        }
+    }
+    assert_eq!(seen, [4, 4, 4, 4], "each colour on four tiles");
+}

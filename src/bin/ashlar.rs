@@ -152,6 +152,7 @@ fn run(cli: Cli) -> Result<()> {
             let base = scene.parent().map(|p| p.to_path_buf()).unwrap_or_default();
             let grid = grid.iter().map(|g| sweep::parse_axis(g)).collect::<ashlar::Result<Vec<_>>>()?;
             let reference = match reference_image {
+                Some(p) if !p.is_file() => anyhow::bail!("reference image {}: not a file", p.display()),
                 Some(p) => sweep::Reference::Image(p),
                 None if reference.is_empty() => anyhow::bail!("give --reference key=value or --reference-image FILE"),
                 None => sweep::Reference::Settings(
