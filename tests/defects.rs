@@ -146,7 +146,10 @@ fn mirror_scene(mirror: bool) -> SceneDesc {
     ];
     let mut cones = primitive(Primitive::Cone, "cone", placed([0.9, 0.3, 0.3], 35.0, 20.0, 0.4, mirror));
     // Two instances, one of them mirrored within the object itself.
-    cones.instances = vec![TransformDesc::default(), TransformDesc { translate: [0.0, 0.0, -2.5], scale: ScaleDesc::PerAxis([1.0, 1.0, -1.0]), ..Default::default() }];
+    cones.instances = vec![
+        TransformDesc::default(),
+        TransformDesc { translate: [0.0, 0.0, -2.5], scale: ScaleDesc::PerAxis([1.0, 1.0, -1.0]), ..Default::default() },
+    ];
     SceneDesc {
         output: OutputDesc { width: 160, height: 120, ..Default::default() },
         camera: CameraDesc { eye: [0.0, 1.6, 4.5], target: [0.0, 0.2, 0.0], fov_y: 40.0, ..Default::default() },
@@ -343,7 +346,10 @@ fn device_limit_errors_name_the_scene_file_and_key() {
     let cases = [
         (OutputDesc { width: limit + 1, ..base.clone() }, vec!["output.width".to_string(), format!("{}", limit + 1), format!("= {limit}")]),
         (OutputDesc { height: limit + 1, ..base.clone() }, vec!["output.height".into(), format!("= {limit}")]),
-        (OutputDesc { msaa: bad_msaa, ..base.clone() }, vec!["output.msaa".into(), format!("{bad_msaa}x MSAA is not supported"), format!("{:?}", info.msaa_counts)]),
+        (
+            OutputDesc { msaa: bad_msaa, ..base.clone() },
+            vec!["output.msaa".into(), format!("{bad_msaa}x MSAA is not supported"), format!("{:?}", info.msaa_counts)],
+        ),
         (
             OutputDesc { width: side, height: 16, supersampling: 8, ..base.clone() },
             vec!["output.supersampling".into(), format!("{}", side * 8), "at most 4x".into()],

@@ -38,10 +38,7 @@ pub struct Buffer {
 /// huge readback or vertex list is an error naming the buffer and the limit, not an
 /// allocation failure (or a descriptor range past what the device can address).
 pub fn check_size(info: &super::DeviceInfo, desc: &BufferDesc, name: &str) -> Result<()> {
-    let mut limits = vec![
-        ("maxBufferSize", info.max_buffer_size),
-        ("maxMemoryAllocationSize", info.max_memory_allocation_size),
-    ];
+    let mut limits = vec![("maxBufferSize", info.max_buffer_size), ("maxMemoryAllocationSize", info.max_memory_allocation_size)];
     if desc.usage.contains(vk::BufferUsageFlags::STORAGE_BUFFER) {
         limits.push(("maxStorageBufferRange", info.max_storage_buffer_range as u64));
     }

@@ -113,24 +113,8 @@ pub fn spot(rot: DMat3, position: DVec3, outer_degrees: f32, receivers: &[Placed
     let (a, b) = (near / (far - near), near * far / (far - near));
     // clip.x = (x + c.x z) / s.x, clip.y = -(y + c.y z) / s.y, clip.w = -z: NDC is the
     // section [lo, hi] mapped onto [-1, 1] (y down, as Vulkan's NDC).
-    let proj = DMat4::from_cols_array(&[
-        1.0 / s.x,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        -1.0 / s.y,
-        0.0,
-        0.0,
-        c.x / s.x,
-        -c.y / s.y,
-        a,
-        -1.0,
-        0.0,
-        0.0,
-        b,
-        0.0,
-    ]);
+    let proj =
+        DMat4::from_cols_array(&[1.0 / s.x, 0.0, 0.0, 0.0, 0.0, -1.0 / s.y, 0.0, 0.0, c.x / s.x, -c.y / s.y, a, -1.0, 0.0, 0.0, b, 0.0]);
     let widest = (hi - lo).max_element();
     Fit { matrix: (proj * view).as_mat4(), lo, hi, texels_per_unit: resolution as f64 / widest }
 }
@@ -151,24 +135,8 @@ pub fn directional(rot: DMat3, c: DVec3, r: f64, receivers: &[PlacedBox], caster
     let (near, far) = if near_all < far_all { (near_all - pad, far_all + pad) } else { (0.5 * r, 3.5 * r) };
     let (cc, s) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
     let (a, b) = (1.0 / (far - near), far / (far - near));
-    let proj = DMat4::from_cols_array(&[
-        1.0 / s.x,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        -1.0 / s.y,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        a,
-        0.0,
-        -cc.x / s.x,
-        cc.y / s.y,
-        b,
-        1.0,
-    ]);
+    let proj =
+        DMat4::from_cols_array(&[1.0 / s.x, 0.0, 0.0, 0.0, 0.0, -1.0 / s.y, 0.0, 0.0, 0.0, 0.0, a, 0.0, -cc.x / s.x, cc.y / s.y, b, 1.0]);
     let widest = (hi - lo).max_element();
     Fit { matrix: (proj * view).as_mat4(), lo, hi, texels_per_unit: resolution as f64 / widest }
 }
