@@ -206,20 +206,26 @@ fn mirroring_transforms_render_as_the_mirror_image() {
     }
 }
 
+/// An orthographic camera 5 above the origin looking straight down (image up is -z), its
+/// view `height` wide: pixel (x, y) of n sees the floor at ((x + 0.5) / n - 0.5) * height.
+fn top_down(height: f64) -> CameraDesc {
+    CameraDesc {
+        projection: Projection::Orthographic,
+        eye: [0.0, 5.0, 0.0],
+        target: [0.0, 0.0, 0.0],
+        up: [0.0, 0.0, -1.0],
+        height: Some(height),
+        far: Some(10.0),
+        ..Default::default()
+    }
+}
+
 /// A spot at height `h` over an endless Lambert floor, pointing straight down, seen from
 /// above by an orthographic camera `size` wide.
 fn spot_floor(inner: f32, outer: f32, exponent: f32, n: u32, size: f64, h: f64) -> SceneDesc {
     SceneDesc {
         output: OutputDesc { width: n, height: n, format: OutputFormat::Hdr, ..Default::default() },
-        camera: CameraDesc {
-            projection: Projection::Orthographic,
-            eye: [0.0, 5.0, 0.0],
-            target: [0.0, 0.0, 0.0],
-            up: [0.0, 0.0, -1.0],
-            height: Some(size),
-            far: Some(10.0),
-            ..Default::default()
-        },
+        camera: top_down(size),
         materials: [("floor".to_string(), material(ShadingModel::Lambert, [0.8; 3]))].into(),
         lights: vec![LightDesc {
             kind: LightKind::Spot,
@@ -376,15 +382,7 @@ fn wide_spot(n: u32, c: [f64; 3], half: f64) -> SceneDesc {
     let m = material(ShadingModel::Lambert, [0.8; 3]);
     SceneDesc {
         output: OutputDesc { width: n, height: n, format: OutputFormat::Hdr, ..Default::default() },
-        camera: CameraDesc {
-            projection: Projection::Orthographic,
-            eye: [0.0, 5.0, 0.0],
-            target: [0.0, 0.0, 0.0],
-            up: [0.0, 0.0, -1.0],
-            height: Some(4.0),
-            far: Some(10.0),
-            ..Default::default()
-        },
+        camera: top_down(4.0),
         materials: [("m".to_string(), m)].into(),
         lights: vec![LightDesc {
             kind: LightKind::Spot,
@@ -474,15 +472,7 @@ fn a_jpeg_texture_renders_its_colours() {
     let m = MaterialDesc { diffuse_map: Some(tex), ..material(ShadingModel::Unlit, [1.0; 3]) };
     let desc = SceneDesc {
         output: OutputDesc { width: 64, height: 64, ..Default::default() },
-        camera: CameraDesc {
-            projection: Projection::Orthographic,
-            eye: [0.0, 5.0, 0.0],
-            target: [0.0, 0.0, 0.0],
-            up: [0.0, 0.0, -1.0],
-            height: Some(2.0),
-            far: Some(10.0),
-            ..Default::default()
-        },
+        camera: top_down(2.0),
         materials: [("tiles".to_string(), m)].into(),
         objects: vec![primitive(Primitive::Plane, "tiles", at([0.0; 3], 1.0))],
         ..Default::default()

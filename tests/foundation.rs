@@ -151,13 +151,23 @@ fn image_sizes_beyond_the_device_name_the_limit() {
 }
 
 fn pipeline_with(ctx: &Context, fragment: &str, bindings: &[Binding], push: u32) -> ashlar::Result<Pipeline> {
+    pipeline_with_layout(ctx, fragment, bindings, push, ashlar::demo::Vertex::layout())
+}
+
+fn pipeline_with_layout(
+    ctx: &Context,
+    fragment: &str,
+    bindings: &[Binding],
+    push: u32,
+    vertex_layout: ashlar::gpu::VertexLayout,
+) -> ashlar::Result<Pipeline> {
     Pipeline::graphics(
         ctx.device(),
         &GraphicsDesc {
             name: "mismatch probe",
             vertex: "mesh.vert",
             fragment: Some(fragment),
-            vertex_layout: ashlar::demo::Vertex::layout(),
+            vertex_layout,
             color_format: Some(vk::Format::R8G8B8A8_SRGB),
             depth_format: None,
             samples: 1,
@@ -252,28 +262,7 @@ fn validation_warnings_fail_tests_too() {
     // A vertex attribute (location 7) that mesh.vert never reads.
     let mut layout = ashlar::demo::Vertex::layout();
     layout.attributes.push(ashlar::gpu::VertexAttribute { location: 7, format: vk::Format::R32_SFLOAT, offset: 0 });
-    let pipeline = Pipeline::graphics(
-        ctx.device(),
-        &GraphicsDesc {
-            name: "unread attribute",
-            vertex: "mesh.vert",
-            fragment: Some("color.frag"),
-            vertex_layout: layout,
-            color_format: Some(vk::Format::R8G8B8A8_SRGB),
-            depth_format: None,
-            samples: 1,
-            cull: CullMode::Back,
-            depth: DepthTest::Off,
-            blend: Default::default(),
-            bindings: &[Binding::uniform(0, 0)],
-            push_constant_size: 0,
-            specialization: &[],
-            depth_bias: None,
-            tessellation: None,
-            strip: false,
-        },
-    )
-    .unwrap();
+    let pipeline = pipeline_with_layout(&ctx, "color.frag", &[Binding::uniform(0, 0)], 0, layout).unwrap();
     drop(pipeline);
     drop(ctx);
     assert_eq!(report.errors(), 0);
