@@ -150,6 +150,29 @@ mod tests {
         assert!(look_at_rotation(DVec3::ZERO, DVec3::X, DVec3::ZERO).unwrap_err().0 == "camera.up");
     }
 
+    /// Painter's sorts in an orthographic view go by depth along the axis: a point off to the
+    /// side is nearer the eye but not nearer the view plane, and moving the eye back along
+    /// the axis must not change the order.
+    #[test]
+    fn orthographic_sorts_follow_depth_not_distance() {
+        let (side, ahead) = (DVec3::new(10.0, 0.0, -5.0), DVec3::new(0.0, 0.0, -8.0));
+        let persp = Camera::from_desc(&CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() }).unwrap();
+        assert!(persp.sort_distance(side) > persp.sort_distance(ahead), "farther from the eye");
+        for back in [0.0, 100.0] {
+            let ortho = Camera::from_desc(&CameraDesc {
+                projection: Projection::Orthographic,
+                eye: [0.0, 0.0, back],
+                target: [0.0, 0.0, back - 1.0],
+                height: Some(30.0),
+                far: Some(200.0),
+                ..Default::default()
+            })
+            .unwrap();
+            let rel = |p: DVec3| p - DVec3::new(0.0, 0.0, back);
+            assert!(ortho.sort_distance(rel(ahead)) > ortho.sort_distance(rel(side)), "deeper along the axis");
+        }
+    }
+
     #[test]
     fn bad_cameras_name_the_key() {
         let bad = |d: CameraDesc| Camera::from_desc(&d).unwrap_err().0;
