@@ -115,6 +115,7 @@ fn an_orthographic_picture_does_not_change_when_the_eye_moves_along_its_axis() {
         }
     }
     assert!(lit > 2000, "the spheres are there ({lit} lit pixels)");
+    println!("orthographic eye 3 and 60 away: pictures differ by at most {:.2e}", worst.0);
     assert!(worst.0 < 2e-3, "pictures differ by {} at {:?}", worst.0, (worst.1, worst.2));
 }
 
@@ -198,11 +199,12 @@ fn mirroring_transforms_render_as_the_mirror_image() {
             }
         }
         let share = differ as f64 / (w * h) as f64;
-        if share > 0.01 {
+        println!("{path:?}: {differ} pixels ({:.2}%) differ from the flipped picture", share * 100.0);
+        if share > 0.002 {
             mirrored.save(out_dir().join(format!("mirror-{path:?}.png"))).unwrap();
             flipped.save(out_dir().join(format!("mirror-{path:?}-expected.png"))).unwrap();
         }
-        assert!(share <= 0.01, "{path:?}: {differ} pixels ({:.2}%) differ from the flipped picture", share * 100.0);
+        assert!(share <= 0.002, "{path:?}: {differ} pixels ({:.2}%) differ from the flipped picture", share * 100.0);
     }
 }
 
@@ -274,7 +276,8 @@ fn spot_cones_match_the_closed_form_at_their_edge_cases() {
             lit += (got > 0.01) as usize;
             worst = worst.max((got - want).abs());
         }
-        assert!(worst < 2e-3, "spot ({inner}, {outer}, P {p}): off the closed form by {worst}");
+        println!("spot ({inner}, {outer}, P {p}): {lit} lit pixels, off the closed form by at most {worst:.2e}");
+        assert!(worst < 1e-5, "spot ({inner}, {outer}, P {p}): off the closed form by {worst}");
         assert_eq!(lit == 0, outer == 0.0, "spot ({inner}, {outer}): {lit} lit pixels");
     }
 }
