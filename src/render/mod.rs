@@ -4,6 +4,7 @@ pub mod billboards;
 pub mod frame;
 pub mod geometry;
 pub mod gpu_types;
+mod materials;
 pub mod particles;
 pub mod passes;
 pub mod plan;

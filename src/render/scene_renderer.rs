@@ -9,6 +9,7 @@ use super::billboards::Billboards;
 use super::frame::{self, Prepared};
 use super::geometry::SceneGeometry;
 use super::gpu_types::{with_tangents, FrameData, InstanceData, LightData, MeshVertex};
+use super::materials::{self, MaterialMaps};
 use super::particles::ParticleSystems;
 use super::passes::{self, DrawTarget, ShadowPass};
 use super::plan::{self, FramePlan, PipelineKey, Post};
@@ -16,48 +17,18 @@ use super::stats::RenderStats;
 use super::Target;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
-use crate::gpu::sampler::{Border, Filter, Wrap};
+use crate::gpu::sampler::Wrap;
 use crate::gpu::shader::Binding;
 use crate::gpu::{
     upload, Blend, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline,
     Sampler, SamplerDesc, Tessellation,
 };
 use crate::output::{self, Pixels};
-use crate::scene::{BorderColor, FilterMode, MipMode, Scene, TextureDesc, WrapMode, DISPLACEMENT_SLOT, MAP_SLOTS};
+use crate::scene::Scene;
 
 struct Forward {
     pipeline: Pipeline,
     sets: DescriptorSets,
-}
-
-/// A material's maps: their descriptor set (set 1) and samplers. The images live in
-/// `SceneRenderer::textures`.
-struct MaterialMaps {
-    sets: DescriptorSets,
-    _samplers: Vec<Sampler>,
-}
-
-fn sampler_desc(t: &TextureDesc) -> SamplerDesc {
-    let filter = |f: FilterMode| if f == FilterMode::Nearest { Filter::Nearest } else { Filter::Linear };
-    SamplerDesc {
-        mag: filter(t.mag_filter),
-        min: filter(t.min_filter),
-        mipmap: if t.mipmap == MipMode::Linear { Filter::Linear } else { Filter::Nearest },
-        wrap: match t.wrap {
-            WrapMode::Repeat => Wrap::Repeat,
-            WrapMode::MirroredRepeat => Wrap::MirroredRepeat,
-            WrapMode::ClampToEdge => Wrap::ClampToEdge,
-            WrapMode::ClampToBorder => Wrap::ClampToBorder,
-        },
-        anisotropy: t.anisotropy,
-        compare: None,
-        border: match t.border {
-            BorderColor::TransparentBlack => Border::TransparentBlack,
-            BorderColor::Black => Border::Black,
-            BorderColor::White => Border::White,
-        },
-        base_level_only: t.mipmap == MipMode::None,
-    }
 }
 
 /// The environment cube map and, when the scene has a skybox, its pipeline.
@@ -125,15 +96,6 @@ pub struct SceneRenderer {
     ctx: Context,
 }
 
-/// A material's maps that are sampled on the GPU: the displacement map only when tessellating.
-fn gpu_maps(m: &crate::scene::Material, tessellate: bool) -> Vec<(usize, crate::scene::MapRef)> {
-    m.maps
-        .iter()
-        .enumerate()
-        .filter_map(|(slot, r)| r.clone().filter(|_| tessellate || slot != DISPLACEMENT_SLOT).map(|r| (slot, r)))
-        .collect()
-}
-
 fn upload_buffer(desc: BufferDesc, ctx: &Context, name: &str, stats: &mut RenderStats) -> Result<Buffer> {
     let buffer = Buffer::new(ctx.device(), desc, name)?;
     stats.resources.push((name.into(), buffer.memory_size()));
@@ -176,50 +138,8 @@ impl SceneRenderer {
                 problem: "the scene has no objects, billboards or particles to draw".into(),
             });
         }
-        // Textures that some drawn material samples, each once, with its mip chain if any
-        // map samples it with mipmaps.
-        let used: Vec<bool> = (0..scene.materials.len()).map(|i| scene.objects.iter().any(|o| o.material == i)).collect();
-        // The displacement map is sampled on the GPU only when tessellating.
-        let gpu_maps = |m: &crate::scene::Material| gpu_maps(m, tessellate);
-        let mut textures: Vec<Option<Image>> = Vec::new();
-        for (ti, t) in scene.textures.iter().enumerate() {
-            let needed = scene.materials.iter().zip(&used).any(|(m, u)| *u && gpu_maps(m).iter().any(|(_, r)| r.texture == ti));
-            if !needed {
-                textures.push(None);
-                continue;
-            }
-            let d = &t.data;
-            let limit = ctx.info().max_image_dimension_2d;
-            if d.width > limit || d.height > limit {
-                // Name the first map that uses the texture, like any other scene error.
-                let key = scene
-                    .materials
-                    .iter()
-                    .find_map(|m| {
-                        m.maps.iter().enumerate().find_map(|(slot, r)| {
-                            r.as_ref().filter(|r| r.texture == ti).map(|_| format!("materials.{}.{}", m.name, MAP_SLOTS[slot]))
-                        })
-                    })
-                    .unwrap_or_else(|| "materials".into());
-                return Err(Error::Scene {
-                    file: scene.source.clone(),
-                    key,
-                    problem: format!(
-                        "{} is {}x{}, above the device limit maxImageDimension2D = {limit}",
-                        t.path.display(),
-                        d.width,
-                        d.height
-                    ),
-                });
-            }
-            let name = t.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            let (img, path) = upload::mipmapped_texture(dev, &mut commands, d.width, d.height, d.format, &d.pixels, t.mipmapped, &name)?;
-            stats.resources.push((
-                format!("texture {name} {}x{} {:?}, {} levels ({path:?})", d.width, d.height, d.format, img.desc.mip_levels),
-                img.memory_size(),
-            ));
-            textures.push(Some(img));
-        }
+        let used = materials::used(scene);
+        let textures = materials::upload_textures(ctx, scene, &used, tessellate, &mut commands, &mut stats)?;
         let env_parts = match &scene.environment {
             Some(c) => {
                 let faces: Vec<&[u8]> = c.faces.iter().map(|f| bytemuck::cast_slice::<f32, u8>(f.as_raw())).collect();
@@ -390,40 +310,8 @@ impl SceneRenderer {
             .map(|o| plan.pipelines.iter().position(|k| *k == PipelineKey::of(&scene.materials[o.material])).unwrap_or(0))
             .collect();
 
-        // Set 1 of each drawn material with maps, from the layout of its pipeline.
-        let mut material_maps = Vec::new();
-        for (mi, m) in scene.materials.iter().enumerate() {
-            let pipeline = plan
-                .pipelines
-                .iter()
-                .position(|k| *k == PipelineKey::of(m))
-                .filter(|p| used[mi] && plan.pipelines[*p].has_map_set(tessellate));
-            let Some(pi) = pipeline else {
-                material_maps.push(None);
-                continue;
-            };
-            let layout = forward[pi]
-                .pipeline
-                .set_layouts
-                .get(1)
-                .ok_or_else(|| Error::LayoutMismatch(format!("pipeline {} has no set 1 for maps", plan.pipelines[pi].name())))?;
-            let sets = DescriptorSets::new(dev, layout, 1, &format!("material {} maps", m.name))?;
-            let mut samplers = Vec::new();
-            for (slot, map) in gpu_maps(m) {
-                samplers.push((
-                    slot,
-                    Sampler::new(dev, sampler_desc(&map.sampling), &format!("{} {}", m.name, MAP_SLOTS[slot]))?,
-                    map.texture,
-                ));
-            }
-            let mut writes = Vec::new();
-            for (slot, sampler, texture) in &samplers {
-                let image = textures[*texture].as_ref().ok_or_else(|| Error::invalid("texture", "a used texture was not uploaded"))?;
-                writes.push((*slot as u32, Resource::Texture(image, sampler)));
-            }
-            sets.write(0, &writes)?;
-            material_maps.push(Some(MaterialMaps { sets, _samplers: samplers.into_iter().map(|(_, s, _)| s).collect() }));
-        }
+        let layouts: Vec<_> = forward.iter().map(|f| &f.pipeline).collect();
+        let material_maps = materials::material_maps(ctx, scene, &plan, &layouts, &used, &textures, tessellate)?;
 
         // The particle systems pushed their compute passes, which run first.
         for (i, _) in plan.shadow_lights.iter().enumerate() {
