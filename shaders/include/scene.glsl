@@ -11,7 +11,7 @@ layout(set = 0, binding = 0) uniform Frame {
     mat4 view_proj;
     vec4 ambient;     // sum of ambient lights, linear RGB
     uvec4 counts;     // x: lights in the light buffer
-    vec4 camera;      // xyz: world direction the camera looks; w: 1 orthographic, 0 perspective
+    vec4 camera;      // orthographic: xyz the world view direction, w 1; perspective: 0
 } u_frame;
 
 // The unit vector from a camera-relative point towards the viewer (V of the shading

@@ -60,11 +60,6 @@ impl Commands {
         self.timeout = timeout;
     }
 
-    /// Whether a submission timed out and has not been waited out yet.
-    pub fn in_flight(&self) -> bool {
-        self.in_flight
-    }
-
     /// Waits, without a time limit, for a submission that timed out; then `run` works again.
     pub fn wait_idle(&mut self) -> Result<()> {
         if !self.in_flight {

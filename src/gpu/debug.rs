@@ -14,13 +14,12 @@ pub struct DebugReport {
     errors: AtomicU32,
     /// Warnings not in `ALLOWED_WARNINGS`: a test fails on them as on errors.
     warnings: AtomicU32,
-    allowed_warnings: AtomicU32,
     messages: Mutex<Vec<String>>,
 }
 
 /// Validation warnings that are wrong for a device Ashlar runs on, each with the reason:
-/// a message containing the pattern is counted apart and does not fail a test. Every other
-/// warning does.
+/// a message containing the pattern is logged at debug level and not counted, so it does not
+/// fail a test. Every other warning does.
 pub const ALLOWED_WARNINGS: &[(&str, &str)] = &[];
 
 const KEPT_MESSAGES: usize = 64;
@@ -32,10 +31,6 @@ impl DebugReport {
     /// Warnings that are not allow-listed.
     pub fn warnings(&self) -> u32 {
         self.warnings.load(Ordering::SeqCst)
-    }
-    /// Warnings matched by `ALLOWED_WARNINGS`.
-    pub fn allowed_warnings(&self) -> u32 {
-        self.allowed_warnings.load(Ordering::SeqCst)
     }
     /// The first error and warning messages (at most 64), for test failure output.
     pub fn messages(&self) -> Vec<String> {
@@ -49,7 +44,6 @@ impl DebugReport {
             "error"
         } else if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::WARNING) {
             if let Some((_, why)) = ALLOWED_WARNINGS.iter().find(|(pattern, _)| text.contains(pattern)) {
-                self.allowed_warnings.fetch_add(1, Ordering::SeqCst);
                 log::debug!("vulkan (allowed warning: {why}): {text}");
                 return;
             }

@@ -7,7 +7,6 @@ use glam::{DMat4, DVec3, Mat4};
 use super::gpu_types::*;
 use super::plan::FramePlan;
 use super::shadow_fit::{self, PlacedBox};
-use crate::scene::transform::orthonormal_basis;
 use crate::scene::{Camera, LightKind, Projection, Scene};
 
 /// One instanced draw of a mesh with a pipeline.
@@ -119,21 +118,6 @@ fn scene_sphere(scene: &Scene, to_rel: &DMat4) -> (DVec3, f64) {
     (c, r)
 }
 
-/// A light's view rotation (rows r, u, -f, looking down -z) from its direction alone. A
-/// light has no up vector of the user's, so none is borrowed (the camera's look-at would
-/// warn about `camera.up` for a light pointing straight down); any roll will do.
-pub fn light_rotation(dir: DVec3) -> glam::DMat3 {
-    let f = dir.normalize();
-    // World y as up where it is not parallel to the light; a basis of the direction where it is.
-    let mut side = f.cross(DVec3::Y);
-    if side.length() < 1e-9 {
-        let (t, _) = orthonormal_basis(f);
-        side = f.cross(t);
-    }
-    let r = side.normalize();
-    glam::DMat3::from_cols(r, r.cross(f), -f).transpose()
-}
-
 /// Everything the GPU needs for one frame. `pipeline_of` maps object index to the index of
 /// its forward pipeline in `plan.pipelines`.
 pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepared {
@@ -146,7 +130,8 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
     let mut p = Prepared::default();
 
     let mut transparent = Vec::new();
-    // What the camera sees (shadow receivers) and, below, every opaque instance (casters).
+    // With shadows: what the camera sees (receivers) and, below, every opaque instance (casters).
+    let shadows = plan.shadows();
     let mut receivers = Vec::new();
     let mut casters = Vec::new();
     for (oi, o) in scene.objects.iter().enumerate() {
@@ -158,18 +143,20 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         let first = p.instances.len() as u32;
         for t in &o.transforms {
             let model_rel = to_rel * *t;
-            let center = (view * model_rel).transform_point3(b.center.as_dvec3());
+            let center_rel = model_rel.transform_point3(b.center.as_dvec3());
+            let center = view.transform_point3(center_rel);
             let reach = scene.materials[o.material].displacement_reach();
             if !frustum.sees(center, (b.radius + reach) as f64 * max_scale(&model_rel)) {
                 p.instances_culled += 1;
                 continue;
             }
             p.instances_drawn += 1;
-            receivers.push(PlacedBox { model: model_rel, bounds: b, pad });
+            if shadows {
+                receivers.push(PlacedBox { model: model_rel, bounds: b, pad });
+            }
             let mirrored = mirrors(&model_rel);
             if blend {
-                let distance = cam.sort_distance(model_rel.transform_point3(b.center.as_dvec3()));
-                transparent.push((distance, oi, mirrored, instance(model_rel, o.material)));
+                transparent.push((cam.sort_distance(center_rel), oi, mirrored, instance(model_rel, o.material)));
             } else if mirrored {
                 mirrored_instances.push(instance(model_rel, o.material));
             } else {
@@ -212,7 +199,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         });
     }
 
-    if plan.shadows() {
+    if shadows {
         for (oi, o) in scene.objects.iter().enumerate() {
             if plan.pipelines[pipeline_of[oi]].blend {
                 continue;
@@ -236,7 +223,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         let (c, r) = scene_sphere(scene, &to_rel);
         for &li in &plan.shadow_lights {
             let l = &scene.lights[li];
-            let rot = light_rotation(l.direction);
+            let rot = shadow_fit::light_rotation(l.direction);
             let n = plan.shadow_resolution;
             let fit = match l.kind {
                 LightKind::Spot => shadow_fit::spot(rot, l.position - cam.eye, l.outer_angle_degrees, &receivers, &casters, n),
@@ -286,7 +273,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         view_proj: (proj32 * view32).to_cols_array(),
         ambient: [ambient[0], ambient[1], ambient[2], 0.0],
         counts: [p.lights.len() as u32, plan.shadow_lights.len() as u32, 0, 0],
-        camera: cam.forward().as_vec3().extend((cam.projection == Projection::Orthographic) as u32 as f32).to_array(),
+        camera: cam.ortho_axis().map_or([0.0; 4], |a| a.as_vec3().extend(1.0).to_array()),
     });
     p
 }

@@ -54,7 +54,7 @@ pub struct FrameData {
     pub view_proj: [f32; 16],
     pub ambient: [f32; 4],
     pub counts: [u32; 4],
-    /// xyz: the world direction the camera looks; w: 1 for orthographic.
+    /// Orthographic: xyz the world direction the camera looks, w 1; perspective: all 0.
     pub camera: [f32; 4],
 }
 

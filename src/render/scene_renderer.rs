@@ -501,7 +501,7 @@ impl SceneRenderer {
         let skybox = self.environment.as_ref().and_then(|e| e.skybox.as_ref());
         let billboards = self.billboards.as_ref();
         let eye = scene.camera.eye;
-        let ortho_axis = (scene.camera.projection == crate::scene::Projection::Orthographic).then(|| scene.camera.forward());
+        let ortho_axis = scene.camera.ortho_axis();
         let particles = &mut self.particles;
         let steps = self.commands.run(|dev, cmd| {
             let steps = particles.as_mut().map_or(0, |p| p.record_compute(dev, cmd, eye, ortho_axis));

@@ -16,6 +16,22 @@
 use glam::{DMat3, DMat4, DVec2, DVec3, Mat4};
 
 use crate::scene::mesh::Bounds;
+use crate::scene::transform::orthonormal_basis;
+
+/// A light's view rotation (rows r, u, -f, looking down -z) from its direction alone. A
+/// light has no up vector of the user's, so none is borrowed (the camera's look-at would
+/// warn about `camera.up` for a light pointing straight down); any roll will do.
+pub fn light_rotation(dir: DVec3) -> DMat3 {
+    let f = dir.normalize();
+    // World y as up where it is not parallel to the light; a basis of the direction where it is.
+    let mut side = f.cross(DVec3::Y);
+    if side.length() < 1e-9 {
+        let (t, _) = orthonormal_basis(f);
+        side = f.cross(t);
+    }
+    let r = side.normalize();
+    DMat3::from_cols(r, r.cross(f), -f).transpose()
+}
 
 /// A box placed in camera-relative world space: a mesh's bounds and its transform.
 #[derive(Debug, Clone, Copy)]
@@ -155,7 +171,7 @@ mod tests {
     }
 
     fn down() -> DMat3 {
-        crate::render::frame::light_rotation(DVec3::NEG_Y)
+        light_rotation(DVec3::NEG_Y)
     }
 
     #[test]

@@ -131,10 +131,13 @@ impl Camera {
     /// orthographic view, where every view ray is parallel and the eye's position along the
     /// axis must not change the order.
     pub fn sort_distance(&self, rel: DVec3) -> f64 {
-        match self.projection {
-            Projection::Perspective => rel.length(),
-            Projection::Orthographic => rel.dot(self.forward()),
-        }
+        self.ortho_axis().map_or_else(|| rel.length(), |axis| rel.dot(axis))
+    }
+
+    /// The view direction of an orthographic camera, along which every view ray runs
+    /// (`None` in perspective, where rays leave the eye).
+    pub fn ortho_axis(&self) -> Option<DVec3> {
+        (self.projection == Projection::Orthographic).then(|| self.forward())
     }
 }
 
