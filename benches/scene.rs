@@ -1,28 +1,35 @@
-//! `cargo bench --bench scene [-- --frames N]`
+//! `cargo bench --bench scene [-- --frames N --only TEXT]`
 //!
-//! The bunny (69,451 triangles) at 1920x1080, Blinn-Phong, three lights (one casting a
-//! shadow), 4x MSAA: median frame time over N frames and the time of each phase. Then the
-//! same bunny unlit, whose statistics must show that only the unlit pipeline was built.
+//! Scene frames at 1920x1080 with readback: the Stanford bunny (69,451 triangles) lit three
+//! ways and unlit, and grids of 1,000 and 10,000 distinct meshes (one OBJ file each, ~110
+//! triangles, Lambert). Prints the median frame and its phases, start-up (load, upload,
+//! pipelines) and what was built. The unlit scene's statistics must show that only the
+//! unlit pipeline was built. `--only` runs the scenes whose name contains TEXT.
 
-use std::time::Duration;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use ashlar::render::{RenderStats, SceneRenderer};
 use ashlar::scene::*;
 use ashlar::{Context, ContextOptions};
 
-fn arg(name: &str, default: usize) -> usize {
+fn arg(name: &str) -> Option<String> {
     let args: Vec<String> = std::env::args().collect();
-    args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(default)
+    args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned()
+}
+
+fn material(model: ShadingModel) -> std::collections::BTreeMap<String, MaterialDesc> {
+    [("m".to_string(), MaterialDesc { model, diffuse: [0.8, 0.5, 0.35], shininess: 40.0, ..Default::default() })].into()
 }
 
 fn bunny(model: ShadingModel, lights: Vec<LightDesc>) -> SceneDesc {
     SceneDesc {
         output: OutputDesc { width: 1920, height: 1080, msaa: 4, background: vec![0.05, 0.05, 0.06], ..Default::default() },
         camera: CameraDesc { eye: [0.0, 0.9, 2.2], target: [0.0, 0.35, 0.0], fov_y: 40.0, ..Default::default() },
-        materials: [("m".to_string(), MaterialDesc { model, diffuse: [0.8, 0.5, 0.35], shininess: 40.0, ..Default::default() })].into(),
+        materials: material(model),
         lights,
         objects: vec![ObjectDesc {
-            mesh: MeshDesc { obj: Some("stanford-bunny.obj".into()), ..Default::default() },
+            mesh: MeshDesc { obj: Some(PathBuf::from("assets/stanford-bunny.obj")), ..Default::default() },
             material: "m".into(),
             transform: TransformDesc { translate: [0.15, -0.33, 0.0], scale: ScaleDesc::Uniform(6.0), ..Default::default() },
             ..Default::default()
@@ -31,48 +38,135 @@ fn bunny(model: ShadingModel, lights: Vec<LightDesc>) -> SceneDesc {
     }
 }
 
+/// A UV sphere of 11 segments and 6 rings (110 triangles), its radius nudged by `i` so
+/// that every file holds a different mesh.
+fn sphere_obj(i: usize) -> String {
+    let (seg, rings) = (11, 6);
+    let r = 0.4 + (i % 97) as f64 * 1e-4;
+    let mut s = String::new();
+    for ring in 0..=rings {
+        let th = std::f64::consts::PI * ring as f64 / rings as f64;
+        for k in 0..seg {
+            let ph = std::f64::consts::TAU * k as f64 / seg as f64;
+            let n = [th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()];
+            s += &format!("v {} {} {}\nvn {} {} {}\n", r * n[0], r * n[1], r * n[2], n[0], n[1], n[2]);
+        }
+    }
+    let v = |ring: usize, k: usize| ring * seg + k % seg + 1;
+    for ring in 0..rings {
+        for k in 0..seg {
+            let (a, b, c, d) = (v(ring, k), v(ring, k + 1), v(ring + 1, k), v(ring + 1, k + 1));
+            if ring > 0 {
+                s += &format!("f {a}//{a} {b}//{b} {c}//{c}\n");
+            }
+            if ring + 1 < rings {
+                s += &format!("f {b}//{b} {d}//{d} {c}//{c}\n");
+            }
+        }
+    }
+    s
+}
+
+/// `n` distinct sphere meshes on a grid, one OBJ file each (written once, under target/).
+fn grid(n: usize) -> anyhow::Result<SceneDesc> {
+    let dir = Path::new("target/bench-meshes");
+    std::fs::create_dir_all(dir)?;
+    let cols = (n as f64).sqrt().ceil() as usize;
+    let rows = n.div_ceil(cols);
+    let mut objects = Vec::new();
+    for i in 0..n {
+        let path = dir.join(format!("sphere-{i}.obj"));
+        if !path.exists() {
+            std::fs::write(&path, sphere_obj(i))?;
+        }
+        let (x, z) = ((i % cols) as f64 - cols as f64 / 2.0, (i / cols) as f64 - rows as f64 / 2.0);
+        objects.push(ObjectDesc {
+            mesh: MeshDesc { obj: Some(path), ..Default::default() },
+            material: "m".into(),
+            transform: TransformDesc { translate: [x, 0.0, z], ..Default::default() },
+            ..Default::default()
+        });
+    }
+    let span = cols.max(rows) as f64;
+    Ok(SceneDesc {
+        output: OutputDesc { width: 1920, height: 1080, background: vec![0.05, 0.05, 0.06], ..Default::default() },
+        camera: CameraDesc { eye: [0.0, 0.75 * span, 0.75 * span], target: [0.0, 0.0, 0.0], fov_y: 50.0, ..Default::default() },
+        materials: material(ShadingModel::Lambert),
+        lights: vec![
+            LightDesc { kind: LightKind::Ambient, color: [0.1, 0.1, 0.1], ..Default::default() },
+            LightDesc { kind: LightKind::Directional, direction: [-0.4, -0.8, -0.5], ..Default::default() },
+        ],
+        objects,
+        ..Default::default()
+    })
+}
+
+type MakeScene<'a> = Box<dyn Fn() -> anyhow::Result<SceneDesc> + 'a>;
+
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
-/// Renders `frames` frames; returns the stats of the median frame by total time.
-fn run(ctx: &Context, desc: &SceneDesc, frames: usize) -> anyhow::Result<(Vec<RenderStats>, RenderStats)> {
-    let scene = Scene::from_desc(desc, "assets".as_ref(), "bench")?;
+struct Run {
+    /// Every frame's statistics, sorted by total time.
+    frames: Vec<RenderStats>,
+    built: RenderStats,
+    /// From the description to a renderer: load, upload, pipelines and the rest.
+    startup: Duration,
+}
+
+fn run(ctx: &Context, desc: &SceneDesc, frames: usize) -> anyhow::Result<Run> {
+    let t = Instant::now();
+    let scene = Scene::from_desc(desc, ".".as_ref(), "bench")?;
     let mut r = SceneRenderer::new(ctx, &scene)?;
+    let startup = t.elapsed();
     let built = r.stats().clone();
-    r.render(&scene)?; // warm-up: lavapipe compiles shaders on first use
+    // Warm-up: lavapipe compiles shaders on first use. Later frames reuse these pixels.
+    let mut pixels = r.render(&scene)?;
     let mut all = Vec::new();
     for _ in 0..frames {
-        r.render(&scene)?;
+        r.render_into(&scene, &mut pixels)?;
         all.push(r.stats().clone());
     }
     all.sort_by_key(|s| s.prepare + s.render + s.readback);
-    Ok((all, built))
+    Ok(Run { frames: all, built, startup })
 }
 
 fn main() -> anyhow::Result<()> {
-    let frames = arg("--frames", 20).max(5);
+    let frames = arg("--frames").and_then(|v| v.parse().ok()).unwrap_or(20usize).max(5);
+    let only = arg("--only").unwrap_or_default();
     let ctx = Context::new(&ContextOptions::default().with_validation(false))?;
     println!("device: {}", ctx.info().name);
-    let lights = vec![
-        LightDesc { kind: LightKind::Ambient, color: [0.08, 0.08, 0.1], ..Default::default() },
-        LightDesc { kind: LightKind::Directional, direction: [-0.4, -0.8, -0.5], shadow: true, ..Default::default() },
-        LightDesc {
-            kind: LightKind::Point,
-            position: [1.5, 1.2, 1.5],
-            color: [0.4, 0.5, 0.9],
-            attenuation: [1.0, 0.0, 0.4],
-            ..Default::default()
-        },
+    let ambient = LightDesc { kind: LightKind::Ambient, color: [0.08, 0.08, 0.1], ..Default::default() };
+    let sun = LightDesc { kind: LightKind::Directional, direction: [-0.4, -0.8, -0.5], ..Default::default() };
+    let point = LightDesc {
+        kind: LightKind::Point,
+        position: [1.5, 1.2, 1.5],
+        color: [0.4, 0.5, 0.9],
+        attenuation: [1.0, 0.0, 0.4],
+        ..Default::default()
+    };
+    let scenes: Vec<(&str, MakeScene)> = vec![
+        ("bunny, blinn_phong, 1 directional, MSAA 4", Box::new(|| Ok(bunny(ShadingModel::BlinnPhong, vec![sun.clone()])))),
+        (
+            "bunny, blinn_phong, 3 lights, 1 shadow, MSAA 4",
+            Box::new(|| {
+                Ok(bunny(ShadingModel::BlinnPhong, vec![ambient.clone(), LightDesc { shadow: true, ..sun.clone() }, point.clone()]))
+            }),
+        ),
+        ("bunny, unlit, MSAA 4", Box::new(|| Ok(bunny(ShadingModel::Unlit, vec![])))),
+        ("1,000 distinct meshes, lambert", Box::new(|| grid(1_000))),
+        ("10,000 distinct meshes, lambert", Box::new(|| grid(10_000))),
     ];
-    for (name, desc) in [
-        ("blinn_phong, 3 lights, 1 shadow, MSAA 4", bunny(ShadingModel::BlinnPhong, lights.clone())),
-        ("unlit, MSAA 4", bunny(ShadingModel::Unlit, vec![])),
-    ] {
-        let (all, built) = run(&ctx, &desc, frames)?;
+    for (name, make) in scenes {
+        if !name.contains(only.as_str()) {
+            continue;
+        }
+        let desc = make()?;
+        let Run { frames: all, built, startup } = run(&ctx, &desc, frames)?;
         let (med, min) = (&all[all.len() / 2], &all[0]);
         let total = |s: &RenderStats| ms(s.prepare + s.render + s.readback);
-        println!("\nbunny 1920x1080, {name}: {frames} frames");
+        println!("\n{name}, 1920x1080: {frames} frames, {} triangles drawn", med.triangles_drawn);
         println!("  frame: median {:.2} ms, min {:.2} ms", total(med), total(min));
         println!(
             "  median frame by phase: prepare {:.2} ms, render (record + GPU) {:.2} ms, readback {:.2} ms",
@@ -81,7 +175,8 @@ fn main() -> anyhow::Result<()> {
             ms(med.readback)
         );
         println!(
-            "  once: load {:.2} ms, upload {:.2} ms, pipelines {:.2} ms",
+            "  start-up {:.1} ms: load {:.2} ms, upload {:.2} ms, pipelines {:.2} ms",
+            ms(startup),
             ms(built.load),
             ms(built.upload),
             ms(built.pipeline_creation)

@@ -77,13 +77,13 @@ void main() {
         normal = dot(tilted, tilted) > 0.0 ? normalize(tilted) : n;
     }
 
-    vec4 world = inst.model * vec4(moved, 1.0);
+    vec4 world = vec4(instance_point(inst, moved), 1.0);
     gl_Position = u_frame.view_proj * world;
     v_position = world.xyz;
-    v_normal = normalize(mat3(inst.normal) * normal);
+    v_normal = instance_normal(inst, normal);
     vec3 around = cross(vec3(0.0, 1.0, 0.0), normal);
     around = dot(around, around) > 1e-12 ? around : vec3(1.0, 0.0, 0.0);
-    v_tangent = normalize(mat3(inst.model) * around);
+    v_tangent = normalize(instance_vector(inst, around));
     v_uv = uv;
     v_material = inst.info.x;
 #ifdef PROCEDURAL

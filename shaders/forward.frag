@@ -13,7 +13,7 @@ layout(set = 0, binding = 4) uniform sampler2DArrayShadow u_shadow_maps;
 layout(std430, set = 0, binding = 5) readonly buffer Shadows { mat4 items[]; } b_shadows;
 
 // 3x3 percentage-closer filtering; each tap is itself a 2x2 bilinear compare.
-float shadow_factor(int layer, vec3 p) {
+float shadow_at(int layer, vec3 p) {
     vec4 s = b_shadows.items[layer] * vec4(p, 1.0);
     vec3 ndc = s.xyz / s.w;
     vec2 uv = ndc.xy * 0.5 + 0.5;
@@ -28,6 +28,10 @@ float shadow_factor(int layer, vec3 p) {
         }
     }
     return lit / 9.0;
+}
+#else
+float shadow_at(int layer, vec3 p) {
+    return 1.0;
 }
 #endif
 
@@ -134,19 +138,7 @@ void main() {
         m.ambient_metallic.rgb = vec3(0.0);
     }
 #endif
-    vec3 color = ambient_and_emissive(m);
-    for (uint i = 0u; i < u_frame.counts.x; ++i) {
-        Light light = b_lights.items[i];
-        vec3 l, radiance;
-        light_at(light, v_position, n, l, radiance);
-#ifdef SHADOWS
-        int layer = int(light.direction_shadow.w);
-        if (layer >= 0) {
-            radiance *= shadow_factor(layer, v_position);
-        }
-#endif
-        color += radiance * brdf_times_cos(MODEL, m, n, t, v, l);
-    }
+    vec3 color = ambient_and_emissive(m) + reflected_light(MODEL, m, v_position, n, t, v);
 #ifdef ENVIRONMENT
     color += environment_term(m, tint, n, v);
 #endif

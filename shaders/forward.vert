@@ -5,6 +5,10 @@
 #include "scene.glsl"
 #ifdef GOURAUD
 #include "lights.glsl"
+// Gouraud lights per vertex and takes no shadows.
+float shadow_at(int layer, vec3 p) {
+    return 1.0;
+}
 #endif
 
 layout(location = 0) in vec3 a_position;
@@ -31,18 +35,18 @@ layout(location = 7) out vec3 v_object;
 
 void main() {
     Instance inst = b_instances.items[gl_InstanceIndex];
-    vec4 world = inst.model * vec4(a_position, 1.0);
+    vec4 world = vec4(instance_point(inst, a_position), 1.0);
     gl_Position = u_frame.view_proj * world;
     v_position = world.xyz;
-    v_normal = normalize(mat3(inst.normal) * a_normal);
+    v_normal = instance_normal(inst, a_normal);
     // Ward's anisotropy runs along the direction around the object's y axis.
     vec3 around = cross(vec3(0.0, 1.0, 0.0), a_normal);
     around = dot(around, around) > 1e-12 ? around : vec3(1.0, 0.0, 0.0);
-    v_tangent = normalize(mat3(inst.model) * around);
+    v_tangent = normalize(instance_vector(inst, around));
 #ifdef TANGENTS
-    v_tangent = mat3(inst.model) * a_tangent.xyz;
+    v_tangent = instance_vector(inst, a_tangent.xyz);
     // A mirroring transform flips the bitangent too.
-    v_handedness = a_tangent.w * (determinant(mat3(inst.model)) < 0.0 ? -1.0 : 1.0);
+    v_handedness = a_tangent.w * (instance_mirrors(inst) ? -1.0 : 1.0);
 #endif
     v_uv = a_uv;
     v_material = inst.info.x;
@@ -53,12 +57,7 @@ void main() {
     Material m = b_materials.items[inst.info.x];
     vec3 n = v_normal;
     vec3 v = view_vector(world.xyz);
-    vec3 color = ambient_and_emissive(m);
-    for (uint i = 0u; i < u_frame.counts.x; ++i) {
-        vec3 l, radiance;
-        light_at(b_lights.items[i], world.xyz, n, l, radiance);
-        color += radiance * brdf_times_cos(MODEL_GOURAUD, m, n, v_tangent, v, l);
-    }
+    vec3 color = ambient_and_emissive(m) + reflected_light(MODEL_GOURAUD, m, world.xyz, n, v_tangent, v);
     v_color = vec4(color, m.diffuse_opacity.a);
 #endif
 }

@@ -10,5 +10,5 @@ layout(location = 0) in vec3 a_position;
 
 void main() {
     Instance inst = b_instances.items[gl_InstanceIndex];
-    gl_Position = p_light.light_view_proj * (inst.model * vec4(a_position, 1.0));
+    gl_Position = p_light.light_view_proj * vec4(instance_point(inst, a_position), 1.0);
 }

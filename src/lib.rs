@@ -12,6 +12,7 @@
 // `!(x > 0.0)` is how this crate rejects NaN along with the out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod color;
 pub mod demo;
 pub mod error;
 pub mod gpu;

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::scene::{Encoding, Tonemap};
 
 /// A frame read back from the GPU.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Pixels {
     /// 8-bit RGBA, sRGB-encoded.
     Ldr(RgbaImage),
@@ -16,24 +16,7 @@ pub enum Pixels {
     Hdr(Rgba32FImage),
 }
 
-pub fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-pub fn linear_to_srgb(c: f32) -> f32 {
-    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
-    if c <= 0.003_130_8 {
-        c * 12.92
-    } else if c >= 1.0 {
-        1.0 // the formula gives 0.99999994 in f32
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
-}
+pub use crate::color::{linear_to_srgb, srgb_to_linear};
 
 /// Lays equally sized images out in a grid, `columns` wide, row by row: for side-by-side
 /// comparisons. Empty input gives a 1x1 black image.
@@ -52,6 +35,13 @@ pub fn tile(images: &[RgbaImage], columns: u32) -> RgbaImage {
 
 /// Tone maps linear HDR pixels and encodes them to 8 bits.
 pub fn encode(hdr: &Rgba32FImage, tonemap: Tonemap, exposure: f32, encoding: Encoding) -> RgbaImage {
+    let mut out = RgbaImage::new(hdr.width(), hdr.height());
+    encode_into(hdr, tonemap, exposure, encoding, &mut out);
+    out
+}
+
+/// `encode` into an image of the same size (the caller checks the size).
+pub fn encode_into(hdr: &Rgba32FImage, tonemap: Tonemap, exposure: f32, encoding: Encoding, out: &mut RgbaImage) {
     let map = |c: f32| {
         let c = if c.is_finite() {
             (c * exposure).max(0.0)
@@ -73,10 +63,10 @@ pub fn encode(hdr: &Rgba32FImage, tonemap: Tonemap, exposure: f32, encoding: Enc
         };
         (e * 255.0 + 0.5) as u8
     };
-    RgbaImage::from_fn(hdr.width(), hdr.height(), |x, y| {
-        let p = hdr.get_pixel(x, y).0;
-        image::Rgba([map(p[0]), map(p[1]), map(p[2]), (p[3].clamp(0.0, 1.0) * 255.0 + 0.5) as u8])
-    })
+    for (o, p) in out.pixels_mut().zip(hdr.pixels()) {
+        let p = p.0;
+        *o = image::Rgba([map(p[0]), map(p[1]), map(p[2]), (p[3].clamp(0.0, 1.0) * 255.0 + 0.5) as u8]);
+    }
 }
 
 impl Pixels {

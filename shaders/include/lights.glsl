@@ -35,27 +35,76 @@ float spot_cone(float cos_angle, float cos_inner, float cos_outer) {
     return t * t * (3.0 - 2.0 * t);
 }
 
-// The direction to the light and the radiance arriving from it at p (no shadow).
-void light_at(Light light, vec3 p, vec3 fallback_dir, out vec3 l, out vec3 radiance) {
-    uint kind = uint(light.position_kind.w);
-    radiance = light.color.rgb;
-    if (kind == LIGHT_DIRECTIONAL) {
-        l = -light.direction_shadow.xyz;
-        return;
-    }
+// The light buffer holds the scene's lights grouped by kind: directional lights that cast
+// shadows, the other directional lights, point lights, spots that cast shadows, the other
+// spots. The group sizes are specialization constants the renderer sets from the scene, so
+// each loop below has a constant trip count and only its own kind's code: a scene with one
+// directional light runs no attenuation, cone or shadow code at all. A shadowed light's
+// shadow-map layer is its index among the shadowed lights, directional ones first.
+layout(constant_id = 2) const uint DIRECTIONAL_SHADOWED = 0u;
+layout(constant_id = 3) const uint DIRECTIONAL = 0u;
+layout(constant_id = 4) const uint POINT = 0u;
+layout(constant_id = 5) const uint SPOT_SHADOWED = 0u;
+layout(constant_id = 6) const uint SPOT = 0u;
+const uint FIRST_DIRECTIONAL = DIRECTIONAL_SHADOWED;
+const uint FIRST_POINT = FIRST_DIRECTIONAL + DIRECTIONAL;
+const uint FIRST_SPOT_SHADOWED = FIRST_POINT + POINT;
+const uint FIRST_SPOT = FIRST_SPOT_SHADOWED + SPOT_SHADOWED;
+
+// The fraction of shadow-map layer `layer`'s light that reaches p: defined by the shader
+// that includes this file (1.0 where it has no shadows).
+float shadow_at(int layer, vec3 p);
+
+// Radiance arriving at p from a point light, and the unit direction l towards it.
+vec3 point_light(Light light, vec3 p, vec3 fallback_dir, out vec3 l) {
     vec3 to_light = light.position_kind.xyz - p;
     float d = length(to_light);
     // A light at the shaded point: any direction is as good; avoid 0/0.
     l = d > 1e-12 ? to_light / d : fallback_dir;
     vec3 abc = light.attenuation.xyz;
-    radiance /= max(abc.x + abc.y * d + abc.z * d * d, 1e-6);
-    if (kind == LIGHT_SPOT) {
-        float cos_angle = dot(-l, light.direction_shadow.xyz);
-        // pow(0, 0) is undefined in GLSL: an exponent of 0 is no falloff at all.
-        float p = light.attenuation.w;
-        float falloff = p > 0.0 ? pow(max(cos_angle, 0.0), p) : 1.0;
-        radiance *= falloff * spot_cone(cos_angle, light.cone.x, light.cone.y);
+    return light.color.rgb / max(abc.x + abc.y * d + abc.z * d * d, 1e-6);
+}
+
+// A spot: a point light times its falloff and cone.
+vec3 spot_light(Light light, vec3 p, vec3 fallback_dir, out vec3 l) {
+    vec3 radiance = point_light(light, p, fallback_dir, l);
+    float cos_angle = dot(-l, light.direction_shadow.xyz);
+    // pow(0, 0) is undefined in GLSL: an exponent of 0 is no falloff at all.
+    float e = light.attenuation.w;
+    float falloff = e > 0.0 ? pow(max(cos_angle, 0.0), e) : 1.0;
+    return radiance * falloff * spot_cone(cos_angle, light.cone.x, light.cone.y);
+}
+
+vec3 brdf_times_cos(uint model, Material m, vec3 n, vec3 t, vec3 v, vec3 l);
+
+// Light reflected towards v at p, summed over every light of the scene.
+vec3 reflected_light(uint model, Material m, vec3 p, vec3 n, vec3 t, vec3 v) {
+    vec3 sum = vec3(0.0);
+    vec3 l;
+    for (uint i = 0u; i < DIRECTIONAL_SHADOWED; ++i) {
+        Light light = b_lights.items[i];
+        l = -light.direction_shadow.xyz;
+        sum += light.color.rgb * shadow_at(int(i), p) * brdf_times_cos(model, m, n, t, v, l);
     }
+    for (uint i = 0u; i < DIRECTIONAL; ++i) {
+        Light light = b_lights.items[FIRST_DIRECTIONAL + i];
+        l = -light.direction_shadow.xyz;
+        sum += light.color.rgb * brdf_times_cos(model, m, n, t, v, l);
+    }
+    for (uint i = 0u; i < POINT; ++i) {
+        vec3 radiance = point_light(b_lights.items[FIRST_POINT + i], p, n, l);
+        sum += radiance * brdf_times_cos(model, m, n, t, v, l);
+    }
+    for (uint i = 0u; i < SPOT_SHADOWED; ++i) {
+        vec3 radiance = spot_light(b_lights.items[FIRST_SPOT_SHADOWED + i], p, n, l);
+        radiance *= shadow_at(int(DIRECTIONAL_SHADOWED + i), p);
+        sum += radiance * brdf_times_cos(model, m, n, t, v, l);
+    }
+    for (uint i = 0u; i < SPOT; ++i) {
+        vec3 radiance = spot_light(b_lights.items[FIRST_SPOT + i], p, n, l);
+        sum += radiance * brdf_times_cos(model, m, n, t, v, l);
+    }
+    return sum;
 }
 
 vec3 fresnel_schlick(vec3 f0, float cos_theta) {

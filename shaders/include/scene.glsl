@@ -21,9 +21,10 @@ vec3 view_vector(vec3 p) {
     return u_frame.camera.w > 0.5 ? -u_frame.camera.xyz : normalize(-p);
 }
 
+// An instance's placement: the rows of its 3x4 object-to-camera-relative-world matrix. The
+// normal matrix is derived from it (below), so an instance is 64 bytes, not 144.
 struct Instance {
-    mat4 model;       // object to camera-relative world
-    mat4 normal;      // inverse transpose of model's 3x3, in a mat4 for alignment
+    vec4 rows[3];
     uvec4 info;       // x: material index
 };
 layout(std430, set = 0, binding = 1) readonly buffer Instances { Instance items[]; } b_instances;
@@ -45,3 +46,35 @@ struct Material {
 };
 layout(std430, set = 0, binding = 2) readonly buffer Materials { Material items[]; } b_materials;
 
+
+vec3 instance_point(Instance inst, vec3 p) {
+    vec4 q = vec4(p, 1.0);
+    return vec3(dot(inst.rows[0], q), dot(inst.rows[1], q), dot(inst.rows[2], q));
+}
+
+vec3 instance_vector(Instance inst, vec3 v) {
+    return vec3(dot(inst.rows[0].xyz, v), dot(inst.rows[1].xyz, v), dot(inst.rows[2].xyz, v));
+}
+
+// The transformed unit normal. The inverse transpose of the linear part M is cof(M) / det(M),
+// and cof(M)'s columns are cross products of M's columns; the normalization drops |det|, and
+// its sign keeps normals of mirroring transforms outward. Exact for non-uniform scale, and
+// three cross products per vertex instead of a second matrix per instance. (The scene refuses
+// singular transforms, so cof(M) n is not zero for a non-zero n.)
+vec3 instance_normal(Instance inst, vec3 n) {
+    vec3 c0 = vec3(inst.rows[0].x, inst.rows[1].x, inst.rows[2].x);
+    vec3 c1 = vec3(inst.rows[0].y, inst.rows[1].y, inst.rows[2].y);
+    vec3 c2 = vec3(inst.rows[0].z, inst.rows[1].z, inst.rows[2].z);
+    vec3 k0 = cross(c1, c2);
+    vec3 m = mat3(k0, cross(c2, c0), cross(c0, c1)) * n;
+    m = dot(c0, k0) < 0.0 ? -m : m;
+    return dot(m, m) > 0.0 ? normalize(m) : n;
+}
+
+// Whether the instance's transform mirrors (negative determinant).
+bool instance_mirrors(Instance inst) {
+    vec3 c0 = vec3(inst.rows[0].x, inst.rows[1].x, inst.rows[2].x);
+    vec3 c1 = vec3(inst.rows[0].y, inst.rows[1].y, inst.rows[2].y);
+    vec3 c2 = vec3(inst.rows[0].z, inst.rows[1].z, inst.rows[2].z);
+    return dot(c0, cross(c1, c2)) < 0.0;
+}

@@ -8,7 +8,7 @@ use super::barrier::{self, ImageState};
 use super::conv::ColorFormat;
 use super::device::Device;
 use super::image::Image;
-use crate::output::{linear_to_srgb, srgb_to_linear};
+use crate::color::{linear_to_srgb, srgb_to_linear};
 
 /// Levels of a full chain: each `max(1, size >> 1)` down to 1x1.
 pub fn level_count(width: u32, height: u32) -> u32 {

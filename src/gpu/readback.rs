@@ -73,15 +73,25 @@ impl Readback {
 
     /// The pixels as linear 32-bit float RGBA (from RGBA16F or RGBA32F targets).
     pub fn rgba32f(&self) -> Result<Rgba32FImage> {
+        let mut out = Rgba32FImage::new(self.width, self.height);
+        self.rgba32f_into(&mut out)?;
+        Ok(out)
+    }
+
+    /// Like `rgba32f`, into an existing image of the same size (no allocation per frame).
+    pub fn rgba32f_into(&self, out: &mut Rgba32FImage) -> Result<()> {
+        if out.dimensions() != (self.width, self.height) {
+            return Err(Error::invalid("readback", format!("output is {:?}, target is {}x{}", out.dimensions(), self.width, self.height)));
+        }
         let bytes = self.bytes()?;
-        let floats: Vec<f32> = match self.format {
-            ColorFormat::Rgba32F => bytemuck::pod_collect_to_vec::<u8, f32>(bytes),
+        match self.format {
+            ColorFormat::Rgba32F => bytemuck::cast_slice_mut::<f32, u8>(out).copy_from_slice(bytes),
             ColorFormat::Rgba16F => {
-                bytemuck::pod_collect_to_vec::<u8, u16>(bytes).into_iter().map(|h| half::f16::from_bits(h).to_f32()).collect()
+                let halves = bytes.chunks_exact(2).map(|h| half::f16::from_le_bytes([h[0], h[1]]).to_f32());
+                out.iter_mut().zip(halves).for_each(|(o, h)| *o = h);
             }
             other => return Err(Error::invalid("readback", format!("a float image was asked of a {other:?} target"))),
-        };
-        Rgba32FImage::from_raw(self.width, self.height, floats)
-            .ok_or_else(|| Error::invalid("readback", "buffer size does not match the image"))
+        }
+        Ok(())
     }
 }

@@ -80,10 +80,6 @@ impl Frustum {
     }
 }
 
-fn mat(m: DMat4) -> [f32; 16] {
-    m.as_mat4().to_cols_array()
-}
-
 fn max_scale(m: &DMat4) -> f64 {
     m.x_axis.truncate().length().max(m.y_axis.truncate().length()).max(m.z_axis.truncate().length())
 }
@@ -93,9 +89,10 @@ pub fn mirrors(m: &DMat4) -> bool {
     glam::DMat3::from_mat4(*m).determinant() < 0.0
 }
 
+/// The GPU's instance: the rows of the 3x4 placement (the shader derives the normal matrix).
 fn instance(model_rel: DMat4, material: usize) -> InstanceData {
-    let normal = crate::scene::transform::normal_matrix(&model_rel).map(DMat4::from_mat3).unwrap_or(DMat4::IDENTITY);
-    InstanceData { model: mat(model_rel), normal: mat(normal), info: [material as u32, 0, 0, 0] }
+    let t = model_rel.transpose().as_mat4();
+    InstanceData { rows: [t.x_axis.to_array(), t.y_axis.to_array(), t.z_axis.to_array()], info: [material as u32, 0, 0, 0] }
 }
 
 /// The sphere around every instance, camera-relative.
@@ -244,11 +241,12 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
     }
 
     let mut ambient = [0.0f32; 3];
-    for (li, l) in scene.lights.iter().enumerate() {
-        if l.kind == LightKind::Ambient {
-            (0..3).for_each(|i| ambient[i] += l.radiance[i]);
-            continue;
-        }
+    for l in scene.lights.iter().filter(|l| l.kind == LightKind::Ambient) {
+        (0..3).for_each(|i| ambient[i] += l.radiance[i]);
+    }
+    // In the plan's order: the shaders know each group's kind and size (`LightGroups`).
+    for &li in &plan.light_order {
+        let l = &scene.lights[li];
         let kind = match l.kind {
             LightKind::Directional => LIGHT_DIRECTIONAL,
             LightKind::Point => LIGHT_POINT,

@@ -62,8 +62,8 @@ pub struct FrameData {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct InstanceData {
-    pub model: [f32; 16],
-    pub normal: [f32; 16],
+    /// Rows of the 3x4 object-to-camera-relative-world matrix.
+    pub rows: [[f32; 4]; 3],
     pub info: [u32; 4],
 }
 
@@ -105,6 +105,6 @@ pub const LIGHT_SPOT: f32 = 3.0;
 
 const _: () = assert!(std::mem::size_of::<MeshVertex>() == 32);
 const _: () = assert!(std::mem::size_of::<FrameData>() == 240);
-const _: () = assert!(std::mem::size_of::<InstanceData>() == 144);
+const _: () = assert!(std::mem::size_of::<InstanceData>() == 64);
 const _: () = assert!(std::mem::size_of::<MaterialData>() == 208);
 const _: () = assert!(std::mem::size_of::<LightData>() == 80);

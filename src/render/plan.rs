@@ -195,6 +195,50 @@ fn variant(stem: &str, features: &[&str], ext: &str) -> String {
     n
 }
 
+/// How many lights of each kind the light buffer holds, in buffer order. The forward shaders
+/// get these as specialization constants 2-6 (`lights.glsl`): constant loop bounds, and
+/// only the code of the kinds present.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LightGroups {
+    pub directional_shadowed: u32,
+    pub directional: u32,
+    pub point: u32,
+    pub spot_shadowed: u32,
+    pub spot: u32,
+}
+
+impl LightGroups {
+    pub fn total(&self) -> u32 {
+        self.directional_shadowed + self.directional + self.point + self.spot_shadowed + self.spot
+    }
+
+    /// (constant id, value) pairs for the pipelines.
+    pub fn specialization(&self) -> [(u32, u32); 5] {
+        [(2, self.directional_shadowed), (3, self.directional), (4, self.point), (5, self.spot_shadowed), (6, self.spot)]
+    }
+}
+
+/// The non-ambient lights in buffer order (grouped by kind, shadowed first, scene order
+/// within a group), and the group sizes.
+fn group_lights(scene: &Scene, shadowed: &[usize]) -> (Vec<usize>, LightGroups) {
+    use crate::scene::LightKind;
+    let group = |i: usize| -> Option<usize> {
+        let s = shadowed.contains(&i);
+        match scene.lights[i].kind {
+            LightKind::Ambient => None,
+            LightKind::Directional => Some(if s { 0 } else { 1 }),
+            LightKind::Point => Some(2),
+            LightKind::Spot => Some(if s { 3 } else { 4 }),
+        }
+    };
+    let mut order: Vec<(usize, usize)> = (0..scene.lights.len()).filter_map(|i| group(i).map(|g| (g, i))).collect();
+    order.sort();
+    let mut n = [0u32; 5];
+    order.iter().for_each(|(g, _)| n[*g] += 1);
+    let groups = LightGroups { directional_shadowed: n[0], directional: n[1], point: n[2], spot_shadowed: n[3], spot: n[4] };
+    (order.into_iter().map(|(_, i)| i).collect(), groups)
+}
+
 /// How the pixels get from the target to the output.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Post {
@@ -211,6 +255,9 @@ pub struct FramePlan {
     pub pipelines: Vec<PipelineKey>,
     /// Indices of the scene's shadow-casting lights, in shadow-map layer order.
     pub shadow_lights: Vec<usize>,
+    /// The scene's lights (not ambient) in light-buffer order, grouped as `LightGroups` says.
+    pub light_order: Vec<usize>,
+    pub light_groups: LightGroups,
     pub shadow_resolution: u32,
     pub needs_lights: bool,
     pub has_transparent: bool,
@@ -231,6 +278,9 @@ impl FramePlan {
         } else {
             Vec::new()
         };
+        let (light_order, light_groups) = group_lights(scene, &shadow_lights);
+        // The shadow-map layers follow the light buffer: shadowed directional lights, then spots.
+        let shadow_lights: Vec<usize> = light_order.iter().copied().filter(|i| shadow_lights.contains(i)).collect();
         let shadow_resolution = shadow_lights.iter().map(|i| scene.lights[*i].shadow_resolution).max().unwrap_or(0);
         let o = &scene.output;
         let post = match o.format {
@@ -243,7 +293,18 @@ impl FramePlan {
         let target = TargetDesc { width: o.width, height: o.height, format, samples: o.msaa, depth: true, supersampling: o.supersampling };
         let has_transparent = pipelines.iter().any(|p| p.blend);
         let needs_tangents = pipelines.iter().any(PipelineKey::tangents);
-        FramePlan { pipelines, shadow_lights, shadow_resolution, needs_lights, has_transparent, needs_tangents, target, post }
+        FramePlan {
+            pipelines,
+            shadow_lights,
+            light_order,
+            light_groups,
+            shadow_resolution,
+            needs_lights,
+            has_transparent,
+            needs_tangents,
+            target,
+            post,
+        }
     }
 
     pub fn shadows(&self) -> bool {

@@ -93,6 +93,8 @@ pub struct SceneRenderer {
     reverse_z: bool,
     plan: FramePlan,
     stats: RenderStats,
+    /// Float pixels on their way to 8 bits, for outputs tone mapped on the CPU.
+    encode_scratch: Option<image::Rgba32FImage>,
     ctx: Context,
 }
 
@@ -166,7 +168,7 @@ impl SceneRenderer {
         let instance_capacity = scene.instance_count() * if plan.shadows() { 2 } else { 1 };
         let instances =
             host_buffer(ctx, (instance_capacity * std::mem::size_of::<InstanceData>()) as u64, storage, "instances", &mut stats)?;
-        let light_count = scene.lights.iter().filter(|l| l.kind != crate::scene::LightKind::Ambient).count();
+        let light_count = plan.light_groups.total() as usize;
         let lights = if plan.needs_lights {
             Some(host_buffer(ctx, (light_count.max(1) * std::mem::size_of::<LightData>()) as u64, storage, "lights", &mut stats)?)
         } else {
@@ -206,7 +208,11 @@ impl SceneRenderer {
             let name = key.name();
             let layout = if key.tangents() { with_tangents(MeshVertex::layout()) } else { MeshVertex::layout() };
             let max_level = ctx.info().max_tessellation_level.min(crate::scene::displace::MAX_LEVEL);
-            let specialization = [(0, key.model.id()), (1, max_level)];
+            let mut specialization = vec![(0, key.model.id())];
+            if tess {
+                specialization.push((1, max_level));
+            }
+            specialization.extend(plan.light_groups.specialization());
             let pipeline = Pipeline::graphics(
                 dev,
                 &GraphicsDesc {
@@ -222,7 +228,7 @@ impl SceneRenderer {
                     blend: if key.blend { Blend::Alpha } else { Blend::Off },
                     bindings: &bindings,
                     push_constant_size: 0,
-                    specialization: if tess { &specialization } else { &specialization[..1] },
+                    specialization: &specialization,
                     depth_bias: None,
                     tessellation: stages.tessellation.as_ref().map(|(c, e)| Tessellation { control: c, evaluation: e, control_points: 3 }),
                     strip: false,
@@ -370,6 +376,7 @@ impl SceneRenderer {
             reverse_z,
             plan,
             stats,
+            encode_scratch: None,
             ctx: ctx.clone(),
         };
         r.write_sets()?;
@@ -474,6 +481,18 @@ impl SceneRenderer {
     /// Renders a frame of `scene` (the one this renderer was made for, perhaps with another
     /// camera, lights or transforms) and returns its pixels.
     pub fn render(&mut self, scene: &Scene) -> Result<Pixels> {
+        let (w, h) = (self.plan.target.width, self.plan.target.height);
+        let mut out = match self.plan.post {
+            Post::Hdr => Pixels::Hdr(image::Rgba32FImage::new(w, h)),
+            _ => Pixels::Ldr(image::RgbaImage::new(w, h)),
+        };
+        self.render_into(scene, &mut out)?;
+        Ok(out)
+    }
+
+    /// `render` into `out`, reusing its memory where it already has the output's size and
+    /// kind (8-bit or float), as it does from the second frame on: no allocation per frame.
+    pub fn render_into(&mut self, scene: &Scene, out: &mut Pixels) -> Result<()> {
         self.check_same_scene(scene)?;
         let t = Instant::now();
         let mut p = frame::prepare(scene, &self.plan, &self.pipeline_of);
@@ -550,15 +569,25 @@ impl SceneRenderer {
             .sum();
 
         let t = Instant::now();
-        let pixels = match self.plan.post {
-            Post::None => Pixels::Ldr(self.target.readback.rgba8()?),
-            Post::Hdr => Pixels::Hdr(self.target.readback.rgba32f()?),
-            Post::Encode { tonemap, exposure, encoding } => {
-                Pixels::Ldr(output::encode(&self.target.readback.rgba32f()?, tonemap, exposure, encoding))
+        let (w, h) = (self.plan.target.width, self.plan.target.height);
+        let readback = &self.target.readback;
+        match (self.plan.post, &mut *out) {
+            (Post::None, Pixels::Ldr(img)) if img.dimensions() == (w, h) => readback.rgba8_into(img)?,
+            (Post::None, _) => *out = Pixels::Ldr(readback.rgba8()?),
+            (Post::Hdr, Pixels::Hdr(img)) if img.dimensions() == (w, h) => readback.rgba32f_into(img)?,
+            (Post::Hdr, _) => *out = Pixels::Hdr(readback.rgba32f()?),
+            (Post::Encode { tonemap, exposure, encoding }, out) => {
+                // The float pixels go through a scratch image the renderer keeps.
+                let hdr = self.encode_scratch.get_or_insert_with(|| image::Rgba32FImage::new(w, h));
+                readback.rgba32f_into(hdr)?;
+                match out {
+                    Pixels::Ldr(img) if img.dimensions() == (w, h) => output::encode_into(hdr, tonemap, exposure, encoding, img),
+                    out => *out = Pixels::Ldr(output::encode(hdr, tonemap, exposure, encoding)),
+                }
             }
-        };
+        }
         self.stats.readback = t.elapsed();
-        Ok(pixels)
+        Ok(())
     }
 
     /// Moves every particle system `frames` fixed steps on; the next render shows the result.

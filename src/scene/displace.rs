@@ -28,14 +28,6 @@ pub struct HeightMap<'a> {
     pub midlevel: f32,
 }
 
-fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 impl HeightMap<'_> {
     fn texel(&self, x: i64, y: i64) -> f32 {
         let (w, h) = (self.data.width as i64, self.data.height as i64);
@@ -56,7 +48,7 @@ impl HeightMap<'_> {
         let i = (y * w + x) as usize;
         match self.data.format {
             ColorFormat::Rgba32F => bytemuck::pod_read_unaligned::<f32>(&self.data.pixels[i * 16..i * 16 + 4]),
-            ColorFormat::Rgba8Srgb => srgb_to_linear(self.data.pixels[i * 4] as f32 / 255.0),
+            ColorFormat::Rgba8Srgb => crate::color::srgb_to_linear(self.data.pixels[i * 4] as f32 / 255.0),
             _ => self.data.pixels[i * 4] as f32 / 255.0,
         }
     }

@@ -7,8 +7,8 @@ use std::path::Path;
 use glam::Vec3;
 use image::Rgba32FImage;
 
-use super::desc::ColorSpace;
 use super::texture;
+use super::texture::ColorSpace;
 
 /// Linear float RGBA faces in Vulkan's cube order: +x, -x, +y, -y, +z, -z.
 #[derive(Debug, Clone, PartialEq)]

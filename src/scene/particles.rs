@@ -12,8 +12,7 @@ use std::path::{Path, PathBuf};
 use glam::{DVec3, Vec3};
 use serde::{Deserialize, Serialize};
 
-use super::desc::ColorSpace;
-use super::texture::{self, TextureData};
+use super::texture::{self, ColorSpace, TextureData};
 use crate::gpu::ColorFormat;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]

@@ -4,9 +4,19 @@
 
 use std::path::Path;
 
+use serde::{Deserialize, Serialize};
+
 use crate::gpu::ColorFormat;
 
-use super::desc::ColorSpace;
+/// How a texture's values are encoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ColorSpace {
+    /// Colour data, decoded to linear by the sampler.
+    Srgb,
+    /// Data (normals, heights) used as stored.
+    Linear,
+}
 
 /// Larger than any device's maxImageDimension2D that Ashlar has met; the device's own limit
 /// is checked again at upload.
