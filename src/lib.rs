@@ -15,6 +15,7 @@
 pub mod color;
 pub mod demo;
 pub mod error;
+pub mod files;
 pub mod gpu;
 pub mod harness;
 pub mod math;

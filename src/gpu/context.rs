@@ -13,6 +13,8 @@ use crate::error::Result;
 pub const DEVICE_ENV: &str = "ASHLAR_DEVICE";
 /// Environment variable that turns the validation layer on (`1`, `true`, `on`).
 pub const VALIDATION_ENV: &str = "ASHLAR_VALIDATION";
+/// Environment variable naming a folder for the on-disk pipeline cache.
+pub const PIPELINE_CACHE_ENV: &str = "ASHLAR_PIPELINE_CACHE";
 
 #[derive(Debug, Clone)]
 pub struct ContextOptions {
@@ -22,14 +24,18 @@ pub struct ContextOptions {
     pub device: Option<String>,
     /// A Vulkan loader library to use instead of the system's `libvulkan.so.1`.
     pub loader: Option<PathBuf>,
+    /// A folder to keep the pipeline cache in between runs (one file per device and driver
+    /// version); `None` keeps it in memory only. Read from `ASHLAR_PIPELINE_CACHE`.
+    pub pipeline_cache: Option<PathBuf>,
 }
 
 impl Default for ContextOptions {
-    /// Reads `ASHLAR_VALIDATION` and `ASHLAR_DEVICE`.
+    /// Reads `ASHLAR_VALIDATION`, `ASHLAR_DEVICE` and `ASHLAR_PIPELINE_CACHE`.
     fn default() -> Self {
         let validation =
             std::env::var(VALIDATION_ENV).map(|v| matches!(v.to_ascii_lowercase().as_str(), "1" | "true" | "on" | "yes")).unwrap_or(false);
-        ContextOptions { validation, device: std::env::var(DEVICE_ENV).ok(), loader: None }
+        let pipeline_cache = std::env::var_os(PIPELINE_CACHE_ENV).filter(|v| !v.is_empty()).map(PathBuf::from);
+        ContextOptions { validation, device: std::env::var(DEVICE_ENV).ok(), loader: None, pipeline_cache }
     }
 }
 
@@ -38,6 +44,20 @@ impl ContextOptions {
         self.validation = on;
         self
     }
+
+    /// Keeps the pipeline cache in `dir` between runs.
+    pub fn with_pipeline_cache(mut self, dir: impl Into<PathBuf>) -> Self {
+        self.pipeline_cache = Some(dir.into());
+        self
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PipelineCacheStatus {
+    pub file: Option<PathBuf>,
+    /// What was read from the file at start-up (0: none, or not valid for this device).
+    pub loaded_bytes: usize,
+    pub bytes: usize,
 }
 
 /// How long start-up took, by step.
@@ -62,7 +82,7 @@ impl Context {
         let instance = Arc::new(Instance::new(options.validation, options.loader.as_deref())?);
         let t1 = Instant::now();
         let report = instance.report.clone();
-        let device = Arc::new(Device::new(instance, options.device.as_deref())?);
+        let device = Arc::new(Device::new(instance, options.device.as_deref(), options.pipeline_cache.as_deref())?);
         let timings = StartupTimings { instance: t1 - t0, device: t1.elapsed() };
         log::info!("ashlar: using {} ({:?}, Vulkan {})", device.info.name, device.info.kind, device.info.api_version);
         Ok(Context { device, report, timings })
@@ -79,6 +99,19 @@ impl Context {
 
     pub fn device(&self) -> &Arc<Device> {
         &self.device
+    }
+
+    /// The pipeline cache every renderer of this context shares: its file when persisted,
+    /// the bytes it was loaded with, and its size now.
+    pub fn pipeline_cache(&self) -> Result<PipelineCacheStatus> {
+        let (file, loaded_bytes, bytes) = self.device.pipeline_cache_status()?;
+        Ok(PipelineCacheStatus { file, loaded_bytes, bytes })
+    }
+
+    /// Writes the pipeline cache to its file now (it is written anyway when the last clone
+    /// of the context and its resources are gone); `None` when it is not persisted.
+    pub fn save_pipeline_cache(&self) -> Result<Option<usize>> {
+        self.device.save_pipeline_cache()
     }
 
     /// Waits until the device has finished all submitted work.

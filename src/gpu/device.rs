@@ -13,6 +13,7 @@ use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use super::conv;
 use super::instance::Instance;
+use super::pipeline_cache::PipelineCache;
 use crate::error::{Error, Result, VkContext};
 
 /// What a program may want to know about the chosen device.
@@ -107,6 +108,8 @@ pub struct Device {
     allocator: ManuallyDrop<Mutex<Allocator>>,
     debug_utils: Option<ash::ext::debug_utils::Device>,
     pub(crate) info: DeviceInfo,
+    /// Shared by every pipeline made on this device; saved on drop when persisted.
+    pipeline_cache: PipelineCache,
     /// Dropped after `Device::drop` has destroyed the device.
     pub(crate) instance: Arc<Instance>,
 }
@@ -193,7 +196,7 @@ pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice
 }
 
 impl Device {
-    pub(crate) fn new(instance: Arc<Instance>, selector: Option<&str>) -> Result<Device> {
+    pub(crate) fn new(instance: Arc<Instance>, selector: Option<&str>, cache_dir: Option<&std::path::Path>) -> Result<Device> {
         let found = candidates(&instance)?;
         let list: Vec<Candidate> = found.iter().map(|(c, _)| c.clone()).collect();
         let index = choose_device(&list, selector)?;
@@ -232,8 +235,20 @@ impl Device {
                 return Err(Error::Alloc { name: "the allocator".into(), cause: source });
             }
         };
+        // SAFETY: a plain query on the chosen physical device.
+        let props = unsafe { instance.raw.get_physical_device_properties(physical) };
+        let pipeline_cache = match PipelineCache::new(&raw, &props, cache_dir) {
+            Ok(c) => c,
+            Err(e) => {
+                drop(allocator);
+                // SAFETY: the allocator is gone and nothing else was created from the device.
+                unsafe { raw.destroy_device(None) };
+                return Err(e);
+            }
+        };
         let debug_utils = instance.debug_utils.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
         Ok(Device {
+            pipeline_cache,
             raw,
             physical,
             queue_family,
@@ -279,6 +294,21 @@ impl Device {
         unsafe { self.instance.raw.get_physical_device_format_properties(self.physical, format) }
     }
 
+    pub(crate) fn pipeline_cache(&self) -> vk::PipelineCache {
+        self.pipeline_cache.raw
+    }
+
+    /// The cache file (when persisted), the bytes it started with, and its size now.
+    pub(crate) fn pipeline_cache_status(&self) -> Result<(Option<std::path::PathBuf>, usize, usize)> {
+        let now = self.pipeline_cache.data(&self.raw)?.len();
+        Ok((self.pipeline_cache.file.clone(), self.pipeline_cache.loaded_bytes, now))
+    }
+
+    /// Writes the pipeline cache to its file now (it is also written when the device goes).
+    pub(crate) fn save_pipeline_cache(&self) -> Result<Option<usize>> {
+        self.pipeline_cache.save(&self.raw)
+    }
+
     pub(crate) fn wait_idle(&self) -> Result<()> {
         let _queue = self.queue();
         // SAFETY: the queue lock keeps other submissions out while we wait.
@@ -290,8 +320,12 @@ impl Drop for Device {
     fn drop(&mut self) {
         // SAFETY: every resource holds an Arc<Device>, so none is alive now. The allocator
         // frees its memory blocks while the device still exists, then the device goes.
+        if let Err(e) = self.pipeline_cache.save(&self.raw) {
+            log::warn!("the pipeline cache was not saved: {e}");
+        }
         unsafe {
             let _ = self.raw.device_wait_idle();
+            self.raw.destroy_pipeline_cache(self.pipeline_cache.raw, None);
             ManuallyDrop::drop(&mut self.allocator);
             self.raw.destroy_device(None);
         }

@@ -12,6 +12,7 @@ pub mod image;
 mod instance;
 pub mod mipmaps;
 pub mod pipeline;
+pub mod pipeline_cache;
 pub mod readback;
 pub mod sampler;
 pub mod shader;
@@ -19,7 +20,7 @@ pub mod upload;
 
 pub use buffer::{Buffer, BufferDesc, BufferMemory};
 pub use commands::Commands;
-pub use context::{list_devices, Context, ContextOptions, StartupTimings};
+pub use context::{list_devices, Context, ContextOptions, PipelineCacheStatus, StartupTimings};
 pub use conv::{ColorFormat, CullMode};
 pub use debug::DebugReport;
 pub use device::{Device, DeviceInfo, DeviceKind};

@@ -174,7 +174,7 @@ impl Pipeline {
             .specialization_info(&spec);
         let info = vk::ComputePipelineCreateInfo::default().stage(stage).layout(pipeline.layout);
         // SAFETY: every pointer in `info` refers to locals alive for the call.
-        let created = unsafe { device.raw.create_compute_pipelines(vk::PipelineCache::null(), &[info], None) };
+        let created = unsafe { device.raw.create_compute_pipelines(device.pipeline_cache(), &[info], None) };
         pipeline.raw = created.map_err(|(_, result)| Error::Vulkan { what: "vkCreateComputePipelines", result })?[0];
         device.set_name(pipeline.raw, d.name);
         Ok(pipeline)
@@ -308,7 +308,7 @@ impl Pipeline {
             info = info.tessellation_state(&tess_state);
         }
         // SAFETY: every pointer in `info` refers to locals alive for the call.
-        let created = unsafe { device.raw.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
+        let created = unsafe { device.raw.create_graphics_pipelines(device.pipeline_cache(), &[info], None) };
         pipeline.raw = created.map_err(|(_, result)| Error::Vulkan { what: "vkCreateGraphicsPipelines", result })?[0];
         device.set_name(pipeline.raw, d.name);
         Ok(pipeline)
