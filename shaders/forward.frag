@@ -62,9 +62,9 @@ vec3 environment_term(Material m, vec3 tint, vec3 n, vec3 v) {
     vec3 t = refract(i, n, 1.0 / ior);
     // Total internal reflection gives t = 0: all is reflected then.
     vec3 refracted = dot(t, t) > 0.0 ? texture(u_environment, t).rgb : reflected;
-    if (mode == 1u) {
+    if (mode == ENV_REFLECT) {
         return m.specular_shininess.rgb * reflected;
-    } else if (mode == 2u) {
+    } else if (mode == ENV_REFRACT) {
         return tint * refracted;
     }
     float f0 = (ior - 1.0) / (ior + 1.0);
@@ -133,7 +133,7 @@ void main() {
     // A refracting surface transmits instead of scattering: its diffuse colour tints what
     // comes through and takes no part in the lighting.
     vec3 tint = m.diffuse_opacity.rgb;
-    if (uint(m.environment.x) >= 2u) {
+    if (uint(m.environment.x) == ENV_REFRACT || uint(m.environment.x) == ENV_FRESNEL) {
         m.diffuse_opacity.rgb = vec3(0.0);
         m.ambient_metallic.rgb = vec3(0.0);
     }

@@ -22,6 +22,8 @@ pub mod math;
 pub mod output;
 pub mod render;
 pub mod scene;
+/// Numbers GLSL and Rust agree on; the shaders get them from a generated header.
+pub mod shader_ids;
 
 pub use ash;
 pub use error::{Error, Result};

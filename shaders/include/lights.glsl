@@ -1,4 +1,5 @@
 // The light buffer (set 0, binding 3) and the shading models. Needs scene.glsl.
+#include "ids.glsl"
 
 struct Light {
     vec4 position_kind;    // xyz camera-relative position, w kind
@@ -9,15 +10,6 @@ struct Light {
 };
 layout(std430, set = 0, binding = 3) readonly buffer Lights { Light items[]; } b_lights;
 
-const uint MODEL_UNLIT = 0u;
-const uint MODEL_FLAT = 1u;
-const uint MODEL_GOURAUD = 2u;
-const uint MODEL_PHONG = 3u;
-const uint MODEL_BLINN_PHONG = 4u;
-const uint MODEL_LAMBERT = 5u;
-const uint MODEL_WARD = 6u;
-const uint MODEL_WRAP = 7u;
-const uint MODEL_PBR = 8u;
 const float PI = 3.14159265358979;
 
 // A spot's cone: 1 inside the inner cone, 0 outside the outer one and on its edge, a

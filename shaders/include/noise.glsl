@@ -1,5 +1,6 @@
 // Procedural textures: gradient noise, fBm, marble, wood, a filtered checkerboard.
 // src/scene/procedural.rs is the same code in Rust; tests/procedural.rs checks they agree.
+#include "ids.glsl"
 
 // A lattice point's hash (integer only, so GPU and CPU agree exactly).
 uint lattice_hash(ivec3 p) {
@@ -66,11 +67,6 @@ float filtered_checker(vec3 p, vec3 w) {
     vec3 i = 2.0 * (abs(fract((p - 0.5 * w) * 0.5) - 0.5) - abs(fract((p + 0.5 * w) * 0.5) - 0.5)) / w;
     return 0.5 - 0.5 * i.x * i.y * i.z;
 }
-
-const uint PROC_CHECKER = 1u;
-const uint PROC_NOISE = 2u;
-const uint PROC_MARBLE = 3u;
-const uint PROC_WOOD = 4u;
 
 // 0..1: which of the two colours, at object-space point p already scaled; `w` is the
 // point's screen footprint (for the checker only).

@@ -1,9 +1,7 @@
 // Scene bindings, set 0. Mirrored by src/render/gpu_types.rs (std140 / std430; the Rust
 // side asserts its sizes). Positions are camera-relative world space: the eye is the origin.
 
-const uint LIGHT_DIRECTIONAL = 1u;
-const uint LIGHT_POINT = 2u;
-const uint LIGHT_SPOT = 3u;
+#include "ids.glsl"
 
 layout(set = 0, binding = 0) uniform Frame {
     mat4 view;        // rotation only

@@ -16,6 +16,7 @@ pub mod pipeline_cache;
 pub mod readback;
 pub mod sampler;
 pub mod shader;
+pub mod struct_layout;
 pub mod upload;
 
 pub use buffer::{Buffer, BufferDesc, BufferMemory};

@@ -99,12 +99,64 @@ pub struct LightData {
     pub cone: [f32; 4],
 }
 
-pub const LIGHT_DIRECTIONAL: f32 = 1.0;
-pub const LIGHT_POINT: f32 = 2.0;
-pub const LIGHT_SPOT: f32 = 3.0;
+pub const LIGHT_DIRECTIONAL: f32 = crate::shader_ids::LIGHT_DIRECTIONAL as f32;
+pub const LIGHT_POINT: f32 = crate::shader_ids::LIGHT_POINT as f32;
+pub const LIGHT_SPOT: f32 = crate::shader_ids::LIGHT_SPOT as f32;
 
 const _: () = assert!(std::mem::size_of::<MeshVertex>() == 32);
 const _: () = assert!(std::mem::size_of::<FrameData>() == 240);
 const _: () = assert!(std::mem::size_of::<InstanceData>() == 64);
 const _: () = assert!(std::mem::size_of::<MaterialData>() == 208);
 const _: () = assert!(std::mem::size_of::<LightData>() == 80);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gpu::shader::spirv;
+    use crate::gpu::struct_layout::{rust_fields, struct_layout};
+
+    fn check(shader: &str, glsl: &str, (fields, size): (Vec<(&str, usize, usize)>, usize)) {
+        let layout = struct_layout(spirv(shader).unwrap(), glsl).unwrap_or_else(|e| panic!("{shader}: {e}"));
+        layout.check(&format!("{glsl} in {shader}"), &fields, size).unwrap_or_else(|e| panic!("{e}"));
+    }
+
+    /// Every struct the forward shaders share with Rust, member by member, from the SPIR-V.
+    #[test]
+    fn the_shared_structs_match_their_spirv_layout() {
+        check("forward.vert", "Frame", rust_fields!(FrameData { view, proj, view_proj, ambient, counts, camera }));
+        check("forward.vert", "Instance", rust_fields!(InstanceData { rows, info }));
+        check("shadow.vert", "Instance", rust_fields!(InstanceData { rows, info }));
+        check(
+            "forward.frag",
+            "Material",
+            rust_fields!(MaterialData {
+                diffuse_opacity,
+                specular_shininess,
+                ambient_metallic,
+                emissive_roughness,
+                params,
+                maps,
+                map_scales,
+                procedural,
+                procedural_a,
+                procedural_b,
+                environment,
+                displacement,
+                displacement_uv,
+            }),
+        );
+        check("forward.frag", "Light", rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone }));
+        check("forward.gouraud.vert", "Light", rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone }));
+    }
+
+    #[test]
+    fn a_layout_that_differs_is_reported() {
+        let layout = struct_layout(spirv("forward.frag").unwrap(), "Light").unwrap();
+        let (mut fields, size) = rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone });
+        fields.swap(0, 1);
+        assert!(layout.check("Light", &fields, size).unwrap_err().contains("differ"));
+        let (fields, _) = rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone });
+        assert!(layout.check("Light", &fields, 96).unwrap_err().contains("96 in Rust"));
+        assert!(struct_layout(spirv("forward.frag").unwrap(), "NoSuchStruct").unwrap_err().contains("no struct"));
+    }
+}

@@ -390,3 +390,22 @@ impl ParticleSystems {
         barrier::record(dev, cmd, &[], &[barrier::transfer_to_host(into.raw)]);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gpu::shader::spirv;
+    use crate::gpu::struct_layout::{rust_fields, struct_layout};
+
+    /// The push-constant blocks of the particle shaders, member by member, from the SPIR-V.
+    #[test]
+    fn the_push_constants_match_their_spirv_layout() {
+        let check = |shader: &str, block: &str, (fields, size): (Vec<(&str, usize, usize)>, usize)| {
+            let layout = struct_layout(spirv(shader).unwrap(), block).unwrap_or_else(|e| panic!("{shader}: {e}"));
+            layout.check(&format!("{block} in {shader}"), &fields, size).unwrap_or_else(|e| panic!("{e}"));
+        };
+        check("particles.comp", "Step", rust_fields!(StepPush { velocity_cos, gravity_drag, timing, shape, spawn, slot }));
+        check("particle_keys.comp", "Keys", rust_fields!(KeysPush { origin, axis, count, padded }));
+        check("particle.vert", "Draw", rust_fields!(DrawPush { origin_lifetime, color_start, color_end, size }));
+    }
+}

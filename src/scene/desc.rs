@@ -130,6 +130,19 @@ pub enum EnvironmentMode {
     Fresnel,
 }
 
+impl EnvironmentMode {
+    /// The shaders' `ENV_*` value.
+    pub fn id(self) -> u32 {
+        use crate::shader_ids::*;
+        match self {
+            EnvironmentMode::None => ENV_NONE,
+            EnvironmentMode::Reflect => ENV_REFLECT,
+            EnvironmentMode::Refract => ENV_REFRACT,
+            EnvironmentMode::Fresnel => ENV_FRESNEL,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum OutputFormat {
@@ -289,7 +302,18 @@ impl ShadingModel {
     ];
     /// The value of the `MODEL` specialization constant in the shaders.
     pub fn id(self) -> u32 {
-        self as u32
+        use crate::shader_ids::*;
+        match self {
+            ShadingModel::Unlit => MODEL_UNLIT,
+            ShadingModel::Flat => MODEL_FLAT,
+            ShadingModel::Gouraud => MODEL_GOURAUD,
+            ShadingModel::Phong => MODEL_PHONG,
+            ShadingModel::BlinnPhong => MODEL_BLINN_PHONG,
+            ShadingModel::Lambert => MODEL_LAMBERT,
+            ShadingModel::Ward => MODEL_WARD,
+            ShadingModel::Wrap => MODEL_WRAP,
+            ShadingModel::Pbr => MODEL_PBR,
+        }
     }
     pub fn name(self) -> &'static str {
         match self {

@@ -22,11 +22,12 @@ pub enum ProceduralKind {
 impl ProceduralKind {
     /// The value the shader's `PROC_*` constants give it.
     pub fn id(self) -> u32 {
+        use crate::shader_ids::*;
         match self {
-            ProceduralKind::Checker => 1,
-            ProceduralKind::Noise => 2,
-            ProceduralKind::Marble => 3,
-            ProceduralKind::Wood => 4,
+            ProceduralKind::Checker => PROC_CHECKER,
+            ProceduralKind::Noise => PROC_NOISE,
+            ProceduralKind::Marble => PROC_MARBLE,
+            ProceduralKind::Wood => PROC_WOOD,
         }
     }
 }
