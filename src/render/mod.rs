@@ -1,16 +1,14 @@
 //! Rendering offscreen: a target, passes recorded into one command buffer, readback.
 
-pub mod billboards;
 pub mod frame;
 pub mod geometry;
+pub mod gpu_scene;
 pub mod gpu_types;
 mod materials;
-pub mod particles;
 pub mod passes;
 pub mod plan;
 mod scene_renderer;
 pub mod shadow_fit;
-mod sprite;
 pub mod stats;
 pub mod target;
 

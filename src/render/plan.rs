@@ -250,8 +250,125 @@ pub enum Post {
     Encode { tonemap: Tonemap, exposure: f32, encoding: Encoding },
 }
 
+/// One pass of a scene frame. The plan lists the passes a scene needs, in recording order;
+/// the renderer walks that list, and the statistics print it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PassKind {
+    /// Compute: the particle systems' fixed steps up to the frame shown.
+    ParticleSimulation,
+    /// Compute: sort keys from the eye and a bitonic sort, for alpha-blended emitters.
+    ParticleSort,
+    /// A depth-only pass into shadow-map layer `n`.
+    ShadowMap(usize),
+    /// The forward pass's opaque draws, grouped by pipeline.
+    Opaque,
+    BillboardsAlphaTested,
+    Skybox,
+    /// The forward pass's transparent draws, back to front.
+    Transparent,
+    BillboardsBlended,
+    ParticlesAlpha,
+    ParticlesAdditive,
+    /// After the rendering scope: multisample resolve, supersampling blits, the copy out.
+    Resolve(u32),
+    Downsample(u32),
+    Readback,
+    /// On the CPU after the frame: tone map and encode to 8 bits.
+    Encode(Tonemap),
+}
+
+/// Where a pass records, relative to the target's rendering scope.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scope {
+    /// Before the scope: compute work and passes into their own attachments.
+    Before,
+    /// Inside it, drawing into the target.
+    Target,
+    /// After it: the target's own resolve and copies, and CPU work after the fence.
+    After,
+}
+
+impl PassKind {
+    pub fn scope(self) -> Scope {
+        use PassKind::*;
+        match self {
+            ParticleSimulation | ParticleSort | ShadowMap(_) => Scope::Before,
+            Opaque | BillboardsAlphaTested | Skybox | Transparent | BillboardsBlended | ParticlesAlpha | ParticlesAdditive => Scope::Target,
+            Resolve(_) | Downsample(_) | Readback | Encode(_) => Scope::After,
+        }
+    }
+
+    /// The name statistics print.
+    pub fn name(self) -> String {
+        use PassKind::*;
+        match self {
+            ParticleSimulation => "particles simulate (compute)".into(),
+            ParticleSort => "particles sort (compute, bitonic)".into(),
+            ShadowMap(i) => format!("shadow map {i}"),
+            Opaque => "opaque".into(),
+            BillboardsAlphaTested => "billboards (alpha-tested)".into(),
+            Skybox => "skybox".into(),
+            Transparent => "transparent (sorted back to front)".into(),
+            BillboardsBlended => "billboards (blended, sorted back to front)".into(),
+            ParticlesAlpha => "particles (alpha, sorted back to front)".into(),
+            ParticlesAdditive => "particles (additive)".into(),
+            Resolve(n) => format!("MSAA {n}x resolve"),
+            Downsample(n) => format!("supersampling {n}x downsample (blits)"),
+            Readback => "readback".into(),
+            Encode(t) => format!("tone map ({t:?}) and encode on the CPU"),
+        }
+    }
+}
+
+/// The passes `scene` needs, in order, given its pipelines and shadow lights.
+fn passes(scene: &Scene, shadow_maps: usize, has_transparent: bool, target: &TargetDesc, post: Post) -> Vec<PassKind> {
+    use crate::scene::{AlphaMode, ParticleBlend};
+    let mut p = Vec::new();
+    let emitters = |b: ParticleBlend| scene.particles.iter().any(|e| e.blend == b);
+    let billboards = |a: bool| scene.billboards.iter().any(|b| (b.alpha == AlphaMode::Blend) == a);
+    if !scene.particles.is_empty() {
+        p.push(PassKind::ParticleSimulation);
+    }
+    if emitters(ParticleBlend::Alpha) {
+        p.push(PassKind::ParticleSort);
+    }
+    p.extend((0..shadow_maps).map(PassKind::ShadowMap));
+    p.push(PassKind::Opaque);
+    if billboards(false) {
+        p.push(PassKind::BillboardsAlphaTested);
+    }
+    if scene.skybox && scene.environment.is_some() {
+        p.push(PassKind::Skybox);
+    }
+    if has_transparent {
+        p.push(PassKind::Transparent);
+    }
+    if billboards(true) {
+        p.push(PassKind::BillboardsBlended);
+    }
+    if emitters(ParticleBlend::Alpha) {
+        p.push(PassKind::ParticlesAlpha);
+    }
+    if emitters(ParticleBlend::Additive) {
+        p.push(PassKind::ParticlesAdditive);
+    }
+    if target.samples > 1 {
+        p.push(PassKind::Resolve(target.samples));
+    }
+    if target.supersampling > 1 {
+        p.push(PassKind::Downsample(target.supersampling));
+    }
+    p.push(PassKind::Readback);
+    if let Post::Encode { tonemap, .. } = post {
+        p.push(PassKind::Encode(tonemap));
+    }
+    p
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct FramePlan {
+    /// Every pass of a frame, in recording order.
+    pub passes: Vec<PassKind>,
     pub pipelines: Vec<PipelineKey>,
     /// Indices of the scene's shadow-casting lights, in shadow-map layer order.
     pub shadow_lights: Vec<usize>,
@@ -293,7 +410,9 @@ impl FramePlan {
         let target = TargetDesc { width: o.width, height: o.height, format, samples: o.msaa, depth: true, supersampling: o.supersampling };
         let has_transparent = pipelines.iter().any(|p| p.blend);
         let needs_tangents = pipelines.iter().any(PipelineKey::tangents);
+        let passes = passes(scene, shadow_lights.len(), has_transparent, &target, post);
         FramePlan {
+            passes,
             pipelines,
             shadow_lights,
             light_order,
@@ -309,6 +428,10 @@ impl FramePlan {
 
     pub fn shadows(&self) -> bool {
         !self.shadow_lights.is_empty()
+    }
+
+    pub fn has(&self, pass: PassKind) -> bool {
+        self.passes.contains(&pass)
     }
 
     pub fn depth_format(&self) -> vk::Format {

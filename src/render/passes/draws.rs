@@ -1,12 +1,11 @@
-//! Recording the passes of a scene frame: shadow maps, then the forward pass (opaque
-//! groups, then transparent draws back to front).
+//! What the drawing passes share: the target's formats, the scene's geometry as bound
+//! buffers, and recording instanced mesh draws (split into batches where tessellated).
 
 use ash::vk;
 
-use super::frame::Draw;
-use crate::gpu::barrier::{self, ImageState};
 use crate::gpu::descriptor::DescriptorSets;
-use crate::gpu::{Buffer, DepthTest, Image, Pipeline};
+use crate::gpu::{Buffer, DepthTest, Pipeline};
+use crate::render::frame::Draw;
 
 /// The colour and depth target a pass's pipelines draw into.
 pub struct DrawTarget {
@@ -45,7 +44,7 @@ pub struct Geometry<'a> {
 }
 
 impl Geometry<'_> {
-    fn bind(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+    pub(super) fn bind(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
         // SAFETY: `cmd` is recording; the buffers outlive the frame.
         let (Some(v), Some(i)) = (self.vertices, self.indices) else { return };
         unsafe {
@@ -57,7 +56,7 @@ impl Geometry<'_> {
         }
     }
 
-    fn draw(&self, dev: &ash::Device, cmd: vk::CommandBuffer, d: &Draw) {
+    pub(super) fn draw(&self, dev: &ash::Device, cmd: vk::CommandBuffer, d: &Draw) {
         let r = self.ranges[d.mesh];
         if d.patch_triangles == 0 {
             // SAFETY: the range lies in the bound buffers; instances lie in the instance buffer.
@@ -103,7 +102,7 @@ pub fn patch_batches(r: MeshRange, d: &Draw) -> Vec<(u32, u32, u32, u32)> {
     out
 }
 
-fn bind(dev: &ash::Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, sets: &DescriptorSets) {
+pub(super) fn bind(dev: &ash::Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, sets: &DescriptorSets) {
     // SAFETY: `cmd` is recording inside a rendering scope compatible with the pipeline.
     unsafe {
         dev.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
@@ -142,96 +141,6 @@ pub fn record_draws(
     }
     if mirrored {
         crate::gpu::pipeline::set_front_face(dev, cmd, false);
-    }
-}
-
-pub struct ShadowPass<'a> {
-    pub map: &'a Image,
-    pub pipeline: &'a Pipeline,
-    pub sets: &'a DescriptorSets,
-    /// The map was read by last frame's fragment shaders (else it is new).
-    pub was_read: bool,
-}
-
-/// One depth-only pass per shadow-casting light, each into its layer of the map; then the
-/// map is made readable by fragment shaders.
-pub fn record_shadows(
-    dev: &ash::Device,
-    cmd: vk::CommandBuffer,
-    geo: &Geometry<'_>,
-    pass: &ShadowPass<'_>,
-    matrices: &[glam::Mat4],
-    casters: &[Draw],
-) {
-    let map = pass.map;
-    let from = if pass.was_read { ImageState::FragmentShaderRead } else { ImageState::Undefined };
-    barrier::record(dev, cmd, &[barrier::image_transition(map.raw, map.full_range(), from, ImageState::DepthAttachment)], &[]);
-    let extent = vk::Extent2D { width: map.desc.width, height: map.desc.height };
-    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
-    for (layer, m) in matrices.iter().enumerate() {
-        let depth = vk::RenderingAttachmentInfo::default()
-            .image_view(map.layer_views[layer])
-            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } });
-        let info = vk::RenderingInfo::default().render_area(area).layer_count(1).depth_attachment(&depth);
-        let viewport = vk::Viewport { width: extent.width as f32, height: extent.height as f32, max_depth: 1.0, ..Default::default() };
-        // SAFETY: the layer view is in DEPTH_ATTACHMENT layout; `cmd` is recording.
-        unsafe {
-            dev.cmd_begin_rendering(cmd, &info);
-            dev.cmd_set_viewport(cmd, 0, &[viewport]);
-            dev.cmd_set_scissor(cmd, 0, &[area]);
-        }
-        // Casters draw both faces, so winding does not matter here; the state must be set.
-        crate::gpu::pipeline::set_front_face(dev, cmd, false);
-        geo.bind(dev, cmd);
-        bind(dev, cmd, pass.pipeline, pass.sets);
-        // SAFETY: the pipeline's layout has a 64-byte vertex push-constant range.
-        unsafe {
-            dev.cmd_push_constants(cmd, pass.pipeline.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::bytes_of(&m.to_cols_array()));
-        }
-        for d in casters {
-            geo.draw(dev, cmd, d);
-        }
-        // SAFETY: matches the begin above.
-        unsafe { dev.cmd_end_rendering(cmd) };
-    }
-    barrier::record(
-        dev,
-        cmd,
-        &[barrier::image_transition(map.raw, map.full_range(), ImageState::DepthAttachment, ImageState::FragmentShaderRead)],
-        &[],
-    );
-}
-
-/// The skybox, after opaque geometry: one screen-covering triangle that passes the depth test
-/// only where nothing was drawn.
-pub fn record_skybox(dev: &ash::Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, sets: &DescriptorSets) {
-    bind(dev, cmd, pipeline, sets);
-    // SAFETY: inside the forward pass's rendering scope; the pipeline has no vertex input.
-    unsafe { dev.cmd_draw(cmd, 3, 1, 0, 0) };
-}
-
-/// Billboard groups: a four-vertex strip per instance, the group's size, facing and colour pushed.
-pub fn record_billboards<'a>(
-    dev: &ash::Device,
-    cmd: vk::CommandBuffer,
-    groups: impl Iterator<Item = (&'a Pipeline, &'a DescriptorSets, &'a [f32; 8], u32)>,
-) {
-    for (pipeline, sets, push, count) in groups {
-        bind(dev, cmd, pipeline, sets);
-        // SAFETY: the layout's push range covers 32 bytes for both stages; no vertex input.
-        unsafe {
-            dev.cmd_push_constants(
-                cmd,
-                pipeline.layout,
-                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                0,
-                bytemuck::cast_slice(push),
-            );
-            dev.cmd_draw(cmd, 4, count, 0, 0);
-        }
     }
 }
 

@@ -1,10 +1,10 @@
 //! Sprites for billboards and particles: an RGBA image with its mip chain and a
 //! clamp-to-edge sampler, listed in the statistics.
 
-use super::stats::RenderStats;
 use crate::error::Result;
 use crate::gpu::sampler::Wrap;
 use crate::gpu::{upload, Commands, Context, Image, Sampler, SamplerDesc};
+use crate::render::stats::RenderStats;
 use crate::scene::texture::TextureData;
 
 pub fn upload(ctx: &Context, commands: &mut Commands, t: &TextureData, name: &str, stats: &mut RenderStats) -> Result<(Image, Sampler)> {

@@ -3,13 +3,13 @@
 
 use ash::vk;
 
-use super::passes::{self, DrawTarget};
-use super::plan;
+use super::draws::{self, DrawTarget};
 use super::sprite;
-use super::stats::RenderStats;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
+use crate::render::plan;
+use crate::render::stats::RenderStats;
 use crate::scene::{AlphaMode, BillboardFacing, Scene};
 
 struct Group {
@@ -109,10 +109,18 @@ impl Billboards {
         Ok(())
     }
 
-    /// Draws the alpha-tested groups, or the blended ones.
+    /// Draws the alpha-tested groups, or the blended ones: a four-vertex strip per
+    /// instance, the group's size, facing and colour pushed.
     pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer, blend: bool) {
-        let groups = self.groups.iter().filter(|g| g.blend == blend);
-        let drawn = groups.filter_map(|g| self.pipelines[g.blend as usize].as_ref().map(|p| (p, &g.sets, &g.push, g.count)));
-        passes::record_billboards(dev, cmd, drawn);
+        for g in self.groups.iter().filter(|g| g.blend == blend) {
+            let Some(pipeline) = &self.pipelines[g.blend as usize] else { continue };
+            draws::bind(dev, cmd, pipeline, &g.sets);
+            // SAFETY: the layout's push range covers 32 bytes for both stages; no vertex input.
+            unsafe {
+                let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+                dev.cmd_push_constants(cmd, pipeline.layout, stages, 0, bytemuck::cast_slice(&g.push));
+                dev.cmd_draw(cmd, 4, g.count, 0, 0);
+            }
+        }
     }
 }

@@ -5,10 +5,8 @@
 use ash::vk;
 use glam::DVec3;
 
-use super::passes::DrawTarget;
-use super::plan;
+use super::draws::DrawTarget;
 use super::sprite;
-use super::stats::RenderStats;
 use crate::error::{Error, Result};
 use crate::gpu::barrier;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
@@ -16,6 +14,8 @@ use crate::gpu::shader::Binding;
 use crate::gpu::{
     Blend, Buffer, BufferDesc, BufferMemory, Commands, ComputeDesc, Context, CullMode, GraphicsDesc, Image, Pipeline, Sampler,
 };
+use crate::render::plan;
+use crate::render::stats::RenderStats;
 use crate::scene::particles::{self, Emitter, Particle, ParticleBlend};
 use crate::scene::Scene;
 
@@ -239,10 +239,6 @@ impl ParticleSystems {
                 emitter: e.clone(),
             });
         }
-        stats.passes.push("particles simulate (compute)".into());
-        if sorted {
-            stats.passes.push("particles sort (compute, bitonic)".into());
-        }
         Ok(Some(ParticleSystems {
             emitters,
             simulate,
@@ -263,10 +259,8 @@ impl ParticleSystems {
     }
 
     /// Records the steps from where the state is to `wanted` (clearing it first on the first
-    /// frame), then the sort keys for `eye`; returns the steps recorded.
-    pub fn record_compute(&mut self, dev: &ash::Device, cmd: vk::CommandBuffer, eye: DVec3, ortho_axis: Option<DVec3>) -> u64 {
-        self.last_eye = eye;
-        self.last_axis = ortho_axis;
+    /// frame); returns the steps recorded. The sort and the draws that follow may read it.
+    pub fn record_simulation(&mut self, dev: &ash::Device, cmd: vk::CommandBuffer) -> u64 {
         use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
         let shader_rw = (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE);
         if self.fresh {
@@ -303,6 +297,17 @@ impl ParticleSystems {
             barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, shader_rw)]);
         }
         self.simulated = self.wanted;
+        let readers = (S::COMPUTE_SHADER | S::VERTEX_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE);
+        barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, readers)]);
+        steps
+    }
+
+    /// Records the sort keys for `eye` (depth along the axis in an orthographic view) and
+    /// the bitonic sort of every alpha-blended emitter.
+    pub fn record_sort(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
+        let shader_rw = (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE);
+        let (eye, ortho_axis) = (self.last_eye, self.last_axis);
         if let Some((keys, bitonic)) = &self.sort {
             for e in &self.emitters {
                 let (Some((key_sets, sort_sets)), Some(_)) = (&e.sort_sets, &e.order) else { continue };
@@ -335,18 +340,22 @@ impl ParticleSystems {
             }
         }
         barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, (S::VERTEX_SHADER, A::SHADER_STORAGE_READ))]);
-        steps
     }
 
-    /// Draws every emitter inside the forward pass: blended ones far to near by their
-    /// origins, then additive ones (whose order does not matter).
-    pub fn record_draws(&self, dev: &ash::Device, cmd: vk::CommandBuffer, eye: DVec3) {
-        let mut order: Vec<&EmitterGpu> = self.emitters.iter().collect();
+    /// The eye (and orthographic axis) this frame sorts and draws for.
+    pub fn set_view(&mut self, eye: DVec3, ortho_axis: Option<DVec3>) {
+        self.last_eye = eye;
+        self.last_axis = ortho_axis;
+    }
+
+    /// Draws the emitters of one blend mode inside the target's scope: alpha-blended ones
+    /// far to near by their origins; additive ones in any order (the sum does not care).
+    pub fn record_draws(&self, dev: &ash::Device, cmd: vk::CommandBuffer, blend: ParticleBlend) {
+        let eye = self.last_eye;
+        let mut order: Vec<&EmitterGpu> = self.emitters.iter().filter(|e| e.emitter.blend == blend).collect();
         let rel = |e: &EmitterGpu| e.emitter.origin - eye;
         let dist = |e: &EmitterGpu| self.last_axis.map_or_else(|| rel(e).length_squared(), |a| rel(e).dot(a));
-        order.sort_by(|a, b| {
-            (b.emitter.blend == ParticleBlend::Alpha).cmp(&(a.emitter.blend == ParticleBlend::Alpha)).then(dist(b).total_cmp(&dist(a)))
-        });
+        order.sort_by(|a, b| dist(b).total_cmp(&dist(a)));
         for e in order {
             let Some(pipeline) = &self.draw[blend_index(e.emitter.blend)] else { continue };
             let x = &e.emitter;

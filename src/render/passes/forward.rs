@@ -1,0 +1,113 @@
+//! The forward pass: one pipeline per `PipelineKey` the plan names, each specialized for the
+//! scene (shading model, light groups, tessellation level), and each drawn material's maps.
+//! It records twice a frame: the opaque draws, then the transparent ones back to front.
+
+use ash::vk;
+
+use super::draws::{self, DrawTarget, Geometry};
+use crate::error::{Error, Result};
+use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::shader::Binding;
+use crate::gpu::{Blend, CullMode, GraphicsDesc, Image, Pipeline, Tessellation};
+use crate::render::frame::Draw;
+use crate::render::gpu_types::{with_tangents, MeshVertex};
+use crate::render::materials::{self, MaterialMaps};
+use crate::render::plan::{FramePlan, PipelineKey};
+use crate::render::stats::RenderStats;
+use crate::scene::Scene;
+use crate::Context;
+
+struct Forward {
+    sets: DescriptorSets,
+    pipeline: Pipeline,
+}
+
+/// Field order is drop order: descriptor sets before the pipelines' layouts.
+pub struct ForwardPass {
+    material_maps: Vec<Option<MaterialMaps>>,
+    pipelines: Vec<Forward>,
+}
+
+/// Builds the forward pipeline for `key` as a renderer of `plan` would; returns it and the
+/// line the statistics print for it.
+pub fn pipeline(ctx: &Context, plan: &FramePlan, key: &PipelineKey, target: &DrawTarget, tessellate: bool) -> Result<(Pipeline, String)> {
+    let shadows = plan.shadows();
+    let tess = tessellate && key.displaced;
+    let stages = key.stages(shadows, tessellate);
+    let bindings = key.bindings(shadows, tessellate);
+    let name = key.name();
+    let layout = if key.tangents() { with_tangents(MeshVertex::layout()) } else { MeshVertex::layout() };
+    let mut specialization = vec![(0, key.model.id())];
+    if tess {
+        specialization.push((1, ctx.info().max_tessellation_level.min(crate::scene::displace::MAX_LEVEL)));
+    }
+    specialization.extend(plan.light_groups.specialization());
+    let pipeline = Pipeline::graphics(
+        ctx.device(),
+        &GraphicsDesc {
+            name: &name,
+            vertex: &stages.vertex,
+            fragment: Some(&stages.fragment),
+            vertex_layout: layout,
+            color_format: Some(target.color),
+            depth_format: Some(target.depth),
+            samples: target.samples,
+            cull: if key.double_sided { CullMode::None } else { CullMode::Back },
+            depth: target.depth_test(!key.blend),
+            blend: if key.blend { Blend::Alpha } else { Blend::Off },
+            bindings: &bindings,
+            specialization: &specialization,
+            tessellation: stages.tessellation.as_ref().map(|(c, e)| Tessellation { control: c, evaluation: e, control_points: 3 }),
+            ..Default::default()
+        },
+    )?;
+    let how = if key.displaced && !tess { ", displaced on the CPU" } else { "" };
+    Ok((pipeline, format!("{name} ({}{how})", stages.names())))
+}
+
+impl ForwardPass {
+    pub fn new(
+        ctx: &Context,
+        scene: &Scene,
+        plan: &FramePlan,
+        target: &DrawTarget,
+        textures: &[Option<Image>],
+        tessellate: bool,
+        stats: &mut RenderStats,
+    ) -> Result<ForwardPass> {
+        let mut pipelines = Vec::new();
+        for key in &plan.pipelines {
+            let (pipeline, line) = pipeline(ctx, plan, key, target, tessellate)?;
+            stats.pipelines.push(line);
+            pipelines.push(Forward { sets: pipeline.set0(&key.name())?, pipeline });
+        }
+        let layouts: Vec<_> = pipelines.iter().map(|f| &f.pipeline).collect();
+        let used = materials::used(scene);
+        let material_maps = materials::material_maps(ctx, scene, plan, &layouts, &used, textures, tessellate)?;
+        Ok(ForwardPass { material_maps, pipelines })
+    }
+
+    /// Points every pipeline's set 0 at the scene's resources; each layout has only what its
+    /// shaders use, and a binding nothing provides is an error.
+    pub fn write_sets<'a>(&self, resource: impl Fn(&Binding) -> Option<Resource<'a>>) -> Result<()> {
+        for f in &self.pipelines {
+            let Some(layout) = f.pipeline.set_layouts.first() else { continue };
+            let mut writes = Vec::new();
+            for b in &layout.bindings {
+                let r =
+                    resource(b).ok_or_else(|| Error::LayoutMismatch(format!("nothing to bind at set {} binding {}", b.set, b.binding)))?;
+                writes.push((b.binding, r));
+            }
+            f.sets.write(0, &writes)?;
+        }
+        Ok(())
+    }
+
+    /// Records `list` (the opaque or the transparent draws), binding a pipeline only when it
+    /// changes and a material's maps (set 1) when it has them.
+    pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer, geo: &Geometry<'_>, list: &[Draw]) {
+        let pipelines: Vec<_> = self.pipelines.iter().map(|f| (&f.pipeline, &f.sets)).collect();
+        let material_sets: Vec<_> = self.material_maps.iter().map(|m| m.as_ref().map(|m| &m.sets)).collect();
+        draws::record_draws(dev, cmd, geo, &pipelines, &material_sets, list);
+    }
+}

@@ -1,0 +1,145 @@
+//! Shadow maps: one depth-only pass per shadow-casting light, each into its layer of a
+//! depth array that the forward shaders then sample with a compare sampler.
+
+use ash::vk;
+
+use super::draws::{self, Geometry};
+use crate::error::Result;
+use crate::gpu::barrier::{self, ImageState};
+use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::sampler::Wrap;
+use crate::gpu::{Buffer, BufferDesc, BufferMemory, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline, Sampler, SamplerDesc};
+use crate::render::frame::Draw;
+use crate::render::plan::{self, FramePlan};
+use crate::render::stats::RenderStats;
+use crate::Context;
+
+/// Field order is drop order: the set before the pipeline's layout.
+pub struct ShadowPass {
+    sets: DescriptorSets,
+    pipeline: Pipeline,
+    pub map: Image,
+    pub sampler: Sampler,
+    /// Each layer's clip-from-world matrix, for the forward shaders.
+    pub matrices: Buffer,
+    /// The map was read by last frame's fragment shaders (else it is new).
+    was_read: bool,
+}
+
+impl ShadowPass {
+    /// `None` when the plan has no shadow-casting light.
+    pub fn new(ctx: &Context, plan: &FramePlan, stats: &mut RenderStats) -> Result<Option<ShadowPass>> {
+        if !plan.shadows() {
+            return Ok(None);
+        }
+        let dev = ctx.device();
+        let n = plan.shadow_lights.len() as u32;
+        let res = plan.shadow_resolution;
+        let usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED;
+        let map = Image::new(dev, ImageDesc::depth(res, res).usage(usage).array(n), "shadow maps")?;
+        stats.resources.push((format!("shadow maps {res}x{res} x{n} D32"), map.memory_size()));
+        let sampler = Sampler::new(
+            dev,
+            SamplerDesc { wrap: Wrap::ClampToEdge, compare: Some(vk::CompareOp::GREATER_OR_EQUAL), ..Default::default() },
+            "shadow sampler",
+        )?;
+        let desc = BufferDesc { size: 64 * n as u64, usage: vk::BufferUsageFlags::STORAGE_BUFFER, memory: BufferMemory::Upload };
+        let matrices = Buffer::new(dev, desc, "shadow matrices")?;
+        stats.resources.push(("shadow matrices".into(), matrices.memory_size()));
+        let pipeline = Pipeline::graphics(
+            dev,
+            &GraphicsDesc {
+                name: "shadow depth",
+                vertex: "shadow.vert",
+                fragment: None,
+                vertex_layout: crate::render::gpu_types::MeshVertex::position_layout(),
+                color_format: None,
+                depth_format: Some(plan.depth_format()),
+                samples: 1,
+                // Both faces: open and double-sided meshes cast shadows too.
+                cull: CullMode::None,
+                depth: DepthTest::ReverseZ { write: true },
+                bindings: &[plan::INSTANCES],
+                push_constant_size: 64,
+                // Reverse-Z: a negative bias pushes stored depth away from the light, more
+                // on slopes, so lit surfaces do not shadow themselves.
+                depth_bias: Some((-2.0, -2.5)),
+                ..Default::default()
+            },
+        )?;
+        stats.pipelines.push("shadow depth (shadow.vert)".into());
+        let sets = pipeline.set0("shadow depth")?;
+        Ok(Some(ShadowPass { sets, pipeline, map, sampler, matrices, was_read: false }))
+    }
+
+    /// Points the pass's set at the instance buffer.
+    pub fn write_sets(&self, instances: &Buffer) -> Result<()> {
+        self.sets.write(0, &[(plan::INSTANCES.binding, Resource::Storage(instances))])
+    }
+
+    pub fn write_matrices(&mut self, matrices: &[glam::Mat4]) -> Result<()> {
+        let m: Vec<[f32; 16]> = matrices.iter().map(|m| m.to_cols_array()).collect();
+        self.matrices.write(bytemuck::cast_slice(&m))
+    }
+
+    /// Makes the map writable as depth: from last frame's reads, or from nothing.
+    pub fn record_begin(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        let from = if self.was_read { ImageState::FragmentShaderRead } else { ImageState::Undefined };
+        let map = &self.map;
+        barrier::record(dev, cmd, &[barrier::image_transition(map.raw, map.full_range(), from, ImageState::DepthAttachment)], &[]);
+    }
+
+    /// Layer `layer`'s depth pass: every caster from the light's view.
+    pub fn record_layer(
+        &self,
+        dev: &ash::Device,
+        cmd: vk::CommandBuffer,
+        geo: &Geometry<'_>,
+        layer: usize,
+        m: &glam::Mat4,
+        casters: &[Draw],
+    ) {
+        let map = &self.map;
+        let extent = vk::Extent2D { width: map.desc.width, height: map.desc.height };
+        let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+        let depth = vk::RenderingAttachmentInfo::default()
+            .image_view(map.layer_views[layer])
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } });
+        let info = vk::RenderingInfo::default().render_area(area).layer_count(1).depth_attachment(&depth);
+        let viewport = vk::Viewport { width: extent.width as f32, height: extent.height as f32, max_depth: 1.0, ..Default::default() };
+        // SAFETY: the layer view is in DEPTH_ATTACHMENT layout; `cmd` is recording.
+        unsafe {
+            dev.cmd_begin_rendering(cmd, &info);
+            dev.cmd_set_viewport(cmd, 0, &[viewport]);
+            dev.cmd_set_scissor(cmd, 0, &[area]);
+        }
+        // Casters draw both faces, so winding does not matter here; the state must be set.
+        crate::gpu::pipeline::set_front_face(dev, cmd, false);
+        geo.bind(dev, cmd);
+        draws::bind(dev, cmd, &self.pipeline, &self.sets);
+        // SAFETY: the pipeline's layout has a 64-byte vertex push-constant range.
+        unsafe {
+            dev.cmd_push_constants(cmd, self.pipeline.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::bytes_of(&m.to_cols_array()));
+        }
+        for d in casters {
+            geo.draw(dev, cmd, d);
+        }
+        // SAFETY: matches the begin above.
+        unsafe { dev.cmd_end_rendering(cmd) };
+    }
+
+    /// After the last layer: the map becomes readable by the forward pass's fragment shaders.
+    pub fn record_end(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        let map = &self.map;
+        let t = barrier::image_transition(map.raw, map.full_range(), ImageState::DepthAttachment, ImageState::FragmentShaderRead);
+        barrier::record(dev, cmd, &[t], &[]);
+    }
+
+    /// The frame was submitted: next frame starts from the fragment shaders' reads.
+    pub fn frame_done(&mut self) {
+        self.was_read = true;
+    }
+}

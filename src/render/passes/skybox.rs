@@ -1,0 +1,53 @@
+//! The skybox, after opaque geometry: one screen-covering triangle that passes the depth
+//! test only where nothing was drawn, sampling the environment cube by view direction.
+
+use ash::vk;
+
+use super::draws::{self, DrawTarget};
+use crate::error::Result;
+use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::{Buffer, CullMode, DepthTest, GraphicsDesc, Image, Pipeline, Sampler};
+use crate::render::plan;
+use crate::render::stats::RenderStats;
+use crate::Context;
+
+/// Field order is drop order: the set before the pipeline's layout.
+pub struct SkyboxPass {
+    sets: DescriptorSets,
+    pipeline: Pipeline,
+}
+
+impl SkyboxPass {
+    pub fn new(ctx: &Context, target: &DrawTarget, stats: &mut RenderStats) -> Result<SkyboxPass> {
+        let pipeline = Pipeline::graphics(
+            ctx.device(),
+            &GraphicsDesc {
+                name: "skybox",
+                vertex: "skybox.vert",
+                fragment: Some("skybox.frag"),
+                color_format: Some(target.color),
+                depth_format: Some(target.depth),
+                samples: target.samples,
+                cull: CullMode::None,
+                depth: DepthTest::Far { reverse: target.reverse_z },
+                bindings: &[plan::FRAME, plan::ENVIRONMENT],
+                specialization: &[(0, target.reverse_z as u32)],
+                ..Default::default()
+            },
+        )?;
+        stats.pipelines.push("skybox (skybox.vert + skybox.frag)".into());
+        let sets = pipeline.set0("skybox")?;
+        Ok(SkyboxPass { sets, pipeline })
+    }
+
+    pub fn write_sets(&self, frame: &Buffer, cube: &Image, sampler: &Sampler) -> Result<()> {
+        self.sets
+            .write(0, &[(plan::FRAME.binding, Resource::Uniform(frame)), (plan::ENVIRONMENT.binding, Resource::Texture(cube, sampler))])
+    }
+
+    pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        draws::bind(dev, cmd, &self.pipeline, &self.sets);
+        // SAFETY: inside the target's rendering scope; the pipeline has no vertex input.
+        unsafe { dev.cmd_draw(cmd, 3, 1, 0, 0) };
+    }
+}
