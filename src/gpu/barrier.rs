@@ -12,6 +12,11 @@ pub enum ImageState {
     TransferSrc,
     TransferDst,
     FragmentShaderRead,
+    /// Sampled by compute shaders (a ray tracer reading a texture or a shadow map).
+    ComputeShaderRead,
+    /// A storage image that compute shaders read and write (GENERAL layout): an
+    /// accumulation buffer, a ray tracer's output.
+    ComputeStorage,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,6 +43,8 @@ pub fn state_info(state: ImageState) -> StageAccess {
         ImageState::TransferSrc => (S::ALL_TRANSFER, A::TRANSFER_READ, vk::ImageLayout::TRANSFER_SRC_OPTIMAL),
         ImageState::TransferDst => (S::ALL_TRANSFER, A::TRANSFER_WRITE, vk::ImageLayout::TRANSFER_DST_OPTIMAL),
         ImageState::FragmentShaderRead => (S::FRAGMENT_SHADER, A::SHADER_SAMPLED_READ, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL),
+        ImageState::ComputeShaderRead => (S::COMPUTE_SHADER, A::SHADER_SAMPLED_READ, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL),
+        ImageState::ComputeStorage => (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE, vk::ImageLayout::GENERAL),
     };
     StageAccess { stage, access, layout }
 }
@@ -73,7 +80,7 @@ pub fn image_transition(
 /// Only writes need to be made available; reads in the source scope need just the stage.
 fn writes_of(access: vk::AccessFlags2) -> vk::AccessFlags2 {
     use vk::AccessFlags2 as A;
-    access & (A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::TRANSFER_WRITE | A::SHADER_WRITE)
+    access & (A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::TRANSFER_WRITE | A::SHADER_WRITE | A::SHADER_STORAGE_WRITE)
 }
 
 /// Makes transfer writes to a buffer visible to the host after the fence wait.
@@ -88,6 +95,20 @@ pub fn transfer_to_host(buffer: vk::Buffer) -> vk::BufferMemoryBarrier2<'static>
         .buffer(buffer)
         .offset(0)
         .size(vk::WHOLE_SIZE)
+}
+
+/// Compute shaders' storage-buffer writes made visible to what reads them next: vertex
+/// input (geometry a compute pass made), vertex and fragment shaders, or more compute.
+pub fn compute_to_graphics() -> vk::MemoryBarrier2<'static> {
+    use vk::AccessFlags2 as A;
+    use vk::PipelineStageFlags2 as S;
+    memory(
+        (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE),
+        (
+            S::VERTEX_ATTRIBUTE_INPUT | S::INDEX_INPUT | S::VERTEX_SHADER | S::FRAGMENT_SHADER | S::COMPUTE_SHADER,
+            A::VERTEX_ATTRIBUTE_READ | A::INDEX_READ | A::SHADER_STORAGE_READ,
+        ),
+    )
 }
 
 /// A global memory dependency: `src` writes made visible to `dst` accesses.
@@ -123,6 +144,19 @@ mod tests {
         assert_eq!(b.new_layout, vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL);
         assert!(b.src_access_mask.contains(vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE));
         assert!(!b.src_access_mask.contains(vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ));
+    }
+
+    #[test]
+    fn a_storage_image_is_general_and_its_writes_are_waited_for() {
+        let b = image_transition(vk::Image::null(), Default::default(), ImageState::ComputeStorage, ImageState::TransferSrc);
+        assert_eq!(b.old_layout, vk::ImageLayout::GENERAL);
+        assert_eq!(b.src_stage_mask, vk::PipelineStageFlags2::COMPUTE_SHADER);
+        assert_eq!(b.src_access_mask, vk::AccessFlags2::SHADER_STORAGE_WRITE, "only the writes need making available");
+        let b = image_transition(vk::Image::null(), Default::default(), ImageState::Undefined, ImageState::ComputeStorage);
+        assert_eq!((b.new_layout, b.dst_stage_mask), (vk::ImageLayout::GENERAL, vk::PipelineStageFlags2::COMPUTE_SHADER));
+        assert!(b.dst_access_mask.contains(vk::AccessFlags2::SHADER_STORAGE_READ | vk::AccessFlags2::SHADER_STORAGE_WRITE));
+        let b = image_transition(vk::Image::null(), Default::default(), ImageState::DepthAttachment, ImageState::ComputeShaderRead);
+        assert_eq!((b.new_layout, b.dst_access_mask), (vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL, vk::AccessFlags2::SHADER_SAMPLED_READ));
     }
 
     #[test]

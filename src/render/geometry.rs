@@ -15,6 +15,10 @@ use crate::gpu::{upload, Buffer, Commands, Context};
 use crate::scene::displace::{self, HeightMap};
 use crate::scene::{Mesh, Scene, DISPLACEMENT_SLOT};
 
+/// Vertex and index buffers are storage buffers too, so that compute passes (a ray tracer
+/// building or walking a BVH over the same triangles) can read them without a copy.
+const COMPUTE_READS: vk::BufferUsageFlags = vk::BufferUsageFlags::STORAGE_BUFFER;
+
 pub struct SceneGeometry {
     /// Absent in a scene without meshes (billboards or particles only).
     pub vertices: Option<Buffer>,
@@ -82,12 +86,12 @@ impl SceneGeometry {
             let v = upload::buffer(
                 dev,
                 commands,
-                vk::BufferUsageFlags::VERTEX_BUFFER,
+                vk::BufferUsageFlags::VERTEX_BUFFER | COMPUTE_READS,
                 bytemuck::cast_slice(&lists.vertices),
                 "scene vertices",
             )?;
             let i =
-                upload::buffer(dev, commands, vk::BufferUsageFlags::INDEX_BUFFER, bytemuck::cast_slice(&lists.indices), "scene indices")?;
+                upload::buffer(dev, commands, vk::BufferUsageFlags::INDEX_BUFFER | COMPUTE_READS, bytemuck::cast_slice(&lists.indices), "scene indices")?;
             stats.resources.push(("scene vertices".into(), v.memory_size()));
             stats.resources.push(("scene indices".into(), i.memory_size()));
             (Some(v), Some(i))

@@ -297,8 +297,8 @@ impl ParticleSystems {
             barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, shader_rw)]);
         }
         self.simulated = self.wanted;
-        let readers = (S::COMPUTE_SHADER | S::VERTEX_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE);
-        barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, readers)]);
+        // The sort (compute) and the draws (vertex shaders) read the state next.
+        barrier::record_memory(dev, cmd, &[barrier::compute_to_graphics()]);
         steps
     }
 
