@@ -5,18 +5,23 @@
 //! ([`output::Pixels`]) and go out as PNG or EXR files.
 //!
 //! - [`gpu`]: the Vulkan layer, one module per object family.
-//! - [`render`]: the offscreen target, passes and the renderer.
-//! - [`demo`]: the built-in first pictures (triangle, cube, textured quad).
-//! - [`harness`]: image comparison and golden checks.
+//! - [`scene`]: the scene model: descriptions, validation, meshes, textures.
+//! - [`render`]: the plan, the uploaded scene, the passes and the renderers.
+//! - `demo` (feature `demo`): the built-in first pictures (triangle, cube, textured quad).
+//! - `harness` (feature `harness`): image comparison, golden checks, reports, sweeps.
+//!
+//! The library alone needs neither feature; the `ashlar` program (feature `cli`) has both.
 
 // `!(x > 0.0)` is how this crate rejects NaN along with the out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod color;
+#[cfg(feature = "demo")]
 pub mod demo;
 pub mod error;
 pub mod files;
 pub mod gpu;
+#[cfg(feature = "harness")]
 pub mod harness;
 pub mod math;
 pub mod output;

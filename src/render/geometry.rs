@@ -90,8 +90,13 @@ impl SceneGeometry {
                 bytemuck::cast_slice(&lists.vertices),
                 "scene vertices",
             )?;
-            let i =
-                upload::buffer(dev, commands, vk::BufferUsageFlags::INDEX_BUFFER | COMPUTE_READS, bytemuck::cast_slice(&lists.indices), "scene indices")?;
+            let i = upload::buffer(
+                dev,
+                commands,
+                vk::BufferUsageFlags::INDEX_BUFFER | COMPUTE_READS,
+                bytemuck::cast_slice(&lists.indices),
+                "scene indices",
+            )?;
             stats.resources.push(("scene vertices".into(), v.memory_size()));
             stats.resources.push(("scene indices".into(), i.memory_size()));
             (Some(v), Some(i))

@@ -2,6 +2,9 @@
 //! the library's own comparison code.
 #![allow(dead_code)]
 
+#[cfg(not(all(feature = "harness", feature = "demo")))]
+compile_error!("the tests need the `harness` and `demo` features: run `cargo test --all-features` (scripts/test.sh does)");
+
 use std::path::PathBuf;
 use std::sync::Arc;
 
