@@ -89,6 +89,26 @@ fn main() {
     }
     table.push_str("];\n");
 
+    // The benchmarks' peer programs draw with shaders of their own (benches/shaders/): compiled
+    // here too, into OUT_DIR/peer/, but not embedded in the library.
+    let peer_dir = root.join("benches/shaders");
+    println!("cargo:rerun-if-changed=benches/shaders");
+    let peer_out = out_dir.join("peer");
+    fs::create_dir_all(&peer_out).expect("create OUT_DIR/peer");
+    for path in fs::read_dir(&peer_dir).into_iter().flatten().filter_map(|e| e.ok().map(|e| e.path())) {
+        let Some(kind) = stage_of(&path) else { continue };
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let text = fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut opts = shaderc::CompileOptions::new().expect("shaderc options");
+        opts.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_3 as u32);
+        opts.set_optimization_level(shaderc::OptimizationLevel::Performance);
+        opts.set_warnings_as_errors();
+        match compiler.compile_into_spirv(&text, kind, &format!("benches/shaders/{name}"), "main", Some(&opts)) {
+            Ok(art) => fs::write(peer_out.join(format!("{name}.spv")), art.as_binary_u8()).expect("write SPIR-V"),
+            Err(e) => failures.push(format!("benches/shaders/{name}: {e}")),
+        }
+    }
+
     if !failures.is_empty() {
         for f in &failures {
             for line in f.lines() {

@@ -6,6 +6,8 @@
 //! pipelines) and what was built. The unlit scene's statistics must show that only the
 //! unlit pipeline was built. `--only` runs the scenes whose name contains TEXT.
 
+mod peer_ash;
+
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -103,6 +105,63 @@ fn grid(n: usize) -> anyhow::Result<SceneDesc> {
 
 type MakeScene<'a> = Box<dyn Fn() -> anyhow::Result<SceneDesc> + 'a>;
 
+/// Frames of Ashlar and the raw-ash peer interleaved (alternating who goes first), wall
+/// clock around each whole frame with readback; prints both medians, their ratio and how
+/// many pixels differ.
+fn against_raw_ash(ctx: &Context, desc: &SceneDesc, frames: usize) -> anyhow::Result<()> {
+    let scene = Scene::from_desc(desc, ".".as_ref(), "bench")?;
+    let mut r = SceneRenderer::new(ctx, &scene)?;
+    // SAFETY: the peer is plain raw-ash code on the system's Vulkan device.
+    let mut peer = unsafe { peer_ash::PeerAsh::new(&scene) };
+    let bg = &desc.output.background;
+    let background = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
+    let mut ours = r.render(&scene)?;
+    let mut theirs = vec![0u8; (desc.output.width * desc.output.height * 4) as usize];
+    unsafe { peer.frame(&mut theirs, background) };
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for i in 0..frames {
+        let mut ashlar = || -> anyhow::Result<Duration> {
+            let t = Instant::now();
+            r.render_into(&scene, &mut ours)?;
+            Ok(t.elapsed())
+        };
+        let mut raw = || {
+            let t = Instant::now();
+            // SAFETY: `theirs` is width x height x 4 bytes.
+            unsafe { peer.frame(&mut theirs, background) };
+            t.elapsed()
+        };
+        if i % 2 == 0 {
+            a.push(ashlar()?);
+            b.push(raw());
+        } else {
+            b.push(raw());
+            a.push(ashlar()?);
+        }
+    }
+    a.sort();
+    b.sort();
+    let ours = ours.to_rgba8();
+    let differ = ours.as_raw().chunks(4).zip(theirs.chunks(4)).filter(|(x, y)| (0..3).any(|c| x[c].abs_diff(y[c]) > 8)).count();
+    if let Ok(dir) = std::env::var("ASHLAR_BENCH_DUMP") {
+        // For looking at the two pictures side by side.
+        let name: String = desc.output.width.to_string() + "-" + &scene.objects.len().to_string();
+        ours.save(format!("{dir}/ashlar-{name}.png"))?;
+        image::RgbaImage::from_raw(ours.width(), ours.height(), theirs.clone()).unwrap().save(format!("{dir}/raw-ash-{name}.png"))?;
+    }
+    let (ma, mb) = (a[a.len() / 2], b[b.len() / 2]);
+    println!(
+        "  against raw ash (same process, interleaved): Ashlar {:.2} ms, raw ash {:.2} ms, ratio {:.3} (goal <= 1.10); \
+         {:.2}% of pixels differ by more than 8 levels; peer start-up {:.1} ms",
+        ms(ma),
+        ms(mb),
+        ma.as_secs_f64() / mb.as_secs_f64(),
+        100.0 * differ as f64 / (ours.width() * ours.height()) as f64,
+        ms(peer.setup)
+    );
+    Ok(())
+}
+
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
@@ -183,6 +242,11 @@ fn main() -> anyhow::Result<()> {
         );
         println!("  pipelines built: {}", built.pipelines.join(", "));
         println!("  passes: {}", built.passes.join(" -> "));
+        let peer_draws_it = desc.lights.iter().all(|l| matches!(l.kind, LightKind::Ambient | LightKind::Directional) && !l.shadow)
+            && desc.materials.values().all(|m| matches!(m.model, ShadingModel::Lambert | ShadingModel::BlinnPhong));
+        if peer_draws_it {
+            against_raw_ash(&ctx, &desc, frames)?;
+        }
         if desc.materials.values().all(|m| m.model == ShadingModel::Unlit) {
             anyhow::ensure!(
                 built.pipelines.len() == 1 && built.pipelines[0].starts_with("unlit"),

@@ -1,0 +1,497 @@
+//! A raw-ash program that draws a scene's meshes the way a small hand-written renderer
+//! would: 24-byte vertices (position, normal), one draw per object with its model matrix
+//! and colour pushed, one directional light, Lambert or Blinn-Phong written for that
+//! scene, MSAA with a resolve, a copy to a host buffer, a fence wait, the host copy out.
+//! No allocator, no checks, no validation: the floor Ashlar's frame is measured against.
+
+use std::time::{Duration, Instant};
+
+use ash::vk;
+use glam::{DMat4, Mat4, Vec3};
+
+use ashlar::scene::{LightKind, Scene, ShadingModel};
+
+const PEER_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/peer/peer.vert.spv"));
+const PEER_LAMBERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/peer/peer_lambert.frag.spv"));
+const PEER_BLINN: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/peer/peer_blinn.frag.spv"));
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct FrameUniform {
+    view_proj: [f32; 16],
+    light_dir: [f32; 4],
+    light_color: [f32; 4],
+    ambient: [f32; 4],
+    eye: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Push {
+    model: [f32; 16],
+    color: [f32; 4],
+    specular: [f32; 4],
+}
+
+struct Draw {
+    first_index: u32,
+    index_count: u32,
+    vertex_offset: i32,
+    push: Push,
+}
+
+pub struct PeerAsh {
+    _entry: ash::Entry,
+    instance: ash::Instance,
+    device: ash::Device,
+    queue: vk::Queue,
+    pool: vk::CommandPool,
+    cmd: vk::CommandBuffer,
+    fence: vk::Fence,
+    pipeline: vk::Pipeline,
+    layout: vk::PipelineLayout,
+    set_layout: vk::DescriptorSetLayout,
+    descriptor_pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+    images: Vec<(vk::Image, vk::ImageView)>,
+    buffers: Vec<vk::Buffer>,
+    memory: Vec<vk::DeviceMemory>,
+    mapped: *const u8,
+    draws: Vec<Draw>,
+    samples: vk::SampleCountFlags,
+    reverse_z: bool,
+    width: u32,
+    height: u32,
+    pub setup: Duration,
+}
+
+fn memory_type(props: &vk::PhysicalDeviceMemoryProperties, bits: u32, want: &[vk::MemoryPropertyFlags]) -> u32 {
+    for flags in want {
+        for i in 0..props.memory_type_count {
+            if bits & (1 << i) != 0 && props.memory_types[i as usize].property_flags.contains(*flags) {
+                return i;
+            }
+        }
+    }
+    panic!("no memory type");
+}
+
+struct Maker<'a> {
+    device: &'a ash::Device,
+    mem: vk::PhysicalDeviceMemoryProperties,
+    images: Vec<(vk::Image, vk::ImageView)>,
+    memory: Vec<vk::DeviceMemory>,
+}
+
+impl Maker<'_> {
+    unsafe fn image(&mut self, format: vk::Format, samples: vk::SampleCountFlags, usage: vk::ImageUsageFlags, w: u32, h: u32) -> usize {
+        let d = self.device;
+        let image = d
+            .create_image(
+                &vk::ImageCreateInfo::default()
+                    .image_type(vk::ImageType::TYPE_2D)
+                    .format(format)
+                    .extent(vk::Extent3D { width: w, height: h, depth: 1 })
+                    .mip_levels(1)
+                    .array_layers(1)
+                    .samples(samples)
+                    .usage(usage),
+                None,
+            )
+            .unwrap();
+        let req = d.get_image_memory_requirements(image);
+        let ty = memory_type(&self.mem, req.memory_type_bits, &[vk::MemoryPropertyFlags::DEVICE_LOCAL]);
+        let m = d.allocate_memory(&vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(ty), None).unwrap();
+        d.bind_image_memory(image, m, 0).unwrap();
+        let aspect = if format == vk::Format::D32_SFLOAT { vk::ImageAspectFlags::DEPTH } else { vk::ImageAspectFlags::COLOR };
+        let range = vk::ImageSubresourceRange { aspect_mask: aspect, level_count: 1, layer_count: 1, ..Default::default() };
+        let view = d
+            .create_image_view(
+                &vk::ImageViewCreateInfo::default()
+                    .image(image)
+                    .view_type(vk::ImageViewType::TYPE_2D)
+                    .format(format)
+                    .subresource_range(range),
+                None,
+            )
+            .unwrap();
+        self.memory.push(m);
+        self.images.push((image, view));
+        self.images.len() - 1
+    }
+
+    /// A host-visible buffer holding `data` (or `size` bytes); returns it and its mapping.
+    unsafe fn buffer(&mut self, usage: vk::BufferUsageFlags, size: u64, data: Option<&[u8]>) -> (vk::Buffer, *mut u8) {
+        let d = self.device;
+        let buffer = d.create_buffer(&vk::BufferCreateInfo::default().size(size.max(16)).usage(usage), None).unwrap();
+        let req = d.get_buffer_memory_requirements(buffer);
+        let host = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
+        let ty = memory_type(&self.mem, req.memory_type_bits, &[host | vk::MemoryPropertyFlags::HOST_CACHED, host]);
+        let m = d.allocate_memory(&vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(ty), None).unwrap();
+        d.bind_buffer_memory(buffer, m, 0).unwrap();
+        let mapped = d.map_memory(m, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()).unwrap() as *mut u8;
+        if let Some(bytes) = data {
+            std::ptr::copy_nonoverlapping(bytes.as_ptr(), mapped, bytes.len());
+        }
+        self.memory.push(m);
+        (buffer, mapped)
+    }
+}
+
+impl PeerAsh {
+    /// Everything is taken from `scene`: its meshes, each object's placement (made
+    /// camera-relative in f64, as Ashlar does), its one material and its lights.
+    ///
+    /// # Safety
+    /// Plain raw Vulkan on the system's first device, with no checks: for the benchmark only.
+    pub unsafe fn new(scene: &Scene) -> PeerAsh {
+        let t0 = Instant::now();
+        let (width, height) = (scene.output.width, scene.output.height);
+        let entry = ash::Entry::load().unwrap();
+        let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
+        let instance = entry.create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None).unwrap();
+        let physical = instance.enumerate_physical_devices().unwrap()[0];
+        let family = instance
+            .get_physical_device_queue_family_properties(physical)
+            .iter()
+            .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+            .unwrap() as u32;
+        let prio = [1.0];
+        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&prio)];
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
+        let device = instance
+            .create_device(physical, &vk::DeviceCreateInfo::default().queue_create_infos(&queues).push_next(&mut f13), None)
+            .unwrap();
+        let queue = device.get_device_queue(family, 0);
+        let mem = instance.get_physical_device_memory_properties(physical);
+        let mut mk = Maker { device: &device, mem, images: vec![], memory: vec![] };
+
+        // Geometry: every mesh in one vertex and one index buffer.
+        let (mut vertices, mut indices, mut ranges) = (Vec::<[f32; 6]>::new(), Vec::<u32>::new(), Vec::new());
+        for m in &scene.meshes {
+            ranges.push((indices.len() as u32, m.indices.len() as u32, vertices.len() as i32));
+            indices.extend_from_slice(&m.indices);
+            vertices.extend(m.positions.iter().zip(&m.normals).map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]]));
+        }
+        let vb = bytemuck::cast_slice(&vertices);
+        let (vertex_buffer, _) = mk.buffer(vk::BufferUsageFlags::VERTEX_BUFFER, vb.len() as u64, Some(vb));
+        let ib = bytemuck::cast_slice(&indices);
+        let (index_buffer, _) = mk.buffer(vk::BufferUsageFlags::INDEX_BUFFER, ib.len() as u64, Some(ib));
+
+        let cam = &scene.camera;
+        let to_rel = DMat4::from_translation(-cam.eye);
+        let proj = cam.projection_matrix(width as f64 / height as f64);
+        let view_proj = proj * cam.view_relative().as_mat4();
+        let material = &scene.materials[0];
+        let (mut ambient, mut light_dir, mut light_color) = (Vec3::ZERO, Vec3::Y, Vec3::ZERO);
+        for l in &scene.lights {
+            match l.kind {
+                LightKind::Ambient => ambient += Vec3::from(l.radiance),
+                LightKind::Directional => {
+                    light_dir = -l.direction.as_vec3().normalize();
+                    light_color = Vec3::from(l.radiance);
+                }
+                _ => panic!("the peer draws one directional light"),
+            }
+        }
+        let d = &material.desc;
+        let mut draws = Vec::new();
+        for o in &scene.objects {
+            let (first_index, index_count, vertex_offset) = ranges[o.mesh];
+            for t in &o.transforms {
+                let model: Mat4 = (to_rel * *t).as_mat4();
+                let push = Push {
+                    model: model.to_cols_array(),
+                    color: [d.diffuse[0], d.diffuse[1], d.diffuse[2], d.shininess],
+                    specular: [d.specular[0], d.specular[1], d.specular[2], 0.0],
+                };
+                draws.push(Draw { first_index, index_count, vertex_offset, push });
+            }
+        }
+        let frame = FrameUniform {
+            view_proj: view_proj.to_cols_array(),
+            light_dir: light_dir.extend(0.0).to_array(),
+            light_color: light_color.extend(0.0).to_array(),
+            ambient: (ambient * Vec3::from(material.ambient)).extend(0.0).to_array(),
+            eye: [0.0; 4],
+        };
+        let (uniform, _) =
+            mk.buffer(vk::BufferUsageFlags::UNIFORM_BUFFER, std::mem::size_of::<FrameUniform>() as u64, Some(bytemuck::bytes_of(&frame)));
+
+        // Target: MSAA colour (or the single-sampled colour), resolve, depth, readback.
+        let samples = vk::SampleCountFlags::from_raw(scene.output.msaa);
+        let format = vk::Format::R8G8B8A8_SRGB;
+        let color_usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        mk.image(format, samples, color_usage, width, height);
+        if scene.output.msaa > 1 {
+            mk.image(format, vk::SampleCountFlags::TYPE_1, color_usage, width, height);
+        }
+        mk.image(vk::Format::D32_SFLOAT, samples, vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT, width, height);
+        let (readback, mapped) = mk.buffer(vk::BufferUsageFlags::TRANSFER_DST, width as u64 * height as u64 * 4, None);
+
+        // Pipeline: set 0 binding 0 the frame uniform, a 96-byte push range for both stages.
+        let binding = [vk::DescriptorSetLayoutBinding::default()
+            .binding(0)
+            .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+            .descriptor_count(1)
+            .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)];
+        let set_layout =
+            device.create_descriptor_set_layout(&vk::DescriptorSetLayoutCreateInfo::default().bindings(&binding), None).unwrap();
+        let sizes = [vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 1 }];
+        let descriptor_pool =
+            device.create_descriptor_pool(&vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes), None).unwrap();
+        let layouts = [set_layout];
+        let set = device
+            .allocate_descriptor_sets(&vk::DescriptorSetAllocateInfo::default().descriptor_pool(descriptor_pool).set_layouts(&layouts))
+            .unwrap()[0];
+        let info = [vk::DescriptorBufferInfo { buffer: uniform, offset: 0, range: vk::WHOLE_SIZE }];
+        let write = vk::WriteDescriptorSet::default()
+            .dst_set(set)
+            .dst_binding(0)
+            .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+            .buffer_info(&info);
+        device.update_descriptor_sets(&[write], &[]);
+        let push_range = [vk::PushConstantRange {
+            stage_flags: vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+            offset: 0,
+            size: std::mem::size_of::<Push>() as u32,
+        }];
+        let layout = device
+            .create_pipeline_layout(&vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts).push_constant_ranges(&push_range), None)
+            .unwrap();
+        let module = |code: &[u8]| {
+            let words = ash::util::read_spv(&mut std::io::Cursor::new(code)).unwrap();
+            device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&words), None).unwrap()
+        };
+        let frag = if d.model == ShadingModel::Lambert { PEER_LAMBERT } else { PEER_BLINN };
+        let (vs, fs) = (module(PEER_VERT), module(frag));
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vs).name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::FRAGMENT).module(fs).name(c"main"),
+        ];
+        let formats = [format];
+        let mut rendering =
+            vk::PipelineRenderingCreateInfo::default().color_attachment_formats(&formats).depth_attachment_format(vk::Format::D32_SFLOAT);
+        let vbind = [vk::VertexInputBindingDescription { binding: 0, stride: 24, input_rate: vk::VertexInputRate::VERTEX }];
+        let vattr = [
+            vk::VertexInputAttributeDescription { location: 0, binding: 0, format: vk::Format::R32G32B32_SFLOAT, offset: 0 },
+            vk::VertexInputAttributeDescription { location: 1, binding: 0, format: vk::Format::R32G32B32_SFLOAT, offset: 12 },
+        ];
+        let vi =
+            vk::PipelineVertexInputStateCreateInfo::default().vertex_binding_descriptions(&vbind).vertex_attribute_descriptions(&vattr);
+        let ia = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let vp = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+        let cull = if d.double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
+        let rs = vk::PipelineRasterizationStateCreateInfo::default()
+            .line_width(1.0)
+            .cull_mode(cull)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE);
+        let ms = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(samples);
+        let reverse_z = cam.reverse_z();
+        let compare = if reverse_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS };
+        let ds =
+            vk::PipelineDepthStencilStateCreateInfo::default().depth_test_enable(true).depth_write_enable(true).depth_compare_op(compare);
+        let att = [vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let cb = vk::PipelineColorBlendStateCreateInfo::default().attachments(&att);
+        let dyns = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dy = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dyns);
+        let info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vi)
+            .input_assembly_state(&ia)
+            .viewport_state(&vp)
+            .rasterization_state(&rs)
+            .multisample_state(&ms)
+            .depth_stencil_state(&ds)
+            .color_blend_state(&cb)
+            .dynamic_state(&dy)
+            .layout(layout)
+            .push_next(&mut rendering);
+        let pipeline = device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None).unwrap()[0];
+        device.destroy_shader_module(vs, None);
+        device.destroy_shader_module(fs, None);
+
+        let pool = device
+            .create_command_pool(
+                &vk::CommandPoolCreateInfo::default().queue_family_index(family).flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
+                None,
+            )
+            .unwrap();
+        let cmd = device
+            .allocate_command_buffers(&vk::CommandBufferAllocateInfo::default().command_pool(pool).command_buffer_count(1))
+            .unwrap()[0];
+        let fence = device.create_fence(&vk::FenceCreateInfo::default(), None).unwrap();
+        let Maker { images, memory, .. } = mk;
+        PeerAsh {
+            _entry: entry,
+            instance,
+            device,
+            queue,
+            pool,
+            cmd,
+            fence,
+            pipeline,
+            layout,
+            set_layout,
+            descriptor_pool,
+            set,
+            images,
+            // The frame reads them by position: vertices, indices, readback (the uniform last).
+            buffers: vec![vertex_buffer, index_buffer, readback, uniform],
+            memory,
+            mapped,
+            draws,
+            samples,
+            reverse_z,
+            width,
+            height,
+            setup: t0.elapsed(),
+        }
+    }
+
+    /// One frame: record every draw, submit, wait, copy the pixels out into `out`.
+    ///
+    /// # Safety
+    /// `out` must be `width * height * 4` bytes.
+    pub unsafe fn frame(&mut self, out: &mut [u8], background: [f32; 4]) {
+        let d = &self.device;
+        let cmd = self.cmd;
+        let msaa = self.samples != vk::SampleCountFlags::TYPE_1;
+        let (color, resolve, depth) =
+            if msaa { (self.images[0], Some(self.images[1]), self.images[2]) } else { (self.images[0], None, self.images[1]) };
+        let range = |aspect| vk::ImageSubresourceRange { aspect_mask: aspect, level_count: 1, layer_count: 1, ..Default::default() };
+        let color_range = range(vk::ImageAspectFlags::COLOR);
+        d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).unwrap();
+        d.begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT)).unwrap();
+        let to_color = |image| {
+            vk::ImageMemoryBarrier2::default()
+                .src_stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)
+                .src_access_mask(vk::AccessFlags2::COLOR_ATTACHMENT_WRITE)
+                .dst_stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)
+                .dst_access_mask(vk::AccessFlags2::COLOR_ATTACHMENT_WRITE | vk::AccessFlags2::COLOR_ATTACHMENT_READ)
+                .old_layout(vk::ImageLayout::UNDEFINED)
+                .new_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .image(image)
+                .subresource_range(color_range)
+        };
+        let mut barriers = vec![to_color(color.0)];
+        barriers.extend(resolve.map(|r| to_color(r.0)));
+        let depth_stages = vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS;
+        barriers.push(
+            vk::ImageMemoryBarrier2::default()
+                .src_stage_mask(depth_stages)
+                .src_access_mask(vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE)
+                .dst_stage_mask(depth_stages)
+                .dst_access_mask(vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ)
+                .old_layout(vk::ImageLayout::UNDEFINED)
+                .new_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                .image(depth.0)
+                .subresource_range(range(vk::ImageAspectFlags::DEPTH)),
+        );
+        d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&barriers));
+        let mut color_att = vk::RenderingAttachmentInfo::default()
+            .image_view(color.1)
+            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: background } });
+        if let Some(r) = resolve {
+            color_att = color_att
+                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .resolve_mode(vk::ResolveModeFlags::AVERAGE)
+                .resolve_image_view(r.1)
+                .resolve_image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
+        }
+        let colors = [color_att];
+        let depth_att = vk::RenderingAttachmentInfo::default()
+            .image_view(depth.1)
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .clear_value(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue { depth: if self.reverse_z { 0.0 } else { 1.0 }, stencil: 0 },
+            });
+        let extent = vk::Extent2D { width: self.width, height: self.height };
+        let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+        d.cmd_begin_rendering(
+            cmd,
+            &vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&colors).depth_attachment(&depth_att),
+        );
+        d.cmd_set_viewport(
+            cmd,
+            0,
+            &[vk::Viewport { width: extent.width as f32, height: extent.height as f32, max_depth: 1.0, ..Default::default() }],
+        );
+        d.cmd_set_scissor(cmd, 0, &[area]);
+        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
+        d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layout, 0, &[self.set], &[]);
+        d.cmd_bind_vertex_buffers(cmd, 0, &[self.buffers[0]], &[0]);
+        d.cmd_bind_index_buffer(cmd, self.buffers[1], 0, vk::IndexType::UINT32);
+        let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+        for draw in &self.draws {
+            d.cmd_push_constants(cmd, self.layout, stages, 0, bytemuck::bytes_of(&draw.push));
+            d.cmd_draw_indexed(cmd, draw.index_count, 1, draw.first_index, draw.vertex_offset, 0);
+        }
+        d.cmd_end_rendering(cmd);
+        let src = resolve.unwrap_or(color).0;
+        let to_src = [vk::ImageMemoryBarrier2::default()
+            .src_stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)
+            .src_access_mask(vk::AccessFlags2::COLOR_ATTACHMENT_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
+            .dst_access_mask(vk::AccessFlags2::TRANSFER_READ)
+            .old_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .new_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
+            .image(src)
+            .subresource_range(color_range)];
+        d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&to_src));
+        let region = [vk::BufferImageCopy::default()
+            .image_subresource(vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                layer_count: 1,
+                ..Default::default()
+            })
+            .image_extent(vk::Extent3D { width: self.width, height: self.height, depth: 1 })];
+        d.cmd_copy_image_to_buffer(cmd, src, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, self.buffers[2], &region);
+        let to_host = [vk::BufferMemoryBarrier2::default()
+            .src_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
+            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
+            .dst_access_mask(vk::AccessFlags2::HOST_READ)
+            .buffer(self.buffers[2])
+            .size(vk::WHOLE_SIZE)];
+        d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().buffer_memory_barriers(&to_host));
+        d.end_command_buffer(cmd).unwrap();
+        let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+        d.queue_submit2(self.queue, &[vk::SubmitInfo2::default().command_buffer_infos(&cmds)], self.fence).unwrap();
+        d.wait_for_fences(&[self.fence], true, u64::MAX).unwrap();
+        d.reset_fences(&[self.fence]).unwrap();
+        out.copy_from_slice(std::slice::from_raw_parts(self.mapped, out.len()));
+    }
+}
+
+impl Drop for PeerAsh {
+    fn drop(&mut self) {
+        unsafe {
+            let d = &self.device;
+            d.device_wait_idle().unwrap();
+            d.destroy_fence(self.fence, None);
+            d.destroy_command_pool(self.pool, None);
+            d.destroy_pipeline(self.pipeline, None);
+            d.destroy_pipeline_layout(self.layout, None);
+            d.destroy_descriptor_pool(self.descriptor_pool, None);
+            d.destroy_descriptor_set_layout(self.set_layout, None);
+            for (image, view) in &self.images {
+                d.destroy_image_view(*view, None);
+                d.destroy_image(*image, None);
+            }
+            for b in &self.buffers {
+                d.destroy_buffer(*b, None);
+            }
+            for m in &self.memory {
+                d.free_memory(*m, None);
+            }
+            d.destroy_device(None);
+            self.instance.destroy_instance(None);
+        }
+    }
+}
