@@ -33,6 +33,7 @@ struct Push {
     specular: [f32; 4],
 }
 
+#[derive(Clone, Copy)]
 struct Draw {
     first_index: u32,
     index_count: u32,
@@ -138,33 +139,27 @@ impl Maker<'_> {
     }
 }
 
-impl PeerAsh {
+/// What the peers draw, taken from an Ashlar scene: the same meshes, placements, camera,
+/// light and material, in the peers' own simpler formats.
+pub struct PeerScene {
+    vertices: Vec<[f32; 6]>,
+    indices: Vec<u32>,
+    draws: Vec<Draw>,
+    frame: FrameUniform,
+    samples: u32,
+    reverse_z: bool,
+    blinn: bool,
+    double_sided: bool,
+    width: u32,
+    height: u32,
+    pub background: [f32; 4],
+}
+
+impl PeerScene {
     /// Everything is taken from `scene`: its meshes, each object's placement (made
     /// camera-relative in f64, as Ashlar does), its one material and its lights.
-    ///
-    /// # Safety
-    /// Plain raw Vulkan on the system's first device, with no checks: for the benchmark only.
-    pub unsafe fn new(scene: &Scene) -> PeerAsh {
-        let t0 = Instant::now();
+    pub fn new(scene: &Scene) -> PeerScene {
         let (width, height) = (scene.output.width, scene.output.height);
-        let entry = ash::Entry::load().unwrap();
-        let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
-        let instance = entry.create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None).unwrap();
-        let physical = instance.enumerate_physical_devices().unwrap()[0];
-        let family = instance
-            .get_physical_device_queue_family_properties(physical)
-            .iter()
-            .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
-            .unwrap() as u32;
-        let prio = [1.0];
-        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&prio)];
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
-        let device = instance
-            .create_device(physical, &vk::DeviceCreateInfo::default().queue_create_infos(&queues).push_next(&mut f13), None)
-            .unwrap();
-        let queue = device.get_device_queue(family, 0);
-        let mem = instance.get_physical_device_memory_properties(physical);
-        let mut mk = Maker { device: &device, mem, images: vec![], memory: vec![] };
 
         // Geometry: every mesh in one vertex and one index buffer.
         let (mut vertices, mut indices, mut ranges) = (Vec::<[f32; 6]>::new(), Vec::<u32>::new(), Vec::new());
@@ -173,11 +168,6 @@ impl PeerAsh {
             indices.extend_from_slice(&m.indices);
             vertices.extend(m.positions.iter().zip(&m.normals).map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]]));
         }
-        let vb = bytemuck::cast_slice(&vertices);
-        let (vertex_buffer, _) = mk.buffer(vk::BufferUsageFlags::VERTEX_BUFFER, vb.len() as u64, Some(vb));
-        let ib = bytemuck::cast_slice(&indices);
-        let (index_buffer, _) = mk.buffer(vk::BufferUsageFlags::INDEX_BUFFER, ib.len() as u64, Some(ib));
-
         let cam = &scene.camera;
         let to_rel = DMat4::from_translation(-cam.eye);
         let proj = cam.projection_matrix(width as f64 / height as f64);
@@ -215,15 +205,92 @@ impl PeerAsh {
             ambient: (ambient * Vec3::from(material.ambient)).extend(0.0).to_array(),
             eye: [0.0; 4],
         };
+        let bg = &scene.output.background;
+        PeerScene {
+            vertices,
+            indices,
+            draws,
+            frame,
+            samples: scene.output.msaa,
+            reverse_z: cam.reverse_z(),
+            blinn: d.model != ShadingModel::Lambert,
+            double_sided: d.double_sided,
+            width,
+            height,
+            background: [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)],
+        }
+    }
+
+    /// Writes DIR/NAME.json, NAME.vertices and NAME.indices for the wgpu peer
+    /// (peers/wgpu), which draws the same frame.
+    pub fn export(&self, dir: &std::path::Path, name: &str) -> std::io::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        std::fs::write(dir.join(format!("{name}.vertices")), bytemuck::cast_slice(&self.vertices))?;
+        std::fs::write(dir.join(format!("{name}.indices")), bytemuck::cast_slice(&self.indices))?;
+        let draws: Vec<serde_json::Value> = self
+            .draws
+            .iter()
+            .map(|d| {
+                let object: Vec<f32> = [&d.push.model[..], &d.push.color[..], &d.push.specular[..]].concat();
+                serde_json::json!({
+                    "first_index": d.first_index, "index_count": d.index_count, "vertex_offset": d.vertex_offset, "object": object
+                })
+            })
+            .collect();
+        let f = &self.frame;
+        let frame: Vec<f32> = [&f.view_proj[..], &f.light_dir[..], &f.light_color[..], &f.ambient[..], &f.eye[..]].concat();
+        let json = serde_json::json!({
+            "width": self.width, "height": self.height, "samples": self.samples, "reverse_z": self.reverse_z,
+            "background": self.background, "blinn": self.blinn, "double_sided": self.double_sided,
+            "frame": frame, "draws": draws,
+        });
+        std::fs::write(dir.join(format!("{name}.json")), json.to_string())
+    }
+}
+
+impl PeerAsh {
+    /// Draws `peer` (see `PeerScene::new`).
+    ///
+    /// # Safety
+    /// Plain raw Vulkan on the system's first device, with no checks: for the benchmark only.
+    pub unsafe fn new(peer: &PeerScene) -> PeerAsh {
+        let t0 = Instant::now();
+        let PeerScene { vertices, indices, samples, reverse_z, blinn, double_sided, width, height, .. } = peer;
+        let (width, height, reverse_z) = (*width, *height, *reverse_z);
+        let frame = peer.frame;
+        let entry = ash::Entry::load().unwrap();
+        let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
+        let instance = entry.create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None).unwrap();
+        let physical = instance.enumerate_physical_devices().unwrap()[0];
+        let family = instance
+            .get_physical_device_queue_family_properties(physical)
+            .iter()
+            .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+            .unwrap() as u32;
+        let prio = [1.0];
+        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&prio)];
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
+        let device = instance
+            .create_device(physical, &vk::DeviceCreateInfo::default().queue_create_infos(&queues).push_next(&mut f13), None)
+            .unwrap();
+        let queue = device.get_device_queue(family, 0);
+        let mem = instance.get_physical_device_memory_properties(physical);
+        let mut mk = Maker { device: &device, mem, images: vec![], memory: vec![] };
+
+        let vb = bytemuck::cast_slice(&vertices);
+        let (vertex_buffer, _) = mk.buffer(vk::BufferUsageFlags::VERTEX_BUFFER, vb.len() as u64, Some(vb));
+        let ib = bytemuck::cast_slice(&indices);
+        let (index_buffer, _) = mk.buffer(vk::BufferUsageFlags::INDEX_BUFFER, ib.len() as u64, Some(ib));
+
         let (uniform, _) =
             mk.buffer(vk::BufferUsageFlags::UNIFORM_BUFFER, std::mem::size_of::<FrameUniform>() as u64, Some(bytemuck::bytes_of(&frame)));
 
         // Target: MSAA colour (or the single-sampled colour), resolve, depth, readback.
-        let samples = vk::SampleCountFlags::from_raw(scene.output.msaa);
+        let samples = vk::SampleCountFlags::from_raw(*samples);
         let format = vk::Format::R8G8B8A8_SRGB;
         let color_usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
         mk.image(format, samples, color_usage, width, height);
-        if scene.output.msaa > 1 {
+        if samples != vk::SampleCountFlags::TYPE_1 {
             mk.image(format, vk::SampleCountFlags::TYPE_1, color_usage, width, height);
         }
         mk.image(vk::Format::D32_SFLOAT, samples, vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT, width, height);
@@ -263,7 +330,7 @@ impl PeerAsh {
             let words = ash::util::read_spv(&mut std::io::Cursor::new(code)).unwrap();
             device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&words), None).unwrap()
         };
-        let frag = if d.model == ShadingModel::Lambert { PEER_LAMBERT } else { PEER_BLINN };
+        let frag = if *blinn { PEER_BLINN } else { PEER_LAMBERT };
         let (vs, fs) = (module(PEER_VERT), module(frag));
         let stages = [
             vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vs).name(c"main"),
@@ -281,13 +348,12 @@ impl PeerAsh {
             vk::PipelineVertexInputStateCreateInfo::default().vertex_binding_descriptions(&vbind).vertex_attribute_descriptions(&vattr);
         let ia = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
         let vp = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
-        let cull = if d.double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
+        let cull = if *double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
         let rs = vk::PipelineRasterizationStateCreateInfo::default()
             .line_width(1.0)
             .cull_mode(cull)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE);
         let ms = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(samples);
-        let reverse_z = cam.reverse_z();
         let compare = if reverse_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS };
         let ds =
             vk::PipelineDepthStencilStateCreateInfo::default().depth_test_enable(true).depth_write_enable(true).depth_compare_op(compare);
@@ -340,7 +406,7 @@ impl PeerAsh {
             buffers: vec![vertex_buffer, index_buffer, readback, uniform],
             memory,
             mapped,
-            draws,
+            draws: peer.draws.clone(),
             samples,
             reverse_z,
             width,

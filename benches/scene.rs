@@ -5,6 +5,12 @@
 //! triangles, Lambert). Prints the median frame and its phases, start-up (load, upload,
 //! pipelines) and what was built. The unlit scene's statistics must show that only the
 //! unlit pipeline was built. `--only` runs the scenes whose name contains TEXT.
+//!
+//! Scenes a peer can draw (one directional light, Lambert or Blinn-Phong, no shadows) are
+//! also drawn by a raw-ash program (`peer_ash.rs`), frames interleaved, with the ratio and
+//! the pixels that differ. `--export DIR` writes them for the wgpu peer (`peers/wgpu`) and
+//! both pictures as PNG; `--peers` runs only those scenes; `scripts/bench-peers.sh` runs
+//! all three programs.
 
 mod peer_ash;
 
@@ -103,18 +109,24 @@ fn grid(n: usize) -> anyhow::Result<SceneDesc> {
     })
 }
 
+/// A file name for a scene: `1,000 distinct meshes, lambert` -> `1000-distinct-meshes-lambert`.
+fn export_name(name: &str) -> String {
+    let kept: String = name.chars().filter(|c| *c != ',').map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect();
+    kept.split('-').filter(|p| !p.is_empty()).collect::<Vec<_>>().join("-")
+}
+
 type MakeScene<'a> = Box<dyn Fn() -> anyhow::Result<SceneDesc> + 'a>;
 
 /// Frames of Ashlar and the raw-ash peer interleaved (alternating who goes first), wall
 /// clock around each whole frame with readback; prints both medians, their ratio and how
 /// many pixels differ.
-fn against_raw_ash(ctx: &Context, desc: &SceneDesc, frames: usize) -> anyhow::Result<()> {
+fn against_raw_ash(ctx: &Context, name: &str, desc: &SceneDesc, frames: usize) -> anyhow::Result<()> {
     let scene = Scene::from_desc(desc, ".".as_ref(), "bench")?;
     let mut r = SceneRenderer::new(ctx, &scene)?;
+    let peer_scene = peer_ash::PeerScene::new(&scene);
     // SAFETY: the peer is plain raw-ash code on the system's Vulkan device.
-    let mut peer = unsafe { peer_ash::PeerAsh::new(&scene) };
-    let bg = &desc.output.background;
-    let background = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
+    let mut peer = unsafe { peer_ash::PeerAsh::new(&peer_scene) };
+    let background = peer_scene.background;
     let mut ours = r.render(&scene)?;
     let mut theirs = vec![0u8; (desc.output.width * desc.output.height * 4) as usize];
     unsafe { peer.frame(&mut theirs, background) };
@@ -143,19 +155,26 @@ fn against_raw_ash(ctx: &Context, desc: &SceneDesc, frames: usize) -> anyhow::Re
     b.sort();
     let ours = ours.to_rgba8();
     let differ = ours.as_raw().chunks(4).zip(theirs.chunks(4)).filter(|(x, y)| (0..3).any(|c| x[c].abs_diff(y[c]) > 8)).count();
-    if let Ok(dir) = std::env::var("ASHLAR_BENCH_DUMP") {
-        // For looking at the two pictures side by side.
-        let name: String = desc.output.width.to_string() + "-" + &scene.objects.len().to_string();
-        ours.save(format!("{dir}/ashlar-{name}.png"))?;
-        image::RgbaImage::from_raw(ours.width(), ours.height(), theirs.clone()).unwrap().save(format!("{dir}/raw-ash-{name}.png"))?;
+    if let Some(dir) = arg("--export") {
+        // For the wgpu peer (peers/wgpu) to draw the same frame and compare with ours, and
+        // for people to look at the pictures side by side.
+        let dir = Path::new(&dir);
+        let name: String = export_name(name);
+        peer_scene.export(dir, &name)?;
+        std::fs::write(dir.join(format!("{name}.ashlar.rgba")), ours.as_raw())?;
+        ours.save(dir.join(format!("{name}.ashlar.png")))?;
+        image::RgbaImage::from_raw(ours.width(), ours.height(), theirs.clone()).unwrap().save(dir.join(format!("{name}.raw-ash.png")))?;
     }
     let (ma, mb) = (a[a.len() / 2], b[b.len() / 2]);
+    // For scripts/bench-peers.sh.
+    println!("peer-result {} {:.3} {:.3}", export_name(name), ms(ma), ms(mb));
     println!(
-        "  against raw ash (same process, interleaved): Ashlar {:.2} ms, raw ash {:.2} ms, ratio {:.3} (goal <= 1.10); \
+        "  against raw ash (same process, interleaved): Ashlar {:.2} ms, raw ash {:.2} ms, ratio {:.3} (min {:.3}; goal <= 1.10); \
          {:.2}% of pixels differ by more than 8 levels; peer start-up {:.1} ms",
         ms(ma),
         ms(mb),
         ma.as_secs_f64() / mb.as_secs_f64(),
+        a[0].as_secs_f64() / b[0].as_secs_f64(),
         100.0 * differ as f64 / (ours.width() * ours.height()) as f64,
         ms(peer.setup)
     );
@@ -194,6 +213,7 @@ fn run(ctx: &Context, desc: &SceneDesc, frames: usize) -> anyhow::Result<Run> {
 fn main() -> anyhow::Result<()> {
     let frames = arg("--frames").and_then(|v| v.parse().ok()).unwrap_or(20usize).max(5);
     let only = arg("--only").unwrap_or_default();
+    let peers_only = std::env::args().any(|a| a == "--peers");
     let ctx = Context::new(&ContextOptions::default().with_validation(false))?;
     println!("device: {}", ctx.info().name);
     let ambient = LightDesc { kind: LightKind::Ambient, color: [0.08, 0.08, 0.1], ..Default::default() };
@@ -222,6 +242,11 @@ fn main() -> anyhow::Result<()> {
             continue;
         }
         let desc = make()?;
+        let peer_draws_it = desc.lights.iter().all(|l| matches!(l.kind, LightKind::Ambient | LightKind::Directional) && !l.shadow)
+            && desc.materials.values().all(|m| matches!(m.model, ShadingModel::Lambert | ShadingModel::BlinnPhong));
+        if peers_only && !peer_draws_it {
+            continue;
+        }
         let Run { frames: all, built, startup } = run(&ctx, &desc, frames)?;
         let (med, min) = (&all[all.len() / 2], &all[0]);
         let total = |s: &RenderStats| ms(s.prepare + s.render + s.readback);
@@ -242,10 +267,8 @@ fn main() -> anyhow::Result<()> {
         );
         println!("  pipelines built: {}", built.pipelines.join(", "));
         println!("  passes: {}", built.passes.join(" -> "));
-        let peer_draws_it = desc.lights.iter().all(|l| matches!(l.kind, LightKind::Ambient | LightKind::Directional) && !l.shadow)
-            && desc.materials.values().all(|m| matches!(m.model, ShadingModel::Lambert | ShadingModel::BlinnPhong));
         if peer_draws_it {
-            against_raw_ash(&ctx, &desc, frames)?;
+            against_raw_ash(&ctx, name, &desc, frames)?;
         }
         if desc.materials.values().all(|m| m.model == ShadingModel::Unlit) {
             anyhow::ensure!(

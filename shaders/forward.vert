@@ -11,6 +11,10 @@ float shadow_at(int layer, vec3 p) {
 }
 #endif
 
+// The pipeline's shading model (the same specialization constant as the fragment shader's):
+// only Ward's anisotropy needs the tangent below.
+layout(constant_id = 0) const uint VERTEX_MODEL = 4u;
+
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
@@ -39,10 +43,13 @@ void main() {
     gl_Position = u_frame.view_proj * world;
     v_position = world.xyz;
     v_normal = instance_normal(inst, a_normal);
-    // Ward's anisotropy runs along the direction around the object's y axis.
-    vec3 around = cross(vec3(0.0, 1.0, 0.0), a_normal);
-    around = dot(around, around) > 1e-12 ? around : vec3(1.0, 0.0, 0.0);
-    v_tangent = normalize(instance_vector(inst, around));
+    v_tangent = vec3(0.0);
+    if (VERTEX_MODEL == MODEL_WARD) {
+        // Ward's anisotropy runs along the direction around the object's y axis.
+        vec3 around = cross(vec3(0.0, 1.0, 0.0), a_normal);
+        around = dot(around, around) > 1e-12 ? around : vec3(1.0, 0.0, 0.0);
+        v_tangent = normalize(instance_vector(inst, around));
+    }
 #ifdef TANGENTS
     v_tangent = instance_vector(inst, a_tangent.xyz);
     // A mirroring transform flips the bitangent too.
