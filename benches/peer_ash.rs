@@ -277,9 +277,9 @@ impl PeerAsh {
         let mem = instance.get_physical_device_memory_properties(physical);
         let mut mk = Maker { device: &device, mem, images: vec![], memory: vec![] };
 
-        let vb = bytemuck::cast_slice(&vertices);
+        let vb = bytemuck::cast_slice(vertices);
         let (vertex_buffer, _) = mk.buffer(vk::BufferUsageFlags::VERTEX_BUFFER, vb.len() as u64, Some(vb));
-        let ib = bytemuck::cast_slice(&indices);
+        let ib = bytemuck::cast_slice(indices);
         let (index_buffer, _) = mk.buffer(vk::BufferUsageFlags::INDEX_BUFFER, ib.len() as u64, Some(ib));
 
         let (uniform, _) =
