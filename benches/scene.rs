@@ -10,7 +10,8 @@
 //! also drawn by a raw-ash program (`peer_ash.rs`), frames interleaved, with the ratio and
 //! the pixels that differ. `--export DIR` writes them for the wgpu peer (`peers/wgpu`) and
 //! both pictures as PNG; `--peers` runs only those scenes; `scripts/bench-peers.sh` runs
-//! all three programs.
+//! all three programs. `--sequence` instead writes an orbit of the bunny as PNG files, one
+//! frame at a time and then with the encoding on worker threads (`render_sequence`).
 
 mod peer_ash;
 
@@ -181,6 +182,42 @@ fn against_raw_ash(ctx: &Context, name: &str, desc: &SceneDesc, frames: usize) -
     Ok(())
 }
 
+/// An orbit of `frames` frames of the bunny written as PNG files: one by one on this thread,
+/// then as a sequence with the encoding and writing on worker threads.
+fn orbit_to_files(ctx: &Context, desc: &SceneDesc, frames: usize) -> anyhow::Result<()> {
+    use ashlar::render::{render_sequence, SequenceOptions};
+    let dir = Path::new("target/bench-orbit");
+    std::fs::create_dir_all(dir)?;
+    let camera = |i: usize| {
+        let a = i as f64 / frames as f64 * std::f64::consts::TAU;
+        CameraDesc { eye: [2.35 * a.sin(), 0.9, 2.35 * a.cos()], target: [0.0, 0.35, 0.0], fov_y: 40.0, ..Default::default() }
+    };
+    let mut scene = Scene::from_desc(desc, ".".as_ref(), "bench")?;
+    let mut r = SceneRenderer::new(ctx, &scene)?;
+    r.render(&scene)?; // warm-up
+    let mut fps = Vec::new();
+    for options in [SequenceOptions { workers: 0, depth: 1 }, SequenceOptions { workers: 2, depth: 3 }] {
+        let stats = render_sequence(
+            &mut r,
+            &mut scene,
+            frames,
+            options,
+            |i, s| s.set_camera(&camera(i)),
+            |i, px| px.save(&dir.join(format!("orbit-{i:03}.png"))),
+        )?;
+        println!(
+            "  {frames} frames to PNG, {} workers: {:.2} frames/s ({:.0} ms rendering of {:.0} ms)",
+            options.workers,
+            stats.frames_per_second(),
+            ms(stats.rendering),
+            ms(stats.elapsed)
+        );
+        fps.push(stats.frames_per_second());
+    }
+    println!("  throughput, sequence against one by one: {:.2}x", fps[1] / fps[0]);
+    Ok(())
+}
+
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
@@ -216,6 +253,11 @@ fn main() -> anyhow::Result<()> {
     let peers_only = std::env::args().any(|a| a == "--peers");
     let ctx = Context::new(&ContextOptions::default().with_validation(false))?;
     println!("device: {}", ctx.info().name);
+    if std::env::args().any(|a| a == "--sequence") {
+        println!("\norbit of the bunny, blinn_phong, 1 directional, MSAA 4, 1920x1080, written as PNG");
+        let sun = LightDesc { kind: LightKind::Directional, direction: [-0.4, -0.8, -0.5], ..Default::default() };
+        return orbit_to_files(&ctx, &bunny(ShadingModel::BlinnPhong, vec![sun]), frames);
+    }
     let ambient = LightDesc { kind: LightKind::Ambient, color: [0.08, 0.08, 0.1], ..Default::default() };
     let sun = LightDesc { kind: LightKind::Directional, direction: [-0.4, -0.8, -0.5], ..Default::default() };
     let point = LightDesc {

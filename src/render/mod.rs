@@ -8,6 +8,7 @@ mod materials;
 pub mod passes;
 pub mod plan;
 mod scene_renderer;
+pub mod sequence;
 pub mod shadow_fit;
 pub mod stats;
 pub mod target;
@@ -19,6 +20,7 @@ use crate::error::Result;
 use crate::gpu::{Commands, Context};
 use crate::output::Pixels;
 pub use scene_renderer::{DisplacementPath, RenderOptions, SceneRenderer};
+pub use sequence::{render_sequence, SequenceOptions, SequenceStats};
 pub use stats::RenderStats;
 pub use target::{Target, TargetDesc};
 

@@ -1,0 +1,114 @@
+//! Sequences of frames with the sink on worker threads: the same pictures as one by one,
+//! buffers reused, and the first error stops the sequence without undoing earlier frames.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+
+use ashlar::output::Pixels;
+use ashlar::render::{render_sequence, SceneRenderer, SequenceOptions};
+use ashlar::scene::*;
+use common::*;
+
+fn orbit(i: usize) -> CameraDesc {
+    let a = i as f64 * 0.7;
+    CameraDesc { eye: [3.0 * a.sin(), 1.5, 3.0 * a.cos()], target: [0.0, 0.3, 0.0], fov_y: 45.0, ..Default::default() }
+}
+
+fn desc() -> SceneDesc {
+    SceneDesc {
+        output: OutputDesc { width: 64, height: 48, ..Default::default() },
+        materials: [("m".to_string(), material(ShadingModel::BlinnPhong, [0.7, 0.5, 0.3]))].into(),
+        lights: vec![LightDesc { kind: LightKind::Directional, direction: [-0.3, -1.0, -0.4], shadow: true, ..Default::default() }],
+        objects: vec![
+            primitive(Primitive::Plane, "m", at([0.0, 0.0, 0.0], 4.0)),
+            primitive(Primitive::Cube, "m", at([0.0, 0.5, 0.0], 0.5)),
+        ],
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_sequence_gives_the_frames_one_by_one_rendering_gives_reusing_its_buffers() {
+    let ctx = context();
+    let mut scene = Scene::from_desc(&desc(), &assets(), "sequence").unwrap();
+    let mut one_by_one = Vec::new();
+    {
+        let mut r = SceneRenderer::new(&ctx, &scene).unwrap();
+        for i in 0..7 {
+            scene.set_camera(&orbit(i)).unwrap();
+            one_by_one.push(r.render(&scene).unwrap());
+        }
+    }
+    for options in [SequenceOptions { workers: 0, depth: 1 }, SequenceOptions { workers: 2, depth: 2 }, SequenceOptions::default()] {
+        let got = Mutex::new(BTreeMap::new());
+        let buffers = Mutex::new(std::collections::HashSet::new());
+        let mut r = SceneRenderer::new(&ctx, &scene).unwrap();
+        let stats = render_sequence(
+            &mut r,
+            &mut scene,
+            7,
+            options,
+            |i, s| s.set_camera(&orbit(i)),
+            |i, px| {
+                let Pixels::Ldr(img) = px else { panic!("8-bit output") };
+                buffers.lock().unwrap().insert(img.as_ptr() as usize);
+                got.lock().unwrap().insert(i, px.clone());
+                Ok(())
+            },
+        )
+        .unwrap();
+        let got = got.into_inner().unwrap();
+        assert_eq!(stats.frames, 7);
+        assert_eq!(got.len(), 7, "{options:?}: every frame reached the sink");
+        for (i, px) in &got {
+            assert_eq!(px, &one_by_one[*i], "{options:?}: frame {i} is the picture rendered alone");
+        }
+        let distinct = buffers.into_inner().unwrap().len();
+        assert!(distinct <= options.depth.max(1), "{options:?}: {distinct} pixel buffers for 7 frames");
+        println!("{options:?}: {:.1} frames/s, {distinct} buffers", stats.frames_per_second());
+    }
+    finish(ctx);
+}
+
+#[test]
+fn the_first_error_stops_the_sequence_and_keeps_what_was_done() {
+    let ctx = context();
+    let mut scene = Scene::from_desc(&desc(), &assets(), "sequence").unwrap();
+    let mut r = SceneRenderer::new(&ctx, &scene).unwrap();
+    let done = Mutex::new(Vec::new());
+    let err = render_sequence(
+        &mut r,
+        &mut scene,
+        20,
+        SequenceOptions { workers: 1, depth: 1 },
+        |i, s| s.set_camera(&orbit(i)),
+        |i, _| {
+            if i == 3 {
+                return Err(ashlar::Error::InvalidArgument { what: format!("frame {i}"), problem: "the disk is full".into() });
+            }
+            done.lock().unwrap().push(i);
+            Ok(())
+        },
+    )
+    .expect_err("the sink's error comes back");
+    assert!(err.to_string().contains("frame 3") && err.to_string().contains("disk is full"), "{err}");
+    let done = done.into_inner().unwrap();
+    assert_eq!(&done[..3], &[0, 1, 2], "earlier frames were handed over in order");
+    assert!(done.len() < 19, "the sequence stopped soon after the error ({} frames)", done.len());
+
+    // A bad update (a NaN camera) is an error naming the camera, and nothing panics.
+    let err = render_sequence(
+        &mut r,
+        &mut scene,
+        5,
+        SequenceOptions::default(),
+        |i, s| s.set_camera(&CameraDesc { eye: [f64::NAN, 0.0, i as f64], ..Default::default() }),
+        |_, _| Ok(()),
+    )
+    .expect_err("a NaN eye is refused");
+    assert!(err.to_string().contains("camera"), "{err}");
+    drop(r);
+    finish(ctx);
+}
