@@ -253,6 +253,27 @@ fn main() -> anyhow::Result<()> {
     let peers_only = std::env::args().any(|a| a == "--peers");
     let ctx = Context::new(&ContextOptions::default().with_validation(false))?;
     println!("device: {}", ctx.info().name);
+    if let Some(n) = arg("--startup").and_then(|n| n.parse::<usize>().ok()) {
+        // Start-up alone: n distinct one-object OBJ files, from description to first frame.
+        let desc = grid(n)?;
+        let t = Instant::now();
+        let scene = Scene::from_desc(&desc, ".".as_ref(), "bench")?;
+        let loaded = t.elapsed();
+        let mut r = SceneRenderer::new(&ctx, &scene)?;
+        let built = t.elapsed();
+        r.render(&scene)?;
+        let s = r.stats();
+        println!(
+            "\nstart-up, {n} distinct meshes: load {:.0} ms, renderer {:.0} ms (upload {:.0} ms, pipelines {:.1} ms), first frame {:.0} ms; total {:.0} ms",
+            ms(loaded),
+            ms(built - loaded),
+            ms(s.upload),
+            ms(s.pipeline_creation),
+            ms(t.elapsed() - built),
+            ms(t.elapsed())
+        );
+        return Ok(());
+    }
     if std::env::args().any(|a| a == "--sequence") {
         println!("\norbit of the bunny, blinn_phong, 1 directional, MSAA 4, 1920x1080, written as PNG");
         let sun = LightDesc { kind: LightKind::Directional, direction: [-0.4, -0.8, -0.5], ..Default::default() };
