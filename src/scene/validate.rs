@@ -256,6 +256,7 @@ impl Scene {
         let mut meshes = Vec::new();
         let mut mesh_index: HashMap<String, usize> = HashMap::new();
         let mut objects = Vec::new();
+        let mut preloaded = preload_meshes(&c, desc, base);
         for (i, o) in desc.objects.iter().enumerate() {
             let key = |k: &str| format!("objects[{i}].{k}");
             let material = *material_index.get(&o.material).ok_or_else(|| {
@@ -267,9 +268,15 @@ impl Scene {
             let mesh = match mesh_index.get(&cache_key) {
                 Some(&m) => m,
                 None => {
-                    let mut m = mesh()?;
-                    m.ensure_normals();
-                    surface::project_uvs(&mut m, o.mesh.uv);
+                    let m = match preloaded.remove(&cache_key) {
+                        Some(loaded) => loaded?,
+                        None => {
+                            let mut m = mesh()?;
+                            m.ensure_normals();
+                            surface::project_uvs(&mut m, o.mesh.uv);
+                            m
+                        }
+                    };
                     meshes.push(m);
                     mesh_index.insert(cache_key, meshes.len() - 1);
                     meshes.len() - 1
@@ -540,7 +547,58 @@ fn check_light(c: &Ctx, i: usize, l: &LightDesc) -> Result<Light> {
     })
 }
 
-type MeshLoader<'a> = Box<dyn FnOnce() -> Result<Mesh> + 'a>;
+type MeshLoader<'a> = Box<dyn FnOnce() -> Result<Mesh> + Send + 'a>;
+
+/// Loads every distinct mesh the objects name, on all cores: reading and parsing OBJ files
+/// is most of a large scene's start-up. Results are keyed by cache key; a load error stays
+/// in its slot until the object loop reaches the first object that uses it, so errors are
+/// still reported in object order. Objects past a description error are not preloaded.
+fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<String, Result<Mesh>> {
+    let mut jobs: Vec<(String, MeshLoader<'_>, UvSource)> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for (i, o) in desc.objects.iter().enumerate() {
+        let Ok((mut key, load)) = mesh_source(c, &format!("objects[{i}].mesh"), &o.mesh, base) else { break };
+        key.push_str(&format!(":{:?}", o.mesh.uv));
+        if seen.insert(key.clone()) {
+            jobs.push((key, load, o.mesh.uv));
+        }
+    }
+    let finish = |load: MeshLoader<'_>, uv: UvSource| {
+        load().map(|mut m| {
+            m.ensure_normals();
+            surface::project_uvs(&mut m, uv);
+            m
+        })
+    };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len());
+    if threads <= 1 {
+        return jobs.into_iter().map(|(k, load, uv)| (k, finish(load, uv))).collect();
+    }
+    let mut keys = Vec::new();
+    let slots: Vec<std::sync::Mutex<Option<(MeshLoader<'_>, UvSource)>>> = jobs
+        .into_iter()
+        .map(|(k, load, uv)| {
+            keys.push(k);
+            std::sync::Mutex::new(Some((load, uv)))
+        })
+        .collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<std::sync::Mutex<Option<Result<Mesh>>>> = slots.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(slot) = slots.get(i) else { return };
+                let Some((load, uv)) = slot.lock().unwrap_or_else(|p| p.into_inner()).take() else { continue };
+                *results[i].lock().unwrap_or_else(|p| p.into_inner()) = Some(finish(load, uv));
+            });
+        }
+    });
+    keys.into_iter()
+        .zip(results)
+        .filter_map(|(k, r)| r.into_inner().unwrap_or_else(|p| p.into_inner()).map(|r| (k, r)))
+        .collect()
+}
 
 /// A key that identifies the mesh (to load each once) and how to build it.
 fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Path) -> Result<(String, MeshLoader<'a>)> {
