@@ -131,6 +131,15 @@ fn against_raw_ash(ctx: &Context, name: &str, desc: &SceneDesc, frames: usize) -
     let mut ours = r.render(&scene)?;
     let mut theirs = vec![0u8; (desc.output.width * desc.output.height * 4) as usize];
     unsafe { peer.frame(&mut theirs, background) };
+    // Ashlar alone first (what the wgpu peer, a process of its own, is compared with), then
+    // interleaved with the raw-ash peer.
+    let mut alone = Vec::new();
+    for _ in 0..frames {
+        let t = Instant::now();
+        r.render_into(&scene, &mut ours)?;
+        alone.push(t.elapsed());
+    }
+    alone.sort();
     let (mut a, mut b) = (Vec::new(), Vec::new());
     for i in 0..frames {
         let mut ashlar = || -> anyhow::Result<Duration> {
@@ -168,7 +177,7 @@ fn against_raw_ash(ctx: &Context, name: &str, desc: &SceneDesc, frames: usize) -
     }
     let (ma, mb) = (a[a.len() / 2], b[b.len() / 2]);
     // For scripts/bench-peers.sh.
-    println!("peer-result {} {:.3} {:.3}", export_name(name), ms(ma), ms(mb));
+    println!("peer-result {} {:.3} {:.3} {:.3}", export_name(name), ms(alone[alone.len() / 2]), ms(ma), ms(mb));
     println!(
         "  against raw ash (same process, interleaved): Ashlar {:.2} ms, raw ash {:.2} ms, ratio {:.3} (min {:.3}; goal <= 1.10); \
          {:.2}% of pixels differ by more than 8 levels; peer start-up {:.1} ms",

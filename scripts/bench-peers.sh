@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Ashlar against two peers drawing the same frames on the same Vulkan driver: a raw-ash
 # program with hand-written shaders (in the scene bench's own process, frames interleaved)
-# and wgpu (peers/wgpu, a process of its own). ROUNDS rounds, FRAMES frames per scene each,
+# and wgpu (peers/wgpu, a process of its own, compared with Ashlar's frames run alone). ROUNDS rounds, FRAMES frames per scene each,
 # the order of Ashlar's process and wgpu's rotated each round; then the medians over the
 # rounds and the ratios. Pictures are compared too (pixels differing by more than 8 levels).
 #
@@ -25,19 +25,20 @@ for r in $(seq 1 "$rounds"); do
 done
 python3 - "$log" <<'PY'
 import re, statistics, sys
-ours, raw, wg, differ = {}, {}, {}, {}
+alone, ours, raw, wg, differ = {}, {}, {}, {}, {}
 for line in open(sys.argv[1]):
-    m = re.match(r"peer-result (\S+) ([\d.]+) ([\d.]+)", line)
+    m = re.match(r"peer-result (\S+) ([\d.]+) ([\d.]+) ([\d.]+)", line)
     if m:
-        ours.setdefault(m[1], []).append(float(m[2])); raw.setdefault(m[1], []).append(float(m[3]))
+        alone.setdefault(m[1], []).append(float(m[2]))
+        ours.setdefault(m[1], []).append(float(m[3])); raw.setdefault(m[1], []).append(float(m[4]))
     m = re.match(r"wgpu (\S+): median ([\d.]+) ms.*by more than 8 levels: (\S+)", line)
     if m:
         wg.setdefault(m[1], []).append(float(m[2])); differ[m[1]] = m[3]
-print("\n| scene | Ashlar ms | raw ash ms | wgpu ms | Ashlar / raw ash (goal <= 1.10) | Ashlar / wgpu (goal <= 1.00) | wgpu pixels off |")
-print("|---|---|---|---|---|---|---|")
+print("\n| scene | Ashlar ms (interleaved) | raw ash ms (interleaved) | Ashlar / raw ash (goal <= 1.10) | Ashlar ms (alone) | wgpu ms (alone) | Ashlar / wgpu (goal <= 1.00) | wgpu pixels off |")
+print("|---|---|---|---|---|---|---|---|")
 for name in sorted(ours):
-    a, r = statistics.median(ours[name]), statistics.median(raw[name])
+    a, r, al = statistics.median(ours[name]), statistics.median(raw[name]), statistics.median(alone[name])
     w = statistics.median(wg[name]) if name in wg else float("nan")
-    print(f"| {name} | {a:.1f} | {r:.1f} | {w:.1f} | {a / r:.3f} | {a / w:.3f} | {differ.get(name, '-')} |")
+    print(f"| {name} | {a:.1f} | {r:.1f} | {a / r:.3f} | {al:.1f} | {w:.1f} | {al / w:.3f} | {differ.get(name, '-')} |")
 print(f"\nmedians over {len(next(iter(ours.values())))} rounds; the raw-ash peer's pictures are checked in the scene bench's 'against' lines")
 PY
