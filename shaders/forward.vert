@@ -37,8 +37,19 @@ layout(location = 5) out vec4 v_color;
 layout(location = 7) out vec3 v_object;
 #endif
 
+// The instance, as per-instance vertex data (gpu_types::with_instances): the vertex input
+// stage fetches it once per instance.
+layout(location = 8) in vec4 i_row0;
+layout(location = 9) in vec4 i_row1;
+layout(location = 10) in vec4 i_row2;
+layout(location = 11) in uvec4 i_info;
+
 void main() {
-    Instance inst = b_instances.items[gl_InstanceIndex];
+    Instance inst;
+    inst.rows[0] = i_row0;
+    inst.rows[1] = i_row1;
+    inst.rows[2] = i_row2;
+    inst.info = i_info;
     vec4 world = vec4(instance_point(inst, a_position), 1.0);
     gl_Position = u_frame.view_proj * world;
     v_position = world.xyz;

@@ -35,6 +35,7 @@ impl Vertex {
                 f(2, vk::Format::R32G32_SFLOAT, 24),
             ],
             extra_buffers: Vec::new(),
+            instance_buffer: None,
         }
     }
 }

@@ -18,12 +18,15 @@ pub struct VertexAttribute {
     pub offset: u32,
 }
 
-/// Vertex buffer 0 (stride and attributes), then any further buffers, bound at 1, 2, ...
+/// Vertex buffer 0 (stride and attributes), then any further buffers, bound at 1, 2, ...,
+/// and a buffer read once per instance at a binding of its own.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
 pub struct VertexLayout {
     pub stride: u32,
     pub attributes: Vec<VertexAttribute>,
     pub extra_buffers: Vec<(u32, Vec<VertexAttribute>)>,
+    /// (binding, stride, attributes) of per-instance data.
+    pub instance_buffer: Option<(u32, u32, Vec<VertexAttribute>)>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -214,14 +217,16 @@ impl Pipeline {
                 vk::PipelineShaderStageCreateInfo::default().stage(*stage).module(m.raw).name(c"main").specialization_info(&spec)
             })
             .collect();
-        let layouts = std::iter::once((d.vertex_layout.stride, &d.vertex_layout.attributes))
-            .chain(d.vertex_layout.extra_buffers.iter().map(|(s, a)| (*s, a)));
+        let vl = &d.vertex_layout;
+        let per_vertex = std::iter::once((vl.stride, &vl.attributes)).chain(vl.extra_buffers.iter().map(|(s, a)| (*s, a)));
+        let per_vertex = per_vertex.enumerate().map(|(b, (s, a))| (b as u32, s, a, vk::VertexInputRate::VERTEX));
+        let per_instance = vl.instance_buffer.iter().map(|(b, s, a)| (*b, *s, a, vk::VertexInputRate::INSTANCE));
         let (mut vb, mut attrs) = (Vec::new(), Vec::new());
-        for (binding, (stride, attributes)) in layouts.enumerate() {
-            vb.push(vk::VertexInputBindingDescription { binding: binding as u32, stride, input_rate: vk::VertexInputRate::VERTEX });
+        for (binding, stride, attributes, input_rate) in per_vertex.chain(per_instance) {
+            vb.push(vk::VertexInputBindingDescription { binding, stride, input_rate });
             attrs.extend(attributes.iter().map(|a| vk::VertexInputAttributeDescription {
                 location: a.location,
-                binding: binding as u32,
+                binding,
                 format: a.format,
                 offset: a.offset,
             }));

@@ -125,6 +125,7 @@ impl SceneGeometry {
             vertices: self.vertices.as_ref(),
             indices: self.indices.as_ref(),
             tangents: self.tangents.as_ref(),
+            instances: None,
             ranges: &self.ranges,
         }
     }

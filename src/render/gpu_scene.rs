@@ -82,7 +82,10 @@ impl GpuScene {
             host_buffer(ctx, std::mem::size_of::<FrameData>() as u64, vk::BufferUsageFlags::UNIFORM_BUFFER, "frame uniforms", stats)?;
         // Shadow casters are instances of their own, after the drawn ones.
         let instance_capacity = scene.instance_count() * if plan.shadows() { 2 } else { 1 };
-        let instances = host_buffer(ctx, (instance_capacity * std::mem::size_of::<InstanceData>()) as u64, storage, "instances", stats)?;
+        // Read as per-instance vertex data by the forward pass, from storage by the others.
+        let instance_usage = storage | vk::BufferUsageFlags::VERTEX_BUFFER;
+        let instances =
+            host_buffer(ctx, (instance_capacity * std::mem::size_of::<InstanceData>()) as u64, instance_usage, "instances", stats)?;
         let lights = if plan.needs_lights {
             let n = plan.light_groups.total().max(1) as usize;
             Some(host_buffer(ctx, (n * std::mem::size_of::<LightData>()) as u64, storage, "lights", stats)?)

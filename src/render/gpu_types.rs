@@ -26,6 +26,7 @@ impl MeshVertex {
                 f(2, vk::Format::R32G32_SFLOAT, 24),
             ],
             extra_buffers: Vec::new(),
+            instance_buffer: None,
         }
     }
 }
@@ -33,6 +34,24 @@ impl MeshVertex {
 /// The tangent stream (binding 1, location 3), present only when a normal map is drawn.
 pub fn with_tangents(mut layout: VertexLayout) -> VertexLayout {
     layout.extra_buffers.push((16, vec![VertexAttribute { location: 3, format: vk::Format::R32G32B32A32_SFLOAT, offset: 0 }]));
+    layout
+}
+
+/// Where the instance buffer is bound as per-instance vertex data (after the tangents).
+pub const INSTANCE_BINDING: u32 = 2;
+
+/// `InstanceData` as per-instance attributes (binding 2, locations 8-11: the three rows and
+/// the info): fetched by the vertex input stage once per instance, where a storage-buffer
+/// read indexed by gl_InstanceIndex costs every vertex (10,000 meshes on lavapipe: about
+/// a tenth of the frame).
+pub fn with_instances(mut layout: VertexLayout) -> VertexLayout {
+    let f = |location, format, offset| VertexAttribute { location, format, offset };
+    let row = vk::Format::R32G32B32A32_SFLOAT;
+    layout.instance_buffer = Some((
+        INSTANCE_BINDING,
+        std::mem::size_of::<InstanceData>() as u32,
+        vec![f(8, row, 0), f(9, row, 16), f(10, row, 32), f(11, vk::Format::R32G32B32A32_UINT, 48)],
+    ));
     layout
 }
 
@@ -124,8 +143,8 @@ mod tests {
     #[test]
     fn the_shared_structs_match_their_spirv_layout() {
         check("forward.vert", "Frame", rust_fields!(FrameData { view, proj, view_proj, ambient, counts, camera }));
-        check("forward.vert", "Instance", rust_fields!(InstanceData { rows, info }));
         check("shadow.vert", "Instance", rust_fields!(InstanceData { rows, info }));
+        check("displace.tese", "Instance", rust_fields!(InstanceData { rows, info }));
         check(
             "forward.frag",
             "Material",
@@ -147,6 +166,17 @@ mod tests {
         );
         check("forward.frag", "Light", rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone }));
         check("forward.gouraud.vert", "Light", rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone }));
+    }
+
+    /// The forward pass reads instances as vertex attributes: their offsets are the struct's.
+    #[test]
+    fn the_instance_attributes_cover_the_instance_struct() {
+        let (binding, stride, attrs) = with_instances(MeshVertex::layout()).instance_buffer.unwrap();
+        assert_eq!((binding, stride as usize), (INSTANCE_BINDING, std::mem::size_of::<InstanceData>()));
+        let rows = std::mem::offset_of!(InstanceData, rows) as u32;
+        let offsets: Vec<u32> = attrs.iter().map(|a| a.offset).collect();
+        assert_eq!(offsets, vec![rows, rows + 16, rows + 32, std::mem::offset_of!(InstanceData, info) as u32]);
+        assert_eq!(attrs.iter().map(|a| a.location).collect::<Vec<_>>(), vec![8, 9, 10, 11]);
     }
 
     #[test]

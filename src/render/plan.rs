@@ -131,7 +131,9 @@ impl PipelineKey {
 
     /// What Rust binds for these shaders; checked against their reflection.
     pub fn bindings(&self, shadows: bool, tessellate: bool) -> Vec<Binding> {
-        let mut b = vec![FRAME, INSTANCES, MATERIALS];
+        // Instances are per-instance vertex attributes, but for the tessellation stages,
+        // which read them per patch from the storage buffer.
+        let mut b = if self.displaced && tessellate { vec![FRAME, INSTANCES, MATERIALS] } else { vec![FRAME, MATERIALS] };
         if self.lit() {
             b.push(LIGHTS);
         }

@@ -13,7 +13,7 @@ use super::passes::forward::ForwardPass;
 use super::passes::particles::ParticleSystems;
 use super::passes::shadow::ShadowPass;
 use super::passes::skybox::SkyboxPass;
-use super::passes::DrawTarget;
+use super::passes::{DrawTarget, Geometry};
 use super::plan::{FramePlan, PassKind, PipelineKey, Post, Scope};
 use super::stats::RenderStats;
 use super::Target;
@@ -265,7 +265,7 @@ impl SceneRenderer {
         if let Some(ps) = &mut self.particles {
             ps.set_view(scene.camera.eye, scene.camera.ortho_axis());
         }
-        let geo = self.gpu.geometry.view();
+        let geo = Geometry { instances: Some(&self.gpu.instances), ..self.gpu.geometry.view() };
         let (target, plan, forward, shadows, skybox) = (&self.target, &self.plan, &self.forward, &self.shadows, &self.skybox);
         let billboards = self.billboards.as_ref();
         let particles = &mut self.particles;

@@ -40,6 +40,8 @@ pub struct Geometry<'a> {
     pub indices: Option<&'a Buffer>,
     /// The tangent stream (binding 1), only when a normal map is drawn.
     pub tangents: Option<&'a Buffer>,
+    /// The instance buffer, as per-instance vertex data (`gpu_types::with_instances`).
+    pub instances: Option<&'a Buffer>,
     pub ranges: &'a [MeshRange],
 }
 
@@ -51,6 +53,9 @@ impl Geometry<'_> {
             dev.cmd_bind_vertex_buffers(cmd, 0, &[v.raw], &[0]);
             if let Some(t) = self.tangents {
                 dev.cmd_bind_vertex_buffers(cmd, 1, &[t.raw], &[0]);
+            }
+            if let Some(b) = self.instances {
+                dev.cmd_bind_vertex_buffers(cmd, crate::render::gpu_types::INSTANCE_BINDING, &[b.raw], &[0]);
             }
             dev.cmd_bind_index_buffer(cmd, i.raw, 0, vk::IndexType::UINT32);
         }

@@ -10,7 +10,7 @@ use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::Binding;
 use crate::gpu::{Blend, CullMode, GraphicsDesc, Image, Pipeline, Tessellation};
 use crate::render::frame::Draw;
-use crate::render::gpu_types::{with_tangents, MeshVertex};
+use crate::render::gpu_types::{with_instances, with_tangents, MeshVertex};
 use crate::render::materials::{self, MaterialMaps};
 use crate::render::plan::{FramePlan, PipelineKey};
 use crate::render::stats::RenderStats;
@@ -37,6 +37,8 @@ pub fn pipeline(ctx: &Context, plan: &FramePlan, key: &PipelineKey, target: &Dra
     let bindings = key.bindings(shadows, tessellate);
     let name = key.name();
     let layout = if key.tangents() { with_tangents(MeshVertex::layout()) } else { MeshVertex::layout() };
+    // The tessellated path reads instances from the storage buffer, per patch.
+    let layout = if tess { layout } else { with_instances(layout) };
     let mut specialization = vec![(0, key.model.id())];
     if tess {
         specialization.push((1, ctx.info().max_tessellation_level.min(crate::scene::displace::MAX_LEVEL)));
