@@ -5,6 +5,7 @@
 //! falls on both alike. Prints start-up split, median and min frame times, and the ratio.
 
 mod baseline;
+mod raw_vk;
 
 use std::time::{Duration, Instant};
 

@@ -11,6 +11,8 @@ use glam::{DMat4, Mat4, Vec3};
 
 use ashlar::scene::{LightKind, Scene, ShadingModel};
 
+use crate::raw_vk::{PipelineDesc, RawVk};
+
 const PEER_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/peer/peer.vert.spv"));
 const PEER_LAMBERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/peer/peer_lambert.frag.spv"));
 const PEER_BLINN: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/peer/peer_blinn.frag.spv"));
@@ -41,14 +43,8 @@ struct Draw {
     push: Push,
 }
 
+/// Field order is drop order: `Drop` destroys what was made from the device, then `vk` goes.
 pub struct PeerAsh {
-    _entry: ash::Entry,
-    instance: ash::Instance,
-    device: ash::Device,
-    queue: vk::Queue,
-    pool: vk::CommandPool,
-    cmd: vk::CommandBuffer,
-    fence: vk::Fence,
     pipeline: vk::Pipeline,
     layout: vk::PipelineLayout,
     set_layout: vk::DescriptorSetLayout,
@@ -64,29 +60,18 @@ pub struct PeerAsh {
     width: u32,
     height: u32,
     pub setup: Duration,
-}
-
-fn memory_type(props: &vk::PhysicalDeviceMemoryProperties, bits: u32, want: &[vk::MemoryPropertyFlags]) -> u32 {
-    for flags in want {
-        for i in 0..props.memory_type_count {
-            if bits & (1 << i) != 0 && props.memory_types[i as usize].property_flags.contains(*flags) {
-                return i;
-            }
-        }
-    }
-    panic!("no memory type");
+    vk: RawVk,
 }
 
 struct Maker<'a> {
-    device: &'a ash::Device,
-    mem: vk::PhysicalDeviceMemoryProperties,
+    vk: &'a RawVk,
     images: Vec<(vk::Image, vk::ImageView)>,
     memory: Vec<vk::DeviceMemory>,
 }
 
 impl Maker<'_> {
     unsafe fn image(&mut self, format: vk::Format, samples: vk::SampleCountFlags, usage: vk::ImageUsageFlags, w: u32, h: u32) -> usize {
-        let d = self.device;
+        let d = &self.vk.device;
         let image = d
             .create_image(
                 &vk::ImageCreateInfo::default()
@@ -100,9 +85,7 @@ impl Maker<'_> {
                 None,
             )
             .unwrap();
-        let req = d.get_image_memory_requirements(image);
-        let ty = memory_type(&self.mem, req.memory_type_bits, &[vk::MemoryPropertyFlags::DEVICE_LOCAL]);
-        let m = d.allocate_memory(&vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(ty), None).unwrap();
+        let (m, _) = self.vk.allocate(d.get_image_memory_requirements(image), false);
         d.bind_image_memory(image, m, 0).unwrap();
         let aspect = if format == vk::Format::D32_SFLOAT { vk::ImageAspectFlags::DEPTH } else { vk::ImageAspectFlags::COLOR };
         let range = vk::ImageSubresourceRange { aspect_mask: aspect, level_count: 1, layer_count: 1, ..Default::default() };
@@ -123,14 +106,10 @@ impl Maker<'_> {
 
     /// A host-visible buffer holding `data` (or `size` bytes); returns it and its mapping.
     unsafe fn buffer(&mut self, usage: vk::BufferUsageFlags, size: u64, data: Option<&[u8]>) -> (vk::Buffer, *mut u8) {
-        let d = self.device;
+        let d = &self.vk.device;
         let buffer = d.create_buffer(&vk::BufferCreateInfo::default().size(size.max(16)).usage(usage), None).unwrap();
-        let req = d.get_buffer_memory_requirements(buffer);
-        let host = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
-        let ty = memory_type(&self.mem, req.memory_type_bits, &[host | vk::MemoryPropertyFlags::HOST_CACHED, host]);
-        let m = d.allocate_memory(&vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(ty), None).unwrap();
+        let (m, mapped) = self.vk.allocate(d.get_buffer_memory_requirements(buffer), true);
         d.bind_buffer_memory(buffer, m, 0).unwrap();
-        let mapped = d.map_memory(m, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()).unwrap() as *mut u8;
         if let Some(bytes) = data {
             std::ptr::copy_nonoverlapping(bytes.as_ptr(), mapped, bytes.len());
         }
@@ -258,24 +237,9 @@ impl PeerAsh {
         let PeerScene { vertices, indices, samples, reverse_z, blinn, double_sided, width, height, .. } = peer;
         let (width, height, reverse_z) = (*width, *height, *reverse_z);
         let frame = peer.frame;
-        let entry = ash::Entry::load().unwrap();
-        let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
-        let instance = entry.create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None).unwrap();
-        let physical = instance.enumerate_physical_devices().unwrap()[0];
-        let family = instance
-            .get_physical_device_queue_family_properties(physical)
-            .iter()
-            .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
-            .unwrap() as u32;
-        let prio = [1.0];
-        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&prio)];
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true);
-        let device = instance
-            .create_device(physical, &vk::DeviceCreateInfo::default().queue_create_infos(&queues).push_next(&mut f13), None)
-            .unwrap();
-        let queue = device.get_device_queue(family, 0);
-        let mem = instance.get_physical_device_memory_properties(physical);
-        let mut mk = Maker { device: &device, mem, images: vec![], memory: vec![] };
+        let vk = RawVk::new();
+        let device = &vk.device;
+        let mut mk = Maker { vk: &vk, images: vec![], memory: vec![] };
 
         let vb = bytemuck::cast_slice(vertices);
         let (vertex_buffer, _) = mk.buffer(vk::BufferUsageFlags::VERTEX_BUFFER, vb.len() as u64, Some(vb));
@@ -326,76 +290,25 @@ impl PeerAsh {
         let layout = device
             .create_pipeline_layout(&vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts).push_constant_ranges(&push_range), None)
             .unwrap();
-        let module = |code: &[u8]| {
-            let words = ash::util::read_spv(&mut std::io::Cursor::new(code)).unwrap();
-            device.create_shader_module(&vk::ShaderModuleCreateInfo::default().code(&words), None).unwrap()
-        };
-        let frag = if *blinn { PEER_BLINN } else { PEER_LAMBERT };
-        let (vs, fs) = (module(PEER_VERT), module(frag));
-        let stages = [
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vs).name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::FRAGMENT).module(fs).name(c"main"),
-        ];
-        let formats = [format];
-        let mut rendering =
-            vk::PipelineRenderingCreateInfo::default().color_attachment_formats(&formats).depth_attachment_format(vk::Format::D32_SFLOAT);
         let vbind = [vk::VertexInputBindingDescription { binding: 0, stride: 24, input_rate: vk::VertexInputRate::VERTEX }];
         let vattr = [
             vk::VertexInputAttributeDescription { location: 0, binding: 0, format: vk::Format::R32G32B32_SFLOAT, offset: 0 },
             vk::VertexInputAttributeDescription { location: 1, binding: 0, format: vk::Format::R32G32B32_SFLOAT, offset: 12 },
         ];
-        let vi =
-            vk::PipelineVertexInputStateCreateInfo::default().vertex_binding_descriptions(&vbind).vertex_attribute_descriptions(&vattr);
-        let ia = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-        let vp = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
-        let cull = if *double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK };
-        let rs = vk::PipelineRasterizationStateCreateInfo::default()
-            .line_width(1.0)
-            .cull_mode(cull)
-            .front_face(vk::FrontFace::COUNTER_CLOCKWISE);
-        let ms = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(samples);
-        let compare = if reverse_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS };
-        let ds =
-            vk::PipelineDepthStencilStateCreateInfo::default().depth_test_enable(true).depth_write_enable(true).depth_compare_op(compare);
-        let att = [vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA)];
-        let cb = vk::PipelineColorBlendStateCreateInfo::default().attachments(&att);
-        let dyns = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
-        let dy = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dyns);
-        let info = vk::GraphicsPipelineCreateInfo::default()
-            .stages(&stages)
-            .vertex_input_state(&vi)
-            .input_assembly_state(&ia)
-            .viewport_state(&vp)
-            .rasterization_state(&rs)
-            .multisample_state(&ms)
-            .depth_stencil_state(&ds)
-            .color_blend_state(&cb)
-            .dynamic_state(&dy)
-            .layout(layout)
-            .push_next(&mut rendering);
-        let pipeline = device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None).unwrap()[0];
-        device.destroy_shader_module(vs, None);
-        device.destroy_shader_module(fs, None);
+        let pipeline = vk.pipeline(&PipelineDesc {
+            vert: PEER_VERT,
+            frag: if *blinn { PEER_BLINN } else { PEER_LAMBERT },
+            layout,
+            color: format,
+            depth: Some((vk::Format::D32_SFLOAT, if reverse_z { vk::CompareOp::GREATER } else { vk::CompareOp::LESS })),
+            samples,
+            cull: if *double_sided { vk::CullModeFlags::NONE } else { vk::CullModeFlags::BACK },
+            vertex_bindings: &vbind,
+            vertex_attributes: &vattr,
+        });
 
-        let pool = device
-            .create_command_pool(
-                &vk::CommandPoolCreateInfo::default().queue_family_index(family).flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
-                None,
-            )
-            .unwrap();
-        let cmd = device
-            .allocate_command_buffers(&vk::CommandBufferAllocateInfo::default().command_pool(pool).command_buffer_count(1))
-            .unwrap()[0];
-        let fence = device.create_fence(&vk::FenceCreateInfo::default(), None).unwrap();
         let Maker { images, memory, .. } = mk;
         PeerAsh {
-            _entry: entry,
-            instance,
-            device,
-            queue,
-            pool,
-            cmd,
-            fence,
             pipeline,
             layout,
             set_layout,
@@ -412,6 +325,7 @@ impl PeerAsh {
             width,
             height,
             setup: t0.elapsed(),
+            vk,
         }
     }
 
@@ -420,15 +334,13 @@ impl PeerAsh {
     /// # Safety
     /// `out` must be `width * height * 4` bytes.
     pub unsafe fn frame(&mut self, out: &mut [u8], background: [f32; 4]) {
-        let d = &self.device;
-        let cmd = self.cmd;
+        let (d, cmd) = (&self.vk.device, self.vk.cmd);
         let msaa = self.samples != vk::SampleCountFlags::TYPE_1;
         let (color, resolve, depth) =
             if msaa { (self.images[0], Some(self.images[1]), self.images[2]) } else { (self.images[0], None, self.images[1]) };
         let range = |aspect| vk::ImageSubresourceRange { aspect_mask: aspect, level_count: 1, layer_count: 1, ..Default::default() };
         let color_range = range(vk::ImageAspectFlags::COLOR);
-        d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).unwrap();
-        d.begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT)).unwrap();
+        self.vk.begin();
         let to_color = |image| {
             vk::ImageMemoryBarrier2::default()
                 .src_stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)
@@ -499,38 +411,7 @@ impl PeerAsh {
             d.cmd_draw_indexed(cmd, draw.index_count, 1, draw.first_index, draw.vertex_offset, 0);
         }
         d.cmd_end_rendering(cmd);
-        let src = resolve.unwrap_or(color).0;
-        let to_src = [vk::ImageMemoryBarrier2::default()
-            .src_stage_mask(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT)
-            .src_access_mask(vk::AccessFlags2::COLOR_ATTACHMENT_WRITE)
-            .dst_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
-            .dst_access_mask(vk::AccessFlags2::TRANSFER_READ)
-            .old_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .new_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
-            .image(src)
-            .subresource_range(color_range)];
-        d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().image_memory_barriers(&to_src));
-        let region = [vk::BufferImageCopy::default()
-            .image_subresource(vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                layer_count: 1,
-                ..Default::default()
-            })
-            .image_extent(vk::Extent3D { width: self.width, height: self.height, depth: 1 })];
-        d.cmd_copy_image_to_buffer(cmd, src, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, self.buffers[2], &region);
-        let to_host = [vk::BufferMemoryBarrier2::default()
-            .src_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
-            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-            .dst_access_mask(vk::AccessFlags2::HOST_READ)
-            .buffer(self.buffers[2])
-            .size(vk::WHOLE_SIZE)];
-        d.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().buffer_memory_barriers(&to_host));
-        d.end_command_buffer(cmd).unwrap();
-        let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
-        d.queue_submit2(self.queue, &[vk::SubmitInfo2::default().command_buffer_infos(&cmds)], self.fence).unwrap();
-        d.wait_for_fences(&[self.fence], true, u64::MAX).unwrap();
-        d.reset_fences(&[self.fence]).unwrap();
+        self.vk.copy_out_and_wait(resolve.unwrap_or(color).0, self.buffers[2], self.width, self.height);
         out.copy_from_slice(std::slice::from_raw_parts(self.mapped, out.len()));
     }
 }
@@ -538,10 +419,8 @@ impl PeerAsh {
 impl Drop for PeerAsh {
     fn drop(&mut self) {
         unsafe {
-            let d = &self.device;
+            let d = &self.vk.device;
             d.device_wait_idle().unwrap();
-            d.destroy_fence(self.fence, None);
-            d.destroy_command_pool(self.pool, None);
             d.destroy_pipeline(self.pipeline, None);
             d.destroy_pipeline_layout(self.layout, None);
             d.destroy_descriptor_pool(self.descriptor_pool, None);
@@ -556,8 +435,6 @@ impl Drop for PeerAsh {
             for m in &self.memory {
                 d.free_memory(*m, None);
             }
-            d.destroy_device(None);
-            self.instance.destroy_instance(None);
         }
     }
 }

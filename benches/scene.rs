@@ -14,6 +14,7 @@
 //! frame at a time and then with the encoding on worker threads (`render_sequence`).
 
 mod peer_ash;
+mod raw_vk;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};

@@ -594,10 +594,7 @@ fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<String, Res
             });
         }
     });
-    keys.into_iter()
-        .zip(results)
-        .filter_map(|(k, r)| r.into_inner().unwrap_or_else(|p| p.into_inner()).map(|r| (k, r)))
-        .collect()
+    keys.into_iter().zip(results).filter_map(|(k, r)| r.into_inner().unwrap_or_else(|p| p.into_inner()).map(|r| (k, r))).collect()
 }
 
 /// A key that identifies the mesh (to load each once) and how to build it.
