@@ -122,17 +122,7 @@ impl Baseline {
 
 impl Drop for Baseline {
     fn drop(&mut self) {
-        unsafe {
-            let d = &self.vk.device;
-            d.device_wait_idle().unwrap();
-            d.destroy_pipeline(self.pipeline, None);
-            d.destroy_pipeline_layout(self.layout, None);
-            d.destroy_image_view(self.view, None);
-            d.destroy_image(self.image, None);
-            d.destroy_buffer(self.buffer, None);
-            for m in self.memory {
-                d.free_memory(m, None);
-            }
-        }
+        // SAFETY: nothing of the baseline's is in use once the device is idle.
+        unsafe { self.vk.destroy(self.pipeline, self.layout, &[(self.image, self.view)], &[self.buffer], &self.memory) };
     }
 }

@@ -418,23 +418,11 @@ impl PeerAsh {
 
 impl Drop for PeerAsh {
     fn drop(&mut self) {
+        // SAFETY: nothing of the peer's is in use once the device is idle.
         unsafe {
-            let d = &self.vk.device;
-            d.device_wait_idle().unwrap();
-            d.destroy_pipeline(self.pipeline, None);
-            d.destroy_pipeline_layout(self.layout, None);
-            d.destroy_descriptor_pool(self.descriptor_pool, None);
-            d.destroy_descriptor_set_layout(self.set_layout, None);
-            for (image, view) in &self.images {
-                d.destroy_image_view(*view, None);
-                d.destroy_image(*image, None);
-            }
-            for b in &self.buffers {
-                d.destroy_buffer(*b, None);
-            }
-            for m in &self.memory {
-                d.free_memory(*m, None);
-            }
+            self.vk.destroy(self.pipeline, self.layout, &self.images, &self.buffers, &self.memory);
+            self.vk.device.destroy_descriptor_pool(self.descriptor_pool, None);
+            self.vk.device.destroy_descriptor_set_layout(self.set_layout, None);
         }
     }
 }

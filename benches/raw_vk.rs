@@ -192,6 +192,33 @@ impl RawVk {
     }
 }
 
+impl RawVk {
+    /// Destroys what an owner made from the device, after waiting for it to go idle.
+    pub unsafe fn destroy(
+        &self,
+        pipeline: vk::Pipeline,
+        layout: vk::PipelineLayout,
+        images: &[(vk::Image, vk::ImageView)],
+        buffers: &[vk::Buffer],
+        memory: &[vk::DeviceMemory],
+    ) {
+        let d = &self.device;
+        d.device_wait_idle().unwrap();
+        d.destroy_pipeline(pipeline, None);
+        d.destroy_pipeline_layout(layout, None);
+        for (image, view) in images {
+            d.destroy_image_view(*view, None);
+            d.destroy_image(*image, None);
+        }
+        for b in buffers {
+            d.destroy_buffer(*b, None);
+        }
+        for m in memory {
+            d.free_memory(*m, None);
+        }
+    }
+}
+
 impl Drop for RawVk {
     /// After the owner's own `Drop` has destroyed what it made from the device.
     fn drop(&mut self) {
