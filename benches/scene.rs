@@ -206,7 +206,13 @@ fn orbit_to_files(ctx: &Context, desc: &SceneDesc, frames: usize) -> anyhow::Res
     let mut r = SceneRenderer::new(ctx, &scene)?;
     r.render(&scene)?; // warm-up
     let mut fps = Vec::new();
-    for options in [SequenceOptions { workers: 0, depth: 1 }, SequenceOptions { workers: 2, depth: 3 }] {
+    let configs = [
+        SequenceOptions { workers: 0, depth: 1, in_flight: 1 },
+        SequenceOptions { workers: 2, depth: 3, in_flight: 1 },
+        SequenceOptions { workers: 2, depth: 3, in_flight: 2 },
+        SequenceOptions { workers: 2, depth: 3, in_flight: 3 },
+    ];
+    for options in configs {
         let stats = render_sequence(
             &mut r,
             &mut scene,
@@ -216,15 +222,17 @@ fn orbit_to_files(ctx: &Context, desc: &SceneDesc, frames: usize) -> anyhow::Res
             |i, px| px.save(&dir.join(format!("orbit-{i:03}.png"))),
         )?;
         println!(
-            "  {frames} frames to PNG, {} workers: {:.2} frames/s ({:.0} ms rendering of {:.0} ms)",
+            "  {frames} frames to PNG, {} workers, {} in flight: {:.2} frames/s ({:.0} ms rendering of {:.0} ms)",
             options.workers,
+            options.in_flight,
             stats.frames_per_second(),
             ms(stats.rendering),
             ms(stats.elapsed)
         );
         fps.push(stats.frames_per_second());
     }
-    println!("  throughput, sequence against one by one: {:.2}x", fps[1] / fps[0]);
+    let ratios: Vec<String> = fps[1..].iter().map(|f| format!("{:.2}x", f / fps[0])).collect();
+    println!("  throughput against one by one: {}", ratios.join(", "));
     Ok(())
 }
 

@@ -1,5 +1,6 @@
-//! Sequences of frames with the sink on worker threads: the same pictures as one by one,
-//! buffers reused, and the first error stops the sequence without undoing earlier frames.
+//! Sequences of frames with the sink on worker threads and frames in flight: the same
+//! pictures as one by one (so no frame reads another's camera, instances or lights), buffers
+//! reused, and the first error stops the sequence without undoing earlier frames.
 
 mod common;
 
@@ -41,7 +42,14 @@ fn a_sequence_gives_the_frames_one_by_one_rendering_gives_reusing_its_buffers() 
             one_by_one.push(r.render(&scene).unwrap());
         }
     }
-    for options in [SequenceOptions { workers: 0, depth: 1 }, SequenceOptions { workers: 2, depth: 2 }, SequenceOptions::default()] {
+    let options = [
+        SequenceOptions { workers: 0, depth: 1, in_flight: 1 },
+        SequenceOptions { workers: 1, depth: 1, in_flight: 1 },
+        SequenceOptions { workers: 2, depth: 2, in_flight: 2 },
+        SequenceOptions { workers: 2, depth: 3, in_flight: 3 },
+        SequenceOptions::default(),
+    ];
+    for options in options {
         let got = Mutex::new(BTreeMap::new());
         let buffers = Mutex::new(std::collections::HashSet::new());
         let mut r = SceneRenderer::new(&ctx, &scene).unwrap();
@@ -82,7 +90,7 @@ fn the_first_error_stops_the_sequence_and_keeps_what_was_done() {
         &mut r,
         &mut scene,
         20,
-        SequenceOptions { workers: 1, depth: 1 },
+        SequenceOptions { workers: 1, depth: 1, in_flight: 2 },
         |i, s| s.set_camera(&orbit(i)),
         |i, _| {
             if i == 3 {
@@ -109,6 +117,9 @@ fn the_first_error_stops_the_sequence_and_keeps_what_was_done() {
     )
     .expect_err("a NaN eye is refused");
     assert!(err.to_string().contains("camera"), "{err}");
+    // Nothing was left in flight: the renderer renders again.
+    scene.set_camera(&orbit(0)).unwrap();
+    r.render(&scene).expect("the renderer works after a failed sequence");
     drop(r);
     finish(ctx);
 }

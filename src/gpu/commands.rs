@@ -12,7 +12,8 @@ use crate::error::{Error, Result, VkContext};
 pub const FENCE_TIMEOUT: Duration = Duration::from_secs(300);
 
 /// One reusable command buffer with its own pool and fence. Each `run` records, submits and
-/// waits, so resources used by the recording may be dropped once it returns.
+/// waits, so resources used by the recording may be dropped once it returns; `submit` and
+/// `finish` split it, for frames in flight (one `Commands` per frame slot).
 ///
 /// When a wait times out the submission is still pending: the command buffer may not be
 /// reset and nothing it uses may be destroyed. `run` then refuses work until `wait_idle`
@@ -24,7 +25,7 @@ pub struct Commands {
     fence: vk::Fence,
     device: Arc<Device>,
     timeout: Duration,
-    /// A submission whose wait timed out and that may still be running.
+    /// A submission not waited for yet: submitted without waiting, or whose wait timed out.
     in_flight: bool,
     name: String,
 }
@@ -60,6 +61,10 @@ impl Commands {
         self.timeout = timeout;
     }
 
+    pub fn timeout(&self) -> Duration {
+        self.timeout
+    }
+
     /// Waits, without a time limit, for a submission that timed out; then `run` works again.
     pub fn wait_idle(&mut self) -> Result<()> {
         if !self.in_flight {
@@ -86,12 +91,20 @@ impl Commands {
 
     /// Records with `record`, submits to the queue and waits for completion.
     pub fn run<T>(&mut self, record: impl FnOnce(&ash::Device, vk::CommandBuffer) -> Result<T>) -> Result<T> {
+        let value = self.submit(record)?;
+        self.finish()?;
+        Ok(value)
+    }
+
+    /// Records with `record` and submits, without waiting: `finish` waits. Until then the
+    /// command buffer and what it uses stay in use, and `submit` and `run` refuse work.
+    pub fn submit<T>(&mut self, record: impl FnOnce(&ash::Device, vk::CommandBuffer) -> Result<T>) -> Result<T> {
         if self.in_flight {
             return Err(Error::GpuBusy { what: self.name.clone() });
         }
         let dev = &self.device.raw;
         let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        // SAFETY: the previous submission (if any) finished: `run` always waits on the fence.
+        // SAFETY: no submission of this buffer is pending (`in_flight` is false).
         unsafe {
             dev.reset_command_buffer(self.cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
             dev.begin_command_buffer(self.cmd, &begin).vk("vkBeginCommandBuffer")?;
@@ -101,12 +114,6 @@ impl Commands {
         let ended = unsafe { dev.end_command_buffer(self.cmd) }.vk("vkEndCommandBuffer");
         let value = recorded?;
         ended?;
-        self.submit_and_wait()?;
-        Ok(value)
-    }
-
-    fn submit_and_wait(&mut self) -> Result<()> {
-        let dev = &self.device.raw;
         let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
         let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
         {
@@ -114,19 +121,35 @@ impl Commands {
             // SAFETY: the command buffer is executable and the fence unsignalled.
             unsafe { dev.queue_submit2(*queue, &submit, self.fence) }.vk("vkQueueSubmit2")?;
         }
-        // SAFETY: the fence was just submitted.
+        self.in_flight = true;
+        Ok(value)
+    }
+
+    /// Whether a submission has not been waited for yet.
+    pub fn pending(&self) -> bool {
+        self.in_flight
+    }
+
+    /// Waits for the pending submission, if any, up to the timeout. After a timeout it is
+    /// still pending: `wait_idle` waits it out.
+    pub fn finish(&mut self) -> Result<()> {
+        if !self.in_flight {
+            return Ok(());
+        }
+        let dev = &self.device.raw;
         let nanos = u64::try_from(self.timeout.as_nanos()).unwrap_or(u64::MAX);
-        let waited = unsafe { dev.wait_for_fences(&[self.fence], true, nanos) };
-        match waited {
+        // SAFETY: the fence belongs to the pending submission.
+        match unsafe { dev.wait_for_fences(&[self.fence], true, nanos) } {
             Ok(()) => {}
             Err(vk::Result::TIMEOUT) => {
-                self.in_flight = true;
                 return Err(Error::GpuTimeout { what: self.name.clone(), seconds: self.timeout.as_secs_f64() });
             }
             Err(result) => return Err(Error::Vulkan { what: "vkWaitForFences", result }),
         }
         // SAFETY: the fence is signalled and no longer in use.
-        unsafe { dev.reset_fences(&[self.fence]) }.vk("vkResetFences")
+        unsafe { dev.reset_fences(&[self.fence]) }.vk("vkResetFences")?;
+        self.in_flight = false;
+        Ok(())
     }
 }
 

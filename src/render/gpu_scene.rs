@@ -33,7 +33,10 @@ pub struct GpuScene {
     pub instance_capacity: usize,
 }
 
+/// A per-frame buffer the passes bind, filled each frame by a copy from the frame slot's host
+/// copy (`FrameSlot`), so that frames in flight do not overwrite each other's data.
 fn host_buffer(ctx: &Context, size: u64, usage: vk::BufferUsageFlags, name: &str, stats: &mut RenderStats) -> Result<Buffer> {
+    let usage = usage | vk::BufferUsageFlags::TRANSFER_DST;
     let buffer = Buffer::new(ctx.device(), BufferDesc { size: size.max(16), usage, memory: BufferMemory::Upload }, name)?;
     stats.resources.push((name.into(), buffer.memory_size()));
     Ok(buffer)

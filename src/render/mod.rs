@@ -1,6 +1,7 @@
 //! Rendering offscreen: a target, passes recorded into one command buffer, readback.
 
 pub mod frame;
+mod frame_slot;
 pub mod geometry;
 pub mod gpu_scene;
 pub mod gpu_types;

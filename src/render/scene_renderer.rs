@@ -6,7 +6,8 @@ use std::time::Instant;
 
 use ash::vk;
 
-use super::frame::{self, Prepared};
+use super::frame;
+use super::frame_slot::FrameSlot;
 use super::gpu_scene::GpuScene;
 use super::passes::billboards::Billboards;
 use super::passes::forward::ForwardPass;
@@ -63,7 +64,9 @@ impl Signature {
 /// Field order is drop order: the command buffer and the passes (pipelines, sets) first,
 /// then what they bind (the uploaded scene, the target), the context last.
 pub struct SceneRenderer {
-    commands: Commands,
+    /// Frames in flight: one slot unless `set_frames_in_flight` asked for more. Slot 0's
+    /// command buffer also carries the uploads and the particle readbacks.
+    slots: Vec<FrameSlot>,
     forward: ForwardPass,
     shadows: Option<ShadowPass>,
     skybox: Option<SkyboxPass>,
@@ -142,8 +145,9 @@ impl SceneRenderer {
             .iter()
             .map(|o| plan.pipelines.iter().position(|k| *k == PipelineKey::of(&scene.materials[o.material])).unwrap_or(0))
             .collect();
+        let slots = vec![FrameSlot::new(ctx, commands, &gpu, shadows.as_ref(), billboards.as_ref(), 0)?];
         Ok(SceneRenderer {
-            commands,
+            slots,
             forward,
             shadows,
             skybox,
@@ -167,12 +171,12 @@ impl SceneRenderer {
     /// How long a frame may take on the GPU before `render` reports a timeout (default
     /// 300 s). After a timeout the renderer refuses work until `wait_idle` returns.
     pub fn set_frame_timeout(&mut self, timeout: std::time::Duration) {
-        self.commands.set_timeout(timeout);
+        self.slots.iter_mut().for_each(|s| s.commands.set_timeout(timeout));
     }
 
     /// Waits, without a time limit, for a frame that timed out; then the renderer works again.
     pub fn wait_idle(&mut self) -> Result<()> {
-        self.commands.wait_idle()
+        self.slots.iter_mut().try_for_each(|s| s.commands.wait_idle())
     }
 
     pub fn stats(&self) -> &RenderStats {
@@ -241,7 +245,48 @@ impl SceneRenderer {
     /// `render` into `out`, reusing its memory where it already has the output's size and
     /// kind (8-bit or float), as it does from the second frame on: no allocation per frame.
     pub fn render_into(&mut self, scene: &Scene, out: &mut Pixels) -> Result<()> {
+        self.submit_frame(scene, 0)?;
+        self.finish_frame(0, out)
+    }
+
+    /// Frames that may be in flight at once (at least 1): `render_sequence` prepares and
+    /// submits a frame while earlier ones are still on the GPU. Each slot adds a command
+    /// buffer, host copies of the per-frame data and a readback buffer.
+    pub fn set_frames_in_flight(&mut self, frames: usize) -> Result<()> {
+        self.finish_all()?;
+        let frames = frames.max(1);
+        self.target.set_slots(&self.ctx, frames)?;
+        while self.slots.len() < frames {
+            let i = self.slots.len();
+            let mut commands = Commands::new(self.ctx.device(), &format!("scene frame {i}"))?;
+            if let Some(t) = self.slots.first().map(|s| s.commands.timeout()) {
+                commands.set_timeout(t);
+            }
+            self.slots.push(FrameSlot::new(&self.ctx, commands, &self.gpu, self.shadows.as_ref(), self.billboards.as_ref(), i)?);
+        }
+        Ok(())
+    }
+
+    pub fn frames_in_flight(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Whether frame slot `slot` holds a submitted frame not yet finished.
+    pub(crate) fn slot_pending(&self, slot: usize) -> bool {
+        self.slots.get(slot).is_some_and(|s| s.commands.pending())
+    }
+
+    /// Waits for every frame in flight (their pixels are dropped).
+    pub(crate) fn finish_all(&mut self) -> Result<()> {
+        self.slots.iter_mut().try_for_each(|s| s.commands.finish())
+    }
+
+    /// Prepares `scene`'s next frame into slot `slot` and submits it without waiting.
+    pub(crate) fn submit_frame(&mut self, scene: &Scene, slot: usize) -> Result<()> {
         self.check_same_scene(scene)?;
+        if slot >= self.slots.len() {
+            return Err(Error::invalid(format!("frame slot {slot}"), format!("the renderer has {} frames in flight", self.slots.len())));
+        }
         let t = Instant::now();
         let mut p = frame::prepare(scene, &self.plan, &self.pipeline_of);
         let geometry = &self.gpu.geometry;
@@ -256,7 +301,10 @@ impl SceneRenderer {
         for d in &mut p.shadow_casters {
             d.mesh = geometry.shadow_mesh[d.object];
         }
-        self.write_frame(&p)?;
+        if self.slots[slot].commands.pending() {
+            return Err(Error::GpuBusy { what: format!("frame slot {slot}") });
+        }
+        self.slots[slot].write(&p)?;
         self.stats.prepare = t.elapsed();
         let t = Instant::now();
         let bg = &scene.output.background;
@@ -270,7 +318,9 @@ impl SceneRenderer {
         let billboards = self.billboards.as_ref();
         let particles = &mut self.particles;
         let missing = |pass: PassKind| Error::invalid(format!("pass {}", pass.name()), "the plan names it but it was not built");
-        let steps = self.commands.run(|dev, cmd| {
+        let (commands, copies) = self.slots[slot].parts();
+        let steps = commands.submit(|dev, cmd| {
+            copies.record(dev, cmd);
             let mut steps = 0;
             let mut in_target = false;
             for &pass in &plan.passes {
@@ -281,7 +331,7 @@ impl SceneRenderer {
                     }
                     (Scope::After, true) => {
                         // Ending the scope records the resolve, the blits and the copy out.
-                        target.end(dev, cmd);
+                        target.end_into(dev, cmd, slot);
                         in_target = false;
                     }
                     _ => {}
@@ -316,7 +366,7 @@ impl SceneRenderer {
                 }
             }
             if in_target {
-                target.end(dev, cmd);
+                target.end_into(dev, cmd, slot);
             }
             Ok(steps)
         })?;
@@ -341,10 +391,21 @@ impl SceneRenderer {
             .filter(|d| d.patch_triangles > 0)
             .map(|d| self.gpu.geometry.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
             .sum();
+        Ok(())
+    }
 
+    /// Waits for the frame in slot `slot` and reads its pixels into `out` (reusing its
+    /// memory where it has the output's size and kind).
+    pub(crate) fn finish_frame(&mut self, slot: usize, out: &mut Pixels) -> Result<()> {
+        let t = Instant::now();
+        let Some(s) = self.slots.get_mut(slot) else {
+            return Err(Error::invalid(format!("frame slot {slot}"), "no such slot"));
+        };
+        s.commands.finish()?;
+        self.stats.render += t.elapsed();
         let t = Instant::now();
         let (w, h) = (self.plan.target.width, self.plan.target.height);
-        let readback = &self.target.readback;
+        let readback = self.target.readback(slot);
         match (self.plan.post, &mut *out) {
             (Post::None, Pixels::Ldr(img)) if img.dimensions() == (w, h) => readback.rgba8_into(img)?,
             (Post::None, _) => *out = Pixels::Ldr(readback.rgba8()?),
@@ -399,7 +460,8 @@ impl SceneRenderer {
         let desc = BufferDesc { size, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
         let readback = Buffer::new(self.ctx.device(), desc, "particle readback")?;
         // The readback buffer is dropped on return: a timed-out copy is waited out first.
-        self.commands.run_settled(|dev, cmd| {
+        self.slots.iter_mut().try_for_each(|s| s.commands.finish())?;
+        self.slots[0].commands.run_settled(|dev, cmd| {
             systems.record_simulation(dev, cmd);
             systems.record_sort(dev, cmd);
             if let Some(from) = systems.buffer(index, order) {
@@ -409,24 +471,5 @@ impl SceneRenderer {
         })?;
         let bytes = readback.mapped().ok_or_else(|| Error::invalid("particle readback", "the buffer is not host-visible"))?;
         Ok(bytes.to_vec())
-    }
-
-    fn write_frame(&mut self, p: &Prepared) -> Result<()> {
-        if let Some(f) = &p.frame {
-            self.gpu.frame.write(bytemuck::bytes_of(f))?;
-        }
-        if !p.instances.is_empty() {
-            self.gpu.instances.write(bytemuck::cast_slice(&p.instances))?;
-        }
-        if let (Some(b), false) = (&mut self.gpu.lights, p.lights.is_empty()) {
-            b.write(bytemuck::cast_slice(&p.lights))?;
-        }
-        if let Some(s) = &mut self.shadows {
-            s.write_matrices(&p.shadow_matrices)?;
-        }
-        if let Some(b) = &mut self.billboards {
-            b.write_positions(&p.billboards)?;
-        }
-        Ok(())
     }
 }

@@ -1,7 +1,9 @@
 //! Many frames of one scene (an animation, an orbit, a sweep of cameras) with the CPU work
 //! after each frame — PNG encoding, writing, comparing — done on worker threads while the
-//! renderer goes on with the next frame. The pixel buffers circulate: a worker hands each
-//! back once its frame is done, so a sequence allocates `depth` buffers however long it is.
+//! renderer goes on, and with frames in flight: frame i+1 is prepared and submitted while
+//! frame i is still on the GPU (each frame slot has its own command buffer, host copies of
+//! the per-frame data and readback). The pixel buffers circulate: a worker hands each back
+//! once its frame is done, so a sequence allocates `depth` buffers however long it is.
 
 use std::sync::mpsc;
 use std::sync::Mutex;
@@ -20,11 +22,14 @@ pub struct SequenceOptions {
     /// Frames that may wait for a worker before rendering pauses; also the number of pixel
     /// buffers the sequence uses.
     pub depth: usize,
+    /// Frames on the GPU at once (with workers; 1: each frame is waited for before the next
+    /// is prepared).
+    pub in_flight: usize,
 }
 
 impl Default for SequenceOptions {
     fn default() -> Self {
-        SequenceOptions { workers: 2, depth: 3 }
+        SequenceOptions { workers: 2, depth: 3, in_flight: 2 }
     }
 }
 
@@ -77,6 +82,7 @@ pub fn render_sequence(
         return Ok(stats);
     }
     let depth = options.depth.max(1);
+    renderer.set_frames_in_flight(options.in_flight)?;
     let (to_workers, jobs) = mpsc::sync_channel::<(usize, Pixels)>(depth);
     let (give_back, returned) = mpsc::channel::<(Pixels, Result<()>)>();
     let jobs = Mutex::new(jobs);
@@ -95,7 +101,7 @@ pub fn render_sequence(
         }
         drop(give_back);
         let mut free: Vec<Pixels> = Vec::new();
-        let mut in_flight = 0usize;
+        let (mut with_workers, mut allocated) = (0usize, 0usize);
         let mut first_error = None;
         // A finished frame: its buffer is free again; a sink error stops the sequence.
         let collect = |(px, done): (Pixels, Result<()>), free: &mut Vec<Pixels>, first_error: &mut Option<Error>| {
@@ -104,47 +110,75 @@ pub fn render_sequence(
                 *first_error = Some(e);
             }
         };
-        for i in 0..count {
+        // A buffer for the next finished frame: a free one, a new one while fewer than
+        // `depth` exist, else the next a worker hands back.
+        let mut buffer = |free: &mut Vec<Pixels>, with_workers: &mut usize, first_error: &mut Option<Error>| -> Result<Option<Pixels>> {
             while let Ok(r) = returned.try_recv() {
-                in_flight -= 1;
-                collect(r, &mut free, &mut first_error);
+                *with_workers -= 1;
+                collect(r, free, first_error);
             }
-            if first_error.is_some() {
-                break;
+            if let Some(p) = free.pop() {
+                return Ok(Some(p));
             }
-            if free.is_empty() && in_flight >= depth {
-                // Every buffer is out: wait for a worker to hand one back.
-                let r = returned.recv().map_err(|_| Error::invalid("render sequence", "the workers stopped"))?;
-                in_flight -= 1;
-                collect(r, &mut free, &mut first_error);
+            if allocated < depth {
+                allocated += 1;
+                return Ok(None);
+            }
+            let r = returned.recv().map_err(|_| Error::invalid("render sequence", "the workers stopped"))?;
+            *with_workers -= 1;
+            collect(r, free, first_error);
+            Ok(free.pop())
+        };
+        // Finishes the frame in `slot` (frame `index`) and hands it to the workers.
+        let mut hand_over = |renderer: &mut SceneRenderer,
+                             slot: usize,
+                             index: usize,
+                             free: &mut Vec<Pixels>,
+                             with_workers: &mut usize,
+                             first_error: &mut Option<Error>|
+         -> Result<()> {
+            let mut px = buffer(free, with_workers, first_error)?.unwrap_or_else(|| Pixels::Ldr(image::RgbaImage::new(1, 1)));
+            renderer.finish_frame(slot, &mut px)?;
+            to_workers.send((index, px)).map_err(|_| Error::invalid("render sequence", "the workers stopped"))?;
+            *with_workers += 1;
+            Ok(())
+        };
+        let slots = renderer.frames_in_flight().min(options.in_flight.max(1));
+        let mut run = || -> Result<()> {
+            for i in 0..count {
+                let slot = i % slots;
+                if renderer.slot_pending(slot) {
+                    hand_over(renderer, slot, i - slots, &mut free, &mut with_workers, &mut first_error)?;
+                }
                 if first_error.is_some() {
-                    break;
+                    return Ok(());
+                }
+                let t = Instant::now();
+                update(i, scene)?;
+                renderer.submit_frame(scene, slot)?;
+                stats.rendering += t.elapsed();
+                stats.frames += 1;
+            }
+            // The frames still in flight, oldest first.
+            for i in count.saturating_sub(slots)..count {
+                if renderer.slot_pending(i % slots) {
+                    hand_over(renderer, i % slots, i, &mut free, &mut with_workers, &mut first_error)?;
                 }
             }
-            let t = Instant::now();
-            let rendered = update(i, scene).and_then(|()| match free.pop() {
-                Some(mut p) => renderer.render_into(scene, &mut p).map(|()| p),
-                None => renderer.render(scene),
-            });
-            stats.rendering += t.elapsed();
-            match rendered {
-                Ok(px) => {
-                    to_workers.send((i, px)).map_err(|_| Error::invalid("render sequence", "the workers stopped"))?;
-                    in_flight += 1;
-                    stats.frames += 1;
-                }
-                Err(e) => {
-                    first_error = Some(e);
-                    break;
-                }
-            }
+            Ok(())
+        };
+        let ran = run();
+        if ran.is_err() {
+            // Nothing may stay in flight: the renderer is used again after an error.
+            let _ = renderer.finish_all();
         }
         drop(to_workers);
-        while in_flight > 0 {
+        while with_workers > 0 {
             let Ok(r) = returned.recv() else { break };
-            in_flight -= 1;
+            with_workers -= 1;
             collect(r, &mut free, &mut first_error);
         }
+        ran?;
         first_error.map_or(Ok(()), Err)
     });
     stats.elapsed = start.elapsed();

@@ -54,6 +54,8 @@ pub struct Target {
     /// Supersampling: each image half the size of the one before, the last at output size.
     downsampled: Vec<Image>,
     pub(crate) readback: Readback,
+    /// Readbacks of further frame slots (frames in flight), `slot` 1, 2, ...
+    extra_readbacks: Vec<Readback>,
 }
 
 /// Checks a target description against the device before anything is created.
@@ -151,7 +153,7 @@ impl Target {
             downsampled.push(Image::new(dev, ImageDesc::color(dw, dh, desc.format).usage(usage), &format!("target {dw}x{dh}"))?);
         }
         let readback = Readback::new(dev, desc.width, desc.height, desc.format, "target readback")?;
-        Ok(Target { desc, color, resolve, depth, downsampled, readback })
+        Ok(Target { desc, color, resolve, depth, downsampled, readback, extra_readbacks: Vec::new() })
     }
 
     /// Every image and buffer of the target by name, with the device memory each holds:
@@ -227,8 +229,33 @@ impl Target {
         crate::gpu::pipeline::set_front_face(dev, cmd, false);
     }
 
+    /// Readbacks for `slots` frame slots in all (the attachments are shared: frames run on
+    /// the GPU one after another; only the copies out must not overwrite each other).
+    pub(crate) fn set_slots(&mut self, ctx: &Context, slots: usize) -> Result<()> {
+        let d = self.desc;
+        while self.extra_readbacks.len() + 1 < slots {
+            let name = format!("target readback {}", self.extra_readbacks.len() + 1);
+            self.extra_readbacks.push(Readback::new(ctx.device(), d.width, d.height, d.format, &name)?);
+        }
+        Ok(())
+    }
+
+    /// Frame slot `slot`'s readback.
+    pub(crate) fn readback(&self, slot: usize) -> &Readback {
+        if slot == 0 {
+            &self.readback
+        } else {
+            &self.extra_readbacks[slot - 1]
+        }
+    }
+
     /// Ends rendering and records the copy of the final pixels into the readback buffer.
     pub(crate) fn end(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        self.end_into(dev, cmd, 0);
+    }
+
+    /// `end`, copying into frame slot `slot`'s readback.
+    pub(crate) fn end_into(&self, dev: &ash::Device, cmd: vk::CommandBuffer, slot: usize) {
         // SAFETY: matches `begin`.
         unsafe { dev.cmd_end_rendering(cmd) };
         let mut src = self.rendered();
@@ -248,6 +275,6 @@ impl Target {
             barrier::record(dev, cmd, &[to_src(dst, ImageState::TransferDst)], &[]);
             src = dst;
         }
-        self.readback.record_copy(dev, cmd, src);
+        self.readback(slot).record_copy(dev, cmd, src);
     }
 }

@@ -79,7 +79,9 @@ impl Billboards {
             let name = format!("billboards[{i}]");
             let (sprite, sampler) = sprite::upload(ctx, commands, t, &name, stats)?;
             let size = (b.positions.len() * 16) as u64;
-            let desc = BufferDesc { size, usage: vk::BufferUsageFlags::STORAGE_BUFFER, memory: BufferMemory::Upload };
+            // Filled each frame by a copy from the frame slot's host copy (`FrameSlot`).
+            let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
+            let desc = BufferDesc { size, usage, memory: BufferMemory::Upload };
             let positions = Buffer::new(dev, desc, &format!("{name} positions"))?;
             stats.resources.push((format!("{name} positions"), size));
             let sets = pipeline.set0(&name)?;
@@ -101,12 +103,9 @@ impl Billboards {
         self.groups.iter().any(|g| g.blend == blend)
     }
 
-    /// This frame's camera-relative positions, one list per group.
-    pub fn write_positions(&mut self, positions: &[Vec<[f32; 4]>]) -> Result<()> {
-        for (g, p) in self.groups.iter_mut().zip(positions) {
-            g.positions.write(bytemuck::cast_slice(p))?;
-        }
-        Ok(())
+    /// Each group's position buffer, which frames fill by copies (`FrameSlot`).
+    pub fn position_buffers(&self) -> impl Iterator<Item = &Buffer> {
+        self.groups.iter().map(|g| &g.positions)
     }
 
     /// Draws the alpha-tested groups, or the blended ones: a four-vertex strip per

@@ -43,7 +43,9 @@ impl ShadowPass {
             SamplerDesc { wrap: Wrap::ClampToEdge, compare: Some(vk::CompareOp::GREATER_OR_EQUAL), ..Default::default() },
             "shadow sampler",
         )?;
-        let desc = BufferDesc { size: 64 * n as u64, usage: vk::BufferUsageFlags::STORAGE_BUFFER, memory: BufferMemory::Upload };
+        // Filled each frame by a copy from the frame slot's host copy (`FrameSlot`).
+        let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
+        let desc = BufferDesc { size: 64 * n as u64, usage, memory: BufferMemory::Upload };
         let matrices = Buffer::new(dev, desc, "shadow matrices")?;
         stats.resources.push(("shadow matrices".into(), matrices.memory_size()));
         let pipeline = Pipeline::graphics(
@@ -75,11 +77,6 @@ impl ShadowPass {
     /// Points the pass's set at the instance buffer.
     pub fn write_sets(&self, instances: &Buffer) -> Result<()> {
         self.sets.write(0, &[(plan::INSTANCES.binding, Resource::Storage(instances))])
-    }
-
-    pub fn write_matrices(&mut self, matrices: &[glam::Mat4]) -> Result<()> {
-        let m: Vec<[f32; 16]> = matrices.iter().map(|m| m.to_cols_array()).collect();
-        self.matrices.write(bytemuck::cast_slice(&m))
     }
 
     /// Makes the map writable as depth: from last frame's reads, or from nothing.
