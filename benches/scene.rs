@@ -222,12 +222,13 @@ fn orbit_to_files(ctx: &Context, desc: &SceneDesc, frames: usize) -> anyhow::Res
             |i, px| px.save(&dir.join(format!("orbit-{i:03}.png"))),
         )?;
         println!(
-            "  {frames} frames to PNG, {} workers, {} in flight: {:.2} frames/s ({:.0} ms rendering of {:.0} ms)",
+            "  {frames} frames to PNG, {} workers, {} in flight: {:.2} frames/s (of {:.0} ms: {:.0} ms preparing and submitting, {:.0} ms waiting)",
             options.workers,
             options.in_flight,
             stats.frames_per_second(),
+            ms(stats.elapsed),
             ms(stats.rendering),
-            ms(stats.elapsed)
+            ms(stats.waiting)
         );
         fps.push(stats.frames_per_second());
     }

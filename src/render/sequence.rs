@@ -38,8 +38,11 @@ pub struct SequenceStats {
     pub frames: usize,
     /// From the first render to the last sink call's end.
     pub elapsed: Duration,
-    /// Time the rendering thread spent rendering (updates included).
+    /// Time the rendering thread spent setting frames up, preparing and submitting them (and,
+    /// one by one, waiting for them too).
     pub rendering: Duration,
+    /// Time the rendering thread spent waiting for frames in flight to finish.
+    pub waiting: Duration,
 }
 
 impl SequenceStats {
@@ -130,6 +133,7 @@ pub fn render_sequence(
             Ok(free.pop())
         };
         // Finishes the frame in `slot` (frame `index`) and hands it to the workers.
+        let mut waiting = Duration::ZERO;
         let mut hand_over = |renderer: &mut SceneRenderer,
                              slot: usize,
                              index: usize,
@@ -138,7 +142,9 @@ pub fn render_sequence(
                              first_error: &mut Option<Error>|
          -> Result<()> {
             let mut px = buffer(free, with_workers, first_error)?.unwrap_or_else(|| Pixels::Ldr(image::RgbaImage::new(1, 1)));
+            let t = Instant::now();
             renderer.finish_frame(slot, &mut px)?;
+            waiting += t.elapsed();
             to_workers.send((index, px)).map_err(|_| Error::invalid("render sequence", "the workers stopped"))?;
             *with_workers += 1;
             Ok(())
@@ -178,6 +184,7 @@ pub fn render_sequence(
             with_workers -= 1;
             collect(r, &mut free, &mut first_error);
         }
+        stats.waiting = waiting;
         ran?;
         first_error.map_or(Ok(()), Err)
     });
