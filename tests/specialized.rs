@@ -190,3 +190,38 @@ fn render_into_reuses_the_callers_pixels() {
     }
     finish(ctx);
 }
+
+/// A frame whose camera, lights and placements are the last frame's reuses its CPU work and
+/// buffer writes; any change is seen: each picture equals a fresh renderer's of that scene.
+#[test]
+fn unchanged_frames_reuse_their_data_and_changed_ones_do_not() {
+    let ctx = context();
+    let sun = LightDesc { kind: LightKind::Directional, direction: [-0.3, -1.0, -0.4], shadow: true, ..Default::default() };
+    let mut scene = Scene::from_desc(&stage(vec![sun.clone()]), &assets(), "test scene").unwrap();
+    let fresh = |scene: &Scene| {
+        let mut r = SceneRenderer::new(&ctx, scene).unwrap();
+        hdr(r.render(scene).unwrap())
+    };
+    let mut r = SceneRenderer::new(&ctx, &scene).unwrap();
+    let first = hdr(r.render(&scene).unwrap());
+    assert!(!r.stats().frame_data_reused, "the first frame has nothing to reuse");
+    let again = hdr(r.render(&scene).unwrap());
+    assert!(r.stats().frame_data_reused, "nothing changed");
+    assert_eq!(again, first);
+
+    scene.set_light(0, &LightDesc { color: [0.2, 0.4, 1.0], ..sun.clone() }).unwrap();
+    let relit = hdr(r.render(&scene).unwrap());
+    assert!(!r.stats().frame_data_reused, "a light changed");
+    assert_ne!(relit, first);
+    assert_eq!(relit, fresh(&scene), "the new light is used");
+
+    scene.objects[1].transforms[0] =
+        glam::DMat4::from_translation(glam::DVec3::new(0.8, 0.9, 0.3)) * glam::DMat4::from_scale(glam::DVec3::splat(0.7));
+    let moved = hdr(r.render(&scene).unwrap());
+    assert!(!r.stats().frame_data_reused, "an instance moved");
+    assert_eq!(moved, fresh(&scene), "the sphere is drawn where it is now");
+    let moved_again = hdr(r.render(&scene).unwrap());
+    assert!(r.stats().frame_data_reused);
+    assert_eq!(moved_again, moved);
+    finish(ctx);
+}

@@ -23,6 +23,8 @@ pub struct FrameSlot {
     staging: Vec<(Buffer, vk::Buffer)>,
     /// Bytes of each staging buffer the last `write` filled.
     filled: Vec<u64>,
+    /// The generation of frame data the host copies hold.
+    written: Option<u64>,
     lights: bool,
     shadows: bool,
 }
@@ -53,12 +55,16 @@ impl FrameSlot {
             staging.push(staging_for(ctx, b, &name(&format!("billboards[{i}] positions")))?);
         }
         let filled = vec![0; staging.len()];
-        Ok(FrameSlot { commands, staging, filled, lights: gpu.lights.is_some(), shadows: shadows.is_some() })
+        Ok(FrameSlot { commands, staging, filled, written: None, lights: gpu.lights.is_some(), shadows: shadows.is_some() })
     }
 
-    /// Writes this frame's data into the host copies. The slot's previous frame must be
-    /// finished (its command buffer read them).
-    pub fn write(&mut self, p: &Prepared) -> Result<()> {
+    /// Writes this frame's data (of `generation`) into the host copies, unless they hold it
+    /// already. The slot's previous frame must be finished (its command buffer read them).
+    pub fn write(&mut self, p: &Prepared, generation: u64) -> Result<()> {
+        if self.written == Some(generation) {
+            return Ok(());
+        }
+        self.written = None;
         let matrices: Vec<[f32; 16]> = p.shadow_matrices.iter().map(|m| m.to_cols_array()).collect();
         let mut parts: Vec<&[u8]> = vec![p.frame.as_ref().map_or(&[][..], bytemuck::bytes_of), bytemuck::cast_slice(&p.instances)];
         if self.lights {
@@ -76,6 +82,7 @@ impl FrameSlot {
                 self.filled[i] = bytes.len() as u64;
             }
         }
+        self.written = Some(generation);
         Ok(())
     }
 

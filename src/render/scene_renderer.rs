@@ -61,6 +61,36 @@ impl Signature {
     }
 }
 
+/// What a frame's CPU work (`frame::prepare`) is derived from, beyond what the renderer was
+/// made for: when none of it changed, the last frame's data is reused as it is, and neither
+/// the frame slots' host copies nor the bound buffers are written again.
+#[derive(Debug, Clone, PartialEq)]
+struct FrameInputs {
+    camera: crate::scene::Camera,
+    lights: Vec<crate::scene::Light>,
+    transforms: Vec<glam::DMat4>,
+    billboards: Vec<glam::DVec3>,
+}
+
+impl FrameInputs {
+    fn of(scene: &Scene) -> FrameInputs {
+        FrameInputs {
+            camera: scene.camera.clone(),
+            lights: scene.lights.clone(),
+            transforms: scene.objects.iter().flat_map(|o| o.transforms.iter().copied()).collect(),
+            billboards: scene.billboards.iter().flat_map(|b| b.positions.iter().copied()).collect(),
+        }
+    }
+
+    /// Whether `scene` gives these inputs (compared in place, without copying it).
+    fn same_as(&self, scene: &Scene) -> bool {
+        self.camera == scene.camera
+            && self.lights == scene.lights
+            && self.transforms.iter().eq(scene.objects.iter().flat_map(|o| o.transforms.iter()))
+            && self.billboards.iter().eq(scene.billboards.iter().flat_map(|b| b.positions.iter()))
+    }
+}
+
 /// Field order is drop order: the command buffer and the passes (pipelines, sets) first,
 /// then what they bind (the uploaded scene, the target), the context last.
 pub struct SceneRenderer {
@@ -89,6 +119,10 @@ pub struct SceneRenderer {
     stats: RenderStats,
     /// Float pixels on their way to 8 bits, for outputs tone mapped on the CPU.
     encode_scratch: Option<image::Rgba32FImage>,
+    /// The last frame's inputs and CPU work, and which generation of it the bound buffers
+    /// hold (each new `Prepared` is a new generation).
+    last_frame: Option<(FrameInputs, frame::Prepared, u64)>,
+    bound_generation: Option<u64>,
     ctx: Context,
 }
 
@@ -164,6 +198,8 @@ impl SceneRenderer {
             plan,
             stats,
             encode_scratch: None,
+            last_frame: None,
+            bound_generation: None,
             ctx: ctx.clone(),
         })
     }
@@ -288,6 +324,33 @@ impl SceneRenderer {
             return Err(Error::invalid(format!("frame slot {slot}"), format!("the renderer has {} frames in flight", self.slots.len())));
         }
         let t = Instant::now();
+        if self.slots[slot].commands.pending() {
+            return Err(Error::GpuBusy { what: format!("frame slot {slot}") });
+        }
+        let (inputs, p, generation) = match self.last_frame.take() {
+            Some((inputs, p, generation)) if inputs.same_as(scene) => {
+                self.stats.frame_data_reused = true;
+                (inputs, p, generation)
+            }
+            last => {
+                self.stats.frame_data_reused = false;
+                let generation = last.map_or(0, |(_, _, g)| g + 1);
+                (FrameInputs::of(scene), self.prepare(scene), generation)
+            }
+        };
+        self.slots[slot].write(&p, generation)?;
+        let copy = self.bound_generation != Some(generation);
+        self.stats.prepare = t.elapsed();
+        let result = self.record_and_submit(scene, slot, &p, copy);
+        if result.is_ok() {
+            self.bound_generation = Some(generation);
+        }
+        self.last_frame = Some((inputs, p, generation));
+        result
+    }
+
+    /// This frame's CPU work: `frame::prepare`, then the meshes each draw really uses.
+    fn prepare(&self, scene: &Scene) -> frame::Prepared {
         let mut p = frame::prepare(scene, &self.plan, &self.pipeline_of);
         let geometry = &self.gpu.geometry;
         for d in p.opaque.iter_mut().chain(&mut p.transparent) {
@@ -301,11 +364,12 @@ impl SceneRenderer {
         for d in &mut p.shadow_casters {
             d.mesh = geometry.shadow_mesh[d.object];
         }
-        if self.slots[slot].commands.pending() {
-            return Err(Error::GpuBusy { what: format!("frame slot {slot}") });
-        }
-        self.slots[slot].write(&p)?;
-        self.stats.prepare = t.elapsed();
+        p
+    }
+
+    /// Records the frame (`copy`: the slot's host copies into the bound buffers first) by
+    /// walking the plan's passes, and submits it.
+    fn record_and_submit(&mut self, scene: &Scene, slot: usize, p: &frame::Prepared, copy: bool) -> Result<()> {
         let t = Instant::now();
         let bg = &scene.output.background;
         let clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
@@ -320,7 +384,9 @@ impl SceneRenderer {
         let missing = |pass: PassKind| Error::invalid(format!("pass {}", pass.name()), "the plan names it but it was not built");
         let (commands, copies) = self.slots[slot].parts();
         let steps = commands.submit(|dev, cmd| {
-            copies.record(dev, cmd);
+            if copy {
+                copies.record(dev, cmd);
+            }
             let mut steps = 0;
             let mut in_target = false;
             for &pass in &plan.passes {

@@ -22,6 +22,9 @@ pub struct RenderStats {
     pub shadow_texels_per_unit: Vec<f64>,
     /// Particle simulation steps the last frame ran.
     pub simulation_steps: u64,
+    /// The last frame's camera, lights and placements were the frame before's, so its CPU
+    /// work and buffer writes were reused, not redone.
+    pub frame_data_reused: bool,
     /// Reading files and building meshes.
     pub load: Duration,
     /// Creating buffers and images and filling them.
