@@ -202,7 +202,10 @@ impl PeerScene {
 
     /// Writes DIR/NAME.json, NAME.vertices and NAME.indices for the wgpu peer
     /// (peers/wgpu), which draws the same frame.
-    pub fn export(&self, dir: &std::path::Path, name: &str) -> std::io::Result<()> {
+    ///
+    /// `objs`: the OBJ file each draw's mesh came from, when every mesh came from one (the
+    /// wgpu peer then loads them itself, so that its start-up can be compared with Ashlar's).
+    pub fn export(&self, dir: &std::path::Path, name: &str, objs: Option<Vec<String>>) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
         std::fs::write(dir.join(format!("{name}.vertices")), bytemuck::cast_slice(&self.vertices))?;
         std::fs::write(dir.join(format!("{name}.indices")), bytemuck::cast_slice(&self.indices))?;
@@ -221,7 +224,7 @@ impl PeerScene {
         let json = serde_json::json!({
             "width": self.width, "height": self.height, "samples": self.samples, "reverse_z": self.reverse_z,
             "background": self.background, "blinn": self.blinn, "double_sided": self.double_sided,
-            "frame": frame, "draws": draws,
+            "frame": frame, "draws": draws, "objs": objs,
         });
         std::fs::write(dir.join(format!("{name}.json")), json.to_string())
     }

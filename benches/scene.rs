@@ -123,8 +123,12 @@ type MakeScene<'a> = Box<dyn Fn() -> anyhow::Result<SceneDesc> + 'a>;
 /// clock around each whole frame with readback; prints both medians, their ratio and how
 /// many pixels differ.
 fn against_raw_ash(ctx: &Context, name: &str, desc: &SceneDesc, frames: usize) -> anyhow::Result<()> {
+    // Start-up as the wgpu peer measures its own: from the description (files on disk) to a
+    // renderer ready to draw, on a device already made.
+    let t = Instant::now();
     let scene = Scene::from_desc(desc, ".".as_ref(), "bench")?;
     let mut r = SceneRenderer::new(ctx, &scene)?;
+    let startup = t.elapsed();
     let peer_scene = peer_ash::PeerScene::new(&scene);
     // SAFETY: the peer is plain raw-ash code on the system's Vulkan device.
     let mut peer = unsafe { peer_ash::PeerAsh::new(&peer_scene) };
@@ -171,7 +175,20 @@ fn against_raw_ash(ctx: &Context, name: &str, desc: &SceneDesc, frames: usize) -
         // for people to look at the pictures side by side.
         let dir = Path::new(&dir);
         let name: String = export_name(name);
-        peer_scene.export(dir, &name)?;
+        // One OBJ file per object, each drawn once: the wgpu peer loads the files itself.
+        let objs: Option<Vec<String>> = desc
+            .objects
+            .iter()
+            .map(|o| {
+                o.mesh
+                    .obj
+                    .as_ref()
+                    .filter(|_| o.instances.is_empty())
+                    .map(|p| std::fs::canonicalize(p).unwrap_or(p.clone()).display().to_string())
+            })
+            .collect();
+        let objs = objs.filter(|_| desc.objects.len() > 1);
+        peer_scene.export(dir, &name, objs)?;
         std::fs::write(dir.join(format!("{name}.ashlar.rgba")), ours.as_raw())?;
         ours.save(dir.join(format!("{name}.ashlar.png")))?;
         image::RgbaImage::from_raw(ours.width(), ours.height(), theirs.clone()).unwrap().save(dir.join(format!("{name}.raw-ash.png")))?;
@@ -179,6 +196,7 @@ fn against_raw_ash(ctx: &Context, name: &str, desc: &SceneDesc, frames: usize) -
     let (ma, mb) = (a[a.len() / 2], b[b.len() / 2]);
     // For scripts/bench-peers.sh.
     println!("peer-result {} {:.3} {:.3} {:.3}", export_name(name), ms(alone[alone.len() / 2]), ms(ma), ms(mb));
+    println!("peer-startup {} {:.3}", export_name(name), ms(startup));
     println!(
         "  against raw ash (same process, interleaved): Ashlar {:.2} ms, raw ash {:.2} ms, ratio {:.3} (min {:.3}; goal <= 1.10); \
          {:.2}% of pixels differ by more than 8 levels; peer start-up {:.1} ms",

@@ -16,7 +16,7 @@ log=target/bench-peers.log
 cargo build --release --quiet --bench scene
 cargo build --release --quiet -p ashlar-peer-wgpu
 : > "$log"
-ashlar() { cargo bench --quiet --bench scene -- --peers --frames "$frames" --export "$dir" 2>&1 | tee -a "$log" | grep -E "^(peer-result|  against|[a-z0-9,]+.*1920x1080)"; }
+ashlar() { cargo bench --quiet --bench scene -- --peers --frames "$frames" --export "$dir" 2>&1 | tee -a "$log" | grep -E "^(peer-result|peer-startup|  against|[a-z0-9,]+.*1920x1080)"; }
 wgpu() { ./target/release/ashlar-peer-wgpu "$dir" "$frames" 2>&1 | grep -v XDG_RUNTIME_DIR | tee -a "$log"; }
 for r in $(seq 1 "$rounds"); do
     echo "== round $r"
@@ -41,4 +41,18 @@ for name in sorted(ours):
     w = statistics.median(wg[name]) if name in wg else float("nan")
     print(f"| {name} | {a:.1f} | {r:.1f} | {a / r:.3f} | {al:.1f} | {w:.1f} | {al / w:.3f} | {differ.get(name, '-')} |")
 print(f"\nmedians over {len(next(iter(ours.values())))} rounds; the raw-ash peer's pictures are checked in the scene bench's 'against' lines")
+start, wstart = {}, {}
+for line in open(sys.argv[1]):
+    m = re.match(r"peer-startup (\S+) ([\d.]+)", line)
+    if m:
+        start.setdefault(m[1], []).append(float(m[2]))
+    m = re.match(r"wgpu-startup (\S+) ([\d.]+)", line)
+    if m:
+        wstart.setdefault(m[1], []).append(float(m[2]))
+print("\nStart-up, from OBJ files on disk to ready to draw, on a device already made:\n")
+print("| scene | Ashlar ms | wgpu + tobj ms | Ashlar / wgpu (goal <= 1.00) |")
+print("|---|---|---|---|")
+for name in sorted(wstart):
+    a, w = statistics.median(start[name]), statistics.median(wstart[name])
+    print(f"| {name} | {a:.0f} | {w:.0f} | {a / w:.3f} |")
 PY

@@ -21,6 +21,9 @@ struct Exported {
     /// view_proj, light_dir, light_color, ambient, eye: 32 floats.
     frame: Vec<f32>,
     draws: Vec<ExportedDraw>,
+    /// The OBJ file of each draw, when every mesh came from one: loaded here with tobj.
+    #[serde(default)]
+    objs: Option<Vec<String>>,
 }
 
 #[derive(Deserialize)]
@@ -30,6 +33,35 @@ struct ExportedDraw {
     vertex_offset: i32,
     /// model (16 floats), colour (4), specular (4).
     object: Vec<f32>,
+}
+
+/// A draw's (first index, index count, vertex offset).
+type Range = (u32, u32, i32);
+
+/// Every distinct OBJ file once, in one vertex (position, normal) and one index list; the
+/// (first index, index count, vertex offset) of each draw.
+fn load_objs(objs: &[String]) -> (Vec<f32>, Vec<u32>, Vec<Range>) {
+    let (mut vertices, mut indices, mut ranges) = (Vec::new(), Vec::new(), Vec::new());
+    let mut seen = std::collections::HashMap::new();
+    let options = tobj::LoadOptions { single_index: true, triangulate: true, ..Default::default() };
+    for path in objs {
+        let range = *seen.entry(path.clone()).or_insert_with(|| {
+            let (models, _) = tobj::load_obj(path, &options).unwrap_or_else(|e| panic!("{path}: {e}"));
+            let (first, base) = (indices.len() as u32, (vertices.len() / 6) as i32);
+            for m in &models {
+                let mesh = &m.mesh;
+                let offset = (vertices.len() / 6 - base as usize) as u32;
+                for (p, n) in mesh.positions.chunks(3).zip(mesh.normals.chunks(3)) {
+                    vertices.extend_from_slice(p);
+                    vertices.extend_from_slice(n);
+                }
+                indices.extend(mesh.indices.iter().map(|i| i + offset));
+            }
+            (first, indices.len() as u32 - first, base)
+        });
+        ranges.push(range);
+    }
+    (vertices, indices, ranges)
 }
 
 struct Peer {
@@ -45,6 +77,8 @@ struct Peer {
     depth: wgpu::TextureView,
     readback: wgpu::Buffer,
     scene: Exported,
+    /// From the scene file to a pipeline ready to draw, on a device already made.
+    startup: Duration,
 }
 
 fn read(path: &Path) -> Vec<u8> {
@@ -60,14 +94,26 @@ impl Peer {
         let (device, queue) =
             pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor { required_limits: adapter.limits(), ..Default::default() }))
                 .expect("a device");
+        let t = Instant::now();
+        let mut scene = scene;
+        let (vertex_bytes, index_bytes) = match &scene.objs {
+            Some(objs) => {
+                let (v, i, ranges) = load_objs(objs);
+                for (d, (first, count, base)) in scene.draws.iter_mut().zip(ranges) {
+                    (d.first_index, d.index_count, d.vertex_offset) = (first, count, base);
+                }
+                (bytemuck::cast_slice(&v).to_vec(), bytemuck::cast_slice(&i).to_vec())
+            }
+            None => (read(&dir.join(format!("{name}.vertices"))), read(&dir.join(format!("{name}.indices")))),
+        };
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("vertices"),
-            contents: &read(&dir.join(format!("{name}.vertices"))),
+            contents: &vertex_bytes,
             usage: wgpu::BufferUsages::VERTEX,
         });
         let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("indices"),
-            contents: &read(&dir.join(format!("{name}.indices"))),
+            contents: &index_bytes,
             usage: wgpu::BufferUsages::INDEX,
         });
         let frame = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -166,6 +212,7 @@ impl Peer {
             depth,
             readback,
             scene,
+            startup: t.elapsed(),
         }
     }
 
@@ -240,9 +287,8 @@ fn main() {
         names = found;
     }
     for name in names {
-        let t = Instant::now();
         let peer = Peer::new(&dir, &name);
-        let startup = t.elapsed();
+        let startup = peer.startup;
         let mut pixels = vec![0u8; (peer.scene.width * peer.scene.height * 4) as usize];
         peer.frame(&mut pixels); // warm-up: pipelines compile on first use
         let mut times: Vec<Duration> = (0..frames)
@@ -262,10 +308,14 @@ fn main() {
             "(no Ashlar picture)".into()
         };
         println!(
-            "wgpu {name}: median {:.2} ms, min {:.2} ms, {frames} frames; start-up (device, upload, pipeline) {:.1} ms; pixels differing from Ashlar's by more than 8 levels: {differ}",
+            "wgpu {name}: median {:.2} ms, min {:.2} ms, {frames} frames; start-up ({}upload, pipeline) {:.1} ms; pixels differing from Ashlar's by more than 8 levels: {differ}",
             ms(times[times.len() / 2]),
             ms(times[0]),
+            if peer.scene.objs.is_some() { "OBJ files with tobj, " } else { "exported geometry, " },
             ms(startup)
         );
+        if peer.scene.objs.is_some() {
+            println!("wgpu-startup {name} {:.3}", ms(startup));
+        }
     }
 }
