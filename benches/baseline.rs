@@ -31,33 +31,8 @@ impl Baseline {
         let vk = RawVk::new();
         let device = &vk.device;
         let format = vk::Format::R8G8B8A8_SRGB;
-        let image = device
-            .create_image(
-                &vk::ImageCreateInfo::default()
-                    .image_type(vk::ImageType::TYPE_2D)
-                    .format(format)
-                    .extent(vk::Extent3D { width, height, depth: 1 })
-                    .mip_levels(1)
-                    .array_layers(1)
-                    .samples(vk::SampleCountFlags::TYPE_1)
-                    .usage(vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC),
-                None,
-            )
-            .unwrap();
-        let (image_mem, _) = vk.allocate(device.get_image_memory_requirements(image), false);
-        device.bind_image_memory(image, image_mem, 0).unwrap();
-        let range =
-            vk::ImageSubresourceRange { aspect_mask: vk::ImageAspectFlags::COLOR, level_count: 1, layer_count: 1, ..Default::default() };
-        let view = device
-            .create_image_view(
-                &vk::ImageViewCreateInfo::default()
-                    .image(image)
-                    .view_type(vk::ImageViewType::TYPE_2D)
-                    .format(format)
-                    .subresource_range(range),
-                None,
-            )
-            .unwrap();
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        let (image, view, image_mem) = vk.image(format, vk::SampleCountFlags::TYPE_1, usage, width, height);
         let size = width as u64 * height as u64 * 4;
         let buffer =
             device.create_buffer(&vk::BufferCreateInfo::default().size(size).usage(vk::BufferUsageFlags::TRANSFER_DST), None).unwrap();

@@ -71,35 +71,8 @@ struct Maker<'a> {
 
 impl Maker<'_> {
     unsafe fn image(&mut self, format: vk::Format, samples: vk::SampleCountFlags, usage: vk::ImageUsageFlags, w: u32, h: u32) -> usize {
-        let d = &self.vk.device;
-        let image = d
-            .create_image(
-                &vk::ImageCreateInfo::default()
-                    .image_type(vk::ImageType::TYPE_2D)
-                    .format(format)
-                    .extent(vk::Extent3D { width: w, height: h, depth: 1 })
-                    .mip_levels(1)
-                    .array_layers(1)
-                    .samples(samples)
-                    .usage(usage),
-                None,
-            )
-            .unwrap();
-        let (m, _) = self.vk.allocate(d.get_image_memory_requirements(image), false);
-        d.bind_image_memory(image, m, 0).unwrap();
-        let aspect = if format == vk::Format::D32_SFLOAT { vk::ImageAspectFlags::DEPTH } else { vk::ImageAspectFlags::COLOR };
-        let range = vk::ImageSubresourceRange { aspect_mask: aspect, level_count: 1, layer_count: 1, ..Default::default() };
-        let view = d
-            .create_image_view(
-                &vk::ImageViewCreateInfo::default()
-                    .image(image)
-                    .view_type(vk::ImageViewType::TYPE_2D)
-                    .format(format)
-                    .subresource_range(range),
-                None,
-            )
-            .unwrap();
-        self.memory.push(m);
+        let (image, view, memory) = self.vk.image(format, samples, usage, w, h);
+        self.memory.push(memory);
         self.images.push((image, view));
         self.images.len() - 1
     }

@@ -94,6 +94,35 @@ impl RawVk {
         (m, mapped)
     }
 
+    /// A 2D image with one level and its memory (device-local) and view; depth formats get
+    /// a depth view.
+    pub unsafe fn image(
+        &self,
+        format: vk::Format,
+        samples: vk::SampleCountFlags,
+        usage: vk::ImageUsageFlags,
+        w: u32,
+        h: u32,
+    ) -> (vk::Image, vk::ImageView, vk::DeviceMemory) {
+        let d = &self.device;
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(vk::Extent3D { width: w, height: h, depth: 1 })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(samples)
+            .usage(usage);
+        let image = d.create_image(&info, None).unwrap();
+        let (memory, _) = self.allocate(d.get_image_memory_requirements(image), false);
+        d.bind_image_memory(image, memory, 0).unwrap();
+        let aspect = if format == vk::Format::D32_SFLOAT { vk::ImageAspectFlags::DEPTH } else { vk::ImageAspectFlags::COLOR };
+        let range = vk::ImageSubresourceRange { aspect_mask: aspect, level_count: 1, layer_count: 1, ..Default::default() };
+        let view_info =
+            vk::ImageViewCreateInfo::default().image(image).view_type(vk::ImageViewType::TYPE_2D).format(format).subresource_range(range);
+        (image, d.create_image_view(&view_info, None).unwrap(), memory)
+    }
+
     pub unsafe fn pipeline(&self, d: &PipelineDesc<'_>) -> vk::Pipeline {
         let device = &self.device;
         let module = |code: &[u8]| {
