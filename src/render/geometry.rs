@@ -7,11 +7,12 @@ use std::collections::HashMap;
 use ash::vk;
 
 use super::gpu_types::MeshVertex;
+use super::passes::Build;
 use super::passes::{Geometry, MeshRange};
 use super::plan::FramePlan;
 use super::stats::RenderStats;
 use crate::error::{Error, Result};
-use crate::gpu::{upload, Buffer, Commands, Context};
+use crate::gpu::{upload, Buffer};
 use crate::scene::displace::{self, HeightMap};
 use crate::scene::{Mesh, Scene, DISPLACEMENT_SLOT};
 
@@ -66,14 +67,9 @@ impl Lists {
 }
 
 impl SceneGeometry {
-    pub fn upload(
-        ctx: &Context,
-        scene: &Scene,
-        plan: &FramePlan,
-        tessellate: bool,
-        commands: &mut Commands,
-        stats: &mut RenderStats,
-    ) -> Result<SceneGeometry> {
+    pub fn upload(b: &mut Build<'_>) -> Result<SceneGeometry> {
+        let (ctx, scene, plan, tessellate) = (b.ctx, b.scene, b.plan, b.tessellate);
+        let (commands, stats) = (&mut *b.commands, &mut *b.stats);
         let dev = ctx.device();
         let mut lists = Lists::default();
         for m in &scene.meshes {

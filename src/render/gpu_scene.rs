@@ -9,14 +9,14 @@ use super::frame;
 use super::geometry::SceneGeometry;
 use super::gpu_types::{FrameData, InstanceData, LightData};
 use super::materials;
-use super::plan::{self, FramePlan};
+use super::passes::Build;
+use super::plan::{self};
 use super::stats::RenderStats;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::Resource;
 use crate::gpu::sampler::Wrap;
 use crate::gpu::shader::Binding;
-use crate::gpu::{upload, Buffer, BufferDesc, BufferMemory, Commands, Context, Image, Sampler, SamplerDesc};
-use crate::scene::Scene;
+use crate::gpu::{upload, Buffer, BufferDesc, BufferMemory, Context, Image, Sampler, SamplerDesc};
 
 /// Field order is drop order.
 pub struct GpuScene {
@@ -43,16 +43,11 @@ fn host_buffer(ctx: &Context, size: u64, usage: vk::BufferUsageFlags, name: &str
 }
 
 impl GpuScene {
-    pub fn upload(
-        ctx: &Context,
-        scene: &Scene,
-        plan: &FramePlan,
-        tessellate: bool,
-        commands: &mut Commands,
-        stats: &mut RenderStats,
-    ) -> Result<GpuScene> {
+    pub fn upload(b: &mut Build<'_>) -> Result<GpuScene> {
+        let geometry = SceneGeometry::upload(b)?;
+        let (ctx, scene, plan, tessellate) = (b.ctx, b.scene, b.plan, b.tessellate);
+        let (commands, stats) = (&mut *b.commands, &mut *b.stats);
         let dev = ctx.device();
-        let geometry = SceneGeometry::upload(ctx, scene, plan, tessellate, commands, stats)?;
         if geometry.vertices.is_none() && scene.billboards.is_empty() && scene.particles.is_empty() {
             return Err(Error::Scene {
                 file: scene.source.clone(),

@@ -14,7 +14,7 @@ use super::passes::forward::ForwardPass;
 use super::passes::particles::ParticleSystems;
 use super::passes::shadow::ShadowPass;
 use super::passes::skybox::SkyboxPass;
-use super::passes::{DrawTarget, Geometry};
+use super::passes::{Build, DrawTarget, Geometry};
 use super::plan::{FramePlan, PassKind, PipelineKey, Post, Scope};
 use super::stats::RenderStats;
 use super::Target;
@@ -148,18 +148,19 @@ impl SceneRenderer {
         })?;
         stats.resources.extend(target.resources());
         let mut commands = Commands::new(ctx.device(), "scene frame")?;
-        let gpu = GpuScene::upload(ctx, scene, &plan, tessellate, &mut commands, &mut stats)?;
-        stats.upload = t_upload.elapsed();
+        let reverse_z = scene.camera.reverse_z();
+        let target_formats =
+            DrawTarget { color: plan.target.format.vk(), depth: plan.depth_format(), samples: plan.target.samples, reverse_z };
+        let mut build = Build { ctx, scene, plan: &plan, tessellate, target: target_formats, commands: &mut commands, stats: &mut stats };
+        let gpu = GpuScene::upload(&mut build)?;
+        build.stats.upload = t_upload.elapsed();
 
         let t_pipelines = Instant::now();
-        let reverse_z = scene.camera.reverse_z();
-        let draw_target =
-            DrawTarget { color: plan.target.format.vk(), depth: plan.depth_format(), samples: plan.target.samples, reverse_z };
-        let forward = ForwardPass::new(ctx, scene, &plan, &draw_target, &gpu.textures, tessellate, &mut stats)?;
-        let shadows = ShadowPass::new(ctx, &plan, &mut stats)?;
-        let skybox = if plan.has(PassKind::Skybox) { Some(SkyboxPass::new(ctx, &draw_target, &mut stats)?) } else { None };
-        let billboards = Billboards::new(ctx, scene, &mut commands, &gpu.frame, &draw_target, &mut stats)?;
-        let particles = ParticleSystems::new(ctx, scene, &mut commands, &gpu.frame, &draw_target, &mut stats)?;
+        let forward = ForwardPass::new(&mut build, &gpu.textures)?;
+        let shadows = ShadowPass::new(&mut build)?;
+        let skybox = if plan.has(PassKind::Skybox) { Some(SkyboxPass::new(&mut build)?) } else { None };
+        let billboards = Billboards::new(&mut build, &gpu.frame)?;
+        let particles = ParticleSystems::new(&mut build, &gpu.frame)?;
         stats.pipeline_creation = t_pipelines.elapsed();
         stats.passes = plan.passes.iter().map(|p| p.name()).collect();
 

@@ -3,13 +3,13 @@
 
 use ash::vk;
 
-use super::draws::{self, DrawTarget};
+use super::draws::{self};
 use super::sprite;
+use super::Build;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
-use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
+use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
 use crate::render::plan;
-use crate::render::stats::RenderStats;
 use crate::scene::{AlphaMode, BillboardFacing, Scene};
 
 struct Group {
@@ -31,14 +31,9 @@ pub struct Billboards {
 }
 
 impl Billboards {
-    pub fn new(
-        ctx: &Context,
-        scene: &Scene,
-        commands: &mut Commands,
-        frame: &Buffer,
-        target: &DrawTarget,
-        stats: &mut RenderStats,
-    ) -> Result<Option<Billboards>> {
+    pub fn new(b: &mut Build<'_>, frame: &Buffer) -> Result<Option<Billboards>> {
+        let (ctx, scene, target) = (b.ctx, b.scene, &b.target);
+        let (commands, stats) = (&mut *b.commands, &mut *b.stats);
         if scene.billboards.is_empty() {
             return Ok(None);
         }

@@ -8,6 +8,7 @@ use crate::gpu::{Buffer, DepthTest, Pipeline};
 use crate::render::frame::Draw;
 
 /// The colour and depth target a pass's pipelines draw into.
+#[derive(Debug, Clone, Copy)]
 pub struct DrawTarget {
     pub color: vk::Format,
     pub depth: vk::Format,

@@ -5,6 +5,7 @@
 use ash::vk;
 
 use super::draws::{self, DrawTarget, Geometry};
+use super::Build;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::Binding;
@@ -13,8 +14,6 @@ use crate::render::frame::Draw;
 use crate::render::gpu_types::{with_instances, with_tangents, MeshVertex};
 use crate::render::materials::{self, MaterialMaps};
 use crate::render::plan::{FramePlan, PipelineKey};
-use crate::render::stats::RenderStats;
-use crate::scene::Scene;
 use crate::Context;
 
 struct Forward {
@@ -68,15 +67,9 @@ pub fn pipeline(ctx: &Context, plan: &FramePlan, key: &PipelineKey, target: &Dra
 }
 
 impl ForwardPass {
-    pub fn new(
-        ctx: &Context,
-        scene: &Scene,
-        plan: &FramePlan,
-        target: &DrawTarget,
-        textures: &[Option<Image>],
-        tessellate: bool,
-        stats: &mut RenderStats,
-    ) -> Result<ForwardPass> {
+    pub fn new(b: &mut Build<'_>, textures: &[Option<Image>]) -> Result<ForwardPass> {
+        let (ctx, scene, plan, target, tessellate) = (b.ctx, b.scene, b.plan, &b.target, b.tessellate);
+        let stats = &mut *b.stats;
         let mut pipelines = Vec::new();
         for key in &plan.pipelines {
             let (pipeline, line) = pipeline(ctx, plan, key, target, tessellate)?;

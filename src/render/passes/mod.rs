@@ -10,3 +10,22 @@ pub mod skybox;
 mod sprite;
 
 pub use draws::{DrawTarget, Geometry, MeshRange};
+
+use crate::gpu::{Commands, Context};
+use crate::render::plan::FramePlan;
+use crate::render::stats::RenderStats;
+use crate::scene::Scene;
+
+/// What building the uploaded scene and each pass needs: the context, the scene and its
+/// plan, where displacement runs, the target's formats, a command buffer for uploads, and
+/// the statistics each adds to (pipelines built, resources and their sizes).
+pub struct Build<'a> {
+    pub ctx: &'a Context,
+    pub scene: &'a Scene,
+    pub plan: &'a FramePlan,
+    /// Displacement runs in tessellation shaders (else displaced meshes come from the CPU).
+    pub tessellate: bool,
+    pub target: DrawTarget,
+    pub commands: &'a mut Commands,
+    pub stats: &'a mut RenderStats,
+}

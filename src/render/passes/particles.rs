@@ -5,17 +5,14 @@
 use ash::vk;
 use glam::DVec3;
 
-use super::draws::DrawTarget;
 use super::sprite;
+use super::Build;
 use crate::error::{Error, Result};
 use crate::gpu::barrier;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::Binding;
-use crate::gpu::{
-    Blend, Buffer, BufferDesc, BufferMemory, Commands, ComputeDesc, Context, CullMode, GraphicsDesc, Image, Pipeline, Sampler,
-};
+use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, ComputeDesc, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
 use crate::render::plan;
-use crate::render::stats::RenderStats;
 use crate::scene::particles::{self, Emitter, Particle, ParticleBlend};
 use crate::scene::Scene;
 
@@ -99,14 +96,9 @@ fn blend_index(b: ParticleBlend) -> usize {
 }
 
 impl ParticleSystems {
-    pub fn new(
-        ctx: &Context,
-        scene: &Scene,
-        commands: &mut Commands,
-        frame: &Buffer,
-        target: &DrawTarget,
-        stats: &mut RenderStats,
-    ) -> Result<Option<ParticleSystems>> {
+    pub fn new(b: &mut Build<'_>, frame: &Buffer) -> Result<Option<ParticleSystems>> {
+        let (ctx, scene, target) = (b.ctx, b.scene, &b.target);
+        let (commands, stats) = (&mut *b.commands, &mut *b.stats);
         if scene.particles.is_empty() {
             return Ok(None);
         }

@@ -4,15 +4,14 @@
 use ash::vk;
 
 use super::draws::{self, Geometry};
+use super::Build;
 use crate::error::Result;
 use crate::gpu::barrier::{self, ImageState};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::sampler::Wrap;
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline, Sampler, SamplerDesc};
 use crate::render::frame::Draw;
-use crate::render::plan::{self, FramePlan};
-use crate::render::stats::RenderStats;
-use crate::Context;
+use crate::render::plan::{self};
 
 /// Field order is drop order: the set before the pipeline's layout.
 pub struct ShadowPass {
@@ -28,7 +27,8 @@ pub struct ShadowPass {
 
 impl ShadowPass {
     /// `None` when the plan has no shadow-casting light.
-    pub fn new(ctx: &Context, plan: &FramePlan, stats: &mut RenderStats) -> Result<Option<ShadowPass>> {
+    pub fn new(b: &mut Build<'_>) -> Result<Option<ShadowPass>> {
+        let (ctx, plan, stats) = (b.ctx, b.plan, &mut *b.stats);
         if !plan.shadows() {
             return Ok(None);
         }

@@ -3,13 +3,12 @@
 
 use ash::vk;
 
-use super::draws::{self, DrawTarget};
+use super::draws::{self};
+use super::Build;
 use crate::error::Result;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::{Buffer, CullMode, DepthTest, GraphicsDesc, Image, Pipeline, Sampler};
 use crate::render::plan;
-use crate::render::stats::RenderStats;
-use crate::Context;
 
 /// Field order is drop order: the set before the pipeline's layout.
 pub struct SkyboxPass {
@@ -18,7 +17,8 @@ pub struct SkyboxPass {
 }
 
 impl SkyboxPass {
-    pub fn new(ctx: &Context, target: &DrawTarget, stats: &mut RenderStats) -> Result<SkyboxPass> {
+    pub fn new(b: &mut Build<'_>) -> Result<SkyboxPass> {
+        let (ctx, target, stats) = (b.ctx, &b.target, &mut *b.stats);
         let pipeline = Pipeline::graphics(
             ctx.device(),
             &GraphicsDesc {
