@@ -15,6 +15,7 @@
 // `!(x > 0.0)` is how this crate rejects NaN along with the out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod accel;
 pub mod color;
 #[cfg(feature = "demo")]
 pub mod demo;

@@ -1,0 +1,154 @@
+//! The CPU BVH and watertight intersection: the tree finds what testing every triangle finds,
+//! rays from inside closed meshes never escape, and degenerate input is harmless. No device
+//! is needed.
+
+use ashlar::accel::{self, Ray};
+use ashlar::scene::{obj, primitives, Mesh, Primitive};
+use glam::Vec3;
+
+/// A small deterministic generator (PCG-style), so failures reproduce.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((self.0 >> 40) as f32) / (1u64 << 24) as f32
+    }
+    fn vec(&mut self, scale: f32) -> Vec3 {
+        Vec3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * 2.0 * scale
+    }
+    fn dir(&mut self) -> Vec3 {
+        loop {
+            let v = self.vec(1.0);
+            if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
+                return v.normalize();
+            }
+        }
+    }
+}
+
+fn triangles(m: &Mesh) -> Vec<[Vec3; 3]> {
+    m.indices.chunks(3).map(|t| [0, 1, 2].map(|k| Vec3::from(m.positions[t[k] as usize]))).collect()
+}
+
+/// The closest hit by testing every triangle.
+fn brute(tris: &[[Vec3; 3]], ray: &Ray) -> Option<(u32, f32)> {
+    let mut best: Option<(u32, f32)> = None;
+    for (i, [a, b, c]) in tris.iter().enumerate() {
+        let limit = best.map_or(f32::INFINITY, |(_, t)| t);
+        if let Some(h) = accel::triangle::intersect(ray, *a, *b, *c, 0.0, limit) {
+            best = Some((i as u32, h.t));
+        }
+    }
+    best
+}
+
+fn check_against_brute(tris: &[[Vec3; 3]], rays: &[Ray]) -> usize {
+    let bvh = accel::build(tris);
+    let mut hits = 0;
+    for (r, ray) in rays.iter().enumerate() {
+        let want = brute(tris, ray);
+        let got = bvh.closest(tris, ray, 0.0, f32::INFINITY).map(|h| (h.triangle, h.t));
+        match (want, got) {
+            (None, None) => {}
+            (Some((wi, wt)), Some((gi, gt))) => {
+                assert!((wt - gt).abs() <= 1e-6 * wt.abs().max(1.0), "ray {r}: t {gt} against {wt}");
+                // Ties between triangles at the same t (a shared edge) may go either way.
+                assert!(wi == gi || (wt - gt).abs() <= 1e-6 * wt.abs().max(1.0), "ray {r}: triangle {gi} against {wi}");
+                hits += 1;
+            }
+            (w, g) => panic!("ray {r}: the tree says {g:?}, every triangle says {w:?}"),
+        }
+        assert_eq!(bvh.any_hit(tris, ray, 0.0, f32::INFINITY), want.is_some(), "ray {r}: any_hit");
+    }
+    hits
+}
+
+#[test]
+fn the_tree_finds_the_closest_hit_that_every_triangle_finds() {
+    for seed in 1..4u64 {
+        let mut rng = Rng(seed);
+        // A soup of random triangles, small and large, some far off.
+        let tris: Vec<[Vec3; 3]> = (0..1500)
+            .map(|i| {
+                let c = rng.vec(if i % 7 == 0 { 50.0 } else { 5.0 });
+                let s = if i % 11 == 0 { 3.0 } else { 0.4 };
+                [c + rng.vec(s), c + rng.vec(s), c + rng.vec(s)]
+            })
+            .collect();
+        let rays: Vec<Ray> = (0..1500).filter_map(|_| Ray::new(rng.vec(8.0), rng.dir())).collect();
+        let hits = check_against_brute(&tris, &rays);
+        assert!(hits > 300, "seed {seed}: enough rays hit something ({hits})");
+    }
+    // The bunny: 69,451 triangles, rays from around it towards it.
+    let bunny = obj::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/stanford-bunny.obj")).unwrap();
+    let tris = triangles(&bunny);
+    let bvh = accel::build(&tris);
+    println!("bunny: {} nodes, depth {}, SAH cost {:.1}", bvh.nodes.len(), bvh.depth, bvh.sah_cost);
+    assert!(bvh.order.len() == tris.len() && bvh.nodes.len() < tris.len(), "every triangle once, in few nodes");
+    let mut rng = Rng(7);
+    let center = Vec3::new(-0.02, 0.11, 0.0);
+    let rays: Vec<Ray> = (0..150)
+        .filter_map(|_| {
+            let from = center + rng.dir() * 0.3;
+            Ray::new(from, (center + rng.vec(0.05) - from).normalize())
+        })
+        .collect();
+    assert!(check_against_brute(&tris, &rays) > 100);
+}
+
+/// Rays from inside a closed mesh always hit it: no ray slips through a shared edge or
+/// vertex, including rays aimed exactly at vertices.
+#[test]
+fn rays_from_inside_closed_meshes_never_escape() {
+    for (name, mesh) in
+        [("sphere", primitives::build(Primitive::Sphere, 48, 24, 0.25)), ("cube", primitives::build(Primitive::Cube, 1, 1, 0.25))]
+    {
+        let tris = triangles(&mesh);
+        let bvh = accel::build(&tris);
+        let mut rng = Rng(11);
+        let mut escaped = 0;
+        let n = 20_000;
+        for i in 0..n {
+            let origin = rng.vec(0.3);
+            // Every fourth ray aims straight at a vertex, where several triangles meet.
+            let dir = if i % 4 == 0 {
+                let v = Vec3::from(mesh.positions[(i / 4) % mesh.positions.len()]);
+                (v - origin).normalize()
+            } else {
+                rng.dir()
+            };
+            let ray = Ray::new(origin, dir).unwrap();
+            if bvh.closest(&tris, &ray, 0.0, f32::INFINITY).is_none() {
+                escaped += 1;
+            }
+        }
+        assert_eq!(escaped, 0, "{name}: {escaped} of {n} rays from inside escaped");
+    }
+}
+
+/// Zero-area and non-finite triangles, zero and non-finite rays, rays along the axes (parallel
+/// to every slab): no panic, no NaN, and degenerate triangles are never hit.
+#[test]
+fn degenerate_input_is_harmless() {
+    let good = [Vec3::new(-1.0, -1.0, 2.0), Vec3::new(1.0, -1.0, 2.0), Vec3::new(0.0, 1.0, 2.0)];
+    let line = [Vec3::ZERO, Vec3::X, Vec3::X * 2.0];
+    let point = [Vec3::ONE; 3];
+    let broken = [Vec3::new(f32::NAN, 0.0, 0.0), Vec3::ZERO, Vec3::X];
+    let tris = vec![line, point, broken, good];
+    let bvh = accel::build(&tris);
+    assert_eq!(bvh.order.len(), 3, "the non-finite triangle is left out");
+    for dir in [Vec3::Z, Vec3::X, Vec3::Y, -Vec3::Z, Vec3::new(0.0, 0.0, 1e-30)] {
+        let ray = Ray::new(Vec3::ZERO, dir).unwrap();
+        if let Some(h) = bvh.closest(&tris, &ray, 0.0, f32::INFINITY) {
+            assert_eq!(h.triangle, 3, "only the real triangle is hit ({dir})");
+            assert!(h.t.is_finite() && h.u.is_finite() && h.v.is_finite());
+        }
+    }
+    let hit = bvh.closest(&tris, &Ray::new(Vec3::ZERO, Vec3::Z).unwrap(), 0.0, f32::INFINITY).expect("straight ahead");
+    assert!((hit.t - 2.0).abs() < 1e-6 && hit.triangle == 3);
+    assert!(Ray::new(Vec3::ZERO, Vec3::ZERO).is_none() && Ray::new(Vec3::splat(f32::NAN), Vec3::Z).is_none());
+    // An empty scene: nothing to hit, nothing to panic about.
+    let empty = accel::build(&[]);
+    assert!(empty.closest(&[], &Ray::new(Vec3::ZERO, Vec3::Z).unwrap(), 0.0, f32::INFINITY).is_none());
+}
