@@ -8,7 +8,6 @@ layout(set = 0, binding = 0) uniform Frame {
     mat4 proj;
     mat4 view_proj;
     vec4 ambient;     // sum of ambient lights, linear RGB
-    uvec4 counts;     // x: lights in the light buffer
     vec4 camera;      // orthographic: xyz the world view direction, w 1; perspective: 0
 } u_frame;
 

@@ -270,7 +270,6 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         proj: proj32.to_cols_array(),
         view_proj: (proj32 * view32).to_cols_array(),
         ambient: [ambient[0], ambient[1], ambient[2], 0.0],
-        counts: [p.lights.len() as u32, plan.shadow_lights.len() as u32, 0, 0],
         camera: cam.ortho_axis().map_or([0.0; 4], |a| a.as_vec3().extend(1.0).to_array()),
     });
     p

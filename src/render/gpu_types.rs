@@ -72,7 +72,6 @@ pub struct FrameData {
     pub proj: [f32; 16],
     pub view_proj: [f32; 16],
     pub ambient: [f32; 4],
-    pub counts: [u32; 4],
     /// Orthographic: xyz the world direction the camera looks, w 1; perspective: all 0.
     pub camera: [f32; 4],
 }
@@ -123,7 +122,7 @@ pub const LIGHT_POINT: f32 = crate::shader_ids::LIGHT_POINT as f32;
 pub const LIGHT_SPOT: f32 = crate::shader_ids::LIGHT_SPOT as f32;
 
 const _: () = assert!(std::mem::size_of::<MeshVertex>() == 32);
-const _: () = assert!(std::mem::size_of::<FrameData>() == 240);
+const _: () = assert!(std::mem::size_of::<FrameData>() == 224);
 const _: () = assert!(std::mem::size_of::<InstanceData>() == 64);
 const _: () = assert!(std::mem::size_of::<MaterialData>() == 208);
 const _: () = assert!(std::mem::size_of::<LightData>() == 80);
@@ -142,7 +141,7 @@ mod tests {
     /// Every struct the forward shaders share with Rust, member by member, from the SPIR-V.
     #[test]
     fn the_shared_structs_match_their_spirv_layout() {
-        check("forward.vert", "Frame", rust_fields!(FrameData { view, proj, view_proj, ambient, counts, camera }));
+        check("forward.vert", "Frame", rust_fields!(FrameData { view, proj, view_proj, ambient, camera }));
         check("shadow.vert", "Instance", rust_fields!(InstanceData { rows, info }));
         check("displace.tese", "Instance", rust_fields!(InstanceData { rows, info }));
         check(
