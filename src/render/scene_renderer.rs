@@ -54,10 +54,22 @@ impl Signature {
     fn of(scene: &Scene) -> Signature {
         Signature {
             output: scene.output.clone(),
-            lights: scene.lights.iter().map(|l| (l.kind, l.shadow, l.lights_nothing())).collect(),
+            lights: scene.lights.iter().map(Self::light).collect(),
             skybox: scene.skybox,
             environment: scene.environment.is_some(),
         }
+    }
+
+    fn light(l: &crate::scene::Light) -> (LightKind, bool, bool) {
+        (l.kind, l.shadow, l.lights_nothing())
+    }
+
+    /// Whether `scene` has this signature, compared in place (this runs every frame).
+    fn matches(&self, scene: &Scene) -> bool {
+        self.output == scene.output
+            && self.lights.iter().copied().eq(scene.lights.iter().map(Self::light))
+            && self.skybox == scene.skybox
+            && self.environment == scene.environment.is_some()
     }
 }
 
@@ -80,6 +92,17 @@ impl FrameInputs {
             transforms: scene.objects.iter().flat_map(|o| o.transforms.iter().copied()).collect(),
             billboards: scene.billboards.iter().flat_map(|b| b.positions.iter().copied()).collect(),
         }
+    }
+
+    /// Takes `scene`'s inputs, reusing this copy's memory (the camera moves every frame of
+    /// an orbit: no new allocation each time).
+    fn refresh(&mut self, scene: &Scene) {
+        self.camera = scene.camera.clone();
+        self.lights.clone_from(&scene.lights);
+        self.transforms.clear();
+        self.transforms.extend(scene.objects.iter().flat_map(|o| o.transforms.iter().copied()));
+        self.billboards.clear();
+        self.billboards.extend(scene.billboards.iter().flat_map(|b| b.positions.iter().copied()));
     }
 
     /// Whether `scene` gives these inputs (compared in place, without copying it).
@@ -252,7 +275,7 @@ impl SceneRenderer {
             Some("it has more instances than when the renderer was made")
         } else if scene.camera.reverse_z() != self.reverse_z {
             Some("the camera's depth mapping is fixed when the renderer is made")
-        } else if Signature::of(scene) != self.signature {
+        } else if !self.signature.matches(scene) {
             Some("its lights, shadows, environment or output settings differ from the scene this renderer was made for")
         } else {
             None
@@ -333,10 +356,14 @@ impl SceneRenderer {
                 self.stats.frame_data_reused = true;
                 (inputs, p, generation)
             }
-            last => {
+            Some((mut inputs, _, generation)) => {
                 self.stats.frame_data_reused = false;
-                let generation = last.map_or(0, |(_, _, g)| g + 1);
-                (FrameInputs::of(scene), self.prepare(scene), generation)
+                inputs.refresh(scene);
+                (inputs, self.prepare(scene), generation + 1)
+            }
+            None => {
+                self.stats.frame_data_reused = false;
+                (FrameInputs::of(scene), self.prepare(scene), 0)
             }
         };
         self.slots[slot].write(&p, generation)?;
