@@ -72,15 +72,15 @@ impl Renderer {
     }
 
     pub fn rgba8(&self) -> Result<RgbaImage> {
-        self.target.readback.rgba8()
+        self.target.readback(0).rgba8()
     }
 
     pub fn rgba8_into(&self, out: &mut RgbaImage) -> Result<()> {
-        self.target.readback.rgba8_into(out)
+        self.target.readback(0).rgba8_into(out)
     }
 
     pub fn rgba32f(&self) -> Result<Rgba32FImage> {
-        self.target.readback.rgba32f()
+        self.target.readback(0).rgba32f()
     }
 
     /// The last frame's pixels in the target's own precision.

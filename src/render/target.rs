@@ -53,9 +53,8 @@ pub struct Target {
     depth: Option<Image>,
     /// Supersampling: each image half the size of the one before, the last at output size.
     downsampled: Vec<Image>,
-    pub(crate) readback: Readback,
-    /// Readbacks of further frame slots (frames in flight), `slot` 1, 2, ...
-    extra_readbacks: Vec<Readback>,
+    /// One readback per frame slot (frames in flight); slot 0 always exists.
+    readbacks: Vec<Readback>,
 }
 
 /// Checks a target description against the device before anything is created.
@@ -153,7 +152,7 @@ impl Target {
             downsampled.push(Image::new(dev, ImageDesc::color(dw, dh, desc.format).usage(usage), &format!("target {dw}x{dh}"))?);
         }
         let readback = Readback::new(dev, desc.width, desc.height, desc.format, "target readback")?;
-        Ok(Target { desc, color, resolve, depth, downsampled, readback, extra_readbacks: Vec::new() })
+        Ok(Target { desc, color, resolve, depth, downsampled, readbacks: vec![readback] })
     }
 
     /// Every image and buffer of the target by name, with the device memory each holds:
@@ -171,7 +170,7 @@ impl Target {
         for i in &self.downsampled {
             out.push((format!("target supersampling level {}x{} {:?}", i.desc.width, i.desc.height, d.format), i.memory_size()));
         }
-        out.push((format!("target readback {}x{} {:?}", d.width, d.height, d.format), self.readback.memory_size()));
+        out.push((format!("target readback {}x{} {:?}", d.width, d.height, d.format), self.readbacks[0].memory_size()));
         out
     }
 
@@ -233,20 +232,16 @@ impl Target {
     /// the GPU one after another; only the copies out must not overwrite each other).
     pub(crate) fn set_slots(&mut self, ctx: &Context, slots: usize) -> Result<()> {
         let d = self.desc;
-        while self.extra_readbacks.len() + 1 < slots {
-            let name = format!("target readback {}", self.extra_readbacks.len() + 1);
-            self.extra_readbacks.push(Readback::new(ctx.device(), d.width, d.height, d.format, &name)?);
+        while self.readbacks.len() < slots {
+            let name = format!("target readback {}", self.readbacks.len());
+            self.readbacks.push(Readback::new(ctx.device(), d.width, d.height, d.format, &name)?);
         }
         Ok(())
     }
 
     /// Frame slot `slot`'s readback.
     pub(crate) fn readback(&self, slot: usize) -> &Readback {
-        if slot == 0 {
-            &self.readback
-        } else {
-            &self.extra_readbacks[slot - 1]
-        }
+        &self.readbacks[slot]
     }
 
     /// Ends rendering and records the copy of the final pixels into the readback buffer.
