@@ -574,27 +574,20 @@ fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<String, Res
     if threads <= 1 {
         return jobs.into_iter().map(|(k, load, uv)| (k, finish(load, uv))).collect();
     }
-    let mut keys = Vec::new();
-    let slots: Vec<std::sync::Mutex<Option<(MeshLoader<'_>, UvSource)>>> = jobs
-        .into_iter()
-        .map(|(k, load, uv)| {
-            keys.push(k);
-            std::sync::Mutex::new(Some((load, uv)))
-        })
-        .collect();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<std::sync::Mutex<Option<Result<Mesh>>>> = slots.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    // Dealt round-robin, so that large files spread over the threads as well as small ones.
+    let mut shares: Vec<Vec<(String, MeshLoader<'_>, UvSource)>> = (0..threads).map(|_| Vec::new()).collect();
+    for (i, job) in jobs.into_iter().enumerate() {
+        shares[i % threads].push(job);
+    }
     std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(slot) = slots.get(i) else { return };
-                let Some((load, uv)) = slot.lock().unwrap_or_else(|p| p.into_inner()).take() else { continue };
-                *results[i].lock().unwrap_or_else(|p| p.into_inner()) = Some(finish(load, uv));
-            });
-        }
-    });
-    keys.into_iter().zip(results).filter_map(|(k, r)| r.into_inner().unwrap_or_else(|p| p.into_inner()).map(|r| (k, r))).collect()
+        let finish = &finish;
+        let handles: Vec<_> = shares
+            .into_iter()
+            .map(|share| s.spawn(move || share.into_iter().map(|(k, load, uv)| (k, finish(load, uv))).collect::<Vec<_>>()))
+            .collect();
+        // A thread that panicked loaded nothing: its meshes load again in the object loop.
+        handles.into_iter().filter_map(|h| h.join().ok()).flatten().collect()
+    })
 }
 
 /// A key that identifies the mesh (to load each once) and how to build it.
