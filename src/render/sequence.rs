@@ -87,7 +87,7 @@ pub fn render_sequence(
     let depth = options.depth.max(1);
     renderer.set_frames_in_flight(options.in_flight)?;
     let (to_workers, jobs) = mpsc::sync_channel::<(usize, Pixels)>(depth);
-    let (give_back, returned) = mpsc::channel::<(Pixels, Result<()>)>();
+    let (give_back, returned) = mpsc::channel::<Done>();
     let jobs = Mutex::new(jobs);
     let outcome = std::thread::scope(|s| -> Result<()> {
         for _ in 0..options.workers {
@@ -103,60 +103,24 @@ pub fn render_sequence(
             });
         }
         drop(give_back);
-        let mut free: Vec<Pixels> = Vec::new();
-        let (mut with_workers, mut allocated) = (0usize, 0usize);
-        let mut first_error = None;
-        // A finished frame: its buffer is free again; a sink error stops the sequence.
-        let collect = |(px, done): (Pixels, Result<()>), free: &mut Vec<Pixels>, first_error: &mut Option<Error>| {
-            free.push(px);
-            if let (Err(e), None) = (done, &first_error) {
-                *first_error = Some(e);
-            }
-        };
-        // A buffer for the next finished frame: a free one, a new one while fewer than
-        // `depth` exist, else the next a worker hands back.
-        let mut buffer = |free: &mut Vec<Pixels>, with_workers: &mut usize, first_error: &mut Option<Error>| -> Result<Option<Pixels>> {
-            while let Ok(r) = returned.try_recv() {
-                *with_workers -= 1;
-                collect(r, free, first_error);
-            }
-            if let Some(p) = free.pop() {
-                return Ok(Some(p));
-            }
-            if allocated < depth {
-                allocated += 1;
-                return Ok(None);
-            }
-            let r = returned.recv().map_err(|_| Error::invalid("render sequence", "the workers stopped"))?;
-            *with_workers -= 1;
-            collect(r, free, first_error);
-            Ok(free.pop())
-        };
-        // Finishes the frame in `slot` (frame `index`) and hands it to the workers.
-        let mut waiting = Duration::ZERO;
-        let mut hand_over = |renderer: &mut SceneRenderer,
-                             slot: usize,
-                             index: usize,
-                             free: &mut Vec<Pixels>,
-                             with_workers: &mut usize,
-                             first_error: &mut Option<Error>|
-         -> Result<()> {
-            let mut px = buffer(free, with_workers, first_error)?.unwrap_or_else(|| Pixels::Ldr(image::RgbaImage::new(1, 1)));
-            let t = Instant::now();
-            renderer.finish_frame(slot, &mut px)?;
-            waiting += t.elapsed();
-            to_workers.send((index, px)).map_err(|_| Error::invalid("render sequence", "the workers stopped"))?;
-            *with_workers += 1;
-            Ok(())
+        let mut h = Handoff {
+            to_workers: Some(to_workers),
+            returned: &returned,
+            free: Vec::new(),
+            out: 0,
+            allocated: 0,
+            depth,
+            first_error: None,
+            waiting: Duration::ZERO,
         };
         let slots = renderer.frames_in_flight().min(options.in_flight.max(1));
         let mut run = || -> Result<()> {
             for i in 0..count {
                 let slot = i % slots;
                 if renderer.slot_pending(slot) {
-                    hand_over(renderer, slot, i - slots, &mut free, &mut with_workers, &mut first_error)?;
+                    h.hand_over(renderer, slot, i - slots)?;
                 }
-                if first_error.is_some() {
+                if h.first_error.is_some() {
                     return Ok(());
                 }
                 let t = Instant::now();
@@ -168,7 +132,7 @@ pub fn render_sequence(
             // The frames still in flight, oldest first.
             for i in count.saturating_sub(slots)..count {
                 if renderer.slot_pending(i % slots) {
-                    hand_over(renderer, i % slots, i, &mut free, &mut with_workers, &mut first_error)?;
+                    h.hand_over(renderer, i % slots, i)?;
                 }
             }
             Ok(())
@@ -178,16 +142,84 @@ pub fn render_sequence(
             // Nothing may stay in flight: the renderer is used again after an error.
             let _ = renderer.finish_all();
         }
-        drop(to_workers);
-        while with_workers > 0 {
-            let Ok(r) = returned.recv() else { break };
-            with_workers -= 1;
-            collect(r, &mut free, &mut first_error);
-        }
-        stats.waiting = waiting;
+        stats.waiting = h.waiting;
+        let sunk = h.finish();
         ran?;
-        first_error.map_or(Ok(()), Err)
+        sunk
     });
     stats.elapsed = start.elapsed();
     outcome.map(|()| stats)
+}
+
+/// A frame's pixels back from a worker, with what the sink said.
+type Done = (Pixels, Result<()>);
+
+/// The rendering thread's side of the workers: frames handed over, pixel buffers coming
+/// back, the first sink error.
+struct Handoff<'a> {
+    to_workers: Option<mpsc::SyncSender<(usize, Pixels)>>,
+    returned: &'a mpsc::Receiver<Done>,
+    free: Vec<Pixels>,
+    /// Frames with the workers.
+    out: usize,
+    /// Pixel buffers made so far (at most `depth`).
+    allocated: usize,
+    depth: usize,
+    first_error: Option<Error>,
+    /// Time spent waiting for frames in flight.
+    waiting: Duration,
+}
+
+impl Handoff<'_> {
+    fn stopped() -> Error {
+        Error::invalid("render sequence", "the workers stopped")
+    }
+
+    /// A finished frame: its buffer is free again; a sink error stops the sequence.
+    fn collect(&mut self, (px, done): Done) {
+        self.out -= 1;
+        self.free.push(px);
+        if let (Err(e), None) = (done, &self.first_error) {
+            self.first_error = Some(e);
+        }
+    }
+
+    /// A buffer for the next finished frame: a free one, a new one while fewer than
+    /// `depth` exist, else the next a worker hands back.
+    fn buffer(&mut self) -> Result<Pixels> {
+        while let Ok(r) = self.returned.try_recv() {
+            self.collect(r);
+        }
+        if self.free.is_empty() && self.allocated >= self.depth {
+            let r = self.returned.recv().map_err(|_| Self::stopped())?;
+            self.collect(r);
+        }
+        Ok(self.free.pop().unwrap_or_else(|| {
+            // `finish_frame` gives it the output's size and kind.
+            self.allocated += 1;
+            Pixels::Ldr(image::RgbaImage::new(1, 1))
+        }))
+    }
+
+    /// Finishes the frame in `slot` (frame `index`) and hands it to the workers.
+    fn hand_over(&mut self, renderer: &mut SceneRenderer, slot: usize, index: usize) -> Result<()> {
+        let mut px = self.buffer()?;
+        let t = Instant::now();
+        renderer.finish_frame(slot, &mut px)?;
+        self.waiting += t.elapsed();
+        self.to_workers.as_ref().ok_or_else(Self::stopped)?.send((index, px)).map_err(|_| Self::stopped())?;
+        self.out += 1;
+        Ok(())
+    }
+
+    /// Lets the workers finish and returns the first sink error.
+    fn finish(mut self) -> Result<()> {
+        // Closing the channel ends the workers once they have taken what is queued.
+        self.to_workers = None;
+        while self.out > 0 {
+            let Ok(r) = self.returned.recv() else { break };
+            self.collect(r);
+        }
+        self.first_error.map_or(Ok(()), Err)
+    }
 }
