@@ -58,10 +58,6 @@ struct Aabb {
 impl Aabb {
     const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
 
-    fn grow(self, p: Vec3) -> Aabb {
-        Aabb { min: self.min.min(p), max: self.max.max(p) }
-    }
-
     fn union(self, o: Aabb) -> Aabb {
         Aabb { min: self.min.min(o.min), max: self.max.max(o.max) }
     }
@@ -81,12 +77,24 @@ struct Prim {
 /// Builds the tree over `triangles` (vertex positions, three per triangle). Triangles with
 /// non-finite vertices are left out: no ray can hit them.
 pub fn build(triangles: &[[Vec3; 3]]) -> Bvh {
-    let mut prims: Vec<Prim> = triangles
+    let boxes: Vec<(Vec3, Vec3)> = triangles
+        .iter()
+        .map(
+            |t| if t.iter().all(|v| v.is_finite()) { (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2])) } else { (Vec3::NAN, Vec3::NAN) },
+        )
+        .collect();
+    build_boxes(&boxes)
+}
+
+/// Builds the tree over boxes (min, max): the top level over instances, and `build`'s
+/// triangles. Boxes with non-finite corners are left out.
+pub fn build_boxes(boxes: &[(Vec3, Vec3)]) -> Bvh {
+    let mut prims: Vec<Prim> = boxes
         .iter()
         .enumerate()
-        .filter(|(_, t)| t.iter().all(|v| v.is_finite()))
-        .map(|(i, t)| {
-            let b = Aabb::EMPTY.grow(t[0]).grow(t[1]).grow(t[2]);
+        .filter(|(_, (lo, hi))| lo.is_finite() && hi.is_finite())
+        .map(|(i, &(min, max))| {
+            let b = Aabb { min, max };
             Prim { bounds: b, centroid: (b.min + b.max) * 0.5, index: i as u32 }
         })
         .collect();
@@ -202,86 +210,133 @@ fn best_split(prims: &[Prim], bounds: Aabb) -> Option<(usize, usize)> {
 impl Bvh {
     /// The closest hit within (t_min, t_max) of `ray` among `triangles` (the ones built from).
     pub fn closest(&self, triangles: &[[Vec3; 3]], ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        let mut best: Option<Hit> = None;
-        let mut limit = t_max;
-        self.walk(ray, t_min, &mut limit, |i, limit| {
-            let [a, b, c] = triangles[i as usize];
-            if let Some(TriangleHit { t, u, v }) = triangle::intersect(ray, a, b, c, t_min, *limit) {
-                *limit = t;
-                best = Some(Hit { triangle: i, t, u, v });
-            }
-            false
-        });
-        best
+        closest_in(&self.nodes, &self.order, triangles, ray, t_min, t_max)
     }
 
     /// Whether anything lies along `ray` within (t_min, t_max): shadow rays stop at the first.
     pub fn any_hit(&self, triangles: &[[Vec3; 3]], ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        let mut found = false;
-        let mut limit = t_max;
-        self.walk(ray, t_min, &mut limit, |i, limit| {
-            let [a, b, c] = triangles[i as usize];
-            found = triangle::intersect(ray, a, b, c, t_min, *limit).is_some();
-            found
-        });
-        found
+        any_hit_in(&self.nodes, &self.order, triangles, ray, t_min, t_max)
     }
 
-    /// Visits the leaves' triangles that the ray may hit, nearer child first; `visit`
+    /// Visits the leaves' primitives that the ray may hit, nearer child first; `visit`
     /// returns true to stop, and may shorten `limit`.
-    fn walk(&self, ray: &Ray, t_min: f32, limit: &mut f32, mut visit: impl FnMut(u32, &mut f32) -> bool) {
-        if self.order.is_empty() {
-            return;
-        }
-        let mut stack = [0u32; STACK];
-        let mut top = 0;
-        let mut node = 0usize;
-        loop {
-            let n = &self.nodes[node];
-            if n.count > 0 {
-                for &tri in &self.order[n.index as usize..(n.index + n.count) as usize] {
-                    if visit(tri, limit) {
-                        return;
-                    }
-                }
-            } else {
-                let (a, b) = (node + 1, n.index as usize);
-                let box_hit = |i: usize| {
-                    let c = &self.nodes[i];
-                    triangle::hit_box(ray, Vec3::from(c.min), Vec3::from(c.max), t_min, *limit)
-                };
-                match (box_hit(a), box_hit(b)) {
-                    (Some(ta), Some(tb)) => {
-                        let (near, far) = if ta <= tb { (a, b) } else { (b, a) };
-                        stack[top] = far as u32;
-                        top += 1;
-                        node = near;
-                        continue;
-                    }
-                    (Some(_), None) => {
-                        node = a;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        node = b;
-                        continue;
-                    }
-                    (None, None) => {}
-                }
-            }
-            // Pop the next subtree that the ray can still reach.
-            loop {
-                if top == 0 {
+    pub(crate) fn walk(&self, ray: &Ray, t_min: f32, limit: &mut f32, visit: impl FnMut(u32, &mut f32) -> bool) {
+        walk(&self.nodes, &self.order, ray, t_min, limit, visit);
+    }
+}
+
+/// A node of a flattened binary tree: its bounding volume, and either two children (the
+/// first next, the second at `index`) or `count` primitives from `index` in the order.
+pub(crate) trait TreeNode {
+    fn index(&self) -> u32;
+    fn count(&self) -> u32;
+    /// Where the ray enters the volume, if within (t_min, t_max).
+    fn enter(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<f32>;
+}
+
+impl TreeNode for Node {
+    fn index(&self) -> u32 {
+        self.index
+    }
+    fn count(&self) -> u32 {
+        self.count
+    }
+    fn enter(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<f32> {
+        triangle::hit_box(ray, Vec3::from(self.min), Vec3::from(self.max), t_min, t_max)
+    }
+}
+
+/// The traversal every tree shares (boxes or spheres), as the compute shader does it: a
+/// short stack, the nearer child first, and a popped subtree skipped when the ray can no
+/// longer reach it.
+pub(crate) fn walk<N: TreeNode>(
+    nodes: &[N],
+    order: &[u32],
+    ray: &Ray,
+    t_min: f32,
+    limit: &mut f32,
+    mut visit: impl FnMut(u32, &mut f32) -> bool,
+) {
+    if order.is_empty() {
+        return;
+    }
+    let mut stack = [0u32; STACK];
+    let mut top = 0;
+    let mut node = 0usize;
+    loop {
+        let n = &nodes[node];
+        if n.count() > 0 {
+            for &prim in &order[n.index() as usize..(n.index() + n.count()) as usize] {
+                if visit(prim, limit) {
                     return;
                 }
-                top -= 1;
-                let i = stack[top] as usize;
-                let c = &self.nodes[i];
-                if triangle::hit_box(ray, Vec3::from(c.min), Vec3::from(c.max), t_min, *limit).is_some() {
-                    node = i;
-                    break;
+            }
+        } else {
+            let (a, b) = (node + 1, n.index() as usize);
+            match (nodes[a].enter(ray, t_min, *limit), nodes[b].enter(ray, t_min, *limit)) {
+                (Some(ta), Some(tb)) => {
+                    let (near, far) = if ta <= tb { (a, b) } else { (b, a) };
+                    stack[top] = far as u32;
+                    top += 1;
+                    node = near;
+                    continue;
                 }
+                (Some(_), None) => {
+                    node = a;
+                    continue;
+                }
+                (None, Some(_)) => {
+                    node = b;
+                    continue;
+                }
+                (None, None) => {}
+            }
+        }
+        // Pop the next subtree that the ray can still reach.
+        loop {
+            if top == 0 {
+                return;
+            }
+            top -= 1;
+            let i = stack[top] as usize;
+            if nodes[i].enter(ray, t_min, *limit).is_some() {
+                node = i;
+                break;
             }
         }
     }
+}
+
+/// The closest triangle hit in a tree of any node kind.
+pub(crate) fn closest_in<N: TreeNode>(
+    nodes: &[N],
+    order: &[u32],
+    triangles: &[[Vec3; 3]],
+    ray: &Ray,
+    t_min: f32,
+    t_max: f32,
+) -> Option<Hit> {
+    let mut best: Option<Hit> = None;
+    let mut limit = t_max;
+    walk(nodes, order, ray, t_min, &mut limit, |i, limit| {
+        let [a, b, c] = triangles[i as usize];
+        if let Some(TriangleHit { t, u, v }) = triangle::intersect(ray, a, b, c, t_min, *limit) {
+            *limit = t;
+            best = Some(Hit { triangle: i, t, u, v });
+        }
+        false
+    });
+    best
+}
+
+/// Whether any triangle of a tree lies along the ray: stops at the first.
+pub(crate) fn any_hit_in<N: TreeNode>(nodes: &[N], order: &[u32], triangles: &[[Vec3; 3]], ray: &Ray, t_min: f32, t_max: f32) -> bool {
+    let mut found = false;
+    let mut limit = t_max;
+    walk(nodes, order, ray, t_min, &mut limit, |i, limit| {
+        let [a, b, c] = triangles[i as usize];
+        found = triangle::intersect(ray, a, b, c, t_min, *limit).is_some();
+        found
+    });
+    found
 }

@@ -33,6 +33,9 @@ pub struct SceneDesc {
     pub particles: Vec<super::particles::ParticlesDesc>,
     #[serde(default)]
     pub simulation: super::particles::SimulationDesc,
+    /// The integrator (raster or ray traced) and its settings.
+    #[serde(default)]
+    pub render: super::render_settings::RenderDesc,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]

@@ -172,6 +172,8 @@ pub struct Scene {
     pub billboards: Vec<Billboards>,
     pub particles: Vec<super::particles::Emitter>,
     pub simulation: super::particles::SimulationDesc,
+    /// The integrator and its settings, checked.
+    pub render: super::render_settings::RenderDesc,
     /// Time spent reading files and building meshes.
     pub load_time: Duration,
 }
@@ -214,6 +216,7 @@ impl Scene {
         let start = Instant::now();
         let c = Ctx { file: source };
         let output = check_output(&c, &desc.output)?;
+        desc.render.check().map_err(|(k, p)| c.err(k, p))?;
         let camera = Camera::from_desc(&desc.camera).map_err(|(k, p)| c.err(k, p))?;
 
         let mut materials = Vec::new();
@@ -345,6 +348,9 @@ impl Scene {
         } else {
             None
         };
+        if desc.render.ray_traced() {
+            check_traceable(&c, desc, &objects, &materials)?;
+        }
         let mut tangents: Vec<Option<Vec<[f32; 4]>>> = vec![None; meshes.len()];
         for o in &objects {
             if materials[o.material].maps[1].is_some() && tangents[o.mesh].is_none() {
@@ -369,6 +375,7 @@ impl Scene {
             billboards,
             particles,
             simulation: desc.simulation,
+            render: desc.render.clone(),
             load_time: start.elapsed(),
         })
     }
@@ -395,6 +402,30 @@ impl Scene {
     pub fn instance_count(&self) -> usize {
         self.objects.iter().map(|o| o.transforms.len()).sum()
     }
+}
+
+/// What the ray tracer cannot draw yet is refused by name, rather than left out silently.
+fn check_traceable(c: &Ctx, desc: &SceneDesc, objects: &[Object], materials: &[Material]) -> Result<()> {
+    let integrator = format!("{:?}", desc.render.integrator).to_lowercase();
+    if objects.is_empty() {
+        return Err(c.err("objects", format!("the scene has no geometry for render.integrator = {integrator} to trace")));
+    }
+    if !desc.billboards.is_empty() {
+        return Err(c.err("billboards", format!("billboards are drawn by the rasterizer only, not by render.integrator = {integrator}")));
+    }
+    if !desc.particles.is_empty() {
+        return Err(c.err("particles", format!("particles are drawn by the rasterizer only, not by render.integrator = {integrator}")));
+    }
+    for o in objects {
+        let m = &materials[o.material];
+        if let Some(slot) = m.maps.iter().position(Option::is_some) {
+            return Err(c.err(
+                format!("materials.{}.{}", m.name, MAP_SLOTS[slot]),
+                format!("texture maps are not sampled by render.integrator = {integrator} yet (procedural patterns are)"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn check_output(c: &Ctx, o: &OutputDesc) -> Result<OutputDesc> {

@@ -1,0 +1,114 @@
+//! `[render]`: which integrator makes the picture (the rasterizer, or rays traced in compute
+//! shaders) and the knobs of ray tracing. The same scene file serves both.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// The forward rasterizer with shadow maps.
+    #[default]
+    Raster,
+    /// Whitted ray tracing: hard shadows by shadow rays, mirror reflection, refraction.
+    Whitted,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Acceleration {
+    /// A bounding volume hierarchy of boxes (binned SAH).
+    #[default]
+    Bvh,
+    /// A hierarchy of bounding spheres (the BVH's tree, each node's sphere around its vertices).
+    Spheres,
+    /// A uniform grid per mesh, walked by 3D-DDA.
+    Grid,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PixelFilter {
+    /// Samples spread over the pixel, weighted equally.
+    #[default]
+    Box,
+    /// Samples spread over 3x3 pixels around the pixel, weighted by a Gaussian (sigma 0.5 px).
+    Gaussian,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FresnelTerm {
+    /// The exact dielectric Fresnel equations (unpolarized light).
+    #[default]
+    Exact,
+    /// Schlick's approximation, F0 + (1 - F0)(1 - cos)^5.
+    Schlick,
+}
+
+/// The largest `max_depth`: the shader keeps one pending ray per level.
+pub const MAX_DEPTH: u32 = 16;
+/// The largest `samples_per_pixel`.
+pub const MAX_SAMPLES_PER_PIXEL: u32 = 4096;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderDesc {
+    pub integrator: Integrator,
+    /// Ray tracing: the bottom-level structure per mesh (the top level over instances is a BVH).
+    pub acceleration: Acceleration,
+    /// Ray tracing: rays in a path from the eye, the primary ray counting as 1: 1 is local
+    /// shading with shadows, 2 adds one bounce of reflection and refraction, ... (1..=16).
+    pub max_depth: u32,
+    /// Ray tracing: stratified jittered samples per pixel (1..=4096); 1 samples the centre.
+    pub samples_per_pixel: u32,
+    pub filter: PixelFilter,
+    pub fresnel: FresnelTerm,
+    /// Ray tracing: the side of a square tile of pixels traced by one submission; absent,
+    /// chosen so that a tile traces about 2^20 samples.
+    pub tile: Option<u32>,
+}
+
+impl Default for RenderDesc {
+    fn default() -> Self {
+        RenderDesc {
+            integrator: Integrator::Raster,
+            acceleration: Acceleration::Bvh,
+            max_depth: 5,
+            samples_per_pixel: 1,
+            filter: PixelFilter::Box,
+            fresnel: FresnelTerm::Exact,
+            tile: None,
+        }
+    }
+}
+
+impl RenderDesc {
+    /// Checks the values; the error is (key under `render.`, problem).
+    pub fn check(&self) -> Result<(), (String, String)> {
+        let fail = |k: &str, p: String| Err((format!("render.{k}"), p));
+        if !(1..=MAX_DEPTH).contains(&self.max_depth) {
+            return fail("max_depth", format!("{} is not in 1..={MAX_DEPTH}", self.max_depth));
+        }
+        if !(1..=MAX_SAMPLES_PER_PIXEL).contains(&self.samples_per_pixel) {
+            return fail("samples_per_pixel", format!("{} is not in 1..={MAX_SAMPLES_PER_PIXEL}", self.samples_per_pixel));
+        }
+        if let Some(t) = self.tile {
+            if !(8..=4096).contains(&t) {
+                return fail("tile", format!("{t} is not in 8..=4096 pixels"));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn ray_traced(&self) -> bool {
+        self.integrator != Integrator::Raster
+    }
+
+    /// The tile side: `tile`, else about 2^20 samples per tile, a multiple of 8.
+    pub fn tile_size(&self) -> u32 {
+        self.tile.unwrap_or_else(|| {
+            let side = ((1u64 << 20) as f64 / self.samples_per_pixel as f64).sqrt() as u32;
+            (side / 8 * 8).clamp(8, 1024)
+        })
+    }
+}
