@@ -30,6 +30,7 @@ pub mod render;
 pub mod scene;
 /// Numbers GLSL and Rust agree on; the shaders get them from a generated header.
 pub mod shader_ids;
+pub mod trace;
 
 pub use ash;
 pub use error::{Error, Result};

@@ -31,6 +31,12 @@ pub const ENV_REFLECT: u32 = 1;
 pub const ENV_REFRACT: u32 = 2;
 pub const ENV_FRESNEL: u32 = 3;
 
+// Ray tracing: the pixel filter and the Fresnel term (specialization constants 8 and 9).
+pub const FILTER_BOX: u32 = 0;
+pub const FILTER_GAUSSIAN: u32 = 1;
+pub const FRESNEL_EXACT: u32 = 0;
+pub const FRESNEL_SCHLICK: u32 = 1;
+
 /// Every constant above, by its GLSL name.
 pub const GLSL: &[(&str, u32)] = &[
     ("MODEL_UNLIT", MODEL_UNLIT),
@@ -53,6 +59,10 @@ pub const GLSL: &[(&str, u32)] = &[
     ("ENV_REFLECT", ENV_REFLECT),
     ("ENV_REFRACT", ENV_REFRACT),
     ("ENV_FRESNEL", ENV_FRESNEL),
+    ("FILTER_BOX", FILTER_BOX),
+    ("FILTER_GAUSSIAN", FILTER_GAUSSIAN),
+    ("FRESNEL_EXACT", FRESNEL_EXACT),
+    ("FRESNEL_SCHLICK", FRESNEL_SCHLICK),
 ];
 
 #[cfg(test)]

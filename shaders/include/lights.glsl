@@ -47,10 +47,27 @@ const uint FIRST_SPOT = FIRST_SPOT_SHADOWED + SPOT_SHADOWED;
 // that includes this file (1.0 where it has no shadows).
 float shadow_at(int layer, vec3 p);
 
-// Radiance arriving at p from a point light, and the unit direction l towards it.
-vec3 point_light(Light light, vec3 p, vec3 fallback_dir, out vec3 l) {
+// The largest finite float: the distance to a directional light.
+const float FAR_AWAY = 3.4028235e38;
+
+// How much of a light reaches p along the unit direction l from `dist` away. Rasterized:
+// its shadow-map layer (-1: the light casts no shadow map, so all of it). Ray traced
+// (RAY_TRACED): a shadow ray, for every light, from the including shader's ray_visibility.
+#ifdef RAY_TRACED
+float ray_visibility(vec3 p, vec3 l, float dist);
+float light_visibility(int layer, vec3 p, vec3 l, float dist) {
+    return ray_visibility(p, l, dist);
+}
+#else
+float light_visibility(int layer, vec3 p, vec3 l, float dist) {
+    return layer < 0 ? 1.0 : shadow_at(layer, p);
+}
+#endif
+
+// Radiance arriving at p from a point light, the unit direction l towards it and its distance d.
+vec3 point_light(Light light, vec3 p, vec3 fallback_dir, out vec3 l, out float d) {
     vec3 to_light = light.position_kind.xyz - p;
-    float d = length(to_light);
+    d = length(to_light);
     // A light at the shaded point: any direction is as good; avoid 0/0.
     l = d > 1e-12 ? to_light / d : fallback_dir;
     vec3 abc = light.attenuation.xyz;
@@ -58,8 +75,8 @@ vec3 point_light(Light light, vec3 p, vec3 fallback_dir, out vec3 l) {
 }
 
 // A spot: a point light times its falloff and cone.
-vec3 spot_light(Light light, vec3 p, vec3 fallback_dir, out vec3 l) {
-    vec3 radiance = point_light(light, p, fallback_dir, l);
+vec3 spot_light(Light light, vec3 p, vec3 fallback_dir, out vec3 l, out float d) {
+    vec3 radiance = point_light(light, p, fallback_dir, l, d);
     float cos_angle = dot(-l, light.direction_shadow.xyz);
     // pow(0, 0) is undefined in GLSL: an exponent of 0 is no falloff at all.
     float e = light.attenuation.w;
@@ -69,32 +86,38 @@ vec3 spot_light(Light light, vec3 p, vec3 fallback_dir, out vec3 l) {
 
 vec3 brdf_times_cos(uint model, Material m, vec3 n, vec3 t, vec3 v, vec3 l);
 
+// A light's reflected contribution, times its visibility only where there is light to
+// block: a ray tracer sends no shadow ray for a light behind the surface.
+vec3 visible(vec3 unshadowed, int layer, vec3 p, vec3 l, float d) {
+    return max(unshadowed.r, max(unshadowed.g, unshadowed.b)) > 0.0 ? unshadowed * light_visibility(layer, p, l, d) : vec3(0.0);
+}
+
 // Light reflected towards v at p, summed over every light of the scene.
 vec3 reflected_light(uint model, Material m, vec3 p, vec3 n, vec3 t, vec3 v) {
     vec3 sum = vec3(0.0);
     vec3 l;
+    float d;
     for (uint i = 0u; i < DIRECTIONAL_SHADOWED; ++i) {
         Light light = b_lights.items[i];
         l = -light.direction_shadow.xyz;
-        sum += light.color.rgb * shadow_at(int(i), p) * brdf_times_cos(model, m, n, t, v, l);
+        sum += visible(light.color.rgb * brdf_times_cos(model, m, n, t, v, l), int(i), p, l, FAR_AWAY);
     }
     for (uint i = 0u; i < DIRECTIONAL; ++i) {
         Light light = b_lights.items[FIRST_DIRECTIONAL + i];
         l = -light.direction_shadow.xyz;
-        sum += light.color.rgb * brdf_times_cos(model, m, n, t, v, l);
+        sum += visible(light.color.rgb * brdf_times_cos(model, m, n, t, v, l), -1, p, l, FAR_AWAY);
     }
     for (uint i = 0u; i < POINT; ++i) {
-        vec3 radiance = point_light(b_lights.items[FIRST_POINT + i], p, n, l);
-        sum += radiance * brdf_times_cos(model, m, n, t, v, l);
+        vec3 radiance = point_light(b_lights.items[FIRST_POINT + i], p, n, l, d);
+        sum += visible(radiance * brdf_times_cos(model, m, n, t, v, l), -1, p, l, d);
     }
     for (uint i = 0u; i < SPOT_SHADOWED; ++i) {
-        vec3 radiance = spot_light(b_lights.items[FIRST_SPOT_SHADOWED + i], p, n, l);
-        radiance *= shadow_at(int(DIRECTIONAL_SHADOWED + i), p);
-        sum += radiance * brdf_times_cos(model, m, n, t, v, l);
+        vec3 radiance = spot_light(b_lights.items[FIRST_SPOT_SHADOWED + i], p, n, l, d);
+        sum += visible(radiance * brdf_times_cos(model, m, n, t, v, l), int(DIRECTIONAL_SHADOWED + i), p, l, d);
     }
     for (uint i = 0u; i < SPOT; ++i) {
-        vec3 radiance = spot_light(b_lights.items[FIRST_SPOT + i], p, n, l);
-        sum += radiance * brdf_times_cos(model, m, n, t, v, l);
+        vec3 radiance = spot_light(b_lights.items[FIRST_SPOT + i], p, n, l, d);
+        sum += visible(radiance * brdf_times_cos(model, m, n, t, v, l), -1, p, l, d);
     }
     return sum;
 }

@@ -20,6 +20,8 @@ pub const KNOBS: &[(&str, &str)] = &[
     ("mip", "every texture map's mipmap mode: none, nearest, linear"),
     ("anisotropy", "every texture map's anisotropy, 1 to 16"),
     ("tessellation", "every material's tessellation level (displacement), 1 to 64"),
+    ("spp", "render.samples_per_pixel: ray-traced samples per pixel, 1 to 4096"),
+    ("depth", "render.max_depth: rays in a path from the eye, 1 to 16"),
 ];
 
 fn each_map(desc: &mut SceneDesc, mut f: impl FnMut(&mut crate::scene::TextureDesc)) {
@@ -59,6 +61,8 @@ pub fn apply(desc: &mut SceneDesc, key: &str, value: &str) -> Result<()> {
             let a = value.parse::<f32>().map_err(|_| Error::invalid(format!("sweep setting anisotropy={value}"), "expected a number"))?;
             each_map(desc, |t| t.anisotropy = a);
         }
+        "spp" => desc.render.samples_per_pixel = num()?,
+        "depth" => desc.render.max_depth = num()?,
         "tessellation" => {
             let level = num()?;
             desc.materials.values_mut().for_each(|m| m.tessellation = level);

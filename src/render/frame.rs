@@ -122,7 +122,6 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
     let aspect = plan.target.width as f64 / plan.target.height as f64;
     let to_rel = DMat4::from_translation(-cam.eye);
     let view = cam.view_relative();
-    let proj = cam.projection_matrix(aspect);
     let frustum = Frustum::new(cam, aspect);
     let mut p = Prepared::default();
 
@@ -240,6 +239,20 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         p.billboards.push(rel);
     }
 
+    let (frame, lights) = frame_and_lights(scene, plan);
+    p.frame = Some(frame);
+    p.lights = lights;
+    p
+}
+
+/// The frame uniforms (view, projection, ambient light, camera) and the light buffer in the
+/// plan's order, camera-relative: what rasterized and ray-traced frames share.
+pub fn frame_and_lights(scene: &Scene, plan: &FramePlan) -> (FrameData, Vec<LightData>) {
+    let cam = &scene.camera;
+    let aspect = plan.target.width as f64 / plan.target.height as f64;
+    let view = cam.view_relative();
+    let proj = cam.projection_matrix(aspect);
+    let mut lights = Vec::new();
     let mut ambient = [0.0f32; 3];
     for l in scene.lights.iter().filter(|l| l.kind == LightKind::Ambient) {
         (0..3).for_each(|i| ambient[i] += l.radiance[i]);
@@ -255,7 +268,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         let pos = (l.position - cam.eye).as_vec3();
         let dir = l.direction.as_vec3();
         let layer = plan.shadow_lights.iter().position(|i| *i == li).map_or(-1.0, |i| i as f32);
-        p.lights.push(LightData {
+        lights.push(LightData {
             position_kind: [pos.x, pos.y, pos.z, kind],
             direction_shadow: [dir.x, dir.y, dir.z, layer],
             // A zero-width spot lights nothing; rounding must not let it light the axis.
@@ -265,14 +278,14 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
         });
     }
     let (view32, proj32) = (view.as_mat4(), proj);
-    p.frame = Some(FrameData {
+    let frame = FrameData {
         view: view32.to_cols_array(),
         proj: proj32.to_cols_array(),
         view_proj: (proj32 * view32).to_cols_array(),
         ambient: [ambient[0], ambient[1], ambient[2], 0.0],
         camera: cam.ortho_axis().map_or([0.0; 4], |a| a.as_vec3().extend(1.0).to_array()),
-    });
-    p
+    };
+    (frame, lights)
 }
 
 fn uv_scale(t: &Option<crate::scene::TextureDesc>) -> [f32; 2] {

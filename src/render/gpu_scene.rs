@@ -47,7 +47,6 @@ impl GpuScene {
         let geometry = SceneGeometry::upload(b)?;
         let (ctx, scene, plan, tessellate) = (b.ctx, b.scene, b.plan, b.tessellate);
         let (commands, stats) = (&mut *b.commands, &mut *b.stats);
-        let dev = ctx.device();
         if geometry.vertices.is_none() && scene.billboards.is_empty() && scene.particles.is_empty() {
             return Err(Error::Scene {
                 file: scene.source.clone(),
@@ -57,25 +56,9 @@ impl GpuScene {
         }
         let used = materials::used(scene);
         let textures = materials::upload_textures(ctx, scene, &used, tessellate, commands, stats)?;
-        let environment = match &scene.environment {
-            Some(c) => {
-                let faces: Vec<&[u8]> = c.faces.iter().map(|f| bytemuck::cast_slice::<f32, u8>(f.as_raw())).collect();
-                let faces: [&[u8]; 6] = [faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]];
-                let cube = upload::cube(dev, commands, c.size, crate::gpu::ColorFormat::Rgba32F, &faces, "environment")?;
-                stats.resources.push((format!("environment cube {0}x{0} x6 RGBA32F", c.size), cube.memory_size()));
-                let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, "environment sampler")?;
-                Some((cube, sampler))
-            }
-            None => None,
-        };
-        let mut material_bytes = frame::material_data(scene);
-        if material_bytes.is_empty() {
-            // A scene of billboards only: one unused record, since buffers cannot be empty.
-            material_bytes.push(bytemuck::Zeroable::zeroed());
-        }
+        let environment = upload_environment(ctx, scene, commands, stats)?;
+        let materials = upload_materials(ctx, scene, commands, stats)?;
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let materials = upload::buffer(dev, commands, storage, bytemuck::cast_slice(&material_bytes), "materials")?;
-        stats.resources.push(("materials".into(), materials.memory_size()));
         let frame =
             host_buffer(ctx, std::mem::size_of::<FrameData>() as u64, vk::BufferUsageFlags::UNIFORM_BUFFER, "frame uniforms", stats)?;
         // Shadow casters are instances of their own, after the drawn ones.
@@ -107,4 +90,39 @@ impl GpuScene {
             _ => None,
         }
     }
+}
+
+/// The scene's environment cube (RGBA32F) and its sampler, if it has one.
+pub fn upload_environment(
+    ctx: &Context,
+    scene: &crate::scene::Scene,
+    commands: &mut crate::gpu::Commands,
+    stats: &mut RenderStats,
+) -> Result<Option<(Image, Sampler)>> {
+    let Some(c) = &scene.environment else { return Ok(None) };
+    let dev = ctx.device();
+    let faces: Vec<&[u8]> = c.faces.iter().map(|f| bytemuck::cast_slice::<f32, u8>(f.as_raw())).collect();
+    let faces: [&[u8]; 6] = [faces[0], faces[1], faces[2], faces[3], faces[4], faces[5]];
+    let cube = upload::cube(dev, commands, c.size, crate::gpu::ColorFormat::Rgba32F, &faces, "environment")?;
+    stats.resources.push((format!("environment cube {0}x{0} x6 RGBA32F", c.size), cube.memory_size()));
+    let sampler = Sampler::new(dev, SamplerDesc { wrap: Wrap::ClampToEdge, ..Default::default() }, "environment sampler")?;
+    Ok(Some((cube, sampler)))
+}
+
+/// The material table, uploaded once.
+pub fn upload_materials(
+    ctx: &Context,
+    scene: &crate::scene::Scene,
+    commands: &mut crate::gpu::Commands,
+    stats: &mut RenderStats,
+) -> Result<Buffer> {
+    let mut material_bytes = frame::material_data(scene);
+    if material_bytes.is_empty() {
+        // A scene of billboards only: one unused record, since buffers cannot be empty.
+        material_bytes.push(bytemuck::Zeroable::zeroed());
+    }
+    let materials =
+        upload::buffer(ctx.device(), commands, vk::BufferUsageFlags::STORAGE_BUFFER, bytemuck::cast_slice(&material_bytes), "materials")?;
+    stats.resources.push(("materials".into(), materials.memory_size()));
+    Ok(materials)
 }

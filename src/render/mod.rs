@@ -8,11 +8,13 @@ pub mod gpu_types;
 mod materials;
 pub mod passes;
 pub mod plan;
+mod raster;
 mod scene_renderer;
 pub mod sequence;
 pub mod shadow_fit;
 pub mod stats;
 pub mod target;
+mod tracer;
 
 use ash::vk;
 use image::{Rgba32FImage, RgbaImage};
@@ -22,8 +24,9 @@ use crate::gpu::{Commands, Context};
 use crate::output::Pixels;
 pub use scene_renderer::{DisplacementPath, RenderOptions, SceneRenderer};
 pub use sequence::{render_sequence, SequenceOptions, SequenceStats};
-pub use stats::RenderStats;
+pub use stats::{RenderStats, TraceStats};
 pub use target::{Target, TargetDesc};
+pub use tracer::Progress;
 
 /// Something that records draws inside the target's rendering scope.
 pub trait Pass {

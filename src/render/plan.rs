@@ -256,6 +256,8 @@ pub enum Post {
 /// the renderer walks that list, and the statistics print it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PassKind {
+    /// Compute: rays traced through the scene's structures (bottom level given), tile by tile.
+    RayTrace(crate::scene::Acceleration),
     /// Compute: the particle systems' fixed steps up to the frame shown.
     ParticleSimulation,
     /// Compute: sort keys from the eye and a bitonic sort, for alpha-blended emitters.
@@ -294,7 +296,7 @@ impl PassKind {
     pub fn scope(self) -> Scope {
         use PassKind::*;
         match self {
-            ParticleSimulation | ParticleSort | ShadowMap(_) => Scope::Before,
+            RayTrace(_) | ParticleSimulation | ParticleSort | ShadowMap(_) => Scope::Before,
             Opaque | BillboardsAlphaTested | Skybox | Transparent | BillboardsBlended | ParticlesAlpha | ParticlesAdditive => Scope::Target,
             Resolve(_) | Downsample(_) | Readback | Encode(_) => Scope::After,
         }
@@ -304,6 +306,7 @@ impl PassKind {
     pub fn name(self) -> String {
         use PassKind::*;
         match self {
+            RayTrace(a) => format!("ray trace (compute, whitted, {})", format!("{a:?}").to_lowercase()),
             ParticleSimulation => "particles simulate (compute)".into(),
             ParticleSort => "particles sort (compute, bitonic)".into(),
             ShadowMap(i) => format!("shadow map {i}"),
@@ -387,6 +390,9 @@ pub struct FramePlan {
 
 impl FramePlan {
     pub fn new(scene: &Scene) -> FramePlan {
+        if scene.render.ray_traced() {
+            return Self::ray_traced(scene);
+        }
         let mut pipelines: Vec<PipelineKey> = scene.objects.iter().map(|o| PipelineKey::of(&scene.materials[o.material])).collect();
         pipelines.sort();
         pipelines.dedup();
@@ -426,6 +432,44 @@ impl FramePlan {
             target,
             post,
         }
+    }
+
+    /// A ray-traced frame: one compute pass into float pixels, read back (and encoded on the
+    /// CPU for 8-bit output). No pipelines, shadow maps or attachments; every light gets
+    /// shadow rays, so none is in a shadowed group.
+    fn ray_traced(scene: &Scene) -> FramePlan {
+        let (light_order, light_groups) = group_lights(scene, &[]);
+        // The tracer's one shader serves every model, so it always reads the light buffer
+        // (its loops run over the groups' sizes, 0 where a scene has none).
+        let needs_lights = true;
+        let o = &scene.output;
+        let post = match o.format {
+            OutputFormat::Hdr => Post::Hdr,
+            OutputFormat::Srgb8 => Post::Encode { tonemap: o.tonemap, exposure: o.exposure, encoding: o.encoding },
+        };
+        let target =
+            TargetDesc { width: o.width, height: o.height, format: ColorFormat::Rgba32F, samples: 1, depth: false, supersampling: 1 };
+        let mut passes = vec![PassKind::RayTrace(scene.render.acceleration), PassKind::Readback];
+        if let Post::Encode { tonemap, .. } = post {
+            passes.push(PassKind::Encode(tonemap));
+        }
+        FramePlan {
+            passes,
+            pipelines: Vec::new(),
+            shadow_lights: Vec::new(),
+            light_order,
+            light_groups,
+            shadow_resolution: 0,
+            needs_lights,
+            has_transparent: false,
+            needs_tangents: false,
+            target,
+            post,
+        }
+    }
+
+    pub fn ray_traced_plan(&self) -> bool {
+        self.passes.iter().any(|p| matches!(p, PassKind::RayTrace(_)))
     }
 
     pub fn shadows(&self) -> bool {

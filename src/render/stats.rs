@@ -36,6 +36,88 @@ pub struct RenderStats {
     pub render: Duration,
     /// The last frame: host copy and any CPU post-processing (tone mapping).
     pub readback: Duration,
+    /// Ray-traced scenes: the structures and the last frame's rays.
+    pub trace: Option<TraceStats>,
+}
+
+/// The ray tracer's structures and the last frame's work.
+#[derive(Debug, Clone, Default)]
+pub struct TraceStats {
+    pub acceleration: crate::scene::Acceleration,
+    /// Building every bottom level and the first top level on the CPU.
+    pub build: Duration,
+    /// Tree nodes (or grid cells) of the bottom levels plus the top level's nodes.
+    pub nodes: usize,
+    /// The bottom levels' SAH cost, summed (0 for grids).
+    pub sah_cost: f32,
+    /// Bytes of nodes, cells and cell lists on the GPU (not the triangles).
+    pub structure_bytes: u64,
+    pub triangles: usize,
+    pub instances: usize,
+    /// Submissions per frame.
+    pub tiles: usize,
+    pub primary_rays: u64,
+    pub shadow_rays: u64,
+    pub secondary_rays: u64,
+    /// Per ray: nodes (or cells) visited and triangles tested, mean and most.
+    pub nodes_per_ray: f64,
+    pub max_nodes_per_ray: u32,
+    pub tests_per_ray: f64,
+    pub max_tests_per_ray: u32,
+    /// Rays of every kind per second of the frame's GPU time (tiles, submissions and waits).
+    pub mrays_per_s: f64,
+    /// The last frame rebuilt the top level (a transform or the eye moved), and how long it took.
+    pub top_level_rebuilt: bool,
+    pub top_level_time: Duration,
+}
+
+impl TraceStats {
+    /// Sums the per-tile counters of a frame (see `whitted.comp`).
+    pub fn add_frame(&mut self, counters: &[u32], words: usize, render: Duration, top: Duration, rebuilt: bool) {
+        let sum = |k: usize| counters.chunks_exact(words).map(|c| c[k] as u64).sum::<u64>();
+        let most = |k: usize| counters.chunks_exact(words).map(|c| c[k]).max().unwrap_or(0);
+        self.primary_rays = sum(0);
+        self.shadow_rays = sum(1);
+        self.secondary_rays = sum(2);
+        let rays = (self.primary_rays + self.shadow_rays + self.secondary_rays).max(1);
+        self.nodes_per_ray = sum(3) as f64 / rays as f64;
+        self.tests_per_ray = sum(4) as f64 / rays as f64;
+        self.max_nodes_per_ray = most(5);
+        self.max_tests_per_ray = most(6);
+        self.mrays_per_s = rays as f64 / render.as_secs_f64().max(1e-9) / 1e6;
+        self.top_level_rebuilt = rebuilt;
+        self.top_level_time = top;
+    }
+}
+
+impl fmt::Display for TraceStats {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "ray tracing ({:?}): built in {:.2} ms, {} nodes or cells, SAH cost {:.1}, {:.2} MiB, {} triangles, {} instances, {} tiles",
+            self.acceleration,
+            ms(self.build),
+            self.nodes,
+            self.sah_cost,
+            self.structure_bytes as f64 / (1 << 20) as f64,
+            self.triangles,
+            self.instances,
+            self.tiles
+        )?;
+        writeln!(
+            f,
+            "rays: {} primary, {} shadow, {} secondary; per ray {:.1} nodes (most {}), {:.1} triangle tests (most {}); {:.2} Mrays/s",
+            self.primary_rays,
+            self.shadow_rays,
+            self.secondary_rays,
+            self.nodes_per_ray,
+            self.max_nodes_per_ray,
+            self.tests_per_ray,
+            self.max_tests_per_ray,
+            self.mrays_per_s
+        )?;
+        write!(f, "top level: {} ({:.3} ms)", if self.top_level_rebuilt { "rebuilt" } else { "kept" }, ms(self.top_level_time))
+    }
 }
 
 fn ms(d: Duration) -> f64 {
@@ -59,6 +141,9 @@ impl fmt::Display for RenderStats {
         if !self.shadow_texels_per_unit.is_empty() {
             let d: Vec<String> = self.shadow_texels_per_unit.iter().map(|t| format!("{t:.1}")).collect();
             writeln!(f, "shadow map texels per unit (at distance 1 for spots): {}", d.join(", "))?;
+        }
+        if let Some(t) = &self.trace {
+            writeln!(f, "{t}")?;
         }
         write!(
             f,

@@ -8,6 +8,7 @@ pub mod particles;
 pub mod shadow;
 pub mod skybox;
 mod sprite;
+pub mod trace;
 
 pub use draws::{DrawTarget, Geometry, MeshRange};
 

@@ -1,0 +1,379 @@
+// Ray traversal for the compute-shader ray tracers: the two-level structure built on the CPU
+// (src/accel, src/trace/scene_data.rs) and watertight intersection, mirroring the CPU twin.
+// Bindings 11-17 of set 0. The bottom level is a BVH of boxes, or with ACCEL_SPHERES a tree
+// of spheres, or with ACCEL_GRID a uniform grid (build-time variants: each scene's shader
+// holds one traversal and binds only its buffers).
+
+const float FAR_TRACE = 3.4028235e38;
+
+// A tree node, 32 bytes. Boxes: a.xyz min, b.xyz max. Spheres: a.xyz centre, b.x radius.
+// a.w is the index (second child, or first triangle) and the count (0 for an interior
+// node) is b.w for boxes, b.y for spheres, both as raw bits.
+struct Node {
+    vec4 a;
+    vec4 b;
+};
+layout(std430, set = 0, binding = 11) readonly buffer TopNodes { Node items[]; } b_top;
+struct TraceInstance {
+    vec4 to_world[3];  // rows of the 3x4 object-to-camera-relative-world matrix
+    vec4 to_object[3]; // and of its inverse
+    uvec4 info;        // x mesh, y material
+};
+layout(std430, set = 0, binding = 12) readonly buffer TraceInstances { TraceInstance items[]; } b_trace_instances;
+layout(std430, set = 0, binding = 13) readonly buffer BottomNodes { Node items[]; } b_nodes;
+struct Triangle {
+    vec4 a;
+    vec4 b;
+    vec4 c;
+};
+layout(std430, set = 0, binding = 14) readonly buffer Triangles { Triangle items[]; } b_triangles;
+struct TraceMesh {
+    uvec4 offsets;     // x first node, y first triangle, z first grid word
+    vec4 grid_min;
+    vec4 grid_cell;
+    uvec4 grid_dims;
+};
+layout(std430, set = 0, binding = 16) readonly buffer TraceMeshes { TraceMesh items[]; } b_meshes;
+#ifdef ACCEL_GRID
+// Per grid mesh, from offsets.z: cell_start (cells + 1 words), then the cells' triangle lists.
+layout(std430, set = 0, binding = 17) readonly buffer GridCells { uint items[]; } b_grid;
+#endif
+
+// Per-ray work, for the statistics.
+uint g_nodes = 0u;
+uint g_tests = 0u;
+
+struct Ray {
+    vec3 o;
+    vec3 d;
+    vec3 inv;     // 1 / d, a zero component made tiny (no 0 * inf = NaN in the slab test)
+    ivec3 k;      // the axis permutation: z the largest component of d
+    vec3 shear;
+};
+
+Ray make_ray(vec3 o, vec3 d) {
+    Ray r;
+    r.o = o;
+    r.d = d;
+    vec3 safe = mix(d, vec3(1e-30) * sign(d + vec3(1e-38)), lessThan(abs(d), vec3(1e-30)));
+    r.inv = 1.0 / safe;
+    vec3 a = abs(d);
+    int kz = (a.x >= a.y && a.x >= a.z) ? 0 : (a.y >= a.z ? 1 : 2);
+    int kx = (kz + 1) % 3;
+    int ky = (kz + 2) % 3;
+    if (d[kz] < 0.0) {
+        int s = kx;
+        kx = ky;
+        ky = s;
+    }
+    r.k = ivec3(kx, ky, kz);
+    r.shear = vec3(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+    return r;
+}
+
+// a*b - c*d with one rounding's error (Kahan's algorithm with fma): the sign is right
+// wherever the exact value is not zero, so neighbouring triangles agree on shared edges.
+float diff_of_products(float a, float b, float c, float d) {
+    precise float w = c * d;
+    precise float e = fma(-c, d, w);
+    precise float f = fma(a, b, -w);
+    return f + e;
+}
+
+// Woop, Benthin and Wald's watertight test; t in (t_min, t_max). uv: weights of b and c.
+bool intersect(Ray r, vec3 a, vec3 b, vec3 c, float t_min, float t_max, out float t, out vec2 uv) {
+    g_tests += 1u;
+    a -= r.o;
+    b -= r.o;
+    c -= r.o;
+    vec3 s = r.shear;
+    precise float ax = a[r.k.x] - s.x * a[r.k.z];
+    precise float ay = a[r.k.y] - s.y * a[r.k.z];
+    precise float bx = b[r.k.x] - s.x * b[r.k.z];
+    precise float by = b[r.k.y] - s.y * b[r.k.z];
+    precise float cx = c[r.k.x] - s.x * c[r.k.z];
+    precise float cy = c[r.k.y] - s.y * c[r.k.z];
+    precise float u = cx * by - cy * bx;
+    precise float v = ax * cy - ay * cx;
+    precise float w = bx * ay - by * ax;
+    if (u == 0.0 || v == 0.0 || w == 0.0) {
+        u = diff_of_products(cx, by, cy, bx);
+        v = diff_of_products(ax, cy, ay, cx);
+        w = diff_of_products(bx, ay, by, ax);
+    }
+    if ((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0)) {
+        return false;
+    }
+    precise float det = u + v + w;
+    if (det == 0.0 || isinf(det) || isnan(det)) {
+        return false;
+    }
+    precise float ts = u * (s.z * a[r.k.z]) + v * (s.z * b[r.k.z]) + w * (s.z * c[r.k.z]);
+    float inv = 1.0 / det;
+    t = ts * inv;
+    uv = vec2(v, w) * inv;
+    return t > t_min && t < t_max;
+}
+
+// Where the ray enters node n's volume within (t_min, t_max), or -1.
+float enter_box(Ray r, Node n, float t_min, float t_max) {
+    vec3 t0 = (n.a.xyz - r.o) * r.inv;
+    vec3 t1 = (n.b.xyz - r.o) * r.inv;
+    vec3 near = min(t0, t1);
+    vec3 far = max(t0, t1);
+    float enter = max(max(near.x, near.y), max(near.z, t_min));
+    float exit = min(min(far.x, far.y), min(far.z, t_max));
+    return enter <= exit ? enter : -1.0;
+}
+
+float enter_sphere(Ray r, Node n, float t_min, float t_max) {
+    vec3 oc = n.a.xyz - r.o;
+    float dd = dot(r.d, r.d);
+    float b = dot(oc, r.d) / dd;
+    vec3 q = oc - r.d * b;
+    float miss2 = n.b.x * n.b.x - dot(q, q);
+    if (!(miss2 >= 0.0)) {
+        return -1.0;
+    }
+    float h = sqrt(miss2 / dd);
+    return (b + h >= t_min && b - h <= t_max) ? max(b - h, t_min) : -1.0;
+}
+
+float enter_node(Ray r, Node n, bool spheres, float t_min, float t_max) {
+    g_nodes += 1u;
+    return spheres ? enter_sphere(r, n, t_min, t_max) : enter_box(r, n, t_min, t_max);
+}
+
+uint node_count(Node n, bool spheres) {
+    return floatBitsToUint(spheres ? n.b.y : n.b.w);
+}
+
+// The closest hit so far: t, the instance, the triangle (global index) and its weights.
+struct Hit {
+    float t;
+    uint instance;
+    uint triangle;
+    vec2 uv;
+};
+
+// Deep enough for any tree the CPU builds (it stops splitting at depth 60).
+const uint STACK = 64u;
+
+// Leaf triangles [first, first + count) of mesh `tri_base`, against the ray; `any`: stop at one.
+bool test_triangles(Ray r, uint first, uint count, float t_min, inout Hit h, uint instance, bool any) {
+    bool found = false;
+    for (uint i = first; i < first + count; ++i) {
+        Triangle tri = b_triangles.items[i];
+        float t;
+        vec2 uv;
+        if (intersect(r, tri.a.xyz, tri.b.xyz, tri.c.xyz, t_min, h.t, t, uv)) {
+            h.t = t;
+            h.instance = instance;
+            h.triangle = i;
+            h.uv = uv;
+            found = true;
+            if (any) {
+                return true;
+            }
+        }
+    }
+    return found;
+}
+
+// A tree of boxes or spheres (nodes from `base`, triangles from `tri_base`), nearer child
+// first with a short stack; the same walk as `accel::bvh::walk`.
+bool walk_tree(Ray r, uint base, uint tri_base, bool spheres, float t_min, inout Hit h, uint instance, bool any) {
+    uint stack[STACK];
+    uint top = 0u;
+    uint node = 0u;
+    bool found = false;
+    while (true) {
+        Node n = b_nodes.items[base + node];
+        uint count = node_count(n, spheres);
+        bool descended = false;
+        if (count > 0u) {
+            if (test_triangles(r, tri_base + floatBitsToUint(n.a.w), count, t_min, h, instance, any)) {
+                found = true;
+                if (any) {
+                    return true;
+                }
+            }
+        } else {
+            uint ia = node + 1u;
+            uint ib = floatBitsToUint(n.a.w);
+            if (ib == 0u) {
+                return found; // the empty tree's root: no second child can be node 0
+            }
+            float ta = enter_node(r, b_nodes.items[base + ia], spheres, t_min, h.t);
+            float tb = enter_node(r, b_nodes.items[base + ib], spheres, t_min, h.t);
+            if (ta >= 0.0 && tb >= 0.0) {
+                bool a_first = ta <= tb;
+                stack[min(top, STACK - 1u)] = a_first ? ib : ia;
+                top = min(top + 1u, STACK);
+                node = a_first ? ia : ib;
+                descended = true;
+            } else if (ta >= 0.0 || tb >= 0.0) {
+                node = ta >= 0.0 ? ia : ib;
+                descended = true;
+            }
+        }
+        if (!descended) {
+            bool popped = false;
+            while (top > 0u) {
+                top -= 1u;
+                uint i = stack[top];
+                if (enter_node(r, b_nodes.items[base + i], spheres, t_min, h.t) >= 0.0) {
+                    node = i;
+                    popped = true;
+                    break;
+                }
+            }
+            if (!popped) {
+                return found;
+            }
+        }
+    }
+    return found;
+}
+
+#ifdef ACCEL_GRID
+// The uniform grid of mesh m by 3D-DDA, as `accel::grid`: a hit counts once the walk has
+// reached the cell it lies in.
+bool walk_grid(Ray r, TraceMesh m, float t_min, inout Hit h, uint instance, bool any) {
+    vec3 lo = m.grid_min.xyz;
+    vec3 cell = m.grid_cell.xyz;
+    ivec3 dims = ivec3(m.grid_dims.xyz);
+    Node box = Node(vec4(lo, 0.0), vec4(lo + cell * vec3(dims), 0.0));
+    float enter = enter_box(r, box, t_min, h.t);
+    if (enter < 0.0) {
+        return false;
+    }
+    vec3 p = r.o + r.d * enter;
+    ivec3 c = clamp(ivec3(floor((p - lo) / cell)), ivec3(0), dims - 1);
+    ivec3 step = ivec3(sign(r.d));
+    vec3 wall = lo + cell * vec3(c + ivec3(greaterThan(step, ivec3(0))));
+    vec3 t_next = mix((wall - r.o) * r.inv, vec3(FAR_TRACE), equal(step, ivec3(0)));
+    vec3 delta = abs(cell * r.inv);
+    uint cells = uint(dims.x * dims.y * dims.z);
+    uint base = m.offsets.z;
+    bool found = false;
+    while (true) {
+        int axis = (t_next.x <= t_next.y && t_next.x <= t_next.z) ? 0 : (t_next.y <= t_next.z ? 1 : 2);
+        float exit = t_next[axis];
+        uint index = uint(c.x + dims.x * (c.y + dims.y * c.z));
+        uint first = b_grid.items[base + index];
+        uint last = b_grid.items[base + index + 1u];
+        g_nodes += 1u;
+        for (uint i = first; i < last; ++i) {
+            uint tri = m.offsets.y + b_grid.items[base + cells + 1u + i];
+            Triangle t3 = b_triangles.items[tri];
+            float t;
+            vec2 uv;
+            if (intersect(r, t3.a.xyz, t3.b.xyz, t3.c.xyz, t_min, h.t, t, uv)) {
+                h.t = t;
+                h.instance = instance;
+                h.triangle = tri;
+                h.uv = uv;
+                found = true;
+                if (any) {
+                    return true;
+                }
+            }
+        }
+        if ((found && h.t <= exit * (1.0 + 4.0 * 1.1920929e-7)) || exit >= h.t) {
+            return found;
+        }
+        c[axis] += step[axis];
+        if (c[axis] < 0 || c[axis] >= dims[axis]) {
+            return found;
+        }
+        t_next[axis] += delta[axis];
+    }
+    return found;
+}
+
+#endif
+
+vec3 row_point(vec4 rows[3], vec3 p) {
+    vec4 q = vec4(p, 1.0);
+    return vec3(dot(rows[0], q), dot(rows[1], q), dot(rows[2], q));
+}
+
+vec3 row_vector(vec4 rows[3], vec3 v) {
+    return vec3(dot(rows[0].xyz, v), dot(rows[1].xyz, v), dot(rows[2].xyz, v));
+}
+
+// The closest hit (any = false) or any hit (any = true) along o + t d, t in (t_min, h.t),
+// over the top level of instances.
+bool trace_scene(vec3 o, vec3 d, float t_min, inout Hit h, bool any) {
+    Ray world = make_ray(o, d);
+    uint stack[STACK];
+    uint top = 0u;
+    uint node = 0u;
+    bool found = false;
+    if (enter_box(world, b_top.items[0], t_min, h.t) < 0.0) {
+        return false;
+    }
+    while (true) {
+        Node n = b_top.items[node];
+        uint count = floatBitsToUint(n.b.w);
+        bool descended = false;
+        if (count > 0u) {
+            uint first = floatBitsToUint(n.a.w);
+            for (uint i = first; i < first + count; ++i) {
+                // Instances are stored in the top level's leaf order.
+                TraceInstance ti = b_trace_instances.items[i];
+                TraceMesh m = b_meshes.items[ti.info.x];
+                Ray local = make_ray(row_point(ti.to_object, o), row_vector(ti.to_object, d));
+#ifdef ACCEL_GRID
+                bool hit = walk_grid(local, m, t_min, h, i, any);
+#elif defined(ACCEL_SPHERES)
+                bool hit = walk_tree(local, m.offsets.x, m.offsets.y, true, t_min, h, i, any);
+#else
+                bool hit = walk_tree(local, m.offsets.x, m.offsets.y, false, t_min, h, i, any);
+#endif
+                if (hit) {
+                    found = true;
+                    if (any) {
+                        return true;
+                    }
+                }
+            }
+        } else {
+            uint ia = node + 1u;
+            uint ib = floatBitsToUint(n.a.w);
+            if (ib == 0u) {
+                return found;
+            }
+            float ta = enter_box(world, b_top.items[ia], t_min, h.t);
+            float tb = enter_box(world, b_top.items[ib], t_min, h.t);
+            g_nodes += 2u;
+            if (ta >= 0.0 && tb >= 0.0) {
+                bool a_first = ta <= tb;
+                stack[min(top, STACK - 1u)] = a_first ? ib : ia;
+                top = min(top + 1u, STACK);
+                node = a_first ? ia : ib;
+                descended = true;
+            } else if (ta >= 0.0 || tb >= 0.0) {
+                node = ta >= 0.0 ? ia : ib;
+                descended = true;
+            }
+        }
+        if (!descended) {
+            bool popped = false;
+            while (top > 0u) {
+                top -= 1u;
+                uint i = stack[top];
+                if (enter_box(world, b_top.items[i], t_min, h.t) >= 0.0) {
+                    node = i;
+                    popped = true;
+                    break;
+                }
+            }
+            if (!popped) {
+                return found;
+            }
+        }
+    }
+    return found;
+}

@@ -1,0 +1,314 @@
+#version 460
+// variants: env=ENVIRONMENT | procedural=PROCEDURAL | spheres=ACCEL_SPHERES | grid=ACCEL_GRID
+// Whitted ray tracing (Whitted 1980): per sample, a primary ray; at each hit the scene's
+// shading model gives the local term with a shadow ray per light, and mirrors and dielectrics
+// spawn reflected and refracted rays up to MAX_DEPTH rays deep. One invocation per pixel of
+// a tile; its samples are stratified and jittered, weighted by the pixel filter.
+#define RAY_TRACED
+#include "scene.glsl"
+#include "lights.glsl"
+#include "trace.glsl"
+#ifdef PROCEDURAL
+#include "noise.glsl"
+#endif
+
+layout(local_size_x = 8, local_size_y = 8) in;
+
+layout(constant_id = 7) const uint MAX_DEPTH = 5u;
+layout(constant_id = 8) const uint FILTER = FILTER_BOX;
+layout(constant_id = 9) const uint FRESNEL = FRESNEL_EXACT;
+// 1: write each pixel's primary hit (instance, triangle, t) instead of colour, for tests.
+layout(constant_id = 10) const uint OUTPUT_HITS = 0u;
+
+layout(set = 0, binding = 10) uniform TraceFrame {
+    mat4 inv_view_proj;
+    vec4 background;
+    vec4 flags;    // x: primary misses see the environment, y: secondary misses do, z: near depth, w: orthographic
+    vec4 forward;  // the view direction (orthographic rays)
+} u_trace;
+
+// Per triangle (in the triangle buffer's order): its vertex normals in object space.
+struct Shading {
+    vec4 na;
+    vec4 nb;
+    vec4 nc;
+};
+layout(std430, set = 0, binding = 15) readonly buffer TriangleShading { Shading items[]; } b_shading;
+layout(std430, set = 0, binding = 18) writeonly buffer Pixels { vec4 items[]; } b_pixels;
+// Per tile: primary, shadow, secondary rays; nodes, triangle tests; most nodes, most tests per ray.
+layout(std430, set = 0, binding = 19) buffer Counters { uint items[]; } b_counters;
+
+#ifdef ENVIRONMENT
+layout(set = 0, binding = 6) uniform samplerCube u_environment;
+#endif
+
+layout(push_constant) uniform Push {
+    uvec4 tile;   // x0, y0, width, height
+    uvec4 image;  // width, height, samples per pixel, tile index
+} pc;
+
+uint g_shadow_rays = 0u;
+uint g_secondary_rays = 0u;
+uint g_max_nodes = 0u;
+uint g_max_tests = 0u;
+
+// The current hit's offset origins, on the front and the back of the surface (set before the
+// local term, read by ray_visibility).
+vec3 g_above;
+vec3 g_below;
+vec3 g_normal; // geometric, facing the incoming ray
+
+void end_ray(uint nodes0, uint tests0) {
+    g_max_nodes = max(g_max_nodes, g_nodes - nodes0);
+    g_max_tests = max(g_max_tests, g_tests - tests0);
+}
+
+// Waechter and Binder (Ray Tracing Gems, ch. 6): moves p off the surface along n by a few
+// ulps of p's own magnitude (integer steps in its bit pattern), so the offset scales with
+// the rounding error of p wherever the scene sits; near the origin a tiny fixed step.
+vec3 offset_ray(vec3 p, vec3 n) {
+    const float ORIGIN = 1.0 / 32.0;
+    const float FLOAT_SCALE = 1.0 / 65536.0;
+    const float INT_SCALE = 256.0;
+    ivec3 of = ivec3(INT_SCALE * n);
+    vec3 pi = intBitsToFloat(floatBitsToInt(p) + mix(of, -of, lessThan(p, vec3(0.0))));
+    return mix(pi, p + FLOAT_SCALE * n, lessThan(abs(p), vec3(ORIGIN)));
+}
+
+float ray_visibility(vec3 p, vec3 l, float dist) {
+    g_shadow_rays += 1u;
+    uint nodes0 = g_nodes;
+    uint tests0 = g_tests;
+    vec3 o = dot(l, g_normal) >= 0.0 ? g_above : g_below;
+    Hit h;
+    // Towards a point light the ray stops short of it: t in (0, 1) along o -> light.
+    bool point = dist < FAR_AWAY;
+    vec3 d = point ? p + l * dist - o : l;
+    h.t = point ? 1.0 : FAR_TRACE;
+    bool blocked = trace_scene(o, d, 0.0, h, true);
+    end_ray(nodes0, tests0);
+    return blocked ? 0.0 : 1.0;
+}
+
+vec3 miss(vec3 d, bool primary) {
+#ifdef ENVIRONMENT
+    if (primary ? u_trace.flags.x > 0.5 : u_trace.flags.y > 0.5) {
+        return texture(u_environment, d).rgb;
+    }
+#endif
+    return u_trace.background.rgb;
+}
+
+// Unpolarized dielectric Fresnel reflectance for the cosine cos_i on the incident side and
+// the relative index eta = n_incident / n_transmitted; 1 past the critical angle.
+float fresnel_dielectric(float cos_i, float eta) {
+    float sin2_t = eta * eta * max(0.0, 1.0 - cos_i * cos_i);
+    if (sin2_t >= 1.0) {
+        return 1.0;
+    }
+    float cos_t = sqrt(1.0 - sin2_t);
+    float rs = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    float rp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    return 0.5 * (rs * rs + rp * rp);
+}
+
+float fresnel_term(float cos_i, float eta) {
+    if (FRESNEL == FRESNEL_SCHLICK) {
+        float sin2_t = eta * eta * max(0.0, 1.0 - cos_i * cos_i);
+        if (sin2_t >= 1.0) {
+            return 1.0;
+        }
+        // Schlick with the cosine on the optically thinner side.
+        float c = eta > 1.0 ? sqrt(1.0 - sin2_t) : cos_i;
+        float f0 = (eta - 1.0) / (eta + 1.0);
+        f0 *= f0;
+        return f0 + (1.0 - f0) * pow(1.0 - c, 5.0);
+    }
+    return fresnel_dielectric(cos_i, eta);
+}
+
+struct Pending {
+    vec3 o;
+    vec3 d;
+    vec3 weight;
+    uint depth;
+};
+
+// Radiance along one primary ray.
+vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
+    // One pending ray per level at most (render.max_depth <= 16).
+    Pending stack[17];
+    uint top = 0u;
+    stack[top++] = Pending(o, d, vec3(1.0), 1u);
+    vec3 sum = vec3(0.0);
+    first_hit = vec4(uintBitsToFloat(0xffffffffu), uintBitsToFloat(0xffffffffu), -1.0, 0.0);
+    while (top > 0u) {
+        Pending r = stack[--top];
+        g_secondary_rays += r.depth > 1u ? 1u : 0u;
+        uint nodes0 = g_nodes;
+        uint tests0 = g_tests;
+        Hit h;
+        h.t = FAR_TRACE;
+        bool hit = trace_scene(r.o, r.d, 0.0, h, false);
+        end_ray(nodes0, tests0);
+        if (r.depth == 1u && hit) {
+            first_hit = vec4(uintBitsToFloat(h.instance), uintBitsToFloat(h.triangle), h.t, 1.0);
+        }
+        if (!hit) {
+            sum += r.weight * miss(normalize(r.d), r.depth == 1u);
+            continue;
+        }
+        TraceInstance inst = b_trace_instances.items[h.instance];
+        Material m = b_materials.items[inst.info.y];
+        uint model = inst.info.z;
+        // The hit point from the triangle's own vertices (not o + t d): its error is that of
+        // the vertices, which the offset below is sized for.
+        Triangle tri = b_triangles.items[h.triangle];
+        float w0 = 1.0 - h.uv.x - h.uv.y;
+        vec3 p_obj = tri.a.xyz * w0 + tri.b.xyz * h.uv.x + tri.c.xyz * h.uv.y;
+        vec3 p = row_point(inst.to_world, p_obj);
+        Instance placed;
+        placed.rows = inst.to_world;
+        vec3 ng = instance_normal(placed, cross(tri.b.xyz - tri.a.xyz, tri.c.xyz - tri.a.xyz));
+        Shading sh = b_shading.items[h.triangle];
+        vec3 ns = instance_normal(placed, sh.na.xyz * w0 + sh.nb.xyz * h.uv.x + sh.nc.xyz * h.uv.y);
+        // Outside is where the vertex normals point (the winding may disagree): it decides
+        // whether a ray enters or leaves a dielectric.
+        ng = dot(ng, ns) < 0.0 ? -ng : ng;
+        vec3 v = -normalize(r.d);
+        bool front = dot(ng, v) >= 0.0;
+        ng = front ? ng : -ng;
+        ns = front ? ns : -ns;
+        // A shading normal facing away from the viewer is bent back to the horizon's side.
+        vec3 n = model == MODEL_FLAT ? ng : (dot(ns, v) > 0.0 ? ns : normalize(ns - v * (dot(ns, v) - 1e-4)));
+        g_normal = ng;
+        g_above = offset_ray(p, ng);
+        g_below = offset_ray(p, -ng);
+
+#ifdef PROCEDURAL
+        if (m.procedural.x > 0.0) {
+            float scale = m.procedural.y;
+            float k = procedural_mix(uint(m.procedural.x), p_obj * scale, vec3(0.0), int(m.procedural.z), m.procedural.w);
+            vec3 pattern = mix(m.procedural_a.rgb, m.procedural_b.rgb, k);
+            m.diffuse_opacity.rgb *= pattern;
+            m.ambient_metallic.rgb *= pattern;
+        }
+#endif
+        uint env = uint(m.environment.x);
+        bool dielectric = env == ENV_REFRACT || env == ENV_FRESNEL;
+        vec3 tint = m.diffuse_opacity.rgb;
+        if (dielectric) {
+            // As in the rasterizer: a transmitting surface's diffuse colour tints what comes
+            // through and takes no part in the lighting.
+            m.diffuse_opacity.rgb = vec3(0.0);
+            m.ambient_metallic.rgb = vec3(0.0);
+        }
+        float opacity = m.diffuse_opacity.a;
+        vec3 local;
+        if (model == MODEL_UNLIT) {
+            local = m.diffuse_opacity.rgb;
+        } else {
+            vec3 around = cross(vec3(0.0, 1.0, 0.0), n);
+            vec3 t = dot(around, around) > 1e-12 ? normalize(around) : vec3(1.0, 0.0, 0.0);
+            local = ambient_and_emissive(m) + reflected_light(model, m, p, n, t, v);
+        }
+        sum += r.weight * opacity * local;
+        if (r.depth >= MAX_DEPTH) {
+            continue;
+        }
+        // Light seen through a partly transparent surface, straight on.
+        if (opacity < 1.0 && top < 17u) {
+            stack[top++] = Pending(g_below, r.d, r.weight * (1.0 - opacity), r.depth + 1u);
+        }
+        vec3 w = r.weight * opacity;
+        if (env == ENV_REFLECT) {
+            vec3 kr = m.specular_shininess.rgb;
+            if (max(kr.r, max(kr.g, kr.b)) > 0.0 && top < 17u) {
+                stack[top++] = Pending(g_above, reflect(-v, n), w * kr, r.depth + 1u);
+            }
+        } else if (dielectric) {
+            // Entering through the front, leaving through the back.
+            float ior = m.environment.y;
+            float eta = front ? 1.0 / ior : ior;
+            float cos_i = clamp(dot(n, v), 0.0, 1.0);
+            float f = fresnel_term(cos_i, eta);
+            vec3 tdir = refract(-v, n, eta);
+            bool tir = dot(tdir, tdir) == 0.0;
+            // "refract" transmits only (total internal reflection aside), "fresnel" splits by F.
+            float kr = tir ? 1.0 : (env == ENV_FRESNEL ? f : 0.0);
+            float kt = tir ? 0.0 : (env == ENV_FRESNEL ? 1.0 - f : 1.0);
+            if (kt > 0.0 && top < 17u) {
+                stack[top++] = Pending(g_below, tdir, w * kt * tint, r.depth + 1u);
+            }
+            if (kr > 0.0 && top < 17u) {
+                stack[top++] = Pending(g_above, reflect(-v, n), w * kr, r.depth + 1u);
+            }
+        }
+    }
+    return sum;
+}
+
+// A small integer hash (PCG), so every sample's jitter depends only on the pixel and the
+// sample number: the same picture whatever the tiling.
+uint pcg(uint v) {
+    uint state = v * 747796405u + 2891336453u;
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+float random01(inout uint seed) {
+    seed = pcg(seed);
+    return float(seed >> 8) * (1.0 / 16777216.0);
+}
+
+void main() {
+    uvec2 local = gl_GlobalInvocationID.xy;
+    if (local.x >= pc.tile.z || local.y >= pc.tile.w) {
+        return;
+    }
+    uvec2 pixel = pc.tile.xy + local;
+    uint width = pc.image.x;
+    uint height = pc.image.y;
+    uint spp = pc.image.z;
+    uint cols = uint(ceil(sqrt(float(spp))));
+    uint rows = (spp + cols - 1u) / cols;
+    // Samples spread over the filter's support: the pixel (box) or 3x3 pixels (Gaussian).
+    float support = FILTER == FILTER_GAUSSIAN ? 3.0 : 1.0;
+    vec3 color = vec3(0.0);
+    float alpha = 0.0;
+    float weights = 0.0;
+    uint seed = pcg(pixel.x + pcg(pixel.y));
+    vec4 first_hit = vec4(0.0);
+    uint primary = 0u;
+    for (uint s = 0u; s < spp; ++s) {
+        vec2 jitter = spp == 1u ? vec2(0.5) : vec2(random01(seed), random01(seed));
+        vec2 offset = (vec2(s % cols, s / cols) + jitter) / vec2(cols, rows) - 0.5;
+        offset *= support;
+        float weight = FILTER == FILTER_GAUSSIAN ? exp(-2.0 * dot(offset, offset)) : 1.0;
+        vec2 ndc = (vec2(pixel) + 0.5 + offset) / vec2(width, height) * 2.0 - 1.0;
+        vec4 near = u_trace.inv_view_proj * vec4(ndc, u_trace.flags.z, 1.0);
+        vec3 p = near.xyz / near.w;
+        bool ortho = u_trace.flags.w > 0.5;
+        vec3 o = ortho ? p : vec3(0.0);
+        vec3 d = ortho ? u_trace.forward.xyz : p;
+        primary += 1u;
+        vec4 hit;
+        vec3 c = radiance(o, d, hit);
+        if (s == 0u) {
+            first_hit = hit;
+        }
+        color += weight * c;
+        alpha += weight * (hit.w > 0.0 ? 1.0 : u_trace.background.a);
+        weights += weight;
+    }
+    uint index = pixel.y * width + pixel.x;
+    b_pixels.items[index] = OUTPUT_HITS == 1u ? first_hit : vec4(color / weights, alpha / weights);
+    uint base = pc.image.w * 8u;
+    atomicAdd(b_counters.items[base + 0u], primary);
+    atomicAdd(b_counters.items[base + 1u], g_shadow_rays);
+    atomicAdd(b_counters.items[base + 2u], g_secondary_rays);
+    atomicAdd(b_counters.items[base + 3u], g_nodes);
+    atomicAdd(b_counters.items[base + 4u], g_tests);
+    atomicMax(b_counters.items[base + 5u], g_max_nodes);
+    atomicMax(b_counters.items[base + 6u], g_max_tests);
+}

@@ -1,0 +1,259 @@
+//! The ray-tracing pass: the compute shader `whitted.comp` in the variant a scene needs (its
+//! bottom-level structure, an environment, procedural patterns), the storage buffers it
+//! walks, and one dispatch per tile of the image.
+
+use ash::vk;
+
+use super::Build;
+use crate::error::Result;
+use crate::gpu::barrier;
+use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::shader::Binding;
+use crate::gpu::{upload, Buffer, BufferDesc, BufferMemory, ComputeDesc, Image, Pipeline, Sampler};
+use crate::render::plan;
+use crate::scene::{Acceleration, FresnelTerm, PixelFilter, Scene};
+use crate::trace::scene_data::{InstanceGpu, MeshGpu};
+use crate::trace::TraceScene;
+
+pub const TRACE_FRAME: Binding = Binding::uniform(0, 10);
+pub const TOP_NODES: Binding = Binding::storage(0, 11);
+pub const INSTANCES: Binding = Binding::storage(0, 12);
+pub const NODES: Binding = Binding::storage(0, 13);
+pub const TRIANGLES: Binding = Binding::storage(0, 14);
+pub const SHADING: Binding = Binding::storage(0, 15);
+pub const MESHES: Binding = Binding::storage(0, 16);
+pub const GRID: Binding = Binding::storage(0, 17);
+pub const PIXELS: Binding = Binding::storage(0, 18);
+pub const COUNTERS: Binding = Binding::storage(0, 19);
+/// Counter words per tile (see `whitted.comp`).
+pub const COUNTER_WORDS: usize = 8;
+const GROUP: u32 = 8;
+
+/// `TraceFrame` in `whitted.comp`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct TraceFrameData {
+    pub inv_view_proj: [f32; 16],
+    pub background: [f32; 4],
+    pub flags: [f32; 4],
+    pub forward: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Push {
+    tile: [u32; 4],
+    image: [u32; 4],
+}
+
+/// The shader variant for a scene: `whitted.env.procedural.grid.comp` and the like.
+pub fn shader_name(scene: &Scene) -> String {
+    let mut n = String::from("whitted");
+    if scene.environment.is_some() {
+        n.push_str(".env");
+    }
+    if scene.objects.iter().any(|o| scene.materials[o.material].desc.procedural.is_some()) {
+        n.push_str(".procedural");
+    }
+    match scene.render.acceleration {
+        Acceleration::Bvh => {}
+        Acceleration::Spheres => n.push_str(".spheres"),
+        Acceleration::Grid => n.push_str(".grid"),
+    }
+    n.push_str(".comp");
+    n
+}
+
+/// Field order is drop order: the set before the pipeline's layouts, buffers after.
+pub struct TracePass {
+    sets: DescriptorSets,
+    pipeline: Pipeline,
+    pub trace_frame: Buffer,
+    pub top_nodes: Buffer,
+    pub instances: Buffer,
+    /// Tree nodes; a grid scene has cells instead.
+    _nodes: Option<Buffer>,
+    _triangles: Buffer,
+    _shading: Buffer,
+    _meshes: Buffer,
+    _grid: Option<Buffer>,
+    pub pixels: Buffer,
+    pub counters: Buffer,
+    /// The pixels' host copy.
+    pub readback: Buffer,
+    pub tiles: Vec<[u32; 4]>,
+}
+
+/// Square tiles of `side` pixels over the image, row by row.
+pub fn tiles(width: u32, height: u32, side: u32) -> Vec<[u32; 4]> {
+    let mut t = Vec::new();
+    for y in (0..height).step_by(side as usize) {
+        for x in (0..width).step_by(side as usize) {
+            t.push([x, y, side.min(width - x), side.min(height - y)]);
+        }
+    }
+    t
+}
+
+impl TracePass {
+    /// `outputs_hits`: the test variant that writes each pixel's primary hit instead of colour.
+    pub fn new(b: &mut Build<'_>, traced: &TraceScene, environment: Option<(&Image, &Sampler)>, outputs_hits: bool) -> Result<TracePass> {
+        let (ctx, scene, p) = (b.ctx, b.scene, b.plan);
+        let (commands, stats) = (&mut *b.commands, &mut *b.stats);
+        let dev = ctx.device();
+        let r = &scene.render;
+        let arrays = traced.arrays(scene);
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let mut uploaded = |bytes: &[u8], name: &str| -> Result<Buffer> {
+            let buf = upload::buffer(dev, commands, storage, bytes, name)?;
+            stats.resources.push((name.into(), buf.memory_size()));
+            Ok(buf)
+        };
+        let grid_scene = r.acceleration == Acceleration::Grid;
+        let nodes = if grid_scene { None } else { Some(uploaded(bytemuck::cast_slice(&arrays.nodes), "trace bottom-level nodes")?) };
+        let triangles = uploaded(bytemuck::cast_slice(&arrays.triangles), "trace triangles")?;
+        let shading = uploaded(bytemuck::cast_slice(&arrays.shading), "trace vertex normals")?;
+        let meshes_bytes: Vec<MeshGpu> = arrays.meshes.clone();
+        let meshes = uploaded(bytemuck::cast_slice(&meshes_bytes), "trace meshes")?;
+        let grid = if grid_scene { Some(uploaded(bytemuck::cast_slice(&arrays.grid), "trace grid cells")?) } else { None };
+        let mut host = |size: usize, usage: vk::BufferUsageFlags, memory: BufferMemory, name: &str| -> Result<Buffer> {
+            let buf = Buffer::new(dev, BufferDesc { size: size.max(16) as u64, usage, memory }, name)?;
+            stats.resources.push((name.into(), buf.memory_size()));
+            Ok(buf)
+        };
+        let trace_frame =
+            host(std::mem::size_of::<TraceFrameData>(), vk::BufferUsageFlags::UNIFORM_BUFFER, BufferMemory::Upload, "trace frame")?;
+        // The top level holds at most 2n - 1 nodes for n instances.
+        let n = scene.instance_count().max(1);
+        let top_nodes = host((2 * n) * 32, storage, BufferMemory::Upload, "trace top-level nodes")?;
+        let instances = host(n * std::mem::size_of::<InstanceGpu>(), storage, BufferMemory::Upload, "trace instances")?;
+        let (w, h) = (p.target.width, p.target.height);
+        let pixel_bytes = w as usize * h as usize * 16;
+        let pixels = host(pixel_bytes, storage | vk::BufferUsageFlags::TRANSFER_SRC, BufferMemory::Device, "trace pixels RGBA32F")?;
+        let readback = host(pixel_bytes, vk::BufferUsageFlags::TRANSFER_DST, BufferMemory::Readback, "trace pixels readback")?;
+        let tiles = tiles(w, h, r.tile_size());
+        let counters = host(tiles.len() * COUNTER_WORDS * 4, storage, BufferMemory::Readback, "trace counters")?;
+
+        let name = shader_name(scene);
+        let mut bindings =
+            vec![plan::FRAME, plan::MATERIALS, TRACE_FRAME, TOP_NODES, INSTANCES, TRIANGLES, SHADING, MESHES, PIXELS, COUNTERS];
+        if nodes.is_some() {
+            bindings.push(NODES);
+        }
+        if p.needs_lights {
+            bindings.push(plan::LIGHTS);
+        }
+        if grid.is_some() {
+            bindings.push(GRID);
+        }
+        if environment.is_some() {
+            bindings.push(plan::ENVIRONMENT);
+        }
+        let mut specialization = p.light_groups.specialization().to_vec();
+        specialization.extend([
+            (7, r.max_depth),
+            (
+                8,
+                match r.filter {
+                    PixelFilter::Box => crate::shader_ids::FILTER_BOX,
+                    PixelFilter::Gaussian => crate::shader_ids::FILTER_GAUSSIAN,
+                },
+            ),
+            (
+                9,
+                match r.fresnel {
+                    FresnelTerm::Exact => crate::shader_ids::FRESNEL_EXACT,
+                    FresnelTerm::Schlick => crate::shader_ids::FRESNEL_SCHLICK,
+                },
+            ),
+            (10, outputs_hits as u32),
+        ]);
+        let pipeline = Pipeline::compute(
+            dev,
+            &ComputeDesc {
+                name: "whitted",
+                shader: &name,
+                bindings: &bindings,
+                push_constant_size: std::mem::size_of::<Push>() as u32,
+                specialization: &specialization,
+            },
+        )?;
+        stats.pipelines.push(format!("whitted ray tracing ({name}, max depth {})", r.max_depth));
+        let sets = pipeline.set0("whitted set")?;
+        Ok(TracePass {
+            sets,
+            pipeline,
+            trace_frame,
+            top_nodes,
+            instances,
+            _nodes: nodes,
+            _triangles: triangles,
+            _shading: shading,
+            _meshes: meshes,
+            _grid: grid,
+            pixels,
+            counters,
+            readback,
+            tiles,
+        })
+    }
+
+    /// Binds the scene's shared buffers (frame, materials, lights, environment) and its own.
+    pub fn write_sets(
+        &self,
+        frame: &Buffer,
+        materials: &Buffer,
+        lights: Option<&Buffer>,
+        environment: Option<(&Image, &Sampler)>,
+    ) -> Result<()> {
+        let mut w = vec![
+            (plan::FRAME.binding, Resource::Uniform(frame)),
+            (plan::MATERIALS.binding, Resource::Storage(materials)),
+            (TRACE_FRAME.binding, Resource::Uniform(&self.trace_frame)),
+            (TOP_NODES.binding, Resource::Storage(&self.top_nodes)),
+            (INSTANCES.binding, Resource::Storage(&self.instances)),
+            (TRIANGLES.binding, Resource::Storage(&self._triangles)),
+            (SHADING.binding, Resource::Storage(&self._shading)),
+            (MESHES.binding, Resource::Storage(&self._meshes)),
+            (PIXELS.binding, Resource::Storage(&self.pixels)),
+            (COUNTERS.binding, Resource::Storage(&self.counters)),
+        ];
+        if let Some(l) = lights {
+            w.push((plan::LIGHTS.binding, Resource::Storage(l)));
+        }
+        if let Some(n) = &self._nodes {
+            w.push((NODES.binding, Resource::Storage(n)));
+        }
+        if let Some(g) = &self._grid {
+            w.push((GRID.binding, Resource::Storage(g)));
+        }
+        if let Some((cube, sampler)) = environment {
+            w.push((plan::ENVIRONMENT.binding, Resource::Texture(cube, sampler)));
+        }
+        self.sets.write(0, &w)
+    }
+
+    /// Records tile `index`'s dispatch; `last`: then the copy of every pixel to the host.
+    pub fn record_tile(&self, dev: &ash::Device, cmd: vk::CommandBuffer, index: usize, image: [u32; 2], spp: u32, last: bool) {
+        let t = self.tiles[index];
+        let push = Push { tile: t, image: [image[0], image[1], spp, index as u32] };
+        self.pipeline.bind(dev, cmd, self.sets.raw(0));
+        // SAFETY: `cmd` is recording; the pipeline's layout declares this push-constant range.
+        unsafe {
+            dev.cmd_push_constants(cmd, self.pipeline.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));
+            dev.cmd_dispatch(cmd, t[2].div_ceil(GROUP), t[3].div_ceil(GROUP), 1);
+        }
+        use vk::AccessFlags2 as A;
+        use vk::PipelineStageFlags2 as S;
+        if last {
+            let to_copy = barrier::memory((S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::ALL_TRANSFER, A::TRANSFER_READ));
+            barrier::record_memory(dev, cmd, &[to_copy]);
+            let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: self.pixels.desc.size };
+            // SAFETY: both buffers are alive and large enough; the barrier above orders the writes.
+            unsafe { dev.cmd_copy_buffer(cmd, self.pixels.raw, self.readback.raw, &[region]) };
+            barrier::record(dev, cmd, &[], &[barrier::transfer_to_host(self.readback.raw)]);
+        }
+        let to_host = barrier::memory((S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::HOST, A::HOST_READ));
+        barrier::record_memory(dev, cmd, &[to_host]);
+    }
+}

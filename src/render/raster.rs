@@ -1,0 +1,554 @@
+//! The rasterizer's side of `SceneRenderer`: uploads a scene once (`GpuScene`), builds only the passes its plan names,
+//! each with only the pipelines it needs, and renders it as often as asked (camera, lights
+//! and transforms may change in between) by walking the plan's pass list.
+
+use std::time::Instant;
+
+use ash::vk;
+
+use super::frame;
+use super::frame_slot::FrameSlot;
+use super::gpu_scene::GpuScene;
+use super::passes::billboards::Billboards;
+use super::passes::forward::ForwardPass;
+use super::passes::particles::ParticleSystems;
+use super::passes::shadow::ShadowPass;
+use super::passes::skybox::SkyboxPass;
+use super::passes::{Build, DrawTarget, Geometry};
+use super::plan::{FramePlan, PassKind, PipelineKey, Post, Scope};
+use super::stats::RenderStats;
+use super::Target;
+use crate::error::{Error, Result};
+use crate::gpu::{Buffer, BufferDesc, BufferMemory, Commands, Context};
+use crate::output::{self, Pixels};
+use crate::scene::{LightKind, OutputDesc, ParticleBlend, Scene};
+
+/// How displacement maps are applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DisplacementPath {
+    /// Tessellation shaders where the device has them, else CPU subdivision.
+    #[default]
+    Auto,
+    /// Always subdivide and displace on the CPU at load.
+    Cpu,
+}
+
+/// Choices a renderer makes once, when it is made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RenderOptions {
+    pub displacement: DisplacementPath,
+}
+
+/// What a renderer's plan was made from, beyond the objects and materials: a scene that
+/// differs here needs another renderer.
+#[derive(Debug, Clone, PartialEq)]
+struct Signature {
+    output: OutputDesc,
+    /// Each light's kind, shadow flag and whether it lights nothing (a zero-width spot).
+    lights: Vec<(LightKind, bool, bool)>,
+    skybox: bool,
+    environment: bool,
+}
+
+impl Signature {
+    fn of(scene: &Scene) -> Signature {
+        Signature {
+            output: scene.output.clone(),
+            lights: scene.lights.iter().map(Self::light).collect(),
+            skybox: scene.skybox,
+            environment: scene.environment.is_some(),
+        }
+    }
+
+    fn light(l: &crate::scene::Light) -> (LightKind, bool, bool) {
+        (l.kind, l.shadow, l.lights_nothing())
+    }
+
+    /// Whether `scene` has this signature, compared in place (this runs every frame).
+    fn matches(&self, scene: &Scene) -> bool {
+        self.output == scene.output
+            && self.lights.iter().copied().eq(scene.lights.iter().map(Self::light))
+            && self.skybox == scene.skybox
+            && self.environment == scene.environment.is_some()
+    }
+}
+
+/// What a frame's CPU work (`frame::prepare`) is derived from, beyond what the renderer was
+/// made for: when none of it changed, the last frame's data is reused as it is, and neither
+/// the frame slots' host copies nor the bound buffers are written again.
+#[derive(Debug, Clone, PartialEq)]
+struct FrameInputs {
+    camera: crate::scene::Camera,
+    lights: Vec<crate::scene::Light>,
+    transforms: Vec<glam::DMat4>,
+    billboards: Vec<glam::DVec3>,
+}
+
+impl FrameInputs {
+    fn of(scene: &Scene) -> FrameInputs {
+        FrameInputs {
+            camera: scene.camera.clone(),
+            lights: scene.lights.clone(),
+            transforms: scene.objects.iter().flat_map(|o| o.transforms.iter().copied()).collect(),
+            billboards: scene.billboards.iter().flat_map(|b| b.positions.iter().copied()).collect(),
+        }
+    }
+
+    /// Takes `scene`'s inputs, reusing this copy's memory (the camera moves every frame of
+    /// an orbit: no new allocation each time).
+    fn refresh(&mut self, scene: &Scene) {
+        self.camera = scene.camera.clone();
+        self.lights.clone_from(&scene.lights);
+        self.transforms.clear();
+        self.transforms.extend(scene.objects.iter().flat_map(|o| o.transforms.iter().copied()));
+        self.billboards.clear();
+        self.billboards.extend(scene.billboards.iter().flat_map(|b| b.positions.iter().copied()));
+    }
+
+    /// Whether `scene` gives these inputs (compared in place, without copying it).
+    fn same_as(&self, scene: &Scene) -> bool {
+        self.camera == scene.camera
+            && self.lights == scene.lights
+            && self.transforms.iter().eq(scene.objects.iter().flat_map(|o| o.transforms.iter()))
+            && self.billboards.iter().eq(scene.billboards.iter().flat_map(|b| b.positions.iter()))
+    }
+}
+
+/// Field order is drop order: the command buffer and the passes (pipelines, sets) first,
+/// then what they bind (the uploaded scene, the target), the context last.
+pub(crate) struct Rasterizer {
+    /// Frames in flight: one slot unless `set_frames_in_flight` asked for more. Slot 0's
+    /// command buffer also carries the uploads and the particle readbacks.
+    slots: Vec<FrameSlot>,
+    forward: ForwardPass,
+    shadows: Option<ShadowPass>,
+    skybox: Option<SkyboxPass>,
+    /// Only in scenes with billboards.
+    billboards: Option<Billboards>,
+    /// Only in scenes with emitters.
+    particles: Option<ParticleSystems>,
+    gpu: GpuScene,
+    target: Target,
+    /// Displacement runs in tessellation shaders (else displaced meshes were made on the CPU).
+    tessellate: bool,
+    pipeline_of: Vec<usize>,
+    /// What the renderer was made for, to refuse a scene that changed: each object's (mesh,
+    /// material), each material's settings, and the rest of what the plan depends on.
+    object_parts: Vec<(usize, usize)>,
+    material_descs: Vec<crate::scene::MaterialDesc>,
+    signature: Signature,
+    reverse_z: bool,
+    plan: FramePlan,
+    stats: RenderStats,
+    /// Float pixels on their way to 8 bits, for outputs tone mapped on the CPU.
+    encode_scratch: Option<image::Rgba32FImage>,
+    /// The last frame's inputs and CPU work, and which generation of it the bound buffers
+    /// hold (each new `Prepared` is a new generation).
+    last_frame: Option<(FrameInputs, frame::Prepared, u64)>,
+    bound_generation: Option<u64>,
+    ctx: Context,
+}
+
+impl Rasterizer {
+    pub fn with_options(ctx: &Context, scene: &Scene, options: &RenderOptions) -> Result<Rasterizer> {
+        let plan = FramePlan::new(scene);
+        let tessellate = options.displacement == DisplacementPath::Auto && ctx.info().tessellation;
+        let mut stats = RenderStats { load: scene.load_time, ..Default::default() };
+        let t_upload = Instant::now();
+        super::target::check_scene_output(ctx, &plan.target, &scene.source)?;
+        // Memory can still run out: say which input asked for it.
+        let target = Target::new(ctx, plan.target).map_err(|e| match e {
+            Error::Alloc { .. } | Error::TooLarge { .. } => Error::Scene {
+                file: scene.source.clone(),
+                key: "output".into(),
+                problem: format!("the render target does not fit in memory: {e}"),
+            },
+            e => e,
+        })?;
+        stats.resources.extend(target.resources());
+        let mut commands = Commands::new(ctx.device(), "scene frame")?;
+        let reverse_z = scene.camera.reverse_z();
+        let target_formats =
+            DrawTarget { color: plan.target.format.vk(), depth: plan.depth_format(), samples: plan.target.samples, reverse_z };
+        let mut build = Build { ctx, scene, plan: &plan, tessellate, target: target_formats, commands: &mut commands, stats: &mut stats };
+        let gpu = GpuScene::upload(&mut build)?;
+        build.stats.upload = t_upload.elapsed();
+
+        let t_pipelines = Instant::now();
+        let forward = ForwardPass::new(&mut build, &gpu.textures)?;
+        let shadows = ShadowPass::new(&mut build)?;
+        let skybox = if plan.has(PassKind::Skybox) { Some(SkyboxPass::new(&mut build)?) } else { None };
+        let billboards = Billboards::new(&mut build, &gpu.frame)?;
+        let particles = ParticleSystems::new(&mut build, &gpu.frame)?;
+        stats.pipeline_creation = t_pipelines.elapsed();
+        stats.passes = plan.passes.iter().map(|p| p.name()).collect();
+
+        // Bind what each pass reads.
+        let shadow_res = shadows.as_ref().map(|s| (&s.map, &s.sampler, &s.matrices));
+        forward.write_sets(|b| gpu.resource(b, shadow_res))?;
+        if let Some(s) = &shadows {
+            s.write_sets(&gpu.instances)?;
+        }
+        if let Some(sky) = &skybox {
+            let (cube, sampler) = gpu.environment.as_ref().ok_or_else(|| Error::invalid("skybox", "the scene has no environment map"))?;
+            sky.write_sets(&gpu.frame, cube, sampler)?;
+        }
+
+        let pipeline_of: Vec<usize> = scene
+            .objects
+            .iter()
+            .map(|o| plan.pipelines.iter().position(|k| *k == PipelineKey::of(&scene.materials[o.material])).unwrap_or(0))
+            .collect();
+        let slots = vec![FrameSlot::new(ctx, commands, &gpu, shadows.as_ref(), billboards.as_ref(), 0)?];
+        Ok(Rasterizer {
+            slots,
+            forward,
+            shadows,
+            skybox,
+            billboards,
+            particles,
+            gpu,
+            target,
+            tessellate,
+            pipeline_of,
+            object_parts: scene.objects.iter().map(|o| (o.mesh, o.material)).collect(),
+            material_descs: scene.materials.iter().map(|m| m.desc.clone()).collect(),
+            signature: Signature::of(scene),
+            reverse_z,
+            plan,
+            stats,
+            encode_scratch: None,
+            last_frame: None,
+            bound_generation: None,
+            ctx: ctx.clone(),
+        })
+    }
+
+    /// How long a frame may take on the GPU before `render` reports a timeout (default
+    /// 300 s). After a timeout the renderer refuses work until `wait_idle` returns.
+    pub fn set_frame_timeout(&mut self, timeout: std::time::Duration) {
+        self.slots.iter_mut().for_each(|s| s.commands.set_timeout(timeout));
+    }
+
+    /// Waits, without a time limit, for a frame that timed out; then the renderer works again.
+    pub fn wait_idle(&mut self) -> Result<()> {
+        self.slots.iter_mut().try_for_each(|s| s.commands.wait_idle())
+    }
+
+    pub fn stats(&self) -> &RenderStats {
+        &self.stats
+    }
+
+    pub fn plan(&self) -> &FramePlan {
+        &self.plan
+    }
+
+    pub fn context(&self) -> &Context {
+        &self.ctx
+    }
+
+    fn check_same_scene(&self, scene: &Scene) -> Result<()> {
+        let sizes_changed = match &self.billboards {
+            Some(b) => !b.matches(scene),
+            None => !scene.billboards.is_empty(),
+        };
+        let particles_changed = match &self.particles {
+            Some(p) => !p.matches(scene),
+            None => !scene.particles.is_empty(),
+        };
+        let meshes_changed = scene.meshes.len() != self.gpu.geometry.scene_meshes
+            || scene.objects.len() != self.object_parts.len()
+            || scene.objects.iter().zip(&self.object_parts).any(|(o, p)| (o.mesh, o.material) != *p);
+        let materials_changed = scene.materials.len() != self.material_descs.len()
+            || scene.materials.iter().zip(&self.material_descs).any(|(m, d)| m.desc != *d);
+        let problem = if meshes_changed || sizes_changed {
+            Some("its meshes or objects differ from the scene this renderer was made for")
+        } else if materials_changed {
+            Some("its materials differ from the scene this renderer was made for (materials are uploaded once)")
+        } else if particles_changed {
+            Some("its particle emitters differ from the scene this renderer was made for")
+        } else if scene.instance_count() * if self.plan.shadows() { 2 } else { 1 } > self.gpu.instance_capacity {
+            Some("it has more instances than when the renderer was made")
+        } else if scene.camera.reverse_z() != self.reverse_z {
+            Some("the camera's depth mapping is fixed when the renderer is made")
+        } else if !self.signature.matches(scene) {
+            Some("its lights, shadows, environment or output settings differ from the scene this renderer was made for")
+        } else {
+            None
+        };
+        match problem {
+            Some(p) => Err(Error::Scene {
+                file: scene.source.clone(),
+                key: "(scene)".into(),
+                problem: format!("cannot render with this renderer: {p}"),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// `render` into `out`, reusing its memory where it already has the output's size and
+    /// kind (8-bit or float), as it does from the second frame on: no allocation per frame.
+    pub fn render_into(&mut self, scene: &Scene, out: &mut Pixels) -> Result<()> {
+        self.submit_frame(scene, 0)?;
+        self.finish_frame(0, out)
+    }
+
+    /// Frames that may be in flight at once (at least 1): `render_sequence` prepares and
+    /// submits a frame while earlier ones are still on the GPU. Each slot adds a command
+    /// buffer, host copies of the per-frame data and a readback buffer.
+    pub fn set_frames_in_flight(&mut self, frames: usize) -> Result<()> {
+        self.finish_all()?;
+        let frames = frames.max(1);
+        self.target.set_slots(&self.ctx, frames)?;
+        while self.slots.len() < frames {
+            let i = self.slots.len();
+            let mut commands = Commands::new(self.ctx.device(), &format!("scene frame {i}"))?;
+            if let Some(t) = self.slots.first().map(|s| s.commands.timeout()) {
+                commands.set_timeout(t);
+            }
+            self.slots.push(FrameSlot::new(&self.ctx, commands, &self.gpu, self.shadows.as_ref(), self.billboards.as_ref(), i)?);
+        }
+        Ok(())
+    }
+
+    pub fn frames_in_flight(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Whether frame slot `slot` holds a submitted frame not yet finished.
+    pub(crate) fn slot_pending(&self, slot: usize) -> bool {
+        self.slots.get(slot).is_some_and(|s| s.commands.pending())
+    }
+
+    /// Waits for every frame in flight (their pixels are dropped).
+    pub(crate) fn finish_all(&mut self) -> Result<()> {
+        self.slots.iter_mut().try_for_each(|s| s.commands.finish())
+    }
+
+    /// Prepares `scene`'s next frame into slot `slot` and submits it without waiting.
+    pub(crate) fn submit_frame(&mut self, scene: &Scene, slot: usize) -> Result<()> {
+        self.check_same_scene(scene)?;
+        if slot >= self.slots.len() {
+            return Err(Error::invalid(format!("frame slot {slot}"), format!("the renderer has {} frames in flight", self.slots.len())));
+        }
+        let t = Instant::now();
+        if self.slots[slot].commands.pending() {
+            return Err(Error::GpuBusy { what: format!("frame slot {slot}") });
+        }
+        let (inputs, p, generation) = match self.last_frame.take() {
+            Some((inputs, p, generation)) if inputs.same_as(scene) => {
+                self.stats.frame_data_reused = true;
+                (inputs, p, generation)
+            }
+            Some((mut inputs, _, generation)) => {
+                self.stats.frame_data_reused = false;
+                inputs.refresh(scene);
+                (inputs, self.prepare(scene), generation + 1)
+            }
+            None => {
+                self.stats.frame_data_reused = false;
+                (FrameInputs::of(scene), self.prepare(scene), 0)
+            }
+        };
+        self.slots[slot].write(&p, generation)?;
+        let copy = self.bound_generation != Some(generation);
+        self.stats.prepare = t.elapsed();
+        let result = self.record_and_submit(scene, slot, &p, copy);
+        if result.is_ok() {
+            self.bound_generation = Some(generation);
+        }
+        self.last_frame = Some((inputs, p, generation));
+        result
+    }
+
+    /// This frame's CPU work: `frame::prepare`, then the meshes each draw really uses.
+    fn prepare(&self, scene: &Scene) -> frame::Prepared {
+        let mut p = frame::prepare(scene, &self.plan, &self.pipeline_of);
+        let geometry = &self.gpu.geometry;
+        for d in p.opaque.iter_mut().chain(&mut p.transparent) {
+            d.mesh = geometry.draw_mesh[d.object];
+            if self.tessellate && self.plan.pipelines[d.pipeline].displaced {
+                let n = scene.materials[d.material].desc.tessellation.min(self.ctx.info().max_tessellation_level) as u64;
+                // A triangle patch at level n becomes about 1.5 n^2 triangles (13 at n = 3).
+                d.patch_triangles = (3 * n * n / 2 + 3 * n) as u32;
+            }
+        }
+        for d in &mut p.shadow_casters {
+            d.mesh = geometry.shadow_mesh[d.object];
+        }
+        p
+    }
+
+    /// Records the frame (`copy`: the slot's host copies into the bound buffers first) by
+    /// walking the plan's passes, and submits it.
+    fn record_and_submit(&mut self, scene: &Scene, slot: usize, p: &frame::Prepared, copy: bool) -> Result<()> {
+        let t = Instant::now();
+        let bg = &scene.output.background;
+        let clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
+        let depth_clear = if self.reverse_z { 0.0 } else { 1.0 };
+        if let Some(ps) = &mut self.particles {
+            ps.set_view(scene.camera.eye, scene.camera.ortho_axis());
+        }
+        let geo = Geometry { instances: Some(&self.gpu.instances), ..self.gpu.geometry.view() };
+        let (target, plan, forward, shadows, skybox) = (&self.target, &self.plan, &self.forward, &self.shadows, &self.skybox);
+        let billboards = self.billboards.as_ref();
+        let particles = &mut self.particles;
+        let missing = |pass: PassKind| Error::invalid(format!("pass {}", pass.name()), "the plan names it but it was not built");
+        let (commands, copies) = self.slots[slot].parts();
+        let steps = commands.submit(|dev, cmd| {
+            if copy {
+                copies.record(dev, cmd);
+            }
+            let mut steps = 0;
+            let mut in_target = false;
+            for &pass in &plan.passes {
+                match (pass.scope(), in_target) {
+                    (Scope::Target, false) => {
+                        target.begin(dev, cmd, clear, depth_clear);
+                        in_target = true;
+                    }
+                    (Scope::After, true) => {
+                        // Ending the scope records the resolve, the blits and the copy out.
+                        target.end_into(dev, cmd, slot);
+                        in_target = false;
+                    }
+                    _ => {}
+                }
+                match pass {
+                    PassKind::ParticleSimulation => steps = particles.as_mut().ok_or_else(|| missing(pass))?.record_simulation(dev, cmd),
+                    PassKind::ParticleSort => particles.as_ref().ok_or_else(|| missing(pass))?.record_sort(dev, cmd),
+                    PassKind::ShadowMap(layer) => {
+                        let s = shadows.as_ref().ok_or_else(|| missing(pass))?;
+                        let m = p.shadow_matrices.get(layer).ok_or_else(|| missing(pass))?;
+                        if layer == 0 {
+                            s.record_begin(dev, cmd);
+                        }
+                        s.record_layer(dev, cmd, &geo, layer, m, &p.shadow_casters);
+                        if layer + 1 == p.shadow_matrices.len() {
+                            s.record_end(dev, cmd);
+                        }
+                    }
+                    PassKind::Opaque => forward.record(dev, cmd, &geo, &p.opaque),
+                    PassKind::BillboardsAlphaTested => billboards.ok_or_else(|| missing(pass))?.record(dev, cmd, false),
+                    PassKind::Skybox => skybox.as_ref().ok_or_else(|| missing(pass))?.record(dev, cmd),
+                    PassKind::Transparent => forward.record(dev, cmd, &geo, &p.transparent),
+                    PassKind::BillboardsBlended => billboards.ok_or_else(|| missing(pass))?.record(dev, cmd, true),
+                    PassKind::ParticlesAlpha => {
+                        particles.as_ref().ok_or_else(|| missing(pass))?.record_draws(dev, cmd, ParticleBlend::Alpha)
+                    }
+                    PassKind::ParticlesAdditive => {
+                        particles.as_ref().ok_or_else(|| missing(pass))?.record_draws(dev, cmd, ParticleBlend::Additive)
+                    }
+                    PassKind::RayTrace(_) => return Err(missing(pass)),
+                    // Recorded by the target's end above; encoding runs after the fence.
+                    PassKind::Resolve(_) | PassKind::Downsample(_) | PassKind::Readback | PassKind::Encode(_) => {}
+                }
+            }
+            if in_target {
+                target.end_into(dev, cmd, slot);
+            }
+            Ok(steps)
+        })?;
+        self.stats.simulation_steps = steps;
+        if let Some(s) = &mut self.shadows {
+            s.frame_done();
+        }
+        self.stats.render = t.elapsed();
+        self.stats.instances_drawn = p.instances_drawn;
+        self.stats.shadow_texels_per_unit = p.shadow_texels_per_unit.clone();
+        self.stats.instances_culled = p.instances_culled;
+        self.stats.triangles_drawn = p
+            .opaque
+            .iter()
+            .chain(&p.transparent)
+            .map(|d| self.gpu.geometry.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
+            .sum();
+        self.stats.patches_tessellated = p
+            .opaque
+            .iter()
+            .chain(&p.transparent)
+            .filter(|d| d.patch_triangles > 0)
+            .map(|d| self.gpu.geometry.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
+            .sum();
+        Ok(())
+    }
+
+    /// Waits for the frame in slot `slot` and reads its pixels into `out` (reusing its
+    /// memory where it has the output's size and kind).
+    pub(crate) fn finish_frame(&mut self, slot: usize, out: &mut Pixels) -> Result<()> {
+        let t = Instant::now();
+        let Some(s) = self.slots.get_mut(slot) else {
+            return Err(Error::invalid(format!("frame slot {slot}"), "no such slot"));
+        };
+        s.commands.finish()?;
+        self.stats.render += t.elapsed();
+        let t = Instant::now();
+        let (w, h) = (self.plan.target.width, self.plan.target.height);
+        let readback = self.target.readback(slot);
+        match (self.plan.post, &mut *out) {
+            (Post::None, Pixels::Ldr(img)) if img.dimensions() == (w, h) => readback.rgba8_into(img)?,
+            (Post::None, _) => *out = Pixels::Ldr(readback.rgba8()?),
+            (Post::Hdr, Pixels::Hdr(img)) if img.dimensions() == (w, h) => readback.rgba32f_into(img)?,
+            (Post::Hdr, _) => *out = Pixels::Hdr(readback.rgba32f()?),
+            (Post::Encode { tonemap, exposure, encoding }, out) => {
+                // The float pixels go through a scratch image the renderer keeps.
+                let hdr = self.encode_scratch.get_or_insert_with(|| image::Rgba32FImage::new(w, h));
+                readback.rgba32f_into(hdr)?;
+                match out {
+                    Pixels::Ldr(img) if img.dimensions() == (w, h) => output::encode_into(hdr, tonemap, exposure, encoding, img),
+                    out => *out = Pixels::Ldr(output::encode(hdr, tonemap, exposure, encoding)),
+                }
+            }
+        }
+        self.stats.readback = t.elapsed();
+        Ok(())
+    }
+
+    /// Moves every particle system `frames` fixed steps on; the next render shows the result.
+    pub fn advance(&mut self, frames: u64) {
+        if let Some(p) = &mut self.particles {
+            p.wanted += frames;
+        }
+    }
+
+    /// The simulation step the next frame shows (0 without particles).
+    pub fn frame_number(&self) -> u64 {
+        self.particles.as_ref().map_or(0, |p| p.wanted)
+    }
+
+    /// Emitter `index`'s particles at the step the next frame shows (running the steps
+    /// still due), read back from the GPU: for tests and tools.
+    pub fn read_particles(&mut self, index: usize) -> Result<Vec<crate::scene::particles::Particle>> {
+        Ok(bytemuck::pod_collect_to_vec(&self.read_particle_buffer(index, false)?))
+    }
+
+    /// The draw order of alpha emitter `index` as the last frame's eye sorted it: particle
+    /// indices, far to near, dead ones last, then padding past the capacity.
+    pub fn read_particle_order(&mut self, index: usize) -> Result<Vec<u32>> {
+        let pairs: Vec<[u32; 2]> = bytemuck::pod_collect_to_vec(&self.read_particle_buffer(index, true)?);
+        Ok(pairs.iter().map(|p| p[1]).collect())
+    }
+
+    fn read_particle_buffer(&mut self, index: usize, order: bool) -> Result<Vec<u8>> {
+        let Some(systems) = &mut self.particles else { return Err(Error::invalid("particles", "the scene has no particle emitters")) };
+        let what = if order { "an alpha emitter's sort order" } else { "an emitter" };
+        let size = systems
+            .buffer(index, order)
+            .map(|b| b.desc.size)
+            .ok_or_else(|| Error::invalid(format!("particles[{index}]"), format!("is not {what}")))?;
+        let desc = BufferDesc { size, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
+        let readback = Buffer::new(self.ctx.device(), desc, "particle readback")?;
+        // The readback buffer is dropped on return: a timed-out copy is waited out first.
+        self.slots.iter_mut().try_for_each(|s| s.commands.finish())?;
+        self.slots[0].commands.run_settled(|dev, cmd| {
+            systems.record_simulation(dev, cmd);
+            systems.record_sort(dev, cmd);
+            if let Some(from) = systems.buffer(index, order) {
+                ParticleSystems::record_copy(dev, cmd, from, &readback);
+            }
+            Ok(())
+        })?;
+        let bytes = readback.mapped().ok_or_else(|| Error::invalid("particle readback", "the buffer is not host-visible"))?;
+        Ok(bytes.to_vec())
+    }
+}

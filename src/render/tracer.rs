@@ -1,0 +1,285 @@
+//! The ray tracer's side of `SceneRenderer`: the scene's acceleration structures built once
+//! on the CPU and uploaded, and per frame the camera-relative instances and top level, the
+//! frame and light buffers, then one submission per tile (no single submission runs long:
+//! GPUs have watchdogs) and the pixels read back.
+
+use std::time::{Duration, Instant};
+
+use ash::vk;
+use glam::{DMat4, DVec4};
+
+use super::frame;
+use super::gpu_scene::{upload_environment, upload_materials};
+use super::gpu_types::{FrameData, LightData};
+use super::passes::trace::{TraceFrameData, TracePass, COUNTER_WORDS};
+use super::passes::{Build, DrawTarget};
+use super::plan::{FramePlan, Post};
+use super::stats::{RenderStats, TraceStats};
+use crate::error::{Error, Result};
+use crate::gpu::{Buffer, BufferDesc, BufferMemory, Commands, Context, Image, Sampler};
+use crate::output::{self, Pixels};
+use crate::scene::{Projection, Scene};
+use crate::trace::TraceScene;
+
+/// Called after each tile with (tiles done, tiles in all).
+pub type Progress = Box<dyn FnMut(usize, usize) + Send>;
+
+/// What the tracer was made for; a scene that differs here needs another renderer.
+#[derive(Debug, Clone, PartialEq)]
+struct Made {
+    parts: Vec<(usize, usize, usize)>,
+    materials: Vec<crate::scene::MaterialDesc>,
+    lights: Vec<crate::scene::LightKind>,
+    output: crate::scene::OutputDesc,
+    render: crate::scene::RenderDesc,
+    environment: bool,
+}
+
+impl Made {
+    fn of(scene: &Scene) -> Made {
+        Made {
+            parts: scene.objects.iter().map(|o| (o.mesh, o.material, o.transforms.len())).collect(),
+            materials: scene.materials.iter().map(|m| m.desc.clone()).collect(),
+            lights: scene.lights.iter().map(|l| l.kind).collect(),
+            output: scene.output.clone(),
+            render: scene.render.clone(),
+            environment: scene.environment.is_some(),
+        }
+    }
+}
+
+/// Field order is drop order: the command buffer and the pass first, the context last.
+pub(crate) struct Tracer {
+    commands: Commands,
+    pass: TracePass,
+    frame: Buffer,
+    lights: Option<Buffer>,
+    _materials: Buffer,
+    _environment: Option<(Image, Sampler)>,
+    traced: TraceScene,
+    made: Made,
+    /// The camera eye and transforms the instances were last placed for.
+    placed_for: Option<(glam::DVec3, Vec<DMat4>)>,
+    plan: FramePlan,
+    stats: RenderStats,
+    progress: Option<Progress>,
+    ctx: Context,
+}
+
+fn transforms(scene: &Scene) -> impl Iterator<Item = &DMat4> {
+    scene.objects.iter().flat_map(|o| o.transforms.iter())
+}
+
+impl Tracer {
+    pub fn new(ctx: &Context, scene: &Scene) -> Result<Tracer> {
+        Self::build(ctx, scene, false)
+    }
+
+    /// `outputs_hits`: each pixel holds its primary hit (instance slot and triangle as raw
+    /// bits, t, 1; or all ones, -1, 0 for a miss) instead of a colour: for tests.
+    pub fn build(ctx: &Context, scene: &Scene, outputs_hits: bool) -> Result<Tracer> {
+        let plan = FramePlan::new(scene);
+        let mut stats = RenderStats { load: scene.load_time, ..Default::default() };
+        let t = Instant::now();
+        let traced = TraceScene::build(scene, scene.render.acceleration);
+        let build_time = t.elapsed();
+        let t_upload = Instant::now();
+        let mut commands = Commands::new(ctx.device(), "ray-traced frame")?;
+        let target =
+            DrawTarget { color: plan.target.format.vk(), depth: plan.depth_format(), samples: 1, reverse_z: scene.camera.reverse_z() };
+        let mut build = Build { ctx, scene, plan: &plan, tessellate: false, target, commands: &mut commands, stats: &mut stats };
+        let environment = upload_environment(ctx, scene, build.commands, build.stats)?;
+        let materials = upload_materials(ctx, scene, build.commands, build.stats)?;
+        let env = environment.as_ref().map(|(c, s)| (c, s));
+        // A scene too large for the device's buffers is an error naming the limit and the scene.
+        let pass = TracePass::new(&mut build, &traced, env, outputs_hits).map_err(|e| match e {
+            Error::TooLarge { .. } | Error::Alloc { .. } => Error::Scene {
+                file: scene.source.clone(),
+                key: "objects".into(),
+                problem: format!("the scene is too large to trace on this device: {e}"),
+            },
+            e => e,
+        })?;
+        let host = |size: usize, usage: vk::BufferUsageFlags, name: &str, stats: &mut RenderStats| -> Result<Buffer> {
+            let b = Buffer::new(ctx.device(), BufferDesc { size: size.max(16) as u64, usage, memory: BufferMemory::Upload }, name)?;
+            stats.resources.push((name.into(), b.memory_size()));
+            Ok(b)
+        };
+        let frame = host(std::mem::size_of::<FrameData>(), vk::BufferUsageFlags::UNIFORM_BUFFER, "frame uniforms", build.stats)?;
+        let lights = if plan.needs_lights {
+            let n = plan.light_groups.total().max(1) as usize;
+            Some(host(n * std::mem::size_of::<LightData>(), vk::BufferUsageFlags::STORAGE_BUFFER, "lights", build.stats)?)
+        } else {
+            None
+        };
+        pass.write_sets(&frame, &materials, lights.as_ref(), env)?;
+        stats.upload = t_upload.elapsed();
+        stats.passes = plan.passes.iter().map(|p| p.name()).collect();
+        stats.trace = Some(TraceStats {
+            acceleration: scene.render.acceleration,
+            build: build_time,
+            nodes: traced.node_count(),
+            sah_cost: traced.sah_cost(),
+            structure_bytes: traced.structure_bytes(),
+            triangles: traced.triangle_count(),
+            instances: scene.instance_count(),
+            tiles: pass.tiles.len(),
+            ..Default::default()
+        });
+        Ok(Tracer {
+            commands,
+            pass,
+            frame,
+            lights,
+            _materials: materials,
+            _environment: environment,
+            traced,
+            made: Made::of(scene),
+            placed_for: None,
+            plan,
+            stats,
+            progress: None,
+            ctx: ctx.clone(),
+        })
+    }
+
+    pub fn stats(&self) -> &RenderStats {
+        &self.stats
+    }
+
+    pub fn plan(&self) -> &FramePlan {
+        &self.plan
+    }
+
+    pub fn context(&self) -> &Context {
+        &self.ctx
+    }
+
+    pub fn commands(&mut self) -> &mut Commands {
+        &mut self.commands
+    }
+
+    pub fn set_progress(&mut self, progress: Option<Progress>) {
+        self.progress = progress;
+    }
+
+    /// The scene-order instance index of the shader's instance slot `slot` (for hit tests).
+    pub fn instance_of_slot(&self, slot: u32) -> Option<u32> {
+        self.traced.instance_of_slot(slot)
+    }
+
+    fn check_same_scene(&self, scene: &Scene) -> Result<()> {
+        if Made::of(scene) != self.made {
+            return Err(Error::Scene {
+                file: scene.source.clone(),
+                key: "(scene)".into(),
+                problem: "cannot render with this renderer: its objects, materials, lights, output or render settings differ from \
+                          the scene this renderer was made for"
+                    .into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// The camera ray's inverse view-projection and the flags `whitted.comp` reads.
+    fn trace_frame(&self, scene: &Scene) -> TraceFrameData {
+        let cam = &scene.camera;
+        let aspect = self.plan.target.width as f64 / self.plan.target.height as f64;
+        let proj = cam.projection_matrix(aspect).as_dmat4();
+        let inv = (proj * cam.view_relative()).inverse();
+        let bg = &scene.output.background;
+        let ortho = cam.projection == Projection::Orthographic;
+        let forward = cam.forward().as_vec3();
+        TraceFrameData {
+            inv_view_proj: inv.as_mat4().to_cols_array(),
+            background: [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)],
+            flags: [
+                (scene.skybox && scene.environment.is_some()) as u32 as f32,
+                scene.environment.is_some() as u32 as f32,
+                if cam.reverse_z() { 1.0 } else { 0.0 },
+                ortho as u32 as f32,
+            ],
+            forward: DVec4::new(forward.x as f64, forward.y as f64, forward.z as f64, 0.0).as_vec4().to_array(),
+        }
+    }
+
+    pub fn render_into(&mut self, scene: &Scene, out: &mut Pixels) -> Result<()> {
+        self.trace_frame_only(scene)?;
+        self.read_frame(out)
+    }
+
+    /// Traces a frame of `scene`, every tile, into the readback buffer.
+    pub fn trace_frame_only(&mut self, scene: &Scene) -> Result<()> {
+        self.check_same_scene(scene)?;
+        let t = Instant::now();
+        // Instances and the top level again only when the eye or a transform moved.
+        let moved = match &self.placed_for {
+            Some((eye, ts)) => *eye != scene.camera.eye || !ts.iter().eq(transforms(scene)),
+            None => true,
+        };
+        let mut rebuilt = Duration::ZERO;
+        if moved {
+            let tb = Instant::now();
+            self.traced.place(scene);
+            rebuilt = tb.elapsed();
+            self.pass.top_nodes.write(bytemuck::cast_slice(&self.traced.top_nodes()))?;
+            self.pass.instances.write(bytemuck::cast_slice(&self.traced.instances_gpu()))?;
+            self.placed_for = Some((scene.camera.eye, transforms(scene).copied().collect()));
+        }
+        self.stats.frame_data_reused = !moved;
+        let (frame_data, lights) = frame::frame_and_lights(scene, &self.plan);
+        self.frame.write(bytemuck::bytes_of(&frame_data))?;
+        if let Some(l) = &mut self.lights {
+            l.write(bytemuck::cast_slice(&lights))?;
+        }
+        let tf = self.trace_frame(scene);
+        self.pass.trace_frame.write(bytemuck::bytes_of(&tf))?;
+        self.pass.counters.write(&vec![0u8; self.pass.counters.desc.size as usize])?;
+        self.stats.prepare = t.elapsed();
+
+        let t = Instant::now();
+        let (w, h) = (self.plan.target.width, self.plan.target.height);
+        let spp = scene.render.samples_per_pixel;
+        let n = self.pass.tiles.len();
+        for i in 0..n {
+            let pass = &self.pass;
+            self.commands.run(|dev, cmd| {
+                pass.record_tile(dev, cmd, i, [w, h], spp, i + 1 == n);
+                Ok(())
+            })?;
+            if let Some(p) = &mut self.progress {
+                p(i + 1, n);
+            }
+        }
+        let render = t.elapsed();
+        self.stats.render = render;
+        let counters: Vec<u32> = bytemuck::pod_collect_to_vec(self.pass.counters.mapped().unwrap_or(&[]));
+        if let Some(ts) = &mut self.stats.trace {
+            ts.add_frame(&counters, COUNTER_WORDS, render, rebuilt, moved);
+        }
+        Ok(())
+    }
+
+    /// The last traced frame's pixels into `out` (reusing its memory where it fits).
+    pub fn read_frame(&mut self, out: &mut Pixels) -> Result<()> {
+        let (w, h) = (self.plan.target.width, self.plan.target.height);
+        let t = Instant::now();
+        let bytes = self.pass.readback.mapped().ok_or_else(|| Error::invalid("trace readback", "the buffer is not host-visible"))?;
+        let floats: &[f32] = bytemuck::cast_slice(bytes);
+        match (self.plan.post, &mut *out) {
+            (Post::Hdr, Pixels::Hdr(img)) if img.dimensions() == (w, h) => img.copy_from_slice(floats),
+            (Post::Hdr, _) | (Post::None, _) => {
+                *out = Pixels::Hdr(image::Rgba32FImage::from_raw(w, h, floats.to_vec()).expect("w * h * 4 floats"))
+            }
+            (Post::Encode { tonemap, exposure, encoding }, out) => {
+                let hdr = image::Rgba32FImage::from_raw(w, h, floats.to_vec()).expect("w * h * 4 floats");
+                match out {
+                    Pixels::Ldr(img) if img.dimensions() == (w, h) => output::encode_into(&hdr, tonemap, exposure, encoding, img),
+                    out => *out = Pixels::Ldr(output::encode(&hdr, tonemap, exposure, encoding)),
+                }
+            }
+        }
+        self.stats.readback = t.elapsed();
+        Ok(())
+    }
+}

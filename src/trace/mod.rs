@@ -1,0 +1,7 @@
+//! Ray tracing on compute shaders: the scene's acceleration structures built on the CPU
+//! (`accel`) and packed into the storage buffers the shaders walk (`scene_data`). The pass
+//! that traces them is `render::passes::trace`, the renderer that runs it `render::tracer`.
+
+pub mod scene_data;
+
+pub use scene_data::{GpuArrays, TraceScene};

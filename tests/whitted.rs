@@ -1,0 +1,412 @@
+//! Whitted ray tracing in compute shaders, checked against what must hold: the three
+//! structures agree with each other and with the CPU's traversal, a mirror shows what is
+//! behind the camera, glass inverts the image behind it, total internal reflection sets in
+//! at the critical angle, depth 1 matches the rasterizer, a lit plane far from the origin has
+//! no acne, pictures are deterministic across tilings, and nothing raster-only is built.
+
+mod common;
+
+use std::path::PathBuf;
+
+use ashlar::accel::Ray;
+use ashlar::render::SceneRenderer;
+use ashlar::scene::*;
+use ashlar::trace::TraceScene;
+use common::*;
+use glam::Vec3;
+
+fn traced(mut desc: SceneDesc, depth: u32) -> SceneDesc {
+    desc.render = RenderDesc { integrator: Integrator::Whitted, max_depth: depth, ..Default::default() };
+    desc
+}
+
+fn cube_faces() -> [PathBuf; 6] {
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/cube");
+    ["px", "nx", "py", "ny", "pz", "nz"].map(|n| d.join(format!("{n}.png")))
+}
+
+fn unlit(rgb: [f32; 3]) -> MaterialDesc {
+    material(ShadingModel::Unlit, rgb)
+}
+
+fn rotated(translate: [f64; 3], scale: [f64; 3], euler: [f64; 3]) -> TransformDesc {
+    TransformDesc {
+        translate,
+        scale: ScaleDesc::PerAxis(scale),
+        rotate: Some(RotationDesc { euler: Some(euler), ..Default::default() }),
+        ..Default::default()
+    }
+}
+
+/// The bunny, and spheres instanced around it, under a perspective camera.
+fn hit_scene(kind: Acceleration) -> SceneDesc {
+    let mut d = SceneDesc {
+        output: OutputDesc { width: 48, height: 40, format: OutputFormat::Hdr, ..Default::default() },
+        camera: CameraDesc { eye: [0.0, 0.15, 0.45], target: [-0.02, 0.1, 0.0], fov_y: 40.0, ..Default::default() },
+        materials: [("m".to_string(), unlit([1.0; 3]))].into(),
+        objects: vec![obj("stanford-bunny.obj", "m", at([0.0; 3], 1.0)), {
+            let mut o = primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0));
+            o.instances = (0..6).map(|i| at([-0.15 + 0.06 * i as f64, 0.05 + 0.02 * (i % 2) as f64, 0.05], 0.025)).collect();
+            o
+        }],
+        ..Default::default()
+    };
+    d.render = RenderDesc { integrator: Integrator::Whitted, acceleration: kind, max_depth: 1, ..Default::default() };
+    d
+}
+
+/// Each pixel's primary hit from the GPU: (scene instance, t) or None.
+fn gpu_hits(desc: &SceneDesc) -> Vec<Option<(u32, f32)>> {
+    let scene = Scene::from_desc(desc, &assets(), "hits").unwrap_or_else(|e| panic!("{e}"));
+    let ctx = context();
+    let mut r = SceneRenderer::hits(&ctx, &scene).unwrap_or_else(|e| panic!("{e}"));
+    let px = hdr(r.render(&scene).unwrap_or_else(|e| panic!("{e}")));
+    let hits = px
+        .pixels()
+        .map(|p| (p.0[3] > 0.0).then(|| (r.instance_of_slot(p.0[0].to_bits()).expect("a slot of the top level"), p.0[2])))
+        .collect();
+    drop(r);
+    finish(ctx);
+    hits
+}
+
+/// The compute-shader traversal of all three structures returns the same closest hit for the
+/// same rays, and the BVH's agrees with the CPU twin's on rays built the same way.
+#[test]
+fn the_three_structures_and_the_cpu_find_the_same_hits() {
+    let kinds = [Acceleration::Bvh, Acceleration::Spheres, Acceleration::Grid];
+    let hits: Vec<_> = kinds.iter().map(|k| gpu_hits(&hit_scene(*k))).collect();
+    let n = hits[0].len();
+    let seen = hits[0].iter().filter(|h| h.is_some()).count();
+    assert!(seen > n / 8, "the camera sees the scene ({seen} of {n})");
+    for (k, h) in kinds.iter().zip(&hits).skip(1) {
+        let same = h.iter().zip(&hits[0]).filter(|(a, b)| match (a, b) {
+            (None, None) => true,
+            (Some((ia, ta)), Some((ib, tb))) => ia == ib && (ta - tb).abs() <= 1e-6 * ta.abs(),
+            _ => false,
+        });
+        assert_eq!(same.count(), n, "{k:?} against the BVH on the GPU");
+    }
+    // The CPU twin with the camera's rays through the pixel centres.
+    let desc = hit_scene(Acceleration::Bvh);
+    let scene = Scene::from_desc(&desc, &assets(), "hits").unwrap();
+    let cpu = TraceScene::build(&scene, Acceleration::Bvh);
+    let (w, h) = (desc.output.width, desc.output.height);
+    let proj = scene.camera.projection_matrix(w as f64 / h as f64).as_dmat4();
+    let inv = (proj * scene.camera.view_relative()).inverse().as_mat4();
+    let mut agree = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let ndc = glam::Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32) * 2.0 - 1.0;
+            let p = inv * glam::Vec4::new(ndc.x, ndc.y, 1.0, 1.0);
+            let ray = Ray::new(Vec3::ZERO, p.truncate() / p.w).unwrap();
+            let want = cpu.accel.closest(&ray, 0.0, f32::INFINITY).map(|s| (s.instance, s.hit.t));
+            let got = hits[0][(y * w + x) as usize];
+            agree += match (want, got) {
+                (None, None) => 1,
+                (Some((ia, ta)), Some((ib, tb))) => (ia == ib && (ta - tb).abs() <= 1e-4 * ta) as usize,
+                _ => 0,
+            };
+        }
+    }
+    // Rays rounded differently on the two sides may pass either side of a silhouette.
+    assert!(agree as f64 >= 0.995 * n as f64, "GPU and CPU agree on {agree} of {n} pixels");
+}
+
+/// An orthographic camera at a mirror ball in a six-colour environment: head on it reflects
+/// the face behind the camera (+z, blue), near the top the sky face (+y, green).
+#[test]
+fn a_mirror_reflects_what_is_behind_the_camera() {
+    let mirror = MaterialDesc {
+        model: ShadingModel::Phong,
+        diffuse: [0.0; 3],
+        specular: [1.0; 3],
+        environment: EnvironmentMode::Reflect,
+        ..Default::default()
+    };
+    let desc = traced(
+        SceneDesc {
+            output: OutputDesc { width: 33, height: 33, format: OutputFormat::Hdr, ..Default::default() },
+            camera: CameraDesc { projection: Projection::Orthographic, height: Some(2.5), far: Some(10.0), ..Default::default() },
+            materials: [("m".to_string(), mirror)].into(),
+            objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
+            environment: Some(EnvironmentDesc { faces: Some(cube_faces()), skybox: false, ..Default::default() }),
+            ..Default::default()
+        },
+        2,
+    );
+    let img = hdr(render_desc(&desc).0);
+    let c = img.get_pixel(16, 16).0;
+    assert!(c[2] > 0.99 && c[0] < 0.01 && c[1] < 0.01, "{c:?}");
+    let top = img.get_pixel(16, 5).0;
+    assert!(top[1] > 0.99 && top[2] < 0.01, "{top:?}");
+    // Depth 1 has no reflection: the black ball (no lights, no diffuse).
+    let flat = hdr(render_desc(&SceneDesc { render: RenderDesc { max_depth: 1, ..desc.render.clone() }, ..desc }).0);
+    assert!(flat.get_pixel(16, 16).0[..3].iter().all(|v| *v < 1e-6));
+}
+
+/// A wall behind a glass ball, green above and red below: through the ball's middle the
+/// image is upside down.
+#[test]
+fn a_glass_sphere_inverts_the_image_behind_it() {
+    let glass = MaterialDesc {
+        model: ShadingModel::Phong,
+        diffuse: [1.0; 3],
+        specular: [0.0; 3],
+        environment: EnvironmentMode::Refract,
+        ior: 1.5,
+        ..Default::default()
+    };
+    let wall = |rgb, y| {
+        primitive(Primitive::Plane, if rgb == 0 { "green" } else { "red" }, rotated([0.0, y, -4.0], [6.0, 1.0, 3.0], [90.0, 0.0, 0.0]))
+    };
+    let desc = traced(
+        SceneDesc {
+            output: OutputDesc { width: 41, height: 41, format: OutputFormat::Hdr, ..Default::default() },
+            camera: CameraDesc { eye: [0.0, 0.0, 6.0], target: [0.0; 3], fov_y: 30.0, ..Default::default() },
+            materials: [
+                ("glass".to_string(), glass),
+                ("green".to_string(), unlit([0.0, 1.0, 0.0])),
+                ("red".to_string(), unlit([1.0, 0.0, 0.0])),
+            ]
+            .into(),
+            objects: vec![primitive(Primitive::Sphere, "glass", at([0.0; 3], 1.0)), wall(0, 3.0), wall(1, -3.0)],
+            ..Default::default()
+        },
+        4,
+    );
+    let img = hdr(render_desc(&desc).0);
+    let px = |x, y| img.get_pixel(x, y).0;
+    // Outside the ball (its edge is about 8 pixels from the centre): upright.
+    assert!(px(20, 2)[1] > 0.9 && px(20, 38)[0] > 0.9, "above {:?}, below {:?}", px(20, 2), px(20, 38));
+    // Through it, near the middle: inverted.
+    assert!(px(20, 17)[0] > 0.9 && px(20, 17)[1] < 0.1, "just above the centre sees red: {:?}", px(20, 17));
+    assert!(px(20, 23)[1] > 0.9 && px(20, 23)[0] < 0.1, "just below sees green: {:?}", px(20, 23));
+}
+
+/// A right-angled glass prism: light entering its front face meets the hypotenuse at 45
+/// degrees. Total internal reflection sets in where sin 45 = 1/n, n = sqrt 2: just below,
+/// the camera sees through to the wall behind (green); just above, the wall to the side (red).
+#[test]
+fn total_internal_reflection_sets_in_at_the_critical_angle() {
+    let dir = common::out_dir();
+    std::fs::create_dir_all(&dir).unwrap();
+    let prism = dir.join("prism.obj");
+    // Cross-section in x-z: A(-1, 1), B(1, 1), C(1, -1); extruded along y.
+    // Flat faces: each with its own normal (averaged vertex normals would bend the rays).
+    let text = "v -1 -1 1\nv 1 -1 1\nv 1 -1 -1\nv -1 1 1\nv 1 1 1\nv 1 1 -1\n\
+                vn 0 0 1\nvn 1 0 0\nvn -0.70710678 0 -0.70710678\nvn 0 -1 0\nvn 0 1 0\n\
+                f 1//1 2//1 5//1\nf 1//1 5//1 4//1\nf 2//2 3//2 6//2\nf 2//2 6//2 5//2\n\
+                f 3//3 1//3 4//3\nf 3//3 4//3 6//3\nf 1//4 3//4 2//4\nf 4//5 5//5 6//5\n";
+    std::fs::write(&prism, text).unwrap();
+    let see = |ior: f32| {
+        let glass = MaterialDesc {
+            model: ShadingModel::Phong,
+            diffuse: [1.0; 3],
+            specular: [0.0; 3],
+            environment: EnvironmentMode::Refract,
+            ior,
+            ..Default::default()
+        };
+        let desc = traced(
+            SceneDesc {
+                output: OutputDesc { width: 9, height: 9, format: OutputFormat::Hdr, ..Default::default() },
+                camera: CameraDesc {
+                    projection: Projection::Orthographic,
+                    eye: [0.4, 0.0, 5.0],
+                    target: [0.4, 0.0, 0.0],
+                    height: Some(0.4),
+                    far: Some(50.0),
+                    ..Default::default()
+                },
+                materials: [
+                    ("glass".to_string(), glass),
+                    ("green".to_string(), unlit([0.0, 1.0, 0.0])),
+                    ("red".to_string(), unlit([1.0, 0.0, 0.0])),
+                ]
+                .into(),
+                objects: vec![
+                    obj(prism.to_str().unwrap(), "glass", at([0.0; 3], 1.0)),
+                    primitive(Primitive::Plane, "green", rotated([0.0, 0.0, -8.0], [20.0, 1.0, 20.0], [90.0, 0.0, 0.0])),
+                    primitive(Primitive::Plane, "red", rotated([8.0, 0.0, 0.0], [20.0, 1.0, 20.0], [0.0, 0.0, 90.0])),
+                ],
+                ..Default::default()
+            },
+            6,
+        );
+        hdr(render_desc(&desc).0).get_pixel(4, 4).0
+    };
+    let below = see(1.40);
+    let above = see(1.43);
+    assert!(below[1] > 0.9 && below[0] < 0.1, "n = 1.40 < sqrt 2 transmits: {below:?}");
+    assert!(above[0] > 0.9 && above[1] < 0.1, "n = 1.43 > sqrt 2 reflects totally: {above:?}");
+}
+
+fn diffuse_scene(floor: bool, shadow: bool) -> SceneDesc {
+    let mut objects = vec![primitive(Primitive::Sphere, "m", at([0.0, 1.0, 0.0], 1.0))];
+    if floor {
+        objects.push(primitive(Primitive::Plane, "m", at([0.0; 3], 4.0)));
+    }
+    SceneDesc {
+        output: OutputDesc { width: 96, height: 72, format: OutputFormat::Hdr, ..Default::default() },
+        camera: CameraDesc { eye: [0.0, 2.5, 6.0], target: [0.0, 0.8, 0.0], fov_y: 40.0, ..Default::default() },
+        materials: [("m".to_string(), material(ShadingModel::Lambert, [0.8, 0.7, 0.6]))].into(),
+        lights: vec![
+            LightDesc { kind: LightKind::Ambient, intensity: 0.1, ..Default::default() },
+            LightDesc { kind: LightKind::Directional, direction: [-0.5, -1.0, -0.4], shadow, ..Default::default() },
+        ],
+        objects,
+        ..Default::default()
+    }
+}
+
+/// With nothing to cast a shadow, depth 1 and the rasterizer agree to rounding: the same
+/// camera, pixel centres and shading code. With a floor, they differ in the shadows only
+/// (hard ray-traced ones against filtered shadow maps): the FLIP error is printed and bounded.
+#[test]
+fn depth_one_matches_the_rasterizer_on_a_diffuse_scene() {
+    let raster = hdr(render_desc(&diffuse_scene(false, false)).0);
+    let ray = hdr(render_desc(&traced(diffuse_scene(false, false), 1)).0);
+    let n = raster.pixels().count();
+    let close = raster.pixels().zip(ray.pixels()).filter(|(a, b)| (0..3).all(|c| (a.0[c] - b.0[c]).abs() <= 2e-3)).count();
+    println!("sphere alone: {close} of {n} pixels within 2e-3");
+    // Pixels on the silhouette may be covered by one and missed by the other.
+    assert!(close as f64 >= 0.99 * n as f64, "{close} of {n}");
+    let ldr = |i: &image::Rgba32FImage| ashlar::output::encode(i, Tonemap::None, 1.0, Encoding::Srgb);
+    let raster = ldr(&hdr(render_desc(&diffuse_scene(true, true)).0));
+    let ray = ldr(&hdr(render_desc(&traced(diffuse_scene(true, false), 1)).0));
+    let m = ashlar::harness::metrics::measure(&ray, &raster).unwrap();
+    println!("with a floor and shadows: mean FLIP {:.4}, p99 {:.4}", m.flip_mean, m.flip_p99);
+    assert!(m.flip_mean < 0.05, "mean FLIP {}", m.flip_mean);
+}
+
+/// The same scene at the origin and moved by 1e7 (camera too). A floor alone under a
+/// directional light: every floor pixel is the closed form, none darkened by its own shadow
+/// rays (no acne). With a sphere over it: its shadow is there (no leak). The two placements
+/// give the same picture.
+#[test]
+fn a_scene_moved_by_1e7_has_no_acne_and_no_leaks() {
+    let place = |offset: f64, sphere: bool| {
+        let mut d = traced(diffuse_scene(true, false), 2);
+        if !sphere {
+            d.objects.remove(0);
+        }
+        d.output.width = 64;
+        d.output.height = 48;
+        for c in [&mut d.camera.eye, &mut d.camera.target] {
+            c[0] += offset;
+            c[2] += offset;
+        }
+        for o in &mut d.objects {
+            o.transform.translate[0] += offset;
+            o.transform.translate[2] += offset;
+        }
+        hdr(render_desc(&d).0)
+    };
+    // Lambert: kd (ambient + E cos theta) on the floor (normal +y), L = (0.5, 1, 0.4) normalized.
+    let l = Vec3::new(0.5, 1.0, 0.4).normalize();
+    let (lit, dark) = (0.8 * (0.1 + l.y), 0.8 * 0.1);
+    let count = |img: &image::Rgba32FImage, v: f32| img.pixels().filter(|p| (p.0[0] - v).abs() < 1e-4).count();
+    for offset in [0.0, 1e7] {
+        let floor = place(offset, false);
+        let background = floor.pixels().filter(|p| p.0[0] == 0.0).count();
+        let n = floor.pixels().count();
+        assert_eq!(
+            count(&floor, lit) + background,
+            n,
+            "offset {offset}: every floor pixel is lit ({} of {})",
+            count(&floor, lit),
+            n - background
+        );
+        assert!(n - background > 1000);
+        let with_sphere = place(offset, true);
+        let shadowed = count(&with_sphere, dark);
+        println!("offset {offset}: {} lit floor pixels alone; {shadowed} in the sphere's shadow", n - background);
+        assert!(shadowed > 40, "offset {offset}: the sphere's shadow is there ({shadowed} pixels)");
+    }
+    let (near, far) = (place(0.0, true), place(1e7, true));
+    let differ = near.pixels().zip(far.pixels()).filter(|(a, b)| (0..3).any(|c| (a.0[c] - b.0[c]).abs() > 1e-4)).count();
+    assert!(differ <= near.pixels().count() / 100, "{differ} pixels differ between the origin and 1e7");
+}
+
+/// The same picture bit for bit, twice and with other tile sizes, with jittered samples.
+#[test]
+fn pictures_are_deterministic_across_runs_and_tilings() {
+    let mut d = traced(diffuse_scene(true, false), 3);
+    d.output.width = 40;
+    d.output.height = 30;
+    d.render.samples_per_pixel = 4;
+    d.render.filter = PixelFilter::Gaussian;
+    let run = |tile| {
+        let mut d = d.clone();
+        d.render.tile = Some(tile);
+        let (px, stats) = render_desc(&d);
+        (hdr(px), stats)
+    };
+    let (a, sa) = run(8);
+    let (b, _) = run(8);
+    let (c, sc) = run(64);
+    assert!(a.as_raw() == b.as_raw() && a.as_raw() == c.as_raw(), "tiles of 8 twice and 64 give the same bits");
+    assert_eq!((sa.trace.as_ref().unwrap().tiles, sc.trace.as_ref().unwrap().tiles), (20, 1));
+    let t = sa.trace.unwrap();
+    assert_eq!(t.primary_rays, 40 * 30 * 4);
+    assert!(t.shadow_rays > 0 && t.nodes_per_ray > 1.0 && t.max_nodes_per_ray as f64 >= t.nodes_per_ray);
+}
+
+/// A traced scene builds one compute pipeline and no raster work; a rasterized one no trace
+/// buffers; the statistics say so.
+#[test]
+fn each_integrator_builds_only_its_own_work() {
+    let (_, s) = render_desc(&traced(diffuse_scene(true, true), 2));
+    assert_eq!(s.pipelines.len(), 1, "{:?}", s.pipelines);
+    assert!(s.pipelines[0].starts_with("whitted ray tracing (whitted.comp"), "{:?}", s.pipelines);
+    assert!(!s.passes.iter().any(|p| p.contains("shadow") || p == "opaque"), "{:?}", s.passes);
+    assert!(
+        !s.resources.iter().any(|(n, _)| n.contains("target") || n.contains("shadow") || n.contains("environment")),
+        "{:?}",
+        s.resources
+    );
+    assert!(!s.resources.iter().any(|(n, _)| n.contains("grid")), "no grid for a BVH scene");
+    let (_, s) = render_desc(&diffuse_scene(true, true));
+    assert!(!s.resources.iter().any(|(n, _)| n.contains("trace")) && s.trace.is_none());
+    let mut g = traced(diffuse_scene(true, false), 1);
+    g.render.acceleration = Acceleration::Grid;
+    let (_, s) = render_desc(&g);
+    assert!(s.pipelines[0].contains("whitted.grid.comp") && s.resources.iter().any(|(n, _)| n == "trace grid cells"));
+}
+
+#[test]
+fn bad_render_settings_name_the_key() {
+    let err = |d: SceneDesc| Scene::from_desc(&d, &assets(), "t.toml").err().map(|e| e.to_string()).unwrap_or_default();
+    let base = traced(diffuse_scene(false, false), 2);
+    let with = |f: &dyn Fn(&mut RenderDesc)| {
+        let mut d = base.clone();
+        f(&mut d.render);
+        err(d)
+    };
+    assert!(with(&|r| r.samples_per_pixel = 0).contains("render.samples_per_pixel"));
+    assert!(with(&|r| r.samples_per_pixel = 100_000).contains("1..=4096"));
+    assert!(with(&|r| r.max_depth = 0).contains("render.max_depth"));
+    assert!(with(&|r| r.max_depth = 1000).contains("1..=16"));
+    assert!(with(&|r| r.tile = Some(3)).contains("render.tile"));
+    assert!(err(SceneDesc { objects: vec![], ..base.clone() }).contains("objects: the scene has no geometry"));
+    let mut glass = base.clone();
+    glass.materials.get_mut("m").unwrap().ior = f32::NAN;
+    glass.materials.get_mut("m").unwrap().environment = EnvironmentMode::Refract;
+    assert!(err(glass).contains("materials.m.ior"));
+    let toml = "[render]\nintegrator = \"photon\"\n";
+    let e = toml::from_str::<SceneDesc>(toml).unwrap_err().to_string();
+    assert!(e.contains("photon") && e.contains("whitted"), "{e}");
+    let toml = "[render]\nacceleration = \"kd\"\n";
+    let e = toml::from_str::<SceneDesc>(toml).unwrap_err().to_string();
+    assert!(e.contains("kd") && e.contains("grid"), "{e}");
+}
+
+/// The demo scene, small: a regression guard (the properties above say it is right).
+#[test]
+fn the_whitted_scene_matches_its_golden() {
+    let (px, stats) = render_desc(&scene_file("whitted.toml", 160, 120));
+    let t = stats.trace.expect("traced");
+    assert!(t.secondary_rays > 0 && t.shadow_rays > t.primary_rays, "{t}");
+    assert_golden("whitted", &ldr(px));
+}
