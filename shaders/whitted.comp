@@ -19,6 +19,9 @@ layout(constant_id = 8) const uint FILTER = FILTER_BOX;
 layout(constant_id = 9) const uint FRESNEL = FRESNEL_EXACT;
 // 1: write each pixel's primary hit (instance, triangle, t) instead of colour, for tests.
 layout(constant_id = 10) const uint OUTPUT_HITS = 0u;
+// The loop iterations an invocation may run before the device cuts its loops short (0: no
+// such limit); past it the batch is reported as cut, and redone with fewer samples.
+layout(constant_id = 11) const uint LOOP_BUDGET = 0u;
 
 layout(set = 0, binding = 10) uniform TraceFrame {
     mat4 inv_view_proj;
@@ -35,7 +38,14 @@ struct Shading {
 };
 layout(std430, set = 0, binding = 15) readonly buffer TriangleShading { Shading items[]; } b_shading;
 layout(std430, set = 0, binding = 18) writeonly buffer Pixels { vec4 items[]; } b_pixels;
-// Per tile: primary, shadow, secondary rays; nodes, triangle tests; most nodes, most tests per ray.
+// Per pixel, across the batches of a frame: the weighted sum of colour and alpha, and of the weights.
+struct Sum {
+    vec4 color;
+    vec4 weight;
+};
+layout(std430, set = 0, binding = 20) buffer Sums { Sum items[]; } b_sums;
+// Per tile: primary, shadow, secondary rays; nodes, triangle tests; most nodes, most tests
+// per ray; invocations whose loops ran past LOOP_BUDGET.
 layout(std430, set = 0, binding = 19) buffer Counters { uint items[]; } b_counters;
 
 #ifdef ENVIRONMENT
@@ -45,8 +55,10 @@ layout(set = 0, binding = 6) uniform samplerCube u_environment;
 layout(push_constant) uniform Push {
     uvec4 tile;   // x0, y0, width, height
     uvec4 image;  // width, height, samples per pixel, tile index
+    uvec4 batch;  // first sample, samples in this batch, 1 for the frame's last batch
 } pc;
 
+const uint LIGHT_COUNT = DIRECTIONAL_SHADOWED + DIRECTIONAL + POINT + SPOT_SHADOWED + SPOT;
 uint g_shadow_rays = 0u;
 uint g_secondary_rays = 0u;
 uint g_max_nodes = 0u;
@@ -143,6 +155,7 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
     vec3 sum = vec3(0.0);
     first_hit = vec4(uintBitsToFloat(0xffffffffu), uintBitsToFloat(0xffffffffu), -1.0, 0.0);
     while (top > 0u) {
+        g_iters += 1u + LIGHT_COUNT;
         Pending r = stack[--top];
         g_secondary_rays += r.depth > 1u ? 1u : 0u;
         uint nodes0 = g_nodes;
@@ -188,7 +201,13 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
 #ifdef PROCEDURAL
         if (m.procedural.x > 0.0) {
             float scale = m.procedural.y;
-            float k = procedural_mix(uint(m.procedural.x), p_obj * scale, vec3(0.0), int(m.procedural.z), m.procedural.w);
+            // A ray has no screen footprint to filter the checker by (samples per pixel do
+            // that): a width of 1e-4 of the point's magnitude keeps its division well
+            // conditioned in f32 (a zero width would be all rounding) and blurs nothing visible.
+            g_iters += uint(m.procedural.z); // fBm's octave loop
+            vec3 q = p_obj * scale;
+            vec3 footprint = vec3(max(length(q), 1.0) * 1e-4);
+            float k = procedural_mix(uint(m.procedural.x), q, footprint, int(m.procedural.z), m.procedural.w);
             vec3 pattern = mix(m.procedural_a.rgb, m.procedural_b.rgb, k);
             m.diffuse_opacity.rgb *= pattern;
             m.ambient_metallic.rgb *= pattern;
@@ -256,9 +275,10 @@ uint pcg(uint v) {
     return (word >> 22u) ^ word;
 }
 
-float random01(inout uint seed) {
-    seed = pcg(seed);
-    return float(seed >> 8) * (1.0 / 16777216.0);
+// A uniform number in [0, 1) for (pixel hash, sample, dimension), hashed from the three
+// rather than iterated (an iterated hash can fall into short cycles and bias the jitter).
+float random01(uint pixel_hash, uint sample_index, uint dim) {
+    return float(pcg(pixel_hash + pcg(2u * sample_index + dim)) >> 8) * (1.0 / 16777216.0);
 }
 
 void main() {
@@ -270,19 +290,30 @@ void main() {
     uint width = pc.image.x;
     uint height = pc.image.y;
     uint spp = pc.image.z;
-    uint cols = uint(ceil(sqrt(float(spp))));
-    uint rows = (spp + cols - 1u) / cols;
+    // Strata: a grid of up to 16 x 16 over the filter's support; past 256 samples, sample s
+    // goes to stratum s mod 256, so each gets spp / 256 of them.
+    uint cols = min(uint(ceil(sqrt(float(spp)))), 16u);
+    uint rows = min((spp + cols - 1u) / cols, 16u);
     // Samples spread over the filter's support: the pixel (box) or 3x3 pixels (Gaussian).
     float support = FILTER == FILTER_GAUSSIAN ? 3.0 : 1.0;
-    vec3 color = vec3(0.0);
-    float alpha = 0.0;
-    float weights = 0.0;
+    uint index = pixel.y * width + pixel.x;
+    // Each sample is added to the running sums in sample order, so the sums are the same
+    // bits however the samples are split into batches.
+    vec4 sum_color = vec4(0.0);
+    float sum_weight = 0.0;
+    if (pc.batch.x > 0u) {
+        sum_color = b_sums.items[index].color;
+        sum_weight = b_sums.items[index].weight.x;
+    }
     uint seed = pcg(pixel.x + pcg(pixel.y));
     vec4 first_hit = vec4(0.0);
-    uint primary = 0u;
-    for (uint s = 0u; s < spp; ++s) {
-        vec2 jitter = spp == 1u ? vec2(0.5) : vec2(random01(seed), random01(seed));
-        vec2 offset = (vec2(s % cols, s / cols) + jitter) / vec2(cols, rows) - 0.5;
+    uint done = 0u;
+    for (uint k = 0u; k < pc.batch.y; ++k) {
+        g_iters += 1u;
+        uint s = pc.batch.x + k;
+        vec2 jitter = spp == 1u ? vec2(0.5) : vec2(random01(seed, s, 0u), random01(seed, s, 1u));
+        uint cell = s % (cols * rows);
+        vec2 offset = (vec2(cell % cols, cell / cols) + jitter) / vec2(cols, rows) - 0.5;
         offset *= support;
         float weight = FILTER == FILTER_GAUSSIAN ? exp(-2.0 * dot(offset, offset)) : 1.0;
         vec2 ndc = (vec2(pixel) + 0.5 + offset) / vec2(width, height) * 2.0 - 1.0;
@@ -291,24 +322,30 @@ void main() {
         bool ortho = u_trace.flags.w > 0.5;
         vec3 o = ortho ? p : vec3(0.0);
         vec3 d = ortho ? u_trace.forward.xyz : p;
-        primary += 1u;
         vec4 hit;
         vec3 c = radiance(o, d, hit);
         if (s == 0u) {
             first_hit = hit;
         }
-        color += weight * c;
-        alpha += weight * (hit.w > 0.0 ? 1.0 : u_trace.background.a);
-        weights += weight;
+        sum_color += weight * vec4(c, hit.w > 0.0 ? 1.0 : u_trace.background.a);
+        sum_weight += weight;
+        done += 1u;
     }
-    uint index = pixel.y * width + pixel.x;
-    b_pixels.items[index] = OUTPUT_HITS == 1u ? first_hit : vec4(color / weights, alpha / weights);
+    if (pc.batch.z == 1u) {
+        b_pixels.items[index] = OUTPUT_HITS == 1u ? first_hit : sum_color / sum_weight;
+    } else {
+        b_sums.items[index].color = sum_color;
+        b_sums.items[index].weight = vec4(sum_weight, 0.0, 0.0, 0.0);
+    }
     uint base = pc.image.w * 8u;
-    atomicAdd(b_counters.items[base + 0u], primary);
+    atomicAdd(b_counters.items[base + 0u], done);
     atomicAdd(b_counters.items[base + 1u], g_shadow_rays);
     atomicAdd(b_counters.items[base + 2u], g_secondary_rays);
     atomicAdd(b_counters.items[base + 3u], g_nodes);
     atomicAdd(b_counters.items[base + 4u], g_tests);
     atomicMax(b_counters.items[base + 5u], g_max_nodes);
     atomicMax(b_counters.items[base + 6u], g_max_tests);
+    if ((LOOP_BUDGET > 0u && g_iters >= LOOP_BUDGET) || done != pc.batch.y) {
+        atomicAdd(b_counters.items[base + 7u], 1u);
+    }
 }

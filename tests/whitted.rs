@@ -410,3 +410,77 @@ fn the_whitted_scene_matches_its_golden() {
     assert!(t.secondary_rays > 0 && t.shadow_rays > t.primary_rays, "{t}");
     assert_golden("whitted", &ldr(px));
 }
+
+/// An orthographic view straight down at an unlit checkerboard: each pixel must converge to
+/// its integral over the filter's support, computed on the CPU from the same checker
+/// function (`scene::procedural`) on a 192 x 192 grid per pixel. The error falls with the
+/// samples, for the box and the Gaussian filter, up to 4096 samples.
+#[test]
+fn many_samples_converge_to_the_pixel_integral() {
+    let n = 8u32;
+    let scale = 2.3f32;
+    let expected = |px: u32, py: u32, filter: PixelFilter| {
+        let (support, grid) = if filter == PixelFilter::Gaussian { (3.0f32, 192) } else { (1.0, 192) };
+        let (mut sum, mut weights) = (0.0f64, 0.0f64);
+        for j in 0..grid {
+            for i in 0..grid {
+                let o = (glam::Vec2::new(i as f32 + 0.5, j as f32 + 0.5) / grid as f32 - 0.5) * support;
+                let w = if filter == PixelFilter::Gaussian { (-2.0 * o.length_squared()).exp() } else { 1.0 };
+                let x = -1.0 + (px as f32 + 0.5 + o.x) / n as f32 * 2.0;
+                let z = -1.0 + (py as f32 + 0.5 + o.y) / n as f32 * 2.0;
+                // The checker is symmetric under x -> -x and z -> -z: the image's orientation does not matter.
+                // Object space: the plane is scaled by 2.
+                let q = Vec3::new(x, 0.0, z) * 0.5 * scale;
+                let t = ashlar::scene::procedural::filtered_checker(q, Vec3::splat(q.length().max(1.0) * 1e-4));
+                sum += (w * (1.0 - t)) as f64;
+                weights += w as f64;
+            }
+        }
+        (sum / weights) as f32
+    };
+    for filter in [PixelFilter::Box, PixelFilter::Gaussian] {
+        let mut errors = Vec::new();
+        for spp in [16, 256, 4096] {
+            let checker = MaterialDesc {
+                procedural: Some(ProceduralDesc {
+                    kind: procedural::ProceduralKind::Checker,
+                    scale,
+                    colors: [[1.0; 3], [0.0; 3]],
+                    ..Default::default()
+                }),
+                ..unlit([1.0; 3])
+            };
+            let mut d = traced(
+                SceneDesc {
+                    output: OutputDesc { width: n, height: n, format: OutputFormat::Hdr, ..Default::default() },
+                    camera: CameraDesc {
+                        projection: Projection::Orthographic,
+                        eye: [0.0, 5.0, 0.0],
+                        target: [0.0; 3],
+                        up: [0.0, 0.0, -1.0],
+                        height: Some(2.0),
+                        far: Some(20.0),
+                        ..Default::default()
+                    },
+                    materials: [("m".to_string(), checker)].into(),
+                    objects: vec![primitive(Primitive::Plane, "m", at([0.0; 3], 2.0))],
+                    ..Default::default()
+                },
+                1,
+            );
+            d.render.samples_per_pixel = spp;
+            d.render.filter = filter;
+            let img = hdr(render_desc(&d).0);
+            let (mut mean, mut most) = (0.0f32, 0.0f32);
+            for (x, y, p) in img.enumerate_pixels() {
+                let e = (p.0[0] - expected(x, y, filter)).abs();
+                mean += e / (n * n) as f32;
+                most = most.max(e);
+            }
+            println!("{filter:?}, {spp} samples: mean error {mean:.4}, max {most:.4}");
+            errors.push((mean, most));
+        }
+        assert!(errors[2].0 < 0.005 && errors[2].1 < 0.02, "{filter:?}: 4096 samples converge ({:?})", errors[2]);
+        assert!(errors[2].0 < errors[0].0, "{filter:?}: the error falls with samples ({errors:?})");
+    }
+}

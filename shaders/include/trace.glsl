@@ -42,6 +42,11 @@ layout(std430, set = 0, binding = 17) readonly buffer GridCells { uint items[]; 
 // Per-ray work, for the statistics.
 uint g_nodes = 0u;
 uint g_tests = 0u;
+// Loop iterations of this invocation, every loop counted. llvmpipe (Mesa 22.3) ends every
+// loop of an invocation once 65535 iterations have run in all (a hang guard), which would cut
+// rays short without a word: the caller compares this count with its budget and has the
+// work redone in smaller batches.
+uint g_iters = 0u;
 
 struct Ray {
     vec3 o;
@@ -163,6 +168,7 @@ const uint STACK = 64u;
 bool test_triangles(Ray r, uint first, uint count, float t_min, inout Hit h, uint instance, bool any) {
     bool found = false;
     for (uint i = first; i < first + count; ++i) {
+        g_iters += 1u;
         Triangle tri = b_triangles.items[i];
         float t;
         vec2 uv;
@@ -188,6 +194,7 @@ bool walk_tree(Ray r, uint base, uint tri_base, bool spheres, float t_min, inout
     uint node = 0u;
     bool found = false;
     while (true) {
+        g_iters += 1u;
         Node n = b_nodes.items[base + node];
         uint count = node_count(n, spheres);
         bool descended = false;
@@ -220,6 +227,7 @@ bool walk_tree(Ray r, uint base, uint tri_base, bool spheres, float t_min, inout
         if (!descended) {
             bool popped = false;
             while (top > 0u) {
+                g_iters += 1u;
                 top -= 1u;
                 uint i = stack[top];
                 if (enter_node(r, b_nodes.items[base + i], spheres, t_min, h.t) >= 0.0) {
@@ -258,6 +266,7 @@ bool walk_grid(Ray r, TraceMesh m, float t_min, inout Hit h, uint instance, bool
     uint base = m.offsets.z;
     bool found = false;
     while (true) {
+        g_iters += 1u;
         int axis = (t_next.x <= t_next.y && t_next.x <= t_next.z) ? 0 : (t_next.y <= t_next.z ? 1 : 2);
         float exit = t_next[axis];
         uint index = uint(c.x + dims.x * (c.y + dims.y * c.z));
@@ -265,6 +274,7 @@ bool walk_grid(Ray r, TraceMesh m, float t_min, inout Hit h, uint instance, bool
         uint last = b_grid.items[base + index + 1u];
         g_nodes += 1u;
         for (uint i = first; i < last; ++i) {
+            g_iters += 1u;
             uint tri = m.offsets.y + b_grid.items[base + cells + 1u + i];
             Triangle t3 = b_triangles.items[tri];
             float t;
@@ -315,12 +325,14 @@ bool trace_scene(vec3 o, vec3 d, float t_min, inout Hit h, bool any) {
         return false;
     }
     while (true) {
+        g_iters += 1u;
         Node n = b_top.items[node];
         uint count = floatBitsToUint(n.b.w);
         bool descended = false;
         if (count > 0u) {
             uint first = floatBitsToUint(n.a.w);
             for (uint i = first; i < first + count; ++i) {
+                g_iters += 1u;
                 // Instances are stored in the top level's leaf order.
                 TraceInstance ti = b_trace_instances.items[i];
                 TraceMesh m = b_meshes.items[ti.info.x];
@@ -362,6 +374,7 @@ bool trace_scene(vec3 o, vec3 d, float t_min, inout Hit h, bool any) {
         if (!descended) {
             bool popped = false;
             while (top > 0u) {
+                g_iters += 1u;
                 top -= 1u;
                 uint i = stack[top];
                 if (enter_box(world, b_top.items[i], t_min, h.t) >= 0.0) {

@@ -104,16 +104,21 @@ impl Buffer {
 
     /// Copies `data` to the start of a host-visible buffer.
     pub fn write(&mut self, data: &[u8]) -> Result<()> {
+        self.write_at(0, data)
+    }
+
+    /// Copies `data` into a host-visible buffer from byte `offset` on.
+    pub fn write_at(&mut self, offset: usize, data: &[u8]) -> Result<()> {
         let size = self.desc.size;
         let dst = self
             .allocation
             .as_mut()
             .and_then(|a| a.mapped_slice_mut())
             .ok_or_else(|| Error::invalid("buffer write", "the buffer is not host-visible"))?;
-        if data.len() as u64 > size {
-            return Err(Error::invalid("buffer write", format!("{} bytes do not fit in {size}", data.len())));
+        if (offset + data.len()) as u64 > size {
+            return Err(Error::invalid("buffer write", format!("{} bytes from {offset} do not fit in {size}", data.len())));
         }
-        dst[..data.len()].copy_from_slice(data);
+        dst[offset..offset + data.len()].copy_from_slice(data);
         Ok(())
     }
 }

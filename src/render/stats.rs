@@ -69,6 +69,10 @@ pub struct TraceStats {
     /// The last frame rebuilt the top level (a transform or the eye moved), and how long it took.
     pub top_level_rebuilt: bool,
     pub top_level_time: Duration,
+    /// Samples per pixel per submission, and the tiles traced again in smaller batches
+    /// because a batch ran into the device's loop budget.
+    pub batch: u32,
+    pub batches_redone: usize,
 }
 
 impl TraceStats {
@@ -116,7 +120,14 @@ impl fmt::Display for TraceStats {
             self.max_tests_per_ray,
             self.mrays_per_s
         )?;
-        write!(f, "top level: {} ({:.3} ms)", if self.top_level_rebuilt { "rebuilt" } else { "kept" }, ms(self.top_level_time))
+        write!(
+            f,
+            "top level: {} ({:.3} ms); {} samples per pixel per submission, {} tiles redone in smaller batches",
+            if self.top_level_rebuilt { "rebuilt" } else { "kept" },
+            ms(self.top_level_time),
+            self.batch,
+            self.batches_redone
+        )
     }
 }
 

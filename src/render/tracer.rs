@@ -63,6 +63,8 @@ pub(crate) struct Tracer {
     plan: FramePlan,
     stats: RenderStats,
     progress: Option<Progress>,
+    /// Samples per pixel per submission (smaller after a batch ran into the loop budget).
+    batch: u32,
     ctx: Context,
 }
 
@@ -139,6 +141,7 @@ impl Tracer {
             plan,
             stats,
             progress: None,
+            batch: scene.render.samples_per_pixel.min(64),
             ctx: ctx.clone(),
         })
     }
@@ -241,12 +244,41 @@ impl Tracer {
         let (w, h) = (self.plan.target.width, self.plan.target.height);
         let spp = scene.render.samples_per_pixel;
         let n = self.pass.tiles.len();
+        let mut redone = 0;
         for i in 0..n {
-            let pass = &self.pass;
-            self.commands.run(|dev, cmd| {
-                pass.record_tile(dev, cmd, i, [w, h], spp, i + 1 == n);
-                Ok(())
-            })?;
+            // Samples in batches of `self.batch`, one submission each; a batch whose loops
+            // ran past the device's budget is reported by the shader, and the tile is traced
+            // again in smaller batches (kept for the tiles and frames after).
+            let mut first = 0;
+            while first < spp {
+                let end = (first + self.batch).min(spp);
+                let pass = &self.pass;
+                self.commands.run(|dev, cmd| {
+                    pass.record_tile(dev, cmd, i, [w, h], spp, first..end, end == spp, end == spp && i + 1 == n);
+                    Ok(())
+                })?;
+                let cut =
+                    self.pass.counters.mapped().map_or(0, |c| bytemuck::pod_read_unaligned::<u32>(&c[(i * COUNTER_WORDS + 7) * 4..][..4]));
+                if cut > 0 {
+                    if self.batch == 1 {
+                        return Err(Error::Scene {
+                            file: scene.source.clone(),
+                            key: "render.max_depth".into(),
+                            problem: format!(
+                                "one sample of a pixel runs more loop iterations than {} allows an invocation (about 65535 on llvmpipe); \
+                                 lower render.max_depth or simplify the scene",
+                                self.ctx.info().name
+                            ),
+                        });
+                    }
+                    self.batch = (self.batch / 4).max(1);
+                    redone += 1;
+                    self.pass.counters.write_at(i * COUNTER_WORDS * 4, &[0u8; COUNTER_WORDS * 4])?;
+                    first = 0;
+                    continue;
+                }
+                first = end;
+            }
             if let Some(p) = &mut self.progress {
                 p(i + 1, n);
             }
@@ -256,6 +288,8 @@ impl Tracer {
         let counters: Vec<u32> = bytemuck::pod_collect_to_vec(self.pass.counters.mapped().unwrap_or(&[]));
         if let Some(ts) = &mut self.stats.trace {
             ts.add_frame(&counters, COUNTER_WORDS, render, rebuilt, moved);
+            ts.batch = self.batch;
+            ts.batches_redone = redone;
         }
         Ok(())
     }

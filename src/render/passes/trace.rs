@@ -25,6 +25,10 @@ pub const MESHES: Binding = Binding::storage(0, 16);
 pub const GRID: Binding = Binding::storage(0, 17);
 pub const PIXELS: Binding = Binding::storage(0, 18);
 pub const COUNTERS: Binding = Binding::storage(0, 19);
+pub const SUMS: Binding = Binding::storage(0, 20);
+/// llvmpipe ends every loop of an invocation after 65535 iterations in all; the shader
+/// counts its own and reports a batch that came within this many of it.
+const LLVMPIPE_LOOP_BUDGET: u32 = 60_000;
 /// Counter words per tile (see `whitted.comp`).
 pub const COUNTER_WORDS: usize = 8;
 const GROUP: u32 = 8;
@@ -44,6 +48,8 @@ pub struct TraceFrameData {
 struct Push {
     tile: [u32; 4],
     image: [u32; 4],
+    /// First sample, samples in the batch, 1 for the last batch.
+    batch: [u32; 4],
 }
 
 /// The shader variant for a scene: `whitted.env.procedural.grid.comp` and the like.
@@ -78,6 +84,8 @@ pub struct TracePass {
     _meshes: Buffer,
     _grid: Option<Buffer>,
     pub pixels: Buffer,
+    /// Running sums across a frame's sample batches.
+    _sums: Buffer,
     pub counters: Buffer,
     /// The pixels' host copy.
     pub readback: Buffer,
@@ -131,12 +139,13 @@ impl TracePass {
         let pixel_bytes = w as usize * h as usize * 16;
         let pixels = host(pixel_bytes, storage | vk::BufferUsageFlags::TRANSFER_SRC, BufferMemory::Device, "trace pixels RGBA32F")?;
         let readback = host(pixel_bytes, vk::BufferUsageFlags::TRANSFER_DST, BufferMemory::Readback, "trace pixels readback")?;
+        let sums = host(2 * pixel_bytes, storage, BufferMemory::Device, "trace sample sums")?;
         let tiles = tiles(w, h, r.tile_size());
         let counters = host(tiles.len() * COUNTER_WORDS * 4, storage, BufferMemory::Readback, "trace counters")?;
 
         let name = shader_name(scene);
         let mut bindings =
-            vec![plan::FRAME, plan::MATERIALS, TRACE_FRAME, TOP_NODES, INSTANCES, TRIANGLES, SHADING, MESHES, PIXELS, COUNTERS];
+            vec![plan::FRAME, plan::MATERIALS, TRACE_FRAME, TOP_NODES, INSTANCES, TRIANGLES, SHADING, MESHES, PIXELS, COUNTERS, SUMS];
         if nodes.is_some() {
             bindings.push(NODES);
         }
@@ -167,6 +176,7 @@ impl TracePass {
                 },
             ),
             (10, outputs_hits as u32),
+            (11, if ctx.info().name.contains("llvmpipe") { LLVMPIPE_LOOP_BUDGET } else { 0 }),
         ]);
         let pipeline = Pipeline::compute(
             dev,
@@ -192,6 +202,7 @@ impl TracePass {
             _meshes: meshes,
             _grid: grid,
             pixels,
+            _sums: sums,
             counters,
             readback,
             tiles,
@@ -217,6 +228,7 @@ impl TracePass {
             (MESHES.binding, Resource::Storage(&self._meshes)),
             (PIXELS.binding, Resource::Storage(&self.pixels)),
             (COUNTERS.binding, Resource::Storage(&self.counters)),
+            (SUMS.binding, Resource::Storage(&self._sums)),
         ];
         if let Some(l) = lights {
             w.push((plan::LIGHTS.binding, Resource::Storage(l)));
@@ -233,10 +245,23 @@ impl TracePass {
         self.sets.write(0, &w)
     }
 
-    /// Records tile `index`'s dispatch; `last`: then the copy of every pixel to the host.
-    pub fn record_tile(&self, dev: &ash::Device, cmd: vk::CommandBuffer, index: usize, image: [u32; 2], spp: u32, last: bool) {
+    /// Records samples `samples` of tile `index`'s pixels; `last_batch`: the tile's last,
+    /// which writes the pixels; `last`: then the copy of every pixel to the host.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_tile(
+        &self,
+        dev: &ash::Device,
+        cmd: vk::CommandBuffer,
+        index: usize,
+        image: [u32; 2],
+        spp: u32,
+        samples: std::ops::Range<u32>,
+        last_batch: bool,
+        last: bool,
+    ) {
         let t = self.tiles[index];
-        let push = Push { tile: t, image: [image[0], image[1], spp, index as u32] };
+        let batch = [samples.start, samples.end - samples.start, last_batch as u32, 0];
+        let push = Push { tile: t, image: [image[0], image[1], spp, index as u32], batch };
         self.pipeline.bind(dev, cmd, self.sets.raw(0));
         // SAFETY: `cmd` is recording; the pipeline's layout declares this push-constant range.
         unsafe {
@@ -245,6 +270,12 @@ impl TracePass {
         }
         use vk::AccessFlags2 as A;
         use vk::PipelineStageFlags2 as S;
+        // The next batch reads the sums this one wrote.
+        let sums = barrier::memory(
+            (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE),
+            (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE),
+        );
+        barrier::record_memory(dev, cmd, &[sums]);
         if last {
             let to_copy = barrier::memory((S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::ALL_TRANSFER, A::TRANSFER_READ));
             barrier::record_memory(dev, cmd, &[to_copy]);
