@@ -484,3 +484,51 @@ fn many_samples_converge_to_the_pixel_integral() {
         assert!(errors[2].0 < errors[0].0, "{filter:?}: the error falls with samples ({errors:?})");
     }
 }
+
+/// Incoherent rays (random origins and directions, the kind diffuse bounces make) through
+/// the bunny and instanced spheres: the GPU's closest and any hits against the CPU twin's,
+/// for every structure.
+#[test]
+fn gpu_ray_queries_match_the_cpu_twin_on_incoherent_rays() {
+    use ashlar::trace::{QueryRay, RayQuery};
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let ctx = context();
+    for kind in [Acceleration::Bvh, Acceleration::Spheres, Acceleration::Grid] {
+        let scene = Scene::from_desc(&hit_scene(kind), &assets(), "rays").unwrap_or_else(|e| panic!("{e}"));
+        let mut q = RayQuery::new(&ctx, &scene).unwrap_or_else(|e| panic!("{e}"));
+        // Camera-relative: the scene sits about 0.47 in front of the eye.
+        let center = Vec3::new(-0.02, -0.05, -0.45);
+        let rays: Vec<QueryRay> = (0..20_000)
+            .map(|_| {
+                let o = center + Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 0.3;
+                let d = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5);
+                QueryRay::new(o, if d.length() > 1e-3 { d } else { Vec3::X }, 0.0, f32::INFINITY)
+            })
+            .collect();
+        let (closest, _) = q.trace(&rays, false).unwrap_or_else(|e| panic!("{e}"));
+        let (any, _) = q.trace(&rays, true).unwrap_or_else(|e| panic!("{e}"));
+        let (mut same, mut hits) = (0, 0);
+        for (i, r) in rays.iter().enumerate() {
+            let ray = Ray::new(Vec3::from(r.origin), Vec3::from(r.dir)).unwrap();
+            let want = q.traced().accel.closest(&ray, 0.0, f32::INFINITY).map(|h| (h.instance, h.hit.t));
+            let got = closest[i].map(|h| (h.instance, h.t));
+            hits += want.is_some() as usize;
+            same += match (want, got) {
+                (None, None) => 1,
+                (Some((a, ta)), Some((b, tb))) => (a == b && (ta - tb).abs() <= 1e-5 * ta.max(1e-3)) as usize,
+                _ => 0,
+            };
+            assert_eq!(any[i].is_some(), closest[i].is_some(), "{kind:?}, ray {i}: any hit against closest hit");
+        }
+        println!("{kind:?}: {same} of {} rays agree, {hits} hit", rays.len());
+        assert!(hits > 2000, "{kind:?}: enough rays hit ({hits})");
+        assert!(same as f64 >= 0.999 * rays.len() as f64, "{kind:?}: {same} of {} agree", rays.len());
+    }
+    finish(ctx);
+}

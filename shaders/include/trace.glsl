@@ -52,8 +52,12 @@ struct Ray {
     vec3 o;
     vec3 d;
     vec3 inv;     // 1 / d, a zero component made tiny (no 0 * inf = NaN in the slab test)
-    ivec3 k;      // the axis permutation: z the largest component of d
-    vec3 shear;
+    // Woop's permutation and shear as three rows: a vertex v - o maps to (m0.v, m1.v, m2.v),
+    // the ray running along +z. Rows of 0, 1 and the shear, so each dot product is the
+    // textbook v[kx] - Sx v[kz] with no vector indexed by a variable (slow on SIMD CPUs).
+    vec3 m0;
+    vec3 m1;
+    vec3 m2;
 };
 
 Ray make_ray(vec3 o, vec3 d) {
@@ -66,13 +70,20 @@ Ray make_ray(vec3 o, vec3 d) {
     int kz = (a.x >= a.y && a.x >= a.z) ? 0 : (a.y >= a.z ? 1 : 2);
     int kx = (kz + 1) % 3;
     int ky = (kz + 2) % 3;
-    if (d[kz] < 0.0) {
+    float dz = kz == 0 ? d.x : (kz == 1 ? d.y : d.z);
+    if (dz < 0.0) {
         int s = kx;
         kx = ky;
         ky = s;
     }
-    r.k = ivec3(kx, ky, kz);
-    r.shear = vec3(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+    vec3 ex = vec3(equal(ivec3(kx), ivec3(0, 1, 2)));
+    vec3 ey = vec3(equal(ivec3(ky), ivec3(0, 1, 2)));
+    vec3 ez = vec3(equal(ivec3(kz), ivec3(0, 1, 2)));
+    float sx = dot(d, ex) / dz;
+    float sy = dot(d, ey) / dz;
+    r.m0 = ex - sx * ez;
+    r.m1 = ey - sy * ez;
+    r.m2 = ez / dz;
     return r;
 }
 
@@ -91,13 +102,12 @@ bool intersect(Ray r, vec3 a, vec3 b, vec3 c, float t_min, float t_max, out floa
     a -= r.o;
     b -= r.o;
     c -= r.o;
-    vec3 s = r.shear;
-    precise float ax = a[r.k.x] - s.x * a[r.k.z];
-    precise float ay = a[r.k.y] - s.y * a[r.k.z];
-    precise float bx = b[r.k.x] - s.x * b[r.k.z];
-    precise float by = b[r.k.y] - s.y * b[r.k.z];
-    precise float cx = c[r.k.x] - s.x * c[r.k.z];
-    precise float cy = c[r.k.y] - s.y * c[r.k.z];
+    precise float ax = dot(r.m0, a);
+    precise float ay = dot(r.m1, a);
+    precise float bx = dot(r.m0, b);
+    precise float by = dot(r.m1, b);
+    precise float cx = dot(r.m0, c);
+    precise float cy = dot(r.m1, c);
     precise float u = cx * by - cy * bx;
     precise float v = ax * cy - ay * cx;
     precise float w = bx * ay - by * ax;
@@ -113,7 +123,7 @@ bool intersect(Ray r, vec3 a, vec3 b, vec3 c, float t_min, float t_max, out floa
     if (det == 0.0 || isinf(det) || isnan(det)) {
         return false;
     }
-    precise float ts = u * (s.z * a[r.k.z]) + v * (s.z * b[r.k.z]) + w * (s.z * c[r.k.z]);
+    precise float ts = u * dot(r.m2, a) + v * dot(r.m2, b) + w * dot(r.m2, c);
     float inv = 1.0 / det;
     t = ts * inv;
     uv = vec2(v, w) * inv;

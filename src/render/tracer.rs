@@ -225,8 +225,7 @@ impl Tracer {
             let tb = Instant::now();
             self.traced.place(scene);
             rebuilt = tb.elapsed();
-            self.pass.top_nodes.write(bytemuck::cast_slice(&self.traced.top_nodes()))?;
-            self.pass.instances.write(bytemuck::cast_slice(&self.traced.instances_gpu()))?;
+            self.pass.structures.place(&self.traced)?;
             self.placed_for = Some((scene.camera.eye, transforms(scene).copied().collect()));
         }
         self.stats.frame_data_reused = !moved;

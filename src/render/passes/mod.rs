@@ -9,6 +9,7 @@ pub mod shadow;
 pub mod skybox;
 mod sprite;
 pub mod trace;
+pub mod trace_buffers;
 
 pub use draws::{DrawTarget, Geometry, MeshRange};
 

@@ -4,25 +4,18 @@
 
 use ash::vk;
 
+use super::trace_buffers::TraceBuffers;
 use super::Build;
 use crate::error::Result;
 use crate::gpu::barrier;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::Binding;
-use crate::gpu::{upload, Buffer, BufferDesc, BufferMemory, ComputeDesc, Image, Pipeline, Sampler};
+use crate::gpu::{Buffer, BufferDesc, BufferMemory, ComputeDesc, Image, Pipeline, Sampler};
 use crate::render::plan;
 use crate::scene::{Acceleration, FresnelTerm, PixelFilter, Scene};
-use crate::trace::scene_data::{InstanceGpu, MeshGpu};
 use crate::trace::TraceScene;
 
 pub const TRACE_FRAME: Binding = Binding::uniform(0, 10);
-pub const TOP_NODES: Binding = Binding::storage(0, 11);
-pub const INSTANCES: Binding = Binding::storage(0, 12);
-pub const NODES: Binding = Binding::storage(0, 13);
-pub const TRIANGLES: Binding = Binding::storage(0, 14);
-pub const SHADING: Binding = Binding::storage(0, 15);
-pub const MESHES: Binding = Binding::storage(0, 16);
-pub const GRID: Binding = Binding::storage(0, 17);
 pub const PIXELS: Binding = Binding::storage(0, 18);
 pub const COUNTERS: Binding = Binding::storage(0, 19);
 pub const SUMS: Binding = Binding::storage(0, 20);
@@ -75,14 +68,7 @@ pub struct TracePass {
     sets: DescriptorSets,
     pipeline: Pipeline,
     pub trace_frame: Buffer,
-    pub top_nodes: Buffer,
-    pub instances: Buffer,
-    /// Tree nodes; a grid scene has cells instead.
-    _nodes: Option<Buffer>,
-    _triangles: Buffer,
-    _shading: Buffer,
-    _meshes: Buffer,
-    _grid: Option<Buffer>,
+    pub structures: TraceBuffers,
     pub pixels: Buffer,
     /// Running sums across a frame's sample batches.
     _sums: Buffer,
@@ -110,20 +96,8 @@ impl TracePass {
         let (commands, stats) = (&mut *b.commands, &mut *b.stats);
         let dev = ctx.device();
         let r = &scene.render;
-        let arrays = traced.arrays(scene);
+        let structures = TraceBuffers::upload(ctx, scene, traced, commands, stats)?;
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let mut uploaded = |bytes: &[u8], name: &str| -> Result<Buffer> {
-            let buf = upload::buffer(dev, commands, storage, bytes, name)?;
-            stats.resources.push((name.into(), buf.memory_size()));
-            Ok(buf)
-        };
-        let grid_scene = r.acceleration == Acceleration::Grid;
-        let nodes = if grid_scene { None } else { Some(uploaded(bytemuck::cast_slice(&arrays.nodes), "trace bottom-level nodes")?) };
-        let triangles = uploaded(bytemuck::cast_slice(&arrays.triangles), "trace triangles")?;
-        let shading = uploaded(bytemuck::cast_slice(&arrays.shading), "trace vertex normals")?;
-        let meshes_bytes: Vec<MeshGpu> = arrays.meshes.clone();
-        let meshes = uploaded(bytemuck::cast_slice(&meshes_bytes), "trace meshes")?;
-        let grid = if grid_scene { Some(uploaded(bytemuck::cast_slice(&arrays.grid), "trace grid cells")?) } else { None };
         let mut host = |size: usize, usage: vk::BufferUsageFlags, memory: BufferMemory, name: &str| -> Result<Buffer> {
             let buf = Buffer::new(dev, BufferDesc { size: size.max(16) as u64, usage, memory }, name)?;
             stats.resources.push((name.into(), buf.memory_size()));
@@ -131,10 +105,6 @@ impl TracePass {
         };
         let trace_frame =
             host(std::mem::size_of::<TraceFrameData>(), vk::BufferUsageFlags::UNIFORM_BUFFER, BufferMemory::Upload, "trace frame")?;
-        // The top level holds at most 2n - 1 nodes for n instances.
-        let n = scene.instance_count().max(1);
-        let top_nodes = host((2 * n) * 32, storage, BufferMemory::Upload, "trace top-level nodes")?;
-        let instances = host(n * std::mem::size_of::<InstanceGpu>(), storage, BufferMemory::Upload, "trace instances")?;
         let (w, h) = (p.target.width, p.target.height);
         let pixel_bytes = w as usize * h as usize * 16;
         let pixels = host(pixel_bytes, storage | vk::BufferUsageFlags::TRANSFER_SRC, BufferMemory::Device, "trace pixels RGBA32F")?;
@@ -144,16 +114,10 @@ impl TracePass {
         let counters = host(tiles.len() * COUNTER_WORDS * 4, storage, BufferMemory::Readback, "trace counters")?;
 
         let name = shader_name(scene);
-        let mut bindings =
-            vec![plan::FRAME, plan::MATERIALS, TRACE_FRAME, TOP_NODES, INSTANCES, TRIANGLES, SHADING, MESHES, PIXELS, COUNTERS, SUMS];
-        if nodes.is_some() {
-            bindings.push(NODES);
-        }
+        let mut bindings = vec![plan::FRAME, plan::MATERIALS, TRACE_FRAME, PIXELS, COUNTERS, SUMS];
+        bindings.extend(structures.bindings(true));
         if p.needs_lights {
             bindings.push(plan::LIGHTS);
-        }
-        if grid.is_some() {
-            bindings.push(GRID);
         }
         if environment.is_some() {
             bindings.push(plan::ENVIRONMENT);
@@ -190,23 +154,7 @@ impl TracePass {
         )?;
         stats.pipelines.push(format!("whitted ray tracing ({name}, max depth {})", r.max_depth));
         let sets = pipeline.set0("whitted set")?;
-        Ok(TracePass {
-            sets,
-            pipeline,
-            trace_frame,
-            top_nodes,
-            instances,
-            _nodes: nodes,
-            _triangles: triangles,
-            _shading: shading,
-            _meshes: meshes,
-            _grid: grid,
-            pixels,
-            _sums: sums,
-            counters,
-            readback,
-            tiles,
-        })
+        Ok(TracePass { sets, pipeline, trace_frame, structures, pixels, _sums: sums, counters, readback, tiles })
     }
 
     /// Binds the scene's shared buffers (frame, materials, lights, environment) and its own.
@@ -221,11 +169,6 @@ impl TracePass {
             (plan::FRAME.binding, Resource::Uniform(frame)),
             (plan::MATERIALS.binding, Resource::Storage(materials)),
             (TRACE_FRAME.binding, Resource::Uniform(&self.trace_frame)),
-            (TOP_NODES.binding, Resource::Storage(&self.top_nodes)),
-            (INSTANCES.binding, Resource::Storage(&self.instances)),
-            (TRIANGLES.binding, Resource::Storage(&self._triangles)),
-            (SHADING.binding, Resource::Storage(&self._shading)),
-            (MESHES.binding, Resource::Storage(&self._meshes)),
             (PIXELS.binding, Resource::Storage(&self.pixels)),
             (COUNTERS.binding, Resource::Storage(&self.counters)),
             (SUMS.binding, Resource::Storage(&self._sums)),
@@ -233,12 +176,7 @@ impl TracePass {
         if let Some(l) = lights {
             w.push((plan::LIGHTS.binding, Resource::Storage(l)));
         }
-        if let Some(n) = &self._nodes {
-            w.push((NODES.binding, Resource::Storage(n)));
-        }
-        if let Some(g) = &self._grid {
-            w.push((GRID.binding, Resource::Storage(g)));
-        }
+        w.extend(self.structures.writes(true));
         if let Some((cube, sampler)) = environment {
             w.push((plan::ENVIRONMENT.binding, Resource::Texture(cube, sampler)));
         }
