@@ -96,7 +96,7 @@ fn main() -> anyhow::Result<()> {
     let tris: Vec<Triangle> =
         mesh.triangles.iter().map(|t| Triangle { v0: Vec3A::from(t[0]), v1: Vec3A::from(t[1]), v2: Vec3A::from(t[2]) }).collect();
     // The bunny's triangles are in object space; the instance moves them camera-relative.
-    let offset = Vec3A::from(twin.instances[0].to_world.translation);
+    let offset = twin.instances[0].to_world.translation;
     let tris: Vec<Triangle> = tris.iter().map(|t| Triangle { v0: t.v0 + offset, v1: t.v1 + offset, v2: t.v2 + offset }).collect();
     let t = Instant::now();
     let cw = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
