@@ -197,59 +197,81 @@ bool test_triangles(Ray r, uint first, uint count, float t_min, inout Hit h, uin
 }
 
 // A tree of boxes or spheres (nodes from `base`, triangles from `tri_base`), nearer child
-// first with a short stack; the same walk as `accel::bvh::walk`.
+// first with a short stack; the same walk as `accel::bvh::walk`. The node being visited is
+// carried from its parent's test rather than loaded again, and a pushed subtree keeps the t
+// where the ray enters it: it is skipped on popping once a hit is nearer (the same test as
+// testing its box again against the shorter ray, without the loads).
 bool walk_tree(Ray r, uint base, uint tri_base, bool spheres, float t_min, inout Hit h, uint instance, bool any) {
     uint stack[STACK];
+    float stack_t[STACK];
     uint top = 0u;
     uint node = 0u;
+    Node n = b_nodes.items[base];
+    if (node_count(n, spheres) == 0u && floatBitsToUint(n.a.w) == 0u) {
+        return false; // the empty tree's root: no second child can be node 0
+    }
     bool found = false;
+    // "While-while" (Aila and Laine 2009): descend to a leaf in an inner loop, then test its
+    // triangles; SIMD lanes (llvmpipe's, a GPU's) then test triangles together instead of
+    // running both the leaf and the interior code in every iteration.
     while (true) {
-        g_iters += 1u;
-        Node n = b_nodes.items[base + node];
-        uint count = node_count(n, spheres);
-        bool descended = false;
-        if (count > 0u) {
-            if (test_triangles(r, tri_base + floatBitsToUint(n.a.w), count, t_min, h, instance, any)) {
-                found = true;
-                if (any) {
-                    return true;
-                }
-            }
-        } else {
+        while (node_count(n, spheres) == 0u) {
+            g_iters += 1u;
             uint ia = node + 1u;
             uint ib = floatBitsToUint(n.a.w);
-            if (ib == 0u) {
-                return found; // the empty tree's root: no second child can be node 0
-            }
-            float ta = enter_node(r, b_nodes.items[base + ia], spheres, t_min, h.t);
-            float tb = enter_node(r, b_nodes.items[base + ib], spheres, t_min, h.t);
+            Node na = b_nodes.items[base + ia];
+            Node nb = b_nodes.items[base + ib];
+            float ta = enter_node(r, na, spheres, t_min, h.t);
+            float tb = enter_node(r, nb, spheres, t_min, h.t);
             if (ta >= 0.0 && tb >= 0.0) {
                 bool a_first = ta <= tb;
-                stack[min(top, STACK - 1u)] = a_first ? ib : ia;
+                uint slot = min(top, STACK - 1u);
+                stack[slot] = a_first ? ib : ia;
+                stack_t[slot] = a_first ? tb : ta;
                 top = min(top + 1u, STACK);
                 node = a_first ? ia : ib;
-                descended = true;
+                n = a_first ? na : nb;
             } else if (ta >= 0.0 || tb >= 0.0) {
                 node = ta >= 0.0 ? ia : ib;
-                descended = true;
-            }
-        }
-        if (!descended) {
-            bool popped = false;
-            while (top > 0u) {
-                g_iters += 1u;
-                top -= 1u;
-                uint i = stack[top];
-                if (enter_node(r, b_nodes.items[base + i], spheres, t_min, h.t) >= 0.0) {
-                    node = i;
-                    popped = true;
-                    break;
+                n = ta >= 0.0 ? na : nb;
+            } else {
+                // Neither child: the next pushed subtree the ray can still reach.
+                bool popped = false;
+                while (top > 0u) {
+                    g_iters += 1u;
+                    top -= 1u;
+                    if (stack_t[top] <= h.t) {
+                        node = stack[top];
+                        popped = true;
+                        break;
+                    }
                 }
-            }
-            if (!popped) {
-                return found;
+                if (!popped) {
+                    return found;
+                }
+                n = b_nodes.items[base + node];
             }
         }
+        if (test_triangles(r, tri_base + floatBitsToUint(n.a.w), node_count(n, spheres), t_min, h, instance, any)) {
+            found = true;
+            if (any) {
+                return true;
+            }
+        }
+        bool popped = false;
+        while (top > 0u) {
+            g_iters += 1u;
+            top -= 1u;
+            if (stack_t[top] <= h.t) {
+                node = stack[top];
+                popped = true;
+                break;
+            }
+        }
+        if (!popped) {
+            return found;
+        }
+        n = b_nodes.items[base + node];
     }
     return found;
 }
@@ -328,15 +350,16 @@ vec3 row_vector(vec4 rows[3], vec3 v) {
 bool trace_scene(vec3 o, vec3 d, float t_min, inout Hit h, bool any) {
     Ray world = make_ray(o, d);
     uint stack[STACK];
+    float stack_t[STACK];
     uint top = 0u;
     uint node = 0u;
     bool found = false;
-    if (enter_box(world, b_top.items[0], t_min, h.t) < 0.0) {
+    Node n = b_top.items[0];
+    if (enter_box(world, n, t_min, h.t) < 0.0) {
         return false;
     }
     while (true) {
         g_iters += 1u;
-        Node n = b_top.items[node];
         uint count = floatBitsToUint(n.b.w);
         bool descended = false;
         if (count > 0u) {
@@ -367,17 +390,23 @@ bool trace_scene(vec3 o, vec3 d, float t_min, inout Hit h, bool any) {
             if (ib == 0u) {
                 return found;
             }
-            float ta = enter_box(world, b_top.items[ia], t_min, h.t);
-            float tb = enter_box(world, b_top.items[ib], t_min, h.t);
+            Node na = b_top.items[ia];
+            Node nb = b_top.items[ib];
+            float ta = enter_box(world, na, t_min, h.t);
+            float tb = enter_box(world, nb, t_min, h.t);
             g_nodes += 2u;
             if (ta >= 0.0 && tb >= 0.0) {
                 bool a_first = ta <= tb;
-                stack[min(top, STACK - 1u)] = a_first ? ib : ia;
+                uint slot = min(top, STACK - 1u);
+                stack[slot] = a_first ? ib : ia;
+                stack_t[slot] = a_first ? tb : ta;
                 top = min(top + 1u, STACK);
                 node = a_first ? ia : ib;
+                n = a_first ? na : nb;
                 descended = true;
             } else if (ta >= 0.0 || tb >= 0.0) {
                 node = ta >= 0.0 ? ia : ib;
+                n = ta >= 0.0 ? na : nb;
                 descended = true;
             }
         }
@@ -386,9 +415,9 @@ bool trace_scene(vec3 o, vec3 d, float t_min, inout Hit h, bool any) {
             while (top > 0u) {
                 g_iters += 1u;
                 top -= 1u;
-                uint i = stack[top];
-                if (enter_box(world, b_top.items[i], t_min, h.t) >= 0.0) {
-                    node = i;
+                if (stack_t[top] <= h.t) {
+                    node = stack[top];
+                    n = b_top.items[node];
                     popped = true;
                     break;
                 }
