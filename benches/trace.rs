@@ -112,7 +112,9 @@ fn main() -> anyhow::Result<()> {
     println!("| rays | count | Ashlar GPU Mrays/s | Ashlar CPU twin Mrays/s | obvhs Mrays/s | GPU / obvhs | twin / obvhs |");
     println!("|---|---|---|---|---|---|---|");
     let away: Vec<QueryRay> = primary.iter().map(|r| QueryRay { dir: (-Vec3::from(r.dir)).to_array(), ..*r }).collect();
-    for (name, rays, any) in [("primary", &primary, false), ("shadow", &shadow, true), ("diffuse", &diffuse, false), ("away (all miss)", &away, false)] {
+    for (name, rays, any) in
+        [("primary", &primary, false), ("shadow", &shadow, true), ("diffuse", &diffuse, false), ("away (all miss)", &away, false)]
+    {
         let mut gpu = Vec::new();
         let mut gpu_hits = 0;
         for _ in 0..REPEATS {

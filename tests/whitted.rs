@@ -532,3 +532,80 @@ fn gpu_ray_queries_match_the_cpu_twin_on_incoherent_rays() {
     }
     finish(ctx);
 }
+
+/// 10^6 rays from inside a closed sphere and a closed cube, a quarter of them aimed exactly at
+/// vertices, traced on the GPU through every structure: none escapes.
+#[test]
+fn a_million_rays_from_inside_closed_meshes_never_escape_on_the_gpu() {
+    use ashlar::trace::{QueryRay, RayQuery};
+    let ctx = context();
+    for (name, p) in [("sphere", Primitive::Sphere), ("cube", Primitive::Cube)] {
+        for kind in [Acceleration::Bvh, Acceleration::Spheres, Acceleration::Grid] {
+            let mut d = traced(
+                SceneDesc {
+                    materials: [("m".to_string(), unlit([1.0; 3]))].into(),
+                    objects: vec![primitive(p, "m", at([0.0; 3], 1.0))],
+                    camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], ..Default::default() },
+                    ..Default::default()
+                },
+                1,
+            );
+            d.render.acceleration = kind;
+            let scene = Scene::from_desc(&d, &assets(), "inside").unwrap_or_else(|e| panic!("{e}"));
+            let mesh = &scene.meshes[0];
+            let mut q = RayQuery::new(&ctx, &scene).unwrap_or_else(|e| panic!("{e}"));
+            let mut state = 0x9e37_79b9_7f4a_7c15u64;
+            let mut next = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 40) as f32 / (1u64 << 24) as f32 - 0.5
+            };
+            let rays: Vec<QueryRay> = (0..1_000_000)
+                .map(|i| {
+                    let o = Vec3::new(next(), next(), next()) * 0.6;
+                    let d = if i % 4 == 0 {
+                        Vec3::from(mesh.positions[(i / 4) % mesh.positions.len()]) - o
+                    } else {
+                        Vec3::new(next(), next(), next())
+                    };
+                    QueryRay::new(o, if d.length() > 1e-4 { d } else { Vec3::Z }, 0.0, f32::INFINITY)
+                })
+                .collect();
+            let (hits, _) = q.trace(&rays, false).unwrap_or_else(|e| panic!("{e}"));
+            let escaped = hits.iter().filter(|h| h.is_none()).count();
+            assert_eq!(escaped, 0, "{name}, {kind:?}: {escaped} of {} rays escaped", rays.len());
+        }
+    }
+    finish(ctx);
+}
+
+/// A thousand bunnies cost one bunny's structure and a top level of a thousand leaves.
+#[test]
+fn instancing_costs_one_structure_per_mesh() {
+    let one = |n: usize| {
+        let mut o = obj("stanford-bunny.obj", "m", at([0.0; 3], 1.0));
+        o.instances = (0..n).map(|i| at([(i % 40) as f64 * 0.3, 0.0, (i / 40) as f64 * -0.3], 1.0)).collect();
+        let d = traced(SceneDesc { materials: [("m".to_string(), unlit([1.0; 3]))].into(), objects: vec![o], ..Default::default() }, 1);
+        let scene = Scene::from_desc(&d, &assets(), "bunnies").unwrap_or_else(|e| panic!("{e}"));
+        TraceScene::build(&scene, Acceleration::Bvh)
+    };
+    let (single, many) = (one(1), one(1000));
+    assert_eq!(single.triangle_count(), many.triangle_count(), "the bunny's triangles once");
+    let extra = many.structure_bytes() - single.structure_bytes();
+    println!("1 bunny: {} bytes of structure; 1000 bunnies: {} more", single.structure_bytes(), extra);
+    assert!(extra <= 2000 * 32, "only the top level grows: {extra} bytes");
+}
+
+/// A frame whose pixels do not fit a storage buffer is an error naming the limit.
+#[test]
+fn a_frame_too_large_for_a_storage_buffer_is_an_error_naming_the_limit() {
+    let mut d = traced(diffuse_scene(false, false), 1);
+    d.output.width = 4096;
+    d.output.height = 4096;
+    let scene = Scene::from_desc(&d, &assets(), "big.toml").unwrap();
+    let ctx = context();
+    let e = SceneRenderer::new(&ctx, &scene).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains("big.toml: output:") && e.contains("maxStorageBufferRange"), "{e}");
+    finish(ctx);
+}

@@ -1,5 +1,6 @@
 //! The `ashlar` command line: thin; it parses, calls the library, prints.
 
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -181,7 +182,28 @@ fn run(cli: Cli) -> Result<()> {
                 Displacement::Cpu => DisplacementPath::Cpu,
             };
             let mut renderer = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement })?;
-            let pixels = renderer.render(&scene)?;
+            // Ray-traced frames report each tile: a bar on a terminal for renders with more than one.
+            let bar = std::io::stderr().is_terminal().then(|| {
+                let b = indicatif::ProgressBar::new(0);
+                b.set_style(
+                    indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} tiles, {elapsed} (about {eta} left)")
+                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                b
+            });
+            if let Some(b) = bar.clone() {
+                renderer.set_progress(Some(Box::new(move |done, all| {
+                    if all > 1 {
+                        b.set_length(all as u64);
+                        b.set_position(done as u64);
+                    }
+                })));
+            }
+            let pixels = renderer.render(&scene);
+            if let Some(b) = &bar {
+                b.finish_and_clear();
+            }
+            let pixels = pixels?;
             create_parent(&output)?;
             pixels.save(&output)?;
             println!(

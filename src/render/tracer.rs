@@ -94,13 +94,19 @@ impl Tracer {
         let materials = upload_materials(ctx, scene, build.commands, build.stats)?;
         let env = environment.as_ref().map(|(c, s)| (c, s));
         // A scene too large for the device's buffers is an error naming the limit and the scene.
-        let pass = TracePass::new(&mut build, &traced, env, outputs_hits).map_err(|e| match e {
-            Error::TooLarge { .. } | Error::Alloc { .. } => Error::Scene {
-                file: scene.source.clone(),
-                key: "objects".into(),
-                problem: format!("the scene is too large to trace on this device: {e}"),
-            },
-            e => e,
+        let pass = TracePass::new(&mut build, &traced, env, outputs_hits).map_err(|e| {
+            // The per-pixel buffers grow with the output, the others with the geometry.
+            let what = match &e {
+                Error::TooLarge { what, .. } => what.clone(),
+                Error::Alloc { name, .. } => name.clone(),
+                _ => return e,
+            };
+            let (key, problem) = if what.contains("pixels") || what.contains("sums") {
+                ("output", "the frame is too large to trace on this device (lower output.width or output.height)")
+            } else {
+                ("objects", "the scene is too large to trace on this device")
+            };
+            Error::Scene { file: scene.source.clone(), key: key.into(), problem: format!("{problem}: {e}") }
         })?;
         let host = |size: usize, usage: vk::BufferUsageFlags, name: &str, stats: &mut RenderStats| -> Result<Buffer> {
             let b = Buffer::new(ctx.device(), BufferDesc { size: size.max(16) as u64, usage, memory: BufferMemory::Upload }, name)?;
