@@ -609,3 +609,40 @@ fn a_frame_too_large_for_a_storage_buffer_is_an_error_naming_the_limit() {
     assert!(e.contains("big.toml: output:") && e.contains("maxStorageBufferRange"), "{e}");
     finish(ctx);
 }
+
+/// The Fresnel term: a glass ball in a six-colour environment, exact against Schlick. Head on
+/// both reflect F0 = ((n - 1) / (n + 1))^2 = 0.04 and agree; towards the rim they part.
+#[test]
+fn schlick_agrees_with_the_exact_fresnel_term_head_on_only() {
+    let glass = MaterialDesc {
+        model: ShadingModel::Phong,
+        diffuse: [1.0; 3],
+        specular: [0.0; 3],
+        environment: EnvironmentMode::Fresnel,
+        ior: 1.5,
+        ..Default::default()
+    };
+    let render = |fresnel| {
+        let mut d = traced(
+            SceneDesc {
+                output: OutputDesc { width: 33, height: 33, format: OutputFormat::Hdr, ..Default::default() },
+                camera: CameraDesc { projection: Projection::Orthographic, height: Some(2.5), far: Some(10.0), ..Default::default() },
+                materials: [("m".to_string(), glass.clone())].into(),
+                objects: vec![primitive(Primitive::Sphere, "m", TransformDesc { scale: ScaleDesc::Uniform(1.0), ..Default::default() })],
+                environment: Some(EnvironmentDesc { faces: Some(cube_faces()), skybox: false, ..Default::default() }),
+                ..Default::default()
+            },
+            6,
+        );
+        d.render.fresnel = fresnel;
+        hdr(render_desc(&d).0)
+    };
+    let (exact, schlick) = (render(FresnelTerm::Exact), render(FresnelTerm::Schlick));
+    let c = |img: &image::Rgba32FImage, x, y| img.get_pixel(x, y).0;
+    let centre = (0..3).map(|k| (c(&exact, 16, 16)[k] - c(&schlick, 16, 16)[k]).abs()).fold(0.0, f32::max);
+    let rim =
+        exact.pixels().zip(schlick.pixels()).map(|(a, b)| (0..3).map(|k| (a.0[k] - b.0[k]).abs()).fold(0.0, f32::max)).fold(0.0, f32::max);
+    println!("exact against Schlick: {centre:.2e} head on, up to {rim:.3} towards the rim");
+    assert!(centre < 2e-3, "head on: {centre}");
+    assert!(rim > 1e-2, "towards the rim the two terms differ: {rim}");
+}

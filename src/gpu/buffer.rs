@@ -116,7 +116,8 @@ impl Buffer {
             .and_then(|a| a.mapped_slice_mut())
             .ok_or_else(|| Error::invalid("buffer write", "the buffer is not host-visible"))?;
         if (offset + data.len()) as u64 > size {
-            return Err(Error::invalid("buffer write", format!("{} bytes from {offset} do not fit in {size}", data.len())));
+            let at = if offset == 0 { String::new() } else { format!(" from byte {offset}") };
+            return Err(Error::invalid("buffer write", format!("{} bytes{at} do not fit in {size}", data.len())));
         }
         dst[offset..offset + data.len()].copy_from_slice(data);
         Ok(())
