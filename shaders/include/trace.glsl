@@ -174,15 +174,33 @@ struct Hit {
 // Deep enough for any tree the CPU builds (it stops splitting at depth 60).
 const uint STACK = 64u;
 
+// Pops the next pushed subtree the ray can still reach (entered before `limit`) into `node`;
+// `popped` is false when none is left. A macro over the walk's own stack (stack, stack_t,
+// top): GLSL passes arrays to functions by copy.
+#define POP_REACHABLE(limit) \
+    bool popped = false; \
+    while (top > 0u) { \
+        g_iters += 1u; \
+        top -= 1u; \
+        if (stack_t[top] <= (limit)) { \
+            node = stack[top]; \
+            popped = true; \
+            break; \
+        } \
+    }
+
 // Leaf triangles [first, first + count) of mesh `tri_base`, against the ray; `any`: stop at one.
 bool test_triangles(Ray r, uint first, uint count, float t_min, inout Hit h, uint instance, bool any) {
     bool found = false;
     for (uint i = first; i < first + count; ++i) {
         g_iters += 1u;
-        Triangle tri = b_triangles.items[i];
+        // Only xyz: loading the whole struct would fetch the unused w lanes too.
+        vec3 ta = b_triangles.items[i].a.xyz;
+        vec3 tb = b_triangles.items[i].b.xyz;
+        vec3 tc = b_triangles.items[i].c.xyz;
         float t;
         vec2 uv;
-        if (intersect(r, tri.a.xyz, tri.b.xyz, tri.c.xyz, t_min, h.t, t, uv)) {
+        if (intersect(r, ta, tb, tc, t_min, h.t, t, uv)) {
             h.t = t;
             h.instance = instance;
             h.triangle = i;
@@ -215,6 +233,7 @@ bool walk_tree(Ray r, uint base, uint tri_base, bool spheres, float t_min, inout
     // triangles; SIMD lanes (llvmpipe's, a GPU's) then test triangles together instead of
     // running both the leaf and the interior code in every iteration.
     while (true) {
+        bool at_leaf = true;
         while (node_count(n, spheres) == 0u) {
             g_iters += 1u;
             uint ia = node + 1u;
@@ -235,39 +254,17 @@ bool walk_tree(Ray r, uint base, uint tri_base, bool spheres, float t_min, inout
                 node = ta >= 0.0 ? ia : ib;
                 n = ta >= 0.0 ? na : nb;
             } else {
-                // Neither child: the next pushed subtree the ray can still reach.
-                bool popped = false;
-                while (top > 0u) {
-                    g_iters += 1u;
-                    top -= 1u;
-                    if (stack_t[top] <= h.t) {
-                        node = stack[top];
-                        popped = true;
-                        break;
-                    }
-                }
-                if (!popped) {
-                    return found;
-                }
-                n = b_nodes.items[base + node];
+                at_leaf = false; // neither child: on to the next pushed subtree
+                break;
             }
         }
-        if (test_triangles(r, tri_base + floatBitsToUint(n.a.w), node_count(n, spheres), t_min, h, instance, any)) {
+        if (at_leaf && test_triangles(r, tri_base + floatBitsToUint(n.a.w), node_count(n, spheres), t_min, h, instance, any)) {
             found = true;
             if (any) {
                 return true;
             }
         }
-        bool popped = false;
-        while (top > 0u) {
-            g_iters += 1u;
-            top -= 1u;
-            if (stack_t[top] <= h.t) {
-                node = stack[top];
-                popped = true;
-                break;
-            }
-        }
+        POP_REACHABLE(h.t);
         if (!popped) {
             return found;
         }
@@ -411,20 +408,11 @@ bool trace_scene(vec3 o, vec3 d, float t_min, inout Hit h, bool any) {
             }
         }
         if (!descended) {
-            bool popped = false;
-            while (top > 0u) {
-                g_iters += 1u;
-                top -= 1u;
-                if (stack_t[top] <= h.t) {
-                    node = stack[top];
-                    n = b_top.items[node];
-                    popped = true;
-                    break;
-                }
-            }
+            POP_REACHABLE(h.t);
             if (!popped) {
                 return found;
             }
+            n = b_top.items[node];
         }
     }
     return found;
