@@ -9,6 +9,7 @@ mod common;
 use std::path::PathBuf;
 
 use ashlar::accel::Ray;
+use ashlar::output::Pixels;
 use ashlar::render::SceneRenderer;
 use ashlar::scene::*;
 use ashlar::trace::TraceScene;
@@ -645,4 +646,58 @@ fn schlick_agrees_with_the_exact_fresnel_term_head_on_only() {
     println!("exact against Schlick: {centre:.2e} head on, up to {rim:.3} towards the rim");
     assert!(centre < 2e-3, "head on: {centre}");
     assert!(rim > 1e-2, "towards the rim the two terms differ: {rim}");
+}
+
+/// An orbit of ray-traced frames through `render_sequence` (sink on worker threads) gives the
+/// frames one-by-one rendering gives: the instances and top level follow the moving eye, and
+/// a frame whose eye did not move keeps them.
+#[test]
+fn a_ray_traced_orbit_renders_as_a_sequence() {
+    use ashlar::render::{render_sequence, SequenceOptions};
+    use std::sync::Mutex;
+    let orbit = |i: usize| {
+        let a = i as f64 * 0.7;
+        CameraDesc { eye: [5.0 * a.sin(), 2.5, 5.0 * a.cos()], target: [0.0, 0.8, 0.0], fov_y: 40.0, ..Default::default() }
+    };
+    let mut d = traced(diffuse_scene(true, false), 2);
+    d.output.width = 48;
+    d.output.height = 36;
+    d.output.format = OutputFormat::Srgb8;
+    let ctx = context();
+    let mut scene = Scene::from_desc(&d, &assets(), "orbit").unwrap();
+    let mut one_by_one = Vec::new();
+    {
+        let mut r = SceneRenderer::new(&ctx, &scene).unwrap();
+        for i in 0..4 {
+            scene.set_camera(&orbit(i)).unwrap();
+            one_by_one.push(ldr(r.render(&scene).unwrap()));
+            assert!(r.stats().trace.as_ref().unwrap().top_level_rebuilt, "the eye moved: frame {i}");
+        }
+        r.render(&scene).unwrap();
+        assert!(!r.stats().trace.as_ref().unwrap().top_level_rebuilt, "the same eye keeps the top level");
+    }
+    let got = Mutex::new(Vec::new());
+    let mut r = SceneRenderer::new(&ctx, &scene).unwrap();
+    let options = SequenceOptions { workers: 2, depth: 2, in_flight: 2 };
+    render_sequence(
+        &mut r,
+        &mut scene,
+        4,
+        options,
+        |i, s| s.set_camera(&orbit(i)),
+        |i, px| {
+            let Pixels::Ldr(img) = px else { panic!("8-bit output") };
+            got.lock().unwrap().push((i, img.clone()));
+            Ok(())
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut got = got.into_inner().unwrap();
+    got.sort_by_key(|(i, _)| *i);
+    assert_eq!(got.len(), 4);
+    for (i, img) in got {
+        assert!(img.as_raw() == one_by_one[i].as_raw(), "frame {i} differs from one-by-one rendering");
+    }
+    drop(r);
+    finish(ctx);
 }

@@ -215,7 +215,7 @@ bool test_triangles(Ray r, uint first, uint count, float t_min, inout Hit h, uin
 }
 
 // A tree of boxes or spheres (nodes from `base`, triangles from `tri_base`), nearer child
-// first with a short stack; the same walk as `accel::bvh::walk`. The node being visited is
+// first with a short stack; the order and the culling of `accel::bvh::walk`. The node visited is
 // carried from its parent's test rather than loaded again, and a pushed subtree keeps the t
 // where the ray enters it: it is skipped on popping once a hit is nearer (the same test as
 // testing its box again against the shorter ray, without the loads).

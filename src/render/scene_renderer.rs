@@ -141,14 +141,17 @@ impl SceneRenderer {
     pub(crate) fn slot_pending(&self, slot: usize) -> bool {
         match &self.inner {
             Inner::Raster(r) => r.slot_pending(slot),
-            Inner::Trace(_) => false,
+            Inner::Trace(t) => slot == 0 && t.pending,
         }
     }
 
     pub(crate) fn finish_all(&mut self) -> Result<()> {
         match &mut self.inner {
             Inner::Raster(r) => r.finish_all(),
-            Inner::Trace(_) => Ok(()),
+            Inner::Trace(t) => {
+                t.pending = false;
+                Ok(())
+            }
         }
     }
 

@@ -144,11 +144,14 @@ impl fmt::Display for RenderStats {
         for (name, bytes) in &self.resources {
             writeln!(f, "  {name}: {bytes} bytes")?;
         }
-        writeln!(
-            f,
-            "instances drawn {}, culled {}; triangles drawn {} ({} of them tessellated patches); particle steps {}",
-            self.instances_drawn, self.instances_culled, self.triangles_drawn, self.patches_tessellated, self.simulation_steps
-        )?;
+        // What the rasterizer drew; a ray-traced frame reports its rays below instead.
+        if self.trace.is_none() {
+            writeln!(
+                f,
+                "instances drawn {}, culled {}; triangles drawn {} ({} of them tessellated patches); particle steps {}",
+                self.instances_drawn, self.instances_culled, self.triangles_drawn, self.patches_tessellated, self.simulation_steps
+            )?;
+        }
         if !self.shadow_texels_per_unit.is_empty() {
             let d: Vec<String> = self.shadow_texels_per_unit.iter().map(|t| format!("{t:.1}")).collect();
             writeln!(f, "shadow map texels per unit (at distance 1 for spots): {}", d.join(", "))?;

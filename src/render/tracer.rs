@@ -65,6 +65,8 @@ pub(crate) struct Tracer {
     progress: Option<Progress>,
     /// Samples per pixel per submission (smaller after a batch ran into the loop budget).
     batch: u32,
+    /// A traced frame waits in the readback buffer for `read_frame`.
+    pub pending: bool,
     ctx: Context,
 }
 
@@ -148,6 +150,7 @@ impl Tracer {
             stats,
             progress: None,
             batch: scene.render.samples_per_pixel.min(64),
+            pending: false,
             ctx: ctx.clone(),
         })
     }
@@ -290,6 +293,7 @@ impl Tracer {
         }
         let render = t.elapsed();
         self.stats.render = render;
+        self.pending = true;
         let counters: Vec<u32> = bytemuck::pod_collect_to_vec(self.pass.counters.mapped().unwrap_or(&[]));
         if let Some(ts) = &mut self.stats.trace {
             ts.add_frame(&counters, COUNTER_WORDS, render, rebuilt, moved);
@@ -301,6 +305,7 @@ impl Tracer {
 
     /// The last traced frame's pixels into `out` (reusing its memory where it fits).
     pub fn read_frame(&mut self, out: &mut Pixels) -> Result<()> {
+        self.pending = false;
         let (w, h) = (self.plan.target.width, self.plan.target.height);
         let t = Instant::now();
         let bytes = self.pass.readback.mapped().ok_or_else(|| Error::invalid("trace readback", "the buffer is not host-visible"))?;
