@@ -156,16 +156,17 @@ fn a_non_uniform_scale_shades_like_the_ellipsoid_baked_on_the_cpu() {
 }
 
 /// `render_into` writes into the caller's pixels without reallocating them, and gives what
-/// `render` gives: for 8-bit, float and CPU tone-mapped outputs.
+/// `render` gives: for 8-bit, float and CPU tone-mapped outputs, rasterized and ray traced.
 #[test]
 fn render_into_reuses_the_callers_pixels() {
     let ctx = context();
-    for (format, tonemap) in
-        [(OutputFormat::Srgb8, Tonemap::None), (OutputFormat::Hdr, Tonemap::None), (OutputFormat::Srgb8, Tonemap::Aces)]
-    {
+    let cases = [(OutputFormat::Srgb8, Tonemap::None), (OutputFormat::Hdr, Tonemap::None), (OutputFormat::Srgb8, Tonemap::Aces)];
+    // The rasterizer and the ray tracer alike.
+    for (integrator, (format, tonemap)) in [Integrator::Raster, Integrator::Whitted].into_iter().flat_map(|i| cases.map(|c| (i, c))) {
         let mut desc = stage(vec![LightDesc { kind: LightKind::Directional, direction: [-0.3, -1.0, -0.4], ..Default::default() }]);
         desc.output.format = format;
         desc.output.tonemap = tonemap;
+        desc.render.integrator = integrator;
         let scene = Scene::from_desc(&desc, &assets(), "test scene").unwrap();
         let mut r = SceneRenderer::new(&ctx, &scene).unwrap();
         let first = r.render(&scene).unwrap();

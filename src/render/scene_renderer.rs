@@ -112,8 +112,7 @@ impl SceneRenderer {
     }
 
     /// `render` into `out`, reusing its memory where it already has the output's size and
-    /// kind (8-bit or float), as it does from the second frame on: no allocation per frame
-    /// (ray-traced 8-bit frames convert through one float copy).
+    /// kind (8-bit or float), as it does from the second frame on: no allocation per frame.
     pub fn render_into(&mut self, scene: &Scene, out: &mut Pixels) -> Result<()> {
         match &mut self.inner {
             Inner::Raster(r) => r.render_into(scene, out),

@@ -67,6 +67,8 @@ pub(crate) struct Tracer {
     batch: u32,
     /// A traced frame waits in the readback buffer for `read_frame`.
     pub pending: bool,
+    /// Float pixels on their way to 8 bits.
+    encode_scratch: Option<image::Rgba32FImage>,
     ctx: Context,
 }
 
@@ -151,6 +153,7 @@ impl Tracer {
             progress: None,
             batch: scene.render.samples_per_pixel.min(64),
             pending: false,
+            encode_scratch: None,
             ctx: ctx.clone(),
         })
     }
@@ -316,10 +319,12 @@ impl Tracer {
                 *out = Pixels::Hdr(image::Rgba32FImage::from_raw(w, h, floats.to_vec()).expect("w * h * 4 floats"))
             }
             (Post::Encode { tonemap, exposure, encoding }, out) => {
-                let hdr = image::Rgba32FImage::from_raw(w, h, floats.to_vec()).expect("w * h * 4 floats");
+                // The float pixels go through a scratch image the tracer keeps: no allocation per frame.
+                let hdr = self.encode_scratch.get_or_insert_with(|| image::Rgba32FImage::new(w, h));
+                hdr.copy_from_slice(floats);
                 match out {
-                    Pixels::Ldr(img) if img.dimensions() == (w, h) => output::encode_into(&hdr, tonemap, exposure, encoding, img),
-                    out => *out = Pixels::Ldr(output::encode(&hdr, tonemap, exposure, encoding)),
+                    Pixels::Ldr(img) if img.dimensions() == (w, h) => output::encode_into(hdr, tonemap, exposure, encoding, img),
+                    out => *out = Pixels::Ldr(output::encode(hdr, tonemap, exposure, encoding)),
                 }
             }
         }
