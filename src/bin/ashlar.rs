@@ -46,7 +46,7 @@ enum Command {
     /// print error against median time; writes table.md, sweep.csv, sweep.png and sweep.svg.
     Sweep {
         scene: PathBuf,
-        /// An axis of the grid, `key=v1,v2,..` (msaa, supersampling); repeat for more axes.
+        /// An axis of the grid, `key=v1,v2,..` (msaa, supersampling, mip, anisotropy, tessellation, spp, depth); repeat for more axes.
         #[arg(long = "grid", required = true)]
         grid: Vec<String>,
         /// The reference: the scene rendered with `key=value` (repeatable), e.g.
