@@ -21,6 +21,7 @@ pub mod color;
 pub mod demo;
 pub mod error;
 pub mod files;
+pub mod gi;
 pub mod gpu;
 #[cfg(feature = "harness")]
 pub mod harness;
