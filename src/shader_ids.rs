@@ -37,6 +37,15 @@ pub const FILTER_GAUSSIAN: u32 = 1;
 pub const FRESNEL_EXACT: u32 = 0;
 pub const FRESNEL_SCHLICK: u32 = 1;
 
+// BSDF kinds of the global-illumination shaders (`bsdf.glsl`, `gi::bsdf::Bsdf::packed`).
+pub const BSDF_LAMBERT: u32 = 0;
+pub const BSDF_PHONG: u32 = 1;
+pub const BSDF_BLINN_PHONG: u32 = 2;
+pub const BSDF_WARD: u32 = 3;
+pub const BSDF_GGX: u32 = 4;
+pub const BSDF_MIRROR: u32 = 5;
+pub const BSDF_DIELECTRIC: u32 = 6;
+
 /// Every constant above, by its GLSL name.
 pub const GLSL: &[(&str, u32)] = &[
     ("MODEL_UNLIT", MODEL_UNLIT),
@@ -63,6 +72,13 @@ pub const GLSL: &[(&str, u32)] = &[
     ("FILTER_GAUSSIAN", FILTER_GAUSSIAN),
     ("FRESNEL_EXACT", FRESNEL_EXACT),
     ("FRESNEL_SCHLICK", FRESNEL_SCHLICK),
+    ("BSDF_LAMBERT", BSDF_LAMBERT),
+    ("BSDF_PHONG", BSDF_PHONG),
+    ("BSDF_BLINN_PHONG", BSDF_BLINN_PHONG),
+    ("BSDF_WARD", BSDF_WARD),
+    ("BSDF_GGX", BSDF_GGX),
+    ("BSDF_MIRROR", BSDF_MIRROR),
+    ("BSDF_DIELECTRIC", BSDF_DIELECTRIC),
 ];
 
 #[cfg(test)]

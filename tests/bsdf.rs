@@ -2,7 +2,10 @@
 //! Mitsuba does it (a histogram of sampled directions over the sphere against the pdf
 //! integrated over each cell, cells expecting fewer than 5 samples pooled, Pearson's test at
 //! 1% with Sidak's correction for the number of tests), plus closed forms for the weights and
-//! the delta lobes. CPU only: no device is needed.
+//! the delta lobes, on the CPU; and the shaders' sampling (`bsdf.glsl`) gives what the CPU
+//! twin gives on the same numbers.
+
+mod common;
 
 use ashlar::gi::bsdf::{fresnel_dielectric, Bsdf};
 use glam::{Vec2, Vec3};
@@ -270,7 +273,11 @@ fn ggx_visible_normal_weights_are_the_closed_form() {
                 let h = (wo + s.wi).normalize();
                 let f = f0 + (Vec3::ONE - f0) * (1.0 - wo.dot(h)).powi(5);
                 let want = f * ((1.0 + lambda(alpha, wo)) / (1.0 + lambda(alpha, wo) + lambda(alpha, s.wi)));
-                assert!((s.weight - want).abs().max_element() < 1e-3 * want.max_element().max(1.0), "alpha {alpha}: {} against {want}", s.weight);
+                assert!(
+                    (s.weight - want).abs().max_element() < 1e-3 * want.max_element().max(1.0),
+                    "alpha {alpha}: {} against {want}",
+                    s.weight
+                );
             }
         }
     }
@@ -331,4 +338,58 @@ fn delta_lobes_reflect_and_refract_exactly() {
         assert!(s.wi.z < 0.0 && (s.wi.z - inside.z).abs() < 1e-6, "total internal reflection: {:?}", s.wi);
     }
     assert_eq!(fresnel_dielectric(0.5, 1.5), 1.0);
+}
+
+/// The shaders' BSDFs (`shaders/include/bsdf.glsl`, run by `bsdf_check.comp`) sample what the
+/// CPU twin samples from the same numbers: direction, pdf, weight, f and pdf at wi.
+#[test]
+fn the_shaders_sample_what_the_cpu_twin_samples() {
+    let k = Vec3::new(0.8, 0.6, 0.4);
+    let kinds = [
+        Bsdf::Lambert { albedo: k },
+        Bsdf::Phong { ks: k, exponent: 20.0 },
+        Bsdf::BlinnPhong { ks: k, exponent: 20.0 },
+        Bsdf::Ward { ks: k, alpha_x: 0.15, alpha_y: 0.4 },
+        Bsdf::Ggx { f0: k, alpha: 0.3 },
+        Bsdf::Mirror { kr: k },
+        Bsdf::Dielectric { ior: 1.5 },
+    ];
+    let mut rng = Rng(21);
+    let mut cases = Vec::new();
+    for b in kinds {
+        for _ in 0..2000 {
+            let c = 0.02 + 0.98 * rng.next();
+            let mut wo = dir(c, 2.0 * std::f32::consts::PI * rng.next());
+            if matches!(b, Bsdf::Dielectric { .. }) && rng.next() < 0.5 {
+                wo.z = -wo.z; // from inside too
+            }
+            cases.push((b, wo, rng.vec2(), rng.next()));
+        }
+    }
+    let ctx = common::context();
+    let gpu = ashlar::gi::check::sample_on_gpu(&ctx, &cases).unwrap_or_else(|e| panic!("{e}"));
+    let close = |a: f32, b: f32| (a - b).abs() <= 1e-3 * a.abs().max(b.abs()).max(1e-2);
+    let mut differ = Vec::new();
+    for (i, ((b, wo, u, lobe), g)) in cases.iter().zip(&gpu).enumerate() {
+        let c = b.sample(*wo, *u, *lobe).expect("the CPU samples every case");
+        let same = g.sampled
+            && (g.wi - c.wi).abs().max_element() < 1e-4
+            && close(g.pdf, c.pdf)
+            && (0..3).all(|k| close(g.weight[k], c.weight[k]))
+            && g.delta == c.delta
+            && (0..3).all(|k| close(g.eval[k], b.eval(*wo, c.wi)[k]))
+            && close(g.pdf_at_wi, b.pdf(*wo, c.wi));
+        if !same {
+            differ.push((i, *b, c, *g));
+        }
+    }
+    println!("{} of {} cases differ", differ.len(), cases.len());
+    // What may differ: directions below the surface (weight 0 on both sides) near wi = -wo,
+    // where the half-vector pdf's 1 / |wo.h| turns the last bit of wi into a visible change.
+    for (i, b, c, g) in &differ {
+        let harmless = c.wi.z < 0.0 && c.weight == Vec3::ZERO && g.weight == Vec3::ZERO && (g.wi - c.wi).abs().max_element() < 1e-4;
+        assert!(harmless, "case {i}, {b:?}: CPU {c:?}, GPU {g:?}");
+    }
+    assert!(differ.len() * 100 <= cases.len(), "{} of {} cases differ", differ.len(), cases.len());
+    common::finish(ctx);
 }

@@ -172,6 +172,21 @@ fn ward_sample_half(ax: f32, ay: f32, u: Vec2) -> Vec3 {
 }
 
 impl Bsdf {
+    /// As `bsdf.glsl`'s `Bsdf` holds it: the kind, the colour, and the parameters (exponent;
+    /// alpha_x, alpha_y; alpha; ior).
+    pub fn packed(&self) -> (u32, [f32; 3], [f32; 2]) {
+        use crate::shader_ids::*;
+        match *self {
+            Bsdf::Lambert { albedo } => (BSDF_LAMBERT, albedo.to_array(), [0.0; 2]),
+            Bsdf::Phong { ks, exponent } => (BSDF_PHONG, ks.to_array(), [exponent, 0.0]),
+            Bsdf::BlinnPhong { ks, exponent } => (BSDF_BLINN_PHONG, ks.to_array(), [exponent, 0.0]),
+            Bsdf::Ward { ks, alpha_x, alpha_y } => (BSDF_WARD, ks.to_array(), [alpha_x, alpha_y]),
+            Bsdf::Ggx { f0, alpha } => (BSDF_GGX, f0.to_array(), [alpha, 0.0]),
+            Bsdf::Mirror { kr } => (BSDF_MIRROR, kr.to_array(), [0.0; 2]),
+            Bsdf::Dielectric { ior } => (BSDF_DIELECTRIC, [1.0; 3], [ior, 0.0]),
+        }
+    }
+
     pub fn is_delta(&self) -> bool {
         matches!(self, Bsdf::Mirror { .. } | Bsdf::Dielectric { .. })
     }

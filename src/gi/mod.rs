@@ -4,5 +4,6 @@
 //! (tests/bsdf.rs).
 
 pub mod bsdf;
+pub mod check;
 
 pub use bsdf::{Bsdf, BsdfSample};
