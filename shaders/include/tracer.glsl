@@ -1,0 +1,249 @@
+// The frame side of the compute-shader ray tracers (whitted.comp, path.comp): bindings,
+// push constants, counters, offsets, shadow rays, the surface at a hit, and main(), which
+// spreads each pixel's samples and sums them across batches. The including shader defines
+// `radiance`, the integrator itself. Needs scene.glsl, lights.glsl (with RAY_TRACED) and
+// trace.glsl first.
+
+layout(local_size_x = 8, local_size_y = 8) in;
+
+layout(constant_id = 7) const uint MAX_DEPTH = 5u;
+layout(constant_id = 8) const uint FILTER = FILTER_BOX;
+layout(constant_id = 9) const uint FRESNEL = FRESNEL_EXACT;
+// 1: write each pixel's primary hit (instance, triangle, t) instead of colour, for tests.
+layout(constant_id = 10) const uint OUTPUT_HITS = 0u;
+// The loop iterations an invocation may run before the device cuts its loops short (0: no
+// such limit); past it the batch is reported as cut, and redone with fewer samples.
+layout(constant_id = 11) const uint LOOP_BUDGET = 0u;
+
+layout(set = 0, binding = 10) uniform TraceFrame {
+    mat4 inv_view_proj;
+    vec4 background;
+    vec4 flags;    // x: primary misses see the environment, y: secondary misses do, z: near depth, w: orthographic
+    vec4 forward;  // the view direction (orthographic rays)
+} u_trace;
+
+// Per triangle (in the triangle buffer's order): its vertex normals in object space.
+struct Shading {
+    vec4 na;
+    vec4 nb;
+    vec4 nc;
+};
+layout(std430, set = 0, binding = 15) readonly buffer TriangleShading { Shading items[]; } b_shading;
+layout(std430, set = 0, binding = 18) writeonly buffer Pixels { vec4 items[]; } b_pixels;
+// Per pixel, across the batches of a frame: the weighted sum of colour and alpha, and of the weights.
+struct Sum {
+    vec4 color;
+    vec4 weight;
+};
+layout(std430, set = 0, binding = 20) buffer Sums { Sum items[]; } b_sums;
+// Per tile: primary, shadow, secondary rays; nodes, triangle tests; most nodes, most tests
+// per ray; invocations whose loops ran past LOOP_BUDGET.
+layout(std430, set = 0, binding = 19) buffer Counters { uint items[]; } b_counters;
+
+#ifdef ENVIRONMENT
+layout(set = 0, binding = 6) uniform samplerCube u_environment;
+#endif
+
+layout(push_constant) uniform Push {
+    uvec4 tile;   // x0, y0, width, height
+    uvec4 image;  // width, height, samples per pixel, tile index
+    uvec4 batch;  // first sample, samples in this batch, 1 for the frame's last batch
+} pc;
+
+const uint LIGHT_COUNT = DIRECTIONAL_SHADOWED + DIRECTIONAL + POINT + SPOT_SHADOWED + SPOT;
+uint g_shadow_rays = 0u;
+uint g_secondary_rays = 0u;
+uint g_max_nodes = 0u;
+uint g_max_tests = 0u;
+
+// The current hit's offset origins, on the front and the back of the surface (set before the
+// local term, read by ray_visibility).
+vec3 g_above;
+vec3 g_below;
+vec3 g_normal; // geometric, facing the incoming ray
+
+void end_ray(uint nodes0, uint tests0) {
+    g_max_nodes = max(g_max_nodes, g_nodes - nodes0);
+    g_max_tests = max(g_max_tests, g_tests - tests0);
+}
+
+// Waechter and Binder (Ray Tracing Gems, ch. 6): moves p off the surface along n by a few
+// ulps of p's own magnitude (integer steps in its bit pattern), so the offset scales with
+// the rounding error of p wherever the scene sits; near the origin a tiny fixed step.
+vec3 offset_ray(vec3 p, vec3 n) {
+    const float ORIGIN = 1.0 / 32.0;
+    const float FLOAT_SCALE = 1.0 / 65536.0;
+    const float INT_SCALE = 256.0;
+    ivec3 of = ivec3(INT_SCALE * n);
+    vec3 pi = intBitsToFloat(floatBitsToInt(p) + mix(of, -of, lessThan(p, vec3(0.0))));
+    return mix(pi, p + FLOAT_SCALE * n, lessThan(abs(p), vec3(ORIGIN)));
+}
+
+float ray_visibility(vec3 p, vec3 l, float dist) {
+    g_shadow_rays += 1u;
+    uint nodes0 = g_nodes;
+    uint tests0 = g_tests;
+    vec3 o = dot(l, g_normal) >= 0.0 ? g_above : g_below;
+    Hit h;
+    // Towards a point light the ray stops short of it: t in (0, 1) along o -> light.
+    bool point = dist < FAR_AWAY;
+    vec3 d = point ? p + l * dist - o : l;
+    h.t = point ? 1.0 : FAR_TRACE;
+    bool blocked = trace_scene(o, d, 0.0, h, true);
+    end_ray(nodes0, tests0);
+    return blocked ? 0.0 : 1.0;
+}
+
+vec3 miss(vec3 d, bool primary) {
+#ifdef ENVIRONMENT
+    if (primary ? u_trace.flags.x > 0.5 : u_trace.flags.y > 0.5) {
+        return texture(u_environment, d).rgb;
+    }
+#endif
+    return u_trace.background.rgb;
+}
+
+// What a ray sees where it hits: the point (from the triangle's own vertices, not o + t d:
+// its error is that of the vertices, which the offsets are sized for), the normals facing
+// the ray, the material (its procedural pattern applied) and the offset origins above and
+// below the surface that secondary and shadow rays leave from.
+struct Surface {
+    vec3 p;
+    vec3 p_obj;
+    vec3 n;     // shading normal, facing the ray
+    vec3 ng;    // geometric normal, facing the ray
+    vec3 v;     // towards the ray's origin
+    bool front; // the ray arrived on the side the vertex normals point to
+    uint model;
+    Material m;
+};
+
+Surface surface_at(Hit h, vec3 d) {
+    TraceInstance inst = b_trace_instances.items[h.instance];
+    Material m = b_materials.items[inst.info.y];
+    uint model = inst.info.z;
+    Triangle tri = b_triangles.items[h.triangle];
+    float w0 = 1.0 - h.uv.x - h.uv.y;
+    vec3 p_obj = tri.a.xyz * w0 + tri.b.xyz * h.uv.x + tri.c.xyz * h.uv.y;
+    vec3 p = row_point(inst.to_world, p_obj);
+    Instance placed;
+    placed.rows = inst.to_world;
+    vec3 ng = instance_normal(placed, cross(tri.b.xyz - tri.a.xyz, tri.c.xyz - tri.a.xyz));
+    Shading sh = b_shading.items[h.triangle];
+    vec3 ns = instance_normal(placed, sh.na.xyz * w0 + sh.nb.xyz * h.uv.x + sh.nc.xyz * h.uv.y);
+    // Outside is where the vertex normals point (the winding may disagree): it decides
+    // whether a ray enters or leaves a dielectric.
+    ng = dot(ng, ns) < 0.0 ? -ng : ng;
+    vec3 v = -normalize(d);
+    bool front = dot(ng, v) >= 0.0;
+    ng = front ? ng : -ng;
+    ns = front ? ns : -ns;
+    // A shading normal facing away from the viewer is bent back to the horizon's side.
+    vec3 n = model == MODEL_FLAT ? ng : (dot(ns, v) > 0.0 ? ns : normalize(ns - v * (dot(ns, v) - 1e-4)));
+    g_normal = ng;
+    g_above = offset_ray(p, ng);
+    g_below = offset_ray(p, -ng);
+
+#ifdef PROCEDURAL
+    if (m.procedural.x > 0.0) {
+        float scale = m.procedural.y;
+        // A ray has no screen footprint to filter the checker by (samples per pixel do
+        // that): a width of 1e-4 of the point's magnitude keeps its division well
+        // conditioned in f32 (a zero width would be all rounding) and blurs nothing visible.
+        g_iters += uint(m.procedural.z); // fBm's octave loop
+        vec3 q = p_obj * scale;
+        vec3 footprint = vec3(max(length(q), 1.0) * 1e-4);
+        float k = procedural_mix(uint(m.procedural.x), q, footprint, int(m.procedural.z), m.procedural.w);
+        vec3 pattern = mix(m.procedural_a.rgb, m.procedural_b.rgb, k);
+        m.diffuse_opacity.rgb *= pattern;
+        m.ambient_metallic.rgb *= pattern;
+    }
+#endif
+    return Surface(p, p_obj, n, ng, v, front, model, m);
+}
+
+// Radiance along a primary ray; `first_hit`: its hit (instance slot, triangle, t, 1) or a miss.
+vec3 radiance(vec3 o, vec3 d, out vec4 first_hit);
+
+// A small integer hash (PCG), so every sample's jitter depends only on the pixel and the
+// sample number: the same picture whatever the tiling.
+uint pcg(uint v) {
+    uint state = v * 747796405u + 2891336453u;
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+// A uniform number in [0, 1) for (pixel hash, sample, dimension), hashed from the three
+// rather than iterated (an iterated hash can fall into short cycles and bias the jitter).
+float random01(uint pixel_hash, uint sample_index, uint dim) {
+    return float(pcg(pixel_hash + pcg(2u * sample_index + dim)) >> 8) * (1.0 / 16777216.0);
+}
+
+void main() {
+    uvec2 local = gl_GlobalInvocationID.xy;
+    if (local.x >= pc.tile.z || local.y >= pc.tile.w) {
+        return;
+    }
+    uvec2 pixel = pc.tile.xy + local;
+    uint width = pc.image.x;
+    uint height = pc.image.y;
+    uint spp = pc.image.z;
+    // Strata: a grid of up to 16 x 16 over the filter's support; past 256 samples, sample s
+    // goes to stratum s mod 256, so each gets spp / 256 of them.
+    uint cols = min(uint(ceil(sqrt(float(spp)))), 16u);
+    uint rows = min((spp + cols - 1u) / cols, 16u);
+    // Samples spread over the filter's support: the pixel (box) or 3x3 pixels (Gaussian).
+    float support = FILTER == FILTER_GAUSSIAN ? 3.0 : 1.0;
+    uint index = pixel.y * width + pixel.x;
+    // Each sample is added to the running sums in sample order, so the sums are the same
+    // bits however the samples are split into batches.
+    vec4 sum_color = vec4(0.0);
+    float sum_weight = 0.0;
+    if (pc.batch.x > 0u) {
+        sum_color = b_sums.items[index].color;
+        sum_weight = b_sums.items[index].weight.x;
+    }
+    uint seed = pcg(pixel.x + pcg(pixel.y));
+    vec4 first_hit = vec4(0.0);
+    uint done = 0u;
+    for (uint k = 0u; k < pc.batch.y; ++k) {
+        g_iters += 1u;
+        uint s = pc.batch.x + k;
+        vec2 jitter = spp == 1u ? vec2(0.5) : vec2(random01(seed, s, 0u), random01(seed, s, 1u));
+        uint cell = s % (cols * rows);
+        vec2 offset = (vec2(cell % cols, cell / cols) + jitter) / vec2(cols, rows) - 0.5;
+        offset *= support;
+        float weight = FILTER == FILTER_GAUSSIAN ? exp(-2.0 * dot(offset, offset)) : 1.0;
+        vec2 ndc = (vec2(pixel) + 0.5 + offset) / vec2(width, height) * 2.0 - 1.0;
+        vec4 near = u_trace.inv_view_proj * vec4(ndc, u_trace.flags.z, 1.0);
+        vec3 p = near.xyz / near.w;
+        bool ortho = u_trace.flags.w > 0.5;
+        vec3 o = ortho ? p : vec3(0.0);
+        vec3 d = ortho ? u_trace.forward.xyz : p;
+        vec4 hit;
+        vec3 c = radiance(o, d, hit);
+        if (s == 0u) {
+            first_hit = hit;
+        }
+        sum_color += weight * vec4(c, hit.w > 0.0 ? 1.0 : u_trace.background.a);
+        sum_weight += weight;
+        done += 1u;
+    }
+    if (pc.batch.z == 1u) {
+        b_pixels.items[index] = OUTPUT_HITS == 1u ? first_hit : sum_color / sum_weight;
+    } else {
+        b_sums.items[index].color = sum_color;
+        b_sums.items[index].weight = vec4(sum_weight, 0.0, 0.0, 0.0);
+    }
+    uint base = pc.image.w * 8u;
+    atomicAdd(b_counters.items[base + 0u], done);
+    atomicAdd(b_counters.items[base + 1u], g_shadow_rays);
+    atomicAdd(b_counters.items[base + 2u], g_secondary_rays);
+    atomicAdd(b_counters.items[base + 3u], g_nodes);
+    atomicAdd(b_counters.items[base + 4u], g_tests);
+    atomicMax(b_counters.items[base + 5u], g_max_nodes);
+    atomicMax(b_counters.items[base + 6u], g_max_tests);
+    if ((LOOP_BUDGET > 0u && g_iters >= LOOP_BUDGET) || done != pc.batch.y) {
+        atomicAdd(b_counters.items[base + 7u], 1u);
+    }
+}
