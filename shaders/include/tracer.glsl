@@ -165,6 +165,10 @@ Surface surface_at(Hit h, vec3 d) {
 // Radiance along a primary ray; `first_hit`: its hit (instance slot, triangle, t, 1) or a miss.
 vec3 radiance(vec3 o, vec3 d, out vec4 first_hit);
 
+// The pixel's hash and the sample being traced, for integrators that draw random numbers.
+uint g_pixel_seed = 0u;
+uint g_sample = 0u;
+
 // A small integer hash (PCG), so every sample's jitter depends only on the pixel and the
 // sample number: the same picture whatever the tiling.
 uint pcg(uint v) {
@@ -221,6 +225,8 @@ void main() {
         vec3 o = ortho ? p : vec3(0.0);
         vec3 d = ortho ? u_trace.forward.xyz : p;
         vec4 hit;
+        g_pixel_seed = seed;
+        g_sample = s;
         vec3 c = radiance(o, d, hit);
         if (s == 0u) {
             first_hit = hit;

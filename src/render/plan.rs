@@ -257,7 +257,7 @@ pub enum Post {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PassKind {
     /// Compute: rays traced through the scene's structures (bottom level given), tile by tile.
-    RayTrace(crate::scene::Acceleration),
+    RayTrace(crate::scene::Integrator, crate::scene::Acceleration),
     /// Compute: the particle systems' fixed steps up to the frame shown.
     ParticleSimulation,
     /// Compute: sort keys from the eye and a bitonic sort, for alpha-blended emitters.
@@ -296,7 +296,7 @@ impl PassKind {
     pub fn scope(self) -> Scope {
         use PassKind::*;
         match self {
-            RayTrace(_) | ParticleSimulation | ParticleSort | ShadowMap(_) => Scope::Before,
+            RayTrace(..) | ParticleSimulation | ParticleSort | ShadowMap(_) => Scope::Before,
             Opaque | BillboardsAlphaTested | Skybox | Transparent | BillboardsBlended | ParticlesAlpha | ParticlesAdditive => Scope::Target,
             Resolve(_) | Downsample(_) | Readback | Encode(_) => Scope::After,
         }
@@ -306,7 +306,7 @@ impl PassKind {
     pub fn name(self) -> String {
         use PassKind::*;
         match self {
-            RayTrace(a) => format!("ray trace (compute, whitted, {})", format!("{a:?}").to_lowercase()),
+            RayTrace(i, a) => format!("ray trace (compute, {}, {})", format!("{i:?}").to_lowercase(), format!("{a:?}").to_lowercase()),
             ParticleSimulation => "particles simulate (compute)".into(),
             ParticleSort => "particles sort (compute, bitonic)".into(),
             ShadowMap(i) => format!("shadow map {i}"),
@@ -449,7 +449,7 @@ impl FramePlan {
         };
         let target =
             TargetDesc { width: o.width, height: o.height, format: ColorFormat::Rgba32F, samples: 1, depth: false, supersampling: 1 };
-        let mut passes = vec![PassKind::RayTrace(scene.render.acceleration), PassKind::Readback];
+        let mut passes = vec![PassKind::RayTrace(scene.render.integrator, scene.render.acceleration), PassKind::Readback];
         if let Post::Encode { tonemap, .. } = post {
             passes.push(PassKind::Encode(tonemap));
         }
@@ -469,7 +469,7 @@ impl FramePlan {
     }
 
     pub fn ray_traced_plan(&self) -> bool {
-        self.passes.iter().any(|p| matches!(p, PassKind::RayTrace(_)))
+        self.passes.iter().any(|p| matches!(p, PassKind::RayTrace(..)))
     }
 
     pub fn shadows(&self) -> bool {

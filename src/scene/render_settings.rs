@@ -11,6 +11,8 @@ pub enum Integrator {
     Raster,
     /// Whitted ray tracing: hard shadows by shadow rays, mirror reflection, refraction.
     Whitted,
+    /// Path tracing: the BSDFs sampled for indirect light, lights sampled directly.
+    Path,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]

@@ -47,7 +47,10 @@ struct Push {
 
 /// The shader variant for a scene: `whitted.env.procedural.grid.comp` and the like.
 pub fn shader_name(scene: &Scene) -> String {
-    let mut n = String::from("whitted");
+    let mut n = String::from(match scene.render.integrator {
+        crate::scene::Integrator::Path => "path",
+        _ => "whitted",
+    });
     if scene.environment.is_some() {
         n.push_str(".env");
     }
@@ -76,6 +79,8 @@ pub struct TracePass {
     /// The pixels' host copy.
     pub readback: Buffer,
     pub tiles: Vec<[u32; 4]>,
+    /// The shader reads the frame uniforms (ambient light).
+    frame_uniforms: bool,
 }
 
 /// Square tiles of `side` pixels over the image, row by row.
@@ -114,7 +119,12 @@ impl TracePass {
         let counters = host(tiles.len() * COUNTER_WORDS * 4, storage, BufferMemory::Readback, "trace counters")?;
 
         let name = shader_name(scene);
-        let mut bindings = vec![plan::FRAME, plan::MATERIALS, TRACE_FRAME, PIXELS, COUNTERS, SUMS];
+        let mut bindings = vec![plan::MATERIALS, TRACE_FRAME, PIXELS, COUNTERS, SUMS];
+        // The frame uniforms hold the ambient light, which only the Whitted shader adds.
+        let frame_uniforms = r.integrator != crate::scene::Integrator::Path;
+        if frame_uniforms {
+            bindings.push(plan::FRAME);
+        }
         bindings.extend(structures.bindings(true));
         if p.needs_lights {
             bindings.push(plan::LIGHTS);
@@ -145,16 +155,17 @@ impl TracePass {
         let pipeline = Pipeline::compute(
             dev,
             &ComputeDesc {
-                name: "whitted",
+                name: "ray tracing",
                 shader: &name,
                 bindings: &bindings,
                 push_constant_size: std::mem::size_of::<Push>() as u32,
                 specialization: &specialization,
             },
         )?;
-        stats.pipelines.push(format!("whitted ray tracing ({name}, max depth {})", r.max_depth));
+        let kind = if r.integrator == crate::scene::Integrator::Path { "path tracing" } else { "whitted ray tracing" };
+        stats.pipelines.push(format!("{kind} ({name}, max depth {})", r.max_depth));
         let sets = pipeline.set0("whitted set")?;
-        Ok(TracePass { sets, pipeline, trace_frame, structures, pixels, _sums: sums, counters, readback, tiles })
+        Ok(TracePass { sets, pipeline, trace_frame, structures, pixels, _sums: sums, counters, readback, tiles, frame_uniforms })
     }
 
     /// Binds the scene's shared buffers (frame, materials, lights, environment) and its own.
@@ -166,7 +177,6 @@ impl TracePass {
         environment: Option<(&Image, &Sampler)>,
     ) -> Result<()> {
         let mut w = vec![
-            (plan::FRAME.binding, Resource::Uniform(frame)),
             (plan::MATERIALS.binding, Resource::Storage(materials)),
             (TRACE_FRAME.binding, Resource::Uniform(&self.trace_frame)),
             (PIXELS.binding, Resource::Storage(&self.pixels)),
@@ -177,6 +187,9 @@ impl TracePass {
             w.push((plan::LIGHTS.binding, Resource::Storage(l)));
         }
         w.extend(self.structures.writes(true));
+        if self.frame_uniforms {
+            w.push((plan::FRAME.binding, Resource::Uniform(frame)));
+        }
         if let Some((cube, sampler)) = environment {
             w.push((plan::ENVIRONMENT.binding, Resource::Texture(cube, sampler)));
         }

@@ -1,0 +1,180 @@
+#version 460
+// variants: env=ENVIRONMENT | procedural=PROCEDURAL | spheres=ACCEL_SPHERES | grid=ACCEL_GRID
+// Unidirectional path tracing: at each hit the material's BSDF (bsdf.glsl: a diffuse lobe and
+// the model's glossy lobe, or a mirror, or a smooth dielectric) is sampled for the next
+// direction; point, spot and directional lights are sampled directly with a shadow ray (BSDF
+// sampling can never hit them); emissive surfaces and the environment are found by the
+// paths. Russian roulette after three bounces; at most MAX_DEPTH rays a path.
+#define RAY_TRACED
+#include "scene.glsl"
+#include "lights.glsl"
+#include "trace.glsl"
+#ifdef PROCEDURAL
+#include "noise.glsl"
+#endif
+#include "tracer.glsl"
+#include "bsdf.glsl"
+
+// A uniform number in [0, 1) for this pixel, sample and dimension (camera jitter uses its own).
+float path_random(uint dim) {
+    return float(pcg(g_pixel_seed + pcg(g_sample + pcg(dim + 1013u))) >> 8) * (1.0 / 16777216.0);
+}
+
+float luminance(vec3 c) {
+    return dot(c, vec3(0.2126, 0.7152, 0.0722));
+}
+
+// A material as BSDF lobes: a diffuse one and a glossy one mixed by their reflectance, or a
+// single delta lobe.
+struct Lobes {
+    Bsdf diffuse;
+    Bsdf glossy;
+    float p_glossy; // the probability of sampling the glossy lobe
+    bool delta;
+};
+
+Lobes lobes_of(Surface sf) {
+    Material m = sf.m;
+    vec3 kd = m.diffuse_opacity.rgb;
+    vec3 ks = m.specular_shininess.rgb;
+    float n = m.specular_shininess.w;
+    uint env = uint(m.environment.x);
+    Lobes l;
+    l.diffuse = Bsdf(BSDF_LAMBERT, kd, vec2(0.0));
+    l.glossy = Bsdf(BSDF_LAMBERT, vec3(0.0), vec2(0.0));
+    l.delta = false;
+    if (env == ENV_REFLECT) {
+        l.glossy = Bsdf(BSDF_MIRROR, ks, vec2(0.0));
+        l.delta = true;
+    } else if (env == ENV_REFRACT || env == ENV_FRESNEL) {
+        l.glossy = Bsdf(BSDF_DIELECTRIC, vec3(1.0), vec2(m.environment.y, 0.0));
+        l.delta = true;
+    } else if (sf.model == MODEL_PHONG || sf.model == MODEL_GOURAUD) {
+        l.glossy = Bsdf(BSDF_PHONG, ks, vec2(n, 0.0));
+    } else if (sf.model == MODEL_BLINN_PHONG || sf.model == MODEL_FLAT) {
+        l.glossy = Bsdf(BSDF_BLINN_PHONG, ks, vec2(n, 0.0));
+    } else if (sf.model == MODEL_WARD) {
+        l.glossy = Bsdf(BSDF_WARD, ks, vec2(max(m.params.y, 1e-3), max(m.params.z, 1e-3)));
+    } else if (sf.model == MODEL_PBR) {
+        float metallic = m.ambient_metallic.w;
+        float rough = clamp(m.emissive_roughness.w, 0.02, 1.0);
+        l.glossy = Bsdf(BSDF_GGX, mix(vec3(0.04), kd, metallic), vec2(rough * rough, 0.0));
+        l.diffuse.color = kd * (1.0 - metallic);
+    }
+    float wd = l.delta ? 0.0 : luminance(l.diffuse.color);
+    float wg = l.delta ? 1.0 : luminance(l.glossy.color);
+    l.p_glossy = wd + wg > 0.0 ? wg / (wd + wg) : 0.0;
+    return l;
+}
+
+vec3 lobes_eval(Lobes l, vec3 wo, vec3 wi) {
+    return bsdf_eval(l.diffuse, wo, wi) + bsdf_eval(l.glossy, wo, wi);
+}
+
+float lobes_pdf(Lobes l, vec3 wo, vec3 wi) {
+    return (1.0 - l.p_glossy) * bsdf_pdf(l.diffuse, wo, wi) + l.p_glossy * bsdf_pdf(l.glossy, wo, wi);
+}
+
+// The lights' convention is the rasterizer's: a white Lambertian surface facing a light of
+// colour 1 has radiance 1, so a light's irradiance is pi times its colour.
+vec3 direct_light(Surface sf, Lobes l, vec3 wo, vec3 t, vec3 b) {
+    vec3 sum = vec3(0.0);
+    for (uint i = 0u; i < LIGHT_COUNT; ++i) {
+        g_iters += 1u;
+        Light light = b_lights.items[i];
+        uint kind = uint(light.position_kind.w);
+        vec3 dir;
+        float dist = FAR_AWAY;
+        vec3 e;
+        if (kind == LIGHT_DIRECTIONAL) {
+            dir = -light.direction_shadow.xyz;
+            e = light.color.rgb;
+        } else if (kind == LIGHT_POINT) {
+            e = point_light(light, sf.p, sf.n, dir, dist);
+        } else {
+            e = spot_light(light, sf.p, sf.n, dir, dist);
+        }
+        vec3 wi = vec3(dot(dir, t), dot(dir, b), dot(dir, sf.n));
+        vec3 f = lobes_eval(l, wo, wi) * max(wi.z, 0.0) * PI * e;
+        if (max(f.r, max(f.g, f.b)) > 0.0) {
+            sum += f * ray_visibility(sf.p, dir, dist);
+        }
+    }
+    return sum;
+}
+
+vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
+    first_hit = vec4(uintBitsToFloat(0xffffffffu), uintBitsToFloat(0xffffffffu), -1.0, 0.0);
+    vec3 sum = vec3(0.0);
+    vec3 throughput = vec3(1.0);
+    for (uint depth = 1u; depth <= MAX_DEPTH; ++depth) {
+        g_iters += 1u;
+        g_secondary_rays += depth > 1u ? 1u : 0u;
+        uint nodes0 = g_nodes;
+        uint tests0 = g_tests;
+        Hit h;
+        h.t = FAR_TRACE;
+        bool hit = trace_scene(o, d, 0.0, h, false);
+        end_ray(nodes0, tests0);
+        if (depth == 1u && hit) {
+            first_hit = vec4(uintBitsToFloat(h.instance), uintBitsToFloat(h.triangle), h.t, 1.0);
+        }
+        if (!hit) {
+            sum += throughput * miss(normalize(d), depth == 1u);
+            break;
+        }
+        Surface sf = surface_at(h, d);
+        sum += throughput * sf.m.emissive_roughness.rgb;
+        if (sf.model == MODEL_UNLIT) {
+            // Unlit surfaces show their colour and scatter nothing.
+            sum += throughput * sf.m.diffuse_opacity.rgb;
+            break;
+        }
+        Lobes l = lobes_of(sf);
+        vec3 t;
+        vec3 b;
+        bsdf_basis(sf.n, t, b);
+        vec3 wo = vec3(dot(sf.v, t), dot(sf.v, b), dot(sf.v, sf.n));
+        if (!l.delta) {
+            sum += throughput * direct_light(sf, l, wo, t, b);
+        }
+        if (depth == MAX_DEPTH) {
+            break;
+        }
+        // The next direction: one lobe chosen, weighted by the mixture's pdf.
+        uint dims = 4u * depth;
+        vec2 u = vec2(path_random(dims), path_random(dims + 1u));
+        float pick = path_random(dims + 2u);
+        BsdfSample s;
+        bool ok;
+        if (l.delta) {
+            // The dielectric needs to know inside from outside: its frame's +z is the outward
+            // normal, so a ray from inside sees wo mirrored in z (the third number is its
+            // Fresnel choice).
+            vec3 flip = sf.front ? vec3(1.0) : vec3(1.0, 1.0, -1.0);
+            ok = bsdf_sample(l.glossy, wo * flip, u, pick, s);
+            s.wi *= flip;
+        } else {
+            bool glossy = pick < l.p_glossy;
+            ok = bsdf_sample(glossy ? l.glossy : l.diffuse, wo, u, 0.0, s);
+            float pdf = lobes_pdf(l, wo, s.wi);
+            s.weight = (pdf > 0.0 && s.wi.z > 0.0) ? lobes_eval(l, wo, s.wi) * s.wi.z / pdf : vec3(0.0);
+        }
+        if (!ok || max(s.weight.r, max(s.weight.g, s.weight.b)) <= 0.0) {
+            break;
+        }
+        throughput *= s.weight;
+        // Russian roulette from the fourth ray on: continue with probability p, weighted 1 / p.
+        if (depth >= 3u) {
+            float p = min(max(throughput.r, max(throughput.g, throughput.b)), 0.95);
+            if (path_random(dims + 3u) >= p) {
+                break;
+            }
+            throughput /= p;
+        }
+        vec3 dir = t * s.wi.x + b * s.wi.y + sf.n * s.wi.z;
+        o = dot(dir, sf.ng) >= 0.0 ? g_above : g_below;
+        d = dir;
+    }
+    return sum;
+}

@@ -1,0 +1,122 @@
+//! Path tracing (`render.integrator = "path"`) against closed forms: the white furnace, a
+//! camera inside an emitting diffuse sphere, and depth 1 against the Whitted integrator
+//! (direct light only, the same shadow rays).
+
+mod common;
+
+use ashlar::scene::*;
+use common::*;
+
+fn path(mut d: SceneDesc, depth: u32, spp: u32) -> SceneDesc {
+    d.render = RenderDesc { integrator: Integrator::Path, max_depth: depth, samples_per_pixel: spp, ..Default::default() };
+    d
+}
+
+/// Six 4x4 faces of one colour (sRGB 8-bit), written for the test.
+fn uniform_faces(name: &str, rgb: [u8; 3]) -> [std::path::PathBuf; 6] {
+    let dir = out_dir().join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    ["px", "nx", "py", "ny", "pz", "nz"].map(|f| {
+        let p = dir.join(format!("{f}.png"));
+        image::RgbImage::from_pixel(4, 4, image::Rgb(rgb)).save(&p).unwrap();
+        p
+    })
+}
+
+/// A white Lambertian sphere in a uniform environment of radiance 1 vanishes: every pixel,
+/// sphere or sky, is 1. (A convex surface: each path bounces once and escapes, and a white
+/// Lambertian bounce weighs exactly 1, so there is no noise to allow for.)
+#[test]
+fn a_white_sphere_in_the_white_furnace_disappears() {
+    let d = path(
+        SceneDesc {
+            output: OutputDesc { width: 24, height: 24, format: OutputFormat::Hdr, ..Default::default() },
+            materials: [("m".to_string(), material(ShadingModel::Lambert, [1.0; 3]))].into(),
+            objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
+            environment: Some(EnvironmentDesc { faces: Some(uniform_faces("furnace", [255; 3])), skybox: true, ..Default::default() }),
+            ..Default::default()
+        },
+        8,
+        4,
+    );
+    let (px, stats) = render_desc(&d);
+    let img = hdr(px);
+    let worst = img.pixels().map(|p| (0..3).map(|c| (p.0[c] - 1.0).abs()).fold(0.0, f32::max)).fold(0.0, f32::max);
+    let t = stats.trace.unwrap();
+    println!("white furnace: worst |L - 1| {worst:.2e}; {} secondary rays", t.secondary_rays);
+    assert!(t.secondary_rays > 0, "the sphere's pixels bounced");
+    assert!(worst < 1e-4, "every pixel is 1: worst {worst}");
+    assert!(stats.pipelines[0].starts_with("path tracing (path.env.comp"), "{:?}", stats.pipelines);
+}
+
+/// The camera inside a closed diffuse sphere of albedo 1/2 that emits 1/2: the radiance
+/// everywhere is Le (1 + rho + rho^2 + ...) = Le / (1 - rho) = 1, less rho^16 for paths cut at
+/// 16 rays. Russian roulette keeps the estimate unbiased: the image mean is within 1%. The
+/// picture is the same bits with other tiles.
+#[test]
+fn inside_an_emitting_diffuse_sphere_the_radiance_is_the_closed_form() {
+    let glow = MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.5; 3], emissive: [0.5; 3], ..Default::default() };
+    let desc = |tile| {
+        let mut d = path(
+            SceneDesc {
+                output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
+                camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near: 0.01, fov_y: 90.0, ..Default::default() },
+                materials: [("m".to_string(), glow.clone())].into(),
+                objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
+                ..Default::default()
+            },
+            16,
+            64,
+        );
+        d.render.tile = tile;
+        d
+    };
+    let img = hdr(render_desc(&desc(None)).0);
+    let n = img.pixels().count() as f64;
+    let mean = img.pixels().map(|p| p.0[0] as f64).sum::<f64>() / n;
+    let want = 1.0 - 0.5f64.powi(16);
+    let spread = (img.pixels().map(|p| (p.0[0] as f64 - mean).powi(2)).sum::<f64>() / n).sqrt();
+    println!("inside the sphere: mean {mean:.5} (closed form {want:.5}), pixel spread {spread:.4}");
+    assert!((mean - want).abs() < 0.01 * want, "mean {mean} against {want}");
+    assert!(img.pixels().all(|p| p.0[0].is_finite() && (p.0[0] as f64 - want).abs() < 0.5), "no pixel far off");
+    let tiled = hdr(render_desc(&desc(Some(8))).0);
+    assert!(tiled.as_raw() == img.as_raw(), "the same bits with tiles of 8");
+}
+
+fn lit_scene() -> SceneDesc {
+    SceneDesc {
+        output: OutputDesc { width: 64, height: 48, format: OutputFormat::Hdr, ..Default::default() },
+        camera: CameraDesc { eye: [0.0, 2.5, 6.0], target: [0.0, 0.8, 0.0], fov_y: 40.0, ..Default::default() },
+        materials: [("m".to_string(), material(ShadingModel::Lambert, [0.8, 0.7, 0.6]))].into(),
+        lights: vec![
+            LightDesc { kind: LightKind::Directional, direction: [-0.5, -1.0, -0.4], ..Default::default() },
+            LightDesc {
+                kind: LightKind::Point,
+                position: [2.0, 3.0, 2.0],
+                intensity: 4.0,
+                attenuation: [1.0, 0.0, 0.3],
+                ..Default::default()
+            },
+        ],
+        objects: vec![primitive(Primitive::Sphere, "m", at([0.0, 1.0, 0.0], 1.0)), primitive(Primitive::Plane, "m", at([0.0; 3], 4.0))],
+        ..Default::default()
+    }
+}
+
+/// Depth 1 is direct light only: the same picture as Whitted at depth 1 (the same lights,
+/// shadow rays and Lambertian term; lights are in the rasterizer's convention, irradiance pi
+/// times their colour against f = kd / pi). More depth only adds light.
+#[test]
+fn depth_one_is_the_whitted_picture_and_bounces_add_light() {
+    let mut whitted = lit_scene();
+    whitted.render = RenderDesc { integrator: Integrator::Whitted, max_depth: 1, ..Default::default() };
+    let w = hdr(render_desc(&whitted).0);
+    let p1 = hdr(render_desc(&path(lit_scene(), 1, 1)).0);
+    let worst = w.pixels().zip(p1.pixels()).map(|(a, b)| (0..3).map(|c| (a.0[c] - b.0[c]).abs()).fold(0.0, f32::max)).fold(0.0, f32::max);
+    println!("path depth 1 against Whitted depth 1: worst difference {worst:.2e}");
+    assert!(worst < 1e-4, "{worst}");
+    let p4 = hdr(render_desc(&path(lit_scene(), 4, 16)).0);
+    let mean = |i: &image::Rgba32FImage| i.pixels().map(|p| p.0[0] as f64).sum::<f64>() / i.pixels().count() as f64;
+    println!("mean red: depth 1 {:.4}, depth 4 {:.4}", mean(&p1), mean(&p4));
+    assert!(mean(&p4) > mean(&p1) * 1.05, "interreflection between the sphere and the floor adds light");
+}
