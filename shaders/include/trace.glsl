@@ -174,6 +174,25 @@ struct Hit {
 // Deep enough for any tree the CPU builds (it stops splitting at depth 60).
 const uint STACK = 64u;
 
+// Goes on into the children the ray enters (entry t >= 0): the nearer one next (`node`, its
+// data in `n`), the farther pushed with its entry t; `descended` is false for neither.
+#define ORDER_CHILDREN(ia, ib, na, nb, ta, tb, descended) \
+    descended = true; \
+    if ((ta) >= 0.0 && (tb) >= 0.0) { \
+        bool a_first = (ta) <= (tb); \
+        uint slot = min(top, STACK - 1u); \
+        stack[slot] = a_first ? (ib) : (ia); \
+        stack_t[slot] = a_first ? (tb) : (ta); \
+        top = min(top + 1u, STACK); \
+        node = a_first ? (ia) : (ib); \
+        n = a_first ? (na) : (nb); \
+    } else if ((ta) >= 0.0 || (tb) >= 0.0) { \
+        node = (ta) >= 0.0 ? (ia) : (ib); \
+        n = (ta) >= 0.0 ? (na) : (nb); \
+    } else { \
+        descended = false; \
+    }
+
 // Pops the next pushed subtree the ray can still reach (entered before `limit`) into `node`;
 // `popped` is false when none is left. A macro over the walk's own stack (stack, stack_t,
 // top): GLSL passes arrays to functions by copy.
@@ -242,18 +261,9 @@ bool walk_tree(Ray r, uint base, uint tri_base, bool spheres, float t_min, inout
             Node nb = b_nodes.items[base + ib];
             float ta = enter_node(r, na, spheres, t_min, h.t);
             float tb = enter_node(r, nb, spheres, t_min, h.t);
-            if (ta >= 0.0 && tb >= 0.0) {
-                bool a_first = ta <= tb;
-                uint slot = min(top, STACK - 1u);
-                stack[slot] = a_first ? ib : ia;
-                stack_t[slot] = a_first ? tb : ta;
-                top = min(top + 1u, STACK);
-                node = a_first ? ia : ib;
-                n = a_first ? na : nb;
-            } else if (ta >= 0.0 || tb >= 0.0) {
-                node = ta >= 0.0 ? ia : ib;
-                n = ta >= 0.0 ? na : nb;
-            } else {
+            bool descended;
+            ORDER_CHILDREN(ia, ib, na, nb, ta, tb, descended);
+            if (!descended) {
                 at_leaf = false; // neither child: on to the next pushed subtree
                 break;
             }
@@ -392,20 +402,7 @@ bool trace_scene(vec3 o, vec3 d, float t_min, inout Hit h, bool any) {
             float ta = enter_box(world, na, t_min, h.t);
             float tb = enter_box(world, nb, t_min, h.t);
             g_nodes += 2u;
-            if (ta >= 0.0 && tb >= 0.0) {
-                bool a_first = ta <= tb;
-                uint slot = min(top, STACK - 1u);
-                stack[slot] = a_first ? ib : ia;
-                stack_t[slot] = a_first ? tb : ta;
-                top = min(top + 1u, STACK);
-                node = a_first ? ia : ib;
-                n = a_first ? na : nb;
-                descended = true;
-            } else if (ta >= 0.0 || tb >= 0.0) {
-                node = ta >= 0.0 ? ia : ib;
-                n = ta >= 0.0 ? na : nb;
-                descended = true;
-            }
+            ORDER_CHILDREN(ia, ib, na, nb, ta, tb, descended);
         }
         if (!descended) {
             POP_REACHABLE(h.t);
