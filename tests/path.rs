@@ -120,3 +120,31 @@ fn depth_one_is_the_whitted_picture_and_bounces_add_light() {
     println!("mean red: depth 1 {:.4}, depth 4 {:.4}", mean(&p1), mean(&p4));
     assert!(mean(&p4) > mean(&p1) * 1.05, "interreflection between the sphere and the floor adds light");
 }
+
+/// `render.seed` changes the noise and nothing else: another seed, another picture of the
+/// same mean; the same seed, the same bits.
+#[test]
+fn the_seed_changes_the_noise_only() {
+    let glow = MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.5; 3], emissive: [0.5; 3], ..Default::default() };
+    let render = |seed| {
+        let mut d = path(
+            SceneDesc {
+                output: OutputDesc { width: 16, height: 16, format: OutputFormat::Hdr, ..Default::default() },
+                camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near: 0.01, fov_y: 90.0, ..Default::default() },
+                materials: [("m".to_string(), glow.clone())].into(),
+                objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
+                ..Default::default()
+            },
+            16,
+            16,
+        );
+        d.render.seed = seed;
+        hdr(render_desc(&d).0)
+    };
+    let (a, b, c) = (render(0), render(7), render(7));
+    assert!(b.as_raw() == c.as_raw(), "the same seed, the same bits");
+    assert!(a.as_raw() != b.as_raw(), "another seed, other noise");
+    let mean = |i: &image::Rgba32FImage| i.pixels().map(|p| p.0[0] as f64).sum::<f64>() / i.pixels().count() as f64;
+    println!("means: seed 0 {:.4}, seed 7 {:.4}", mean(&a), mean(&b));
+    assert!((mean(&a) - mean(&b)).abs() < 0.03, "the same estimate");
+}

@@ -47,7 +47,7 @@ layout(set = 0, binding = 6) uniform samplerCube u_environment;
 layout(push_constant) uniform Push {
     uvec4 tile;   // x0, y0, width, height
     uvec4 image;  // width, height, samples per pixel, tile index
-    uvec4 batch;  // first sample, samples in this batch, 1 for the frame's last batch
+    uvec4 batch;  // first sample, samples in this batch, 1 for the frame's last batch, render.seed
 } pc;
 
 const uint LIGHT_COUNT = DIRECTIONAL_SHADOWED + DIRECTIONAL + POINT + SPOT_SHADOWED + SPOT;
@@ -207,7 +207,8 @@ void main() {
         sum_color = b_sums.items[index].color;
         sum_weight = b_sums.items[index].weight.x;
     }
-    uint seed = pcg(pixel.x + pcg(pixel.y));
+    // render.seed changes the noise; seed 0 is the original hash.
+    uint seed = pcg(pixel.x + pcg(pixel.y)) ^ (pc.batch.w * 0x9e3779b9u);
     vec4 first_hit = vec4(0.0);
     uint done = 0u;
     for (uint k = 0u; k < pc.batch.y; ++k) {

@@ -68,6 +68,9 @@ pub struct RenderDesc {
     /// Ray tracing: the side of a square tile of pixels traced by one submission; absent,
     /// chosen so that a tile traces about 2^20 samples.
     pub tile: Option<u32>,
+    /// Ray tracing: changes the random numbers (jitter, paths); the same seed gives the same
+    /// picture bit for bit.
+    pub seed: u32,
 }
 
 impl Default for RenderDesc {
@@ -80,6 +83,7 @@ impl Default for RenderDesc {
             filter: PixelFilter::Box,
             fresnel: FresnelTerm::Exact,
             tile: None,
+            seed: 0,
         }
     }
 }

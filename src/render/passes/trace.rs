@@ -41,7 +41,7 @@ pub struct TraceFrameData {
 struct Push {
     tile: [u32; 4],
     image: [u32; 4],
-    /// First sample, samples in the batch, 1 for the last batch.
+    /// First sample, samples in the batch, 1 for the last batch, the seed.
     batch: [u32; 4],
 }
 
@@ -81,6 +81,8 @@ pub struct TracePass {
     pub tiles: Vec<[u32; 4]>,
     /// The shader reads the frame uniforms (ambient light).
     frame_uniforms: bool,
+    /// `render.seed`.
+    seed: u32,
 }
 
 /// Square tiles of `side` pixels over the image, row by row.
@@ -165,7 +167,19 @@ impl TracePass {
         let kind = if r.integrator == crate::scene::Integrator::Path { "path tracing" } else { "whitted ray tracing" };
         stats.pipelines.push(format!("{kind} ({name}, max depth {})", r.max_depth));
         let sets = pipeline.set0("whitted set")?;
-        Ok(TracePass { sets, pipeline, trace_frame, structures, pixels, _sums: sums, counters, readback, tiles, frame_uniforms })
+        Ok(TracePass {
+            sets,
+            pipeline,
+            trace_frame,
+            structures,
+            pixels,
+            _sums: sums,
+            counters,
+            readback,
+            tiles,
+            frame_uniforms,
+            seed: r.seed,
+        })
     }
 
     /// Binds the scene's shared buffers (frame, materials, lights, environment) and its own.
@@ -211,7 +225,7 @@ impl TracePass {
         last: bool,
     ) {
         let t = self.tiles[index];
-        let batch = [samples.start, samples.end - samples.start, last_batch as u32, 0];
+        let batch = [samples.start, samples.end - samples.start, last_batch as u32, self.seed];
         let push = Push { tile: t, image: [image[0], image[1], spp, index as u32], batch };
         self.pipeline.bind(dev, cmd, self.sets.raw(0));
         // SAFETY: `cmd` is recording; the pipeline's layout declares this push-constant range.
