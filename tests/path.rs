@@ -148,3 +148,30 @@ fn the_seed_changes_the_noise_only() {
     println!("means: seed 0 {:.4}, seed 7 {:.4}", mean(&a), mean(&b));
     assert!((mean(&a) - mean(&b)).abs() < 0.03, "the same estimate");
 }
+
+/// Radiance that overflows (an emitter of 3e38 inside a sphere that reflects it back) never
+/// enters the picture: those samples are counted and left out, and every pixel stays finite.
+#[test]
+fn non_finite_samples_are_counted_and_left_out() {
+    let blinding = MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.9; 3], emissive: [3.0e38; 3], ..Default::default() };
+    let d = path(
+        SceneDesc {
+            output: OutputDesc { width: 8, height: 8, format: OutputFormat::Hdr, ..Default::default() },
+            camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near: 0.01, fov_y: 90.0, ..Default::default() },
+            materials: [("m".to_string(), blinding)].into(),
+            objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
+            ..Default::default()
+        },
+        4,
+        4,
+    );
+    let (px, stats) = render_desc(&d);
+    let t = stats.trace.unwrap();
+    println!("{} of {} samples non-finite", t.non_finite_samples, t.primary_rays);
+    assert!(t.non_finite_samples > 0, "the overflow was seen");
+    assert!(hdr(px).pixels().all(|p| p.0.iter().all(|v| v.is_finite())), "no pixel holds it");
+    // A scene without overflow reports none.
+    let (_, ok) =
+        render_desc(&path(SceneDesc { materials: [("m".to_string(), material(ShadingModel::Lambert, [0.5; 3]))].into(), ..d }, 4, 4));
+    assert_eq!(ok.trace.unwrap().non_finite_samples, 0);
+}

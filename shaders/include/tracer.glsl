@@ -37,7 +37,7 @@ struct Sum {
 };
 layout(std430, set = 0, binding = 20) buffer Sums { Sum items[]; } b_sums;
 // Per tile: primary, shadow, secondary rays; nodes, triangle tests; most nodes, most tests
-// per ray; invocations whose loops ran past LOOP_BUDGET.
+// per ray; invocations whose loops ran past LOOP_BUDGET; non-finite samples left out.
 layout(std430, set = 0, binding = 19) buffer Counters { uint items[]; } b_counters;
 
 #ifdef ENVIRONMENT
@@ -211,6 +211,7 @@ void main() {
     uint seed = pcg(pixel.x + pcg(pixel.y)) ^ (pc.batch.w * 0x9e3779b9u);
     vec4 first_hit = vec4(0.0);
     uint done = 0u;
+    uint non_finite = 0u;
     for (uint k = 0u; k < pc.batch.y; ++k) {
         g_iters += 1u;
         uint s = pc.batch.x + k;
@@ -232,17 +233,24 @@ void main() {
         if (s == 0u) {
             first_hit = hit;
         }
+        done += 1u;
+        // A non-finite sample (an overflow, a NaN) never enters the sums: it is counted.
+        if (any(isnan(c)) || any(isinf(c))) {
+            non_finite += 1u;
+            continue;
+        }
         sum_color += weight * vec4(c, hit.w > 0.0 ? 1.0 : u_trace.background.a);
         sum_weight += weight;
-        done += 1u;
     }
     if (pc.batch.z == 1u) {
-        b_pixels.items[index] = OUTPUT_HITS == 1u ? first_hit : sum_color / sum_weight;
+        // A pixel whose every sample was non-finite is black.
+        vec4 mean = sum_weight > 0.0 ? sum_color / sum_weight : vec4(0.0, 0.0, 0.0, 1.0);
+        b_pixels.items[index] = OUTPUT_HITS == 1u ? first_hit : mean;
     } else {
         b_sums.items[index].color = sum_color;
         b_sums.items[index].weight = vec4(sum_weight, 0.0, 0.0, 0.0);
     }
-    uint base = pc.image.w * 8u;
+    uint base = pc.image.w * 9u;
     atomicAdd(b_counters.items[base + 0u], done);
     atomicAdd(b_counters.items[base + 1u], g_shadow_rays);
     atomicAdd(b_counters.items[base + 2u], g_secondary_rays);
@@ -252,5 +260,8 @@ void main() {
     atomicMax(b_counters.items[base + 6u], g_max_tests);
     if ((LOOP_BUDGET > 0u && g_iters >= LOOP_BUDGET) || done != pc.batch.y) {
         atomicAdd(b_counters.items[base + 7u], 1u);
+    }
+    if (non_finite > 0u) {
+        atomicAdd(b_counters.items[base + 8u], non_finite);
     }
 }

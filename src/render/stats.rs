@@ -73,6 +73,8 @@ pub struct TraceStats {
     /// because a batch ran into the device's loop budget.
     pub batch: u32,
     pub batches_redone: usize,
+    /// Samples whose radiance came out infinite or NaN, left out of the picture.
+    pub non_finite_samples: u64,
 }
 
 impl TraceStats {
@@ -88,6 +90,7 @@ impl TraceStats {
         self.tests_per_ray = sum(4) as f64 / rays as f64;
         self.max_nodes_per_ray = most(5);
         self.max_tests_per_ray = most(6);
+        self.non_finite_samples = sum(8);
         self.mrays_per_s = rays as f64 / render.as_secs_f64().max(1e-9) / 1e6;
         self.top_level_rebuilt = rebuilt;
         self.top_level_time = top;
@@ -110,7 +113,7 @@ impl fmt::Display for TraceStats {
         )?;
         writeln!(
             f,
-            "rays: {} primary, {} shadow, {} secondary; per ray {:.1} nodes (most {}), {:.1} triangle tests (most {}); {:.2} Mrays/s",
+            "rays: {} primary, {} shadow, {} secondary; per ray {:.1} nodes (most {}), {:.1} triangle tests (most {}); {:.2} Mrays/s; {} non-finite samples left out",
             self.primary_rays,
             self.shadow_rays,
             self.secondary_rays,
@@ -118,7 +121,8 @@ impl fmt::Display for TraceStats {
             self.max_nodes_per_ray,
             self.tests_per_ray,
             self.max_tests_per_ray,
-            self.mrays_per_s
+            self.mrays_per_s,
+            self.non_finite_samples
         )?;
         write!(
             f,

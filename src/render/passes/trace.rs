@@ -23,7 +23,7 @@ pub const SUMS: Binding = Binding::storage(0, 20);
 /// counts its own and reports a batch that came within this many of it.
 const LLVMPIPE_LOOP_BUDGET: u32 = 60_000;
 /// Counter words per tile (see `whitted.comp`).
-pub const COUNTER_WORDS: usize = 8;
+pub const COUNTER_WORDS: usize = 9;
 const GROUP: u32 = 8;
 
 /// `TraceFrame` in `whitted.comp`.
