@@ -175,3 +175,40 @@ fn non_finite_samples_are_counted_and_left_out() {
         render_desc(&path(SceneDesc { materials: [("m".to_string(), material(ShadingModel::Lambert, [0.5; 3]))].into(), ..d }, 4, 4));
     assert_eq!(ok.trace.unwrap().non_finite_samples, 0);
 }
+
+/// pbrt's integrator test: a point light at the centre of a closed diffuse sphere (radius 1,
+/// albedo 1/2, inverse-square falloff). Direct light gives each wall point rho I / r^2; the
+/// interreflections of a sphere's interior form a geometric series, so L = rho I / ((1 - rho)
+/// r^2) = 1 (less rho^16 for the depth cap). The camera sits beside the light.
+#[test]
+fn a_point_light_inside_a_diffuse_sphere_gives_the_closed_form() {
+    let d = path(
+        SceneDesc {
+            output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
+            camera: CameraDesc { eye: [0.0, 0.0, 0.1], target: [0.0, 0.0, -1.0], near: 0.01, fov_y: 90.0, ..Default::default() },
+            materials: [("m".to_string(), material(ShadingModel::Lambert, [0.5; 3]))].into(),
+            lights: vec![LightDesc {
+                kind: LightKind::Point,
+                position: [0.0; 3],
+                intensity: 1.0,
+                attenuation: [0.0, 0.0, 1.0],
+                ..Default::default()
+            }],
+            // Finely tessellated: the facets' inset (1 - cos of half a facet's angle) is 3e-4.
+            objects: vec![ObjectDesc {
+                mesh: MeshDesc { primitive: Some(Primitive::Sphere), segments: 128, rings: 64, ..Default::default() },
+                material: "m".into(),
+                ..Default::default()
+            }],
+            ..Default::default()
+        },
+        16,
+        64,
+    );
+    let img = hdr(render_desc(&d).0);
+    let n = img.pixels().count() as f64;
+    let mean = img.pixels().map(|p| p.0[0] as f64).sum::<f64>() / n;
+    let want = 1.0 - 0.5f64.powi(16);
+    println!("point light in a diffuse sphere: mean {mean:.5}, closed form {want:.5}");
+    assert!((mean - want).abs() < 0.01 * want, "mean {mean} against {want}");
+}
