@@ -107,14 +107,23 @@ impl Buffer {
         self.write_at(0, data)
     }
 
+    /// The whole of a host-visible buffer, for writing.
+    fn mapped_mut(&mut self) -> Result<&mut [u8]> {
+        let size = self.desc.size as usize;
+        let a = self.allocation.as_mut().and_then(|a| a.mapped_slice_mut());
+        a.map(|s| &mut s[..size]).ok_or_else(|| Error::invalid("buffer write", "the buffer is not host-visible"))
+    }
+
+    /// Sets every byte of a host-visible buffer to 0.
+    pub fn fill_zero(&mut self) -> Result<()> {
+        self.mapped_mut()?.fill(0);
+        Ok(())
+    }
+
     /// Copies `data` into a host-visible buffer from byte `offset` on.
     pub fn write_at(&mut self, offset: usize, data: &[u8]) -> Result<()> {
         let size = self.desc.size;
-        let dst = self
-            .allocation
-            .as_mut()
-            .and_then(|a| a.mapped_slice_mut())
-            .ok_or_else(|| Error::invalid("buffer write", "the buffer is not host-visible"))?;
+        let dst = self.mapped_mut()?;
         if (offset + data.len()) as u64 > size {
             let at = if offset == 0 { String::new() } else { format!(" from byte {offset}") };
             return Err(Error::invalid("buffer write", format!("{} bytes{at} do not fit in {size}", data.len())));

@@ -6,7 +6,7 @@
 use std::time::{Duration, Instant};
 
 use ash::vk;
-use glam::{DMat4, DVec4};
+use glam::DMat4;
 
 use super::frame;
 use super::gpu_scene::{upload_environment, upload_materials};
@@ -36,15 +36,29 @@ struct Made {
 }
 
 impl Made {
+    fn parts(scene: &Scene) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        scene.objects.iter().map(|o| (o.mesh, o.material, o.transforms.len()))
+    }
+
     fn of(scene: &Scene) -> Made {
         Made {
-            parts: scene.objects.iter().map(|o| (o.mesh, o.material, o.transforms.len())).collect(),
+            parts: Self::parts(scene).collect(),
             materials: scene.materials.iter().map(|m| m.desc.clone()).collect(),
             lights: scene.lights.iter().map(|l| l.kind).collect(),
             output: scene.output.clone(),
             render: scene.render.clone(),
             environment: scene.environment.is_some(),
         }
+    }
+
+    /// Whether `scene` is what this was made from, compared in place (this runs every frame).
+    fn matches(&self, scene: &Scene) -> bool {
+        self.parts.iter().copied().eq(Self::parts(scene))
+            && self.materials.iter().eq(scene.materials.iter().map(|m| &m.desc))
+            && self.lights.iter().copied().eq(scene.lights.iter().map(|l| l.kind))
+            && self.output == scene.output
+            && self.render == scene.render
+            && self.environment == scene.environment.is_some()
     }
 }
 
@@ -184,7 +198,7 @@ impl Tracer {
     }
 
     fn check_same_scene(&self, scene: &Scene) -> Result<()> {
-        if Made::of(scene) != self.made {
+        if !self.made.matches(scene) {
             return Err(Error::Scene {
                 file: scene.source.clone(),
                 key: "(scene)".into(),
@@ -214,7 +228,7 @@ impl Tracer {
                 if cam.reverse_z() { 1.0 } else { 0.0 },
                 ortho as u32 as f32,
             ],
-            forward: DVec4::new(forward.x as f64, forward.y as f64, forward.z as f64, 0.0).as_vec4().to_array(),
+            forward: forward.extend(0.0).to_array(),
         }
     }
 
@@ -248,7 +262,7 @@ impl Tracer {
         }
         let tf = self.trace_frame(scene);
         self.pass.trace_frame.write(bytemuck::bytes_of(&tf))?;
-        self.pass.counters.write(&vec![0u8; self.pass.counters.desc.size as usize])?;
+        self.pass.counters.fill_zero()?;
         self.stats.prepare = t.elapsed();
 
         let t = Instant::now();
@@ -316,7 +330,10 @@ impl Tracer {
         match (self.plan.post, &mut *out) {
             (Post::Hdr, Pixels::Hdr(img)) if img.dimensions() == (w, h) => img.copy_from_slice(floats),
             (Post::Hdr, _) | (Post::None, _) => {
-                *out = Pixels::Hdr(image::Rgba32FImage::from_raw(w, h, floats.to_vec()).expect("w * h * 4 floats"))
+                *out = Pixels::Hdr(
+                    image::Rgba32FImage::from_raw(w, h, floats.to_vec())
+                        .ok_or_else(|| Error::invalid("trace readback", "holds fewer pixels than the output"))?,
+                )
             }
             (Post::Encode { tonemap, exposure, encoding }, out) => {
                 // The float pixels go through a scratch image the tracer keeps: no allocation per frame.
