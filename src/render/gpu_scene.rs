@@ -33,13 +33,24 @@ pub struct GpuScene {
     pub instance_capacity: usize,
 }
 
-/// A per-frame buffer the passes bind, filled each frame by a copy from the frame slot's host
-/// copy (`FrameSlot`), so that frames in flight do not overwrite each other's data.
-fn host_buffer(ctx: &Context, size: u64, usage: vk::BufferUsageFlags, name: &str, stats: &mut RenderStats) -> Result<Buffer> {
-    let usage = usage | vk::BufferUsageFlags::TRANSFER_DST;
-    let buffer = Buffer::new(ctx.device(), BufferDesc { size: size.max(16), usage, memory: BufferMemory::Upload }, name)?;
+/// A buffer of at least 16 bytes, listed in the statistics' resources by name.
+pub(crate) fn tracked_buffer(
+    ctx: &Context,
+    size: u64,
+    usage: vk::BufferUsageFlags,
+    memory: BufferMemory,
+    name: &str,
+    stats: &mut RenderStats,
+) -> Result<Buffer> {
+    let buffer = Buffer::new(ctx.device(), BufferDesc { size: size.max(16), usage, memory }, name)?;
     stats.resources.push((name.into(), buffer.memory_size()));
     Ok(buffer)
+}
+
+/// A per-frame buffer the passes bind, filled each frame by a copy from the frame slot's host
+/// copy (`FrameSlot`), so that frames in flight do not overwrite each other's data.
+pub(crate) fn host_buffer(ctx: &Context, size: u64, usage: vk::BufferUsageFlags, name: &str, stats: &mut RenderStats) -> Result<Buffer> {
+    tracked_buffer(ctx, size, usage | vk::BufferUsageFlags::TRANSFER_DST, BufferMemory::Upload, name, stats)
 }
 
 impl GpuScene {

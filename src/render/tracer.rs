@@ -9,14 +9,14 @@ use ash::vk;
 use glam::DMat4;
 
 use super::frame;
-use super::gpu_scene::{upload_environment, upload_materials};
+use super::gpu_scene::{host_buffer, upload_environment, upload_materials};
 use super::gpu_types::{FrameData, LightData};
 use super::passes::trace::{TraceFrameData, TracePass, COUNTER_WORDS};
 use super::passes::{Build, DrawTarget};
 use super::plan::{FramePlan, Post};
 use super::stats::{RenderStats, TraceStats};
 use crate::error::{Error, Result};
-use crate::gpu::{Buffer, BufferDesc, BufferMemory, Commands, Context, Image, Sampler};
+use crate::gpu::{Buffer, Commands, Context, Image, Sampler};
 use crate::output::{self, Pixels};
 use crate::scene::{Projection, Scene};
 use crate::trace::TraceScene;
@@ -126,15 +126,18 @@ impl Tracer {
             };
             Error::Scene { file: scene.source.clone(), key: key.into(), problem: format!("{problem}: {e}") }
         })?;
-        let host = |size: usize, usage: vk::BufferUsageFlags, name: &str, stats: &mut RenderStats| -> Result<Buffer> {
-            let b = Buffer::new(ctx.device(), BufferDesc { size: size.max(16) as u64, usage, memory: BufferMemory::Upload }, name)?;
-            stats.resources.push((name.into(), b.memory_size()));
-            Ok(b)
-        };
-        let frame = host(std::mem::size_of::<FrameData>(), vk::BufferUsageFlags::UNIFORM_BUFFER, "frame uniforms", build.stats)?;
+        // Written by the host each frame, as the rasterizer's are.
+        let frame =
+            host_buffer(ctx, std::mem::size_of::<FrameData>() as u64, vk::BufferUsageFlags::UNIFORM_BUFFER, "frame uniforms", build.stats)?;
         let lights = if plan.needs_lights {
-            let n = plan.light_groups.total().max(1) as usize;
-            Some(host(n * std::mem::size_of::<LightData>(), vk::BufferUsageFlags::STORAGE_BUFFER, "lights", build.stats)?)
+            let n = plan.light_groups.total().max(1) as u64;
+            Some(host_buffer(
+                ctx,
+                n * std::mem::size_of::<LightData>() as u64,
+                vk::BufferUsageFlags::STORAGE_BUFFER,
+                "lights",
+                build.stats,
+            )?)
         } else {
             None
         };

@@ -10,7 +10,8 @@ use crate::error::Result;
 use crate::gpu::barrier;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::Binding;
-use crate::gpu::{Buffer, BufferDesc, BufferMemory, ComputeDesc, Image, Pipeline, Sampler};
+use crate::gpu::{Buffer, BufferMemory, ComputeDesc, Image, Pipeline, Sampler};
+use crate::render::gpu_scene::tracked_buffer;
 use crate::render::plan;
 use crate::scene::{Acceleration, FresnelTerm, PixelFilter, Scene};
 use crate::trace::TraceScene;
@@ -105,11 +106,7 @@ impl TracePass {
         let r = &scene.render;
         let structures = TraceBuffers::upload(ctx, scene, traced, commands, stats)?;
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let mut host = |size: usize, usage: vk::BufferUsageFlags, memory: BufferMemory, name: &str| -> Result<Buffer> {
-            let buf = Buffer::new(dev, BufferDesc { size: size.max(16) as u64, usage, memory }, name)?;
-            stats.resources.push((name.into(), buf.memory_size()));
-            Ok(buf)
-        };
+        let mut host = |size: usize, usage, memory, name: &str| tracked_buffer(ctx, size as u64, usage, memory, name, stats);
         let trace_frame =
             host(std::mem::size_of::<TraceFrameData>(), vk::BufferUsageFlags::UNIFORM_BUFFER, BufferMemory::Upload, "trace frame")?;
         let (w, h) = (p.target.width, p.target.height);

@@ -8,7 +8,8 @@ use ash::vk;
 use crate::error::Result;
 use crate::gpu::descriptor::Resource;
 use crate::gpu::shader::Binding;
-use crate::gpu::{upload, Buffer, BufferDesc, BufferMemory, Commands, Context};
+use crate::gpu::{upload, Buffer, BufferMemory, Commands, Context};
+use crate::render::gpu_scene::tracked_buffer;
 use crate::render::stats::RenderStats;
 use crate::scene::{Acceleration, Scene};
 use crate::trace::scene_data::InstanceGpu;
@@ -55,11 +56,7 @@ impl TraceBuffers {
         let shading = uploaded(bytemuck::cast_slice(&arrays.shading), "trace vertex normals")?;
         let meshes = uploaded(bytemuck::cast_slice(&arrays.meshes), "trace meshes")?;
         let grid = if grid_scene { Some(uploaded(bytemuck::cast_slice(&arrays.grid), "trace grid cells")?) } else { None };
-        let mut host = |size: usize, name: &str| -> Result<Buffer> {
-            let buf = Buffer::new(dev, BufferDesc { size: size.max(16) as u64, usage: storage, memory: BufferMemory::Upload }, name)?;
-            stats.resources.push((name.into(), buf.memory_size()));
-            Ok(buf)
-        };
+        let mut host = |size: usize, name: &str| tracked_buffer(ctx, size as u64, storage, BufferMemory::Upload, name, stats);
         // The top level holds at most 2n - 1 nodes for n instances.
         let n = scene.instance_count().max(1);
         let top_nodes = host(2 * n * 32, "trace top-level nodes")?;
