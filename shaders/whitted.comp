@@ -12,19 +12,8 @@
 #include "noise.glsl"
 #endif
 #include "tracer.glsl"
-
-// Unpolarized dielectric Fresnel reflectance for the cosine cos_i on the incident side and
-// the relative index eta = n_incident / n_transmitted; 1 past the critical angle.
-float fresnel_dielectric(float cos_i, float eta) {
-    float sin2_t = eta * eta * max(0.0, 1.0 - cos_i * cos_i);
-    if (sin2_t >= 1.0) {
-        return 1.0;
-    }
-    float cos_t = sqrt(1.0 - sin2_t);
-    float rs = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
-    float rp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
-    return 0.5 * (rs * rs + rp * rp);
-}
+// The exact dielectric Fresnel term, shared with the path tracer.
+#include "bsdf.glsl"
 
 float fresnel_term(float cos_i, float eta) {
     if (FRESNEL == FRESNEL_SCHLICK) {
@@ -38,7 +27,7 @@ float fresnel_term(float cos_i, float eta) {
         f0 *= f0;
         return f0 + (1.0 - f0) * pow(1.0 - c, 5.0);
     }
-    return fresnel_dielectric(cos_i, eta);
+    return fresnel_dielectric_exact(cos_i, eta);
 }
 
 struct Pending {

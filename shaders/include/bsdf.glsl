@@ -62,6 +62,8 @@ bool half_up(vec3 wo, vec3 wi, out vec3 h) {
     return true;
 }
 
+// Unpolarized dielectric Fresnel reflectance for cos theta on the incident side and
+// eta = n_incident / n_transmitted; 1 past the critical angle.
 float fresnel_dielectric_exact(float cos_i, float eta) {
     float sin2_t = eta * eta * max(1.0 - cos_i * cos_i, 0.0);
     if (sin2_t >= 1.0) {

@@ -209,21 +209,29 @@ const uint STACK = 64u;
     }
 
 // Leaf triangles [first, first + count) of mesh `tri_base`, against the ray; `any`: stop at one.
+// Triangle i against the ray within (t_min, h.t); a hit becomes h.
+bool test_triangle(Ray r, uint i, float t_min, inout Hit h, uint instance) {
+    g_iters += 1u;
+    // Only xyz: loading the whole struct would fetch the unused w lanes too.
+    vec3 ta = b_triangles.items[i].a.xyz;
+    vec3 tb = b_triangles.items[i].b.xyz;
+    vec3 tc = b_triangles.items[i].c.xyz;
+    float t;
+    vec2 uv;
+    if (!intersect(r, ta, tb, tc, t_min, h.t, t, uv)) {
+        return false;
+    }
+    h.t = t;
+    h.instance = instance;
+    h.triangle = i;
+    h.uv = uv;
+    return true;
+}
+
 bool test_triangles(Ray r, uint first, uint count, float t_min, inout Hit h, uint instance, bool any) {
     bool found = false;
     for (uint i = first; i < first + count; ++i) {
-        g_iters += 1u;
-        // Only xyz: loading the whole struct would fetch the unused w lanes too.
-        vec3 ta = b_triangles.items[i].a.xyz;
-        vec3 tb = b_triangles.items[i].b.xyz;
-        vec3 tc = b_triangles.items[i].c.xyz;
-        float t;
-        vec2 uv;
-        if (intersect(r, ta, tb, tc, t_min, h.t, t, uv)) {
-            h.t = t;
-            h.instance = instance;
-            h.triangle = i;
-            h.uv = uv;
+        if (test_triangle(r, i, t_min, h, instance)) {
             found = true;
             if (any) {
                 return true;
@@ -313,16 +321,7 @@ bool walk_grid(Ray r, TraceMesh m, float t_min, inout Hit h, uint instance, bool
         uint last = b_grid.items[base + index + 1u];
         g_nodes += 1u;
         for (uint i = first; i < last; ++i) {
-            g_iters += 1u;
-            uint tri = m.offsets.y + b_grid.items[base + cells + 1u + i];
-            Triangle t3 = b_triangles.items[tri];
-            float t;
-            vec2 uv;
-            if (intersect(r, t3.a.xyz, t3.b.xyz, t3.c.xyz, t_min, h.t, t, uv)) {
-                h.t = t;
-                h.instance = instance;
-                h.triangle = tri;
-                h.uv = uv;
+            if (test_triangle(r, m.offsets.y + b_grid.items[base + cells + 1u + i], t_min, h, instance)) {
                 found = true;
                 if (any) {
                     return true;
