@@ -24,6 +24,8 @@ const _: () = assert!(std::mem::size_of::<SphereNode>() == 32);
 pub struct Spheres {
     pub nodes: Vec<SphereNode>,
     pub order: Vec<u32>,
+    /// The SAH cost of the box tree the spheres were fitted to.
+    pub sah_cost: f32,
 }
 
 impl TreeNode for SphereNode {
@@ -55,8 +57,8 @@ pub fn hit_sphere(ray: &Ray, center: Vec3, radius: f32, t_min: f32, t_max: f32) 
     (t1 >= t_min && t0 <= t_max).then_some(t0.max(t_min))
 }
 
-/// Builds the sphere tree on the BVH's topology over the same triangles.
-pub fn build(triangles: &[[Vec3; 3]], tree: &Bvh) -> Spheres {
+/// Builds the sphere tree on the BVH's topology over the same triangles (taking its order).
+pub fn build(triangles: &[[Vec3; 3]], tree: Bvh) -> Spheres {
     let n = tree.nodes.len();
     // Each subtree's triangles are contiguous in the order: find each node's range bottom-up
     // (children come after their parent).
@@ -86,7 +88,7 @@ pub fn build(triangles: &[[Vec3; 3]], tree: &Bvh) -> Spheres {
             SphereNode { center: center.to_array(), index: node.index, radius, count: node.count, pad: [0; 2] }
         })
         .collect();
-    Spheres { nodes, order: tree.order.clone() }
+    Spheres { nodes, order: tree.order, sah_cost: tree.sah_cost }
 }
 
 impl Spheres {

@@ -15,7 +15,7 @@ use crate::scene::Acceleration;
 #[derive(Debug, Clone)]
 pub enum Blas {
     Bvh(Bvh),
-    Spheres(Bvh, Spheres),
+    Spheres(Spheres),
     Grid(Grid),
 }
 
@@ -23,11 +23,7 @@ impl Blas {
     pub fn build(kind: Acceleration, triangles: &[[Vec3; 3]]) -> Blas {
         match kind {
             Acceleration::Bvh => Blas::Bvh(bvh::build(triangles)),
-            Acceleration::Spheres => {
-                let tree = bvh::build(triangles);
-                let s = spheres::build(triangles, &tree);
-                Blas::Spheres(tree, s)
-            }
+            Acceleration::Spheres => Blas::Spheres(spheres::build(triangles, bvh::build(triangles))),
             Acceleration::Grid => Blas::Grid(grid::build(triangles)),
         }
     }
@@ -35,7 +31,7 @@ impl Blas {
     pub fn closest(&self, triangles: &[[Vec3; 3]], ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         match self {
             Blas::Bvh(b) => b.closest(triangles, ray, t_min, t_max),
-            Blas::Spheres(_, s) => s.closest(triangles, ray, t_min, t_max),
+            Blas::Spheres(s) => s.closest(triangles, ray, t_min, t_max),
             Blas::Grid(g) => g.closest(triangles, ray, t_min, t_max),
         }
     }
@@ -43,7 +39,7 @@ impl Blas {
     pub fn any_hit(&self, triangles: &[[Vec3; 3]], ray: &Ray, t_min: f32, t_max: f32) -> bool {
         match self {
             Blas::Bvh(b) => b.any_hit(triangles, ray, t_min, t_max),
-            Blas::Spheres(_, s) => s.any_hit(triangles, ray, t_min, t_max),
+            Blas::Spheres(s) => s.any_hit(triangles, ray, t_min, t_max),
             Blas::Grid(g) => g.any_hit(triangles, ray, t_min, t_max),
         }
     }
@@ -52,7 +48,7 @@ impl Blas {
     pub fn bytes(&self) -> u64 {
         match self {
             Blas::Bvh(b) => (b.nodes.len() * 32) as u64,
-            Blas::Spheres(_, s) => (s.nodes.len() * 32) as u64,
+            Blas::Spheres(s) => (s.nodes.len() * 32) as u64,
             Blas::Grid(g) => ((g.cell_start.len() + g.items.len()) * 4) as u64,
         }
     }
@@ -60,7 +56,8 @@ impl Blas {
     /// The triangle order the GPU stores them in (leaf order for trees, input order for grids).
     pub fn order(&self) -> Option<&[u32]> {
         match self {
-            Blas::Bvh(b) | Blas::Spheres(b, _) => Some(&b.order),
+            Blas::Bvh(b) => Some(&b.order),
+            Blas::Spheres(s) => Some(&s.order),
             Blas::Grid(_) => None,
         }
     }

@@ -159,7 +159,7 @@ impl TraceScene {
             let mut g = MeshGpu { offsets: [a.nodes.len() as u32, a.triangles.len() as u32, a.grid.len() as u32, 0], ..Default::default() };
             match &m.blas {
                 Blas::Bvh(b) => a.nodes.extend(b.nodes.iter().map(|n| bytemuck::cast::<_, [f32; 8]>(*n))),
-                Blas::Spheres(_, s) => a.nodes.extend(s.nodes.iter().map(|n| bytemuck::cast::<_, [f32; 8]>(*n))),
+                Blas::Spheres(s) => a.nodes.extend(s.nodes.iter().map(|n| bytemuck::cast::<_, [f32; 8]>(*n))),
                 Blas::Grid(grid) => {
                     g.grid_min = grid.min.extend(0.0).to_array();
                     g.grid_cell = grid.cell.extend(0.0).to_array();
@@ -183,10 +183,8 @@ impl TraceScene {
             }
             a.meshes.push(g);
         }
-        for v in [&mut a.nodes] {
-            if v.is_empty() {
-                v.push([0.0; 8]);
-            }
+        if a.nodes.is_empty() {
+            a.nodes.push([0.0; 8]);
         }
         if a.grid.is_empty() {
             a.grid.push(0);
@@ -208,7 +206,8 @@ impl TraceScene {
             .meshes
             .iter()
             .map(|m| match &m.blas {
-                Blas::Bvh(b) | Blas::Spheres(b, _) => b.nodes.len(),
+                Blas::Bvh(b) => b.nodes.len(),
+                Blas::Spheres(s) => s.nodes.len(),
                 Blas::Grid(g) => (g.dims.x * g.dims.y * g.dims.z) as usize,
             })
             .sum::<usize>()
@@ -221,7 +220,8 @@ impl TraceScene {
             .meshes
             .iter()
             .map(|m| match &m.blas {
-                Blas::Bvh(b) | Blas::Spheres(b, _) => b.sah_cost,
+                Blas::Bvh(b) => b.sah_cost,
+                Blas::Spheres(s) => s.sah_cost,
                 Blas::Grid(_) => 0.0,
             })
             .sum()
