@@ -23,6 +23,22 @@ fn uniform_faces(name: &str, rgb: [u8; 3]) -> [std::path::PathBuf; 6] {
     })
 }
 
+/// The camera at the centre of a closed unit sphere of material `m`, looking along -z,
+/// `size` pixels square: path traced `depth` rays deep with `spp` samples.
+fn inside_sphere(m: MaterialDesc, size: u32, depth: u32, spp: u32) -> SceneDesc {
+    path(
+        SceneDesc {
+            output: OutputDesc { width: size, height: size, format: OutputFormat::Hdr, ..Default::default() },
+            camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near: 0.01, fov_y: 90.0, ..Default::default() },
+            materials: [("m".to_string(), m)].into(),
+            objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
+            ..Default::default()
+        },
+        depth,
+        spp,
+    )
+}
+
 /// A white Lambertian sphere in a uniform environment of radiance 1 vanishes: every pixel,
 /// sphere or sky, is 1. (A convex surface: each path bounces once and escapes, and a white
 /// Lambertian bounce weighs exactly 1, so there is no noise to allow for.)
@@ -57,17 +73,7 @@ fn a_white_sphere_in_the_white_furnace_disappears() {
 fn inside_an_emitting_diffuse_sphere_the_radiance_is_the_closed_form() {
     let glow = MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.5; 3], emissive: [0.5; 3], ..Default::default() };
     let desc = |tile| {
-        let mut d = path(
-            SceneDesc {
-                output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
-                camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near: 0.01, fov_y: 90.0, ..Default::default() },
-                materials: [("m".to_string(), glow.clone())].into(),
-                objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
-                ..Default::default()
-            },
-            16,
-            64,
-        );
+        let mut d = inside_sphere(glow.clone(), 32, 16, 64);
         d.render.tile = tile;
         d
     };
@@ -127,17 +133,7 @@ fn depth_one_is_the_whitted_picture_and_bounces_add_light() {
 fn the_seed_changes_the_noise_only() {
     let glow = MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.5; 3], emissive: [0.5; 3], ..Default::default() };
     let render = |seed| {
-        let mut d = path(
-            SceneDesc {
-                output: OutputDesc { width: 16, height: 16, format: OutputFormat::Hdr, ..Default::default() },
-                camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near: 0.01, fov_y: 90.0, ..Default::default() },
-                materials: [("m".to_string(), glow.clone())].into(),
-                objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
-                ..Default::default()
-            },
-            16,
-            16,
-        );
+        let mut d = inside_sphere(glow.clone(), 16, 16, 16);
         d.render.seed = seed;
         hdr(render_desc(&d).0)
     };
@@ -154,17 +150,7 @@ fn the_seed_changes_the_noise_only() {
 #[test]
 fn non_finite_samples_are_counted_and_left_out() {
     let blinding = MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.9; 3], emissive: [3.0e38; 3], ..Default::default() };
-    let d = path(
-        SceneDesc {
-            output: OutputDesc { width: 8, height: 8, format: OutputFormat::Hdr, ..Default::default() },
-            camera: CameraDesc { eye: [0.0; 3], target: [0.0, 0.0, -1.0], near: 0.01, fov_y: 90.0, ..Default::default() },
-            materials: [("m".to_string(), blinding)].into(),
-            objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
-            ..Default::default()
-        },
-        4,
-        4,
-    );
+    let d = inside_sphere(blinding, 8, 4, 4);
     let (px, stats) = render_desc(&d);
     let t = stats.trace.unwrap();
     println!("{} of {} samples non-finite", t.non_finite_samples, t.primary_rays);
