@@ -1,10 +1,12 @@
 #version 460
-// variants: env=ENVIRONMENT | procedural=PROCEDURAL | spheres=ACCEL_SPHERES | grid=ACCEL_GRID
+// variants: area=AREA_LIGHTS | env=ENVIRONMENT | procedural=PROCEDURAL | spheres=ACCEL_SPHERES | grid=ACCEL_GRID
 // Unidirectional path tracing: at each hit the material's BSDF (bsdf.glsl: a diffuse lobe and
 // the model's glossy lobe, or a mirror, or a smooth dielectric) is sampled for the next
 // direction; point, spot and directional lights are sampled directly with a shadow ray (BSDF
-// sampling can never hit them); emissive surfaces and the environment are found by the
-// paths. Russian roulette after three bounces; at most MAX_DEPTH rays a path.
+// sampling can never hit them); emissive surfaces (the AREA_LIGHTS variant) are both
+// sampled directly and found by the paths, the two weighted by the power heuristic
+// (render.light_sampling picks one alone instead); the environment is found by the paths.
+// Russian roulette after three bounces; at most MAX_DEPTH rays a path.
 #define RAY_TRACED
 #include "scene.glsl"
 #include "lights.glsl"
@@ -14,6 +16,21 @@
 #endif
 #include "tracer.glsl"
 #include "bsdf.glsl"
+
+layout(constant_id = 12) const uint SAMPLING = SAMPLING_MIS;
+
+#ifdef AREA_LIGHTS
+// An emitting triangle (trace::emitters): a, b - a, c - a, cross(b - a, c - a) towards the
+// emitting side; the cumulative probability of choosing it, its area, two-sidedness, its
+// radiance and luminance.
+struct Emitter {
+    vec4 a;        // w: cumulative probability
+    vec4 e1;       // w: area
+    vec4 e2;       // w: 1 when both sides emit
+    vec4 radiance; // w: luminance
+};
+layout(std430, set = 0, binding = 21) readonly buffer Emitters { Emitter items[]; } b_emitters;
+#endif
 
 // A uniform number in [0, 1) for this pixel, sample and dimension (camera jitter uses its own).
 float path_random(uint dim) {
@@ -103,10 +120,73 @@ vec3 direct_light(Surface sf, Lobes l, vec3 wo, vec3 t, vec3 b) {
     return sum;
 }
 
+// The power heuristic (beta = 2) of Veach's multiple importance sampling.
+float power_heuristic(float a, float b) {
+    float a2 = a * a;
+    float b2 = b * b;
+    return a2 + b2 > 0.0 ? a2 / (a2 + b2) : 0.0;
+}
+
+#ifdef AREA_LIGHTS
+// The solid-angle density with which light sampling picks a direction that sees an emitter
+// of luminance `lum` at distance^2 `d2` and cosine `cos_l` there: luminance / total power
+// per unit area, converted to solid angle.
+float light_pdf(float lum, float d2, float cos_l) {
+    return cos_l > 0.0 ? lum / u_trace.emitters.y * d2 / cos_l : 0.0;
+}
+
+// One sample of the area lights: a triangle chosen by power, a uniform point on it, a
+// shadow ray; weighted against BSDF sampling by the power heuristic (under MIS).
+vec3 area_light(Surface sf, Lobes l, vec3 wo, vec3 t, vec3 b, vec3 u) {
+    uint lo = 0u;
+    uint hi = uint(u_trace.emitters.x) - 1u;
+    while (lo < hi) {
+        g_iters += 1u;
+        uint mid = (lo + hi) / 2u;
+        if (b_emitters.items[mid].a.w > u.x) {
+            hi = mid;
+        } else {
+            lo = mid + 1u;
+        }
+    }
+    Emitter e = b_emitters.items[lo];
+    float su = sqrt(u.y);
+    vec3 q = e.a.xyz + e.e1.xyz * (su * (1.0 - u.z)) + e.e2.xyz * (su * u.z);
+    vec3 nl = normalize(cross(e.e1.xyz, e.e2.xyz));
+    vec3 to = q - sf.p;
+    float d2 = dot(to, to);
+    if (!(d2 > 0.0)) {
+        return vec3(0.0);
+    }
+    vec3 dir = to * inversesqrt(d2);
+    float cos_l = -dot(dir, nl);
+    if (e.e2.w > 0.5) {
+        nl = cos_l < 0.0 ? -nl : nl;
+        cos_l = abs(cos_l);
+    }
+    vec3 wi = vec3(dot(dir, t), dot(dir, b), dot(dir, sf.n));
+    if (cos_l <= 0.0 || wi.z <= 0.0) {
+        return vec3(0.0);
+    }
+    float pdf = light_pdf(e.radiance.w, d2, cos_l);
+    float w = SAMPLING == SAMPLING_MIS ? power_heuristic(pdf, lobes_pdf(l, wo, wi)) : 1.0;
+    vec3 f = lobes_eval(l, wo, wi) * wi.z * e.radiance.rgb * (w / pdf);
+    if (max(f.r, max(f.g, f.b)) <= 0.0) {
+        return vec3(0.0);
+    }
+    // The shadow ray ends just off the light, on the side facing the point.
+    return f * ray_visible_to(offset_ray(q, nl));
+}
+#endif
+
 vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
     first_hit = vec4(uintBitsToFloat(0xffffffffu), uintBitsToFloat(0xffffffffu), -1.0, 0.0);
     vec3 sum = vec3(0.0);
     vec3 throughput = vec3(1.0);
+    // The BSDF sample that led here: its solid-angle pdf (0 after a delta lobe or the
+    // camera, which light sampling cannot reproduce) and the point it left from.
+    float prev_pdf = 0.0;
+    vec3 prev_p = vec3(0.0);
     for (uint depth = 1u; depth <= MAX_DEPTH; ++depth) {
         g_iters += 1u;
         g_secondary_rays += depth > 1u ? 1u : 0u;
@@ -124,7 +204,19 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
             break;
         }
         Surface sf = surface_at(h, d);
-        sum += throughput * sf.m.emissive_roughness.rgb;
+        vec3 le = sf.m.emissive_roughness.rgb;
+        // Emitters emit on the side their vertex normals face (both if double-sided).
+        if (max(le.r, max(le.g, le.b)) > 0.0 && (sf.front || sf.m.environment.z > 0.5)) {
+            float w = 1.0;
+#ifdef AREA_LIGHTS
+            if (prev_pdf > 0.0) {
+                vec3 to = sf.p - prev_p;
+                float pl = light_pdf(luminance(le), dot(to, to), dot(sf.ng, sf.v));
+                w = SAMPLING == SAMPLING_LIGHTS ? 0.0 : (SAMPLING == SAMPLING_MIS ? power_heuristic(prev_pdf, pl) : 1.0);
+            }
+#endif
+            sum += throughput * le * w;
+        }
         if (sf.model == MODEL_UNLIT) {
             // Unlit surfaces show their colour and scatter nothing.
             sum += throughput * sf.m.diffuse_opacity.rgb;
@@ -137,6 +229,12 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
         vec3 wo = vec3(dot(sf.v, t), dot(sf.v, b), dot(sf.v, sf.n));
         if (!l.delta) {
             sum += throughput * direct_light(sf, l, wo, t, b);
+#ifdef AREA_LIGHTS
+            if (SAMPLING != SAMPLING_BSDF) {
+                uint ld = 4u * (MAX_DEPTH + 1u) + 3u * depth;
+                sum += throughput * area_light(sf, l, wo, t, b, vec3(path_random(ld), path_random(ld + 1u), path_random(ld + 2u)));
+            }
+#endif
         }
         if (depth == MAX_DEPTH) {
             break;
@@ -147,6 +245,8 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
         float pick = path_random(dims + 2u);
         BsdfSample s;
         bool ok;
+        prev_pdf = 0.0;
+        prev_p = sf.p;
         if (l.delta) {
             // The dielectric needs to know inside from outside: its frame's +z is the outward
             // normal, so a ray from inside sees wo mirrored in z (the third number is its
@@ -158,6 +258,7 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
             bool glossy = pick < l.p_glossy;
             ok = bsdf_sample(glossy ? l.glossy : l.diffuse, wo, u, 0.0, s);
             float pdf = lobes_pdf(l, wo, s.wi);
+            prev_pdf = pdf;
             s.weight = (pdf > 0.0 && s.wi.z > 0.0) ? lobes_eval(l, wo, s.wi) * s.wi.z / pdf : vec3(0.0);
         }
         if (!ok || max(s.weight.r, max(s.weight.g, s.weight.b)) <= 0.0) {

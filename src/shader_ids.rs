@@ -36,6 +36,10 @@ pub const FILTER_BOX: u32 = 0;
 pub const FILTER_GAUSSIAN: u32 = 1;
 pub const FRESNEL_EXACT: u32 = 0;
 pub const FRESNEL_SCHLICK: u32 = 1;
+// Path tracing: how area lights are sampled (specialization constant 12).
+pub const SAMPLING_MIS: u32 = 0;
+pub const SAMPLING_BSDF: u32 = 1;
+pub const SAMPLING_LIGHTS: u32 = 2;
 
 // BSDF kinds of the global-illumination shaders (`bsdf.glsl`, `gi::bsdf::Bsdf::packed`).
 pub const BSDF_LAMBERT: u32 = 0;
@@ -72,6 +76,9 @@ pub const GLSL: &[(&str, u32)] = &[
     ("FILTER_GAUSSIAN", FILTER_GAUSSIAN),
     ("FRESNEL_EXACT", FRESNEL_EXACT),
     ("FRESNEL_SCHLICK", FRESNEL_SCHLICK),
+    ("SAMPLING_MIS", SAMPLING_MIS),
+    ("SAMPLING_BSDF", SAMPLING_BSDF),
+    ("SAMPLING_LIGHTS", SAMPLING_LIGHTS),
     ("BSDF_LAMBERT", BSDF_LAMBERT),
     ("BSDF_PHONG", BSDF_PHONG),
     ("BSDF_BLINN_PHONG", BSDF_BLINN_PHONG),

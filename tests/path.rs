@@ -71,7 +71,8 @@ fn a_white_sphere_in_the_white_furnace_disappears() {
 /// picture is the same bits with other tiles.
 #[test]
 fn inside_an_emitting_diffuse_sphere_the_radiance_is_the_closed_form() {
-    let glow = MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.5; 3], emissive: [0.5; 3], ..Default::default() };
+    let glow =
+        MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.5; 3], emissive: [0.5; 3], double_sided: true, ..Default::default() };
     let desc = |tile| {
         let mut d = inside_sphere(glow.clone(), 32, 16, 64);
         d.render.tile = tile;
@@ -131,7 +132,8 @@ fn depth_one_is_the_whitted_picture_and_bounces_add_light() {
 /// same mean; the same seed, the same bits.
 #[test]
 fn the_seed_changes_the_noise_only() {
-    let glow = MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.5; 3], emissive: [0.5; 3], ..Default::default() };
+    let glow =
+        MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.5; 3], emissive: [0.5; 3], double_sided: true, ..Default::default() };
     let render = |seed| {
         let mut d = inside_sphere(glow.clone(), 16, 16, 16);
         d.render.seed = seed;
@@ -149,7 +151,8 @@ fn the_seed_changes_the_noise_only() {
 /// enters the picture: those samples are counted and left out, and every pixel stays finite.
 #[test]
 fn non_finite_samples_are_counted_and_left_out() {
-    let blinding = MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.9; 3], emissive: [3.0e38; 3], ..Default::default() };
+    let blinding =
+        MaterialDesc { model: ShadingModel::Lambert, diffuse: [0.9; 3], emissive: [3.0e38; 3], double_sided: true, ..Default::default() };
     let d = inside_sphere(blinding, 8, 4, 4);
     let (px, stats) = render_desc(&d);
     let t = stats.trace.unwrap();

@@ -37,7 +37,7 @@ struct Material {
     vec4 procedural;  // x: kind (0 none), y: scale, z: octaves, w: turbulence
     vec4 procedural_a;
     vec4 procedural_b;
-    vec4 environment; // x: mode (0 none, 1 reflect, 2 refract, 3 fresnel), y: ior
+    vec4 environment; // x: mode (0 none, 1 reflect, 2 refract, 3 fresnel), y: ior, z: double-sided (emits on both sides)
     vec4 displacement; // x: scale, y: midlevel, z: tessellation level
     vec4 displacement_uv; // xy: displacement map uv scale, z: 1 for linear filtering
 };

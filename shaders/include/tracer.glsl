@@ -20,6 +20,7 @@ layout(set = 0, binding = 10) uniform TraceFrame {
     vec4 background;
     vec4 flags;    // x: primary misses see the environment, y: secondary misses do, z: near depth, w: orthographic
     vec4 forward;  // the view direction (orthographic rays)
+    vec4 emitters; // x: emitting triangles, y: their total power (path.comp's area lights)
 } u_trace;
 
 // Per triangle (in the triangle buffer's order): its vertex normals in object space.
@@ -90,6 +91,20 @@ float ray_visibility(vec3 p, vec3 l, float dist) {
     vec3 d = point ? p + l * dist - o : l;
     h.t = point ? 1.0 : FAR_TRACE;
     bool blocked = trace_scene(o, d, 0.0, h, true);
+    end_ray(nodes0, tests0);
+    return blocked ? 0.0 : 1.0;
+}
+
+// Whether the segment from the current hit to `end` (a point offset off its own surface)
+// is clear: t in (0, 1) along the offset origin -> end.
+float ray_visible_to(vec3 end) {
+    g_shadow_rays += 1u;
+    uint nodes0 = g_nodes;
+    uint tests0 = g_tests;
+    vec3 o = dot(end - g_above, g_normal) >= 0.0 ? g_above : g_below;
+    Hit h;
+    h.t = 1.0;
+    bool blocked = trace_scene(o, end - o, 0.0, h, true);
     end_ray(nodes0, tests0);
     return blocked ? 0.0 : 1.0;
 }

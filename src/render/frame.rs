@@ -302,7 +302,7 @@ pub fn material_data(scene: &Scene) -> Vec<MaterialData> {
             let [dr, dg, db] = d.diffuse;
             let [sr, sg, sb] = d.specular;
             let [ar, ag, ab] = m.ambient;
-            let [er, eg, eb] = d.emissive;
+            let [er, eg, eb] = d.emissive.map(|e| e * d.emissive_strength);
             MaterialData {
                 diffuse_opacity: [dr, dg, db, d.opacity],
                 specular_shininess: [sr, sg, sb, d.shininess],
@@ -314,7 +314,7 @@ pub fn material_data(scene: &Scene) -> Vec<MaterialData> {
                 procedural: d.procedural.as_ref().map_or([0.0; 4], |p| [p.kind.id() as f32, p.scale, p.octaves as f32, p.turbulence]),
                 procedural_a: d.procedural.as_ref().map_or([0.0; 4], |p| [p.colors[0][0], p.colors[0][1], p.colors[0][2], 0.0]),
                 procedural_b: d.procedural.as_ref().map_or([0.0; 4], |p| [p.colors[1][0], p.colors[1][1], p.colors[1][2], 0.0]),
-                environment: [d.environment.id() as f32, d.ior, 0.0, 0.0],
+                environment: [d.environment.id() as f32, d.ior, d.double_sided as u32 as f32, 0.0],
                 displacement: [d.displacement_scale, d.displacement_midlevel, d.tessellation as f32, 0.0],
                 displacement_uv: [
                     uv_scale(&d.displacement_map)[0],

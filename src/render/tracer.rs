@@ -19,7 +19,8 @@ use crate::error::{Error, Result};
 use crate::gpu::{Buffer, Commands, Context, Image, Sampler};
 use crate::output::{self, Pixels};
 use crate::scene::{Projection, Scene};
-use crate::trace::TraceScene;
+use crate::trace::emitters::EmitterGpu;
+use crate::trace::{Emitters, TraceScene};
 
 /// Called after each tile with (tiles done, tiles in all).
 pub type Progress = Box<dyn FnMut(usize, usize) + Send>;
@@ -68,6 +69,9 @@ pub(crate) struct Tracer {
     pass: TracePass,
     frame: Buffer,
     lights: Option<Buffer>,
+    /// Path tracing with area lights: the emitting triangles, rewritten when the eye moves.
+    emitters: Option<Buffer>,
+    emitter_data: Emitters,
     _materials: Buffer,
     _environment: Option<(Image, Sampler)>,
     traced: TraceScene,
@@ -141,7 +145,14 @@ impl Tracer {
         } else {
             None
         };
-        pass.write_sets(&frame, &materials, lights.as_ref(), env)?;
+        let emitter_data = if pass.reads_emitters() { Emitters::of(scene, &traced) } else { Emitters::default() };
+        let emitters = if pass.reads_emitters() {
+            let bytes = (emitter_data.items.len().max(1) * std::mem::size_of::<EmitterGpu>()) as u64;
+            Some(host_buffer(ctx, bytes, vk::BufferUsageFlags::STORAGE_BUFFER, "emitting triangles", build.stats)?)
+        } else {
+            None
+        };
+        pass.write_sets(&frame, &materials, lights.as_ref(), env, emitters.as_ref())?;
         stats.upload = t_upload.elapsed();
         stats.passes = plan.passes.iter().map(|p| p.name()).collect();
         stats.trace = Some(TraceStats {
@@ -160,6 +171,8 @@ impl Tracer {
             pass,
             frame,
             lights,
+            emitters,
+            emitter_data,
             _materials: materials,
             _environment: environment,
             traced,
@@ -232,6 +245,7 @@ impl Tracer {
                 ortho as u32 as f32,
             ],
             forward: forward.extend(0.0).to_array(),
+            emitters: [self.emitter_data.items.len() as f32, self.emitter_data.total_power, 0.0, 0.0],
         }
     }
 
@@ -255,6 +269,10 @@ impl Tracer {
             self.traced.place(scene);
             rebuilt = tb.elapsed();
             self.pass.structures.place(&self.traced)?;
+            if let Some(buf) = &mut self.emitters {
+                self.emitter_data = Emitters::of(scene, &self.traced);
+                buf.write(bytemuck::cast_slice(&self.emitter_data.items))?;
+            }
             self.placed_for = Some((scene.camera.eye, transforms(scene).copied().collect()));
         }
         self.stats.frame_data_reused = !moved;

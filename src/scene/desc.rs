@@ -348,7 +348,13 @@ pub struct MaterialDesc {
     pub roughness: Option<f32>,
     pub gloss: Option<f32>,
     pub metallic: f32,
+    /// Emitted radiance (linear RGB), times `emissive_strength`: the surface is an area light
+    /// to the path tracer and radiosity (on the side its vertex normals face), and shows this
+    /// colour to every integrator.
+    #[serde(alias = "emission")]
     pub emissive: [f32; 3],
+    #[serde(alias = "emission_strength")]
+    pub emissive_strength: f32,
     /// 1 is opaque; less is drawn blended, after opaque objects, back to front.
     pub opacity: f32,
     pub double_sided: bool,
@@ -427,6 +433,7 @@ impl Default for MaterialDesc {
             gloss: None,
             metallic: 0.0,
             emissive: [0.0, 0.0, 0.0],
+            emissive_strength: 1.0,
             opacity: 1.0,
             double_sided: false,
             fresnel: false,
@@ -576,7 +583,11 @@ impl Default for LightDesc {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Primitive {
+    /// Also `quad`.
+    #[serde(alias = "quad")]
     Plane,
+    /// Radius 1 in xz facing +y, `segments` around.
+    Disc,
     Cube,
     Sphere,
     Cylinder,
@@ -584,13 +595,17 @@ pub enum Primitive {
     Torus,
 }
 
-/// Exactly one of `obj` and `primitive`.
+/// Exactly one of `obj`, `primitive` and `polygons`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeshDesc {
     /// An OBJ file; relative paths resolve against the scene file's folder.
     pub obj: Option<PathBuf>,
     pub primitive: Option<Primitive>,
+    /// Planar convex polygons given by their corners, counter-clockwise seen from the front
+    /// (the side they face, emit to and are lit on); each becomes a triangle fan with its
+    /// flat normal.
+    pub polygons: Vec<Vec<[f64; 3]>>,
     /// Around the axis (sphere, cylinder, cone, torus).
     pub segments: u32,
     /// Along the axis (sphere latitude bands, torus tube).
@@ -604,7 +619,7 @@ pub struct MeshDesc {
 
 impl Default for MeshDesc {
     fn default() -> Self {
-        MeshDesc { obj: None, primitive: None, segments: 32, rings: 16, minor_radius: 0.25, uv: UvSource::Mesh }
+        MeshDesc { obj: None, primitive: None, polygons: Vec::new(), segments: 32, rings: 16, minor_radius: 0.25, uv: UvSource::Mesh }
     }
 }
 

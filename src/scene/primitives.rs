@@ -13,6 +13,7 @@ pub fn build(p: Primitive, segments: u32, rings: u32, minor: f32) -> Mesh {
     let (s, r) = (segments.max(3), rings.max(2));
     match p {
         Primitive::Plane => plane(),
+        Primitive::Disc => disc(s),
         Primitive::Cube => cube(),
         Primitive::Sphere => sphere(s, r),
         Primitive::Cylinder => lathe(&[(1.0, -1.0), (1.0, 1.0)], s, true, true),
@@ -39,6 +40,47 @@ fn plane() -> Mesh {
     let mut m = Mesh::default();
     quad(&mut m, [Vec3::new(-1.0, 0.0, 1.0), Vec3::new(1.0, 0.0, 1.0), Vec3::new(1.0, 0.0, -1.0), Vec3::new(-1.0, 0.0, -1.0)], Vec3::Y);
     m
+}
+
+fn disc(segments: u32) -> Mesh {
+    let mut m = Mesh::default();
+    let centre = push(&mut m, Vec3::ZERO, Vec3::Y, [0.5, 0.5]);
+    for i in 0..segments {
+        let a = TAU * i as f32 / segments as f32;
+        let (s, c) = a.sin_cos();
+        push(&mut m, Vec3::new(c, 0.0, -s), Vec3::Y, [0.5 + 0.5 * c, 0.5 + 0.5 * s]);
+    }
+    for i in 0..segments {
+        // Counter-clockwise seen from +y: angle grows from +x towards -z.
+        m.indices.extend([centre, 1 + i, 1 + (i + 1) % segments]);
+    }
+    m
+}
+
+/// Planar convex polygons as triangle fans with flat normals; the error names the first
+/// polygon with fewer than 3 corners, a non-finite corner or no area.
+pub fn polygons(polys: &[Vec<[f64; 3]>]) -> Result<Mesh, String> {
+    let mut m = Mesh::default();
+    for (i, p) in polys.iter().enumerate() {
+        if p.len() < 3 || p.iter().flatten().any(|c| !c.is_finite()) {
+            return Err(format!("polygon {i} needs at least 3 finite corners"));
+        }
+        let v: Vec<glam::DVec3> = p.iter().map(|c| glam::DVec3::from(*c)).collect();
+        // Newell's normal: robust for any planar polygon, its length twice the area.
+        let mut n = glam::DVec3::ZERO;
+        for k in 0..v.len() {
+            n += v[k].cross(v[(k + 1) % v.len()]);
+        }
+        let n = n.try_normalize().ok_or_else(|| format!("polygon {i} has no area"))?.as_vec3();
+        let first = m.positions.len() as u32;
+        for c in &v {
+            push(&mut m, c.as_vec3(), n, [0.0, 0.0]);
+        }
+        for k in 1..v.len() as u32 - 1 {
+            m.indices.extend([first, first + k, first + k + 1]);
+        }
+    }
+    Ok(m)
 }
 
 fn cube() -> Mesh {
@@ -165,7 +207,9 @@ mod tests {
     /// Every triangle's winding must agree with the stored normals: outward, CCW outside.
     #[test]
     fn primitives_are_valid_and_wound_outward() {
-        for p in [Primitive::Plane, Primitive::Cube, Primitive::Sphere, Primitive::Cylinder, Primitive::Cone, Primitive::Torus] {
+        for p in
+            [Primitive::Plane, Primitive::Disc, Primitive::Cube, Primitive::Sphere, Primitive::Cylinder, Primitive::Cone, Primitive::Torus]
+        {
             let m = build(p, 24, 12, 0.3);
             m.check().unwrap_or_else(|e| panic!("{p:?}: {e}"));
             for tri in m.indices.chunks_exact(3) {
@@ -175,5 +219,20 @@ mod tests {
                 assert!(cross.dot(avg) > 0.0, "{p:?}: triangle {tri:?} is wound against its normals");
             }
         }
+    }
+
+    #[test]
+    fn polygons_are_fans_facing_their_winding() {
+        let square = vec![[0.0, 1.0, 0.0], [0.0, 1.0, 2.0], [2.0, 1.0, 2.0], [2.0, 1.0, 0.0]];
+        let m = polygons(&[square]).unwrap();
+        m.check().unwrap();
+        assert_eq!(m.indices.len(), 6);
+        // Counter-clockwise seen from above (x right, z towards the viewer): the normal is +y.
+        assert!(m.normals.iter().all(|n| *n == [0.0, 1.0, 0.0]), "{:?}", m.normals);
+        let area: f32 = m.indices.chunks_exact(3).map(|t| 0.5 * face_cross(&m.positions, [t[0], t[1], t[2]]).length()).sum();
+        assert!((area - 4.0).abs() < 1e-6);
+        assert!(polygons(&[vec![[0.0; 3], [1.0, 0.0, 0.0]]]).unwrap_err().contains("polygon 0"));
+        assert!(polygons(&[vec![[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]]).unwrap_err().contains("no area"));
+        assert!(polygons(&[vec![[0.0; 3], [1.0, f64::NAN, 0.0], [2.0, 0.0, 0.0]]]).is_err());
     }
 }

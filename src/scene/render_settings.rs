@@ -47,6 +47,19 @@ pub enum FresnelTerm {
     Schlick,
 }
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LightSampling {
+    /// Area lights sampled directly and found by BSDF sampling, the two weighted by the
+    /// power heuristic (multiple importance sampling).
+    #[default]
+    Mis,
+    /// Area lights only found by BSDF sampling (for comparison: noisy for small lights).
+    Bsdf,
+    /// Area lights only sampled directly (for comparison: noisy on glossy surfaces).
+    Lights,
+}
+
 /// The largest `max_depth`: the shader keeps one pending ray per level.
 pub const MAX_DEPTH: u32 = 16;
 /// The largest `samples_per_pixel`.
@@ -65,6 +78,8 @@ pub struct RenderDesc {
     pub samples_per_pixel: u32,
     pub filter: PixelFilter,
     pub fresnel: FresnelTerm,
+    /// Path tracing: how area lights (emissive surfaces) are sampled.
+    pub light_sampling: LightSampling,
     /// Ray tracing: the side of a square tile of pixels traced by one submission; absent,
     /// chosen so that a tile traces about 2^20 samples.
     pub tile: Option<u32>,
@@ -82,6 +97,7 @@ impl Default for RenderDesc {
             samples_per_pixel: 1,
             filter: PixelFilter::Box,
             fresnel: FresnelTerm::Exact,
+            light_sampling: LightSampling::Mis,
             tile: None,
             seed: 0,
         }

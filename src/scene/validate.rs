@@ -449,6 +449,12 @@ fn check_material(c: &Ctx, name: &str, m: &MaterialDesc) -> Result<Material> {
     let diffuse = color(c, key("diffuse"), m.diffuse)?;
     color(c, key("specular"), m.specular)?;
     color(c, key("emissive"), m.emissive)?;
+    if !(m.emissive_strength >= 0.0 && m.emissive_strength.is_finite()) {
+        return Err(c.err(key("emissive_strength"), format!("{} must be finite and >= 0", m.emissive_strength)));
+    }
+    if m.emissive.iter().any(|e| !(e * m.emissive_strength).is_finite()) {
+        return Err(c.err(key("emissive_strength"), "emissive times emissive_strength overflows f32"));
+    }
     let ambient = match m.ambient {
         Some(a) => color(c, key("ambient"), a)?,
         None => diffuse,
@@ -624,13 +630,18 @@ fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<String, Res
 /// A key that identifies the mesh (to load each once) and how to build it.
 fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Path) -> Result<(String, MeshLoader<'a>)> {
     let key = key.to_string();
-    match (&m.obj, m.primitive) {
-        (Some(path), None) => {
+    match (&m.obj, m.primitive, m.polygons.is_empty()) {
+        (None, None, false) => {
+            let k = key.clone();
+            let id = format!("polygons:{:?}", m.polygons);
+            Ok((id, Box::new(move || primitives::polygons(&m.polygons).map_err(|p| c.err(format!("{k}.polygons"), p)))))
+        }
+        (Some(path), None, true) => {
             let full: PathBuf = if path.is_absolute() { path.clone() } else { base.join(path) };
             let k = key.clone();
             Ok((format!("obj:{}", full.display()), Box::new(move || obj::load(&full).map_err(|p| c.err(format!("{k}.obj"), p)))))
         }
-        (None, Some(p)) => {
+        (None, Some(p), true) => {
             if m.segments < 3 || m.rings < 2 || m.segments > 4096 || m.rings > 4096 {
                 return Err(c.err(key, format!("segments ({}) must be in 3..=4096 and rings ({}) in 2..=4096", m.segments, m.rings)));
             }
@@ -640,6 +651,6 @@ fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Path) -> Resul
             let id = format!("prim:{p:?}:{}:{}:{}", m.segments, m.rings, m.minor_radius);
             Ok((id, Box::new(move || Ok(primitives::build(p, m.segments, m.rings, m.minor_radius)))))
         }
-        _ => Err(c.err(key, "give exactly one of obj (a file) and primitive")),
+        _ => Err(c.err(key, "give exactly one of obj (a file), primitive and polygons")),
     }
 }

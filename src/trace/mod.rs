@@ -2,8 +2,10 @@
 //! (`accel`) and packed into the storage buffers the shaders walk (`scene_data`). The pass
 //! that traces them is `render::passes::trace`, the renderer that runs it `render::tracer`.
 
+pub mod emitters;
 pub mod query;
 pub mod scene_data;
 
+pub use emitters::Emitters;
 pub use query::{QueryHit, QueryRay, RayQuery};
 pub use scene_data::{GpuArrays, TraceScene};

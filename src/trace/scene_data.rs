@@ -145,17 +145,16 @@ impl TraceScene {
         self.accel.top.order.get(slot as usize).copied()
     }
 
+    /// The scene mesh that structure `structure` was built from.
+    pub fn source_mesh(&self, structure: u32) -> usize {
+        self.mesh_of.iter().position(|s| *s == Some(structure)).unwrap_or(0)
+    }
+
     /// The bottom levels, triangles, normals and grids, packed.
     pub fn arrays(&self, scene: &Scene) -> GpuArrays {
         let mut a = GpuArrays::default();
-        let mut source = vec![0usize; self.accel.meshes.len()];
-        for (scene_mesh, s) in self.mesh_of.iter().enumerate() {
-            if let Some(s) = s {
-                source[*s as usize] = scene_mesh;
-            }
-        }
         for (mi, m) in self.accel.meshes.iter().enumerate() {
-            let mesh = &scene.meshes[source[mi]];
+            let mesh = &scene.meshes[self.source_mesh(mi as u32)];
             let mut g = MeshGpu { offsets: [a.nodes.len() as u32, a.triangles.len() as u32, a.grid.len() as u32, 0], ..Default::default() };
             match &m.blas {
                 Blas::Bvh(b) => a.nodes.extend(b.nodes.iter().map(|n| bytemuck::cast::<_, [f32; 8]>(*n))),

@@ -13,13 +13,15 @@ use crate::gpu::shader::Binding;
 use crate::gpu::{Buffer, BufferMemory, ComputeDesc, Image, Pipeline, Sampler};
 use crate::render::gpu_scene::tracked_buffer;
 use crate::render::plan;
-use crate::scene::{Acceleration, FresnelTerm, PixelFilter, Scene};
+use crate::scene::{Acceleration, FresnelTerm, LightSampling, PixelFilter, Scene};
 use crate::trace::TraceScene;
 
 pub const TRACE_FRAME: Binding = Binding::uniform(0, 10);
 pub const PIXELS: Binding = Binding::storage(0, 18);
 pub const COUNTERS: Binding = Binding::storage(0, 19);
 pub const SUMS: Binding = Binding::storage(0, 20);
+/// Path tracing with area lights: the emitting triangles (`trace::Emitters`).
+pub const EMITTERS: Binding = Binding::storage(0, 21);
 /// llvmpipe ends every loop of an invocation after 65535 iterations in all; the shader
 /// counts its own and reports a batch that came within this many of it.
 const LLVMPIPE_LOOP_BUDGET: u32 = 60_000;
@@ -35,6 +37,8 @@ pub struct TraceFrameData {
     pub background: [f32; 4],
     pub flags: [f32; 4],
     pub forward: [f32; 4],
+    /// Emitting triangles, their total power, 0, 0.
+    pub emitters: [f32; 4],
 }
 
 #[repr(C)]
@@ -48,10 +52,11 @@ struct Push {
 
 /// The shader variant for a scene: `whitted.env.procedural.grid.comp` and the like.
 pub fn shader_name(scene: &Scene) -> String {
-    let mut n = String::from(match scene.render.integrator {
-        crate::scene::Integrator::Path => "path",
-        _ => "whitted",
-    });
+    let path = scene.render.integrator == crate::scene::Integrator::Path;
+    let mut n = String::from(if path { "path" } else { "whitted" });
+    if path && crate::trace::Emitters::any(scene) {
+        n.push_str(".area");
+    }
     if scene.environment.is_some() {
         n.push_str(".env");
     }
@@ -84,6 +89,8 @@ pub struct TracePass {
     frame_uniforms: bool,
     /// `render.seed`.
     seed: u32,
+    /// The shader samples area lights (the scene has emitters and is path traced).
+    area_lights: bool,
 }
 
 /// Square tiles of `side` pixels over the image, row by row.
@@ -131,6 +138,9 @@ impl TracePass {
         if environment.is_some() {
             bindings.push(plan::ENVIRONMENT);
         }
+        if name.contains(".area") {
+            bindings.push(EMITTERS);
+        }
         let mut specialization = p.light_groups.specialization().to_vec();
         specialization.extend([
             (7, r.max_depth),
@@ -150,6 +160,14 @@ impl TracePass {
             ),
             (10, outputs_hits as u32),
             (11, if ctx.info().name.contains("llvmpipe") { LLVMPIPE_LOOP_BUDGET } else { 0 }),
+            (
+                12,
+                match r.light_sampling {
+                    LightSampling::Mis => crate::shader_ids::SAMPLING_MIS,
+                    LightSampling::Bsdf => crate::shader_ids::SAMPLING_BSDF,
+                    LightSampling::Lights => crate::shader_ids::SAMPLING_LIGHTS,
+                },
+            ),
         ]);
         let pipeline = Pipeline::compute(
             dev,
@@ -176,7 +194,13 @@ impl TracePass {
             tiles,
             frame_uniforms,
             seed: r.seed,
+            area_lights: name.contains(".area"),
         })
+    }
+
+    /// Whether the shader reads the emitting triangles (binding 21).
+    pub fn reads_emitters(&self) -> bool {
+        self.area_lights
     }
 
     /// Binds the scene's shared buffers (frame, materials, lights, environment) and its own.
@@ -186,6 +210,7 @@ impl TracePass {
         materials: &Buffer,
         lights: Option<&Buffer>,
         environment: Option<(&Image, &Sampler)>,
+        emitters: Option<&Buffer>,
     ) -> Result<()> {
         let mut w = vec![
             (plan::MATERIALS.binding, Resource::Storage(materials)),
@@ -203,6 +228,9 @@ impl TracePass {
         }
         if let Some((cube, sampler)) = environment {
             w.push((plan::ENVIRONMENT.binding, Resource::Texture(cube, sampler)));
+        }
+        if let Some(e) = emitters {
+            w.push((EMITTERS.binding, Resource::Storage(e)));
         }
         self.sets.write(0, &w)
     }
