@@ -1,12 +1,14 @@
 #version 460
-// variants: area=AREA_LIGHTS | env=ENVIRONMENT | procedural=PROCEDURAL | spheres=ACCEL_SPHERES | grid=ACCEL_GRID
+// variants: area=AREA_LIGHTS | adaptive=ADAPTIVE_TARGETS | env=ENVIRONMENT | procedural=PROCEDURAL | spheres=ACCEL_SPHERES | grid=ACCEL_GRID
 // Unidirectional path tracing: at each hit the material's BSDF (bsdf.glsl: a diffuse lobe and
 // the model's glossy lobe, or a mirror, or a smooth dielectric) is sampled for the next
 // direction; point, spot and directional lights are sampled directly with a shadow ray (BSDF
 // sampling can never hit them); emissive surfaces (the AREA_LIGHTS variant) are both
 // sampled directly and found by the paths, the two weighted by the power heuristic
 // (render.light_sampling picks one alone instead); the environment is found by the paths.
-// Russian roulette after three bounces; at most MAX_DEPTH rays a path.
+// Russian roulette after three bounces; at most MAX_DEPTH rays a path, and with area lights
+// one more from the last vertex that only looks for emission: the BSDF half of that vertex's
+// light sample, so that the three light_sampling strategies estimate the same paths.
 #define RAY_TRACED
 #include "scene.glsl"
 #include "lights.glsl"
@@ -35,10 +37,6 @@ layout(std430, set = 0, binding = 21) readonly buffer Emitters { Emitter items[]
 // A uniform number in [0, 1) for this pixel, sample and dimension (camera jitter uses its own).
 float path_random(uint dim) {
     return float(pcg(g_pixel_seed + pcg(g_sample + pcg(dim + 1013u))) >> 8) * (1.0 / 16777216.0);
-}
-
-float luminance(vec3 c) {
-    return dot(c, vec3(0.2126, 0.7152, 0.0722));
 }
 
 // A material as BSDF lobes: a diffuse one and a glossy one mixed by their reflectance, or a
@@ -187,8 +185,14 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
     // camera, which light sampling cannot reproduce) and the point it left from.
     float prev_pdf = 0.0;
     vec3 prev_p = vec3(0.0);
-    for (uint depth = 1u; depth <= MAX_DEPTH; ++depth) {
+#ifdef AREA_LIGHTS
+    const uint LAST = MAX_DEPTH + (SAMPLING == SAMPLING_LIGHTS ? 0u : 1u);
+#else
+    const uint LAST = MAX_DEPTH;
+#endif
+    for (uint depth = 1u; depth <= LAST; ++depth) {
         g_iters += 1u;
+        bool emission_only = depth > MAX_DEPTH;
         g_secondary_rays += depth > 1u ? 1u : 0u;
         uint nodes0 = g_nodes;
         uint tests0 = g_tests;
@@ -200,7 +204,7 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
             first_hit = vec4(uintBitsToFloat(h.instance), uintBitsToFloat(h.triangle), h.t, 1.0);
         }
         if (!hit) {
-            sum += throughput * miss(normalize(d), depth == 1u);
+            sum += emission_only ? vec3(0.0) : throughput * miss(normalize(d), depth == 1u);
             break;
         }
         Surface sf = surface_at(h, d);
@@ -216,6 +220,9 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
             }
 #endif
             sum += throughput * le * w;
+        }
+        if (emission_only) {
+            break;
         }
         if (sf.model == MODEL_UNLIT) {
             // Unlit surfaces show their colour and scatter nothing.
@@ -236,7 +243,7 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
             }
 #endif
         }
-        if (depth == MAX_DEPTH) {
+        if (depth == LAST) {
             break;
         }
         // The next direction: one lobe chosen, weighted by the mixture's pdf.

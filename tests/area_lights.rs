@@ -175,3 +175,20 @@ fn bad_emitters_and_polygons_name_the_key() {
     let d: SceneDesc = toml::from_str(toml).unwrap();
     assert_eq!((d.materials["m"].emissive, d.materials["m"].emissive_strength), ([1.0, 2.0, 3.0], 4.0));
 }
+
+/// 100,000 samples a pixel (the running means keep their precision): the floor's radiance
+/// is the closed form within 5 standard errors (from the spread of 8 pixels), about 0.1%.
+/// Light sampling alone, one bounce: two rays a sample.
+#[test]
+fn a_hundred_thousand_samples_converge_to_the_closed_form() {
+    let mut d = floor_under(square(), 0.5, true, [0.0; 3], LightSampling::Lights, 100_000);
+    d.render.max_depth = 1;
+    d.output.width = 4;
+    d.output.height = 2;
+    let (mean, se, stats) = mean_and_error(&d);
+    let want = square_closed_form(0.5);
+    let t = stats.trace.unwrap();
+    println!("100k samples: {mean:.6} against {want:.6} ({:+.4}%, standard error {:.4}%)", 100.0 * (mean - want) / want, 100.0 * se / want);
+    assert_eq!((t.error.min_samples, t.error.max_samples), (100_000, 100_000));
+    assert!((mean - want).abs() < 5.0 * se + 2e-5 * want, "{mean} against {want}");
+}

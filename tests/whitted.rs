@@ -386,7 +386,8 @@ fn bad_render_settings_name_the_key() {
         err(d)
     };
     assert!(with(&|r| r.samples_per_pixel = 0).contains("render.samples_per_pixel"));
-    assert!(with(&|r| r.samples_per_pixel = 100_000).contains("1..=4096"));
+    assert!(with(&|r| r.samples_per_pixel = 2_000_000).contains("1..=1048576"));
+    assert!(with(&|r| r.target_error = Some(0.01)).contains("render.target_error"));
     assert!(with(&|r| r.max_depth = 0).contains("render.max_depth"));
     assert!(with(&|r| r.max_depth = 1000).contains("1..=16"));
     assert!(with(&|r| r.tile = Some(3)).contains("render.tile"));

@@ -31,14 +31,24 @@ struct Shading {
 };
 layout(std430, set = 0, binding = 15) readonly buffer TriangleShading { Shading items[]; } b_shading;
 layout(std430, set = 0, binding = 18) writeonly buffer Pixels { vec4 items[]; } b_pixels;
-// Per pixel, across the batches of a frame: the weighted sum of colour and alpha, and of the weights.
+// Per pixel, across the submissions of a frame (and of its continuations): the running
+// weighted mean of colour and alpha (an incremental mean keeps its precision at 1e5 samples,
+// where a float sum would not), the sum of filter weights, the samples tried (the next
+// sample's index) and those that were finite, and Welford's running mean and M2 of the
+// samples' luminance, from which the host estimates each pixel's variance.
 struct Sum {
     vec4 color;
-    vec4 weight;
+    vec4 stats; // x: sum of weights, y: samples tried, z: finite samples, w: 0
+    vec4 lum;   // x: mean luminance, y: M2
 };
 layout(std430, set = 0, binding = 20) buffer Sums { Sum items[]; } b_sums;
+// Adaptive sampling: the samples each pixel ends with (else the push constant's, for all).
+#ifdef ADAPTIVE_TARGETS
+layout(std430, set = 0, binding = 22) readonly buffer Targets { uint items[]; } b_targets;
+#endif
 // Per tile: primary, shadow, secondary rays; nodes, triangle tests; most nodes, most tests
-// per ray; invocations whose loops ran past LOOP_BUDGET; non-finite samples left out.
+// per ray; invocations whose loops ran past LOOP_BUDGET; non-finite samples left out; the
+// most loop iterations an invocation spent on one sample (how many fit in the budget).
 layout(std430, set = 0, binding = 19) buffer Counters { uint items[]; } b_counters;
 
 #ifdef ENVIRONMENT
@@ -47,8 +57,8 @@ layout(set = 0, binding = 6) uniform samplerCube u_environment;
 
 layout(push_constant) uniform Push {
     uvec4 tile;   // x0, y0, width, height
-    uvec4 image;  // width, height, samples per pixel, tile index
-    uvec4 batch;  // first sample, samples in this batch, 1 for the frame's last batch, render.seed
+    uvec4 image;  // width, height, samples per pixel the strata are laid out for, tile index
+    uvec4 batch;  // 0, most samples a pixel traces in this submission, samples a pixel ends with, render.seed
 } pc;
 
 const uint LIGHT_COUNT = DIRECTIONAL_SHADOWED + DIRECTIONAL + POINT + SPOT_SHADOWED + SPOT;
@@ -194,6 +204,10 @@ uint pcg(uint v) {
 
 // A uniform number in [0, 1) for (pixel hash, sample, dimension), hashed from the three
 // rather than iterated (an iterated hash can fall into short cycles and bias the jitter).
+float luminance(vec3 c) {
+    return dot(c, vec3(0.2126, 0.7152, 0.0722));
+}
+
 float random01(uint pixel_hash, uint sample_index, uint dim) {
     return float(pcg(pixel_hash + pcg(2u * sample_index + dim)) >> 8) * (1.0 / 16777216.0);
 }
@@ -214,22 +228,24 @@ void main() {
     // Samples spread over the filter's support: the pixel (box) or 3x3 pixels (Gaussian).
     float support = FILTER == FILTER_GAUSSIAN ? 3.0 : 1.0;
     uint index = pixel.y * width + pixel.x;
-    // Each sample is added to the running sums in sample order, so the sums are the same
-    // bits however the samples are split into batches.
-    vec4 sum_color = vec4(0.0);
-    float sum_weight = 0.0;
-    if (pc.batch.x > 0u) {
-        sum_color = b_sums.items[index].color;
-        sum_weight = b_sums.items[index].weight.x;
-    }
+    // Each pixel goes on from its own count, one sample after another, so its sums are the
+    // same bits however the samples are split into submissions (the host zeroes the sums
+    // when a frame starts afresh).
+    Sum acc = b_sums.items[index];
+    uint start = uint(acc.stats.y);
+#ifdef ADAPTIVE_TARGETS
+    uint target = b_targets.items[index];
+#else
+    uint target = pc.batch.z;
+#endif
+    uint end = max(start, min(target, start + pc.batch.y));
     // render.seed changes the noise; seed 0 is the original hash.
     uint seed = pcg(pixel.x + pcg(pixel.y)) ^ (pc.batch.w * 0x9e3779b9u);
     vec4 first_hit = vec4(0.0);
     uint done = 0u;
     uint non_finite = 0u;
-    for (uint k = 0u; k < pc.batch.y; ++k) {
+    for (uint s = start; s < end; ++s) {
         g_iters += 1u;
-        uint s = pc.batch.x + k;
         vec2 jitter = spp == 1u ? vec2(0.5) : vec2(random01(seed, s, 0u), random01(seed, s, 1u));
         uint cell = s % (cols * rows);
         vec2 offset = (vec2(cell % cols, cell / cols) + jitter) / vec2(cols, rows) - 0.5;
@@ -249,23 +265,34 @@ void main() {
             first_hit = hit;
         }
         done += 1u;
+        acc.stats.y += 1.0;
         // A non-finite sample (an overflow, a NaN) never enters the sums: it is counted.
         if (any(isnan(c)) || any(isinf(c))) {
             non_finite += 1u;
             continue;
         }
-        sum_color += weight * vec4(c, hit.w > 0.0 ? 1.0 : u_trace.background.a);
-        sum_weight += weight;
+        acc.stats.x += weight;
+        acc.color += (weight / acc.stats.x) * (vec4(c, hit.w > 0.0 ? 1.0 : u_trace.background.a) - acc.color);
+        acc.stats.z += 1.0;
+        float l = luminance(c);
+        float dl = l - acc.lum.x;
+        acc.lum.x += dl / acc.stats.z;
+        acc.lum.y += dl * (l - acc.lum.x);
     }
-    if (pc.batch.z == 1u) {
+    // An invocation whose loops the device may have cut short keeps its old sums: the host
+    // traces the submission again in smaller steps.
+    bool cut = (LOOP_BUDGET > 0u && g_iters >= LOOP_BUDGET) || done != end - start;
+    if (!cut && end > start) {
+        b_sums.items[index] = acc;
         // A pixel whose every sample was non-finite is black.
-        vec4 mean = sum_weight > 0.0 ? sum_color / sum_weight : vec4(0.0, 0.0, 0.0, 1.0);
-        b_pixels.items[index] = OUTPUT_HITS == 1u ? first_hit : mean;
-    } else {
-        b_sums.items[index].color = sum_color;
-        b_sums.items[index].weight = vec4(sum_weight, 0.0, 0.0, 0.0);
+        vec4 mean = acc.stats.x > 0.0 ? acc.color : vec4(0.0, 0.0, 0.0, 1.0);
+        if (OUTPUT_HITS == 0u) {
+            b_pixels.items[index] = mean;
+        } else if (start == 0u) {
+            b_pixels.items[index] = first_hit;
+        }
     }
-    uint base = pc.image.w * 9u;
+    uint base = pc.image.w * 10u;
     atomicAdd(b_counters.items[base + 0u], done);
     atomicAdd(b_counters.items[base + 1u], g_shadow_rays);
     atomicAdd(b_counters.items[base + 2u], g_secondary_rays);
@@ -273,10 +300,13 @@ void main() {
     atomicAdd(b_counters.items[base + 4u], g_tests);
     atomicMax(b_counters.items[base + 5u], g_max_nodes);
     atomicMax(b_counters.items[base + 6u], g_max_tests);
-    if ((LOOP_BUDGET > 0u && g_iters >= LOOP_BUDGET) || done != pc.batch.y) {
+    if (cut) {
         atomicAdd(b_counters.items[base + 7u], 1u);
     }
     if (non_finite > 0u) {
         atomicAdd(b_counters.items[base + 8u], non_finite);
+    }
+    if (done > 0u) {
+        atomicMax(b_counters.items[base + 9u], (g_iters + done - 1u) / done);
     }
 }

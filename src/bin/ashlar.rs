@@ -182,20 +182,23 @@ fn run(cli: Cli) -> Result<()> {
                 Displacement::Cpu => DisplacementPath::Cpu,
             };
             let mut renderer = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement })?;
-            // Ray-traced frames report each tile: a bar on a terminal for renders with more than one.
+            // Ray-traced frames report each tile: a bar on a terminal with the samples per pixel
+            // traced and the time left (each adaptive round is a pass of its own).
             let bar = std::io::stderr().is_terminal().then(|| {
                 let b = indicatif::ProgressBar::new(0);
                 b.set_style(
-                    indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} tiles, {elapsed} (about {eta} left)")
+                    indicatif::ProgressStyle::with_template("{bar:30} {msg}, {elapsed} (about {eta} left)")
                         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
                 );
                 b
             });
             if let Some(b) = bar.clone() {
+                let pixels = (scene.output.width as f64 * scene.output.height as f64).max(1.0);
                 renderer.set_progress(Some(Box::new(move |done, all| {
-                    if all > 1 {
-                        b.set_length(all as u64);
-                        b.set_position(done as u64);
+                    if all > 0 {
+                        b.set_length(all);
+                        b.set_position(done);
+                        b.set_message(format!("{:.1}/{:.1} samples per pixel", done as f64 / pixels, all as f64 / pixels));
                     }
                 })));
             }

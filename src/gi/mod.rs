@@ -5,5 +5,7 @@
 
 pub mod bsdf;
 pub mod check;
+pub mod estimate;
 
 pub use bsdf::{Bsdf, BsdfSample};
+pub use estimate::{PictureError, PixelSums};

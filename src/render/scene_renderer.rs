@@ -120,6 +120,25 @@ impl SceneRenderer {
         }
     }
 
+    /// Progressive rendering: adds `extra` samples to every pixel of the frame rendered last
+    /// (same camera and objects) and returns the better picture; its statistics (`stats()`:
+    /// the estimated error, samples per pixel) go on accumulating. Ray-traced scenes only.
+    pub fn render_more(&mut self, scene: &Scene, extra: u32) -> Result<Pixels> {
+        match &mut self.inner {
+            Inner::Raster(_) => Err(Error::Scene {
+                file: scene.source.clone(),
+                key: "render.integrator".into(),
+                problem: "adding samples to a frame needs a ray-traced integrator (whitted or path), not raster".into(),
+            }),
+            Inner::Trace(t) => {
+                t.trace_more(scene, extra)?;
+                let mut out = Pixels::Hdr(image::Rgba32FImage::new(0, 0));
+                t.read_frame(&mut out)?;
+                Ok(out)
+            }
+        }
+    }
+
     /// Frames that may be in flight at once (at least 1): `render_sequence` prepares and
     /// submits a frame while earlier ones are still on the GPU. A ray-traced scene keeps one:
     /// its frames are already split into submissions per tile.

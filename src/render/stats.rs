@@ -75,6 +75,10 @@ pub struct TraceStats {
     pub batches_redone: usize,
     /// Samples whose radiance came out infinite or NaN, left out of the picture.
     pub non_finite_samples: u64,
+    /// The picture's own error estimate (per-pixel variance) and samples per pixel.
+    pub error: crate::gi::PictureError,
+    /// Rounds of adaptive sampling (`render.target_error`) after the first pass.
+    pub adaptive_rounds: u32,
 }
 
 impl TraceStats {
@@ -131,6 +135,20 @@ impl fmt::Display for TraceStats {
             ms(self.top_level_time),
             self.batch,
             self.batches_redone
+        )?;
+        let e = &self.error;
+        write!(
+            f,
+            "\nsamples per pixel: mean {:.1} (least {}, most {}), {} adaptive rounds; estimated relative MSE {:.3e} (eps {}); \
+             relMSE 1e-2 needs about {:.0} samples per pixel, 1e-3 about {:.0}",
+            e.mean_samples,
+            e.min_samples,
+            e.max_samples,
+            self.adaptive_rounds,
+            e.rel_mse,
+            crate::scene::render_settings::REL_MSE_EPSILON,
+            e.samples_for(1e-2),
+            e.samples_for(1e-3)
         )
     }
 }

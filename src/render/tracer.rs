@@ -16,14 +16,16 @@ use super::passes::{Build, DrawTarget};
 use super::plan::{FramePlan, Post};
 use super::stats::{RenderStats, TraceStats};
 use crate::error::{Error, Result};
+use crate::gi::estimate::{adaptive_targets, PictureError, PixelSums};
 use crate::gpu::{Buffer, Commands, Context, Image, Sampler};
 use crate::output::{self, Pixels};
 use crate::scene::{Projection, Scene};
 use crate::trace::emitters::EmitterGpu;
 use crate::trace::{Emitters, TraceScene};
 
-/// Called after each tile with (tiles done, tiles in all).
-pub type Progress = Box<dyn FnMut(usize, usize) + Send>;
+/// Called after each tile with (pixel samples traced, pixel samples planned) for the
+/// current sampling pass.
+pub type Progress = Box<dyn FnMut(u64, u64) + Send>;
 
 /// What the tracer was made for; a scene that differs here needs another renderer.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,6 +85,12 @@ pub(crate) struct Tracer {
     progress: Option<Progress>,
     /// Samples per pixel per submission (smaller after a batch ran into the loop budget).
     batch: u32,
+    /// Submissions traced again in smaller steps (this frame).
+    redone: usize,
+    /// Samples every pixel holds (the uniform part of the frame).
+    samples: u32,
+    /// Rounds of adaptive sampling in this frame.
+    rounds: u32,
     /// A traced frame waits in the readback buffer for `read_frame`.
     pub pending: bool,
     /// Float pixels on their way to 8 bits.
@@ -166,6 +174,7 @@ impl Tracer {
             tiles: pass.tiles.len(),
             ..Default::default()
         });
+        let budgeted = pass.loop_budget.is_some();
         Ok(Tracer {
             commands,
             pass,
@@ -181,7 +190,12 @@ impl Tracer {
             plan,
             stats,
             progress: None,
-            batch: scene.render.samples_per_pixel.min(64),
+            // Where loops are unlimited a dispatch is bounded by its pixel samples alone;
+            // under a loop budget the first dispatch is short and the next ones sized from it.
+            batch: if budgeted { scene.render.samples_per_pixel.min(64) } else { scene.render.samples_per_pixel },
+            redone: 0,
+            samples: 0,
+            rounds: 0,
             pending: false,
             encode_scratch: None,
             ctx: ctx.clone(),
@@ -254,10 +268,76 @@ impl Tracer {
         self.read_frame(out)
     }
 
-    /// Traces a frame of `scene`, every tile, into the readback buffer.
+    /// Traces a frame of `scene`, every tile, into the readback buffer: `samples_per_pixel`
+    /// for every pixel, then (with `target_error`) rounds of adaptive sampling.
     pub fn trace_frame_only(&mut self, scene: &Scene) -> Result<()> {
         self.check_same_scene(scene)?;
         let t = Instant::now();
+        let (moved, rebuilt) = self.prepare(scene)?;
+        self.stats.prepare = t.elapsed();
+        let t = Instant::now();
+        self.commands.run(|dev, cmd| {
+            self.pass.record_reset(dev, cmd);
+            Ok(())
+        })?;
+        let spp = scene.render.samples_per_pixel;
+        self.samples = 0;
+        self.rounds = 0;
+        self.redone = 0;
+        self.trace_to(scene, spp, None)?;
+        if let Some(goal) = scene.render.target_error {
+            // Each round at most quadruples a pixel's samples: the variance estimates of few
+            // samples are rough, and the next round corrects them.
+            while let Some(targets) =
+                adaptive_targets(&self.read_sums(), self.plan.target.width as usize, goal, 4, scene.render.max_samples_per_pixel)
+            {
+                self.trace_to(scene, 0, Some(&targets))?;
+            }
+        }
+        self.finish_frame(t.elapsed(), rebuilt, moved);
+        Ok(())
+    }
+
+    /// Adds `extra` samples to every pixel of the frame traced last, without starting over:
+    /// the picture converges further, with the same statistics running (progressive rendering).
+    pub fn trace_more(&mut self, scene: &Scene, extra: u32) -> Result<()> {
+        self.check_same_scene(scene)?;
+        if self.samples == 0 && self.rounds == 0 {
+            return self.trace_frame_only(scene);
+        }
+        let total = self.read_sums().iter().map(|p| p.samples() as u64).max().unwrap_or(0) + extra as u64;
+        if extra == 0 || total > crate::scene::render_settings::MAX_SAMPLES_PER_PIXEL as u64 {
+            return Err(Error::Scene {
+                file: scene.source.clone(),
+                key: "render.samples_per_pixel".into(),
+                problem: format!(
+                    "cannot add {extra} samples: a pixel may hold 1..={} samples in all",
+                    crate::scene::render_settings::MAX_SAMPLES_PER_PIXEL
+                ),
+            });
+        }
+        let t = Instant::now();
+        let (moved, rebuilt) = self.prepare(scene)?;
+        if moved {
+            return Err(Error::Scene {
+                file: scene.source.clone(),
+                key: "camera".into(),
+                problem: "the camera or an object moved since the frame began: render afresh instead of adding samples".into(),
+            });
+        }
+        if self.pass.targets.is_some() {
+            let targets: Vec<u32> = self.read_sums().iter().map(|p| p.samples() + extra).collect();
+            self.trace_to(scene, 0, Some(&targets))?;
+        } else {
+            self.trace_to(scene, self.samples + extra, None)?;
+        }
+        self.finish_frame(t.elapsed(), rebuilt, moved);
+        Ok(())
+    }
+
+    /// The camera-relative instances, top level and emitters (when the eye or a transform
+    /// moved), and the frame, light and trace uniforms. Returns (moved, rebuild time).
+    fn prepare(&mut self, scene: &Scene) -> Result<(bool, Duration)> {
         // Instances and the top level again only when the eye or a transform moved.
         let moved = match &self.placed_for {
             Some((eye, ts)) => *eye != scene.camera.eye || !ts.iter().eq(transforms(scene)),
@@ -284,28 +364,75 @@ impl Tracer {
         let tf = self.trace_frame(scene);
         self.pass.trace_frame.write(bytemuck::bytes_of(&tf))?;
         self.pass.counters.fill_zero()?;
-        self.stats.prepare = t.elapsed();
+        Ok((moved, rebuilt))
+    }
 
-        let t = Instant::now();
+    /// Every pixel's running statistics, as the last submission left them.
+    fn read_sums(&self) -> Vec<PixelSums> {
+        self.pass.sums_readback.mapped().map(bytemuck::pod_collect_to_vec).unwrap_or_default()
+    }
+
+    /// Traces every tile until each pixel holds `uniform` samples, or (adaptive) its entry of
+    /// `targets`. A tile goes in submissions of `self.batch` samples a pixel; a submission
+    /// some of whose invocations ran into the device's loop budget left those pixels as they
+    /// were, and goes again in smaller steps (kept for the tiles and frames after).
+    fn trace_to(&mut self, scene: &Scene, uniform: u32, targets: Option<&[u32]>) -> Result<()> {
         let (w, h) = (self.plan.target.width, self.plan.target.height);
-        let spp = scene.render.samples_per_pixel;
+        let strata = scene.render.samples_per_pixel;
         let n = self.pass.tiles.len();
-        let mut redone = 0;
-        for i in 0..n {
-            // Samples in batches of `self.batch`, one submission each; a batch whose loops
-            // ran past the device's budget is reported by the shader, and the tile is traced
-            // again in smaller batches (kept for the tiles and frames after).
-            let mut first = 0;
-            while first < spp {
-                let end = (first + self.batch).min(spp);
+        // Samples per pixel each tile still needs: the most any of its pixels needs.
+        let need: Vec<u32> = match targets {
+            Some(t) => {
+                self.pass.targets.as_mut().map(|b| b.write(bytemuck::cast_slice(t))).transpose()?;
+                let sums = self.read_sums();
+                self.pass
+                    .tiles
+                    .iter()
+                    .map(|r| {
+                        (r[1]..r[1] + r[3])
+                            .flat_map(|y| (r[0]..r[0] + r[2]).map(move |x| (y * w + x) as usize))
+                            .map(|i| t[i].saturating_sub(sums.get(i).map_or(0, PixelSums::samples)))
+                            .max()
+                            .unwrap_or(0)
+                    })
+                    .collect()
+            }
+            None => {
+                // The adaptive variant reads every pixel's count from the buffer, the first pass too.
+                if let Some(b) = &mut self.pass.targets {
+                    b.write(bytemuck::cast_slice(&vec![uniform; (w * h) as usize]))?;
+                }
+                vec![uniform.saturating_sub(self.samples); n]
+            }
+        };
+        let planned: u64 = need.iter().zip(&self.pass.tiles).map(|(k, r)| *k as u64 * (r[2] * r[3]) as u64).sum();
+        let mut traced = 0u64;
+        // An adaptive pixel's target sits in the buffer; the push constant's must not cap it.
+        let target = if targets.is_some() { u32::MAX } else { uniform };
+        for (i, &tile_need) in need.iter().enumerate() {
+            let mut done = 0;
+            let cut_word = (i * COUNTER_WORDS + 7) * 4;
+            let cuts = |pass: &TracePass| pass.counters.mapped().map_or(0, |c| bytemuck::pod_read_unaligned::<u32>(&c[cut_word..][..4]));
+            // The last submission of the frame copies the pixels and sums to the host, so an
+            // empty one is recorded when nothing is left to trace.
+            let pixels = (self.pass.tiles[i][2] * self.pass.tiles[i][3]).max(1);
+            while done < tile_need || (i + 1 == n && done == 0) {
+                // No dispatch traces more than about 2^20 pixel samples (GPUs have watchdogs).
+                let step = self.batch.min(tile_need - done).min(((1u32 << 20) / pixels).max(1)).max(1);
+                // Dispatches of `step` samples each, one after another in a submission of
+                // about 2^20 pixel samples: a small tile with many samples needs few
+                // submissions, and none runs long.
+                let chain = ((tile_need - done).div_ceil(step)).min(((1u32 << 20) / (pixels * step)).max(1)).max(1);
+                let before = cuts(&self.pass);
+                let last = i + 1 == n && done + chain * step >= tile_need;
                 let pass = &self.pass;
                 self.commands.run(|dev, cmd| {
-                    pass.record_tile(dev, cmd, i, [w, h], spp, first..end, end == spp, end == spp && i + 1 == n);
+                    for k in 0..chain {
+                        pass.record_tile(dev, cmd, i, [w, h], strata, step, target, last && k + 1 == chain);
+                    }
                     Ok(())
                 })?;
-                let cut =
-                    self.pass.counters.mapped().map_or(0, |c| bytemuck::pod_read_unaligned::<u32>(&c[(i * COUNTER_WORDS + 7) * 4..][..4]));
-                if cut > 0 {
+                if cuts(&self.pass) > before {
                     if self.batch == 1 {
                         return Err(Error::Scene {
                             file: scene.source.clone(),
@@ -318,27 +445,48 @@ impl Tracer {
                         });
                     }
                     self.batch = (self.batch / 4).max(1);
-                    redone += 1;
-                    self.pass.counters.write_at(i * COUNTER_WORDS * 4, &[0u8; COUNTER_WORDS * 4])?;
-                    first = 0;
+                    self.redone += 1;
                     continue;
                 }
-                first = end;
+                done += chain * step;
+                // As many samples a dispatch as half the device's loop budget allows, from the
+                // most iterations a sample has taken in this tile so far.
+                if let Some(budget) = self.pass.loop_budget {
+                    let per_sample =
+                        self.pass.counters.mapped().map_or(0, |c| bytemuck::pod_read_unaligned::<u32>(&c[cut_word + 8..][..4]));
+                    if per_sample > 0 {
+                        self.batch = (budget / 2 / per_sample).clamp(1, 4096);
+                    }
+                }
+                if tile_need == 0 {
+                    break;
+                }
             }
+            traced += tile_need as u64 * (self.pass.tiles[i][2] * self.pass.tiles[i][3]) as u64;
             if let Some(p) = &mut self.progress {
-                p(i + 1, n);
+                p(traced, planned);
             }
         }
-        let render = t.elapsed();
+        if targets.is_none() {
+            self.samples = uniform.max(self.samples);
+        } else {
+            self.rounds += 1;
+        }
+        Ok(())
+    }
+
+    fn finish_frame(&mut self, render: Duration, rebuilt: Duration, moved: bool) {
         self.stats.render = render;
         self.pending = true;
         let counters: Vec<u32> = bytemuck::pod_collect_to_vec(self.pass.counters.mapped().unwrap_or(&[]));
+        let error = PictureError::of(&self.read_sums());
         if let Some(ts) = &mut self.stats.trace {
             ts.add_frame(&counters, COUNTER_WORDS, render, rebuilt, moved);
             ts.batch = self.batch;
-            ts.batches_redone = redone;
+            ts.batches_redone = self.redone;
+            ts.error = error;
+            ts.adaptive_rounds = self.rounds;
         }
-        Ok(())
     }
 
     /// The last traced frame's pixels into `out` (reusing its memory where it fits).

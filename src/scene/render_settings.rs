@@ -62,8 +62,12 @@ pub enum LightSampling {
 
 /// The largest `max_depth`: the shader keeps one pending ray per level.
 pub const MAX_DEPTH: u32 = 16;
-/// The largest `samples_per_pixel`.
-pub const MAX_SAMPLES_PER_PIXEL: u32 = 4096;
+/// The largest `samples_per_pixel` and `max_samples_per_pixel` (counts are exact in the
+/// shader's f32 to 2^24).
+pub const MAX_SAMPLES_PER_PIXEL: u32 = 1 << 20;
+/// The epsilon of the relative MSE, (x - y)^2 / (y^2 + eps), that error estimates and
+/// `target_error` use: it keeps dark pixels from dominating.
+pub const REL_MSE_EPSILON: f64 = 1e-2;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -74,8 +78,14 @@ pub struct RenderDesc {
     /// Ray tracing: rays in a path from the eye, the primary ray counting as 1: 1 is local
     /// shading with shadows, 2 adds one bounce of reflection and refraction, ... (1..=16).
     pub max_depth: u32,
-    /// Ray tracing: stratified jittered samples per pixel (1..=4096); 1 samples the centre.
+    /// Ray tracing: stratified jittered samples per pixel; 1 samples the centre. With
+    /// `target_error`, the samples every pixel gets first.
     pub samples_per_pixel: u32,
+    /// Path tracing: adaptive sampling until the picture's estimated relative MSE (from each
+    /// pixel's own variance) is at most this, spending samples where the estimate is high.
+    pub target_error: Option<f64>,
+    /// Adaptive sampling: no pixel gets more samples than this.
+    pub max_samples_per_pixel: u32,
     pub filter: PixelFilter,
     pub fresnel: FresnelTerm,
     /// Path tracing: how area lights (emissive surfaces) are sampled.
@@ -95,6 +105,8 @@ impl Default for RenderDesc {
             acceleration: Acceleration::Bvh,
             max_depth: 5,
             samples_per_pixel: 1,
+            target_error: None,
+            max_samples_per_pixel: 16384,
             filter: PixelFilter::Box,
             fresnel: FresnelTerm::Exact,
             light_sampling: LightSampling::Mis,
@@ -113,6 +125,23 @@ impl RenderDesc {
         }
         if !(1..=MAX_SAMPLES_PER_PIXEL).contains(&self.samples_per_pixel) {
             return fail("samples_per_pixel", format!("{} is not in 1..={MAX_SAMPLES_PER_PIXEL}", self.samples_per_pixel));
+        }
+        if let Some(e) = self.target_error {
+            if !(e > 0.0 && e.is_finite()) {
+                return fail("target_error", format!("{e} must be a positive finite relative MSE (such as 0.01)"));
+            }
+            if self.integrator != Integrator::Path {
+                return fail("target_error", format!("adaptive sampling needs integrator = \"path\", not {:?}", self.integrator));
+            }
+            if !(self.samples_per_pixel..=MAX_SAMPLES_PER_PIXEL).contains(&self.max_samples_per_pixel) {
+                return fail(
+                    "max_samples_per_pixel",
+                    format!(
+                        "{} is not in samples_per_pixel ({})..={MAX_SAMPLES_PER_PIXEL}",
+                        self.max_samples_per_pixel, self.samples_per_pixel
+                    ),
+                );
+            }
         }
         if let Some(t) = self.tile {
             if !(8..=4096).contains(&t) {

@@ -11,6 +11,7 @@ use super::camera::Camera;
 use super::desc::*;
 use super::environment::{self, CubeMap};
 use super::mesh::{Bounds, Mesh};
+use super::render_settings::Integrator;
 use super::texture::{self, TextureData};
 use super::{load, obj, primitives, surface, transform};
 use crate::error::{Error, Result};
@@ -254,7 +255,7 @@ impl Scene {
             }
             materials.push(mat);
         }
-        let lights = desc.lights.iter().enumerate().map(|(i, l)| check_light(&c, i, l)).collect::<Result<Vec<_>>>()?;
+        let mut lights = desc.lights.iter().enumerate().map(|(i, l)| check_light(&c, i, l)).collect::<Result<Vec<_>>>()?;
 
         let mut meshes = Vec::new();
         let mut mesh_index: HashMap<String, usize> = HashMap::new();
@@ -311,6 +312,20 @@ impl Scene {
             }
             let name = o.name.clone().unwrap_or_else(|| format!("objects[{i}]"));
             objects.push(Object { name, mesh, material, transforms });
+        }
+        // The rasterizer and the Whitted tracer do not sample area lights: each flat emitter
+        // lights their scenes as the spot light its far field is (below).
+        if matches!(desc.render.integrator, Integrator::Raster | Integrator::Whitted) {
+            for o in &objects {
+                for t in &o.transforms {
+                    if let Some(l) = emitter_as_spot(&meshes[o.mesh], t, &materials[o.material].desc) {
+                        let light = check_light(&c, lights.len(), &l).map_err(|e| {
+                            c.err(format!("objects.{}", o.name), format!("as a light for {:?}: {e}", desc.render.integrator))
+                        })?;
+                        lights.push(light);
+                    }
+                }
+            }
         }
         let billboards = desc.billboards.iter().enumerate().map(|(i, b)| check_billboards(&c, i, b, base)).collect::<Result<Vec<_>>>()?;
         super::particles::check_simulation(&desc.simulation).map_err(|(k, p)| c.err(format!("simulation.{k}"), p))?;
@@ -531,6 +546,50 @@ fn check_sampling(c: &Ctx, key: &str, t: &TextureDesc) -> Result<()> {
 }
 
 pub const MAX_INTENSITY: f32 = 1e30;
+
+/// A flat emitter (every face within 0.1 degree of one normal) of radiance L and area A seen
+/// from afar: a spot light at its centroid, aimed along its normal, of intensity L A cos(theta)
+/// (exponent 1, the cone open to 88 degrees), which in the lights' convention (irradiance pi
+/// times colour at unit distance) is colour L A / pi with inverse-square falloff; shadowed.
+/// `None` for what does not emit or is not flat.
+fn emitter_as_spot(mesh: &Mesh, to_world: &DMat4, m: &MaterialDesc) -> Option<LightDesc> {
+    let le = m.emissive.map(|e| (e * m.emissive_strength) as f64);
+    if le.iter().all(|e| *e <= 0.0) {
+        return None;
+    }
+    let (mut area, mut centroid, mut normal) = (0.0, DVec3::ZERO, DVec3::ZERO);
+    let mut faces = Vec::new();
+    for t in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [0, 1, 2].map(|k| to_world.transform_point3(DVec3::from(mesh.positions[t[k] as usize].map(f64::from))));
+        let cross = (b - a).cross(c - a);
+        let n_avg: DVec3 = t.iter().map(|&k| DVec3::from(mesh.normals[k as usize].map(f64::from))).sum();
+        let cross = if cross.dot(to_world.inverse().transpose().transform_vector3(n_avg)) < 0.0 { -cross } else { cross };
+        area += 0.5 * cross.length();
+        centroid += (a + b + c) / 3.0 * 0.5 * cross.length();
+        normal += cross;
+        faces.push(cross);
+    }
+    let n = normal.try_normalize()?;
+    if !(area > 0.0) || faces.iter().any(|f| f.length() > 0.0 && f.normalize().dot(n) < (0.1f64).to_radians().cos()) {
+        return None;
+    }
+    let peak = le.iter().cloned().fold(0.0, f64::max);
+    Some(LightDesc {
+        kind: LightKind::Spot,
+        color: le.map(|e| (e / peak) as f32),
+        intensity: (peak * area / std::f64::consts::PI) as f32,
+        // Just off the surface, so that its own shadow rays and map do not see it.
+        position: (centroid / area + n * 1e-4 * area.sqrt()).to_array(),
+        direction: n.to_array(),
+        attenuation: [0.0, 0.0, 1.0],
+        // The cone's own falloff only in its last 0.1 degree: the cosine does the rest.
+        inner_angle: 87.9,
+        outer_angle: 88.0,
+        exponent: 1.0,
+        shadow: true,
+        ..Default::default()
+    })
+}
 
 fn check_light(c: &Ctx, i: usize, l: &LightDesc) -> Result<Light> {
     let key = |k: &str| format!("lights[{i}].{k}");

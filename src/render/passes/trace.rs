@@ -22,11 +22,16 @@ pub const COUNTERS: Binding = Binding::storage(0, 19);
 pub const SUMS: Binding = Binding::storage(0, 20);
 /// Path tracing with area lights: the emitting triangles (`trace::Emitters`).
 pub const EMITTERS: Binding = Binding::storage(0, 21);
+/// Adaptive sampling: the samples each pixel ends with.
+pub const TARGETS: Binding = Binding::storage(0, 22);
+/// Bytes of a pixel's running sums (`Sum` in `tracer.glsl`).
+pub const SUM_BYTES: usize = 48;
+
 /// llvmpipe ends every loop of an invocation after 65535 iterations in all; the shader
 /// counts its own and reports a batch that came within this many of it.
 const LLVMPIPE_LOOP_BUDGET: u32 = 60_000;
 /// Counter words per tile (see `whitted.comp`).
-pub const COUNTER_WORDS: usize = 9;
+pub const COUNTER_WORDS: usize = 10;
 const GROUP: u32 = 8;
 
 /// `TraceFrame` in `whitted.comp`.
@@ -46,7 +51,7 @@ pub struct TraceFrameData {
 struct Push {
     tile: [u32; 4],
     image: [u32; 4],
-    /// First sample, samples in the batch, 1 for the last batch, the seed.
+    /// 0, the most samples a pixel traces in this submission, the samples a pixel ends with, the seed.
     batch: [u32; 4],
 }
 
@@ -56,6 +61,9 @@ pub fn shader_name(scene: &Scene) -> String {
     let mut n = String::from(if path { "path" } else { "whitted" });
     if path && crate::trace::Emitters::any(scene) {
         n.push_str(".area");
+    }
+    if path && scene.render.target_error.is_some() {
+        n.push_str(".adaptive");
     }
     if scene.environment.is_some() {
         n.push_str(".env");
@@ -79,8 +87,12 @@ pub struct TracePass {
     pub trace_frame: Buffer,
     pub structures: TraceBuffers,
     pub pixels: Buffer,
-    /// Running sums across a frame's sample batches.
-    _sums: Buffer,
+    /// Each pixel's running sums across a frame's submissions and continuations.
+    sums: Buffer,
+    /// Their host copy, for the error estimate and adaptive sampling.
+    pub sums_readback: Buffer,
+    /// Adaptive sampling: the samples each pixel ends with.
+    pub targets: Option<Buffer>,
     pub counters: Buffer,
     /// The pixels' host copy.
     pub readback: Buffer,
@@ -91,6 +103,8 @@ pub struct TracePass {
     seed: u32,
     /// The shader samples area lights (the scene has emitters and is path traced).
     area_lights: bool,
+    /// The loop iterations an invocation may run (llvmpipe), `None` where unlimited.
+    pub loop_budget: Option<u32>,
 }
 
 /// Square tiles of `side` pixels over the image, row by row.
@@ -120,7 +134,19 @@ impl TracePass {
         let pixel_bytes = w as usize * h as usize * 16;
         let pixels = host(pixel_bytes, storage | vk::BufferUsageFlags::TRANSFER_SRC, BufferMemory::Device, "trace pixels RGBA32F")?;
         let readback = host(pixel_bytes, vk::BufferUsageFlags::TRANSFER_DST, BufferMemory::Readback, "trace pixels readback")?;
-        let sums = host(2 * pixel_bytes, storage, BufferMemory::Device, "trace sample sums")?;
+        let sum_bytes = w as usize * h as usize * SUM_BYTES;
+        let sums = host(
+            sum_bytes,
+            storage | vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST,
+            BufferMemory::Device,
+            "trace sample sums",
+        )?;
+        let sums_readback = host(sum_bytes, vk::BufferUsageFlags::TRANSFER_DST, BufferMemory::Readback, "trace sample sums readback")?;
+        let targets = if r.target_error.is_some() && r.integrator == crate::scene::Integrator::Path {
+            Some(host(w as usize * h as usize * 4, storage, BufferMemory::Upload, "adaptive sample targets")?)
+        } else {
+            None
+        };
         let tiles = tiles(w, h, r.tile_size());
         let counters = host(tiles.len() * COUNTER_WORDS * 4, storage, BufferMemory::Readback, "trace counters")?;
 
@@ -140,6 +166,9 @@ impl TracePass {
         }
         if name.contains(".area") {
             bindings.push(EMITTERS);
+        }
+        if targets.is_some() {
+            bindings.push(TARGETS);
         }
         let mut specialization = p.light_groups.specialization().to_vec();
         specialization.extend([
@@ -188,13 +217,16 @@ impl TracePass {
             trace_frame,
             structures,
             pixels,
-            _sums: sums,
+            sums,
+            sums_readback,
+            targets,
             counters,
             readback,
             tiles,
             frame_uniforms,
             seed: r.seed,
             area_lights: name.contains(".area"),
+            loop_budget: ctx.info().name.contains("llvmpipe").then_some(LLVMPIPE_LOOP_BUDGET),
         })
     }
 
@@ -217,8 +249,11 @@ impl TracePass {
             (TRACE_FRAME.binding, Resource::Uniform(&self.trace_frame)),
             (PIXELS.binding, Resource::Storage(&self.pixels)),
             (COUNTERS.binding, Resource::Storage(&self.counters)),
-            (SUMS.binding, Resource::Storage(&self._sums)),
+            (SUMS.binding, Resource::Storage(&self.sums)),
         ];
+        if let Some(t) = &self.targets {
+            w.push((TARGETS.binding, Resource::Storage(t)));
+        }
         if let Some(l) = lights {
             w.push((plan::LIGHTS.binding, Resource::Storage(l)));
         }
@@ -235,8 +270,21 @@ impl TracePass {
         self.sets.write(0, &w)
     }
 
-    /// Records samples `samples` of tile `index`'s pixels; `last_batch`: the tile's last,
-    /// which writes the pixels; `last`: then the copy of every pixel to the host.
+    /// Zeroes every pixel's sums: the frame starts afresh.
+    pub fn record_reset(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        // SAFETY: `cmd` is recording; the buffer is alive and was made with TRANSFER_DST.
+        unsafe { dev.cmd_fill_buffer(cmd, self.sums.raw, 0, vk::WHOLE_SIZE, 0) };
+        use vk::AccessFlags2 as A;
+        use vk::PipelineStageFlags2 as S;
+        let filled =
+            barrier::memory((S::ALL_TRANSFER, A::TRANSFER_WRITE), (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE));
+        barrier::record_memory(dev, cmd, &[filled]);
+    }
+
+    /// Records up to `step` more samples for each pixel of tile `index`, each pixel going on
+    /// from its own count to `target` (or its adaptive target); `strata`: the samples per
+    /// pixel the strata are laid out for; `last`: then the copy of every pixel and its sums
+    /// to the host.
     #[allow(clippy::too_many_arguments)]
     pub fn record_tile(
         &self,
@@ -244,14 +292,14 @@ impl TracePass {
         cmd: vk::CommandBuffer,
         index: usize,
         image: [u32; 2],
-        spp: u32,
-        samples: std::ops::Range<u32>,
-        last_batch: bool,
+        strata: u32,
+        step: u32,
+        target: u32,
         last: bool,
     ) {
         let t = self.tiles[index];
-        let batch = [samples.start, samples.end - samples.start, last_batch as u32, self.seed];
-        let push = Push { tile: t, image: [image[0], image[1], spp, index as u32], batch };
+        let batch = [0, step, target, self.seed];
+        let push = Push { tile: t, image: [image[0], image[1], strata, index as u32], batch };
         self.pipeline.bind(dev, cmd, self.sets.raw(0));
         // SAFETY: `cmd` is recording; the pipeline's layout declares this push-constant range.
         unsafe {
@@ -270,9 +318,18 @@ impl TracePass {
             let to_copy = barrier::memory((S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::ALL_TRANSFER, A::TRANSFER_READ));
             barrier::record_memory(dev, cmd, &[to_copy]);
             let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: self.pixels.desc.size };
-            // SAFETY: both buffers are alive and large enough; the barrier above orders the writes.
-            unsafe { dev.cmd_copy_buffer(cmd, self.pixels.raw, self.readback.raw, &[region]) };
-            barrier::record(dev, cmd, &[], &[barrier::transfer_to_host(self.readback.raw)]);
+            let sums = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: self.sums.desc.size };
+            // SAFETY: the buffers are alive and large enough; the barrier above orders the writes.
+            unsafe {
+                dev.cmd_copy_buffer(cmd, self.pixels.raw, self.readback.raw, &[region]);
+                dev.cmd_copy_buffer(cmd, self.sums.raw, self.sums_readback.raw, &[sums]);
+            }
+            barrier::record(
+                dev,
+                cmd,
+                &[],
+                &[barrier::transfer_to_host(self.readback.raw), barrier::transfer_to_host(self.sums_readback.raw)],
+            );
         }
         let to_host = barrier::memory((S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::HOST, A::HOST_READ));
         barrier::record_memory(dev, cmd, &[to_host]);
