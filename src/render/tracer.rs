@@ -454,8 +454,8 @@ impl Tracer {
                 if let Some(budget) = self.pass.loop_budget {
                     let per_sample =
                         self.pass.counters.mapped().map_or(0, |c| bytemuck::pod_read_unaligned::<u32>(&c[cut_word + 8..][..4]));
-                    if per_sample > 0 {
-                        self.batch = (budget / 2 / per_sample).clamp(1, 4096);
+                    if let Some(fit) = (budget / 2).checked_div(per_sample) {
+                        self.batch = fit.clamp(1, 4096);
                     }
                 }
                 if tile_need == 0 {
