@@ -1,11 +1,11 @@
 use ash::vk;
 use glam::{Mat4, Vec3};
 
-use super::mesh::{MeshDraw, MeshDrawDesc};
 use super::Vertex;
 use crate::error::Result;
 use crate::gpu::{Context, CullMode, DepthTest};
 use crate::math;
+use crate::render::passes::colored_mesh::{MeshDraw, MeshDrawDesc};
 use crate::render::{Pass, TargetDesc};
 
 /// Face colours, in the order of `FACE_NORMALS`: saturated so that they survive sRGB

@@ -1,10 +1,10 @@
 use ash::vk;
 use glam::Mat4;
 
-use super::mesh::{MeshDraw, MeshDrawDesc};
 use super::Vertex;
 use crate::error::Result;
 use crate::gpu::{upload, ColorFormat, Commands, Context, CullMode, DepthTest, Image, Sampler, SamplerDesc};
+use crate::render::passes::colored_mesh::{MeshDraw, MeshDrawDesc};
 use crate::render::{Pass, TargetDesc};
 
 /// Texels of the quad's 4x4 texture, row by row from the top: a test reads them back.

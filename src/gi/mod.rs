@@ -6,6 +6,7 @@
 pub mod bsdf;
 pub mod check;
 pub mod estimate;
+pub mod radiosity;
 
 pub use bsdf::{Bsdf, BsdfSample};
 pub use estimate::{PictureError, PixelSums};

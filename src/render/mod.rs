@@ -8,6 +8,7 @@ pub mod gpu_types;
 mod materials;
 pub mod passes;
 pub mod plan;
+mod radiosity;
 mod raster;
 mod scene_renderer;
 pub mod sequence;
@@ -24,7 +25,7 @@ use crate::gpu::{Commands, Context};
 use crate::output::Pixels;
 pub use scene_renderer::{DisplacementPath, RenderOptions, SceneRenderer};
 pub use sequence::{render_sequence, SequenceOptions, SequenceStats};
-pub use stats::{RenderStats, TraceStats};
+pub use stats::{RadiosityStats, RenderStats, TraceStats};
 pub use target::{Target, TargetDesc};
 pub use tracer::Progress;
 

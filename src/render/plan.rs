@@ -258,6 +258,10 @@ pub enum Post {
 pub enum PassKind {
     /// Compute: rays traced through the scene's structures (bottom level given), tile by tile.
     RayTrace(crate::scene::Integrator, crate::scene::Acceleration),
+    /// On the CPU, once per renderer: radiosity's patches and progressive-refinement solve.
+    RadiositySolve,
+    /// The solved patches' vertex radiances, Gouraud-interpolated by the rasterizer.
+    RadiosityDisplay,
     /// Compute: the particle systems' fixed steps up to the frame shown.
     ParticleSimulation,
     /// Compute: sort keys from the eye and a bitonic sort, for alpha-blended emitters.
@@ -296,7 +300,8 @@ impl PassKind {
     pub fn scope(self) -> Scope {
         use PassKind::*;
         match self {
-            RayTrace(..) | ParticleSimulation | ParticleSort | ShadowMap(_) => Scope::Before,
+            RayTrace(..) | RadiositySolve | ParticleSimulation | ParticleSort | ShadowMap(_) => Scope::Before,
+            RadiosityDisplay => Scope::Target,
             Opaque | BillboardsAlphaTested | Skybox | Transparent | BillboardsBlended | ParticlesAlpha | ParticlesAdditive => Scope::Target,
             Resolve(_) | Downsample(_) | Readback | Encode(_) => Scope::After,
         }
@@ -307,6 +312,8 @@ impl PassKind {
         use PassKind::*;
         match self {
             RayTrace(i, a) => format!("ray trace (compute, {}, {})", format!("{i:?}").to_lowercase(), format!("{a:?}").to_lowercase()),
+            RadiositySolve => "radiosity solve (CPU, once)".into(),
+            RadiosityDisplay => "radiosity display (vertex radiances, Gouraud)".into(),
             ParticleSimulation => "particles simulate (compute)".into(),
             ParticleSort => "particles sort (compute, bitonic)".into(),
             ShadowMap(i) => format!("shadow map {i}"),
@@ -393,6 +400,9 @@ impl FramePlan {
         if scene.render.ray_traced() {
             return Self::ray_traced(scene);
         }
+        if scene.render.integrator == crate::scene::Integrator::Radiosity {
+            return Self::radiosity(scene);
+        }
         let mut pipelines: Vec<PipelineKey> = scene.objects.iter().map(|o| PipelineKey::of(&scene.materials[o.material])).collect();
         pipelines.sort();
         pipelines.dedup();
@@ -432,6 +442,24 @@ impl FramePlan {
             target,
             post,
         }
+    }
+
+    /// A radiosity frame: the solution (made once) drawn into a float target with depth, read
+    /// back and encoded like a traced frame. No lights, shadow maps or material pipelines.
+    fn radiosity(scene: &Scene) -> FramePlan {
+        let mut plan = Self::ray_traced(scene);
+        let o = &scene.output;
+        plan.target = TargetDesc { depth: true, samples: o.msaa, supersampling: o.supersampling, ..plan.target };
+        plan.needs_lights = false;
+        plan.passes[0] = PassKind::RadiositySolve;
+        plan.passes.insert(1, PassKind::RadiosityDisplay);
+        if o.msaa > 1 {
+            plan.passes.insert(2, PassKind::Resolve(o.msaa));
+        }
+        if o.supersampling > 1 {
+            plan.passes.insert(2 + (o.msaa > 1) as usize, PassKind::Downsample(o.supersampling));
+        }
+        plan
     }
 
     /// A ray-traced frame: one compute pass into float pixels, read back (and encoded on the

@@ -439,7 +439,7 @@ impl Rasterizer {
                     PassKind::ParticlesAdditive => {
                         particles.as_ref().ok_or_else(|| missing(pass))?.record_draws(dev, cmd, ParticleBlend::Additive)
                     }
-                    PassKind::RayTrace(..) => return Err(missing(pass)),
+                    PassKind::RayTrace(..) | PassKind::RadiositySolve | PassKind::RadiosityDisplay => return Err(missing(pass)),
                     // Recorded by the target's end above; encoding runs after the fence.
                     PassKind::Resolve(_) | PassKind::Downsample(_) | PassKind::Readback | PassKind::Encode(_) => {}
                 }

@@ -1,8 +1,10 @@
 //! Renders a `Scene` with the integrator its `render` settings name: the rasterizer
-//! (`raster`) or rays traced in compute shaders (`tracer`). Made once per scene, it renders
+//! (`raster`), rays traced in compute shaders (`tracer`) or a radiosity solution drawn by
+//! the rasterizer (`radiosity`). Made once per scene, it renders
 //! as often as asked (camera, lights and transforms may change in between).
 
 use super::plan::FramePlan;
+use super::radiosity::RadiosityRenderer;
 use super::raster::Rasterizer;
 pub use super::raster::{DisplacementPath, RenderOptions};
 use super::stats::RenderStats;
@@ -15,6 +17,7 @@ use crate::scene::Scene;
 enum Inner {
     Raster(Box<Rasterizer>),
     Trace(Box<Tracer>),
+    Radiosity(Box<RadiosityRenderer>),
 }
 
 pub struct SceneRenderer {
@@ -29,6 +32,8 @@ impl SceneRenderer {
     pub fn with_options(ctx: &Context, scene: &Scene, options: &RenderOptions) -> Result<SceneRenderer> {
         let inner = if scene.render.ray_traced() {
             Inner::Trace(Box::new(Tracer::new(ctx, scene)?))
+        } else if scene.render.integrator == crate::scene::Integrator::Radiosity {
+            Inner::Radiosity(Box::new(RadiosityRenderer::new(ctx, scene)?))
         } else {
             Inner::Raster(Box::new(Rasterizer::with_options(ctx, scene, options)?))
         };
@@ -49,7 +54,7 @@ impl SceneRenderer {
     pub fn instance_of_slot(&self, slot: u32) -> Option<u32> {
         match &self.inner {
             Inner::Trace(t) => t.instance_of_slot(slot),
-            Inner::Raster(_) => None,
+            Inner::Raster(_) | Inner::Radiosity(_) => None,
         }
     }
 
@@ -67,6 +72,7 @@ impl SceneRenderer {
         match &mut self.inner {
             Inner::Raster(r) => r.set_frame_timeout(timeout),
             Inner::Trace(t) => t.commands().set_timeout(timeout),
+            Inner::Radiosity(_) => {}
         }
     }
 
@@ -75,6 +81,7 @@ impl SceneRenderer {
         match &mut self.inner {
             Inner::Raster(r) => r.wait_idle(),
             Inner::Trace(t) => t.commands().wait_idle(),
+            Inner::Radiosity(_) => Ok(()),
         }
     }
 
@@ -82,6 +89,7 @@ impl SceneRenderer {
         match &self.inner {
             Inner::Raster(r) => r.stats(),
             Inner::Trace(t) => t.stats(),
+            Inner::Radiosity(r) => r.stats(),
         }
     }
 
@@ -89,6 +97,7 @@ impl SceneRenderer {
         match &self.inner {
             Inner::Raster(r) => r.plan(),
             Inner::Trace(t) => t.plan(),
+            Inner::Radiosity(r) => r.plan(),
         }
     }
 
@@ -96,6 +105,7 @@ impl SceneRenderer {
         match &self.inner {
             Inner::Raster(r) => r.context(),
             Inner::Trace(t) => t.context(),
+            Inner::Radiosity(r) => r.context(),
         }
     }
 
@@ -117,6 +127,7 @@ impl SceneRenderer {
         match &mut self.inner {
             Inner::Raster(r) => r.render_into(scene, out),
             Inner::Trace(t) => t.render_into(scene, out),
+            Inner::Radiosity(r) => r.render_into(scene, out),
         }
     }
 
@@ -125,10 +136,14 @@ impl SceneRenderer {
     /// the estimated error, samples per pixel) go on accumulating. Ray-traced scenes only.
     pub fn render_more(&mut self, scene: &Scene, extra: u32) -> Result<Pixels> {
         match &mut self.inner {
-            Inner::Raster(_) => Err(Error::Scene {
+            Inner::Raster(_) | Inner::Radiosity(_) => Err(Error::Scene {
                 file: scene.source.clone(),
                 key: "render.integrator".into(),
-                problem: "adding samples to a frame needs a ray-traced integrator (whitted or path), not raster".into(),
+                problem: format!(
+                    "adding samples to a frame needs a ray-traced integrator (whitted or path), not {:?}",
+                    scene.render.integrator
+                )
+                .to_lowercase(),
             }),
             Inner::Trace(t) => {
                 t.trace_more(scene, extra)?;
@@ -145,14 +160,14 @@ impl SceneRenderer {
     pub fn set_frames_in_flight(&mut self, frames: usize) -> Result<()> {
         match &mut self.inner {
             Inner::Raster(r) => r.set_frames_in_flight(frames),
-            Inner::Trace(_) => Ok(()),
+            Inner::Trace(_) | Inner::Radiosity(_) => Ok(()),
         }
     }
 
     pub fn frames_in_flight(&self) -> usize {
         match &self.inner {
             Inner::Raster(r) => r.frames_in_flight(),
-            Inner::Trace(_) => 1,
+            Inner::Trace(_) | Inner::Radiosity(_) => 1,
         }
     }
 
@@ -160,6 +175,7 @@ impl SceneRenderer {
         match &self.inner {
             Inner::Raster(r) => r.slot_pending(slot),
             Inner::Trace(t) => slot == 0 && t.pending,
+            Inner::Radiosity(r) => slot == 0 && r.pending.is_some(),
         }
     }
 
@@ -168,6 +184,10 @@ impl SceneRenderer {
             Inner::Raster(r) => r.finish_all(),
             Inner::Trace(t) => {
                 t.pending = false;
+                Ok(())
+            }
+            Inner::Radiosity(r) => {
+                r.pending = None;
                 Ok(())
             }
         }
@@ -179,6 +199,12 @@ impl SceneRenderer {
         match &mut self.inner {
             Inner::Raster(r) => r.submit_frame(scene, slot),
             Inner::Trace(t) => t.trace_frame_only(scene),
+            Inner::Radiosity(r) => {
+                let mut px = Pixels::Hdr(image::Rgba32FImage::new(0, 0));
+                r.render_into(scene, &mut px)?;
+                r.pending = Some(px);
+                Ok(())
+            }
         }
     }
 
@@ -186,6 +212,10 @@ impl SceneRenderer {
         match &mut self.inner {
             Inner::Raster(r) => r.finish_frame(slot, out),
             Inner::Trace(t) => t.read_frame(out),
+            Inner::Radiosity(r) => {
+                *out = r.pending.take().ok_or_else(|| Error::invalid("radiosity frame", "no frame was submitted"))?;
+                Ok(())
+            }
         }
     }
 
@@ -200,7 +230,7 @@ impl SceneRenderer {
     pub fn frame_number(&self) -> u64 {
         match &self.inner {
             Inner::Raster(r) => r.frame_number(),
-            Inner::Trace(_) => 0,
+            Inner::Trace(_) | Inner::Radiosity(_) => 0,
         }
     }
 
@@ -209,7 +239,9 @@ impl SceneRenderer {
     pub fn read_particles(&mut self, index: usize) -> Result<Vec<crate::scene::particles::Particle>> {
         match &mut self.inner {
             Inner::Raster(r) => r.read_particles(index),
-            Inner::Trace(_) => Err(Error::invalid("particles", "a ray-traced scene has no particle emitters")),
+            Inner::Trace(_) | Inner::Radiosity(_) => {
+                Err(Error::invalid("particles", "a ray-traced or radiosity scene has no particle emitters"))
+            }
         }
     }
 
@@ -217,7 +249,9 @@ impl SceneRenderer {
     pub fn read_particle_order(&mut self, index: usize) -> Result<Vec<u32>> {
         match &mut self.inner {
             Inner::Raster(r) => r.read_particle_order(index),
-            Inner::Trace(_) => Err(Error::invalid("particles", "a ray-traced scene has no particle emitters")),
+            Inner::Trace(_) | Inner::Radiosity(_) => {
+                Err(Error::invalid("particles", "a ray-traced or radiosity scene has no particle emitters"))
+            }
         }
     }
 }

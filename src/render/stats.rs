@@ -38,6 +38,8 @@ pub struct RenderStats {
     pub readback: Duration,
     /// Ray-traced scenes: the structures and the last frame's rays.
     pub trace: Option<TraceStats>,
+    /// Radiosity: the patches, the solve's steps and times.
+    pub radiosity: Option<RadiosityStats>,
 }
 
 /// The ray tracer's structures and the last frame's work.
@@ -153,6 +155,34 @@ impl fmt::Display for TraceStats {
     }
 }
 
+/// What a radiosity renderer solved (once, when it was made) and drew.
+#[derive(Debug, Clone, Default)]
+pub struct RadiosityStats {
+    pub report: crate::gi::radiosity::Report,
+    /// Frames drawn from the one solution.
+    pub frames: u64,
+}
+
+impl fmt::Display for RadiosityStats {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let r = &self.report;
+        let per_step = r.solve_time.as_secs_f64() * 1e3 / r.steps.len().max(1) as f64;
+        write!(
+            f,
+            "radiosity: {} patches, {} vertices (meshed in {:.2} ms); {} shooting steps in {:.1} ms ({per_step:.3} ms a step, {} shadow rays), \
+             unshot energy {:.3e} of the emitted; solved once, {} frames drawn from it",
+            r.patches,
+            r.vertices,
+            ms(r.mesh_time),
+            r.steps.len(),
+            ms(r.solve_time),
+            r.shadow_rays,
+            r.unshot(),
+            self.frames
+        )
+    }
+}
+
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
@@ -180,6 +210,9 @@ impl fmt::Display for RenderStats {
         }
         if let Some(t) = &self.trace {
             writeln!(f, "{t}")?;
+        }
+        if let Some(r) = &self.radiosity {
+            writeln!(f, "{r}")?;
         }
         write!(
             f,

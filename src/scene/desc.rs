@@ -36,6 +36,9 @@ pub struct SceneDesc {
     /// The integrator (raster or ray traced) and its settings.
     #[serde(default)]
     pub render: super::render_settings::RenderDesc,
+    /// How radiosity meshes and solves the scene (`render.integrator = "radiosity"`).
+    #[serde(default)]
+    pub radiosity: super::render_settings::RadiosityDesc,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]

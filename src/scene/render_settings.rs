@@ -13,6 +13,9 @@ pub enum Integrator {
     Whitted,
     /// Path tracing: the BSDFs sampled for indirect light, lights sampled directly.
     Path,
+    /// Radiosity: diffuse light exchanged between patches by progressive refinement on the
+    /// CPU, solved once, shown by the rasterizer (Gouraud) from any camera.
+    Radiosity,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
@@ -116,6 +119,54 @@ impl Default for RenderDesc {
     }
 }
 
+/// `[radiosity]`: how `render.integrator = "radiosity"` meshes and solves the scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RadiosityDesc {
+    /// Triangles are cut (each into 4, recursively) until no patch is larger than this, in
+    /// the scene's units squared; absent, 1/1000 of the scene's total area.
+    pub max_patch_area: Option<f64>,
+    /// A scene that needs more patches than this is an error (raise it, or max_patch_area).
+    pub max_patches: u32,
+    /// Stop when the unshot energy is at most this fraction of the emitted (0 < t < 1).
+    pub tolerance: f64,
+    /// Stop after this many shooting steps at the latest.
+    pub max_iterations: u32,
+    /// Shadow rays (points on the shooting patch) per receiving vertex and step, 1..=64.
+    pub shadow_rays: u32,
+}
+
+impl Default for RadiosityDesc {
+    fn default() -> Self {
+        RadiosityDesc { max_patch_area: None, max_patches: 20_000, tolerance: 1e-3, max_iterations: 100_000, shadow_rays: 4 }
+    }
+}
+
+impl RadiosityDesc {
+    /// Checks the values; the error is (key under `radiosity.`, problem).
+    pub fn check(&self) -> Result<(), (String, String)> {
+        let fail = |k: &str, p: String| Err((format!("radiosity.{k}"), p));
+        if let Some(a) = self.max_patch_area {
+            if !(a > 0.0 && a.is_finite()) {
+                return fail("max_patch_area", format!("{a} must be positive and finite"));
+            }
+        }
+        if !(1..=1_000_000).contains(&self.max_patches) {
+            return fail("max_patches", format!("{} is not in 1..=1000000", self.max_patches));
+        }
+        if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
+            return fail("tolerance", format!("{} is not in (0, 1)", self.tolerance));
+        }
+        if self.max_iterations == 0 {
+            return fail("max_iterations", "must be at least 1".into());
+        }
+        if !(1..=64).contains(&self.shadow_rays) {
+            return fail("shadow_rays", format!("{} is not in 1..=64", self.shadow_rays));
+        }
+        Ok(())
+    }
+}
+
 impl RenderDesc {
     /// Checks the values; the error is (key under `render.`, problem).
     pub fn check(&self) -> Result<(), (String, String)> {
@@ -151,8 +202,9 @@ impl RenderDesc {
         Ok(())
     }
 
+    /// Whitted or path tracing: pixels traced in compute shaders.
     pub fn ray_traced(&self) -> bool {
-        self.integrator != Integrator::Raster
+        matches!(self.integrator, Integrator::Whitted | Integrator::Path)
     }
 
     /// The tile side: `tile`, else about 2^20 samples per tile, a multiple of 8.

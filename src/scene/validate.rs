@@ -175,6 +175,8 @@ pub struct Scene {
     pub simulation: super::particles::SimulationDesc,
     /// The integrator and its settings, checked.
     pub render: super::render_settings::RenderDesc,
+    /// Radiosity's meshing and solver settings, checked.
+    pub radiosity: super::render_settings::RadiosityDesc,
     /// Time spent reading files and building meshes.
     pub load_time: Duration,
 }
@@ -218,6 +220,7 @@ impl Scene {
         let c = Ctx { file: source };
         let output = check_output(&c, &desc.output)?;
         desc.render.check().map_err(|(k, p)| c.err(k, p))?;
+        desc.radiosity.check().map_err(|(k, p)| c.err(k, p))?;
         let camera = Camera::from_desc(&desc.camera).map_err(|(k, p)| c.err(k, p))?;
 
         let mut materials = Vec::new();
@@ -363,8 +366,20 @@ impl Scene {
         } else {
             None
         };
-        if desc.render.ray_traced() {
+        if desc.render.ray_traced() || desc.render.integrator == Integrator::Radiosity {
             check_traceable(&c, desc, &objects, &materials)?;
+        }
+        if desc.render.integrator == Integrator::Radiosity {
+            let emits = objects.iter().any(|o| {
+                let m = &materials[o.material].desc;
+                !o.transforms.is_empty() && m.emissive.iter().any(|e| e * m.emissive_strength > 0.0)
+            });
+            if !emits {
+                return Err(c.err(
+                    "render.integrator",
+                    "radiosity needs an emitter (a material with emissive > 0): its light comes from emissive surfaces only",
+                ));
+            }
         }
         let mut tangents: Vec<Option<Vec<[f32; 4]>>> = vec![None; meshes.len()];
         for o in &objects {
@@ -391,6 +406,7 @@ impl Scene {
             particles,
             simulation: desc.simulation,
             render: desc.render.clone(),
+            radiosity: desc.radiosity.clone(),
             load_time: start.elapsed(),
         })
     }

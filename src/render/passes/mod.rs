@@ -2,6 +2,7 @@
 //! recording itself. `plan::PassKind` lists them in order; the renderer walks that list.
 
 pub mod billboards;
+pub mod colored_mesh;
 pub mod draws;
 pub mod forward;
 pub mod particles;

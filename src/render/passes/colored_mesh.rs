@@ -1,18 +1,20 @@
-//! An indexed mesh drawn with `mesh.vert` and one transform uniform; shared by the demos.
+//! An indexed mesh of coloured vertices drawn with `mesh.vert` and one transform uniform:
+//! the demos' cube and quad, and radiosity's display (vertex radiances, Gouraud-interpolated).
 
 use ash::vk;
 use glam::Mat4;
 
-use super::{Transform, Vertex};
 use crate::error::Result;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::Binding;
 use crate::gpu::{
     upload, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, Pipeline, Sampler,
 };
+use crate::gpu::{VertexAttribute, VertexLayout};
 use crate::render::TargetDesc;
+use bytemuck::{Pod, Zeroable};
 
-pub(crate) struct MeshDraw {
+pub struct MeshDraw {
     pipeline: Pipeline,
     sets: DescriptorSets,
     vertices: Buffer,
@@ -21,7 +23,7 @@ pub(crate) struct MeshDraw {
     uniform: Buffer,
 }
 
-pub(crate) struct MeshDrawDesc<'a> {
+pub struct MeshDrawDesc<'a> {
     pub name: &'a str,
     pub fragment: &'a str,
     pub cull: CullMode,
@@ -31,11 +33,43 @@ pub(crate) struct MeshDrawDesc<'a> {
     pub texture: Option<(&'a Image, &'a Sampler)>,
 }
 
+/// The vertex format of `mesh.vert`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct Vertex {
+    pub position: [f32; 3],
+    pub color: [f32; 3],
+    pub uv: [f32; 2],
+}
+
+impl Vertex {
+    pub fn layout() -> VertexLayout {
+        let f = |location, format, offset| VertexAttribute { location, format, offset };
+        VertexLayout {
+            stride: std::mem::size_of::<Vertex>() as u32,
+            attributes: vec![
+                f(0, vk::Format::R32G32B32_SFLOAT, 0),
+                f(1, vk::Format::R32G32B32_SFLOAT, 12),
+                f(2, vk::Format::R32G32_SFLOAT, 24),
+            ],
+            extra_buffers: Vec::new(),
+            instance_buffer: None,
+        }
+    }
+}
+
+/// `shaders/include/transform.glsl`, std140.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct Transform {
+    pub clip_from_object: [f32; 16],
+}
+
 const UNIFORM_ONLY: &[Binding] = &[Binding::uniform(0, 0)];
 const UNIFORM_AND_TEXTURE: &[Binding] = &[Binding::uniform(0, 0), Binding::texture(0, 1)];
 
 impl MeshDraw {
-    pub(crate) fn new(ctx: &Context, target: &TargetDesc, d: MeshDrawDesc<'_>) -> Result<MeshDraw> {
+    pub fn new(ctx: &Context, target: &TargetDesc, d: MeshDrawDesc<'_>) -> Result<MeshDraw> {
         let dev = ctx.device();
         let pipeline = Pipeline::graphics(
             dev,
@@ -93,12 +127,12 @@ impl MeshDraw {
     }
 
     /// Sets the clip-from-object matrix used by the next render.
-    pub(crate) fn set_transform(&mut self, clip_from_object: Mat4) -> Result<()> {
+    pub fn set_transform(&mut self, clip_from_object: Mat4) -> Result<()> {
         let t = Transform { clip_from_object: clip_from_object.to_cols_array() };
         self.uniform.write(bytemuck::bytes_of(&t))
     }
 
-    pub(crate) fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+    pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
         // SAFETY: `cmd` is inside a rendering scope whose formats match the pipeline, and
         // every bound resource lives as long as `self`.
         unsafe {
