@@ -12,17 +12,6 @@ fn path(mut d: SceneDesc, depth: u32, spp: u32) -> SceneDesc {
     d
 }
 
-/// Six 4x4 faces of one colour (sRGB 8-bit), written for the test.
-fn uniform_faces(name: &str, rgb: [u8; 3]) -> [std::path::PathBuf; 6] {
-    let dir = out_dir().join(name);
-    std::fs::create_dir_all(&dir).unwrap();
-    ["px", "nx", "py", "ny", "pz", "nz"].map(|f| {
-        let p = dir.join(format!("{f}.png"));
-        image::RgbImage::from_pixel(4, 4, image::Rgb(rgb)).save(&p).unwrap();
-        p
-    })
-}
-
 /// The camera at the centre of a closed unit sphere of material `m`, looking along -z,
 /// `size` pixels square: path traced `depth` rays deep with `spp` samples.
 fn inside_sphere(m: MaterialDesc, size: u32, depth: u32, spp: u32) -> SceneDesc {

@@ -521,8 +521,8 @@ fn check_material(c: &Ctx, name: &str, m: &MaterialDesc) -> Result<Material> {
     if m.environment != EnvironmentMode::None && matches!(m.model, ShadingModel::Gouraud | ShadingModel::Unlit) {
         return Err(c.err(key("environment"), "environment mapping needs a per-fragment lit model (not gouraud or unlit)"));
     }
-    if !(m.ior >= 1.0 && m.ior <= 4.0) {
-        return Err(c.err(key("ior"), format!("{} is not in [1, 4]", m.ior)));
+    if !(m.ior >= 1.0 && m.ior <= 100.0) {
+        return Err(c.err(key("ior"), format!("{} is not in [1, 100]", m.ior)));
     }
     if let Some(p) = &m.procedural {
         if m.model == ShadingModel::Gouraud {

@@ -128,3 +128,14 @@ pub fn hdr(p: Pixels) -> image::Rgba32FImage {
         Pixels::Ldr(_) => panic!("expected float pixels"),
     }
 }
+
+/// Six 4x4 faces of one colour (sRGB 8-bit), written for the test.
+pub fn uniform_faces(name: &str, rgb: [u8; 3]) -> [std::path::PathBuf; 6] {
+    let dir = out_dir().join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    ["px", "nx", "py", "ny", "pz", "nz"].map(|f| {
+        let p = dir.join(format!("{f}.png"));
+        image::RgbImage::from_pixel(4, 4, image::Rgb(rgb)).save(&p).unwrap();
+        p
+    })
+}
