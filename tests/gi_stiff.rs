@@ -206,3 +206,20 @@ fn lossless_materials_vanish_in_the_white_furnace() {
     println!("GGX roughness 1: mean {rough:.4} (the sky's 1 and the sphere's loss)");
     assert!(rough > 0.3 && rough < 0.8, "{rough}");
 }
+
+/// `render.clamp` caps each sample's brightest channel: the picture has no sample above it
+/// (so no pixel above it), it is darker where light comes in rare bright paths (the clamp is
+/// biased), and without it the same scene is brighter.
+#[test]
+fn the_firefly_clamp_caps_samples_and_is_biased() {
+    let base = path(floor_under(5e-5, 2e8, [0.0; 3]), 2, 16);
+    let (free, _, free_max) = stats(&hdr(render_desc(&base).0));
+    let mut clamped = base.clone();
+    clamped.render.clamp = Some(0.1);
+    let (mean, _, max) = stats(&hdr(render_desc(&clamped).0));
+    println!("clamp 0.1: mean {mean:.4} (brightest {max:.4}); unclamped {free:.4} (brightest {free_max:.4})");
+    assert!(max <= 0.1 + 1e-6 && free > 2.0 * mean);
+    clamped.render.clamp = Some(f32::NAN);
+    let e = Scene::from_desc(&clamped, &assets(), "t.toml").err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains("render.clamp"), "{e}");
+}

@@ -11,6 +11,9 @@ layout(constant_id = 8) const uint FILTER = FILTER_BOX;
 layout(constant_id = 9) const uint FRESNEL = FRESNEL_EXACT;
 // 1: write each pixel's primary hit (instance, triangle, t) instead of colour, for tests.
 layout(constant_id = 10) const uint OUTPUT_HITS = 0u;
+// A sample whose brightest channel passes this is scaled down to it (render.clamp; biased,
+// it removes energy); 0: no clamp.
+layout(constant_id = 13) const float CLAMP = 0.0;
 // The loop iterations an invocation may run before the device cuts its loops short (0: no
 // such limit); past it the batch is reported as cut, and redone with fewer samples.
 layout(constant_id = 11) const uint LOOP_BUDGET = 0u;
@@ -271,6 +274,8 @@ void main() {
             non_finite += 1u;
             continue;
         }
+        float peak = max(c.r, max(c.g, c.b));
+        c *= CLAMP > 0.0 && peak > CLAMP ? CLAMP / peak : 1.0;
         acc.stats.x += weight;
         acc.color += (weight / acc.stats.x) * (vec4(c, hit.w > 0.0 ? 1.0 : u_trace.background.a) - acc.color);
         acc.stats.z += 1.0;

@@ -93,6 +93,9 @@ pub struct RenderDesc {
     pub fresnel: FresnelTerm,
     /// Path tracing: how area lights (emissive surfaces) are sampled.
     pub light_sampling: LightSampling,
+    /// Ray tracing: scale down any sample whose brightest channel passes this (fireflies).
+    /// Biased (it removes energy); off when absent.
+    pub clamp: Option<f32>,
     /// Ray tracing: the side of a square tile of pixels traced by one submission; absent,
     /// chosen so that a tile traces about 2^20 samples.
     pub tile: Option<u32>,
@@ -113,6 +116,7 @@ impl Default for RenderDesc {
             filter: PixelFilter::Box,
             fresnel: FresnelTerm::Exact,
             light_sampling: LightSampling::Mis,
+            clamp: None,
             tile: None,
             seed: 0,
         }
@@ -192,6 +196,11 @@ impl RenderDesc {
                         self.max_samples_per_pixel, self.samples_per_pixel
                     ),
                 );
+            }
+        }
+        if let Some(c) = self.clamp {
+            if !(c > 0.0 && c.is_finite()) {
+                return fail("clamp", format!("{c} must be positive and finite"));
             }
         }
         if let Some(t) = self.tile {

@@ -189,6 +189,8 @@ impl TracePass {
             ),
             (10, outputs_hits as u32),
             (11, if ctx.info().name.contains("llvmpipe") { LLVMPIPE_LOOP_BUDGET } else { 0 }),
+            // A float constant, passed as its bits; 0 is no clamp.
+            (13, r.clamp.unwrap_or(0.0).to_bits()),
             (
                 12,
                 match r.light_sampling {
