@@ -121,3 +121,20 @@ fn adding_samples_to_a_rasterized_frame_is_an_error() {
     drop(r);
     finish(ctx);
 }
+
+#[test]
+fn bad_adaptive_settings_name_the_key() {
+    let err = |d: SceneDesc| Scene::from_desc(&d, &assets(), "t.toml").err().map(|e| e.to_string()).unwrap_or_default();
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let mut d = cornell(8, 4);
+        d.render.target_error = Some(bad);
+        assert!(err(d).contains("render.target_error"), "{bad}");
+    }
+    let mut d = cornell(8, 64);
+    d.render.target_error = Some(1e-2);
+    d.render.max_samples_per_pixel = 16;
+    assert!(err(d).contains("render.max_samples_per_pixel"));
+    let mut d = cornell(8, 0);
+    d.render.samples_per_pixel = 0;
+    assert!(err(d).contains("render.samples_per_pixel"));
+}

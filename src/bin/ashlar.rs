@@ -46,7 +46,8 @@ enum Command {
     /// print error against median time; writes table.md, sweep.csv, sweep.png and sweep.svg.
     Sweep {
         scene: PathBuf,
-        /// An axis of the grid, `key=v1,v2,..` (msaa, supersampling, mip, anisotropy, tessellation, spp, depth); repeat for more axes.
+        /// An axis of the grid, `key=v1,v2,..` (msaa, supersampling, mip, anisotropy, tessellation, spp, depth, width, height,
+        /// format, integrator, patch_area); repeat for more axes.
         #[arg(long = "grid", required = true)]
         grid: Vec<String>,
         /// The reference: the scene rendered with `key=value` (repeatable), e.g.
@@ -56,9 +57,14 @@ enum Command {
         /// Or a reference image file.
         #[arg(long)]
         reference_image: Option<PathBuf>,
-        /// Timed renders per setting (after one warm-up); the median is reported.
+        /// Timed renders per setting (after one warm-up); the median is reported. 0: the
+        /// one frame's own time (for slow settings).
         #[arg(long, default_value_t = 5)]
         repeats: usize,
+        /// A setting for every render, reference included, `key=value` (repeatable), e.g.
+        /// `--set width=64 --set format=hdr`.
+        #[arg(long = "set")]
+        set: Vec<String>,
         #[arg(short, long, default_value = "out/sweep")]
         out: PathBuf,
     },
@@ -147,9 +153,13 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Sweep { scene, grid, reference, reference_image, repeats, out } => {
+        Command::Sweep { scene, grid, reference, reference_image, repeats, set, out } => {
             check_output_dir(&out)?;
-            let desc = ashlar::scene::load::read_scene_file(&scene)?;
+            let mut desc = ashlar::scene::load::read_scene_file(&scene)?;
+            for s in &set {
+                let (k, v) = sweep::parse_axis(s)?;
+                sweep::apply(&mut desc, &k, &v.join(","))?;
+            }
             let base = scene.parent().map(|p| p.to_path_buf()).unwrap_or_default();
             let grid = grid.iter().map(|g| sweep::parse_axis(g)).collect::<ashlar::Result<Vec<_>>>()?;
             let reference = match reference_image {

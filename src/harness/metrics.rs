@@ -48,6 +48,21 @@ pub fn flip_map(actual: &RgbaImage, reference: &RgbaImage) -> Result<Vec<f32>> {
     Ok(nv_flip::flip(r, t, PIXELS_PER_DEGREE).to_vec())
 }
 
+/// The relative MSE of the luminance of `actual` against `reference` (float pictures):
+/// the mean over pixels of (x - y)^2 / (y^2 + eps), eps = `REL_MSE_EPSILON`.
+pub fn rel_mse(actual: &image::Rgba32FImage, reference: &image::Rgba32FImage) -> Result<f64> {
+    if actual.dimensions() != reference.dimensions() {
+        return Err(Error::invalid(
+            "image comparison",
+            format!("actual is {:?} but the reference is {:?}", actual.dimensions(), reference.dimensions()),
+        ));
+    }
+    let lum = |p: &image::Rgba<f32>| 0.2126 * p.0[0] as f64 + 0.7152 * p.0[1] as f64 + 0.0722 * p.0[2] as f64;
+    let eps = crate::scene::render_settings::REL_MSE_EPSILON;
+    let n = actual.pixels().count().max(1) as f64;
+    Ok(actual.pixels().zip(reference.pixels()).map(|(a, r)| (lum(a) - lum(r)).powi(2) / (lum(r).powi(2) + eps)).sum::<f64>() / n)
+}
+
 /// The FLIP error map as a picture (the magma colour map: black is no difference).
 pub fn flip_heatmap(actual: &RgbaImage, reference: &RgbaImage) -> Result<RgbaImage> {
     check_sizes(actual, reference)?;

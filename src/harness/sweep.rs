@@ -4,12 +4,12 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use image::RgbaImage;
 use serde::Serialize;
 
 use super::metrics::{measure, Metrics};
 use crate::error::{Error, Result};
 use crate::gpu::Context;
+use crate::output::Pixels;
 use crate::render::SceneRenderer;
 use crate::scene::{Scene, SceneDesc};
 
@@ -20,8 +20,13 @@ pub const KNOBS: &[(&str, &str)] = &[
     ("mip", "every texture map's mipmap mode: none, nearest, linear"),
     ("anisotropy", "every texture map's anisotropy, 1 to 16"),
     ("tessellation", "every material's tessellation level (displacement), 1 to 64"),
-    ("spp", "render.samples_per_pixel: ray-traced samples per pixel, 1 to 4096"),
+    ("spp", "render.samples_per_pixel: ray-traced samples per pixel, 1 to 1048576"),
     ("depth", "render.max_depth: rays in a path from the eye, 1 to 16"),
+    ("width", "output.width in pixels"),
+    ("height", "output.height in pixels"),
+    ("format", "output.format: srgb8 or hdr (float pictures also get a relative MSE)"),
+    ("integrator", "render.integrator: raster, whitted, path, radiosity"),
+    ("patch_area", "radiosity.max_patch_area"),
 ];
 
 fn each_map(desc: &mut SceneDesc, mut f: impl FnMut(&mut crate::scene::TextureDesc)) {
@@ -62,6 +67,22 @@ pub fn apply(desc: &mut SceneDesc, key: &str, value: &str) -> Result<()> {
             each_map(desc, |t| t.anisotropy = a);
         }
         "spp" => desc.render.samples_per_pixel = num()?,
+        "width" => desc.output.width = num()?,
+        "height" => desc.output.height = num()?,
+        "format" | "integrator" => {
+            // The scene format's own names, through serde.
+            let bad = |e: toml::de::Error| Error::invalid(format!("sweep setting {key}={value}"), e.to_string());
+            let v: toml::Value = toml::Value::String(value.into());
+            if key == "format" {
+                desc.output.format = v.try_into().map_err(bad)?;
+            } else {
+                desc.render.integrator = v.try_into().map_err(bad)?;
+            }
+        }
+        "patch_area" => {
+            desc.radiosity.max_patch_area =
+                Some(value.parse::<f64>().map_err(|_| Error::invalid(format!("sweep setting patch_area={value}"), "expected a number"))?)
+        }
         "depth" => desc.render.max_depth = num()?,
         "tessellation" => {
             let level = num()?;
@@ -87,6 +108,9 @@ pub struct Point {
     /// `key=value` pairs, in grid order.
     pub settings: Vec<(String, String)>,
     pub metrics: Metrics,
+    /// Relative MSE of the luminance against the reference, (x - y)^2 / (y^2 + eps) averaged
+    /// (`REL_MSE_EPSILON`), when both are float (HDR) pictures.
+    pub rel_mse: Option<f64>,
     pub median_ms: f64,
     pub min_ms: f64,
     /// Median time over the cheapest point's median time.
@@ -101,15 +125,19 @@ impl Point {
 
 /// Renders the scene `repeats` times (after a warm-up frame); returns the last image and the
 /// median and minimum frame times (prepare + render + readback).
-fn timed(ctx: &Context, desc: &SceneDesc, base: &Path, repeats: usize) -> Result<(RgbaImage, f64, f64)> {
+fn timed(ctx: &Context, desc: &SceneDesc, base: &Path, repeats: usize) -> Result<(Pixels, f64, f64)> {
     let scene = Scene::from_desc(desc, base, "sweep")?;
     let mut r = SceneRenderer::new(ctx, &scene)?;
-    let mut img = r.render(&scene)?.to_rgba8();
+    let mut img = r.render(&scene)?;
     let mut times = Vec::new();
-    for _ in 0..repeats.max(1) {
+    for _ in 0..repeats {
         let t = Instant::now();
-        img = r.render(&scene)?.to_rgba8();
+        img = r.render(&scene)?;
         times.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    // No repeats: the one frame's time.
+    if times.is_empty() {
+        times.push(r.stats().prepare.as_secs_f64() * 1e3 + r.stats().render.as_secs_f64() * 1e3 + r.stats().readback.as_secs_f64() * 1e3);
     }
     times.sort_by(f64::total_cmp);
     Ok((img, times[times.len() / 2], times[0]))
@@ -131,25 +159,34 @@ pub fn run_sweep(
     reference: &Reference,
     repeats: usize,
 ) -> Result<Vec<Point>> {
-    let reference_img = match reference {
-        Reference::Image(p) => image::open(p).map_err(|cause| Error::Encode { path: p.clone(), cause })?.to_rgba8(),
+    let reference_px = match reference {
+        Reference::Image(p) => match image::open(p).map_err(|cause| Error::Encode { path: p.clone(), cause })? {
+            image::DynamicImage::ImageRgba32F(i) => Pixels::Hdr(i),
+            image::DynamicImage::ImageRgb32F(i) => Pixels::Hdr(image::DynamicImage::ImageRgb32F(i).to_rgba32f()),
+            other => Pixels::Ldr(other.to_rgba8()),
+        },
         Reference::Settings(s) => {
             let mut d = base.clone();
             for (k, v) in s {
                 apply(&mut d, k, v)?;
             }
-            timed(ctx, &d, base_dir, 1)?.0
+            timed(ctx, &d, base_dir, 0)?.0
         }
     };
+    let reference_img = reference_px.to_rgba8();
     let mut points = Vec::new();
     for settings in combinations(grid) {
         let mut d = base.clone();
         for (k, v) in &settings {
             apply(&mut d, k, v)?;
         }
-        let (img, median_ms, min_ms) = timed(ctx, &d, base_dir, repeats)?;
-        let metrics = measure(&img, &reference_img)?;
-        points.push(Point { settings, metrics, median_ms, min_ms, ratio: 0.0 });
+        let (px, median_ms, min_ms) = timed(ctx, &d, base_dir, repeats)?;
+        let metrics = measure(&px.to_rgba8(), &reference_img)?;
+        let rel_mse = match (&px, &reference_px) {
+            (Pixels::Hdr(a), Pixels::Hdr(b)) => Some(crate::harness::metrics::rel_mse(a, b)?),
+            _ => None,
+        };
+        points.push(Point { settings, metrics, rel_mse, median_ms, min_ms, ratio: 0.0 });
     }
     set_ratios(&mut points);
     Ok(points)
@@ -163,14 +200,38 @@ pub fn set_ratios(points: &mut [Point]) {
     }
 }
 
+/// The least-squares slope of log sqrt(relMSE) (the RMSE) against log `key` over the points
+/// that have both: -1/2 for an unbiased Monte Carlo estimator against samples.
+pub fn rmse_slope(points: &[Point], key: &str) -> Option<(f64, usize)> {
+    let xy: Vec<(f64, f64)> = points
+        .iter()
+        .filter_map(|p| {
+            let x: f64 = p.settings.iter().find(|(k, _)| k == key)?.1.parse().ok()?;
+            let e = p.rel_mse?;
+            (x > 0.0 && e > 0.0).then(|| (x.ln(), 0.5 * e.ln()))
+        })
+        .collect();
+    if xy.len() < 2 {
+        return None;
+    }
+    let n = xy.len() as f64;
+    let (mx, my) = (xy.iter().map(|p| p.0).sum::<f64>() / n, xy.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxx: f64 = xy.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| (sxy / sxx, xy.len()))
+}
+
 /// A Markdown table: setting, each metric, time, ratio to the cheapest.
 pub fn table(points: &[Point]) -> String {
-    let mut s = String::from("| setting | FLIP mean | FLIP p99 | PSNR dB | SSIM | max abs | median ms | min ms | time / cheapest |\n|---|---|---|---|---|---|---|---|---|\n");
+    let mut s = String::from(
+        "| setting | relMSE | FLIP mean | FLIP p99 | PSNR dB | SSIM | max abs | median ms | min ms | time / cheapest |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
     for p in points {
         let m = &p.metrics;
         s.push_str(&format!(
-            "| {} | {:.5} | {:.4} | {:.2} | {:.5} | {} | {:.2} | {:.2} | {:.2} |\n",
+            "| {} | {} | {:.5} | {:.4} | {:.2} | {:.5} | {} | {:.2} | {:.2} | {:.2} |\n",
             p.label(),
+            p.rel_mse.map_or("-".into(), |e| format!("{e:.3e}")),
             m.flip_mean,
             m.flip_p99,
             m.psnr,
@@ -181,16 +242,23 @@ pub fn table(points: &[Point]) -> String {
             p.ratio
         ));
     }
+    if let Some((slope, n)) = rmse_slope(points, "spp") {
+        s.push_str(&format!(
+            "\nRMSE (sqrt relMSE, eps {}) against samples per pixel: log-log slope {slope:.3} (least squares over {n} points; -0.5 for unbiased Monte Carlo)\n",
+            crate::scene::render_settings::REL_MSE_EPSILON
+        ));
+    }
     s
 }
 
 pub fn csv(points: &[Point]) -> String {
-    let mut s = String::from("setting,flip_mean,flip_p95,flip_p99,psnr_db,ssim,max_abs,median_ms,min_ms,ratio\n");
+    let mut s = String::from("setting,rel_mse,flip_mean,flip_p95,flip_p99,psnr_db,ssim,max_abs,median_ms,min_ms,ratio\n");
     for p in points {
         let m = &p.metrics;
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{}\n",
             p.label(),
+            p.rel_mse.map_or(String::new(), |e| e.to_string()),
             m.flip_mean,
             m.flip_p95,
             m.flip_p99,
@@ -218,7 +286,8 @@ fn plot_on<DB: plotters::prelude::DrawingBackend>(
     let ys: Vec<f64> = points.iter().map(|p| p.metrics.flip_mean.max(floor)).collect();
     let xs: Vec<f64> = points.iter().map(|p| p.median_ms).collect();
     let (x0, x1) = (xs.iter().copied().fold(f64::INFINITY, f64::min) * 0.7, xs.iter().copied().fold(0.0, f64::max) * 2.4);
-    let (y0, y1) = (ys.iter().copied().fold(f64::INFINITY, f64::min) * 0.5, ys.iter().copied().fold(0.0, f64::max) * 2.0);
+    let all_y = ys.iter().copied().chain(points.iter().filter_map(|p| p.rel_mse.map(|r| r.max(floor))));
+    let (y0, y1) = (all_y.clone().fold(f64::INFINITY, f64::min) * 0.5, all_y.fold(0.0, f64::max) * 2.0);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 20))
         .margin(15)
@@ -229,12 +298,26 @@ fn plot_on<DB: plotters::prelude::DrawingBackend>(
     chart
         .configure_mesh()
         .x_desc("median frame time (ms)")
-        .y_desc("mean FLIP error")
+        .y_desc("mean FLIP error, relative MSE")
         .x_label_formatter(&|v| format!("{v:.0}"))
         .y_label_formatter(&|v| format!("{v:.0e}"))
         .draw()
         .map_err(|x| e(&x))?;
-    chart.draw_series(xs.iter().zip(&ys).map(|(x, y)| Circle::new((*x, *y), 5, BLUE.filled()))).map_err(|x| e(&x))?;
+    chart
+        .draw_series(xs.iter().zip(&ys).map(|(x, y)| Circle::new((*x, *y), 5, BLUE.filled())))
+        .map_err(|x| e(&x))?
+        .label("mean FLIP")
+        .legend(|(x, y)| Circle::new((x, y), 5, BLUE.filled()));
+    // Relative MSE (float pictures) on the same axes, in red.
+    let rel: Vec<(f64, f64)> = points.iter().zip(&xs).filter_map(|(p, x)| p.rel_mse.map(|r| (*x, r.max(floor)))).collect();
+    if !rel.is_empty() {
+        chart
+            .draw_series(rel.iter().map(|(x, y)| TriangleMarker::new((*x, *y), 6, RED.filled())))
+            .map_err(|x| e(&x))?
+            .label("relative MSE")
+            .legend(|(x, y)| TriangleMarker::new((x, y), 6, RED.filled()));
+        chart.configure_series_labels().border_style(BLACK).draw().map_err(|x| e(&x))?;
+    }
     chart
         .draw_series(
             points.iter().zip(xs.iter().zip(&ys)).map(|(p, (x, y))| Text::new(format!("  {}", p.label()), (*x, *y), ("sans-serif", 13))),

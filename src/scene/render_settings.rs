@@ -216,11 +216,13 @@ impl RenderDesc {
         matches!(self.integrator, Integrator::Whitted | Integrator::Path)
     }
 
-    /// The tile side: `tile`, else about 2^20 samples per tile, a multiple of 8.
+    /// The tile side: `tile`, else about 2^20 samples per tile, a multiple of 8, and at
+    /// least 64 (64 workgroups, so every core has work; a tile's submissions are bounded
+    /// by their own sample count, not the tile's).
     pub fn tile_size(&self) -> u32 {
         self.tile.unwrap_or_else(|| {
             let side = ((1u64 << 20) as f64 / self.samples_per_pixel as f64).sqrt() as u32;
-            (side / 8 * 8).clamp(8, 1024)
+            (side / 8 * 8).clamp(64, 1024)
         })
     }
 }

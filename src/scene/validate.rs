@@ -566,7 +566,7 @@ pub const MAX_INTENSITY: f32 = 1e30;
 /// A flat emitter (every face within 0.1 degree of one normal) of radiance L and area A seen
 /// from afar: a spot light at its centroid, aimed along its normal, of intensity L A cos(theta)
 /// (exponent 1, the cone open to 88 degrees), which in the lights' convention (irradiance pi
-/// times colour at unit distance) is colour L A / pi with inverse-square falloff; shadowed.
+/// times colour at unit distance) is colour L A / pi with inverse-square falloff.
 /// `None` for what does not emit or is not flat.
 fn emitter_as_spot(mesh: &Mesh, to_world: &DMat4, m: &MaterialDesc) -> Option<LightDesc> {
     let le = m.emissive.map(|e| (e * m.emissive_strength) as f64);
@@ -594,15 +594,18 @@ fn emitter_as_spot(mesh: &Mesh, to_world: &DMat4, m: &MaterialDesc) -> Option<Li
         kind: LightKind::Spot,
         color: le.map(|e| (e / peak) as f32),
         intensity: (peak * area / std::f64::consts::PI) as f32,
-        // Just off the surface, so that its own shadow rays and map do not see it.
-        position: (centroid / area + n * 1e-4 * area.sqrt()).to_array(),
+        // Off the surface by 1% of its size, so that the emitter lies behind the cone and
+        // neither its shadow rays nor its own shading see the spot.
+        position: (centroid / area + n * 1e-2 * area.sqrt()).to_array(),
         direction: n.to_array(),
         attenuation: [0.0, 0.0, 1.0],
         // The cone's own falloff only in its last 0.1 degree: the cosine does the rest.
         inner_angle: 87.9,
         outer_angle: 88.0,
         exponent: 1.0,
-        shadow: true,
+        // Ray-traced shadows for Whitted (every light gets shadow rays); no shadow map for the
+        // rasterizer: one cannot cover a cone of 176 degrees without tearing.
+        shadow: false,
         ..Default::default()
     })
 }
