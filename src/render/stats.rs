@@ -132,7 +132,7 @@ impl fmt::Display for TraceStats {
         )?;
         write!(
             f,
-            "top level: {} ({:.3} ms); {} samples per pixel per submission, {} tiles redone in smaller batches",
+            "top level: {} ({:.3} ms); {} samples per pixel per dispatch, {} dispatches redone in smaller steps",
             if self.top_level_rebuilt { "rebuilt" } else { "kept" },
             ms(self.top_level_time),
             self.batch,
