@@ -17,6 +17,7 @@
 
 pub mod accel;
 pub mod color;
+pub mod curves;
 #[cfg(feature = "demo")]
 pub mod demo;
 pub mod error;
