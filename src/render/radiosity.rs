@@ -159,6 +159,8 @@ impl RadiosityRenderer {
         self.stats.readback = t.elapsed();
         if let Some(r) = &mut self.stats.radiosity {
             r.frames += 1;
+            self.stats.triangles_drawn = r.report.patches as u64;
+            self.stats.instances_drawn = scene.instance_count();
         }
         Ok(())
     }
