@@ -8,6 +8,7 @@ pub mod environment;
 pub mod load;
 pub mod mesh;
 pub mod obj;
+pub mod parametric;
 pub mod particles;
 pub mod primitives;
 pub mod procedural;

@@ -106,8 +106,10 @@ fn sphere(segments: u32, rings: u32) -> Mesh {
         for seg in 0..=segments {
             let u = seg as f32 / segments as f32;
             let phi = u * TAU;
-            let n = Vec3::new(theta.sin() * phi.sin(), theta.cos(), theta.sin() * phi.cos());
-            push(&mut m, n, n, [u, v]);
+            let p = Vec3::new(theta.sin() * phi.sin(), theta.cos(), theta.sin() * phi.cos());
+            // The normal from the partial derivatives (the limit at the poles).
+            let n = super::parametric::normal(&super::parametric::Sphere, u as f64, v as f64).as_vec3();
+            push(&mut m, p, n, [u, v]);
         }
     }
     let row = segments + 1;
@@ -185,8 +187,9 @@ fn torus(segments: u32, rings: u32, minor: f32) -> Mesh {
         for ring in 0..=rings {
             let v = ring as f32 / rings as f32;
             let (ts, tc) = (v * TAU).sin_cos();
-            let n = center * tc + Vec3::Y * ts;
-            push(&mut m, center + n * minor, n, [u, v]);
+            let offset = center * tc + Vec3::Y * ts;
+            let n = super::parametric::normal(&super::parametric::Torus { minor: minor as f64 }, u as f64, v as f64).as_vec3();
+            push(&mut m, center + offset * minor, n, [u, v]);
         }
     }
     let row = rings + 1;
