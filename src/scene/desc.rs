@@ -598,7 +598,7 @@ pub enum Primitive {
     Torus,
 }
 
-/// Exactly one of `obj`, `primitive` and `polygons`.
+/// Exactly one of `obj`, `primitive`, `polygons` and `patches`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeshDesc {
@@ -609,6 +609,11 @@ pub struct MeshDesc {
     /// (the side they face, emit to and are lit on); each becomes a triangle fan with its
     /// flat normal.
     pub polygons: Vec<Vec<[f64; 3]>>,
+    /// Bicubic Bezier patches in Newell's format (the teaset's `.bpt` files), evaluated on
+    /// the CPU at load on a (patch_level + 1)^2 grid each, normals from the derivatives.
+    pub patches: Option<PathBuf>,
+    /// Patches: segments per side of each patch, 1..=64.
+    pub patch_level: u32,
     /// Around the axis (sphere, cylinder, cone, torus).
     pub segments: u32,
     /// Along the axis (sphere latitude bands, torus tube).
@@ -622,7 +627,17 @@ pub struct MeshDesc {
 
 impl Default for MeshDesc {
     fn default() -> Self {
-        MeshDesc { obj: None, primitive: None, polygons: Vec::new(), segments: 32, rings: 16, minor_radius: 0.25, uv: UvSource::Mesh }
+        MeshDesc {
+            obj: None,
+            primitive: None,
+            polygons: Vec::new(),
+            patches: None,
+            patch_level: 8,
+            segments: 32,
+            rings: 16,
+            minor_radius: 0.25,
+            uv: UvSource::Mesh,
+        }
     }
 }
 

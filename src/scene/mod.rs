@@ -10,6 +10,7 @@ pub mod mesh;
 pub mod obj;
 pub mod parametric;
 pub mod particles;
+pub mod patches;
 pub mod primitives;
 pub mod procedural;
 pub mod render_settings;

@@ -17,8 +17,9 @@ pub trait Parametric {
 }
 
 /// The unit normal at (u, v), from the partial derivatives; at a degenerate point the limit
-/// along v from inside the domain (u held: a cone's apex keeps each side's normal), by
-/// Richardson extrapolation of two nearby rows, 2 n(h) - n(2h), exact to O(h^2).
+/// along v from inside the domain (u held: a cone's apex keeps each side's normal; along u
+/// where a whole edge u = const collapses), by Richardson extrapolation of two nearby rows,
+/// 2 n(h) - n(2h), exact to O(h^2).
 pub fn normal(s: &impl Parametric, u: f64, v: f64) -> DVec3 {
     let at = |u: f64, v: f64| (s.du(u, v).cross(s.dv(u, v)) * s.orientation()).normalize_or_zero();
     let scale = s.du(u, v).length().max(s.dv(u, v).length()).max(1.0);
@@ -27,9 +28,16 @@ pub fn normal(s: &impl Parametric, u: f64, v: f64) -> DVec3 {
         return n.normalize();
     }
     let h = 1e-4;
-    let step = if v + 2.0 * h <= 1.0 { h } else { -h };
-    let limit = at(u, v + step) * 2.0 - at(u, v + 2.0 * step);
-    limit.try_normalize().unwrap_or(DVec3::Y)
+    let (su, sv) = (if u + 2.0 * h <= 1.0 { h } else { -h }, if v + 2.0 * h <= 1.0 { h } else { -h });
+    // Along v first; where a whole edge u = const collapses, along u; then diagonally.
+    let limit = |du: f64, dv: f64| {
+        let (a, b) = (at(u + du, v + dv), at(u + 2.0 * du, v + 2.0 * dv));
+        if a == DVec3::ZERO || b == DVec3::ZERO {
+            return None;
+        }
+        (a * 2.0 - b).try_normalize()
+    };
+    limit(0.0, sv).or_else(|| limit(su, 0.0)).or_else(|| limit(su, sv)).unwrap_or(DVec3::Y)
 }
 
 /// The unit sphere: u the longitude from +z towards +x, v from the north pole (+y) down.

@@ -708,6 +708,26 @@ fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<String, Res
 /// A key that identifies the mesh (to load each once) and how to build it.
 fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Path) -> Result<(String, MeshLoader<'a>)> {
     let key = key.to_string();
+    if let Some(path) = &m.patches {
+        if m.obj.is_some() || m.primitive.is_some() || !m.polygons.is_empty() {
+            return Err(c.err(key, "give exactly one of obj (a file), primitive, polygons and patches"));
+        }
+        if !(1..=64).contains(&m.patch_level) {
+            return Err(c.err(format!("{key}.patch_level"), format!("{} is not in 1..=64", m.patch_level)));
+        }
+        let full: PathBuf = if path.is_absolute() { path.clone() } else { base.join(path) };
+        let (k, level) = (key.clone(), m.patch_level);
+        let id = format!("patches:{}:{level}", full.display());
+        return Ok((
+            id,
+            Box::new(move || {
+                let fail = |p: String| c.err(format!("{k}.patches"), format!("{}: {p}", full.display()));
+                let text = std::fs::read_to_string(&full).map_err(|e| fail(e.to_string()))?;
+                let patches = super::patches::parse(&text).map_err(fail)?;
+                Ok(super::patches::tessellate(&patches, level))
+            }),
+        ));
+    }
     match (&m.obj, m.primitive, m.polygons.is_empty()) {
         (None, None, false) => {
             let k = key.clone();
@@ -729,6 +749,6 @@ fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Path) -> Resul
             let id = format!("prim:{p:?}:{}:{}:{}", m.segments, m.rings, m.minor_radius);
             Ok((id, Box::new(move || Ok(primitives::build(p, m.segments, m.rings, m.minor_radius)))))
         }
-        _ => Err(c.err(key, "give exactly one of obj (a file), primitive and polygons")),
+        _ => Err(c.err(key, "give exactly one of obj (a file), primitive, polygons and patches")),
     }
 }

@@ -1,0 +1,220 @@
+//! Bicubic Bezier patches (Newell's teapot format) as a mesh source, evaluated on the CPU at
+//! load: `mesh = { patches = "teapot.bpt", patch_level = 8 }`. The file: a line with the patch
+//! count, a line of 16 one-based control-point indices per patch (row by row), a line with
+//! the point count, a line "x, y, z" per point (the teaset is z-up). Positions and normals
+//! come from the Bernstein basis and its derivatives (n = dp/du x dp/dv); at the degenerate
+//! corners (a row of coincident control points, the lid's knob, the bottom) the normal is the
+//! limit from the neighbouring rows (`parametric::normal`). Every patch is cut on the same
+//! (level + 1)^2 grid, so neighbours meet at the same points: no cracks.
+
+use glam::{DVec3, Vec3};
+
+use super::mesh::Mesh;
+use super::parametric::{self, Parametric};
+
+/// One bicubic Bezier patch: control points row by row (p[4 i + j]: i along v, j along u).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BezierPatch(pub [DVec3; 16]);
+
+fn bernstein(t: f64) -> [f64; 4] {
+    let s = 1.0 - t;
+    [s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t]
+}
+
+fn bernstein_derivative(t: f64) -> [f64; 4] {
+    let s = 1.0 - t;
+    [-3.0 * s * s, 3.0 * s * s - 6.0 * s * t, 6.0 * s * t - 3.0 * t * t, 3.0 * t * t]
+}
+
+impl BezierPatch {
+    fn combine(&self, bu: [f64; 4], bv: [f64; 4]) -> DVec3 {
+        let mut p = DVec3::ZERO;
+        for (i, wv) in bv.iter().enumerate() {
+            for (j, wu) in bu.iter().enumerate() {
+                p += self.0[4 * i + j] * (wu * wv);
+            }
+        }
+        p
+    }
+}
+
+impl Parametric for BezierPatch {
+    fn point(&self, u: f64, v: f64) -> DVec3 {
+        self.combine(bernstein(u), bernstein(v))
+    }
+    fn du(&self, u: f64, v: f64) -> DVec3 {
+        self.combine(bernstein_derivative(u), bernstein(v))
+    }
+    fn dv(&self, u: f64, v: f64) -> DVec3 {
+        self.combine(bernstein(u), bernstein_derivative(v))
+    }
+    fn orientation(&self) -> f64 {
+        1.0
+    }
+}
+
+/// Reads the Newell format; the error names the line (1-based) and the problem.
+pub fn parse(text: &str) -> Result<Vec<BezierPatch>, String> {
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
+    let mut next = |what: &str| lines.next().ok_or_else(|| format!("the file ends before {what}"));
+    let count = |(n, l): (usize, &str), what: &str| -> Result<usize, String> {
+        l.parse::<usize>().map_err(|_| format!("line {n}: expected the {what} count, found {l:?}"))
+    };
+    let patches = count(next("the patch count")?, "patch")?;
+    if patches == 0 {
+        return Err("line 1: the file has no patches".into());
+    }
+    let mut indices = Vec::with_capacity(patches);
+    for k in 0..patches {
+        let (n, l) = next(&format!("patch {}", k + 1))?;
+        let idx: Vec<usize> = l
+            .split(',')
+            .map(|s| s.trim().parse::<usize>().map_err(|_| format!("line {n}: {:?} is not a control-point index", s.trim())))
+            .collect::<Result<_, _>>()?;
+        if idx.len() != 16 {
+            return Err(format!("line {n}: patch {} has {} control-point indices, not 16", k + 1, idx.len()));
+        }
+        indices.push((n, idx));
+    }
+    let points = count(next("the point count")?, "point")?;
+    let mut p = Vec::with_capacity(points);
+    for k in 0..points {
+        let (n, l) = next(&format!("point {}", k + 1))?;
+        let c: Vec<f64> = l
+            .split(',')
+            .map(|s| s.trim().parse::<f64>().map_err(|_| format!("line {n}: {:?} is not a number", s.trim())))
+            .collect::<Result<_, _>>()?;
+        if c.len() != 3 || c.iter().any(|x| !x.is_finite()) {
+            return Err(format!("line {n}: point {} needs three finite coordinates, found {l:?}", k + 1));
+        }
+        p.push(DVec3::new(c[0], c[1], c[2]));
+    }
+    indices
+        .into_iter()
+        .map(|(n, idx)| {
+            let mut cp = [DVec3::ZERO; 16];
+            for (slot, &i) in cp.iter_mut().zip(&idx) {
+                if i == 0 || i > points {
+                    return Err(format!("line {n}: control-point index {i} is outside 1..={points} (the format is one-based)"));
+                }
+                *slot = p[i - 1];
+            }
+            Ok(BezierPatch(cp))
+        })
+        .collect()
+}
+
+/// Every patch on a (level + 1)^2 grid of (u, v): positions, normals from the partial
+/// derivatives, texture coordinates (u, v).
+pub fn tessellate(patches: &[BezierPatch], level: u32) -> Mesh {
+    let n = level.max(1);
+    let mut m = Mesh::default();
+    for patch in patches {
+        let base = m.positions.len() as u32;
+        for i in 0..=n {
+            for j in 0..=n {
+                let (u, v) = (j as f64 / n as f64, i as f64 / n as f64);
+                m.positions.push(patch.point(u, v).as_vec3().to_array());
+                m.normals.push(parametric::normal(patch, u, v).as_vec3().to_array());
+                m.uvs.push([u as f32, v as f32]);
+            }
+        }
+        let row = n + 1;
+        for i in 0..n {
+            for j in 0..n {
+                let a = base + i * row + j;
+                let quad = [a, a + 1, a + row + 1, a + row];
+                // Both halves, unless one collapses (a degenerate corner's triangle).
+                for tri in [[quad[0], quad[1], quad[2]], [quad[0], quad[2], quad[3]]] {
+                    let [p0, p1, p2] = tri.map(|k| Vec3::from(m.positions[k as usize]));
+                    if (p1 - p0).cross(p2 - p0).length_squared() > 0.0 {
+                        m.indices.extend(tri);
+                    }
+                }
+            }
+        }
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn teapot() -> Vec<BezierPatch> {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/teapot.bpt")).unwrap();
+        parse(&text).unwrap()
+    }
+
+    /// Every normal of the teapot is finite and unit length, and on the axis (the knob's top
+    /// and the bottom, where rows of control points coincide) within 1 degree of the axis,
+    /// the analytic limit there.
+    #[test]
+    fn the_teapots_normals_are_finite_and_right_at_its_degenerate_corners() {
+        let m = tessellate(&teapot(), 8);
+        m.check().unwrap();
+        let mut on_axis = 0;
+        for (p, n) in m.positions.iter().zip(&m.normals) {
+            let (p, n) = (Vec3::from(*p), Vec3::from(*n));
+            assert!(n.is_finite() && (n.length() - 1.0).abs() < 1e-5, "{p:?}: {n:?}");
+            if p.x.abs() < 1e-6 && p.y.abs() < 1e-6 {
+                on_axis += 1;
+                assert!(n.z.abs() > 1f32.to_radians().cos(), "on the axis at {p:?}, the normal {n:?} is off the axis");
+            }
+        }
+        assert!(on_axis > 0, "the knob and the bottom lie on the axis");
+    }
+
+    /// Neighbouring patches meet: the nearest border vertex of another patch is either at
+    /// the same point (within 1e-5: a shared edge) or far (over 1e-2: an open edge, the rim,
+    /// the spout's and handle's ends), never in between, which would be a crack.
+    #[test]
+    fn neighbouring_patches_share_their_borders() {
+        let patches = teapot();
+        let level = 6;
+        let m = tessellate(&patches, level);
+        let row = (level + 1) as usize;
+        let per = row * row;
+        let border = |k: usize| {
+            (0..per).filter(move |i| i / row == 0 || i / row == row - 1 || i % row == 0 || i % row == row - 1).map(move |i| k * per + i)
+        };
+        let (mut shared, mut open, mut cracks) = (0, 0, 0);
+        for k in 0..patches.len() {
+            for i in border(k) {
+                let p = Vec3::from(m.positions[i]);
+                let nearest = (0..patches.len())
+                    .filter(|&o| o != k)
+                    .flat_map(border)
+                    .map(|j| (Vec3::from(m.positions[j]) - p).length())
+                    .fold(f32::INFINITY, f32::min);
+                match nearest {
+                    d if d < 1e-5 => shared += 1,
+                    d if d > 1e-2 => open += 1,
+                    _ => cracks += 1,
+                }
+            }
+        }
+        println!("border vertices: {shared} shared, {open} on open edges, {cracks} cracks");
+        assert_eq!(cracks, 0);
+        assert!(shared > 8 * open, "{shared} shared, {open} open");
+    }
+
+    #[test]
+    fn bad_patch_files_name_the_line() {
+        let ok_points = "1\n1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16\n16\n".to_string() + &"0,0,0\n".repeat(16);
+        assert_eq!(parse(&ok_points).unwrap().len(), 1);
+        assert!(parse("").unwrap_err().contains("ends before"));
+        assert!(parse("x\n").unwrap_err().contains("line 1"));
+        assert!(parse("0\n").unwrap_err().contains("no patches"));
+        assert!(parse("1\n1,2,3\n").unwrap_err().contains("line 2"));
+        let zero = ok_points.replacen("1,2,3", "0,2,3", 1);
+        assert!(parse(&zero).unwrap_err().contains("one-based"));
+        let high = ok_points.replacen("1,2,3", "17,2,3", 1);
+        assert!(parse(&high).unwrap_err().contains("outside 1..=16"));
+        let nan = ok_points.replacen("0,0,0\n", "0,NaN,0\n", 1);
+        assert!(parse(&nan).unwrap_err().contains("line 4"));
+        let short = ok_points.replacen("0,0,0\n", "0,0\n", 1);
+        assert!(parse(&short).unwrap_err().contains("three finite"));
+        assert!(parse(&ok_points[..ok_points.len() - 6]).unwrap_err().contains("point 16"));
+    }
+}
