@@ -137,6 +137,33 @@ pub fn tessellate(patches: &[BezierPatch], level: u32) -> Mesh {
     m
 }
 
+/// How far the level-`level` tessellation strays from the exact patches: the largest
+/// distance between the surface and the triangles, and the largest angle (degrees) between
+/// the interpolated vertex normal and the exact normal, both measured at the midpoints of
+/// every cell's edges and diagonal (where a flat triangle is farthest from a smooth patch).
+pub fn tessellation_error(patches: &[BezierPatch], level: u32) -> (f64, f64) {
+    let n = level.max(1) as f64;
+    let (mut dev, mut angle) = (0.0f64, 0.0f64);
+    for patch in patches {
+        for i in 0..level.max(1) {
+            for j in 0..level.max(1) {
+                let (u0, v0) = (j as f64 / n, i as f64 / n);
+                let h = 1.0 / n;
+                // Edge and diagonal midpoints: the segments' ends.
+                for ((ua, va), (ub, vb)) in [((u0, v0), (u0 + h, v0)), ((u0, v0), (u0, v0 + h)), ((u0, v0), (u0 + h, v0 + h))] {
+                    let mid = patch.point(0.5 * (ua + ub), 0.5 * (va + vb));
+                    let chord = 0.5 * (patch.point(ua, va) + patch.point(ub, vb));
+                    dev = dev.max((mid - chord).length());
+                    let exact = parametric::normal(patch, 0.5 * (ua + ub), 0.5 * (va + vb));
+                    let lerp = (parametric::normal(patch, ua, va) + parametric::normal(patch, ub, vb)).normalize_or_zero();
+                    angle = angle.max(exact.dot(lerp).clamp(-1.0, 1.0).acos().to_degrees());
+                }
+            }
+        }
+    }
+    (dev, angle)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -216,5 +243,17 @@ mod tests {
         let short = ok_points.replacen("0,0,0\n", "0,0\n", 1);
         assert!(parse(&short).unwrap_err().contains("three finite"));
         assert!(parse(&ok_points[..ok_points.len() - 6]).unwrap_err().contains("point 16"));
+    }
+
+    /// The error falls as the square of the cell size: each doubling of the level divides
+    /// the deviation by about 4 and the normal angle by about 2.
+    #[test]
+    fn the_tessellation_error_falls_with_the_level() {
+        let t = teapot();
+        let e: Vec<(f64, f64)> = [4, 8, 16].iter().map(|&l| tessellation_error(&t, l)).collect();
+        for w in e.windows(2) {
+            let (r_dev, r_ang) = (w[0].0 / w[1].0, w[0].1 / w[1].1);
+            assert!((3.0..5.0).contains(&r_dev) && (1.6..2.6).contains(&r_ang), "{e:?}");
+        }
     }
 }
