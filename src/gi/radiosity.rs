@@ -20,6 +20,7 @@ use std::time::{Duration, Instant};
 use glam::{DVec3, Vec3};
 
 use crate::accel::{bvh, Bvh, Ray};
+use crate::color::luminance;
 use crate::scene::{RadiosityDesc, Scene};
 
 /// A patch: a triangle of the subdivided scene, facing `normal`.
@@ -70,36 +71,41 @@ impl Report {
     }
 }
 
-fn luminance(c: [f64; 3]) -> f64 {
-    0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+/// A drawn triangle in world space: its object index, corners and vertex normals.
+type WorldTriangle = (usize, [DVec3; 3], [DVec3; 3]);
+
+fn area(t: &WorldTriangle) -> f64 {
+    let [a, b, c] = t.1;
+    0.5 * (b - a).cross(c - a).length()
 }
 
-/// The scene's total surface area (what `max_patch_area` defaults from).
-pub fn total_area(scene: &Scene) -> f64 {
-    world_triangles(scene).map(|(_, [a, b, c], _)| 0.5 * (b - a).cross(c - a).length()).sum()
-}
-
-/// Every drawn triangle in world space, with its object index and its vertex normals (world).
-fn world_triangles(scene: &Scene) -> impl Iterator<Item = (usize, [DVec3; 3], [DVec3; 3])> + '_ {
-    scene.objects.iter().enumerate().flat_map(move |(oi, o)| {
-        let mesh = &scene.meshes[o.mesh];
-        o.transforms.iter().flat_map(move |m| {
-            let normal_matrix = m.inverse().transpose();
-            mesh.indices.chunks_exact(3).map(move |t| {
-                let p = [0, 1, 2].map(|k| m.transform_point3(DVec3::from(mesh.positions[t[k] as usize].map(f64::from))));
-                let n = [0, 1, 2].map(|k| normal_matrix.transform_vector3(DVec3::from(mesh.normals[t[k] as usize].map(f64::from))));
-                (oi, p, n)
+/// Every drawn triangle in world space, transformed once for meshing, sizes and visibility.
+fn world_triangles(scene: &Scene) -> Vec<WorldTriangle> {
+    scene
+        .objects
+        .iter()
+        .enumerate()
+        .flat_map(move |(oi, o)| {
+            let mesh = &scene.meshes[o.mesh];
+            o.transforms.iter().flat_map(move |m| {
+                let normal_matrix = m.inverse().transpose();
+                mesh.indices.chunks_exact(3).map(move |t| {
+                    let p = [0, 1, 2].map(|k| m.transform_point3(DVec3::from(mesh.positions[t[k] as usize].map(f64::from))));
+                    let n = [0, 1, 2].map(|k| normal_matrix.transform_vector3(DVec3::from(mesh.normals[t[k] as usize].map(f64::from))));
+                    (oi, p, n)
+                })
             })
         })
-    })
+        .collect()
 }
 
 /// Cuts the scene into patches: each triangle into 4^d on a regular grid, d the least with
 /// area / 4^d <= `max_area`. Errors with the patch count when it would pass `max_patches`.
-pub fn mesh(scene: &Scene, max_area: f64, max_patches: u32) -> Result<PatchMesh, String> {
-    let levels: Vec<u32> = world_triangles(scene)
-        .map(|(_, [a, b, c], _)| {
-            let area = 0.5 * (b - a).cross(c - a).length();
+fn mesh(scene: &Scene, triangles: &[WorldTriangle], max_area: f64, max_patches: u32) -> Result<PatchMesh, String> {
+    let levels: Vec<u32> = triangles
+        .iter()
+        .map(|t| {
+            let area = area(t);
             let mut n = 1u32;
             while area / (n as f64 * n as f64) > max_area && n < 1 << 12 {
                 n *= 2;
@@ -114,11 +120,10 @@ pub fn mesh(scene: &Scene, max_area: f64, max_patches: u32) -> Result<PatchMesh,
     // Vertices are shared between triangles of one object that meet at a point with the same
     // vertex normal (interpolated from the mesh's: the two halves of a quad, the facets of a
     // smooth sphere, but not the faces of a cube), so the display is smooth across seams.
-    let diag = scene_diagonal(scene);
-    let quantum = diag * 1e-7;
+    let quantum = diagonal(triangles) * 1e-7;
     let mut shared: HashMap<(usize, [i64; 3], [i32; 3]), u32> = HashMap::new();
     let mut pm = PatchMesh::default();
-    for ((object, [a, b, c], [na, nb, nc]), n) in world_triangles(scene).zip(levels) {
+    for (&(object, [a, b, c], [na, nb, nc]), n) in triangles.iter().zip(levels) {
         let o = &scene.objects[object];
         let d = &scene.materials[o.material].desc;
         let cross = (b - a).cross(c - a);
@@ -144,7 +149,7 @@ pub fn mesh(scene: &Scene, max_area: f64, max_patches: u32) -> Result<PatchMesh,
         }
         let reflectance = d.diffuse.map(f64::from);
         let two_sided = d.double_sided;
-        let emission = d.emissive.map(|e| (e * d.emissive_strength) as f64);
+        let emission = d.emission().map(f64::from);
         let push = |v: [u32; 3], pm: &mut PatchMesh| {
             let [p0, p1, p2] = v.map(|k| pm.positions[k as usize]);
             let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
@@ -162,10 +167,11 @@ pub fn mesh(scene: &Scene, max_area: f64, max_patches: u32) -> Result<PatchMesh,
     Ok(pm)
 }
 
-fn scene_diagonal(scene: &Scene) -> f64 {
+/// The diagonal of the triangles' bounding box.
+fn diagonal(triangles: &[WorldTriangle]) -> f64 {
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for (_, tri, _) in world_triangles(scene) {
-        for p in tri {
+    for (_, tri, _) in triangles {
+        for &p in tri {
             lo = lo.min(p);
             hi = hi.max(p);
         }
@@ -194,7 +200,8 @@ pub struct Solver {
     unshot: Vec<[f64; 3]>,
     bvh: Bvh,
     triangles: Vec<[Vec3; 3]>,
-    origin: DVec3,
+    /// The patches' mean vertex: visibility runs in f32 relative to it (and the display too).
+    pub origin: DVec3,
     offset: f64,
     points: Vec<(f64, f64)>,
     emitted: f64,
@@ -204,12 +211,14 @@ pub struct Solver {
 impl Solver {
     pub fn new(scene: &Scene, settings: &RadiosityDesc) -> Result<Solver, (String, String)> {
         let t = Instant::now();
-        let max_area = settings.max_patch_area.unwrap_or_else(|| total_area(scene) / 1000.0);
-        let mesh = mesh(scene, max_area, settings.max_patches).map_err(|e| ("radiosity.max_patches".to_string(), e))?;
+        let world = world_triangles(scene);
+        // Absent, 1/1000 of the scene's total area.
+        let max_area = settings.max_patch_area.unwrap_or_else(|| world.iter().map(area).sum::<f64>() / 1000.0);
+        let mesh = mesh(scene, &world, max_area, settings.max_patches).map_err(|e| ("radiosity.max_patches".to_string(), e))?;
         // Visibility in f32 about the scene's centre, where f32 is finest.
-        let diag = scene_diagonal(scene);
+        let diag = diagonal(&world);
         let origin = mesh.positions.iter().fold(DVec3::ZERO, |s, p| s + *p) / mesh.positions.len().max(1) as f64;
-        let triangles: Vec<[Vec3; 3]> = world_triangles(scene).map(|(_, t, _)| t.map(|p| (p - origin).as_vec3())).collect();
+        let triangles: Vec<[Vec3; 3]> = world.iter().map(|(_, t, _)| t.map(|p| (p - origin).as_vec3())).collect();
         let bvh = bvh::build(&triangles);
         let radiance: Vec<[f64; 3]> = mesh.patches.iter().map(|p| p.emission).collect();
         let emitted: f64 = mesh.patches.iter().map(|p| luminance(p.emission) * p.area).sum();

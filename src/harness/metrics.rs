@@ -57,7 +57,7 @@ pub fn rel_mse(actual: &image::Rgba32FImage, reference: &image::Rgba32FImage) ->
             format!("actual is {:?} but the reference is {:?}", actual.dimensions(), reference.dimensions()),
         ));
     }
-    let lum = |p: &image::Rgba<f32>| 0.2126 * p.0[0] as f64 + 0.7152 * p.0[1] as f64 + 0.0722 * p.0[2] as f64;
+    let lum = |p: &image::Rgba<f32>| crate::color::luminance([0, 1, 2].map(|c| p.0[c] as f64));
     let eps = crate::scene::render_settings::REL_MSE_EPSILON;
     let n = actual.pixels().count().max(1) as f64;
     Ok(actual.pixels().zip(reference.pixels()).map(|(a, r)| (lum(a) - lum(r)).powi(2) / (lum(r).powi(2) + eps)).sum::<f64>() / n)

@@ -302,7 +302,7 @@ pub fn material_data(scene: &Scene) -> Vec<MaterialData> {
             let [dr, dg, db] = d.diffuse;
             let [sr, sg, sb] = d.specular;
             let [ar, ag, ab] = m.ambient;
-            let [er, eg, eb] = d.emissive.map(|e| e * d.emissive_strength);
+            let [er, eg, eb] = d.emission();
             MaterialData {
                 diffuse_opacity: [dr, dg, db, d.opacity],
                 specular_shininess: [sr, sg, sb, d.shininess],

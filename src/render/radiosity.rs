@@ -72,7 +72,7 @@ impl RadiosityRenderer {
         solver.solve(scene.radiosity.tolerance, scene.radiosity.max_iterations);
         let t = Instant::now();
         let radiance = solver.vertex_radiance();
-        let origin = solver.mesh.positions.iter().fold(DVec3::ZERO, |s, p| s + *p) / solver.mesh.positions.len().max(1) as f64;
+        let origin = solver.origin;
         let vertices: Vec<Vertex> = solver
             .mesh
             .positions

@@ -368,8 +368,14 @@ impl Tracer {
     }
 
     /// Every pixel's running statistics, as the last submission left them.
-    fn read_sums(&self) -> Vec<PixelSums> {
-        self.pass.sums_readback.mapped().map(bytemuck::pod_collect_to_vec).unwrap_or_default()
+    /// In place where the mapping is aligned for them (it is: mappings are page-aligned), so
+    /// the per-frame error estimate copies nothing.
+    fn read_sums(&self) -> std::borrow::Cow<'_, [PixelSums]> {
+        let bytes = self.pass.sums_readback.mapped().unwrap_or(&[]);
+        match bytemuck::try_cast_slice(bytes) {
+            Ok(sums) => std::borrow::Cow::Borrowed(sums),
+            Err(_) => std::borrow::Cow::Owned(bytemuck::pod_collect_to_vec(bytes)),
+        }
     }
 
     /// Traces every tile until each pixel holds `uniform` samples, or (adaptive) its entry of

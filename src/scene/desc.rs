@@ -424,6 +424,18 @@ impl Default for ProceduralDesc {
     }
 }
 
+impl MaterialDesc {
+    /// The emitted radiance: `emissive` x `emissive_strength`.
+    pub fn emission(&self) -> [f32; 3] {
+        self.emissive.map(|e| e * self.emissive_strength)
+    }
+
+    /// Whether the material emits at all (an area light).
+    pub fn emits(&self) -> bool {
+        self.emission().iter().any(|e| *e > 0.0)
+    }
+}
+
 impl Default for MaterialDesc {
     fn default() -> Self {
         MaterialDesc {

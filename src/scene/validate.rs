@@ -370,10 +370,7 @@ impl Scene {
             check_traceable(&c, desc, &objects, &materials)?;
         }
         if desc.render.integrator == Integrator::Radiosity {
-            let emits = objects.iter().any(|o| {
-                let m = &materials[o.material].desc;
-                !o.transforms.is_empty() && m.emissive.iter().any(|e| e * m.emissive_strength > 0.0)
-            });
+            let emits = objects.iter().any(|o| !o.transforms.is_empty() && materials[o.material].desc.emits());
             if !emits {
                 return Err(c.err(
                     "render.integrator",
@@ -569,17 +566,18 @@ pub const MAX_INTENSITY: f32 = 1e30;
 /// times colour at unit distance) is colour L A / pi with inverse-square falloff.
 /// `None` for what does not emit or is not flat.
 fn emitter_as_spot(mesh: &Mesh, to_world: &DMat4, m: &MaterialDesc) -> Option<LightDesc> {
-    let le = m.emissive.map(|e| (e * m.emissive_strength) as f64);
-    if le.iter().all(|e| *e <= 0.0) {
+    if !m.emits() {
         return None;
     }
+    let le = m.emission().map(f64::from);
     let (mut area, mut centroid, mut normal) = (0.0, DVec3::ZERO, DVec3::ZERO);
     let mut faces = Vec::new();
+    let normal_matrix = to_world.inverse().transpose();
     for t in mesh.indices.chunks_exact(3) {
         let [a, b, c] = [0, 1, 2].map(|k| to_world.transform_point3(DVec3::from(mesh.positions[t[k] as usize].map(f64::from))));
         let cross = (b - a).cross(c - a);
         let n_avg: DVec3 = t.iter().map(|&k| DVec3::from(mesh.normals[k as usize].map(f64::from))).sum();
-        let cross = if cross.dot(to_world.inverse().transpose().transform_vector3(n_avg)) < 0.0 { -cross } else { cross };
+        let cross = if cross.dot(normal_matrix.transform_vector3(n_avg)) < 0.0 { -cross } else { cross };
         area += 0.5 * cross.length();
         centroid += (a + b + c) / 3.0 * 0.5 * cross.length();
         normal += cross;

@@ -7,6 +7,7 @@
 
 use glam::Vec3;
 
+use crate::color::luminance;
 use crate::scene::Scene;
 use crate::trace::TraceScene;
 
@@ -24,11 +25,6 @@ pub struct EmitterGpu {
     pub radiance: [f32; 4],
 }
 
-/// The luminance weights the shaders use for the same choice (linear sRGB, Rec. 709).
-pub fn luminance(c: [f32; 3]) -> f32 {
-    0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
-}
-
 /// The emitting triangles of a placed scene and their total power (luminance x area).
 #[derive(Debug, Default, Clone)]
 pub struct Emitters {
@@ -36,16 +32,10 @@ pub struct Emitters {
     pub total_power: f32,
 }
 
-/// A material's emitted radiance (`emissive` x `emissive_strength`).
-pub fn radiance(scene: &Scene, material: usize) -> [f32; 3] {
-    let d = &scene.materials[material].desc;
-    d.emissive.map(|e| e * d.emissive_strength)
-}
-
 impl Emitters {
     /// Whether the scene has anything that emits (decides the shader variant and buffer).
     pub fn any(scene: &Scene) -> bool {
-        scene.objects.iter().any(|o| luminance(radiance(scene, o.material)) > 0.0 && !o.transforms.is_empty())
+        scene.objects.iter().any(|o| scene.materials[o.material].desc.emits() && !o.transforms.is_empty())
     }
 
     /// The emitting triangles of `traced` as placed now (camera-relative, f32).
@@ -54,20 +44,22 @@ impl Emitters {
         let mut sum = 0.0f64;
         for (i, inst) in traced.accel.instances.iter().enumerate() {
             let material = traced.materials[i].0 as usize;
-            let le = radiance(scene, material);
-            let lum = luminance(le);
+            let le = scene.materials[material].desc.emission();
+            // The shaders weigh the same luminance (linear sRGB, Rec. 709) for the same choice.
+            let lum = luminance(le.map(f64::from)) as f32;
             if lum <= 0.0 {
                 continue;
             }
             let two_sided = scene.materials[material].desc.double_sided;
             let mesh = &traced.accel.meshes[inst.mesh as usize];
             let source = &scene.meshes[traced.source_mesh(inst.mesh)];
+            let normal_matrix = inst.to_world.matrix3.inverse().transpose();
             for (t, tri) in mesh.triangles.iter().enumerate() {
                 let [a, b, c] = tri.map(|v| inst.to_world.transform_point3(v));
                 // The emitting side is where the vertex normals point (the winding may disagree).
                 let idx = &source.indices[3 * t..3 * t + 3];
                 let n_obj: Vec3 = idx.iter().map(|&k| Vec3::from(source.normals.get(k as usize).copied().unwrap_or([0.0; 3]))).sum();
-                let n = inst.to_world.matrix3.inverse().transpose() * n_obj;
+                let n = normal_matrix * n_obj;
                 let (b, c) = if (b - a).cross(c - a).dot(n) < 0.0 { (c, b) } else { (b, c) };
                 let area = 0.5 * (b - a).cross(c - a).length();
                 if !(area > 0.0 && area.is_finite()) {
@@ -99,6 +91,6 @@ mod tests {
 
     #[test]
     fn luminance_weights_sum_to_one() {
-        assert!((luminance([1.0; 3]) - 1.0).abs() < 1e-6);
+        assert!((luminance([1.0; 3]) - 1.0).abs() < 1e-12);
     }
 }
