@@ -13,7 +13,7 @@ use super::environment::{self, CubeMap};
 use super::mesh::{Bounds, Mesh};
 use super::render_settings::Integrator;
 use super::texture::{self, TextureData};
-use super::{load, obj, primitives, surface, transform};
+use super::{load, surface, transform};
 use crate::error::{Error, Result};
 
 /// A material with its parameters resolved (roughness from gloss, ambient from diffuse).
@@ -181,12 +181,12 @@ pub struct Scene {
     pub load_time: Duration,
 }
 
-struct Ctx<'a> {
-    file: &'a str,
+pub(super) struct Ctx<'a> {
+    pub(super) file: &'a str,
 }
 
 impl Ctx<'_> {
-    fn err(&self, key: impl Into<String>, problem: impl Into<String>) -> Error {
+    pub(super) fn err(&self, key: impl Into<String>, problem: impl Into<String>) -> Error {
         Error::Scene { file: self.file.into(), key: key.into(), problem: problem.into() }
     }
 }
@@ -263,14 +263,14 @@ impl Scene {
         let mut meshes = Vec::new();
         let mut mesh_index: HashMap<String, usize> = HashMap::new();
         let mut objects = Vec::new();
-        let mut preloaded = preload_meshes(&c, desc, base);
+        let mut preloaded = super::mesh_sources::preload_meshes(&c, desc, base);
         for (i, o) in desc.objects.iter().enumerate() {
             let key = |k: &str| format!("objects[{i}].{k}");
             let material = *material_index.get(&o.material).ok_or_else(|| {
                 let known: Vec<_> = desc.materials.keys().map(String::as_str).collect();
                 c.err(key("material"), format!("no material named {:?} (materials: {})", o.material, known.join(", ")))
             })?;
-            let (mut cache_key, mesh) = mesh_source(&c, &key("mesh"), &o.mesh, base)?;
+            let (mut cache_key, mesh) = super::mesh_sources::mesh_source(&c, &key("mesh"), &o.mesh, base)?;
             cache_key.push_str(&format!(":{:?}", o.mesh.uv));
             let mesh = match mesh_index.get(&cache_key) {
                 Some(&m) => m,
@@ -321,7 +321,7 @@ impl Scene {
         if matches!(desc.render.integrator, Integrator::Raster | Integrator::Whitted) {
             for o in &objects {
                 for t in &o.transforms {
-                    if let Some(l) = emitter_as_spot(&meshes[o.mesh], t, &materials[o.material].desc) {
+                    if let Some(l) = super::far_field::emitter_as_spot(&meshes[o.mesh], t, &materials[o.material].desc) {
                         let light = check_light(&c, lights.len(), &l).map_err(|e| {
                             c.err(format!("objects.{}", o.name), format!("as a light for {:?}: {e}", desc.render.integrator))
                         })?;
@@ -560,54 +560,6 @@ fn check_sampling(c: &Ctx, key: &str, t: &TextureDesc) -> Result<()> {
 
 pub const MAX_INTENSITY: f32 = 1e30;
 
-/// A flat emitter (every face within 0.1 degree of one normal) of radiance L and area A seen
-/// from afar: a spot light at its centroid, aimed along its normal, of intensity L A cos(theta)
-/// (exponent 1, the cone open to 88 degrees), which in the lights' convention (irradiance pi
-/// times colour at unit distance) is colour L A / pi with inverse-square falloff.
-/// `None` for what does not emit or is not flat.
-fn emitter_as_spot(mesh: &Mesh, to_world: &DMat4, m: &MaterialDesc) -> Option<LightDesc> {
-    if !m.emits() {
-        return None;
-    }
-    let le = m.emission().map(f64::from);
-    let (mut area, mut centroid, mut normal) = (0.0, DVec3::ZERO, DVec3::ZERO);
-    let mut faces = Vec::new();
-    let normal_matrix = to_world.inverse().transpose();
-    for t in mesh.indices.chunks_exact(3) {
-        let [a, b, c] = [0, 1, 2].map(|k| to_world.transform_point3(DVec3::from(mesh.positions[t[k] as usize].map(f64::from))));
-        let cross = (b - a).cross(c - a);
-        let n_avg: DVec3 = t.iter().map(|&k| DVec3::from(mesh.normals[k as usize].map(f64::from))).sum();
-        let cross = if cross.dot(normal_matrix.transform_vector3(n_avg)) < 0.0 { -cross } else { cross };
-        area += 0.5 * cross.length();
-        centroid += (a + b + c) / 3.0 * 0.5 * cross.length();
-        normal += cross;
-        faces.push(cross);
-    }
-    let n = normal.try_normalize()?;
-    if !(area > 0.0) || faces.iter().any(|f| f.length() > 0.0 && f.normalize().dot(n) < (0.1f64).to_radians().cos()) {
-        return None;
-    }
-    let peak = le.iter().cloned().fold(0.0, f64::max);
-    Some(LightDesc {
-        kind: LightKind::Spot,
-        color: le.map(|e| (e / peak) as f32),
-        intensity: (peak * area / std::f64::consts::PI) as f32,
-        // Off the surface by 1% of its size, so that the emitter lies behind the cone and
-        // neither its shadow rays nor its own shading see the spot.
-        position: (centroid / area + n * 1e-2 * area.sqrt()).to_array(),
-        direction: n.to_array(),
-        attenuation: [0.0, 0.0, 1.0],
-        // The cone's own falloff only in its last 0.1 degree: the cosine does the rest.
-        inner_angle: 87.9,
-        outer_angle: 88.0,
-        exponent: 1.0,
-        // Ray-traced shadows for Whitted (every light gets shadow rays); no shadow map for the
-        // rasterizer: one cannot cover a cone of 176 degrees without tearing.
-        shadow: false,
-        ..Default::default()
-    })
-}
-
 fn check_light(c: &Ctx, i: usize, l: &LightDesc) -> Result<Light> {
     let key = |k: &str| format!("lights[{i}].{k}");
     color(c, key("color"), l.color)?;
@@ -658,95 +610,4 @@ fn check_light(c: &Ctx, i: usize, l: &LightDesc) -> Result<Light> {
         shadow: l.shadow,
         shadow_resolution: l.shadow_resolution,
     })
-}
-
-type MeshLoader<'a> = Box<dyn FnOnce() -> Result<Mesh> + Send + 'a>;
-
-/// Loads every distinct mesh the objects name, on all cores: reading and parsing OBJ files
-/// is most of a large scene's start-up. Results are keyed by cache key; a load error stays
-/// in its slot until the object loop reaches the first object that uses it, so errors are
-/// still reported in object order. Objects past a description error are not preloaded.
-fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<String, Result<Mesh>> {
-    let mut jobs: Vec<(String, MeshLoader<'_>, UvSource)> = Vec::new();
-    let mut seen = std::collections::HashSet::new();
-    for (i, o) in desc.objects.iter().enumerate() {
-        let Ok((mut key, load)) = mesh_source(c, &format!("objects[{i}].mesh"), &o.mesh, base) else { break };
-        key.push_str(&format!(":{:?}", o.mesh.uv));
-        if seen.insert(key.clone()) {
-            jobs.push((key, load, o.mesh.uv));
-        }
-    }
-    let finish = |load: MeshLoader<'_>, uv: UvSource| {
-        load().map(|mut m| {
-            m.ensure_normals();
-            surface::project_uvs(&mut m, uv);
-            m
-        })
-    };
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len());
-    if threads <= 1 {
-        return jobs.into_iter().map(|(k, load, uv)| (k, finish(load, uv))).collect();
-    }
-    // Dealt round-robin, so that large files spread over the threads as well as small ones.
-    let mut shares: Vec<Vec<(String, MeshLoader<'_>, UvSource)>> = (0..threads).map(|_| Vec::new()).collect();
-    for (i, job) in jobs.into_iter().enumerate() {
-        shares[i % threads].push(job);
-    }
-    std::thread::scope(|s| {
-        let finish = &finish;
-        let handles: Vec<_> = shares
-            .into_iter()
-            .map(|share| s.spawn(move || share.into_iter().map(|(k, load, uv)| (k, finish(load, uv))).collect::<Vec<_>>()))
-            .collect();
-        // A thread that panicked loaded nothing: its meshes load again in the object loop.
-        handles.into_iter().filter_map(|h| h.join().ok()).flatten().collect()
-    })
-}
-
-/// A key that identifies the mesh (to load each once) and how to build it.
-fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Path) -> Result<(String, MeshLoader<'a>)> {
-    let key = key.to_string();
-    if let Some(path) = &m.patches {
-        if m.obj.is_some() || m.primitive.is_some() || !m.polygons.is_empty() {
-            return Err(c.err(key, "give exactly one of obj (a file), primitive, polygons and patches"));
-        }
-        if !(1..=64).contains(&m.patch_level) {
-            return Err(c.err(format!("{key}.patch_level"), format!("{} is not in 1..=64", m.patch_level)));
-        }
-        let full: PathBuf = if path.is_absolute() { path.clone() } else { base.join(path) };
-        let (k, level) = (key.clone(), m.patch_level);
-        let id = format!("patches:{}:{level}", full.display());
-        return Ok((
-            id,
-            Box::new(move || {
-                let fail = |p: String| c.err(format!("{k}.patches"), format!("{}: {p}", full.display()));
-                let text = std::fs::read_to_string(&full).map_err(|e| fail(e.to_string()))?;
-                let patches = super::patches::parse(&text).map_err(fail)?;
-                Ok(super::patches::tessellate(&patches, level))
-            }),
-        ));
-    }
-    match (&m.obj, m.primitive, m.polygons.is_empty()) {
-        (None, None, false) => {
-            let k = key.clone();
-            let id = format!("polygons:{:?}", m.polygons);
-            Ok((id, Box::new(move || primitives::polygons(&m.polygons).map_err(|p| c.err(format!("{k}.polygons"), p)))))
-        }
-        (Some(path), None, true) => {
-            let full: PathBuf = if path.is_absolute() { path.clone() } else { base.join(path) };
-            let k = key.clone();
-            Ok((format!("obj:{}", full.display()), Box::new(move || obj::load(&full).map_err(|p| c.err(format!("{k}.obj"), p)))))
-        }
-        (None, Some(p), true) => {
-            if m.segments < 3 || m.rings < 2 || m.segments > 4096 || m.rings > 4096 {
-                return Err(c.err(key, format!("segments ({}) must be in 3..=4096 and rings ({}) in 2..=4096", m.segments, m.rings)));
-            }
-            if !(m.minor_radius > 0.0 && m.minor_radius < 1.0) {
-                return Err(c.err(format!("{key}.minor_radius"), format!("{} is not in (0, 1)", m.minor_radius)));
-            }
-            let id = format!("prim:{p:?}:{}:{}:{}", m.segments, m.rings, m.minor_radius);
-            Ok((id, Box::new(move || Ok(primitives::build(p, m.segments, m.rings, m.minor_radius)))))
-        }
-        _ => Err(c.err(key, "give exactly one of obj (a file), primitive, polygons and patches")),
-    }
 }

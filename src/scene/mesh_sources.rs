@@ -1,0 +1,102 @@
+//! Where a scene's meshes come from (OBJ files, primitives, polygons, Bezier patches), each
+//! distinct one loaded once and, for a large scene, on all cores.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use super::desc::{MeshDesc, SceneDesc, UvSource};
+use super::mesh::Mesh;
+use super::validate::Ctx;
+use super::{obj, primitives, surface};
+use crate::error::Result;
+
+type MeshLoader<'a> = Box<dyn FnOnce() -> Result<Mesh> + Send + 'a>;
+
+/// Loads every distinct mesh the objects name, on all cores: reading and parsing OBJ files
+/// is most of a large scene's start-up. Results are keyed by cache key; a load error stays
+/// in its slot until the object loop reaches the first object that uses it, so errors are
+/// still reported in object order. Objects past a description error are not preloaded.
+pub(super) fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<String, Result<Mesh>> {
+    let mut jobs: Vec<(String, MeshLoader<'_>, UvSource)> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for (i, o) in desc.objects.iter().enumerate() {
+        let Ok((mut key, load)) = mesh_source(c, &format!("objects[{i}].mesh"), &o.mesh, base) else { break };
+        key.push_str(&format!(":{:?}", o.mesh.uv));
+        if seen.insert(key.clone()) {
+            jobs.push((key, load, o.mesh.uv));
+        }
+    }
+    let finish = |load: MeshLoader<'_>, uv: UvSource| {
+        load().map(|mut m| {
+            m.ensure_normals();
+            surface::project_uvs(&mut m, uv);
+            m
+        })
+    };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len());
+    if threads <= 1 {
+        return jobs.into_iter().map(|(k, load, uv)| (k, finish(load, uv))).collect();
+    }
+    // Dealt round-robin, so that large files spread over the threads as well as small ones.
+    let mut shares: Vec<Vec<(String, MeshLoader<'_>, UvSource)>> = (0..threads).map(|_| Vec::new()).collect();
+    for (i, job) in jobs.into_iter().enumerate() {
+        shares[i % threads].push(job);
+    }
+    std::thread::scope(|s| {
+        let finish = &finish;
+        let handles: Vec<_> = shares
+            .into_iter()
+            .map(|share| s.spawn(move || share.into_iter().map(|(k, load, uv)| (k, finish(load, uv))).collect::<Vec<_>>()))
+            .collect();
+        // A thread that panicked loaded nothing: its meshes load again in the object loop.
+        handles.into_iter().filter_map(|h| h.join().ok()).flatten().collect()
+    })
+}
+
+/// A key that identifies the mesh (to load each once) and how to build it.
+pub(super) fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Path) -> Result<(String, MeshLoader<'a>)> {
+    let key = key.to_string();
+    if let Some(path) = &m.patches {
+        if m.obj.is_some() || m.primitive.is_some() || !m.polygons.is_empty() {
+            return Err(c.err(key, "give exactly one of obj (a file), primitive, polygons and patches"));
+        }
+        if !(1..=64).contains(&m.patch_level) {
+            return Err(c.err(format!("{key}.patch_level"), format!("{} is not in 1..=64", m.patch_level)));
+        }
+        let full: PathBuf = if path.is_absolute() { path.clone() } else { base.join(path) };
+        let (k, level) = (key.clone(), m.patch_level);
+        let id = format!("patches:{}:{level}", full.display());
+        return Ok((
+            id,
+            Box::new(move || {
+                let fail = |p: String| c.err(format!("{k}.patches"), format!("{}: {p}", full.display()));
+                let text = std::fs::read_to_string(&full).map_err(|e| fail(e.to_string()))?;
+                let patches = super::patches::parse(&text).map_err(fail)?;
+                Ok(super::patches::tessellate(&patches, level))
+            }),
+        ));
+    }
+    match (&m.obj, m.primitive, m.polygons.is_empty()) {
+        (None, None, false) => {
+            let k = key.clone();
+            let id = format!("polygons:{:?}", m.polygons);
+            Ok((id, Box::new(move || primitives::polygons(&m.polygons).map_err(|p| c.err(format!("{k}.polygons"), p)))))
+        }
+        (Some(path), None, true) => {
+            let full: PathBuf = if path.is_absolute() { path.clone() } else { base.join(path) };
+            let k = key.clone();
+            Ok((format!("obj:{}", full.display()), Box::new(move || obj::load(&full).map_err(|p| c.err(format!("{k}.obj"), p)))))
+        }
+        (None, Some(p), true) => {
+            if m.segments < 3 || m.rings < 2 || m.segments > 4096 || m.rings > 4096 {
+                return Err(c.err(key, format!("segments ({}) must be in 3..=4096 and rings ({}) in 2..=4096", m.segments, m.rings)));
+            }
+            if !(m.minor_radius > 0.0 && m.minor_radius < 1.0) {
+                return Err(c.err(format!("{key}.minor_radius"), format!("{} is not in (0, 1)", m.minor_radius)));
+            }
+            let id = format!("prim:{p:?}:{}:{}:{}", m.segments, m.rings, m.minor_radius);
+            Ok((id, Box::new(move || Ok(primitives::build(p, m.segments, m.rings, m.minor_radius)))))
+        }
+        _ => Err(c.err(key, "give exactly one of obj (a file), primitive, polygons and patches")),
+    }
+}
