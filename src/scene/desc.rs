@@ -610,7 +610,7 @@ pub enum Primitive {
     Torus,
 }
 
-/// Exactly one of `obj`, `primitive`, `polygons` and `patches`.
+/// Exactly one of `obj`, `primitive`, `polygons`, `patches` and `control_grid`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeshDesc {
@@ -624,7 +624,13 @@ pub struct MeshDesc {
     /// Bicubic Bezier patches in Newell's format (the teaset's `.bpt` files), evaluated on
     /// the CPU at load on a (patch_level + 1)^2 grid each, normals from the derivatives.
     pub patches: Option<PathBuf>,
-    /// Patches: segments per side of each patch, 1..=64.
+    /// A grid of control points (rows of [x, y, z]) made into bicubic patches by
+    /// `patch_basis`.
+    pub control_grid: Vec<Vec<[f64; 3]>>,
+    /// How `patches` and `control_grid` read their points: `bezier` (default) or `bspline`.
+    pub patch_basis: super::patches::PatchBasis,
+    /// Patches: segments per side of each patch, 1..=64 (the CPU's level, and the GPU's
+    /// uniform level where `[tessellation] target_px` is not set).
     pub patch_level: u32,
     /// Around the axis (sphere, cylinder, cone, torus).
     pub segments: u32,
@@ -644,6 +650,8 @@ impl Default for MeshDesc {
             primitive: None,
             polygons: Vec::new(),
             patches: None,
+            control_grid: Vec::new(),
+            patch_basis: Default::default(),
             patch_level: 8,
             segments: 32,
             rings: 16,

@@ -128,6 +128,7 @@ pub fn subdivide(mesh: &Mesh, map: &HeightMap<'_>, level: u32) -> Result<Mesh, S
         normals: Vec::with_capacity(mesh.indices.len() / 3 * per_patch),
         uvs: Vec::with_capacity(mesh.indices.len() / 3 * per_patch),
         indices: Vec::with_capacity(triangles * 3),
+        patches: None,
     };
     let idx = |i: usize, j: usize| -> usize { i * (l + 1) - i * (i.saturating_sub(1)) / 2 + j };
     for tri in mesh.indices.chunks_exact(3) {
@@ -192,6 +193,7 @@ mod tests {
             normals: vec![[0.0, 1.0, 0.0]; 4],
             uvs: vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]],
             indices: vec![0, 1, 2, 0, 2, 3],
+            patches: None,
         }
     }
 
@@ -243,6 +245,7 @@ mod tests {
             normals: vec![[0.0, 1.0, 0.0]; 7],
             uvs: vec![[0.5, 0.5]; 7],
             indices: vec![0, 1, 2, 3, 4, 5, 3, 5, 6],
+            patches: None,
         };
         let m = subdivide(&mesh, &map, 9).unwrap();
         assert!(m.positions.iter().chain(&m.normals).flatten().all(|c| c.is_finite()));

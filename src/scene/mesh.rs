@@ -9,6 +9,23 @@ pub struct Mesh {
     /// Empty when the mesh has none.
     pub uvs: Vec<[f32; 2]>,
     pub indices: Vec<u32>,
+    /// For a mesh tessellated from bicubic patches: their control points, which the
+    /// rasterizer may tessellate on the GPU instead.
+    pub patches: Option<PatchNet>,
+}
+
+/// Bicubic Bezier patches: 16 control points each, row by row, and the level the CPU cut
+/// each side into (the GPU's uniform level too).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PatchNet {
+    pub points: Vec<[f32; 3]>,
+    pub level: u32,
+}
+
+impl PatchNet {
+    pub fn count(&self) -> usize {
+        self.points.len() / 16
+    }
 }
 
 /// A bounding sphere in the mesh's own coordinates.
@@ -80,12 +97,14 @@ impl Mesh {
     /// The sphere around the box of the positions.
     pub fn bounds(&self) -> Bounds {
         let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
-        for p in &self.positions {
+        // A patch lies in the hull of its control points, wherever the GPU cuts it.
+        let net = self.patches.iter().flat_map(|n| &n.points);
+        for p in self.positions.iter().chain(net.clone()) {
             lo = lo.min(Vec3::from(*p));
             hi = hi.max(Vec3::from(*p));
         }
         let center = (lo + hi) * 0.5;
-        let radius = self.positions.iter().map(|p| Vec3::from(*p).distance(center)).fold(0.0, f32::max);
+        let radius = self.positions.iter().chain(net).map(|p| Vec3::from(*p).distance(center)).fold(0.0, f32::max);
         Bounds { center, radius, half_extent: (hi - lo).max(Vec3::ZERO) * 0.5 }
     }
 

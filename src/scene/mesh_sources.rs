@@ -10,6 +10,8 @@ use super::validate::Ctx;
 use super::{obj, primitives, surface};
 use crate::error::Result;
 
+const ONE_SOURCE: &str = "give exactly one of obj (a file), primitive, polygons, patches and control_grid";
+
 type MeshLoader<'a> = Box<dyn FnOnce() -> Result<Mesh> + Send + 'a>;
 
 /// Loads every distinct mesh the objects name, on all cores: reading and parsing OBJ files
@@ -56,22 +58,36 @@ pub(super) fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<
 /// A key that identifies the mesh (to load each once) and how to build it.
 pub(super) fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Path) -> Result<(String, MeshLoader<'a>)> {
     let key = key.to_string();
-    if let Some(path) = &m.patches {
-        if m.obj.is_some() || m.primitive.is_some() || !m.polygons.is_empty() {
-            return Err(c.err(key, "give exactly one of obj (a file), primitive, polygons and patches"));
-        }
+    let sources = [m.obj.is_some(), m.primitive.is_some(), !m.polygons.is_empty(), m.patches.is_some(), !m.control_grid.is_empty()];
+    if sources.iter().filter(|s| **s).count() != 1 {
+        return Err(c.err(key, ONE_SOURCE));
+    }
+    if m.patches.is_some() || !m.control_grid.is_empty() {
         if !(1..=64).contains(&m.patch_level) {
             return Err(c.err(format!("{key}.patch_level"), format!("{} is not in 1..=64", m.patch_level)));
         }
-        let full: PathBuf = if path.is_absolute() { path.clone() } else { base.join(path) };
-        let (k, level) = (key.clone(), m.patch_level);
-        let id = format!("patches:{}:{level}", full.display());
+        let (k, level, basis) = (key.clone(), m.patch_level, m.patch_basis);
+        if let Some(path) = &m.patches {
+            let full: PathBuf = if path.is_absolute() { path.clone() } else { base.join(path) };
+            let id = format!("patches:{}:{level}:{basis:?}", full.display());
+            return Ok((
+                id,
+                Box::new(move || {
+                    let fail = |p: String| c.err(format!("{k}.patches"), format!("{}: {p}", full.display()));
+                    let text = std::fs::read_to_string(&full).map_err(|e| fail(e.to_string()))?;
+                    let mut patches = super::patches::parse(&text).map_err(fail)?;
+                    if basis == super::patches::PatchBasis::Bspline {
+                        patches = patches.iter().map(|p| super::patches::BezierPatch::from_bspline(&p.0)).collect();
+                    }
+                    Ok(super::patches::tessellate(&patches, level))
+                }),
+            ));
+        }
+        let id = format!("grid:{:?}:{level}:{basis:?}", m.control_grid);
         return Ok((
             id,
             Box::new(move || {
-                let fail = |p: String| c.err(format!("{k}.patches"), format!("{}: {p}", full.display()));
-                let text = std::fs::read_to_string(&full).map_err(|e| fail(e.to_string()))?;
-                let patches = super::patches::parse(&text).map_err(fail)?;
+                let patches = super::patches::from_grid(&m.control_grid, basis).map_err(|p| c.err(format!("{k}.control_grid"), p))?;
                 Ok(super::patches::tessellate(&patches, level))
             }),
         ));
@@ -97,6 +113,6 @@ pub(super) fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Pat
             let id = format!("prim:{p:?}:{}:{}:{}", m.segments, m.rings, m.minor_radius);
             Ok((id, Box::new(move || Ok(primitives::build(p, m.segments, m.rings, m.minor_radius)))))
         }
-        _ => Err(c.err(key, "give exactly one of obj (a file), primitive, polygons and patches")),
+        _ => Err(c.err(key, ONE_SOURCE)),
     }
 }

@@ -9,8 +9,9 @@
 
 use glam::{DVec3, Vec3};
 
-use super::mesh::Mesh;
+use super::mesh::{Mesh, PatchNet};
 use super::parametric::{self, Parametric};
+use crate::curves::{Basis, Cubic};
 
 /// One bicubic Bezier patch: control points row by row (p[4 i + j]: i along v, j along u).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,6 +51,80 @@ impl Parametric for BezierPatch {
     }
     fn orientation(&self) -> f64 {
         1.0
+    }
+}
+
+impl BezierPatch {
+    /// The uniform bicubic B-spline patch on these 16 points (row by row), as the Bezier
+    /// patch of the same surface: each row, then each column, through the B-spline to
+    /// Bezier change of basis (exact: the map is linear).
+    pub fn from_bspline(g: &[DVec3; 16]) -> BezierPatch {
+        let convert = |four: [DVec3; 4]| Cubic::new(Basis::BSpline, four).to_bezier();
+        let mut rows = [DVec3::ZERO; 16];
+        for i in 0..4 {
+            let r = convert([g[4 * i], g[4 * i + 1], g[4 * i + 2], g[4 * i + 3]]);
+            rows[4 * i..4 * i + 4].copy_from_slice(&r);
+        }
+        let mut out = [DVec3::ZERO; 16];
+        for j in 0..4 {
+            let c = convert([rows[j], rows[4 + j], rows[8 + j], rows[12 + j]]);
+            for i in 0..4 {
+                out[4 * i + j] = c[i];
+            }
+        }
+        BezierPatch(out)
+    }
+}
+
+/// How a patch's 16 points (or a grid's) are read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PatchBasis {
+    /// Bicubic Bezier: a grid of 3k + 1 by 3m + 1 points is k x m patches sharing borders
+    /// (C0; G1 where the points either side of a border are collinear).
+    #[default]
+    Bezier,
+    /// Uniform bicubic B-spline: an r x c grid (r, c >= 4) is (r - 3) x (c - 3) patches,
+    /// C2 across every border; the surface passes through none of the points.
+    Bspline,
+}
+
+/// The patches of a grid of control points (rows of points): errors say which row, point
+/// or count is wrong.
+pub fn from_grid(grid: &[Vec<[f64; 3]>], basis: PatchBasis) -> Result<Vec<BezierPatch>, String> {
+    let rows = grid.len();
+    let cols = grid.first().map_or(0, |r| r.len());
+    if let Some(i) = grid.iter().position(|r| r.len() != cols) {
+        return Err(format!("row {i} has {} points, row 0 has {cols}", grid[i].len()));
+    }
+    for (i, r) in grid.iter().enumerate() {
+        if let Some(j) = r.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
+            return Err(format!("point [{i}][{j}] is not finite"));
+        }
+    }
+    let at = |i: usize, j: usize| DVec3::from(grid[i][j]);
+    let window = |i0: usize, j0: usize| {
+        let mut g = [DVec3::ZERO; 16];
+        for i in 0..4 {
+            for j in 0..4 {
+                g[4 * i + j] = at(i0 + i, j0 + j);
+            }
+        }
+        g
+    };
+    match basis {
+        PatchBasis::Bezier => {
+            if rows < 4 || cols < 4 || (rows - 1) % 3 != 0 || (cols - 1) % 3 != 0 {
+                return Err(format!("a Bezier grid needs 3k + 1 rows and 3m + 1 points a row (k, m >= 1), found {rows} x {cols}"));
+            }
+            Ok((0..(rows - 1) / 3).flat_map(|pi| (0..(cols - 1) / 3).map(move |pj| BezierPatch(window(3 * pi, 3 * pj)))).collect())
+        }
+        PatchBasis::Bspline => {
+            if rows < 4 || cols < 4 {
+                return Err(format!("a B-spline grid needs at least 4 x 4 points, found {rows} x {cols}"));
+            }
+            Ok((0..rows - 3).flat_map(|i| (0..cols - 3).map(move |j| BezierPatch::from_bspline(&window(i, j)))).collect())
+        }
     }
 }
 
@@ -109,6 +184,7 @@ pub fn parse(text: &str) -> Result<Vec<BezierPatch>, String> {
 pub fn tessellate(patches: &[BezierPatch], level: u32) -> Mesh {
     let n = level.max(1);
     let mut m = Mesh::default();
+    m.patches = Some(PatchNet { points: patches.iter().flat_map(|p| p.0.map(|q| q.as_vec3().to_array())).collect(), level: n });
     for patch in patches {
         let base = m.positions.len() as u32;
         for i in 0..=n {
@@ -224,6 +300,79 @@ mod tests {
         println!("border vertices: {shared} shared, {open} on open edges, {cracks} cracks");
         assert_eq!(cracks, 0);
         assert!(shared > 8 * open, "{shared} shared, {open} open");
+    }
+
+    fn wavy_grid(rows: usize, cols: usize) -> Vec<Vec<[f64; 3]>> {
+        (0..rows).map(|i| (0..cols).map(|j| [j as f64, ((i * 7 + j * 3) % 5) as f64 * 0.3, i as f64]).collect()).collect()
+    }
+
+    /// The converted patch is the B-spline surface: sum of B-spline basis functions times
+    /// the points, evaluated directly, at a grid of (u, v); and neighbouring patches of a
+    /// grid join C2 (position, both first and second derivatives across the border).
+    #[test]
+    fn bspline_patches_are_the_bspline_surface_and_join_c2() {
+        let grid = wavy_grid(5, 6);
+        let patches = from_grid(&grid, PatchBasis::Bspline).unwrap();
+        assert_eq!(patches.len(), 2 * 3);
+        let b = |t: f64| [(1.0 - t).powi(3) / 6.0, (3.0 * t.powi(3) - 6.0 * t * t + 4.0) / 6.0, (-3.0 * t.powi(3) + 3.0 * t * t + 3.0 * t + 1.0) / 6.0, t.powi(3) / 6.0];
+        for (k, patch) in patches.iter().enumerate() {
+            let (i0, j0) = (k / 3, k % 3);
+            for (u, v) in [(0.0, 0.0), (0.3, 0.7), (1.0, 0.5), (0.25, 1.0)] {
+                let (bu, bv) = (b(u), b(v));
+                let mut direct = DVec3::ZERO;
+                for i in 0..4 {
+                    for j in 0..4 {
+                        direct += DVec3::from(grid[i0 + i][j0 + j]) * (bv[i] * bu[j]);
+                    }
+                }
+                assert!((patch.point(u, v) - direct).length() < 1e-12, "patch {k} at ({u}, {v})");
+            }
+        }
+        // Patch 0 and its right neighbour 1 meet at u = 1 / u = 0: C2 along the border.
+        let (a, c) = (&patches[0], &patches[1]);
+        let d2u = |p: &BezierPatch, u: f64, v: f64| {
+            let h = 1e-4;
+            (p.point(u + h, v) - p.point(u, v) * 2.0 + p.point(u - h, v)) / (h * h)
+        };
+        for v in [0.0, 0.4, 1.0] {
+            assert!((a.point(1.0, v) - c.point(0.0, v)).length() < 1e-12);
+            assert!((a.du(1.0, v) - c.du(0.0, v)).length() < 1e-12);
+            // Second differences straddling the border from each side (the cubic's own
+            // second derivative, continuous across).
+            assert!((d2u(a, 1.0 - 1e-3, v) - d2u(c, 1e-3, v)).length() < 1e-2, "{v}");
+        }
+    }
+
+    #[test]
+    fn bezier_grids_share_borders_and_bad_grids_say_why() {
+        let patches = from_grid(&wavy_grid(7, 4), PatchBasis::Bezier).unwrap();
+        assert_eq!(patches.len(), 2);
+        for u in [0.0, 0.3, 1.0] {
+            assert!((patches[0].point(u, 1.0) - patches[1].point(u, 0.0)).length() < 1e-12);
+        }
+        assert!(from_grid(&wavy_grid(6, 4), PatchBasis::Bezier).unwrap_err().contains("3k + 1"));
+        assert!(from_grid(&wavy_grid(3, 5), PatchBasis::Bspline).unwrap_err().contains("at least 4 x 4"));
+        let mut ragged = wavy_grid(4, 4);
+        ragged[2].pop();
+        assert!(from_grid(&ragged, PatchBasis::Bspline).unwrap_err().contains("row 2 has 3"));
+        let mut nan = wavy_grid(4, 4);
+        nan[1][3][0] = f64::NAN;
+        assert!(from_grid(&nan, PatchBasis::Bezier).unwrap_err().contains("[1][3]"));
+        assert!(from_grid(&[], PatchBasis::Bezier).is_err());
+    }
+
+    /// The teacup and teaspoon load, and their normals are finite and unit length too.
+    #[test]
+    fn the_teacup_and_teaspoon_load_with_finite_normals() {
+        for (name, count) in [("teacup", 26), ("teaspoon", 16)] {
+            let text = std::fs::read_to_string(format!("{}/assets/{name}.bpt", env!("CARGO_MANIFEST_DIR"))).unwrap();
+            let p = parse(&text).unwrap();
+            assert_eq!(p.len(), count, "{name}");
+            let m = tessellate(&p, 6);
+            m.check().unwrap();
+            assert!(m.normals.iter().all(|n| (Vec3::from(*n).length() - 1.0).abs() < 1e-5), "{name}");
+            assert_eq!(m.patches.as_ref().unwrap().count(), count);
+        }
     }
 
     #[test]
