@@ -183,8 +183,8 @@ pub fn parse(text: &str) -> Result<Vec<BezierPatch>, String> {
 /// derivatives, texture coordinates (u, v).
 pub fn tessellate(patches: &[BezierPatch], level: u32) -> Mesh {
     let n = level.max(1);
-    let mut m = Mesh::default();
-    m.patches = Some(PatchNet { points: patches.iter().flat_map(|p| p.0.map(|q| q.as_vec3().to_array())).collect(), level: n });
+    let net = PatchNet { points: patches.iter().flat_map(|p| p.0.map(|q| q.as_vec3().to_array())).collect(), level: n };
+    let mut m = Mesh { patches: Some(net), ..Default::default() };
     for patch in patches {
         let base = m.positions.len() as u32;
         for i in 0..=n {
