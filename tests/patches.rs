@@ -5,6 +5,7 @@
 mod common;
 
 use ashlar::scene::*;
+use ashlar::render::{DisplacementPath, RenderOptions, RenderStats, SceneRenderer};
 use common::*;
 
 fn teapot(level: u32, integrator: Integrator) -> SceneDesc {
@@ -59,3 +60,131 @@ fn bad_patch_files_name_the_key_file_and_line() {
     d.objects[0].mesh.patch_level = 0;
     assert!(err(d).contains("objects[0].mesh.patch_level"));
 }
+
+fn render_path(desc: &SceneDesc, path: DisplacementPath) -> (image::RgbaImage, RenderStats) {
+    let scene = Scene::from_desc(desc, &assets(), "patches test").unwrap_or_else(|e| panic!("{e}"));
+    let ctx = context();
+    let mut r = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path }).unwrap_or_else(|e| panic!("{e}"));
+    let img = ldr(r.render(&scene).unwrap());
+    let stats = r.stats().clone();
+    drop(r);
+    finish(ctx);
+    (img, stats)
+}
+
+fn lit_teapot(level: u32, file: &str) -> SceneDesc {
+    let mut d = teapot(level, Integrator::Raster);
+    d.objects[0].mesh.patches = Some(file.into());
+    d.output = OutputDesc { width: 160, height: 120, msaa: 4, ..Default::default() };
+    // The teacup is y-up, 2 wide; the teaspoon lies along y, 1.2 long and thin in z.
+    let (eye, target, up) = match file {
+        "teacup.bpt" => ([0.0, 2.4, -2.6], [0.0, 0.35, 0.0], [0.0, 1.0, 0.0]),
+        "teaspoon.bpt" => ([0.6, -0.7, 1.9], [0.0, -0.4, 0.0], [0.0, 1.0, 0.0]),
+        _ => ([0.0, -7.0, 2.5], [0.0, 0.0, 1.2], [0.0, 0.0, 1.0]),
+    };
+    d.camera = CameraDesc { eye, target, up, fov_y: 40.0, ..Default::default() };
+    if file != "teapot.bpt" {
+        d.lights[0].direction = [-0.3, -0.6, 0.6];
+    }
+    d.lights.push(LightDesc { kind: LightKind::Directional, direction: [0.4, 0.5, -0.3], color: [0.3; 3], ..Default::default() });
+    d.lights.push(LightDesc { kind: LightKind::Ambient, color: [0.15; 3], ..Default::default() });
+    d
+}
+
+/// The GPU path (patch.tesc / patch.tese) and its CPU twin at the same level: the same
+/// surface, cut into the same grid (the tessellator's quads split along the other diagonal
+/// in places), so the pictures agree closely; both far from a coarser level.
+#[test]
+fn gpu_and_cpu_patches_agree() {
+    let dir = out_dir().join("patches");
+    std::fs::create_dir_all(&dir).unwrap();
+    for file in ["teapot.bpt", "teacup.bpt", "teaspoon.bpt"] {
+        let (gpu, gs) = render_path(&lit_teapot(16, file), DisplacementPath::Auto);
+        let (cpu, cs) = render_path(&lit_teapot(16, file), DisplacementPath::Cpu);
+        let (coarse, _) = render_path(&lit_teapot(2, file), DisplacementPath::Auto);
+        assert!(gs.pipelines.iter().any(|p| p.contains("patch.vert + patch.tesc + patch.tese")), "{:?}", gs.pipelines);
+        assert!(cs.pipelines.iter().all(|p| !p.contains("patch.")), "{:?}", cs.pipelines);
+        gpu.save(dir.join(format!("{file}-gpu.png"))).unwrap();
+        cpu.save(dir.join(format!("{file}-cpu.png"))).unwrap();
+        let m = ashlar::harness::metrics::measure(&gpu, &cpu).unwrap();
+        let unlike = ashlar::harness::metrics::measure(&coarse, &cpu).unwrap();
+        println!("{file}: GPU vs CPU level 16 mean FLIP {:.4}, level 2 vs CPU {:.4}; GPU stats {:?}", m.flip_mean, unlike.flip_mean, gs.bezier_patches);
+        // Measured on lavapipe: 0.0014 / 0.0011 / 0.0003 (against 0.154 / 0.129 / 0.013 for
+        // level 2: the teaspoon is thin and nearly flat, so the coarse level is close too).
+        assert!(m.flip_mean < 0.005 && m.flip_mean * 4.0 < unlike.flip_mean, "{file}: {m:?} vs {unlike:?}");
+        assert_golden(&format!("patches-{}", file.trim_end_matches(".bpt")), &gpu);
+    }
+}
+
+fn silhouette_scene(eye: [f64; 3], tessellation: TessellationDesc, level: u32) -> SceneDesc {
+    let mut d = teapot(level, Integrator::Raster);
+    d.output = OutputDesc { width: 128, height: 96, ..Default::default() };
+    d.materials.insert("m".into(), material(ShadingModel::Unlit, [1.0; 3]));
+    d.camera = CameraDesc { eye, target: [0.2, 0.0, 1.4], up: [0.0, 0.0, 1.0], fov_y: 40.0, ..Default::default() };
+    d.tessellation = tessellation;
+    d
+}
+
+fn covered(img: &image::RgbaImage) -> Vec<bool> {
+    img.pixels().map(|p| p.0[0] > 127).collect()
+}
+
+/// No cracks: from 8 views around and above, with adaptive levels (so neighbouring patches
+/// get different levels), every pixel well inside the silhouette of a dense CPU reference
+/// (level 64; all 5 x 5 neighbours covered) is covered on the GPU too: a gap between
+/// patches would show the black background there.
+#[test]
+fn adaptive_patches_leave_no_cracks() {
+    // Fine enough that the open edges stay where the dense reference has them (the lid sits
+    // in the rim with a gap under a pixel wide: at 2 px the chords of both open edges pull
+    // apart and open it, which is not a crack between patches); levels still differ
+    // between patches (the knob's against the body's).
+    let adaptive = TessellationDesc { target_px: Some(1.0), ..Default::default() };
+    let (w, h) = (128usize, 96usize);
+    let mut levels_differ = false;
+    for k in 0..8 {
+        let a = k as f64 * std::f64::consts::TAU / 8.0 + 0.3;
+        let eye = [7.0 * a.sin(), -7.0 * a.cos(), 1.0 + 3.0 * (k % 3) as f64];
+        let (gpu, stats) = render_path(&silhouette_scene(eye, adaptive.clone(), 8), DisplacementPath::Auto);
+        let (dense, _) = render_path(&silhouette_scene(eye, TessellationDesc::default(), 64), DisplacementPath::Cpu);
+        let (g, r) = (covered(&gpu), covered(&dense));
+        let interior = |x: usize, y: usize| {
+            (y.saturating_sub(2)..(y + 3).min(h)).all(|yy| (x.saturating_sub(2)..(x + 3).min(w)).all(|xx| r[yy * w + xx]))
+        };
+        let holes: Vec<(usize, usize)> = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).filter(|&(x, y)| interior(x, y) && !g[y * w + x]).collect();
+        let area = r.iter().filter(|c| **c).count();
+        let [drawn, _, tris] = stats.bezier_patches;
+        levels_differ |= tris != drawn * 2 * 64 && tris % (drawn * 2) != 0;
+        println!("view {k}: {area} px covered, {tris} triangles from {drawn} patches, {} holes", holes.len());
+        if !holes.is_empty() {
+            gpu.save(out_dir().join(format!("patches/crack-{k}.png"))).unwrap();
+        }
+        assert!(holes.is_empty(), "view {k}: uncovered at {:?}", &holes[..holes.len().min(10)]);
+    }
+    assert!(levels_differ, "adaptive levels should differ between patches");
+}
+
+/// Frustum culling of patches drops only what is out of view (the picture is the same, bit
+/// for bit) and adaptive levels follow distance: the same teapot twice as far away gets far
+/// fewer triangles.
+#[test]
+fn patch_culling_and_adaptive_levels_follow_the_view() {
+    let adaptive = TessellationDesc { target_px: Some(4.0), ..Default::default() };
+    // Close to the spout: most patches are out of view.
+    let mut close = silhouette_scene([4.5, -1.8, 2.0], adaptive.clone(), 8);
+    close.camera.target = [3.2, 0.0, 2.2];
+    let (culled_img, culled) = render_path(&close, DisplacementPath::Auto);
+    close.tessellation.cull = false;
+    let (all_img, all) = render_path(&close, DisplacementPath::Auto);
+    println!("close up: culled {:?}, without culling {:?}", culled.bezier_patches, all.bezier_patches);
+    assert!(culled.bezier_patches[1] > 10 && all.bezier_patches[1] == 0, "{:?} {:?}", culled.bezier_patches, all.bezier_patches);
+    assert_eq!(culled_img.as_raw(), all_img.as_raw(), "culling changed the picture");
+
+    let near = render_path(&silhouette_scene([0.0, -7.0, 2.5], adaptive.clone(), 8), DisplacementPath::Auto).1.bezier_patches;
+    let far = render_path(&silhouette_scene([0.0, -14.0, 5.0], adaptive, 8), DisplacementPath::Auto).1.bezier_patches;
+    println!("adaptive at 7: {near:?}, at 14: {far:?}");
+    assert_eq!((near[0], far[0]), (32, 32));
+    // Edges half as long on screen: about half the level each way, a quarter the triangles.
+    assert!(far[2] * 3 < near[2], "{near:?} {far:?}");
+}
+

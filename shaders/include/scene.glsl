@@ -9,6 +9,8 @@ layout(set = 0, binding = 0) uniform Frame {
     mat4 view_proj;
     vec4 ambient;     // sum of ambient lights, linear RGB
     vec4 camera;      // orthographic: xyz the world view direction, w 1; perspective: 0
+    vec4 tessellation; // patches: x target_px (0: each mesh's uniform level), y max level, zw viewport size
+    vec4 tessellation_flags; // x: 1 to cull patches outside the view volume
 } u_frame;
 
 // The unit vector from a camera-relative point towards the viewer (V of the shading

@@ -44,6 +44,9 @@ pub struct Prepared {
     pub billboards: Vec<Vec<[f32; 4]>>,
     pub instances_drawn: usize,
     pub instances_culled: usize,
+    /// Bicubic patches tessellated on the GPU: drawn, culled, triangles made (by the
+    /// tessellation control shader's rule, mirrored on the CPU).
+    pub patches: [u64; 3],
 }
 
 /// Planes `n . p + d >= 0` bounding what the camera sees, in view space.
@@ -90,9 +93,10 @@ pub fn mirrors(m: &DMat4) -> bool {
 }
 
 /// The GPU's instance: the rows of the 3x4 placement (the shader derives the normal matrix).
-fn instance(model_rel: DMat4, material: usize) -> InstanceData {
+/// `level`: the uniform tessellation level of a patch mesh (else unused).
+fn instance(model_rel: DMat4, material: usize, level: u32) -> InstanceData {
     let t = model_rel.transpose().as_mat4();
-    InstanceData { rows: [t.x_axis.to_array(), t.y_axis.to_array(), t.z_axis.to_array()], info: [material as u32, 0, 0, 0] }
+    InstanceData { rows: [t.x_axis.to_array(), t.y_axis.to_array(), t.z_axis.to_array()], info: [material as u32, level, 0, 0] }
 }
 
 /// The sphere around every instance, camera-relative.
@@ -132,6 +136,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
     let mut casters = Vec::new();
     for (oi, o) in scene.objects.iter().enumerate() {
         let b = scene.bounds[o.mesh];
+        let level = scene.meshes[o.mesh].patches.as_ref().map_or(0, |n| n.level);
         let blend = plan.pipelines[pipeline_of[oi]].blend;
         let pad = scene.materials[o.material].displacement_reach();
         // Mirrored instances go in a draw of their own, with the front face flipped.
@@ -152,11 +157,11 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
             }
             let mirrored = mirrors(&model_rel);
             if blend {
-                transparent.push((cam.sort_distance(center_rel), oi, mirrored, instance(model_rel, o.material)));
+                transparent.push((cam.sort_distance(center_rel), oi, mirrored, instance(model_rel, o.material, level)));
             } else if mirrored {
-                mirrored_instances.push(instance(model_rel, o.material));
+                mirrored_instances.push(instance(model_rel, o.material, level));
             } else {
-                p.instances.push(instance(model_rel, o.material));
+                p.instances.push(instance(model_rel, o.material, level));
             }
         }
         let plain = p.instances.len() as u32 - first;
@@ -201,7 +206,8 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
                 continue;
             }
             let first = p.instances.len() as u32;
-            p.instances.extend(o.transforms.iter().map(|t| instance(to_rel * *t, o.material)));
+            let level = scene.meshes[o.mesh].patches.as_ref().map_or(0, |n| n.level);
+            p.instances.extend(o.transforms.iter().map(|t| instance(to_rel * *t, o.material, level)));
             let (bounds, pad) = (scene.bounds[o.mesh], scene.materials[o.material].displacement_reach());
             casters.extend(o.transforms.iter().map(|t| PlacedBox { model: to_rel * *t, bounds, pad }));
             p.shadow_casters.push(Draw {
@@ -284,6 +290,13 @@ pub fn frame_and_lights(scene: &Scene, plan: &FramePlan) -> (FrameData, Vec<Ligh
         view_proj: (proj32 * view32).to_cols_array(),
         ambient: [ambient[0], ambient[1], ambient[2], 0.0],
         camera: cam.ortho_axis().map_or([0.0; 4], |a| a.as_vec3().extend(1.0).to_array()),
+        tessellation: [
+            scene.tessellation.target_px.unwrap_or(0.0) as f32,
+            scene.tessellation.max_level as f32,
+            plan.target.width as f32,
+            plan.target.height as f32,
+        ],
+        tessellation_flags: [if scene.tessellation.cull { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
     };
     (frame, lights)
 }

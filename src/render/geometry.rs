@@ -49,7 +49,7 @@ pub fn mesh_range(first_index: usize, index_count: usize, vertex_offset: usize) 
     let count = u32::try_from(index_count).map_err(|_| too_many("a mesh's index count"))?;
     first.checked_add(count).ok_or_else(|| too_many("the index total"))?;
     let offset = i32::try_from(vertex_offset).map_err(|_| too_many("the vertex total"))?;
-    Ok(MeshRange { first_index: first, index_count: count, vertex_offset: offset })
+    Ok(MeshRange { first_index: first, index_count: count, vertex_offset: offset, patch_size: 3 })
 }
 
 impl Lists {
@@ -75,7 +75,8 @@ impl SceneGeometry {
         for m in &scene.meshes {
             lists.push(m)?;
         }
-        let (draw_mesh, shadow_mesh) = displaced_meshes(scene, plan, tessellate, &mut lists, stats)?;
+        let (mut draw_mesh, shadow_mesh) = displaced_meshes(scene, plan, tessellate, &mut lists, stats)?;
+        control_meshes(scene, tessellate, &mut lists, &mut draw_mesh, stats)?;
         let (vertices, indices) = if lists.vertices.is_empty() {
             (None, None)
         } else {
@@ -125,6 +126,39 @@ impl SceneGeometry {
             ranges: &self.ranges,
         }
     }
+}
+
+/// Appends the control points of each patch mesh the GPU tessellates (16 indices a patch)
+/// and points its objects' draws at them; shadows still come from the CPU's mesh.
+fn control_meshes(scene: &Scene, tessellate: bool, lists: &mut Lists, draw: &mut [usize], stats: &mut RenderStats) -> Result<()> {
+    let mut made: HashMap<usize, usize> = HashMap::new();
+    for (oi, o) in scene.objects.iter().enumerate() {
+        if !super::plan::PipelineKey::of_object(scene, o, tessellate).patches {
+            continue;
+        }
+        let Some(net) = scene.meshes[o.mesh].patches.as_ref() else { continue };
+        let range = match made.get(&o.mesh) {
+            Some(r) => *r,
+            None => {
+                let control = Mesh {
+                    positions: net.points.clone(),
+                    normals: vec![[0.0, 0.0, 1.0]; net.points.len()],
+                    indices: (0..net.points.len() as u32).collect(),
+                    ..Default::default()
+                };
+                let r = lists.push(&control)?;
+                lists.ranges[r].patch_size = 16;
+                stats.resources.push((
+                    format!("{}: {} bicubic patches for the GPU", o.name, net.count()),
+                    (net.points.len() * (std::mem::size_of::<MeshVertex>() + 4)) as u64,
+                ));
+                made.insert(o.mesh, r);
+                r
+            }
+        };
+        draw[oi] = range;
+    }
+    Ok(())
 }
 
 /// Appends a CPU-subdivided, displaced copy of each (mesh, material) pair that needs one:

@@ -74,6 +74,11 @@ pub struct FrameData {
     pub ambient: [f32; 4],
     /// Orthographic: xyz the world direction the camera looks, w 1; perspective: all 0.
     pub camera: [f32; 4],
+    /// Patches: x target_px (0: each mesh's uniform level), y the most segments an edge
+    /// gets, zw the viewport in pixels.
+    pub tessellation: [f32; 4],
+    /// x: 1 to cull patches outside the view volume.
+    pub tessellation_flags: [f32; 4],
 }
 
 /// `Instance`, std430.
@@ -122,7 +127,7 @@ pub const LIGHT_POINT: f32 = crate::shader_ids::LIGHT_POINT as f32;
 pub const LIGHT_SPOT: f32 = crate::shader_ids::LIGHT_SPOT as f32;
 
 const _: () = assert!(std::mem::size_of::<MeshVertex>() == 32);
-const _: () = assert!(std::mem::size_of::<FrameData>() == 224);
+const _: () = assert!(std::mem::size_of::<FrameData>() == 256);
 const _: () = assert!(std::mem::size_of::<InstanceData>() == 64);
 const _: () = assert!(std::mem::size_of::<MaterialData>() == 208);
 const _: () = assert!(std::mem::size_of::<LightData>() == 80);
@@ -141,7 +146,7 @@ mod tests {
     /// Every struct the forward shaders share with Rust, member by member, from the SPIR-V.
     #[test]
     fn the_shared_structs_match_their_spirv_layout() {
-        check("forward.vert", "Frame", rust_fields!(FrameData { view, proj, view_proj, ambient, camera }));
+        check("forward.vert", "Frame", rust_fields!(FrameData { view, proj, view_proj, ambient, camera, tessellation, tessellation_flags }));
         check("shadow.vert", "Instance", rust_fields!(InstanceData { rows, info }));
         check("displace.tese", "Instance", rust_fields!(InstanceData { rows, info }));
         check(

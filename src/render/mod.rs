@@ -7,6 +7,7 @@ pub mod gpu_scene;
 pub mod gpu_types;
 mod materials;
 pub mod passes;
+pub mod patch_levels;
 pub mod plan;
 mod radiosity;
 mod raster;

@@ -21,6 +21,9 @@ pub struct PipelineKey {
     pub environment: bool,
     /// A displacement map: tessellation stages, or (without them) a CPU-subdivided mesh.
     pub displaced: bool,
+    /// Bicubic patches cut and evaluated in tessellation shaders (else the mesh the CPU
+    /// tessellated at load draws as any other).
+    pub patches: bool,
 }
 
 /// A forward pipeline's shader stages.
@@ -53,7 +56,22 @@ impl PipelineKey {
             procedural: m.desc.procedural.is_some(),
             environment: m.desc.environment != crate::scene::EnvironmentMode::None,
             displaced: m.maps[crate::scene::DISPLACEMENT_SLOT].is_some(),
+            patches: false,
         }
+    }
+
+    /// The key of an object: its material's, and whether its mesh is patches that the GPU
+    /// tessellates (not with a displacement or normal map: those draw the CPU's mesh, which
+    /// has the displacement applied and the tangents).
+    pub fn of_object(scene: &Scene, o: &crate::scene::Object, gpu_patches: bool) -> PipelineKey {
+        let mut k = PipelineKey::of(&scene.materials[o.material]);
+        k.patches = gpu_patches && scene.meshes[o.mesh].patches.is_some() && !k.displaced && !k.tangents();
+        k
+    }
+
+    /// The stages read control points and instances per patch, from storage buffers.
+    pub fn tessellated(&self, tessellate: bool) -> bool {
+        tessellate && (self.displaced || self.patches)
     }
     pub fn tangents(&self) -> bool {
         self.maps[1]
@@ -79,6 +97,10 @@ impl PipelineKey {
     /// tessellated on the GPU (else the mesh was subdivided on the CPU and draws as any other).
     pub fn stages(&self, shadows: bool, tessellate: bool) -> Stages {
         let (vertex, fragment) = self.shaders(shadows);
+        if self.patches && tessellate {
+            let tese = if self.procedural { "patch.procedural.tese" } else { "patch.tese" };
+            return Stages { vertex: "patch.vert".into(), tessellation: Some(("patch.tesc".into(), tese.into())), fragment };
+        }
         if self.displaced && tessellate {
             let tese = if self.procedural { "displace.procedural.tese" } else { "displace.tese" };
             return Stages { vertex: "displace.vert".into(), tessellation: Some(("displace.tesc".into(), tese.into())), fragment };
@@ -133,7 +155,7 @@ impl PipelineKey {
     pub fn bindings(&self, shadows: bool, tessellate: bool) -> Vec<Binding> {
         // Instances are per-instance vertex attributes, but for the tessellation stages,
         // which read them per patch from the storage buffer.
-        let mut b = if self.displaced && tessellate { vec![FRAME, INSTANCES, MATERIALS] } else { vec![FRAME, MATERIALS] };
+        let mut b = if self.tessellated(tessellate) { vec![FRAME, INSTANCES, MATERIALS] } else { vec![FRAME, MATERIALS] };
         if self.lit() {
             b.push(LIGHTS);
         }
@@ -180,6 +202,9 @@ impl PipelineKey {
         }
         if self.displaced {
             n.push_str("+displacement");
+        }
+        if self.patches {
+            n.push_str("+patches");
         }
         n
     }
@@ -396,6 +421,15 @@ pub struct FramePlan {
 }
 
 impl FramePlan {
+    /// Without tessellation shaders patch meshes draw the CPU's triangles: their pipelines
+    /// are the plain ones.
+    pub fn without_gpu_patches(mut self) -> FramePlan {
+        self.pipelines.iter_mut().for_each(|k| k.patches = false);
+        self.pipelines.sort();
+        self.pipelines.dedup();
+        self
+    }
+
     pub fn new(scene: &Scene) -> FramePlan {
         if scene.render.ray_traced() {
             return Self::ray_traced(scene);
@@ -403,7 +437,7 @@ impl FramePlan {
         if scene.render.integrator == crate::scene::Integrator::Radiosity {
             return Self::radiosity(scene);
         }
-        let mut pipelines: Vec<PipelineKey> = scene.objects.iter().map(|o| PipelineKey::of(&scene.materials[o.material])).collect();
+        let mut pipelines: Vec<PipelineKey> = scene.objects.iter().map(|o| PipelineKey::of_object(scene, o, true)).collect();
         pipelines.sort();
         pipelines.dedup();
         let needs_lights = pipelines.iter().any(PipelineKey::lit);

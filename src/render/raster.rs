@@ -6,7 +6,10 @@ use std::time::Instant;
 
 use ash::vk;
 
-use super::frame;
+use super::frame::{self, Draw};
+use super::gpu_types::{FrameData, InstanceData};
+use super::patch_levels::{self, LevelRule};
+use glam::Mat4;
 use super::frame_slot::FrameSlot;
 use super::gpu_scene::GpuScene;
 use super::passes::billboards::Billboards;
@@ -82,6 +85,7 @@ struct FrameInputs {
     lights: Vec<crate::scene::Light>,
     transforms: Vec<glam::DMat4>,
     billboards: Vec<glam::DVec3>,
+    tessellation: crate::scene::TessellationDesc,
 }
 
 impl FrameInputs {
@@ -91,6 +95,7 @@ impl FrameInputs {
             lights: scene.lights.clone(),
             transforms: scene.objects.iter().flat_map(|o| o.transforms.iter().copied()).collect(),
             billboards: scene.billboards.iter().flat_map(|b| b.positions.iter().copied()).collect(),
+            tessellation: scene.tessellation.clone(),
         }
     }
 
@@ -103,11 +108,13 @@ impl FrameInputs {
         self.transforms.extend(scene.objects.iter().flat_map(|o| o.transforms.iter().copied()));
         self.billboards.clear();
         self.billboards.extend(scene.billboards.iter().flat_map(|b| b.positions.iter().copied()));
+        self.tessellation.clone_from(&scene.tessellation);
     }
 
     /// Whether `scene` gives these inputs (compared in place, without copying it).
     fn same_as(&self, scene: &Scene) -> bool {
         self.camera == scene.camera
+            && self.tessellation == scene.tessellation
             && self.lights == scene.lights
             && self.transforms.iter().eq(scene.objects.iter().flat_map(|o| o.transforms.iter()))
             && self.billboards.iter().eq(scene.billboards.iter().flat_map(|b| b.positions.iter()))
@@ -151,8 +158,8 @@ pub(crate) struct Rasterizer {
 
 impl Rasterizer {
     pub fn with_options(ctx: &Context, scene: &Scene, options: &RenderOptions) -> Result<Rasterizer> {
-        let plan = FramePlan::new(scene);
         let tessellate = options.displacement == DisplacementPath::Auto && ctx.info().tessellation;
+        let plan = if tessellate { FramePlan::new(scene) } else { FramePlan::new(scene).without_gpu_patches() };
         let mut stats = RenderStats { load: scene.load_time, ..Default::default() };
         let t_upload = Instant::now();
         super::target::check_scene_output(ctx, &plan.target, &scene.source)?;
@@ -197,7 +204,7 @@ impl Rasterizer {
         let pipeline_of: Vec<usize> = scene
             .objects
             .iter()
-            .map(|o| plan.pipelines.iter().position(|k| *k == PipelineKey::of(&scene.materials[o.material])).unwrap_or(0))
+            .map(|o| plan.pipelines.iter().position(|k| *k == PipelineKey::of_object(scene, o, tessellate)).unwrap_or(0))
             .collect();
         let slots = vec![FrameSlot::new(ctx, commands, &gpu, shadows.as_ref(), billboards.as_ref(), 0)?];
         Ok(Rasterizer {
@@ -361,13 +368,48 @@ impl Rasterizer {
         result
     }
 
+    /// How patch.tesc cuts patches this frame: the scene's settings within the device's limit.
+    fn level_rule(&self, scene: &Scene) -> LevelRule {
+        let t = &scene.tessellation;
+        LevelRule {
+            target_px: t.target_px.map(|x| x as f32),
+            max_level: t.max_level.min(self.ctx.info().max_tessellation_level).max(1) as f32,
+            viewport: glam::Vec2::new(scene.output.width as f32, scene.output.height as f32),
+            cull: t.cull,
+        }
+    }
+
+    /// Adds a patch draw's patches drawn, culled and triangles made to `counts`.
+    fn count_patches(&self, scene: &Scene, counts: &mut [u64; 3], frame: &Option<FrameData>, instances: &[InstanceData], d: &Draw) {
+        let (Some(f), Some(net)) = (frame, scene.meshes[scene.objects[d.object].mesh].patches.as_ref()) else { return };
+        let view_proj = Mat4::from_cols_array(&f.view_proj);
+        let rule = self.level_rule(scene);
+        for inst in &instances[d.first_instance as usize..(d.first_instance + d.instance_count) as usize] {
+            let r = inst.rows;
+            let model = Mat4::from_cols_array_2d(&[r[0], r[1], r[2], [0.0, 0.0, 0.0, 1.0]]).transpose();
+            let (drawn, culled, tris) = patch_levels::count(&net.points, view_proj * model, net.level, &rule);
+            counts[0] += drawn;
+            counts[1] += culled;
+            counts[2] += tris;
+        }
+    }
+
     /// This frame's CPU work: `frame::prepare`, then the meshes each draw really uses.
     fn prepare(&self, scene: &Scene) -> frame::Prepared {
         let mut p = frame::prepare(scene, &self.plan, &self.pipeline_of);
+        if let Some(f) = &mut p.frame {
+            f.tessellation[1] = self.level_rule(scene).max_level;
+        }
         let geometry = &self.gpu.geometry;
         for d in p.opaque.iter_mut().chain(&mut p.transparent) {
             d.mesh = geometry.draw_mesh[d.object];
-            if self.tessellate && self.plan.pipelines[d.pipeline].displaced {
+            if self.tessellate && self.plan.pipelines[d.pipeline].patches {
+                self.count_patches(scene, &mut p.patches, &p.frame, &p.instances, d);
+                let net = scene.meshes[scene.objects[d.object].mesh].patches.as_ref();
+                let rule = self.level_rule(scene);
+                let n = if rule.target_px.is_some() { rule.max_level as u64 } else { net.map_or(1, |n| n.level as u64).min(rule.max_level as u64) };
+                d.patch_triangles = (2 * n * n + 4 * n) as u32;
+            } else if self.tessellate && self.plan.pipelines[d.pipeline].displaced {
                 let n = scene.materials[d.material].desc.tessellation.min(self.ctx.info().max_tessellation_level) as u64;
                 // A triangle patch at level n becomes about 1.5 n^2 triangles (13 at n = 3).
                 d.patch_triangles = (3 * n * n / 2 + 3 * n) as u32;
@@ -457,17 +499,21 @@ impl Rasterizer {
         self.stats.instances_drawn = p.instances_drawn;
         self.stats.shadow_texels_per_unit = p.shadow_texels_per_unit.clone();
         self.stats.instances_culled = p.instances_culled;
+        let ranges = &self.gpu.geometry.ranges;
         self.stats.triangles_drawn = p
             .opaque
             .iter()
             .chain(&p.transparent)
-            .map(|d| self.gpu.geometry.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
-            .sum();
+            .filter(|d| ranges[d.mesh].patch_size != 16)
+            .map(|d| ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
+            .sum::<u64>()
+            + p.patches[2];
+        self.stats.bezier_patches = p.patches;
         self.stats.patches_tessellated = p
             .opaque
             .iter()
             .chain(&p.transparent)
-            .filter(|d| d.patch_triangles > 0)
+            .filter(|d| d.patch_triangles > 0 && ranges[d.mesh].patch_size == 3)
             .map(|d| self.gpu.geometry.ranges[d.mesh].index_count as u64 / 3 * d.instance_count as u64)
             .sum();
         Ok(())

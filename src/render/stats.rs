@@ -17,6 +17,10 @@ pub struct RenderStats {
     /// Base triangles drawn as tessellation patches (displacement), counted once each in
     /// `triangles_drawn` too, before subdivision.
     pub patches_tessellated: u64,
+    /// Bicubic patches tessellated on the GPU in the last frame: drawn, culled by the view
+    /// volume, and the triangles the tessellator made of them (by `patch_levels`, the CPU
+    /// mirror of patch.tesc; counted in `triangles_drawn`).
+    pub bezier_patches: [u64; 3],
     /// The last frame's shadow maps: texels per unit length at distance 1 from a spot, or per
     /// world unit for a directional light (each map fitted to what the camera sees).
     pub shadow_texels_per_unit: Vec<f64>,
@@ -203,6 +207,10 @@ impl fmt::Display for RenderStats {
                 "instances drawn {}, culled {}; triangles drawn {} ({} of them tessellated patches); particle steps {}",
                 self.instances_drawn, self.instances_culled, self.triangles_drawn, self.patches_tessellated, self.simulation_steps
             )?;
+            let [drawn, culled, tris] = self.bezier_patches;
+            if drawn + culled > 0 {
+                writeln!(f, "bicubic patches on the GPU: {drawn} drawn, {culled} culled, {tris} triangles")?;
+            }
         }
         if !self.shadow_texels_per_unit.is_empty() {
             let d: Vec<String> = self.shadow_texels_per_unit.iter().map(|t| format!("{t:.1}")).collect();

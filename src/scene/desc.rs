@@ -39,6 +39,9 @@ pub struct SceneDesc {
     /// How radiosity meshes and solves the scene (`render.integrator = "radiosity"`).
     #[serde(default)]
     pub radiosity: super::render_settings::RadiosityDesc,
+    /// How bicubic patches are cut on the GPU (adaptive levels, culling).
+    #[serde(default)]
+    pub tessellation: super::render_settings::TessellationDesc,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]

@@ -25,5 +25,5 @@ pub use camera::Camera;
 pub use desc::*;
 pub use mesh::{Bounds, Mesh};
 pub use particles::{Emitter, ParticleBlend, ParticlesDesc, SimulationDesc};
-pub use render_settings::{Acceleration, FresnelTerm, Integrator, LightSampling, PixelFilter, RadiosityDesc, RenderDesc};
+pub use render_settings::{Acceleration, FresnelTerm, Integrator, LightSampling, PixelFilter, RadiosityDesc, RenderDesc, TessellationDesc};
 pub use validate::{Billboards, Light, MapRef, Material, Object, Scene, Texture, DISPLACEMENT_SLOT, MAP_SLOTS, MAX_BILLBOARDS};

@@ -123,6 +123,43 @@ impl Default for RenderDesc {
     }
 }
 
+/// `[tessellation]`: how the rasterizer cuts bicubic patches on the GPU.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TessellationDesc {
+    /// Adaptive: each patch edge is cut so that its pieces are about this long on screen
+    /// (pixels, measured along the edge's control polygon); absent, every patch is cut at its
+    /// mesh's `patch_level`.
+    pub target_px: Option<f64>,
+    /// The most segments an edge gets, 1..=64 (and at most what the device allows).
+    pub max_level: u32,
+    /// Patches whose control points all lie outside one side of the view volume are
+    /// dropped before tessellation (exact: a patch lies in the hull of its points).
+    pub cull: bool,
+}
+
+impl Default for TessellationDesc {
+    fn default() -> Self {
+        TessellationDesc { target_px: None, max_level: 64, cull: true }
+    }
+}
+
+impl TessellationDesc {
+    /// Checks the values; the error is (key under `tessellation.`, problem).
+    pub fn check(&self) -> Result<(), (String, String)> {
+        let fail = |k: &str, p: String| Err((format!("tessellation.{k}"), p));
+        if let Some(t) = self.target_px {
+            if !(t >= 0.01 && t.is_finite()) {
+                return fail("target_px", format!("{t} must be finite and at least 0.01 pixels"));
+            }
+        }
+        if !(1..=64).contains(&self.max_level) {
+            return fail("max_level", format!("{} is not in 1..=64", self.max_level));
+        }
+        Ok(())
+    }
+}
+
 /// `[radiosity]`: how `render.integrator = "radiosity"` meshes and solves the scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

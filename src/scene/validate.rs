@@ -177,6 +177,8 @@ pub struct Scene {
     pub render: super::render_settings::RenderDesc,
     /// Radiosity's meshing and solver settings, checked.
     pub radiosity: super::render_settings::RadiosityDesc,
+    /// How the rasterizer tessellates patches, checked.
+    pub tessellation: super::render_settings::TessellationDesc,
     /// Time spent reading files and building meshes.
     pub load_time: Duration,
 }
@@ -221,6 +223,7 @@ impl Scene {
         let output = check_output(&c, &desc.output)?;
         desc.render.check().map_err(|(k, p)| c.err(k, p))?;
         desc.radiosity.check().map_err(|(k, p)| c.err(k, p))?;
+        desc.tessellation.check().map_err(|(k, p)| c.err(k, p))?;
         let camera = Camera::from_desc(&desc.camera).map_err(|(k, p)| c.err(k, p))?;
 
         let mut materials = Vec::new();
@@ -404,6 +407,7 @@ impl Scene {
             simulation: desc.simulation,
             render: desc.render.clone(),
             radiosity: desc.radiosity.clone(),
+            tessellation: desc.tessellation.clone(),
             load_time: start.elapsed(),
         })
     }

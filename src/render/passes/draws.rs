@@ -33,6 +33,9 @@ pub struct MeshRange {
     pub first_index: u32,
     pub index_count: u32,
     pub vertex_offset: i32,
+    /// Indices a patch takes when the range is drawn tessellated: 3 for triangles, 16 for
+    /// a bicubic patch's control points.
+    pub patch_size: u32,
 }
 
 pub struct Geometry<'a> {
@@ -85,7 +88,8 @@ pub const MAX_TESSELLATED_TRIANGLES: u64 = 1 << 14;
 /// batches of whole patches that each stay under `MAX_TESSELLATED_TRIANGLES`.
 pub fn patch_batches(r: MeshRange, d: &Draw) -> Vec<(u32, u32, u32, u32)> {
     let per_patch = d.patch_triangles.max(1) as u64;
-    let patches = (r.index_count / 3) as u64;
+    let size = r.patch_size.max(1);
+    let patches = (r.index_count / size) as u64;
     let patches_per_batch = (MAX_TESSELLATED_TRIANGLES / per_patch).max(1);
     let mut out = Vec::new();
     if patches * per_patch * d.instance_count as u64 <= MAX_TESSELLATED_TRIANGLES {
@@ -100,7 +104,7 @@ pub fn patch_batches(r: MeshRange, d: &Draw) -> Vec<(u32, u32, u32, u32)> {
         let mut p = 0u64;
         while p < patches {
             let count = patches_per_batch.min(patches - p);
-            out.push((r.first_index + 3 * p as u32, 3 * count as u32, d.first_instance + inst, n));
+            out.push((r.first_index + size * p as u32, size * count as u32, d.first_instance + inst, n));
             p += count;
         }
         inst += n;
@@ -160,7 +164,7 @@ mod tests {
 
     #[test]
     fn tessellated_draws_split_into_whole_patches_under_the_limit() {
-        let r = MeshRange { first_index: 30, index_count: 3 * 2304, vertex_offset: 0 };
+        let r = MeshRange { first_index: 30, index_count: 3 * 2304, vertex_offset: 0, patch_size: 3 };
         for (per_patch, instances) in [(1, 1), (256, 1), (256, 7), (4096, 3), (1 << 20, 2)] {
             let batches = patch_batches(r, &draw(per_patch, instances));
             let mut covered = vec![0u32; 2304 * instances as usize];

@@ -31,15 +31,17 @@ pub struct ForwardPass {
 /// line the statistics print for it.
 pub fn pipeline(ctx: &Context, plan: &FramePlan, key: &PipelineKey, target: &DrawTarget, tessellate: bool) -> Result<(Pipeline, String)> {
     let shadows = plan.shadows();
-    let tess = tessellate && key.displaced;
+    let tess = key.tessellated(tessellate);
     let stages = key.stages(shadows, tessellate);
     let bindings = key.bindings(shadows, tessellate);
     let name = key.name();
     let layout = if key.tangents() { with_tangents(MeshVertex::layout()) } else { MeshVertex::layout() };
     // The tessellated path reads instances from the storage buffer, per patch.
     let layout = if tess { layout } else { with_instances(layout) };
+    // Control points are positions only.
+    let layout = if tess && key.patches { MeshVertex::position_layout() } else { layout };
     let mut specialization = vec![(0, key.model.id())];
-    if tess {
+    if tess && key.displaced {
         specialization.push((1, ctx.info().max_tessellation_level.min(crate::scene::displace::MAX_LEVEL)));
     }
     specialization.extend(plan.light_groups.specialization());
@@ -58,7 +60,11 @@ pub fn pipeline(ctx: &Context, plan: &FramePlan, key: &PipelineKey, target: &Dra
             blend: if key.blend { Blend::Alpha } else { Blend::Off },
             bindings: &bindings,
             specialization: &specialization,
-            tessellation: stages.tessellation.as_ref().map(|(c, e)| Tessellation { control: c, evaluation: e, control_points: 3 }),
+            tessellation: stages.tessellation.as_ref().map(|(c, e)| Tessellation {
+                control: c,
+                evaluation: e,
+                control_points: if key.patches { 16 } else { 3 },
+            }),
             ..Default::default()
         },
     )?;
