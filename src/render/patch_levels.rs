@@ -101,7 +101,8 @@ mod tests {
         for n in [2.0, 3.0, 8.0, 64.0] {
             assert_eq!(at([n; 4], [n; 2]), (2.0 * n * n) as u64, "{n}");
         }
-        assert_eq!(at([1.0, 4.0, 1.0, 4.0], [4.0, 1.0]), 2 * 2 * 0 + (4 + 4 + 4) + (1 + 1));
+        // Inner 4 x 1 (counted as 4 x 2): no inner grid; rings 4 + 4 + 2 + 2 along u, 1 + 1 along v.
+        assert_eq!(at([1.0, 4.0, 1.0, 4.0], [4.0, 1.0]), 14);
     }
 
     #[test]
