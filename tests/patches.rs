@@ -4,8 +4,8 @@
 
 mod common;
 
-use ashlar::scene::*;
 use ashlar::render::{DisplacementPath, RenderOptions, RenderStats, SceneRenderer};
+use ashlar::scene::*;
 use common::*;
 
 fn teapot(level: u32, integrator: Integrator) -> SceneDesc {
@@ -108,7 +108,10 @@ fn gpu_and_cpu_patches_agree() {
         cpu.save(dir.join(format!("{file}-cpu.png"))).unwrap();
         let m = ashlar::harness::metrics::measure(&gpu, &cpu).unwrap();
         let unlike = ashlar::harness::metrics::measure(&coarse, &cpu).unwrap();
-        println!("{file}: GPU vs CPU level 16 mean FLIP {:.4}, level 2 vs CPU {:.4}; GPU stats {:?}", m.flip_mean, unlike.flip_mean, gs.bezier_patches);
+        println!(
+            "{file}: GPU vs CPU level 16 mean FLIP {:.4}, level 2 vs CPU {:.4}; GPU stats {:?}",
+            m.flip_mean, unlike.flip_mean, gs.bezier_patches
+        );
         // Measured on lavapipe: 0.0014 / 0.0011 / 0.0003 (against 0.154 / 0.129 / 0.013 for
         // level 2: the teaspoon is thin and nearly flat, so the coarse level is close too).
         assert!(m.flip_mean < 0.005 && m.flip_mean * 4.0 < unlike.flip_mean, "{file}: {m:?} vs {unlike:?}");
@@ -151,7 +154,8 @@ fn adaptive_patches_leave_no_cracks() {
         let interior = |x: usize, y: usize| {
             (y.saturating_sub(2)..(y + 3).min(h)).all(|yy| (x.saturating_sub(2)..(x + 3).min(w)).all(|xx| r[yy * w + xx]))
         };
-        let holes: Vec<(usize, usize)> = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).filter(|&(x, y)| interior(x, y) && !g[y * w + x]).collect();
+        let holes: Vec<(usize, usize)> =
+            (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).filter(|&(x, y)| interior(x, y) && !g[y * w + x]).collect();
         let area = r.iter().filter(|c| **c).count();
         let [drawn, _, tris] = stats.bezier_patches;
         levels_differ |= tris != drawn * 2 * 64 && tris % (drawn * 2) != 0;
@@ -187,4 +191,3 @@ fn patch_culling_and_adaptive_levels_follow_the_view() {
     // Edges half as long on screen: about half the level each way, a quarter the triangles.
     assert!(far[2] * 3 < near[2], "{near:?} {far:?}");
 }
-

@@ -30,6 +30,7 @@ impl Triangle {
                 depth_bias: None,
                 tessellation: None,
                 strip: false,
+                lines: None,
             },
         )?;
         Ok(Triangle { pipeline })

@@ -40,6 +40,47 @@ pub struct DeviceInfo {
     /// maxStorageBufferRange and maxUniformBufferRange: what one descriptor may span.
     pub max_storage_buffer_range: u32,
     pub max_uniform_buffer_range: u32,
+    /// Lines wider than one pixel (wideLines), and the widths allowed.
+    pub wide_lines: bool,
+    pub line_width_range: [f32; 2],
+    /// VK_EXT_line_rasterization modes the device draws (enabled when present).
+    pub line_modes: LineModes,
+}
+
+/// The line rasterization modes of VK_EXT_line_rasterization a device offers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LineModes {
+    pub rectangular: bool,
+    pub bresenham: bool,
+    pub smooth: bool,
+}
+
+impl LineModes {
+    pub fn any(&self) -> bool {
+        self.rectangular || self.bresenham || self.smooth
+    }
+}
+
+/// Whether the device lists an extension.
+fn has_extension(instance: &ash::Instance, physical: vk::PhysicalDevice, name: &std::ffi::CStr) -> bool {
+    // SAFETY: a plain query on a valid physical device handle.
+    let list = unsafe { instance.enumerate_device_extension_properties(physical) }.unwrap_or_default();
+    list.iter().any(|e| e.extension_name_as_c_str().is_ok_and(|n| n == name))
+}
+
+fn line_modes(instance: &ash::Instance, physical: vk::PhysicalDevice) -> LineModes {
+    if !has_extension(instance, physical, ash::ext::line_rasterization::NAME) {
+        return LineModes::default();
+    }
+    let mut lines = vk::PhysicalDeviceLineRasterizationFeaturesEXT::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut lines);
+    // SAFETY: the extension is present, so its feature structure may be chained.
+    unsafe { instance.get_physical_device_features2(physical, &mut f2) };
+    LineModes {
+        rectangular: lines.rectangular_lines == vk::TRUE,
+        bresenham: lines.bresenham_lines == vk::TRUE,
+        smooth: lines.smooth_lines == vk::TRUE,
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -192,6 +233,9 @@ pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice
         max_buffer_size: known(max_buffer),
         max_storage_buffer_range: l.max_storage_buffer_range,
         max_uniform_buffer_range: l.max_uniform_buffer_range,
+        wide_lines: features.wide_lines == vk::TRUE,
+        line_width_range: l.line_width_range,
+        line_modes: line_modes(instance, physical),
     }
 }
 
@@ -207,13 +251,26 @@ impl Device {
         let priorities = [1.0f32];
         let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
         // Optional core features are enabled when present; later passes ask `info` for them.
-        let core =
-            vk::PhysicalDeviceFeatures::default().sampler_anisotropy(info.max_anisotropy > 1.0).tessellation_shader(info.tessellation);
+        let core = vk::PhysicalDeviceFeatures::default()
+            .sampler_anisotropy(info.max_anisotropy > 1.0)
+            .tessellation_shader(info.tessellation)
+            .wide_lines(info.wide_lines);
         // maintenance4 (required by 1.3) relaxes stage interface matching: a fragment shader may
         // ignore an output of the shared mesh vertex shader.
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true).maintenance4(true);
+        let m = info.line_modes;
+        let mut lines = vk::PhysicalDeviceLineRasterizationFeaturesEXT::default()
+            .rectangular_lines(m.rectangular)
+            .bresenham_lines(m.bresenham)
+            .smooth_lines(m.smooth);
         let mut f2 = vk::PhysicalDeviceFeatures2::default().features(core).push_next(&mut f13);
-        let create = vk::DeviceCreateInfo::default().queue_create_infos(&queues).push_next(&mut f2);
+        let extensions = [ash::ext::line_rasterization::NAME.as_ptr()];
+        let mut create = vk::DeviceCreateInfo::default().queue_create_infos(&queues);
+        if m.any() {
+            f2 = f2.push_next(&mut lines);
+            create = create.enabled_extension_names(&extensions);
+        }
+        let create = create.push_next(&mut f2);
         // SAFETY: the physical device belongs to this instance; `create` points at live locals.
         let raw = unsafe { instance.raw.create_device(physical, &create, None) }.vk("vkCreateDevice")?;
         // SAFETY: family and index 0 were requested above.

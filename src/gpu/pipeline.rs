@@ -86,6 +86,9 @@ pub struct GraphicsDesc<'a> {
     pub tessellation: Option<Tessellation<'a>>,
     /// Triangle strips instead of lists (a quad in four vertices).
     pub strip: bool,
+    /// Line lists instead of triangles, with a dynamic width and this rasterization mode
+    /// (`None`: the device's default; else VK_EXT_line_rasterization's).
+    pub lines: Option<Option<vk::LineRasterizationModeEXT>>,
 }
 
 /// A compute pipeline: one shader, its layout from reflection.
@@ -235,10 +238,11 @@ impl Pipeline {
         if !attrs.is_empty() {
             vertex_input = vertex_input.vertex_binding_descriptions(&vb).vertex_attribute_descriptions(&attrs);
         }
-        let topology = match (d.tessellation.is_some(), d.strip) {
-            (true, _) => vk::PrimitiveTopology::PATCH_LIST,
-            (false, true) => vk::PrimitiveTopology::TRIANGLE_STRIP,
-            (false, false) => vk::PrimitiveTopology::TRIANGLE_LIST,
+        let topology = match (d.tessellation.is_some(), d.strip, d.lines.is_some()) {
+            (true, ..) => vk::PrimitiveTopology::PATCH_LIST,
+            (false, _, true) => vk::PrimitiveTopology::LINE_LIST,
+            (false, true, false) => vk::PrimitiveTopology::TRIANGLE_STRIP,
+            (false, false, false) => vk::PrimitiveTopology::TRIANGLE_LIST,
         };
         let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(topology);
         let tess_state =
@@ -251,6 +255,11 @@ impl Pipeline {
             .line_width(1.0);
         if let Some((constant, slope)) = d.depth_bias {
             raster = raster.depth_bias_enable(true).depth_bias_constant_factor(constant).depth_bias_slope_factor(slope);
+        }
+        let mut line_state = vk::PipelineRasterizationLineStateCreateInfoEXT::default();
+        if let Some(Some(mode)) = d.lines {
+            line_state = line_state.line_rasterization_mode(mode);
+            raster = raster.push_next(&mut line_state);
         }
         let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(samples);
         let depth = match d.depth {
@@ -291,8 +300,10 @@ impl Pipeline {
         // The front face is dynamic (core in Vulkan 1.3): a draw of mirrored instances (a
         // transform with a negative determinant) flips it, so culling and gl_FrontFacing stay
         // right. Every rendering scope sets it (`set_front_face`) before its first draw.
-        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR, vk::DynamicState::FRONT_FACE];
-        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let dynamic_states =
+            [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR, vk::DynamicState::FRONT_FACE, vk::DynamicState::LINE_WIDTH];
+        let lines_dynamic = if d.lines.is_some() { 4 } else { 3 };
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states[..lines_dynamic]);
         let color_formats: Vec<vk::Format> = d.color_format.into_iter().collect();
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(&color_formats)

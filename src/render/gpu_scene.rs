@@ -58,11 +58,11 @@ impl GpuScene {
         let geometry = SceneGeometry::upload(b)?;
         let (ctx, scene, plan, tessellate) = (b.ctx, b.scene, b.plan, b.tessellate);
         let (commands, stats) = (&mut *b.commands, &mut *b.stats);
-        if geometry.vertices.is_none() && scene.billboards.is_empty() && scene.particles.is_empty() {
+        if geometry.vertices.is_none() && scene.billboards.is_empty() && scene.particles.is_empty() && scene.curves.is_empty() {
             return Err(Error::Scene {
                 file: scene.source.clone(),
                 key: "objects".into(),
-                problem: "the scene has no objects, billboards or particles to draw".into(),
+                problem: "the scene has no objects, curves, billboards or particles to draw".into(),
             });
         }
         let used = materials::used(scene);

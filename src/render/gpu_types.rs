@@ -146,7 +146,11 @@ mod tests {
     /// Every struct the forward shaders share with Rust, member by member, from the SPIR-V.
     #[test]
     fn the_shared_structs_match_their_spirv_layout() {
-        check("forward.vert", "Frame", rust_fields!(FrameData { view, proj, view_proj, ambient, camera, tessellation, tessellation_flags }));
+        check(
+            "forward.vert",
+            "Frame",
+            rust_fields!(FrameData { view, proj, view_proj, ambient, camera, tessellation, tessellation_flags }),
+        );
         check("shadow.vert", "Instance", rust_fields!(InstanceData { rows, info }));
         check("displace.tese", "Instance", rust_fields!(InstanceData { rows, info }));
         check(

@@ -119,8 +119,11 @@ pub fn material_maps(
     let dev = ctx.device();
     let mut material_maps = Vec::new();
     for (mi, m) in scene.materials.iter().enumerate() {
-        let pipeline =
-            plan.pipelines.iter().position(|k| PipelineKey { patches: false, ..*k } == PipelineKey::of(m)).filter(|p| used[mi] && plan.pipelines[*p].has_map_set(tessellate));
+        let pipeline = plan
+            .pipelines
+            .iter()
+            .position(|k| PipelineKey { patches: false, ..*k } == PipelineKey::of(m))
+            .filter(|p| used[mi] && plan.pipelines[*p].has_map_set(tessellate));
         let Some(pi) = pipeline else {
             material_maps.push(None);
             continue;

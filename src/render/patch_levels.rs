@@ -38,7 +38,12 @@ fn edge_level(e: [Vec4; 4], uniform: f32, rule: &LevelRule) -> f32 {
 /// The levels of one patch, its 16 control points in clip space; `None` when culled.
 pub fn levels(clip: &[Vec4; 16], uniform: f32, rule: &LevelRule) -> Option<PatchLevels> {
     let all = |f: &dyn Fn(&Vec4) -> bool| clip.iter().all(f);
-    let outside = all(&|c| c.x < -c.w) || all(&|c| c.x > c.w) || all(&|c| c.y < -c.w) || all(&|c| c.y > c.w) || all(&|c| c.z < 0.0) || all(&|c| c.z > c.w);
+    let outside = all(&|c| c.x < -c.w)
+        || all(&|c| c.x > c.w)
+        || all(&|c| c.y < -c.w)
+        || all(&|c| c.y > c.w)
+        || all(&|c| c.z < 0.0)
+        || all(&|c| c.z > c.w);
     if rule.cull && outside {
         return None;
     }
@@ -124,7 +129,12 @@ mod tests {
         let r = rule(Some(0.7));
         for k in 0..50 {
             let f = k as f32 * 0.37;
-            let e = [Vec4::new(f.sin(), 0.3, 0.5, 1.0), Vec4::new(0.1, f.cos(), 0.5, 1.2), Vec4::new(-0.4, 0.2 * f, 0.5, 0.9), Vec4::new(0.8, -0.5, 0.5, 1.1)];
+            let e = [
+                Vec4::new(f.sin(), 0.3, 0.5, 1.0),
+                Vec4::new(0.1, f.cos(), 0.5, 1.2),
+                Vec4::new(-0.4, 0.2 * f, 0.5, 0.9),
+                Vec4::new(0.8, -0.5, 0.5, 1.1),
+            ];
             let mut rev = e;
             rev.reverse();
             assert_eq!(edge_level(e, 1.0, &r), edge_level(rev, 1.0, &r));

@@ -295,6 +295,8 @@ pub enum PassKind {
     ShadowMap(usize),
     /// The forward pass's opaque draws, grouped by pipeline.
     Opaque,
+    /// Line curves and control polygons (line lists, flattened each frame).
+    Lines,
     BillboardsAlphaTested,
     Skybox,
     /// The forward pass's transparent draws, back to front.
@@ -327,7 +329,9 @@ impl PassKind {
         match self {
             RayTrace(..) | RadiositySolve | ParticleSimulation | ParticleSort | ShadowMap(_) => Scope::Before,
             RadiosityDisplay => Scope::Target,
-            Opaque | BillboardsAlphaTested | Skybox | Transparent | BillboardsBlended | ParticlesAlpha | ParticlesAdditive => Scope::Target,
+            Opaque | Lines | BillboardsAlphaTested | Skybox | Transparent | BillboardsBlended | ParticlesAlpha | ParticlesAdditive => {
+                Scope::Target
+            }
             Resolve(_) | Downsample(_) | Readback | Encode(_) => Scope::After,
         }
     }
@@ -343,6 +347,7 @@ impl PassKind {
             ParticleSort => "particles sort (compute, bitonic)".into(),
             ShadowMap(i) => format!("shadow map {i}"),
             Opaque => "opaque".into(),
+            Lines => "lines (curves flattened on the CPU)".into(),
             BillboardsAlphaTested => "billboards (alpha-tested)".into(),
             Skybox => "skybox".into(),
             Transparent => "transparent (sorted back to front)".into(),
@@ -371,6 +376,9 @@ fn passes(scene: &Scene, shadow_maps: usize, has_transparent: bool, target: &Tar
     }
     p.extend((0..shadow_maps).map(PassKind::ShadowMap));
     p.push(PassKind::Opaque);
+    if crate::render::passes::lines::needed(scene) {
+        p.push(PassKind::Lines);
+    }
     if billboards(false) {
         p.push(PassKind::BillboardsAlphaTested);
     }

@@ -7,17 +7,17 @@ use std::time::Instant;
 use ash::vk;
 
 use super::frame::{self, Draw};
-use super::gpu_types::{FrameData, InstanceData};
-use super::patch_levels::{self, LevelRule};
-use glam::Mat4;
 use super::frame_slot::FrameSlot;
 use super::gpu_scene::GpuScene;
+use super::gpu_types::{FrameData, InstanceData};
 use super::passes::billboards::Billboards;
 use super::passes::forward::ForwardPass;
+use super::passes::lines::LinePass;
 use super::passes::particles::ParticleSystems;
 use super::passes::shadow::ShadowPass;
 use super::passes::skybox::SkyboxPass;
 use super::passes::{Build, DrawTarget, Geometry};
+use super::patch_levels::{self, LevelRule};
 use super::plan::{FramePlan, PassKind, PipelineKey, Post, Scope};
 use super::stats::RenderStats;
 use super::Target;
@@ -25,6 +25,7 @@ use crate::error::{Error, Result};
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, Commands, Context};
 use crate::output::{self, Pixels};
 use crate::scene::{LightKind, OutputDesc, ParticleBlend, Scene};
+use glam::Mat4;
 
 /// How displacement maps are applied.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -134,6 +135,7 @@ pub(crate) struct Rasterizer {
     billboards: Option<Billboards>,
     /// Only in scenes with emitters.
     particles: Option<ParticleSystems>,
+    lines: Option<LinePass>,
     gpu: GpuScene,
     target: Target,
     /// Displacement runs in tessellation shaders (else displaced meshes were made on the CPU).
@@ -187,6 +189,7 @@ impl Rasterizer {
         let skybox = if plan.has(PassKind::Skybox) { Some(SkyboxPass::new(&mut build)?) } else { None };
         let billboards = Billboards::new(&mut build, &gpu.frame)?;
         let particles = ParticleSystems::new(&mut build, &gpu.frame)?;
+        let lines = LinePass::new(&mut build)?;
         stats.pipeline_creation = t_pipelines.elapsed();
         stats.passes = plan.passes.iter().map(|p| p.name()).collect();
 
@@ -195,6 +198,9 @@ impl Rasterizer {
         forward.write_sets(|b| gpu.resource(b, shadow_res))?;
         if let Some(s) = &shadows {
             s.write_sets(&gpu.instances)?;
+        }
+        if let Some(l) = &lines {
+            l.write_sets(&gpu.frame)?;
         }
         if let Some(sky) = &skybox {
             let (cube, sampler) = gpu.environment.as_ref().ok_or_else(|| Error::invalid("skybox", "the scene has no environment map"))?;
@@ -214,6 +220,7 @@ impl Rasterizer {
             skybox,
             billboards,
             particles,
+            lines,
             gpu,
             target,
             tessellate,
@@ -407,7 +414,11 @@ impl Rasterizer {
                 self.count_patches(scene, &mut p.patches, &p.frame, &p.instances, d);
                 let net = scene.meshes[scene.objects[d.object].mesh].patches.as_ref();
                 let rule = self.level_rule(scene);
-                let n = if rule.target_px.is_some() { rule.max_level as u64 } else { net.map_or(1, |n| n.level as u64).min(rule.max_level as u64) };
+                let n = if rule.target_px.is_some() {
+                    rule.max_level as u64
+                } else {
+                    net.map_or(1, |n| n.level as u64).min(rule.max_level as u64)
+                };
                 d.patch_triangles = (2 * n * n + 4 * n) as u32;
             } else if self.tessellate && self.plan.pipelines[d.pipeline].displaced {
                 let n = scene.materials[d.material].desc.tessellation.min(self.ctx.info().max_tessellation_level) as u64;
@@ -432,6 +443,10 @@ impl Rasterizer {
             ps.set_view(scene.camera.eye, scene.camera.ortho_axis());
         }
         let geo = Geometry { instances: Some(&self.gpu.instances), ..self.gpu.geometry.view() };
+        if let Some(l) = &mut self.lines {
+            self.stats.line_segments = l.prepare(scene)?;
+        }
+        let lines = self.lines.as_ref();
         let (target, plan, forward, shadows, skybox) = (&self.target, &self.plan, &self.forward, &self.shadows, &self.skybox);
         let billboards = self.billboards.as_ref();
         let particles = &mut self.particles;
@@ -471,6 +486,7 @@ impl Rasterizer {
                         }
                     }
                     PassKind::Opaque => forward.record(dev, cmd, &geo, &p.opaque),
+                    PassKind::Lines => lines.ok_or_else(|| missing(pass))?.record(dev, cmd),
                     PassKind::BillboardsAlphaTested => billboards.ok_or_else(|| missing(pass))?.record(dev, cmd, false),
                     PassKind::Skybox => skybox.as_ref().ok_or_else(|| missing(pass))?.record(dev, cmd),
                     PassKind::Transparent => forward.record(dev, cmd, &geo, &p.transparent),

@@ -21,6 +21,8 @@ pub struct RenderStats {
     /// volume, and the triangles the tessellator made of them (by `patch_levels`, the CPU
     /// mirror of patch.tesc; counted in `triangles_drawn`).
     pub bezier_patches: [u64; 3],
+    /// Line segments the last frame drew (curves and control polygons, flattened for it).
+    pub line_segments: u64,
     /// The last frame's shadow maps: texels per unit length at distance 1 from a spot, or per
     /// world unit for a directional light (each map fitted to what the camera sees).
     pub shadow_texels_per_unit: Vec<f64>,
@@ -210,6 +212,9 @@ impl fmt::Display for RenderStats {
             let [drawn, culled, tris] = self.bezier_patches;
             if drawn + culled > 0 {
                 writeln!(f, "bicubic patches on the GPU: {drawn} drawn, {culled} culled, {tris} triangles")?;
+            }
+            if self.line_segments > 0 {
+                writeln!(f, "line segments {}", self.line_segments)?;
             }
         }
         if !self.shadow_texels_per_unit.is_empty() {

@@ -116,6 +116,17 @@ impl Camera {
         }
     }
 
+    /// World points to pixels of a `width` x `height` picture (x right, y down from the top
+    /// left), through the view and projection in f64: what curves are flattened in.
+    pub fn pixel_map(&self, width: u32, height: u32) -> impl Fn(glam::DVec3) -> glam::DVec2 {
+        let m = self.projection_matrix(width as f64 / height as f64).as_dmat4() * self.view_relative();
+        let (eye, size) = (self.eye, glam::DVec2::new(width as f64, height as f64));
+        move |p| {
+            let c = m * (p - eye).extend(1.0);
+            (glam::DVec2::new(c.x, c.y) / c.w * 0.5 + 0.5) * size
+        }
+    }
+
     /// View matrix for camera-relative positions (the eye is the origin).
     pub fn view_relative(&self) -> DMat4 {
         DMat4::from_mat3(self.rotation)

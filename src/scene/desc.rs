@@ -42,6 +42,10 @@ pub struct SceneDesc {
     /// How bicubic patches are cut on the GPU (adaptive levels, culling).
     #[serde(default)]
     pub tessellation: super::render_settings::TessellationDesc,
+    /// Curves: cubic segments of every classic form and NURBS, drawn as lines, ribbons or
+    /// tubes.
+    #[serde(default)]
+    pub curves: Vec<crate::curves::CurveDesc>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]

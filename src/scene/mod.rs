@@ -2,6 +2,7 @@
 //! Data goes one way: file -> SceneDesc -> Scene -> (render) GPU scene.
 
 pub mod camera;
+mod curve_meshes;
 pub mod desc;
 pub mod displace;
 pub mod environment;

@@ -314,7 +314,14 @@ mod tests {
         let grid = wavy_grid(5, 6);
         let patches = from_grid(&grid, PatchBasis::Bspline).unwrap();
         assert_eq!(patches.len(), 2 * 3);
-        let b = |t: f64| [(1.0 - t).powi(3) / 6.0, (3.0 * t.powi(3) - 6.0 * t * t + 4.0) / 6.0, (-3.0 * t.powi(3) + 3.0 * t * t + 3.0 * t + 1.0) / 6.0, t.powi(3) / 6.0];
+        let b = |t: f64| {
+            [
+                (1.0 - t).powi(3) / 6.0,
+                (3.0 * t.powi(3) - 6.0 * t * t + 4.0) / 6.0,
+                (-3.0 * t.powi(3) + 3.0 * t * t + 3.0 * t + 1.0) / 6.0,
+                t.powi(3) / 6.0,
+            ]
+        };
         for (k, patch) in patches.iter().enumerate() {
             let (i0, j0) = (k / 3, k % 3);
             for (u, v) in [(0.0, 0.0), (0.3, 0.7), (1.0, 0.5), (0.25, 1.0)] {

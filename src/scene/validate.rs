@@ -177,6 +177,9 @@ pub struct Scene {
     pub render: super::render_settings::RenderDesc,
     /// Radiosity's meshing and solver settings, checked.
     pub radiosity: super::render_settings::RadiosityDesc,
+    /// Every curve; the rasterizer's line pass draws the line curves and control polygons
+    /// (ribbons and tubes are meshes among the objects).
+    pub curves: Vec<crate::curves::Curve>,
     /// How the rasterizer tessellates patches, checked.
     pub tessellation: super::render_settings::TessellationDesc,
     /// Time spent reading files and building meshes.
@@ -319,6 +322,7 @@ impl Scene {
             let name = o.name.clone().unwrap_or_else(|| format!("objects[{i}]"));
             objects.push(Object { name, mesh, material, transforms });
         }
+        let curves = super::curve_meshes::add(&c, desc, &camera, &material_index, &mut meshes, &mut objects)?;
         // The rasterizer and the Whitted tracer do not sample area lights: each flat emitter
         // lights their scenes as the spot light its far field is (below).
         if matches!(desc.render.integrator, Integrator::Raster | Integrator::Whitted) {
@@ -408,6 +412,7 @@ impl Scene {
             render: desc.render.clone(),
             radiosity: desc.radiosity.clone(),
             tessellation: desc.tessellation.clone(),
+            curves,
             load_time: start.elapsed(),
         })
     }

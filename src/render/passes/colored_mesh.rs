@@ -90,6 +90,7 @@ impl MeshDraw {
                 depth_bias: None,
                 tessellation: None,
                 strip: false,
+                lines: None,
             },
         )?;
         let mut cmds = Commands::new(dev, "mesh upload")?;

@@ -5,6 +5,7 @@ pub mod billboards;
 pub mod colored_mesh;
 pub mod draws;
 pub mod forward;
+pub mod lines;
 pub mod particles;
 pub mod shadow;
 pub mod skybox;

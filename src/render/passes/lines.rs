@@ -1,0 +1,219 @@
+//! Lines: the scene's line curves and control polygons, flattened on the CPU every frame for
+//! that frame's camera (to each curve's `tolerance_px`, dashed in pixels), drawn as Vulkan
+//! line lists with a dynamic width, one pipeline per rasterization mode the scene uses.
+
+use ash::vk;
+use bytemuck::{Pod, Zeroable};
+use glam::DVec3;
+
+use super::draws;
+use super::Build;
+use crate::curves::shape::dashes;
+use crate::curves::{Curve, CurveStyle, LineMode};
+use crate::error::{Error, Result};
+use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, CullMode, GraphicsDesc, Pipeline, VertexAttribute, VertexLayout};
+use crate::render::plan;
+use crate::scene::{Camera, Scene};
+use crate::Context;
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+struct LineVertex {
+    position: [f32; 3],
+    color: [f32; 4],
+}
+
+fn layout() -> VertexLayout {
+    let f = |location, format, offset| VertexAttribute { location, format, offset };
+    VertexLayout {
+        stride: std::mem::size_of::<LineVertex>() as u32,
+        attributes: vec![f(0, vk::Format::R32G32B32_SFLOAT, 0), f(1, vk::Format::R32G32B32A32_SFLOAT, 12)],
+        ..Default::default()
+    }
+}
+
+/// One run of segments drawn with one pipeline and width.
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    pipeline: usize,
+    width: f32,
+    first: u32,
+    count: u32,
+}
+
+/// Field order is drop order: the set before the pipelines' layouts.
+pub struct LinePass {
+    sets: DescriptorSets,
+    pipelines: Vec<(LineMode, Pipeline)>,
+    vertices: Option<Buffer>,
+    runs: Vec<Run>,
+    ctx: Context,
+}
+
+/// Whether the scene draws any lines.
+pub fn needed(scene: &Scene) -> bool {
+    scene.curves.iter().any(|c| c.style == CurveStyle::Line || c.control.is_some())
+}
+
+fn vk_mode(m: LineMode) -> Option<vk::LineRasterizationModeEXT> {
+    match m {
+        LineMode::Default => None,
+        LineMode::Rectangular => Some(vk::LineRasterizationModeEXT::RECTANGULAR),
+        LineMode::Bresenham => Some(vk::LineRasterizationModeEXT::BRESENHAM),
+        LineMode::Smooth => Some(vk::LineRasterizationModeEXT::RECTANGULAR_SMOOTH),
+    }
+}
+
+impl LinePass {
+    pub fn new(b: &mut Build<'_>) -> Result<Option<LinePass>> {
+        let (ctx, scene, target) = (b.ctx, b.scene, &b.target);
+        if !needed(scene) {
+            return Ok(None);
+        }
+        let have = ctx.info().line_modes;
+        let mut modes: Vec<LineMode> = scene.curves.iter().map(|c| c.line_mode).collect();
+        modes.sort();
+        modes.dedup();
+        let mut pipelines = Vec::new();
+        for mode in modes {
+            let ok = match mode {
+                LineMode::Default => true,
+                LineMode::Rectangular => have.rectangular,
+                LineMode::Bresenham => have.bresenham,
+                LineMode::Smooth => have.smooth,
+            };
+            if !ok {
+                let i = scene.curves.iter().position(|c| c.line_mode == mode).unwrap_or(0);
+                return Err(Error::Scene {
+                    file: scene.source.clone(),
+                    key: format!("curves[{i}].line_mode"),
+                    problem: format!("the device ({}) has no {mode:?} lines (VK_EXT_line_rasterization)", ctx.info().name).to_lowercase(),
+                });
+            }
+            let name = format!("lines ({mode:?})").to_lowercase();
+            let pipeline = Pipeline::graphics(
+                ctx.device(),
+                &GraphicsDesc {
+                    name: &name,
+                    vertex: "line.vert",
+                    fragment: Some("line.frag"),
+                    vertex_layout: layout(),
+                    color_format: Some(target.color),
+                    depth_format: Some(target.depth),
+                    samples: target.samples,
+                    cull: CullMode::None,
+                    depth: target.depth_test(true),
+                    blend: if mode == LineMode::Smooth { Blend::Alpha } else { Blend::Off },
+                    bindings: &[plan::FRAME],
+                    lines: Some(vk_mode(mode)),
+                    ..Default::default()
+                },
+            )?;
+            b.stats.pipelines.push(format!("{name} (line.vert + line.frag)"));
+            pipelines.push((mode, pipeline));
+        }
+        let sets = pipelines[0].1.set0("lines")?;
+        Ok(Some(LinePass { sets, pipelines, vertices: None, runs: Vec::new(), ctx: ctx.clone() }))
+    }
+
+    pub fn write_sets(&self, frame: &Buffer) -> Result<()> {
+        self.sets.write(0, &[(plan::FRAME.binding, Resource::Uniform(frame))])
+    }
+
+    /// Flattens every line for this frame's camera into the vertex buffer (grown when it is
+    /// too small); returns the segments drawn.
+    pub fn prepare(&mut self, scene: &Scene) -> Result<u64> {
+        let (w, h) = (scene.output.width, scene.output.height);
+        let segments = segments(&scene.curves, &scene.camera, w, h);
+        let info = self.ctx.info();
+        let widest = if info.wide_lines { info.line_width_range[1] } else { 1.0 };
+        let mut vertices = Vec::new();
+        self.runs.clear();
+        for (curve, list) in scene.curves.iter().zip(&segments) {
+            let pipeline = self.pipelines.iter().position(|(m, _)| *m == curve.line_mode).unwrap_or(0);
+            for (width, color, segs) in list {
+                let first = vertices.len() as u32;
+                for (a, b) in segs {
+                    for p in [a, b] {
+                        vertices.push(LineVertex {
+                            position: (*p - scene.camera.eye).as_vec3().to_array(),
+                            color: [color[0], color[1], color[2], 1.0],
+                        });
+                    }
+                }
+                let count = vertices.len() as u32 - first;
+                if count > 0 {
+                    self.runs.push(Run { pipeline, width: (*width as f32).clamp(1.0, widest), first, count });
+                }
+            }
+        }
+        let bytes: &[u8] = bytemuck::cast_slice(&vertices);
+        if self.vertices.as_ref().is_none_or(|b| b.desc.size < bytes.len() as u64) {
+            let size = (bytes.len() as u64).next_power_of_two().max(4096);
+            let desc = BufferDesc { size, usage: vk::BufferUsageFlags::VERTEX_BUFFER, memory: BufferMemory::Upload };
+            self.vertices = Some(Buffer::new(self.ctx.device(), desc, "line vertices")?);
+        }
+        if let Some(b) = &mut self.vertices {
+            b.write(bytes)?;
+        }
+        Ok(vertices.len() as u64 / 2)
+    }
+
+    pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        let Some(v) = &self.vertices else { return };
+        let mut bound = usize::MAX;
+        for r in &self.runs {
+            let p = &self.pipelines[r.pipeline].1;
+            if r.pipeline != bound {
+                draws::bind(dev, cmd, p, &self.sets);
+                bound = r.pipeline;
+            }
+            // SAFETY: inside the target's rendering scope; the run lies in the buffer, which
+            // lives as long as the pass.
+            unsafe {
+                dev.cmd_bind_vertex_buffers(cmd, 0, &[v.raw], &[0]);
+                dev.cmd_set_line_width(cmd, r.width);
+                dev.cmd_draw(cmd, r.count, 1, r.first, 0);
+            }
+        }
+    }
+}
+
+type Segments = Vec<(DVec3, DVec3)>;
+
+/// Per curve, the (width px, colour, segments) it draws this frame: the curve itself when it
+/// is a line (dashed in pixels), and its control polygon with a cross of 8 px at each point
+/// when shown. Pure: what the tests check the tolerance and dashes on.
+pub fn segments(curves: &[Curve], camera: &Camera, width: u32, height: u32) -> Vec<Vec<(f64, [f32; 3], Segments)>> {
+    let map = camera.pixel_map(width, height);
+    let pixels = |a: DVec3, b: DVec3| map(a).distance(map(b));
+    let mut out = Vec::new();
+    for c in curves {
+        let mut list = Vec::new();
+        if c.style == CurveStyle::Line {
+            let poly = c.polyline(&map);
+            let pieces = match c.dash {
+                Some([on, off]) => dashes(&poly, on, off, &pixels),
+                None => vec![poly],
+            };
+            let segs = pieces.iter().flat_map(|p| p.windows(2).map(|w| (w[0].0, w[1].0))).collect();
+            list.push((c.width, c.color, segs));
+        }
+        if let Some((points, color)) = &c.control {
+            let mut segs: Segments = points.windows(2).map(|w| (w[0], w[1])).collect();
+            let (right, up) = (camera.rotation.row(0), camera.rotation.row(1));
+            for p in points {
+                // 4 px either way: world units per pixel from the map, near the point.
+                let d = (p - camera.eye).length().max(1e-12) * 1e-3;
+                let per_px = d / pixels(*p, *p + right * d).max(1e-12);
+                let r = 4.0 * per_px;
+                segs.push((*p - right * r, *p + right * r));
+                segs.push((*p - up * r, *p + up * r));
+            }
+            list.push((1.0, *color, segs));
+        }
+        out.push(list);
+    }
+    out
+}
