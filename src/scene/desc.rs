@@ -617,7 +617,8 @@ pub enum Primitive {
     Torus,
 }
 
-/// Exactly one of `obj`, `primitive`, `polygons`, `patches` and `control_grid`.
+/// Exactly one of `obj`, `primitive`, `polygons`, `patches`, `control_grid`, `height_field` and
+/// `implicit`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeshDesc {
@@ -634,6 +635,10 @@ pub struct MeshDesc {
     /// A grid of control points (rows of [x, y, z]) made into bicubic patches by
     /// `patch_basis`.
     pub control_grid: Vec<Vec<[f64; 3]>>,
+    /// An explicit surface y = height * f(x, z), from a built-in function or an image.
+    pub height_field: Option<super::height_field::HeightFieldDesc>,
+    /// An implicit surface f(x, y, z) = 0, polygonized by surface nets.
+    pub implicit: Option<super::implicit::ImplicitDesc>,
     /// How `patches` and `control_grid` read their points: `bezier` (default) or `bspline`.
     pub patch_basis: super::patches::PatchBasis,
     /// Patches: segments per side of each patch, 1..=64 (the CPU's level, and the GPU's
@@ -658,6 +663,8 @@ impl Default for MeshDesc {
             polygons: Vec::new(),
             patches: None,
             control_grid: Vec::new(),
+            height_field: None,
+            implicit: None,
             patch_basis: Default::default(),
             patch_level: 8,
             segments: 32,

@@ -10,7 +10,7 @@ use super::validate::Ctx;
 use super::{obj, primitives, surface};
 use crate::error::Result;
 
-const ONE_SOURCE: &str = "give exactly one of obj (a file), primitive, polygons, patches and control_grid";
+const ONE_SOURCE: &str = "give exactly one of obj (a file), primitive, polygons, patches, control_grid, height_field and implicit";
 
 type MeshLoader<'a> = Box<dyn FnOnce() -> Result<Mesh> + Send + 'a>;
 
@@ -58,9 +58,29 @@ pub(super) fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<
 /// A key that identifies the mesh (to load each once) and how to build it.
 pub(super) fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Path) -> Result<(String, MeshLoader<'a>)> {
     let key = key.to_string();
-    let sources = [m.obj.is_some(), m.primitive.is_some(), !m.polygons.is_empty(), m.patches.is_some(), !m.control_grid.is_empty()];
+    let sources = [
+        m.obj.is_some(),
+        m.primitive.is_some(),
+        !m.polygons.is_empty(),
+        m.patches.is_some(),
+        !m.control_grid.is_empty(),
+        m.height_field.is_some(),
+        m.implicit.is_some(),
+    ];
     if sources.iter().filter(|s| **s).count() != 1 {
         return Err(c.err(key, ONE_SOURCE));
+    }
+    if let Some(h) = &m.height_field {
+        let (k, base) = (key.clone(), base.to_path_buf());
+        return Ok((
+            format!("height_field:{h:?}:{}", base.display()),
+            Box::new(move || super::height_field::build(h, &base).map_err(|(sub, p)| c.err(format!("{k}.height_field.{sub}"), p))),
+        ));
+    }
+    if let Some(d) = &m.implicit {
+        let f = super::implicit::Implicit::from_desc(d).map_err(|(sub, p)| c.err(format!("{key}.implicit.{sub}"), p))?;
+        let res = d.resolution;
+        return Ok((format!("implicit:{d:?}"), Box::new(move || Ok(super::implicit::polygonize(&f, res)))));
     }
     if m.patches.is_some() || !m.control_grid.is_empty() {
         if !(1..=64).contains(&m.patch_level) {

@@ -7,6 +7,8 @@ pub mod desc;
 pub mod displace;
 pub mod environment;
 mod far_field;
+pub mod height_field;
+pub mod implicit;
 pub mod load;
 pub mod mesh;
 mod mesh_sources;
