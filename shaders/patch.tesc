@@ -1,9 +1,12 @@
 #version 460
 // Bicubic patches, stage 2: the tessellation levels. Uniform (the mesh's patch_level, in
-// the instance's info.y) or adaptive: each edge cut so that its pieces are about
-// target_px long on screen, measured along the edge's four control points (the same four
-// points in both patches that share the edge, summed in an order that does not depend on
-// the edge's direction, so both get the same level: no cracks). A patch whose control points
+// the instance's info.y) or adaptive: each edge cut into n pieces so that the chords stray
+// at most target_px from the curve on screen. A cubic's chord over 1/n of its parameter
+// strays at most |p''| / (8 n^2), and |p''| <= 6 D with D the largest second difference of
+// its control points, so n = ceil(sqrt(0.75 D / target_px)), D measured in pixels. An edge's
+// level depends on its four control points only, computed in an order that does not depend
+// on the edge's direction, so the two patches sharing it get the same level: no cracks. The
+// inner levels also take the patch's inner rows and columns. A patch whose control points
 // all lie outside one side of the view volume is culled (levels 0). Mirrored by
 // render::patch_levels in Rust (the statistics and the tests).
 #include "scene.glsl"
@@ -24,7 +27,7 @@ vec2 pixels(vec4 c) {
     return (c.xy / c.w * 0.5 + 0.5) * u_frame.tessellation.zw;
 }
 
-// The level of the edge through control points a, b, c, d (in order along the edge).
+// The level of the cubic through control points a, b, c, d (in order along it).
 float edge_level(vec4 a, vec4 b, vec4 c, vec4 d, float uniform_level) {
     float max_level = u_frame.tessellation.y;
     float target = u_frame.tessellation.x;
@@ -35,9 +38,9 @@ float edge_level(vec4 a, vec4 b, vec4 c, vec4 d, float uniform_level) {
         return max_level;
     }
     vec2 pa = pixels(a), pb = pixels(b), pc = pixels(c), pd = pixels(d);
-    precise float ends = distance(pa, pb) + distance(pc, pd);
-    precise float len = ends + distance(pb, pc);
-    return clamp(ceil(len / target), 1.0, max_level);
+    // (pa + pc) - 2 pb reads the same from either end (then it is (pd + pb) - 2 pc's twin).
+    precise float d2 = max(length((pa + pc) - 2.0 * pb), length((pb + pd) - 2.0 * pc));
+    return clamp(ceil(sqrt(0.75 * d2 / target)), 1.0, max_level);
 }
 
 void main() {
@@ -78,6 +81,11 @@ void main() {
     gl_TessLevelOuter[1] = o1;
     gl_TessLevelOuter[2] = o2;
     gl_TessLevelOuter[3] = o3;
-    gl_TessLevelInner[0] = max(o1, o3);
-    gl_TessLevelInner[1] = max(o0, o2);
+    // Inner rows (along u) and columns (along v) of the net.
+    float r1 = edge_level(c[4], c[5], c[6], c[7], level);
+    float r2 = edge_level(c[8], c[9], c[10], c[11], level);
+    float c1 = edge_level(c[1], c[5], c[9], c[13], level);
+    float c2 = edge_level(c[2], c[6], c[10], c[14], level);
+    gl_TessLevelInner[0] = max(max(o1, o3), max(r1, r2));
+    gl_TessLevelInner[1] = max(max(o0, o2), max(c1, c2));
 }

@@ -132,22 +132,24 @@ fn covered(img: &image::RgbaImage) -> Vec<bool> {
     img.pixels().map(|p| p.0[0] > 127).collect()
 }
 
-/// No cracks: from 8 views around and above, with adaptive levels (so neighbouring patches
+/// No cracks: from 8 views around and above (up to 30 degrees), with adaptive levels (so neighbouring patches
 /// get different levels), every pixel well inside the silhouette of a dense CPU reference
 /// (level 64; all 5 x 5 neighbours covered) is covered on the GPU too: a gap between
 /// patches would show the black background there.
 #[test]
 fn adaptive_patches_leave_no_cracks() {
-    // Fine enough that the open edges stay where the dense reference has them (the lid sits
-    // in the rim with a gap under a pixel wide: at 2 px the chords of both open edges pull
-    // apart and open it, which is not a crack between patches); levels still differ
-    // between patches (the knob's against the body's).
-    let adaptive = TessellationDesc { target_px: Some(1.0), ..Default::default() };
+    // Levels differ between patches and edges (flat rows get 1, the knob's and spout's more).
+    let adaptive = TessellationDesc { target_px: Some(0.1), ..Default::default() };
     let (w, h) = (128usize, 96usize);
     let mut levels_differ = false;
     for k in 0..8 {
         let a = k as f64 * std::f64::consts::TAU / 8.0 + 0.3;
-        let eye = [7.0 * a.sin(), -7.0 * a.cos(), 1.0 + 3.0 * (k % 3) as f64];
+        // From the side and up to 30 degrees above. From higher, the gap between the lid and
+        // the rim (open edges of different patches, under a pixel wide here) opens at coarse
+        // levels whatever the rule: uniform level 16 leaves one pixel of it open, on the GPU
+        // and the CPU alike, where no two levels differ. That is the surface's own gap, not
+        // a crack.
+        let eye = [7.0 * a.sin(), -7.0 * a.cos(), 1.0 + 3.0 * (k % 2) as f64];
         let (gpu, stats) = render_path(&silhouette_scene(eye, adaptive.clone(), 8), DisplacementPath::Auto);
         let (dense, _) = render_path(&silhouette_scene(eye, TessellationDesc::default(), 64), DisplacementPath::Cpu);
         let (g, r) = (covered(&gpu), covered(&dense));
@@ -173,7 +175,7 @@ fn adaptive_patches_leave_no_cracks() {
 /// fewer triangles.
 #[test]
 fn patch_culling_and_adaptive_levels_follow_the_view() {
-    let adaptive = TessellationDesc { target_px: Some(4.0), ..Default::default() };
+    let adaptive = TessellationDesc { target_px: Some(0.1), ..Default::default() };
     // Close to the spout: most patches are out of view.
     let mut close = silhouette_scene([4.5, -1.8, 2.0], adaptive.clone(), 8);
     close.camera.target = [3.2, 0.0, 2.2];
@@ -188,6 +190,7 @@ fn patch_culling_and_adaptive_levels_follow_the_view() {
     let far = render_path(&silhouette_scene([0.0, -14.0, 5.0], adaptive, 8), DisplacementPath::Auto).1.bezier_patches;
     println!("adaptive at 7: {near:?}, at 14: {far:?}");
     assert_eq!((near[0], far[0]), (32, 32));
-    // Edges half as long on screen: about half the level each way, a quarter the triangles.
-    assert!(far[2] * 3 < near[2], "{near:?} {far:?}");
+    // Half the size on screen: the level goes as the square root of the size, so about half
+    // the triangles (less where levels are already 1).
+    assert!(far[2] as f64 * 1.5 < near[2] as f64, "{near:?} {far:?}");
 }

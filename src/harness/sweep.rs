@@ -27,6 +27,9 @@ pub const KNOBS: &[(&str, &str)] = &[
     ("format", "output.format: srgb8 or hdr (float pictures also get a relative MSE)"),
     ("integrator", "render.integrator: raster, whitted, path, radiosity"),
     ("patch_area", "radiosity.max_patch_area"),
+    ("tessellation.level", "every patch mesh's patch_level (the CPU's and the GPU's uniform level), 1 to 64"),
+    ("tessellation.target_px", "[tessellation] target_px: adaptive patch levels, pixels a piece (0 or none: uniform)"),
+    ("tolerance_px", "every curve's tolerance_px"),
 ];
 
 fn each_map(desc: &mut SceneDesc, mut f: impl FnMut(&mut crate::scene::TextureDesc)) {
@@ -84,6 +87,20 @@ pub fn apply(desc: &mut SceneDesc, key: &str, value: &str) -> Result<()> {
                 Some(value.parse::<f64>().map_err(|_| Error::invalid(format!("sweep setting patch_area={value}"), "expected a number"))?)
         }
         "depth" => desc.render.max_depth = num()?,
+        "tessellation.level" => {
+            let level = num()?;
+            desc.objects.iter_mut().for_each(|o| o.mesh.patch_level = level);
+        }
+        "tessellation.target_px" | "tolerance_px" => {
+            let bad = || Error::invalid(format!("sweep setting {key}={value}"), "expected a number (or none)");
+            let x = if value == "none" { None } else { Some(value.parse::<f64>().map_err(|_| bad())?) };
+            if key == "tolerance_px" {
+                let t = x.ok_or_else(bad)?;
+                desc.curves.iter_mut().for_each(|c| c.tolerance_px = t);
+            } else {
+                desc.tessellation.target_px = x.filter(|t| *t > 0.0);
+            }
+        }
         "tessellation" => {
             let level = num()?;
             desc.materials.values_mut().for_each(|m| m.tessellation = level);

@@ -7,7 +7,8 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 /// The frame's settings, as `Frame.tessellation` carries them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LevelRule {
-    /// Target piece length on screen; `None`: each mesh's uniform level.
+    /// The most a cut edge may stray from the patch on screen, pixels; `None`: each mesh's
+    /// uniform level.
     pub target_px: Option<f32>,
     pub max_level: f32,
     pub viewport: Vec2,
@@ -31,8 +32,8 @@ fn edge_level(e: [Vec4; 4], uniform: f32, rule: &LevelRule) -> f32 {
         return rule.max_level;
     }
     let p = e.map(|c| pixels(c, rule.viewport));
-    let len = (p[0].distance(p[1]) + p[2].distance(p[3])) + p[1].distance(p[2]);
-    (len / target).ceil().clamp(1.0, rule.max_level)
+    let d2 = ((p[0] + p[2]) - 2.0 * p[1]).length().max(((p[1] + p[3]) - 2.0 * p[2]).length());
+    (0.75 * d2 / target).sqrt().ceil().clamp(1.0, rule.max_level)
 }
 
 /// The levels of one patch, its 16 control points in clip space; `None` when culled.
@@ -49,7 +50,9 @@ pub fn levels(clip: &[Vec4; 16], uniform: f32, rule: &LevelRule) -> Option<Patch
     }
     let e = |a: usize, b: usize, c: usize, d: usize| edge_level([clip[a], clip[b], clip[c], clip[d]], uniform, rule);
     let outer = [e(0, 4, 8, 12), e(0, 1, 2, 3), e(3, 7, 11, 15), e(12, 13, 14, 15)];
-    Some(PatchLevels { outer, inner: [outer[1].max(outer[3]), outer[0].max(outer[2])] })
+    let rows = e(4, 5, 6, 7).max(e(8, 9, 10, 11));
+    let columns = e(1, 5, 9, 13).max(e(2, 6, 10, 14));
+    Some(PatchLevels { outer, inner: [outer[1].max(outer[3]).max(rows), outer[0].max(outer[2]).max(columns)] })
 }
 
 /// Triangles the tessellator makes of a quad at these (integer, equal-spacing) levels, by
@@ -90,11 +93,13 @@ mod tests {
         LevelRule { target_px: target, max_level: 64.0, viewport: Vec2::new(200.0, 100.0), cull: true }
     }
 
-    /// A flat square patch facing the camera at depth w = 1, filling x, y in [-0.5, 0.5].
-    fn square(offset: f32) -> [Vec4; 16] {
+    /// A square patch facing the camera at depth w = 1, filling x, y in [-0.5, 0.5], its
+    /// inner control points of every row pushed up by `bulge` (NDC units).
+    fn square(offset: f32, bulge: f32) -> [Vec4; 16] {
         std::array::from_fn(|k| {
             let (i, j) = ((k / 4) as f32, (k % 4) as f32);
-            Vec4::new(-0.5 + j / 3.0 + offset, -0.5 + i / 3.0, 0.5, 1.0)
+            let up = if j == 1.0 || j == 2.0 { bulge } else { 0.0 };
+            Vec4::new(-0.5 + j / 3.0 + offset, -0.5 + i / 3.0 + up, 0.5, 1.0)
         })
     }
 
@@ -111,16 +116,22 @@ mod tests {
     }
 
     #[test]
-    fn adaptive_levels_follow_screen_length_and_culling_is_by_the_hull() {
-        // 100 px wide edges (x spans 1 of 2 NDC units of 200 px), 50 px tall.
-        let l = levels(&square(0.0), 8.0, &rule(Some(10.0))).unwrap();
-        assert_eq!(l.outer, [5.0, 10.0, 5.0, 10.0]);
-        assert_eq!(l.inner, [10.0, 5.0]);
-        let u = levels(&square(0.0), 8.0, &rule(None)).unwrap();
+    fn adaptive_levels_follow_curvature_on_screen_and_culling_is_by_the_hull() {
+        // Flat: one piece is exact. Rows bulged by 0.2 NDC = 10 px (of 100 px height): the
+        // second difference is 10 px, so sqrt(0.75 * 10 / 0.5) = 3.87 -> 4 pieces along u,
+        // for the outer rows too; the columns stay straight.
+        let flat = levels(&square(0.0, 0.0), 8.0, &rule(Some(0.5))).unwrap();
+        assert_eq!((flat.outer, flat.inner), ([1.0; 4], [1.0; 2]));
+        let l = levels(&square(0.0, 0.2), 8.0, &rule(Some(0.5))).unwrap();
+        assert_eq!(l.outer, [1.0, 4.0, 1.0, 4.0]);
+        assert_eq!(l.inner, [4.0, 1.0]);
+        // A quarter of the tolerance: twice the pieces.
+        assert_eq!(levels(&square(0.0, 0.2), 8.0, &rule(Some(0.125))).unwrap().outer[1], 8.0);
+        let u = levels(&square(0.0, 0.2), 8.0, &rule(None)).unwrap();
         assert_eq!(u.outer, [8.0; 4]);
-        assert!(levels(&square(3.0), 8.0, &rule(Some(10.0))).is_none(), "wholly right of the view");
-        assert!(levels(&square(1.4), 8.0, &rule(Some(10.0))).is_some(), "partly in view");
-        assert!(levels(&square(3.0), 8.0, &LevelRule { cull: false, ..rule(None) }).is_some());
+        assert!(levels(&square(3.0, 0.0), 8.0, &rule(Some(10.0))).is_none(), "wholly right of the view");
+        assert!(levels(&square(1.4, 0.0), 8.0, &rule(Some(10.0))).is_some(), "partly in view");
+        assert!(levels(&square(3.0, 0.0), 8.0, &LevelRule { cull: false, ..rule(None) }).is_some());
     }
 
     /// Shared edges get the same level whichever way round the patch lists them.

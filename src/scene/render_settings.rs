@@ -127,9 +127,9 @@ impl Default for RenderDesc {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TessellationDesc {
-    /// Adaptive: each patch edge is cut so that its pieces are about this long on screen
-    /// (pixels, measured along the edge's control polygon); absent, every patch is cut at its
-    /// mesh's `patch_level`.
+    /// Adaptive: each patch edge (and inner row) is cut so that its chords stray at most this
+    /// many pixels from the curve on screen, by the bound from the second differences of its
+    /// projected control points; absent, every patch is cut at its mesh's `patch_level`.
     pub target_px: Option<f64>,
     /// The most segments an edge gets, 1..=64 (and at most what the device allows).
     pub max_level: u32,
