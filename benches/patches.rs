@@ -106,8 +106,7 @@ fn frame_ms(ctx: &Context, desc: &SceneDesc, root: &std::path::Path, path: Displ
 /// tolerance: segments a frame and the median frame time.
 fn curves(ctx: &Context, root: &std::path::Path) -> anyhow::Result<()> {
     use ashlar::curves::{CurveBasis, CurveDesc};
-    let pts =
-        vec![[-1.5, -0.5, 0.0], [-1.0, 0.6, 0.0], [-0.4, -0.6, 0.0], [0.0, 0.2, 0.0], [0.5, 0.7, 0.0], [1.0, -0.4, 0.0], [1.5, 0.4, 0.0]];
+    let pts = [[-1.5, -0.5, 0.0], [-1.0, 0.6, 0.0], [-0.4, -0.6, 0.0], [0.0, 0.2, 0.0], [0.5, 0.7, 0.0], [1.0, -0.4, 0.0], [1.5, 0.4, 0.0]];
     println!();
     println!("| tolerance px | segments (6 curves) | frame ms |");
     println!("|---|---|---|");

@@ -21,10 +21,16 @@ float shadow_at(int layer, vec3 p) {
         return 1.0;
     }
     vec2 texel = 1.0 / vec2(textureSize(u_shadow_maps, 0).xy);
+    // The rasterizer's bias is relative to the stored depth's float exponent and the slope:
+    // for a surface square to the light (slope 0) it is a few units in the last place, less
+    // than the receiver's own rounding from another transform and interpolation, and the
+    // surface shadows itself in stripes. A constant 1e-5 of the light's depth range (a few
+    // hundredths of a millimetre in a scene 10 m across) keeps it lit.
+    float ref = ndc.z + 1e-5;
     float lit = 0.0;
     for (int y = -1; y <= 1; ++y) {
         for (int x = -1; x <= 1; ++x) {
-            lit += texture(u_shadow_maps, vec4(uv + vec2(x, y) * texel, float(layer), ndc.z));
+            lit += texture(u_shadow_maps, vec4(uv + vec2(x, y) * texel, float(layer), ref));
         }
     }
     return lit / 9.0;

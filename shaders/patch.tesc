@@ -12,6 +12,8 @@
 #include "scene.glsl"
 
 layout(vertices = 16) out;
+// 0 for the shadow pass: a patch out of the camera's view may still cast into it.
+layout(constant_id = 7) const uint CULL = 1u;
 
 layout(location = 0) in vec3 c_position[];
 layout(location = 1) flat in uint c_instance[];
@@ -60,7 +62,7 @@ void main() {
         z_lo = z_lo && c[i].z < 0.0;
         z_hi = z_hi && c[i].z > c[i].w;
     }
-    bool culled = u_frame.tessellation_flags.x > 0.5 && (all_lo.x || all_lo.y || all_hi.x || all_hi.y || z_lo || z_hi);
+    bool culled = CULL == 1u && u_frame.tessellation_flags.x > 0.5 && (all_lo.x || all_lo.y || all_hi.x || all_hi.y || z_lo || z_hi);
     if (culled) {
         gl_TessLevelOuter[0] = 0.0;
         gl_TessLevelOuter[1] = 0.0;

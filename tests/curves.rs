@@ -181,3 +181,23 @@ fn bad_curves_name_the_key() {
     let (k, e) = ashlar::scene::load::parse_toml(toml).err().unwrap();
     assert!(e.contains("spiral") && k.contains("curves"), "{k}: {e}");
 }
+
+/// Far from the origin (everything moved by 10^6): lines are made camera-relative in f64,
+/// so the picture is the one at the origin.
+#[test]
+fn lines_far_from_the_origin_draw_as_at_the_origin() {
+    let near = scene(vec![curve(CurveBasis::CatmullRom, CurveStyle::Line)]);
+    let mut far = near.clone();
+    let off = [1e6, -2e6, 3e6];
+    for p in &mut far.curves[0].points {
+        (0..3).for_each(|i| p[i] += off[i]);
+    }
+    (0..3).for_each(|i| {
+        far.camera.eye[i] += off[i];
+        far.camera.target[i] += off[i];
+    });
+    let (a, b) = (ldr(render_desc(&near).0), ldr(render_desc(&far).0));
+    let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p.0 != q.0).count();
+    println!("{differ} pixels differ");
+    assert!(differ <= 4, "{differ} pixels differ");
+}

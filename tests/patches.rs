@@ -112,7 +112,7 @@ fn gpu_and_cpu_patches_agree() {
             "{file}: GPU vs CPU level 16 mean FLIP {:.4}, level 2 vs CPU {:.4}; GPU stats {:?}",
             m.flip_mean, unlike.flip_mean, gs.bezier_patches
         );
-        // Measured on lavapipe: 0.0014 / 0.0011 / 0.0003 (against 0.154 / 0.129 / 0.013 for
+        // Measured on lavapipe: 0.0014 / 0.0014 / 0.0004 (against 0.154 / 0.121 / 0.013 for
         // level 2: the teaspoon is thin and nearly flat, so the coarse level is close too).
         assert!(m.flip_mean < 0.005 && m.flip_mean * 4.0 < unlike.flip_mean, "{file}: {m:?} vs {unlike:?}");
         assert_golden(&format!("patches-{}", file.trim_end_matches(".bpt")), &gpu);
@@ -193,4 +193,34 @@ fn patch_culling_and_adaptive_levels_follow_the_view() {
     // Half the size on screen: the level goes as the square root of the size, so about half
     // the triangles (less where levels are already 1).
     assert!(far[2] as f64 * 1.5 < near[2] as f64, "{near:?} {far:?}");
+}
+
+/// Patches take part in the rest: a checker texture on (u, v), a shadow-casting light and a
+/// floor that the teapot's shadow falls on (the shadow pass draws the CPU's mesh), the same
+/// by both paths.
+#[test]
+fn gpu_patches_take_textures_and_shadows() {
+    let mut d = lit_teapot(16, "teapot.bpt");
+    let m = d.materials.get_mut("m").unwrap();
+    m.diffuse_map = Some(TextureDesc { file: "checker.png".into(), ..Default::default() });
+    d.materials.insert("floor".into(), material(ShadingModel::Lambert, [0.6; 3]));
+    d.lights[0].shadow = true;
+    d.lights[0].direction = [-0.3, 0.5, -0.8];
+    d.objects.push(ObjectDesc {
+        mesh: MeshDesc { primitive: Some(Primitive::Plane), ..Default::default() },
+        material: "floor".into(),
+        transform: TransformDesc {
+            rotate: Some(RotationDesc { euler: Some([90.0, 0.0, 0.0]), ..Default::default() }),
+            scale: ScaleDesc::Uniform(12.0),
+            ..Default::default()
+        },
+        ..Default::default()
+    });
+    let (gpu, gs) = render_path(&d, DisplacementPath::Auto);
+    let (cpu, _) = render_path(&d, DisplacementPath::Cpu);
+    gpu.save(out_dir().join("patches/textured-shadowed-gpu.png")).unwrap();
+    let m = ashlar::harness::metrics::measure(&gpu, &cpu).unwrap();
+    println!("textured, shadowed: GPU vs CPU mean FLIP {:.4}; {:?}", m.flip_mean, gs.pipelines);
+    assert!(gs.pipelines.iter().any(|p| p.contains("diffuse_map+patches")), "{:?}", gs.pipelines);
+    assert!(m.flip_mean < 0.01, "{m:?}");
 }

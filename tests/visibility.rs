@@ -150,3 +150,38 @@ fn a_shadow_falls_where_the_geometry_puts_it() {
         }
     }
 }
+
+/// A floor square to a light straight down (slope 0, where the rasterizer's depth bias is a
+/// few units in the last place) is lit everywhere but under the cube, without the stripes
+/// of a surface shadowing itself. Seen obliquely, so the cube does not hide its shadow.
+#[test]
+fn a_floor_square_to_the_light_does_not_shadow_itself() {
+    let white = material(ShadingModel::Lambert, [1.0, 1.0, 1.0]);
+    let desc = SceneDesc {
+        output: OutputDesc { width: 128, height: 96, format: OutputFormat::Hdr, ..Default::default() },
+        camera: CameraDesc { eye: [0.0, 5.0, 8.0], target: [0.0, 0.0, 0.0], fov_y: 45.0, ..Default::default() },
+        materials: [("floor".to_string(), white.clone()), ("cube".to_string(), white)].into(),
+        lights: vec![LightDesc { kind: LightKind::Directional, direction: [0.0, -1.0, 0.0], shadow: true, ..Default::default() }],
+        objects: vec![
+            primitive(Primitive::Plane, "floor", TransformDesc { scale: ScaleDesc::PerAxis([14.0, 1.0, 10.0]), ..Default::default() }),
+            primitive(Primitive::Cube, "cube", at([2.0, 1.0, 0.0], 0.5)),
+        ],
+        ..Default::default()
+    };
+    let img = hdr(render_desc(&desc).0);
+    // Floor pixels (not the cube, not its shadow, which lies straight below it): all lit at
+    // kd * n.l = 1.
+    let (mut lit, mut dark) = (0, 0);
+    for y in 48..96 {
+        for x in 0..40 {
+            let v = img.get_pixel(x, y).0[0];
+            if v > 0.98 {
+                lit += 1
+            } else {
+                dark += 1
+            }
+        }
+    }
+    println!("{lit} lit, {dark} dark floor pixels");
+    assert_eq!(dark, 0, "{dark} of {} floor pixels are in the floor's own shadow", lit + dark);
+}

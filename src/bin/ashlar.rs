@@ -76,8 +76,8 @@ enum Command {
         /// Print what was built (pipelines, passes, resources) and the time of each phase.
         #[arg(long)]
         stats: bool,
-        /// How displacement maps are applied: tessellation shaders where the device has them
-        /// (auto), or CPU subdivision at load (cpu).
+        /// Where displacement maps and bicubic patches are tessellated: in tessellation shaders
+        /// where the device has them (auto), or on the CPU at load (cpu).
         #[arg(long, value_enum, default_value_t = Displacement::Auto)]
         displacement: Displacement,
         #[arg(long, value_enum, default_value_t = Demo::Cube)]

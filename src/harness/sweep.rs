@@ -377,6 +377,18 @@ mod tests {
         assert_eq!(c[5], vec![("msaa".into(), "4".into()), ("supersampling".into(), "4".into())]);
         assert!(parse_axis("msaa").is_err() && parse_axis("msaa=").is_err());
         let mut d = SceneDesc::default();
+        d.objects.push(crate::scene::ObjectDesc {
+            mesh: crate::scene::MeshDesc { patches: Some("t.bpt".into()), ..Default::default() },
+            ..Default::default()
+        });
+        d.curves.push(Default::default());
+        apply(&mut d, "tessellation.level", "12").unwrap();
+        apply(&mut d, "tessellation.target_px", "0.5").unwrap();
+        apply(&mut d, "tolerance_px", "0.1").unwrap();
+        assert_eq!((d.objects.last().unwrap().mesh.patch_level, d.tessellation.target_px, d.curves[0].tolerance_px), (12, Some(0.5), 0.1));
+        apply(&mut d, "tessellation.target_px", "none").unwrap();
+        assert_eq!(d.tessellation.target_px, None);
+        assert!(apply(&mut d, "tolerance_px", "none").is_err());
         assert!(apply(&mut d, "msaa", "x").unwrap_err().to_string().contains("whole number"));
         assert!(apply(&mut d, "fancy", "1")
             .unwrap_err()

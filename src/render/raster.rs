@@ -27,13 +27,13 @@ use crate::output::{self, Pixels};
 use crate::scene::{LightKind, OutputDesc, ParticleBlend, Scene};
 use glam::Mat4;
 
-/// How displacement maps are applied.
+/// Where displacement maps and bicubic patches are tessellated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum DisplacementPath {
-    /// Tessellation shaders where the device has them, else CPU subdivision.
+    /// Tessellation shaders where the device has them, else the CPU's meshes.
     #[default]
     Auto,
-    /// Always subdivide and displace on the CPU at load.
+    /// Always the CPU's: displaced meshes subdivided at load, patches as tessellated at load.
     Cpu,
 }
 
@@ -197,7 +197,7 @@ impl Rasterizer {
         let shadow_res = shadows.as_ref().map(|s| (&s.map, &s.sampler, &s.matrices));
         forward.write_sets(|b| gpu.resource(b, shadow_res))?;
         if let Some(s) = &shadows {
-            s.write_sets(&gpu.instances)?;
+            s.write_sets(&gpu.instances, &gpu.frame)?;
         }
         if let Some(l) = &lines {
             l.write_sets(&gpu.frame)?;
@@ -386,6 +386,15 @@ impl Rasterizer {
         }
     }
 
+    /// The most triangles one of `object`'s patches may become this frame (draws are split
+    /// so that none makes too many).
+    fn patch_triangles(&self, scene: &Scene, object: usize) -> u32 {
+        let rule = self.level_rule(scene);
+        let net = scene.meshes[scene.objects[object].mesh].patches.as_ref();
+        let n = if rule.target_px.is_some() { rule.max_level as u64 } else { net.map_or(1, |n| n.level as u64).min(rule.max_level as u64) };
+        (2 * n * n + 4 * n) as u32
+    }
+
     /// Adds a patch draw's patches drawn, culled and triangles made to `counts`.
     fn count_patches(&self, scene: &Scene, counts: &mut [u64; 3], frame: &Option<FrameData>, instances: &[InstanceData], d: &Draw) {
         let (Some(f), Some(net)) = (frame, scene.meshes[scene.objects[d.object].mesh].patches.as_ref()) else { return };
@@ -412,14 +421,7 @@ impl Rasterizer {
             d.mesh = geometry.draw_mesh[d.object];
             if self.tessellate && self.plan.pipelines[d.pipeline].patches {
                 self.count_patches(scene, &mut p.patches, &p.frame, &p.instances, d);
-                let net = scene.meshes[scene.objects[d.object].mesh].patches.as_ref();
-                let rule = self.level_rule(scene);
-                let n = if rule.target_px.is_some() {
-                    rule.max_level as u64
-                } else {
-                    net.map_or(1, |n| n.level as u64).min(rule.max_level as u64)
-                };
-                d.patch_triangles = (2 * n * n + 4 * n) as u32;
+                d.patch_triangles = self.patch_triangles(scene, d.object);
             } else if self.tessellate && self.plan.pipelines[d.pipeline].displaced {
                 let n = scene.materials[d.material].desc.tessellation.min(self.ctx.info().max_tessellation_level) as u64;
                 // A triangle patch at level n becomes about 1.5 n^2 triangles (13 at n = 3).
@@ -428,6 +430,11 @@ impl Rasterizer {
         }
         for d in &mut p.shadow_casters {
             d.mesh = geometry.shadow_mesh[d.object];
+            // Tessellated patches cast as the camera's pass cuts them (from their control points).
+            if self.tessellate && self.plan.pipelines[self.pipeline_of[d.object]].patches {
+                d.mesh = geometry.draw_mesh[d.object];
+                d.patch_triangles = self.patch_triangles(scene, d.object);
+            }
         }
         p
     }

@@ -641,6 +641,9 @@ pub struct MeshDesc {
     pub implicit: Option<super::implicit::ImplicitDesc>,
     /// How `patches` and `control_grid` read their points: `bezier` (default) or `bspline`.
     pub patch_basis: super::patches::PatchBasis,
+    /// Which way patches face: `auto` (outward by the enclosed volume's sign; a control
+    /// grid as given), `as_given` or `flipped`.
+    pub patch_orientation: super::patches::PatchOrientation,
     /// Patches: segments per side of each patch, 1..=64 (the CPU's level, and the GPU's
     /// uniform level where `[tessellation] target_px` is not set).
     pub patch_level: u32,
@@ -666,6 +669,7 @@ impl Default for MeshDesc {
             height_field: None,
             implicit: None,
             patch_basis: Default::default(),
+            patch_orientation: Default::default(),
             patch_level: 8,
             segments: 32,
             rings: 16,

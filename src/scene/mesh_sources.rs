@@ -86,10 +86,10 @@ pub(super) fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Pat
         if !(1..=64).contains(&m.patch_level) {
             return Err(c.err(format!("{key}.patch_level"), format!("{} is not in 1..=64", m.patch_level)));
         }
-        let (k, level, basis) = (key.clone(), m.patch_level, m.patch_basis);
+        let (k, level, basis, orientation) = (key.clone(), m.patch_level, m.patch_basis, m.patch_orientation);
         if let Some(path) = &m.patches {
             let full: PathBuf = if path.is_absolute() { path.clone() } else { base.join(path) };
-            let id = format!("patches:{}:{level}:{basis:?}", full.display());
+            let id = format!("patches:{}:{level}:{basis:?}:{orientation:?}", full.display());
             return Ok((
                 id,
                 Box::new(move || {
@@ -99,16 +99,22 @@ pub(super) fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Pat
                     if basis == super::patches::PatchBasis::Bspline {
                         patches = patches.iter().map(|p| super::patches::BezierPatch::from_bspline(&p.0)).collect();
                     }
-                    Ok(super::patches::tessellate(&patches, level))
+                    Ok(super::patches::oriented_mesh(patches, level, orientation))
                 }),
             ));
         }
-        let id = format!("grid:{:?}:{level}:{basis:?}", m.control_grid);
+        let id = format!("grid:{:?}:{level}:{basis:?}:{orientation:?}", m.control_grid);
         return Ok((
             id,
             Box::new(move || {
                 let patches = super::patches::from_grid(&m.control_grid, basis).map_err(|p| c.err(format!("{k}.control_grid"), p))?;
-                Ok(super::patches::tessellate(&patches, level))
+                // A sheet encloses no volume: as given unless flipped.
+                let orientation = if orientation == super::patches::PatchOrientation::Auto {
+                    super::patches::PatchOrientation::AsGiven
+                } else {
+                    orientation
+                };
+                Ok(super::patches::oriented_mesh(patches, level, orientation))
             }),
         ));
     }

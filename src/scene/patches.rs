@@ -76,6 +76,48 @@ impl BezierPatch {
     }
 }
 
+/// Which way patches face (where du x dv points).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PatchOrientation {
+    /// Outward: as given when the patches enclose a positive volume (du x dv outward),
+    /// flipped when they enclose a negative one. Newell's teacup and teaspoon are wound
+    /// the other way from his teapot (measured: the cup's outer wall faces into the
+    /// porcelain), so this turns them out.
+    #[default]
+    Auto,
+    AsGiven,
+    Flipped,
+}
+
+/// The same patches facing the other way: u and v swapped (each 4 x 4 net transposed).
+pub fn flipped(patches: &[BezierPatch]) -> Vec<BezierPatch> {
+    patches.iter().map(|p| BezierPatch(std::array::from_fn(|k| p.0[4 * (k % 4) + k / 4]))).collect()
+}
+
+/// The volume the triangles enclose, by the divergence theorem (sum of p0 . (p1 x p2) / 6):
+/// positive when they face outward; near zero for an open sheet.
+pub fn signed_volume(m: &Mesh) -> f64 {
+    let p = |i: u32| DVec3::from(m.positions[i as usize].map(f64::from));
+    m.indices.chunks_exact(3).map(|t| p(t[0]).dot(p(t[1]).cross(p(t[2])))).sum::<f64>() / 6.0
+}
+
+/// Tessellates at `level`, facing as `orientation` says.
+pub fn oriented_mesh(patches: Vec<BezierPatch>, level: u32, orientation: PatchOrientation) -> Mesh {
+    match orientation {
+        PatchOrientation::AsGiven => tessellate(&patches, level),
+        PatchOrientation::Flipped => tessellate(&flipped(&patches), level),
+        PatchOrientation::Auto => {
+            let m = tessellate(&patches, level);
+            if signed_volume(&m) < 0.0 {
+                tessellate(&flipped(&patches), level)
+            } else {
+                m
+            }
+        }
+    }
+}
+
 /// How a patch's 16 points (or a grid's) are read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -366,6 +408,29 @@ mod tests {
         nan[1][3][0] = f64::NAN;
         assert!(from_grid(&nan, PatchBasis::Bezier).unwrap_err().contains("[1][3]"));
         assert!(from_grid(&[], PatchBasis::Bezier).is_err());
+    }
+
+    /// Newell's teapot encloses a positive volume as given; his teacup and teaspoon a
+    /// negative one (the cup's outer wall faces inward), and `Auto` turns them out: the
+    /// cup's outer wall (radius 0.45) then faces away from the axis.
+    #[test]
+    fn auto_orientation_turns_the_teaset_outward() {
+        let load =
+            |name: &str| parse(&std::fs::read_to_string(format!("{}/assets/{name}.bpt", env!("CARGO_MANIFEST_DIR"))).unwrap()).unwrap();
+        let v = |name: &str, o| signed_volume(&oriented_mesh(load(name), 6, o));
+        for name in ["teapot", "teacup", "teaspoon"] {
+            let (given, auto) = (v(name, PatchOrientation::AsGiven), v(name, PatchOrientation::Auto));
+            println!("{name}: volume as given {given:.4}, auto {auto:.4}");
+            assert!(auto > 0.0 && (auto - given.abs()).abs() < 1e-9 * given.abs().max(1.0), "{name}");
+            assert_eq!(given > 0.0, name == "teapot", "{name}");
+        }
+        let cup = oriented_mesh(load("teacup"), 6, PatchOrientation::Auto);
+        let outer = cup.positions.iter().zip(&cup.normals).find(|(p, _)| {
+            let r = (p[0] * p[0] + p[2] * p[2]).sqrt();
+            (r - 0.45).abs() < 1e-3 && (p[1] - 0.4).abs() < 0.2
+        });
+        let (p, n) = outer.unwrap();
+        assert!(p[0] * n[0] + p[2] * n[2] > 0.0, "the outer wall at {p:?} faces {n:?}");
     }
 
     /// The teacup and teaspoon load, and their normals are finite and unit length too.

@@ -13,10 +13,12 @@ use crate::gpu::{Buffer, BufferDesc, BufferMemory, CullMode, DepthTest, Graphics
 use crate::render::frame::Draw;
 use crate::render::plan::{self};
 
-/// Field order is drop order: the set before the pipeline's layout.
+/// Field order is drop order: the sets before the pipelines' layouts.
 pub struct ShadowPass {
     sets: DescriptorSets,
     pipeline: Pipeline,
+    /// Bicubic patches cut as the camera's pass cuts them, when the GPU tessellates some.
+    patches: Option<(DescriptorSets, Pipeline)>,
     pub map: Image,
     pub sampler: Sampler,
     /// Each layer's clip-from-world matrix, for the forward shaders.
@@ -71,12 +73,47 @@ impl ShadowPass {
         )?;
         stats.pipelines.push("shadow depth (shadow.vert)".into());
         let sets = pipeline.set0("shadow depth")?;
-        Ok(Some(ShadowPass { sets, pipeline, map, sampler, matrices, was_read: false }))
+        let patches = if b.tessellate && plan.pipelines.iter().any(|k| k.patches && !k.blend) {
+            let p = Pipeline::graphics(
+                dev,
+                &GraphicsDesc {
+                    name: "shadow depth, patches",
+                    vertex: "patch.vert",
+                    fragment: None,
+                    vertex_layout: crate::render::gpu_types::MeshVertex::position_layout(),
+                    color_format: None,
+                    depth_format: Some(plan.depth_format()),
+                    samples: 1,
+                    cull: CullMode::None,
+                    depth: DepthTest::ReverseZ { write: true },
+                    bindings: &[plan::FRAME, plan::INSTANCES],
+                    push_constant_size: 64,
+                    specialization: &[(7, 0)],
+                    depth_bias: Some((-2.0, -2.5)),
+                    tessellation: Some(crate::gpu::Tessellation {
+                        control: "patch.tesc",
+                        evaluation: "patch_shadow.tese",
+                        control_points: 16,
+                    }),
+                    ..Default::default()
+                },
+            )?;
+            stats.pipelines.push("shadow depth, patches (patch.vert + patch.tesc + patch_shadow.tese)".into());
+            Some((p.set0("shadow depth, patches")?, p))
+        } else {
+            None
+        };
+        Ok(Some(ShadowPass { sets, pipeline, patches, map, sampler, matrices, was_read: false }))
     }
 
-    /// Points the pass's set at the instance buffer.
-    pub fn write_sets(&self, instances: &Buffer) -> Result<()> {
-        self.sets.write(0, &[(plan::INSTANCES.binding, Resource::Storage(instances))])
+    /// Points the pass's sets at the instance buffer (and the frame, which sets the patches'
+    /// levels).
+    pub fn write_sets(&self, instances: &Buffer, frame: &Buffer) -> Result<()> {
+        self.sets.write(0, &[(plan::INSTANCES.binding, Resource::Storage(instances))])?;
+        if let Some((sets, _)) = &self.patches {
+            sets.write(0, &[(plan::FRAME.binding, Resource::Uniform(frame)), (plan::INSTANCES.binding, Resource::Storage(instances))])?;
+        }
+        Ok(())
     }
 
     /// Makes the map writable as depth: from last frame's reads, or from nothing.
@@ -121,8 +158,25 @@ impl ShadowPass {
         unsafe {
             dev.cmd_push_constants(cmd, self.pipeline.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::bytes_of(&m.to_cols_array()));
         }
-        for d in casters {
+        // Patch casters (drawn from their control points) after the rest.
+        for d in casters.iter().filter(|d| d.patch_triangles == 0) {
             geo.draw(dev, cmd, d);
+        }
+        if let Some((sets, p)) = &self.patches {
+            draws::bind(dev, cmd, p, sets);
+            // SAFETY: the layout has a 64-byte push-constant range for the evaluation stage.
+            unsafe {
+                dev.cmd_push_constants(
+                    cmd,
+                    p.layout,
+                    vk::ShaderStageFlags::TESSELLATION_EVALUATION,
+                    0,
+                    bytemuck::bytes_of(&m.to_cols_array()),
+                );
+            }
+            for d in casters.iter().filter(|d| d.patch_triangles > 0) {
+                geo.draw(dev, cmd, d);
+            }
         }
         // SAFETY: matches the begin above.
         unsafe { dev.cmd_end_rendering(cmd) };
