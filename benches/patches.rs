@@ -91,15 +91,20 @@ fn teapot(level: u32, target_px: Option<f64>) -> SceneDesc {
 fn frame_ms(ctx: &Context, desc: &SceneDesc, root: &std::path::Path, path: DisplacementPath) -> anyhow::Result<(f64, u64)> {
     let scene = Scene::from_desc(desc, &root.join("assets"), "bench")?;
     let mut r = SceneRenderer::with_options(ctx, &scene, &RenderOptions { displacement: path })?;
-    r.render(&scene)?;
+    Ok((median_ms(&mut r, &scene)?, r.stats().bezier_patches[2]))
+}
+
+/// The median of 5 frames, after one to warm up.
+fn median_ms(r: &mut SceneRenderer, scene: &Scene) -> anyhow::Result<f64> {
+    r.render(scene)?;
     let mut times: Vec<f64> = (0..5)
         .map(|_| {
             let t = Instant::now();
-            r.render(&scene).map(|_| t.elapsed().as_secs_f64() * 1e3)
+            r.render(scene).map(|_| t.elapsed().as_secs_f64() * 1e3)
         })
         .collect::<ashlar::Result<_>>()?;
     times.sort_by(f64::total_cmp);
-    Ok((times[2], r.stats().bezier_patches[2]))
+    Ok(times[2])
 }
 
 /// The six curve forms of examples/curves_and_surfaces.rs as lines at 512 x 512, each
@@ -137,15 +142,8 @@ fn curves(ctx: &Context, root: &std::path::Path) -> anyhow::Result<()> {
         };
         let scene = Scene::from_desc(&desc, &root.join("assets"), "bench")?;
         let mut r = SceneRenderer::new(ctx, &scene)?;
-        r.render(&scene)?;
-        let mut times: Vec<f64> = (0..5)
-            .map(|_| {
-                let t = Instant::now();
-                r.render(&scene).map(|_| t.elapsed().as_secs_f64() * 1e3)
-            })
-            .collect::<ashlar::Result<_>>()?;
-        times.sort_by(f64::total_cmp);
-        println!("| {tol} | {} | {:.2} |", r.stats().line_segments, times[2]);
+        let ms = median_ms(&mut r, &scene)?;
+        println!("| {tol} | {} | {ms:.2} |", r.stats().line_segments);
     }
     Ok(())
 }

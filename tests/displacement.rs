@@ -31,14 +31,8 @@ fn unlit() -> MaterialDesc {
 }
 
 fn render(desc: &SceneDesc, path: DisplacementPath) -> (image::RgbaImage, RenderStats) {
-    let scene = Scene::from_desc(desc, &assets(), "displacement test").unwrap_or_else(|e| panic!("{e}"));
-    let ctx = context();
-    let mut r = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path }).unwrap_or_else(|e| panic!("{e}"));
-    let img = ldr(r.render(&scene).unwrap());
-    let stats = r.stats().clone();
-    drop(r);
-    finish(ctx);
-    (img, stats)
+    let (px, stats) = render_desc_with(desc, &RenderOptions { displacement: path });
+    (ldr(px), stats)
 }
 
 fn mask(img: &image::RgbaImage) -> Vec<bool> {

@@ -28,16 +28,16 @@ fn the_shipped_suite_passes_and_reports_in_every_format() {
         println!("{}: {}", r.name, r.message);
     }
     assert!(report.success(), "{:?}", report.results.iter().map(|r| &r.message).collect::<Vec<_>>());
-    assert_eq!(report.passed, 3);
+    assert_eq!(report.passed, 5);
     let files = write_report(&report, &out).unwrap();
     let html = std::fs::read_to_string(&files[0]).unwrap();
-    assert_eq!(html.matches("data:image/png;base64,").count(), 9, "actual, golden, difference per scene, embedded");
+    assert_eq!(html.matches("data:image/png;base64,").count(), 15, "actual, golden, difference per scene, embedded");
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&files[1]).unwrap()).unwrap();
-    assert_eq!(json["passed"], 3);
+    assert_eq!(json["passed"], 5);
     assert!(json["results"][0]["metrics"]["flip_mean"].as_f64().unwrap() < 0.01);
     let junit = std::fs::read_to_string(&files[2]).unwrap();
-    assert!(junit.contains("tests=\"3\" failures=\"0\" errors=\"0\""), "{junit}");
-    for name in ["showcase", "shadows", "visibility"] {
+    assert!(junit.contains("tests=\"5\" failures=\"0\" errors=\"0\""), "{junit}");
+    for name in ["showcase", "shadows", "visibility", "teaset", "curves"] {
         for f in ["actual.png", "golden.png", "difference.png"] {
             assert!(out.join(name).join(f).exists(), "{name}/{f}");
         }

@@ -4,7 +4,7 @@
 
 mod common;
 
-use ashlar::render::{DisplacementPath, RenderOptions, RenderStats, SceneRenderer};
+use ashlar::render::{DisplacementPath, RenderOptions, RenderStats};
 use ashlar::scene::*;
 use common::*;
 
@@ -62,14 +62,8 @@ fn bad_patch_files_name_the_key_file_and_line() {
 }
 
 fn render_path(desc: &SceneDesc, path: DisplacementPath) -> (image::RgbaImage, RenderStats) {
-    let scene = Scene::from_desc(desc, &assets(), "patches test").unwrap_or_else(|e| panic!("{e}"));
-    let ctx = context();
-    let mut r = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path }).unwrap_or_else(|e| panic!("{e}"));
-    let img = ldr(r.render(&scene).unwrap());
-    let stats = r.stats().clone();
-    drop(r);
-    finish(ctx);
-    (img, stats)
+    let (px, stats) = render_desc_with(desc, &RenderOptions { displacement: path });
+    (ldr(px), stats)
 }
 
 fn lit_teapot(level: u32, file: &str) -> SceneDesc {

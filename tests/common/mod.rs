@@ -65,7 +65,7 @@ pub fn count_color(img: &RgbaImage, rgb: [u8; 3]) -> usize {
 }
 
 use ashlar::output::Pixels;
-use ashlar::render::{RenderStats, SceneRenderer};
+use ashlar::render::{RenderOptions, RenderStats, SceneRenderer};
 use ashlar::scene::{MaterialDesc, MeshDesc, ObjectDesc, Primitive, Scene, SceneDesc, ShadingModel, TransformDesc};
 
 pub fn assets() -> PathBuf {
@@ -84,9 +84,15 @@ pub fn scene_file(name: &str, width: u32, height: u32) -> SceneDesc {
 
 /// Checks and renders a scene built in code, once, with validation on.
 pub fn render_desc(desc: &SceneDesc) -> (Pixels, RenderStats) {
+    render_desc_with(desc, &RenderOptions::default())
+}
+
+/// `render_desc` with the renderer's options (where displacement and patches run).
+#[allow(dead_code)]
+pub fn render_desc_with(desc: &SceneDesc, options: &RenderOptions) -> (Pixels, RenderStats) {
     let scene = Scene::from_desc(desc, &assets(), "test scene").unwrap_or_else(|e| panic!("{e}"));
     let ctx = context();
-    let mut r = SceneRenderer::new(&ctx, &scene).unwrap_or_else(|e| panic!("{e}"));
+    let mut r = SceneRenderer::with_options(&ctx, &scene, options).unwrap_or_else(|e| panic!("{e}"));
     let px = r.render(&scene).unwrap_or_else(|e| panic!("{e}"));
     let stats = r.stats().clone();
     drop(r);

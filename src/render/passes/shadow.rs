@@ -50,52 +50,39 @@ impl ShadowPass {
         let desc = BufferDesc { size: 64 * n as u64, usage, memory: BufferMemory::Upload };
         let matrices = Buffer::new(dev, desc, "shadow matrices")?;
         stats.resources.push(("shadow matrices".into(), matrices.memory_size()));
-        let pipeline = Pipeline::graphics(
-            dev,
-            &GraphicsDesc {
-                name: "shadow depth",
-                vertex: "shadow.vert",
-                fragment: None,
-                vertex_layout: crate::render::gpu_types::MeshVertex::position_layout(),
-                color_format: None,
-                depth_format: Some(plan.depth_format()),
-                samples: 1,
-                // Both faces: open and double-sided meshes cast shadows too.
-                cull: CullMode::None,
-                depth: DepthTest::ReverseZ { write: true },
-                bindings: &[plan::INSTANCES],
-                push_constant_size: 64,
-                // Reverse-Z: a negative bias pushes stored depth away from the light, more
-                // on slopes, so lit surfaces do not shadow themselves.
-                depth_bias: Some((-2.0, -2.5)),
-                ..Default::default()
-            },
-        )?;
+        // Both faces: open and double-sided meshes cast shadows too. Reverse-Z: a negative
+        // bias pushes stored depth away from the light, more on slopes, so lit surfaces do
+        // not shadow themselves.
+        let depth_only = GraphicsDesc {
+            name: "shadow depth",
+            vertex: "shadow.vert",
+            fragment: None,
+            vertex_layout: crate::render::gpu_types::MeshVertex::position_layout(),
+            color_format: None,
+            depth_format: Some(plan.depth_format()),
+            samples: 1,
+            cull: CullMode::None,
+            depth: DepthTest::ReverseZ { write: true },
+            bindings: &[plan::INSTANCES],
+            push_constant_size: 64,
+            depth_bias: Some((-2.0, -2.5)),
+            ..Default::default()
+        };
+        let pipeline = Pipeline::graphics(dev, &depth_only)?;
         stats.pipelines.push("shadow depth (shadow.vert)".into());
         let sets = pipeline.set0("shadow depth")?;
         let patches = if b.tessellate && plan.pipelines.iter().any(|k| k.patches && !k.blend) {
+            let tessellation = crate::gpu::Tessellation { control: "patch.tesc", evaluation: "patch_shadow.tese", control_points: 16 };
             let p = Pipeline::graphics(
                 dev,
                 &GraphicsDesc {
                     name: "shadow depth, patches",
                     vertex: "patch.vert",
-                    fragment: None,
-                    vertex_layout: crate::render::gpu_types::MeshVertex::position_layout(),
-                    color_format: None,
-                    depth_format: Some(plan.depth_format()),
-                    samples: 1,
-                    cull: CullMode::None,
-                    depth: DepthTest::ReverseZ { write: true },
                     bindings: &[plan::FRAME, plan::INSTANCES],
-                    push_constant_size: 64,
+                    // No culling by the camera's view: a patch out of it may cast into it.
                     specialization: &[(7, 0)],
-                    depth_bias: Some((-2.0, -2.5)),
-                    tessellation: Some(crate::gpu::Tessellation {
-                        control: "patch.tesc",
-                        evaluation: "patch_shadow.tese",
-                        control_points: 16,
-                    }),
-                    ..Default::default()
+                    tessellation: Some(tessellation),
+                    ..depth_only.clone()
                 },
             )?;
             stats.pipelines.push("shadow depth, patches (patch.vert + patch.tesc + patch_shadow.tese)".into());
