@@ -28,6 +28,7 @@ pub mod gpu;
 pub mod harness;
 pub mod math;
 pub mod output;
+pub mod reference;
 pub mod render;
 pub mod scene;
 /// Numbers GLSL and Rust agree on; the shaders get them from a generated header.
