@@ -1,0 +1,178 @@
+//! The reference rasterizer (`ashlar::reference`) against the device: the same triangles
+//! drawn by both, each pixel's covering triangle compared. Cases in the style of the Vulkan
+//! CTS fill-rule tests: a 4 x 4 grid of quads rotated in steps (every interior edge shared),
+//! random projected triangles with w in [0.1, 4], and triangles cut by the near plane and
+//! running off the sides of the view. Prints the match fractions docs/reference-raster.md
+//! reports.
+
+mod common;
+
+use ashlar::gpu::{ColorFormat, CullMode, DepthTest};
+use ashlar::reference::clip::ClipVertex;
+use ashlar::reference::triangle::{Cull, DepthCompare, Target};
+use ashlar::render::passes::colored_mesh::{MeshDraw, MeshDrawDesc, Vertex};
+use ashlar::render::{Pass, Renderer, TargetDesc};
+use common::*;
+use glam::{DVec3, DVec4, Mat4, Vec4};
+
+const W: u32 = 64;
+const H: u32 = 48;
+/// Reverse-Z with an infinite far plane: clip = (x, y, NEAR, w) for a point sent as
+/// (x, y, w), so z / w = NEAR / w, and w < NEAR is in front of the near plane.
+const NEAR: f32 = 0.1;
+
+struct Draw(MeshDraw);
+
+impl Pass for Draw {
+    fn name(&self) -> &str {
+        "reference triangles"
+    }
+    fn record(&self, dev: &ash::Device, cmd: ash::vk::CommandBuffer) -> ashlar::Result<()> {
+        self.0.record(dev, cmd);
+        Ok(())
+    }
+}
+
+/// (x, y, w) -> (x, y, NEAR, w).
+fn projection() -> Mat4 {
+    Mat4::from_cols(Vec4::X, Vec4::Y, Vec4::new(0.0, 0.0, 0.0, 1.0), Vec4::new(0.0, 0.0, NEAR, 0.0))
+}
+
+/// Triangles of (x, y, w) drawn by the device, their ids (1-based) in the red channel of a
+/// float target; one triangle per render when `alone` (the ids then say only covered or not).
+fn device_ids(ctx: &ashlar::Context, tris: &[[[f32; 3]; 3]]) -> Vec<u32> {
+    let mut r = Renderer::new(ctx, TargetDesc { depth: false, ..TargetDesc::new(W, H).format(ColorFormat::Rgba32F) }).unwrap();
+    r.clear = [0.0; 4];
+    let mut vertices = Vec::new();
+    for (k, t) in tris.iter().enumerate() {
+        let id = (k + 1) as f32 / 4096.0;
+        vertices.extend(t.iter().map(|p| Vertex { position: *p, color: [id, 0.0, 0.0], uv: [0.0; 2] }));
+    }
+    let indices: Vec<u32> = (0..vertices.len() as u32).collect();
+    let desc = MeshDrawDesc {
+        name: "reference triangles",
+        fragment: "color.frag",
+        cull: CullMode::None,
+        depth: DepthTest::Off,
+        vertices: &vertices,
+        indices: &indices,
+        texture: None,
+    };
+    let mut draw = MeshDraw::new(ctx, &r.desc(), desc).unwrap();
+    draw.set_transform(projection()).unwrap();
+    let d = Draw(draw);
+    r.render(&[&d]).unwrap();
+    r.rgba32f().unwrap().pixels().map(|p| (p.0[0] * 4096.0).round() as u32).collect()
+}
+
+/// The same triangles by the reference, in the same order (later ones over earlier, as the
+/// device with no depth test), clipped against the whole view volume. (Clipped only by the
+/// depth planes, as a GPU with a guard band would, one pixel in 30,451 of the cases that run
+/// off the sides differed from lavapipe: it clips the sides too, and snaps the new vertices.)
+fn reference_ids(tris: &[[[f32; 3]; 3]]) -> Vec<u32> {
+    let mut t = Target::new(W, H, 1, DepthCompare::Greater);
+    for (k, tri) in tris.iter().enumerate() {
+        let v =
+            tri.map(|p| ClipVertex { position: DVec4::new(p[0] as f64, p[1] as f64, NEAR as f64, p[2] as f64), attribute: DVec3::ZERO });
+        // No depth test: a separate target per triangle, merged later-over-earlier.
+        let mut one = Target::new(W, H, 1, DepthCompare::Greater);
+        one.draw(v, (k + 1) as u32, Cull::None);
+        for (i, id) in one.id.iter().enumerate() {
+            if *id != 0 {
+                t.id[i] = *id;
+            }
+        }
+    }
+    t.id
+}
+
+fn compare(name: &str, ctx: &ashlar::Context, tris: &[[[f32; 3]; 3]]) -> (usize, usize, Vec<(u32, u32)>) {
+    let (g, r) = (device_ids(ctx, tris), reference_ids(tris));
+    let covered = g.iter().zip(&r).filter(|(a, b)| **a != 0 || **b != 0).count();
+    let differ: Vec<(u32, u32)> = (0..(W * H) as usize).filter(|&i| g[i] != r[i]).map(|i| ((i as u32) % W, (i as u32) / W)).collect();
+    println!(
+        "{name}: {} of {covered} covered pixels match ({:.4}%)",
+        covered - differ.len(),
+        100.0 * (covered - differ.len()) as f64 / covered.max(1) as f64
+    );
+    (covered, differ.len(), differ)
+}
+
+fn rng(seed: &mut u64) -> f32 {
+    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    ((*seed >> 40) as f32) / (1u64 << 24) as f32
+}
+
+/// A 4 x 4 grid of quads (two triangles each), rotated about the centre: every interior edge
+/// is shared by two triangles, whose samples on it the top-left rule gives to exactly one.
+/// At w = 1 the device's and the reference's screen positions are the same numbers.
+#[test]
+fn a_rotated_grid_of_quads_matches_the_device_exactly() {
+    let ctx = context();
+    let mut worst = 0;
+    for step in 0..12 {
+        let a = step as f32 * 7.5f32.to_radians();
+        let (s, c) = a.sin_cos();
+        let rot = |x: f32, y: f32| [c * x - s * y, s * x + c * y, 1.0];
+        let mut tris = Vec::new();
+        for j in 0..4 {
+            for i in 0..4 {
+                let (x0, y0, d) = (-0.7 + i as f32 * 0.35, -0.7 + j as f32 * 0.35, 0.35);
+                let q = [rot(x0, y0), rot(x0 + d, y0), rot(x0 + d, y0 + d), rot(x0, y0 + d)];
+                tris.push([q[0], q[1], q[2]]);
+                tris.push([q[0], q[2], q[3]]);
+            }
+        }
+        let (_, differ, at) = compare(&format!("grid at {:.1} degrees", step as f32 * 7.5), &ctx, &tris);
+        assert!(differ == 0, "step {step}: differ at {at:?}");
+        worst = worst.max(differ);
+    }
+    finish(ctx);
+}
+
+/// Random triangles with w in [0.1, 4] (perspective: the divide, then snapping) and
+/// triangles crossing the near plane (w < NEAR at a vertex) and running off the sides.
+#[test]
+fn random_projected_and_clipped_triangles_match_the_device() {
+    let ctx = context();
+    let mut seed = 99;
+    let mut total = (0, 0);
+    for (name, near_cut, wide) in [("projected", false, 1.0), ("cut by the near plane", true, 1.0), ("off the sides", false, 3.0)] {
+        let mut cases = (0, 0);
+        let mut mismatches = Vec::new();
+        for _ in 0..60 {
+            let tri: [[f32; 3]; 3] = std::array::from_fn(|k| {
+                let w = if near_cut && k == 0 { 0.02 + 0.06 * rng(&mut seed) } else { 0.1 + 3.9 * rng(&mut seed) };
+                [(rng(&mut seed) * 2.0 - 1.0) * wide * w, (rng(&mut seed) * 2.0 - 1.0) * wide * w, w]
+            });
+            let (covered, differ, at) = compare(name, &ctx, &[tri]);
+            cases.0 += covered;
+            cases.1 += differ;
+            if differ > 0 {
+                mismatches.push((tri, at));
+            }
+        }
+        println!(
+            "{name}: {} of {} covered pixels match ({:.4}%), {} triangles with a difference",
+            cases.0 - cases.1,
+            cases.0,
+            100.0 * (cases.0 - cases.1) as f64 / cases.0.max(1) as f64,
+            mismatches.len()
+        );
+        for (tri, at) in mismatches.iter().take(3) {
+            println!("  {tri:?}: {at:?}");
+        }
+        total.0 += cases.0;
+        total.1 += cases.1;
+    }
+    // Measured on lavapipe: every pixel matches (56,281 covered). Another driver may round a
+    // vertex at a boundary of the 1/256 grid the other way (f32 against f64 positions), or
+    // use a guard band; there a few pixels in ten thousand are allowed, and printed above.
+    let exact = ctx.info().name.contains("llvmpipe");
+    if exact {
+        assert_eq!(total.1, 0, "{} of {} pixels differ from lavapipe", total.1, total.0);
+    } else {
+        assert!(total.1 * 10_000 <= total.0 * 3, "{} of {} pixels differ", total.1, total.0);
+    }
+    finish(ctx);
+}
