@@ -176,3 +176,53 @@ fn random_projected_and_clipped_triangles_match_the_device() {
     }
     finish(ctx);
 }
+
+/// MSAA: with 4 samples a pixel (the standard positions), the device's resolved value of a
+/// white triangle on black is the covered fraction; the reference counts its samples.
+#[test]
+fn four_sample_coverage_matches_the_device() {
+    let ctx = context();
+    let mut seed = 3;
+    let (mut pixels, mut differ) = (0, 0);
+    for _ in 0..40 {
+        let tri: [[f32; 3]; 3] = std::array::from_fn(|_| {
+            let w = 0.1 + 3.9 * rng(&mut seed);
+            [(rng(&mut seed) * 2.0 - 1.0) * w, (rng(&mut seed) * 2.0 - 1.0) * w, w]
+        });
+        let mut r =
+            Renderer::new(&ctx, TargetDesc { depth: false, ..TargetDesc::new(W, H).format(ColorFormat::Rgba32F).samples(4) }).unwrap();
+        r.clear = [0.0; 4];
+        let vertices: Vec<Vertex> = tri.iter().map(|p| Vertex { position: *p, color: [1.0, 1.0, 1.0], uv: [0.0; 2] }).collect();
+        let desc = MeshDrawDesc {
+            name: "reference msaa",
+            fragment: "color.frag",
+            cull: CullMode::None,
+            depth: DepthTest::Off,
+            vertices: &vertices,
+            indices: &[0, 1, 2],
+            texture: None,
+        };
+        let mut draw = MeshDraw::new(&ctx, &r.desc(), desc).unwrap();
+        draw.set_transform(projection()).unwrap();
+        r.render(&[&Draw(draw)]).unwrap();
+        let device: Vec<u32> = r.rgba32f().unwrap().pixels().map(|p| (p.0[0] * 4.0).round() as u32).collect();
+        let mut t = Target::new(W, H, 4, DepthCompare::Greater);
+        t.draw(
+            tri.map(|p| ClipVertex { position: DVec4::new(p[0] as f64, p[1] as f64, NEAR as f64, p[2] as f64), attribute: DVec3::ZERO }),
+            1,
+            Cull::None,
+        );
+        for (i, d) in device.iter().enumerate() {
+            let ours = t.id[4 * i..4 * i + 4].iter().filter(|id| **id != 0).count() as u32;
+            if *d != 0 || ours != 0 {
+                pixels += 1;
+                differ += (*d != ours) as usize;
+            }
+        }
+    }
+    println!("4x MSAA: {} of {pixels} touched pixels have the same covered-sample count", pixels - differ);
+    if ctx.info().name.contains("llvmpipe") {
+        assert_eq!(differ, 0, "{differ} of {pixels} pixels differ");
+    }
+    finish(ctx);
+}
