@@ -20,6 +20,10 @@ const H: u32 = 48;
 /// Reverse-Z with an infinite far plane: clip = (x, y, NEAR, w) for a point sent as
 /// (x, y, w), so z / w = NEAR / w, and w < NEAR is in front of the near plane.
 const NEAR: f32 = 0.1;
+/// Sub-pixel bits lines are snapped to: lavapipe does not snap line ends to its 8 triangle
+/// bits (with 8, a line passing 0.0005 px from the corner between two diamonds came out one
+/// row off, as the snapped line does; with 12 or more every pixel matches).
+const LINE_BITS: u32 = 16;
 
 struct Draw(MeshDraw);
 
@@ -57,6 +61,7 @@ fn device_ids(ctx: &ashlar::Context, tris: &[[[f32; 3]; 3]]) -> Vec<u32> {
         vertices: &vertices,
         indices: &indices,
         texture: None,
+        lines: None,
     };
     let mut draw = MeshDraw::new(ctx, &r.desc(), desc).unwrap();
     draw.set_transform(projection()).unwrap();
@@ -201,6 +206,7 @@ fn four_sample_coverage_matches_the_device() {
             vertices: &vertices,
             indices: &[0, 1, 2],
             texture: None,
+            lines: None,
         };
         let mut draw = MeshDraw::new(&ctx, &r.desc(), desc).unwrap();
         draw.set_transform(projection()).unwrap();
@@ -224,5 +230,74 @@ fn four_sample_coverage_matches_the_device() {
     if ctx.info().name.contains("llvmpipe") {
         assert_eq!(differ, 0, "{differ} of {pixels} pixels differ");
     }
+    finish(ctx);
+}
+
+/// Lines in the device's Bresenham mode (VK_EXT_line_rasterization) against the reference's
+/// diamond-exit rule: random segments, each drawn alone, every pixel compared.
+#[test]
+fn bresenham_lines_match_the_diamond_exit_rule() {
+    use ashlar::reference::lines::diamond_exit;
+    let ctx = context();
+    if !ctx.info().line_modes.bresenham {
+        println!("no Bresenham lines on {}", ctx.info().name);
+        return finish(ctx);
+    }
+    let mut seed = 17;
+    let (mut pixels, mut differ, mut lines_off, mut worst_tie) = (0, 0, 0, 0.0f64);
+    for _ in 0..200 {
+        let a = glam::DVec2::new(rng(&mut seed) as f64 * W as f64, rng(&mut seed) as f64 * H as f64);
+        let b = glam::DVec2::new(rng(&mut seed) as f64 * W as f64, rng(&mut seed) as f64 * H as f64);
+        // Framebuffer to NDC at w = 1 (f32 on the device: the same numbers both sides).
+        let ndc = |p: glam::DVec2| [(p.x / W as f64 * 2.0 - 1.0) as f32, (p.y / H as f64 * 2.0 - 1.0) as f32, 1.0];
+        let (na, nb) = (ndc(a), ndc(b));
+        let back = |n: [f32; 3]| glam::DVec2::new((n[0] as f64 + 1.0) / 2.0 * W as f64, (n[1] as f64 + 1.0) / 2.0 * H as f64);
+        let mut r = Renderer::new(&ctx, TargetDesc { depth: false, ..TargetDesc::new(W, H).format(ColorFormat::Rgba32F) }).unwrap();
+        r.clear = [0.0; 4];
+        let vertices = [na, nb].map(|p| Vertex { position: p, color: [1.0; 3], uv: [0.0; 2] });
+        let desc = MeshDrawDesc {
+            name: "reference line",
+            fragment: "color.frag",
+            cull: CullMode::None,
+            depth: DepthTest::Off,
+            vertices: &vertices,
+            indices: &[0, 1],
+            texture: None,
+            lines: Some(Some(ash::vk::LineRasterizationModeEXT::BRESENHAM)),
+        };
+        let mut draw = MeshDraw::new(&ctx, &r.desc(), desc).unwrap();
+        draw.set_transform(projection()).unwrap();
+        r.render(&[&Draw(draw)]).unwrap();
+        let device: Vec<bool> = r.rgba32f().unwrap().pixels().map(|p| p.0[0] > 0.5).collect();
+        let mut ours = vec![false; (W * H) as usize];
+        for p in diamond_exit(back(na), back(nb), LINE_BITS, W, H) {
+            ours[(p.y as u32 * W + p.x as u32) as usize] = true;
+        }
+        let d = device.iter().zip(&ours).filter(|(x, y)| x != y).count();
+        pixels += device.iter().zip(&ours).filter(|(x, y)| **x || **y).count();
+        differ += d;
+        lines_off += (d > 0) as usize;
+        // Every difference must be a tie: the line passing within 2e-3 px of a corner of
+        // that pixel's diamond, where the two neighbouring diamonds meet.
+        let (pa, pb) = (back(na), back(nb));
+        let to_segment = |q: glam::DVec2| {
+            let t = ((q - pa).dot(pb - pa) / (pb - pa).length_squared().max(1e-30)).clamp(0.0, 1.0);
+            (q - (pa + (pb - pa) * t)).length()
+        };
+        for i in (0..(W * H) as usize).filter(|&i| device[i] != ours[i]) {
+            let c = glam::DVec2::new((i as u32 % W) as f64 + 0.5, (i as u32 / W) as f64 + 0.5);
+            let corner = [(0.5, 0.0), (-0.5, 0.0), (0.0, 0.5), (0.0, -0.5)]
+                .iter()
+                .map(|(x, y)| to_segment(c + glam::DVec2::new(*x, *y)))
+                .fold(f64::INFINITY, f64::min);
+            worst_tie = worst_tie.max(corner);
+            assert!(corner < 2e-3, "{pa} -> {pb}: pixel {c} differs {corner} px from its diamond's corners: not a tie");
+        }
+    }
+    println!(
+        "Bresenham lines: {} of {pixels} drawn pixels match, {lines_off} of 200 lines differ somewhere, each a tie within {worst_tie:.1e} px of a diamond corner",
+        pixels - differ
+    );
+    assert!(pixels > 1000 && differ * 100 <= pixels, "{differ} of {pixels}");
     finish(ctx);
 }

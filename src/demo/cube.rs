@@ -83,6 +83,7 @@ impl Cube {
                 vertices: &vertices,
                 indices: &indices,
                 texture: None,
+                lines: None,
             },
         )?;
         let mut cube = Cube { draw, options, aspect: target.width as f32 / target.height as f32 };

@@ -52,6 +52,7 @@ impl TexturedQuad {
                 vertices: &vertices,
                 indices: &[0, 1, 2, 0, 2, 3],
                 texture: Some((&texture, &sampler)),
+                lines: None,
             },
         )?;
         draw.set_transform(Mat4::IDENTITY)?;

@@ -3,7 +3,7 @@
 //! segment and its reverse as the same pixels: each walks from the end that is first in a
 //! fixed order (smaller major coordinate, then smaller minor), so ties round the same way.
 
-use glam::IVec2;
+use glam::{DVec2, IVec2};
 
 /// The ends in walking order: along the major axis from its smaller coordinate.
 fn ordered(a: IVec2, b: IVec2) -> (IVec2, IVec2) {
@@ -54,6 +54,54 @@ pub fn bresenham(a: IVec2, b: IVec2) -> Vec<IVec2> {
     out
 }
 
+/// The pixels Vulkan's Bresenham-mode rule gives a line from `a` to `b` (framebuffer
+/// coordinates, y down): the ends snapped to `subpixel_bits`, then a pixel is produced when
+/// the segment meets the open diamond |x - cx| + |y - cy| < 1/2 about its centre and leaves it
+/// again, that is, when it meets the diamond and `b` is not inside it ("diamond exit": a line
+/// strip's pixels are then each drawn once). Exact: integers in sub-pixel units, the
+/// segment's parameter interval inside the diamond compared as fractions.
+pub fn diamond_exit(a: DVec2, b: DVec2, subpixel_bits: u32, width: u32, height: u32) -> Vec<IVec2> {
+    let one = 1i64 << subpixel_bits;
+    let half = one / 2;
+    let snap = |p: DVec2| [(p.x * one as f64).round() as i64, (p.y * one as f64).round() as i64];
+    let (a, b) = (snap(a), snap(b));
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let lo = |c: usize| (a[c].min(b[c]).div_euclid(one) - 1).max(0);
+    let hi = |c: usize, n: u32| (a[c].max(b[c]).div_euclid(one) + 1).min(n as i64 - 1);
+    let mut out = Vec::new();
+    for py in lo(1)..=hi(1, height) {
+        for px in lo(0)..=hi(0, width) {
+            let c = [px * one + half, py * one + half];
+            if (b[0] - c[0]).abs() + (b[1] - c[1]).abs() < half {
+                continue;
+            }
+            // t in (t0, t1) with t0 = n0 / d0, t1 = n1 / d1 (positive denominators).
+            let (mut n0, mut d0, mut n1, mut d1) = (0i128, 1i128, 1i128, 1i128);
+            let mut empty = false;
+            for (sx, sy) in [(1i64, 1i64), (1, -1), (-1, 1), (-1, -1)] {
+                // sx (x - cx) + sy (y - cy) < half along a + t d: p t < q.
+                let q = (half - sx * (a[0] - c[0]) - sy * (a[1] - c[1])) as i128;
+                let p = (sx * d[0] + sy * d[1]) as i128;
+                if p == 0 {
+                    empty |= q <= 0;
+                } else if p > 0 {
+                    // t < q / p: lower t1 to it when q / p < n1 / d1.
+                    if q * d1 < n1 * p {
+                        (n1, d1) = (q, p);
+                    }
+                } else if q * d0 < n0 * p {
+                    // t > q / p with p < 0: t > (-q) / (-p); raise t0 when that is larger.
+                    (n0, d0) = (-q, -p);
+                }
+            }
+            if !empty && n0 * d1 < n1 * d0 {
+                out.push(IVec2::new(px as i32, py as i32));
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -85,6 +133,22 @@ mod tests {
             }
         }
         assert_eq!(checked, 19 * 19);
+    }
+
+    /// Diamond exit: a horizontal line through pixel centres from x = 2.5 to 7.5 draws
+    /// pixels 2 to 6 (the last diamond, holding the end, is not left); a strip of two such
+    /// segments draws the joint's pixel once.
+    #[test]
+    fn diamond_exit_is_half_open() {
+        let row = |a: f64, b: f64| diamond_exit(DVec2::new(a, 4.5), DVec2::new(b, 4.5), 8, 16, 16);
+        let xs: Vec<i32> = row(2.5, 7.5).iter().map(|p| p.x).collect();
+        assert_eq!(xs, vec![2, 3, 4, 5, 6]);
+        let mut both: Vec<i32> = row(2.5, 5.5).iter().chain(&row(5.5, 7.5)).map(|p| p.x).collect();
+        both.sort();
+        assert_eq!(both, vec![2, 3, 4, 5, 6]);
+        // Reversed, the other end is left out.
+        let xs: Vec<i32> = row(7.5, 2.5).iter().map(|p| p.x).collect();
+        assert_eq!(xs, vec![3, 4, 5, 6, 7]);
     }
 
     /// Each pixel is within half a pixel of the true line along the minor axis.

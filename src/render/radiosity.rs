@@ -94,6 +94,7 @@ impl RadiosityRenderer {
                 vertices: &vertices,
                 indices: &indices,
                 texture: None,
+                lines: None,
             },
         )?;
         let stats = RenderStats {

@@ -21,6 +21,7 @@ pub struct MeshDraw {
     indices: Buffer,
     index_count: u32,
     uniform: Buffer,
+    lines: bool,
 }
 
 pub struct MeshDrawDesc<'a> {
@@ -31,6 +32,9 @@ pub struct MeshDrawDesc<'a> {
     pub vertices: &'a [Vertex],
     pub indices: &'a [u32],
     pub texture: Option<(&'a Image, &'a Sampler)>,
+    /// Line lists (1 px wide) in this rasterization mode instead of triangles (`None`: the
+    /// device's default mode; the mode's line feature must be there).
+    pub lines: Option<Option<vk::LineRasterizationModeEXT>>,
 }
 
 /// The vertex format of `mesh.vert`.
@@ -90,7 +94,7 @@ impl MeshDraw {
                 depth_bias: None,
                 tessellation: None,
                 strip: false,
-                lines: None,
+                lines: d.lines,
             },
         )?;
         let mut cmds = Commands::new(dev, "mesh upload")?;
@@ -124,7 +128,7 @@ impl MeshDraw {
             writes.push((1, Resource::Texture(image, sampler)));
         }
         sets.write(0, &writes)?;
-        Ok(MeshDraw { pipeline, sets, vertices, indices, index_count: d.indices.len() as u32, uniform })
+        Ok(MeshDraw { pipeline, sets, vertices, indices, index_count: d.indices.len() as u32, uniform, lines: d.lines.is_some() })
     }
 
     /// Sets the clip-from-object matrix used by the next render.
@@ -141,6 +145,9 @@ impl MeshDraw {
             dev.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.layout, 0, &[self.sets.raw(0)], &[]);
             dev.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.raw], &[0]);
             dev.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
+            if self.lines {
+                dev.cmd_set_line_width(cmd, 1.0);
+            }
             dev.cmd_draw_indexed(cmd, self.index_count, 1, 0, 0, 0);
         }
     }
