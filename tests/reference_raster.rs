@@ -45,29 +45,40 @@ fn projection() -> Mat4 {
 /// Triangles of (x, y, w) drawn by the device, their ids (1-based) in the red channel of a
 /// float target; one triangle per render when `alone` (the ids then say only covered or not).
 fn device_ids(ctx: &ashlar::Context, tris: &[[[f32; 3]; 3]]) -> Vec<u32> {
-    let mut r = Renderer::new(ctx, TargetDesc { depth: false, ..TargetDesc::new(W, H).format(ColorFormat::Rgba32F) }).unwrap();
-    r.clear = [0.0; 4];
     let mut vertices = Vec::new();
     for (k, t) in tris.iter().enumerate() {
         let id = (k + 1) as f32 / 4096.0;
         vertices.extend(t.iter().map(|p| Vertex { position: *p, color: [id, 0.0, 0.0], uv: [0.0; 2] }));
     }
+    device_image(ctx, 1, &vertices, None).pixels().map(|p| (p.0[0] * 4096.0).round() as u32).collect()
+}
+
+/// Draws `vertices` (positions (x, y, w), through `projection`) with the device into a float
+/// target of `samples` samples a pixel, as triangles or, with `lines`, line lists in that mode.
+fn device_image(
+    ctx: &ashlar::Context,
+    samples: u32,
+    vertices: &[Vertex],
+    lines: Option<Option<ash::vk::LineRasterizationModeEXT>>,
+) -> image::Rgba32FImage {
+    let desc = TargetDesc { depth: false, ..TargetDesc::new(W, H).format(ColorFormat::Rgba32F).samples(samples) };
+    let mut r = Renderer::new(ctx, desc).unwrap();
+    r.clear = [0.0; 4];
     let indices: Vec<u32> = (0..vertices.len() as u32).collect();
     let desc = MeshDrawDesc {
-        name: "reference triangles",
+        name: "reference comparison",
         fragment: "color.frag",
         cull: CullMode::None,
         depth: DepthTest::Off,
-        vertices: &vertices,
+        vertices,
         indices: &indices,
         texture: None,
-        lines: None,
+        lines,
     };
     let mut draw = MeshDraw::new(ctx, &r.desc(), desc).unwrap();
     draw.set_transform(projection()).unwrap();
-    let d = Draw(draw);
-    r.render(&[&d]).unwrap();
-    r.rgba32f().unwrap().pixels().map(|p| (p.0[0] * 4096.0).round() as u32).collect()
+    r.render(&[&Draw(draw)]).unwrap();
+    r.rgba32f().unwrap()
 }
 
 /// The same triangles by the reference, in the same order (later ones over earlier, as the
@@ -194,24 +205,8 @@ fn four_sample_coverage_matches_the_device() {
             let w = 0.1 + 3.9 * rng(&mut seed);
             [(rng(&mut seed) * 2.0 - 1.0) * w, (rng(&mut seed) * 2.0 - 1.0) * w, w]
         });
-        let mut r =
-            Renderer::new(&ctx, TargetDesc { depth: false, ..TargetDesc::new(W, H).format(ColorFormat::Rgba32F).samples(4) }).unwrap();
-        r.clear = [0.0; 4];
         let vertices: Vec<Vertex> = tri.iter().map(|p| Vertex { position: *p, color: [1.0, 1.0, 1.0], uv: [0.0; 2] }).collect();
-        let desc = MeshDrawDesc {
-            name: "reference msaa",
-            fragment: "color.frag",
-            cull: CullMode::None,
-            depth: DepthTest::Off,
-            vertices: &vertices,
-            indices: &[0, 1, 2],
-            texture: None,
-            lines: None,
-        };
-        let mut draw = MeshDraw::new(&ctx, &r.desc(), desc).unwrap();
-        draw.set_transform(projection()).unwrap();
-        r.render(&[&Draw(draw)]).unwrap();
-        let device: Vec<u32> = r.rgba32f().unwrap().pixels().map(|p| (p.0[0] * 4.0).round() as u32).collect();
+        let device: Vec<u32> = device_image(&ctx, 4, &vertices, None).pixels().map(|p| (p.0[0] * 4.0).round() as u32).collect();
         let mut t = Target::new(W, H, 4, DepthCompare::Greater);
         t.draw(
             tri.map(|p| ClipVertex { position: DVec4::new(p[0] as f64, p[1] as f64, NEAR as f64, p[2] as f64), attribute: DVec3::ZERO }),
@@ -252,23 +247,9 @@ fn bresenham_lines_match_the_diamond_exit_rule() {
         let ndc = |p: glam::DVec2| [(p.x / W as f64 * 2.0 - 1.0) as f32, (p.y / H as f64 * 2.0 - 1.0) as f32, 1.0];
         let (na, nb) = (ndc(a), ndc(b));
         let back = |n: [f32; 3]| glam::DVec2::new((n[0] as f64 + 1.0) / 2.0 * W as f64, (n[1] as f64 + 1.0) / 2.0 * H as f64);
-        let mut r = Renderer::new(&ctx, TargetDesc { depth: false, ..TargetDesc::new(W, H).format(ColorFormat::Rgba32F) }).unwrap();
-        r.clear = [0.0; 4];
         let vertices = [na, nb].map(|p| Vertex { position: p, color: [1.0; 3], uv: [0.0; 2] });
-        let desc = MeshDrawDesc {
-            name: "reference line",
-            fragment: "color.frag",
-            cull: CullMode::None,
-            depth: DepthTest::Off,
-            vertices: &vertices,
-            indices: &[0, 1],
-            texture: None,
-            lines: Some(Some(ash::vk::LineRasterizationModeEXT::BRESENHAM)),
-        };
-        let mut draw = MeshDraw::new(&ctx, &r.desc(), desc).unwrap();
-        draw.set_transform(projection()).unwrap();
-        r.render(&[&Draw(draw)]).unwrap();
-        let device: Vec<bool> = r.rgba32f().unwrap().pixels().map(|p| p.0[0] > 0.5).collect();
+        let bresenham = Some(Some(ash::vk::LineRasterizationModeEXT::BRESENHAM));
+        let device: Vec<bool> = device_image(&ctx, 1, &vertices, bresenham).pixels().map(|p| p.0[0] > 0.5).collect();
         let mut ours = vec![false; (W * H) as usize];
         for p in diamond_exit(back(na), back(nb), LINE_BITS, W, H) {
             ours[(p.y as u32 * W + p.x as u32) as usize] = true;
