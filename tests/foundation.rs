@@ -180,6 +180,7 @@ fn pipeline_with_layout(
             depth_bias: None,
             tessellation: None,
             strip: false,
+            wireframe: false,
             lines: None,
         },
     )

@@ -185,3 +185,24 @@ fn a_floor_square_to_the_light_does_not_shadow_itself() {
     println!("{lit} lit, {dark} dark floor pixels");
     assert_eq!(dark, 0, "{dark} of {} floor pixels are in the floor's own shadow", lit + dark);
 }
+
+/// `wireframe = true` draws the triangles' edges only (polygon mode LINE): the cube's
+/// outline and diagonals, the middle of each face left as the background, a fraction of the
+/// filled cube's pixels; a pipeline of its own, named so.
+#[test]
+fn wireframe_materials_draw_the_edges_only() {
+    let cube = |wireframe: bool| SceneDesc {
+        output: OutputDesc { width: 96, height: 96, ..Default::default() },
+        camera: CameraDesc { eye: [2.0, 1.5, 3.0], target: [0.0, 0.0, 0.0], fov_y: 45.0, ..Default::default() },
+        materials: [("m".to_string(), MaterialDesc { wireframe, ..material(ShadingModel::Unlit, [1.0, 1.0, 1.0]) })].into(),
+        objects: vec![primitive(Primitive::Cube, "m", at([0.0; 3], 1.0))],
+        ..Default::default()
+    };
+    let (filled, _) = render_desc(&cube(false));
+    let (wire, stats) = render_desc(&cube(true));
+    let lit = |p: ashlar::output::Pixels| ldr(p).pixels().filter(|p| p.0[0] > 127).count();
+    let (f, w) = (lit(filled), lit(wire));
+    println!("filled {f} px, wireframe {w} px; {:?}", stats.pipelines);
+    assert!(stats.pipelines.iter().any(|p| p.contains("unlit+wireframe")), "{:?}", stats.pipelines);
+    assert!(w > 150 && w * 3 < f, "filled {f}, wireframe {w}");
+}

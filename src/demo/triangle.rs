@@ -30,6 +30,7 @@ impl Triangle {
                 depth_bias: None,
                 tessellation: None,
                 strip: false,
+                wireframe: false,
                 lines: None,
             },
         )?;

@@ -40,6 +40,8 @@ pub struct DeviceInfo {
     /// maxStorageBufferRange and maxUniformBufferRange: what one descriptor may span.
     pub max_storage_buffer_range: u32,
     pub max_uniform_buffer_range: u32,
+    /// Polygon modes other than fill (wireframe).
+    pub fill_mode_non_solid: bool,
     /// Lines wider than one pixel (wideLines), and the widths allowed.
     pub wide_lines: bool,
     pub line_width_range: [f32; 2],
@@ -234,6 +236,7 @@ pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice
         max_storage_buffer_range: l.max_storage_buffer_range,
         max_uniform_buffer_range: l.max_uniform_buffer_range,
         wide_lines: features.wide_lines == vk::TRUE,
+        fill_mode_non_solid: features.fill_mode_non_solid == vk::TRUE,
         line_width_range: l.line_width_range,
         line_modes: line_modes(instance, physical),
     }
@@ -254,7 +257,8 @@ impl Device {
         let core = vk::PhysicalDeviceFeatures::default()
             .sampler_anisotropy(info.max_anisotropy > 1.0)
             .tessellation_shader(info.tessellation)
-            .wide_lines(info.wide_lines);
+            .wide_lines(info.wide_lines)
+            .fill_mode_non_solid(info.fill_mode_non_solid);
         // maintenance4 (required by 1.3) relaxes stage interface matching: a fragment shader may
         // ignore an output of the shared mesh vertex shader.
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true).maintenance4(true);

@@ -89,6 +89,8 @@ pub struct GraphicsDesc<'a> {
     /// Line lists instead of triangles, with a dynamic width and this rasterization mode
     /// (`None`: the device's default; else VK_EXT_line_rasterization's).
     pub lines: Option<Option<vk::LineRasterizationModeEXT>>,
+    /// Triangles drawn as their edges (polygon mode LINE; the device needs fillModeNonSolid).
+    pub wireframe: bool,
 }
 
 /// A compute pipeline: one shader, its layout from reflection.
@@ -205,6 +207,9 @@ impl Pipeline {
         if d.tessellation.is_some() && !device.info.tessellation {
             return Err(Error::invalid(format!("pipeline {}", d.name), "the device has no tessellation shaders"));
         }
+        if d.wireframe && !device.info.fill_mode_non_solid {
+            return Err(Error::invalid(format!("pipeline {}", d.name), "the device has no fillModeNonSolid (wireframe)"));
+        }
         let samples = conv::sample_count_flag(d.samples)
             .ok_or_else(|| Error::invalid(format!("pipeline {}", d.name), format!("{} samples", d.samples)))?;
         let mut pipeline = Self::with_layout(device, d.name, &d.stage_names(), d.bindings, d.push_constant_size)?;
@@ -249,7 +254,7 @@ impl Pipeline {
             vk::PipelineTessellationStateCreateInfo::default().patch_control_points(d.tessellation.map_or(1, |t| t.control_points));
         let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
         let mut raster = vk::PipelineRasterizationStateCreateInfo::default()
-            .polygon_mode(vk::PolygonMode::FILL)
+            .polygon_mode(if d.wireframe { vk::PolygonMode::LINE } else { vk::PolygonMode::FILL })
             .cull_mode(d.cull.vk())
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);

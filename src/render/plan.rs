@@ -24,6 +24,8 @@ pub struct PipelineKey {
     /// Bicubic patches cut and evaluated in tessellation shaders (else the mesh the CPU
     /// tessellated at load draws as any other).
     pub patches: bool,
+    /// Edges only (polygon mode LINE).
+    pub wireframe: bool,
 }
 
 /// A forward pipeline's shader stages.
@@ -57,6 +59,7 @@ impl PipelineKey {
             environment: m.desc.environment != crate::scene::EnvironmentMode::None,
             displaced: m.maps[crate::scene::DISPLACEMENT_SLOT].is_some(),
             patches: false,
+            wireframe: m.desc.wireframe,
         }
     }
 
@@ -205,6 +208,9 @@ impl PipelineKey {
         }
         if self.patches {
             n.push_str("+patches");
+        }
+        if self.wireframe {
+            n.push_str("+wireframe");
         }
         n
     }

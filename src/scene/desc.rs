@@ -368,6 +368,9 @@ pub struct MaterialDesc {
     /// 1 is opaque; less is drawn blended, after opaque objects, back to front.
     pub opacity: f32,
     pub double_sided: bool,
+    /// Rasterizer: draw the triangles' edges only (polygon mode LINE, fillModeNonSolid),
+    /// shaded as the surface would be; the ray tracers draw the surface.
+    pub wireframe: bool,
     /// Weight the specular term by Fresnel-Schlick (Phong, Blinn-Phong, Ward, Gouraud, flat).
     pub fresnel: bool,
     /// Wrap model: the wrap parameter w in [0, 1].
@@ -458,6 +461,7 @@ impl Default for MaterialDesc {
             emissive_strength: 1.0,
             opacity: 1.0,
             double_sided: false,
+            wireframe: false,
             fresnel: false,
             wrap: 0.5,
             alpha_x: 0.2,

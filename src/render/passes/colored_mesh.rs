@@ -94,6 +94,7 @@ impl MeshDraw {
                 depth_bias: None,
                 tessellation: None,
                 strip: false,
+                wireframe: false,
                 lines: d.lines,
             },
         )?;
