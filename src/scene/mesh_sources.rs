@@ -4,8 +4,9 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use super::desc::{MeshDesc, SceneDesc, UvSource};
+use super::desc::SceneDesc;
 use super::mesh::Mesh;
+use super::mesh_desc::{MeshDesc, UvSource};
 use super::validate::Ctx;
 use super::{obj, primitives, surface};
 use crate::error::Result;

@@ -6,8 +6,8 @@ use std::f32::consts::{PI, TAU};
 
 use glam::Vec3;
 
-use super::desc::Primitive;
 use super::mesh::Mesh;
+use super::mesh_desc::Primitive;
 
 pub fn build(p: Primitive, segments: u32, rings: u32, minor: f32) -> Mesh {
     let (s, r) = (segments.max(3), rings.max(2));

@@ -5,8 +5,8 @@ use std::f32::consts::{PI, TAU};
 
 use glam::Vec3;
 
-use super::desc::UvSource;
 use super::mesh::Mesh;
+use super::mesh_desc::UvSource;
 
 /// Replaces the mesh's texture coordinates by a projector function of its object-space
 /// positions (and, for `Box`, normals), normalized over its bounding box.
@@ -101,7 +101,7 @@ pub fn tangents(mesh: &Mesh) -> Option<Vec<[f32; 4]>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::desc::Primitive;
+    use crate::scene::mesh_desc::Primitive;
     use crate::scene::primitives;
 
     #[test]
