@@ -99,6 +99,11 @@ fn instance(model_rel: DMat4, material: usize, level: u32) -> InstanceData {
     InstanceData { rows: [t.x_axis.to_array(), t.y_axis.to_array(), t.z_axis.to_array()], info: [material as u32, level, 0, 0] }
 }
 
+/// The uniform tessellation level of an object's patch mesh (0 for any other mesh).
+fn patch_level(scene: &Scene, o: &crate::scene::Object) -> u32 {
+    scene.meshes[o.mesh].patches.as_ref().map_or(0, |n| n.level)
+}
+
 /// The sphere around every instance, camera-relative.
 fn scene_sphere(scene: &Scene, to_rel: &DMat4) -> (DVec3, f64) {
     let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
@@ -136,7 +141,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
     let mut casters = Vec::new();
     for (oi, o) in scene.objects.iter().enumerate() {
         let b = scene.bounds[o.mesh];
-        let level = scene.meshes[o.mesh].patches.as_ref().map_or(0, |n| n.level);
+        let level = patch_level(scene, o);
         let blend = plan.pipelines[pipeline_of[oi]].blend;
         let pad = scene.materials[o.material].displacement_reach();
         // Mirrored instances go in a draw of their own, with the front face flipped.
@@ -206,7 +211,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
                 continue;
             }
             let first = p.instances.len() as u32;
-            let level = scene.meshes[o.mesh].patches.as_ref().map_or(0, |n| n.level);
+            let level = patch_level(scene, o);
             p.instances.extend(o.transforms.iter().map(|t| instance(to_rel * *t, o.material, level)));
             let (bounds, pad) = (scene.bounds[o.mesh], scene.materials[o.material].displacement_reach());
             casters.extend(o.transforms.iter().map(|t| PlacedBox { model: to_rel * *t, bounds, pad }));

@@ -170,6 +170,11 @@ pub fn from_grid(grid: &[Vec<[f64; 3]>], basis: PatchBasis) -> Result<Vec<Bezier
     }
 }
 
+/// A line of comma-separated values; the error names the line and the value.
+fn list<T: std::str::FromStr>(n: usize, line: &str, what: &str) -> Result<Vec<T>, String> {
+    line.split(',').map(|s| s.trim().parse::<T>().map_err(|_| format!("line {n}: {:?} is not {what}", s.trim()))).collect()
+}
+
 /// Reads the Newell format; the error names the line (1-based) and the problem.
 pub fn parse(text: &str) -> Result<Vec<BezierPatch>, String> {
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
@@ -184,10 +189,7 @@ pub fn parse(text: &str) -> Result<Vec<BezierPatch>, String> {
     let mut indices = Vec::with_capacity(patches);
     for k in 0..patches {
         let (n, l) = next(&format!("patch {}", k + 1))?;
-        let idx: Vec<usize> = l
-            .split(',')
-            .map(|s| s.trim().parse::<usize>().map_err(|_| format!("line {n}: {:?} is not a control-point index", s.trim())))
-            .collect::<Result<_, _>>()?;
+        let idx: Vec<usize> = list(n, l, "a control-point index")?;
         if idx.len() != 16 {
             return Err(format!("line {n}: patch {} has {} control-point indices, not 16", k + 1, idx.len()));
         }
@@ -197,10 +199,7 @@ pub fn parse(text: &str) -> Result<Vec<BezierPatch>, String> {
     let mut p = Vec::with_capacity(points);
     for k in 0..points {
         let (n, l) = next(&format!("point {}", k + 1))?;
-        let c: Vec<f64> = l
-            .split(',')
-            .map(|s| s.trim().parse::<f64>().map_err(|_| format!("line {n}: {:?} is not a number", s.trim())))
-            .collect::<Result<_, _>>()?;
+        let c: Vec<f64> = list(n, l, "a number")?;
         if c.len() != 3 || c.iter().any(|x| !x.is_finite()) {
             return Err(format!("line {n}: point {} needs three finite coordinates, found {l:?}", k + 1));
         }

@@ -35,11 +35,14 @@ pub fn pipeline(ctx: &Context, plan: &FramePlan, key: &PipelineKey, target: &Dra
     let stages = key.stages(shadows, tessellate);
     let bindings = key.bindings(shadows, tessellate);
     let name = key.name();
-    let layout = if key.tangents() { with_tangents(MeshVertex::layout()) } else { MeshVertex::layout() };
-    // The tessellated path reads instances from the storage buffer, per patch.
-    let layout = if tess { layout } else { with_instances(layout) };
-    // Control points are positions only.
-    let layout = if tess && key.patches { MeshVertex::position_layout() } else { layout };
+    let base = if key.tangents() { with_tangents(MeshVertex::layout()) } else { MeshVertex::layout() };
+    // The tessellated path reads instances from the storage buffer, per patch; bicubic
+    // control points are positions only.
+    let layout = match (tess, key.patches) {
+        (true, true) => MeshVertex::position_layout(),
+        (true, false) => base,
+        (false, _) => with_instances(base),
+    };
     let mut specialization = vec![(0, key.model.id())];
     if tess && key.displaced {
         specialization.push((1, ctx.info().max_tessellation_level.min(crate::scene::displace::MAX_LEVEL)));

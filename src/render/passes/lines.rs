@@ -88,7 +88,11 @@ impl LinePass {
                 return Err(Error::Scene {
                     file: scene.source.clone(),
                     key: format!("curves[{i}].line_mode"),
-                    problem: format!("the device ({}) has no {mode:?} lines (VK_EXT_line_rasterization)", ctx.info().name).to_lowercase(),
+                    problem: format!(
+                        "the device ({}) has no {} lines (VK_EXT_line_rasterization)",
+                        ctx.info().name,
+                        format!("{mode:?}").to_lowercase()
+                    ),
                 });
             }
             let name = format!("lines ({mode:?})").to_lowercase();
@@ -162,6 +166,8 @@ impl LinePass {
 
     pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
         let Some(v) = &self.vertices else { return };
+        // SAFETY: inside the target's rendering scope; the buffer lives as long as the pass.
+        unsafe { dev.cmd_bind_vertex_buffers(cmd, 0, &[v.raw], &[0]) };
         let mut bound = usize::MAX;
         for r in &self.runs {
             let p = &self.pipelines[r.pipeline].1;
@@ -169,10 +175,8 @@ impl LinePass {
                 draws::bind(dev, cmd, p, &self.sets);
                 bound = r.pipeline;
             }
-            // SAFETY: inside the target's rendering scope; the run lies in the buffer, which
-            // lives as long as the pass.
+            // SAFETY: as above; the run lies in the bound buffer.
             unsafe {
-                dev.cmd_bind_vertex_buffers(cmd, 0, &[v.raw], &[0]);
                 dev.cmd_set_line_width(cmd, r.width);
                 dev.cmd_draw(cmd, r.count, 1, r.first, 0);
             }
