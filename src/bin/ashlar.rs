@@ -80,6 +80,9 @@ enum Command {
         /// where the device has them (auto), or on the CPU at load (cpu).
         #[arg(long, value_enum, default_value_t = Displacement::Auto)]
         displacement: Displacement,
+        /// Frustum culling only, even in a scene with cells and portals (render.portal_culling = false).
+        #[arg(long)]
+        no_portals: bool,
         #[arg(long, value_enum, default_value_t = Demo::Cube)]
         demo: Demo,
         #[arg(short, long, default_value = "out/cube.png")]
@@ -181,11 +184,12 @@ fn run(cli: Cli) -> Result<()> {
             println!("{title}\n{table}wrote {}/{{table.md,sweep.csv,sweep.png,sweep.svg}}", out.display());
             check_validation(&ctx)
         }
-        Command::Render { scene: Some(path), stats, output, displacement, .. } => {
+        Command::Render { scene: Some(path), stats, output, displacement, no_portals, .. } => {
             // Everything that can be checked is checked before any GPU work starts.
             ashlar::output::check_output_path(&output, true)?;
             let t0 = Instant::now();
-            let scene = Scene::load(&path)?;
+            let mut scene = Scene::load(&path)?;
+            scene.render.portal_culling &= !no_portals;
             let ctx = Context::new(&options(cli.validation))?;
             let displacement = match displacement {
                 Displacement::Auto => DisplacementPath::Auto,

@@ -47,11 +47,17 @@ pub struct Prepared {
     /// Bicubic patches tessellated on the GPU: drawn, culled, triangles made (by the
     /// tessellation control shader's rule, mirrored on the CPU).
     pub patches: [u64; 3],
+    /// Portal culling's walk, in a scene with cells and `render.portal_culling` on.
+    pub portals: Option<super::portals::PortalStats>,
 }
 
-/// Planes `n . p + d >= 0` bounding what the camera sees, in view space.
+/// Planes `n . p + d >= 0` bounding what the camera sees, in view space: the near and far
+/// planes, then the sides (through the eye for a perspective camera). Portal culling
+/// narrows the sides to what a portal lets through.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Frustum {
     planes: Vec<(DVec3, f64)>,
+    depth_planes: usize,
 }
 
 impl Frustum {
@@ -60,6 +66,7 @@ impl Frustum {
         if let Some(far) = camera.far {
             planes.push((DVec3::Z, far));
         }
+        let depth_planes = planes.len();
         match camera.projection {
             Projection::Perspective => {
                 let ty = (camera.fov_y_degrees.to_radians() / 2.0).tan();
@@ -74,12 +81,24 @@ impl Frustum {
                 planes.extend([(DVec3::NEG_X, hx), (DVec3::X, hx), (DVec3::NEG_Y, hy), (DVec3::Y, hy)]);
             }
         }
-        Frustum { planes }
+        Frustum { planes, depth_planes }
     }
 
     /// Whether a sphere (view space) may be visible.
     pub fn sees(&self, center: DVec3, radius: f64) -> bool {
         self.planes.iter().all(|(n, d)| n.dot(center) + d >= -radius)
+    }
+
+    /// The side planes.
+    pub fn sides(&self) -> &[(DVec3, f64)] {
+        &self.planes[self.depth_planes..]
+    }
+
+    /// The same near and far planes with other sides.
+    pub fn with_sides(&self, sides: impl IntoIterator<Item = (DVec3, f64)>) -> Frustum {
+        let mut planes = self.planes[..self.depth_planes].to_vec();
+        planes.extend(sides);
+        Frustum { planes, depth_planes: self.depth_planes }
     }
 }
 
@@ -133,12 +152,14 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
     let view = cam.view_relative();
     let frustum = Frustum::new(cam, aspect);
     let mut p = Prepared::default();
+    let visibility = (!scene.cells.is_empty() && scene.render.portal_culling).then(|| super::portals::walk(&scene.cells, cam, &frustum));
 
     let mut transparent = Vec::new();
     // With shadows: what the camera sees (receivers) and, below, every opaque instance (casters).
     let shadows = plan.shadows();
     let mut receivers = Vec::new();
     let mut casters = Vec::new();
+    let mut left_out = 0;
     for (oi, o) in scene.objects.iter().enumerate() {
         let b = scene.bounds[o.mesh];
         let level = patch_level(scene, o);
@@ -152,14 +173,21 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
             let center_rel = model_rel.transform_point3(b.center.as_dvec3());
             let center = view.transform_point3(center_rel);
             let reach = scene.materials[o.material].displacement_reach();
-            if !frustum.sees(center, (b.radius + reach) as f64 * max_scale(&model_rel)) {
+            let radius = (b.radius + reach) as f64 * max_scale(&model_rel);
+            if !frustum.sees(center, radius) {
                 p.instances_culled += 1;
                 continue;
             }
-            p.instances_drawn += 1;
+            // Shadow maps are fitted to what the frustum passes, portals or not, so that
+            // portal culling changes no pixel.
             if shadows {
                 receivers.push(PlacedBox { model: model_rel, bounds: b, pad });
             }
+            if visibility.as_ref().is_some_and(|v| !v.sees(&scene.cells, oi, center, radius)) {
+                left_out += 1;
+                continue;
+            }
+            p.instances_drawn += 1;
             let mirrored = mirrors(&model_rel);
             if blend {
                 transparent.push((cam.sort_distance(center_rel), oi, mirrored, instance(model_rel, o.material, level)));
@@ -187,6 +215,7 @@ pub fn prepare(scene: &Scene, plan: &FramePlan, pipeline_of: &[usize]) -> Prepar
             }
         }
     }
+    p.portals = visibility.map(|v| super::portals::PortalStats { instances_left_out: left_out, ..v.stats });
     // The painter's algorithm: farthest first, by each centre's distance from the viewer.
     transparent.sort_by(|a, b| b.0.total_cmp(&a.0));
     for (_, oi, mirrored, inst) in transparent {

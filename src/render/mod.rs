@@ -9,6 +9,7 @@ mod materials;
 pub mod passes;
 pub mod patch_levels;
 pub mod plan;
+pub mod portals;
 mod radiosity;
 mod raster;
 mod scene_renderer;

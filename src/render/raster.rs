@@ -87,6 +87,7 @@ struct FrameInputs {
     transforms: Vec<glam::DMat4>,
     billboards: Vec<glam::DVec3>,
     tessellation: crate::scene::TessellationDesc,
+    portal_culling: bool,
 }
 
 impl FrameInputs {
@@ -97,6 +98,7 @@ impl FrameInputs {
             transforms: scene.objects.iter().flat_map(|o| o.transforms.iter().copied()).collect(),
             billboards: scene.billboards.iter().flat_map(|b| b.positions.iter().copied()).collect(),
             tessellation: scene.tessellation.clone(),
+            portal_culling: scene.render.portal_culling,
         }
     }
 
@@ -110,12 +112,14 @@ impl FrameInputs {
         self.billboards.clear();
         self.billboards.extend(scene.billboards.iter().flat_map(|b| b.positions.iter().copied()));
         self.tessellation.clone_from(&scene.tessellation);
+        self.portal_culling = scene.render.portal_culling;
     }
 
     /// Whether `scene` gives these inputs (compared in place, without copying it).
     fn same_as(&self, scene: &Scene) -> bool {
         self.camera == scene.camera
             && self.tessellation == scene.tessellation
+            && self.portal_culling == scene.render.portal_culling
             && self.lights == scene.lights
             && self.transforms.iter().eq(scene.objects.iter().flat_map(|o| o.transforms.iter()))
             && self.billboards.iter().eq(scene.billboards.iter().flat_map(|b| b.positions.iter()))
@@ -522,6 +526,7 @@ impl Rasterizer {
         self.stats.instances_drawn = p.instances_drawn;
         self.stats.shadow_texels_per_unit = p.shadow_texels_per_unit.clone();
         self.stats.instances_culled = p.instances_culled;
+        self.stats.portals = p.portals.clone();
         let ranges = &self.gpu.geometry.ranges;
         self.stats.triangles_drawn = p
             .opaque

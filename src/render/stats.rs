@@ -21,6 +21,8 @@ pub struct RenderStats {
     /// volume, and the triangles the tessellator made of them (by `patch_levels`, the CPU
     /// mirror of patch.tesc; counted in `triangles_drawn`).
     pub bezier_patches: [u64; 3],
+    /// Portal culling in the last frame (a scene with cells, `render.portal_culling` on).
+    pub portals: Option<super::portals::PortalStats>,
     /// Line segments the last frame drew (curves and control polygons, flattened for it).
     pub line_segments: u64,
     /// The last frame's shadow maps: texels per unit length at distance 1 from a spot, or per
@@ -215,6 +217,9 @@ impl fmt::Display for RenderStats {
             }
             if self.line_segments > 0 {
                 writeln!(f, "line segments {}", self.line_segments)?;
+            }
+            if let Some(p) = &self.portals {
+                writeln!(f, "{p}")?;
             }
         }
         if !self.shadow_texels_per_unit.is_empty() {

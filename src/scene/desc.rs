@@ -47,6 +47,12 @@ pub struct SceneDesc {
     /// tubes.
     #[serde(default)]
     pub curves: Vec<crate::curves::CurveDesc>,
+    /// Rooms (boxes and the objects in them) for portal culling.
+    #[serde(default)]
+    pub cells: Vec<super::cells::CellDesc>,
+    /// Convex openings joining two cells.
+    #[serde(default)]
+    pub portals: Vec<super::cells::PortalDesc>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]

@@ -2,6 +2,7 @@
 //! Data goes one way: file -> SceneDesc -> Scene -> (render) GPU scene.
 
 pub mod camera;
+pub mod cells;
 mod curve_meshes;
 pub mod desc;
 pub mod displace;
@@ -26,6 +27,7 @@ pub mod transform;
 mod validate;
 
 pub use camera::Camera;
+pub use cells::{Cell, CellDesc, Cells, Portal, PortalDesc};
 pub use desc::*;
 pub use mesh::{Bounds, Mesh};
 pub use mesh_desc::*;

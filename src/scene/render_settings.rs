@@ -102,6 +102,9 @@ pub struct RenderDesc {
     /// Ray tracing: changes the random numbers (jitter, paths); the same seed gives the same
     /// picture bit for bit.
     pub seed: u32,
+    /// Rasterizer, in a scene with `[[cells]]`: leave out the objects of cells that no
+    /// portal chain from the camera's cell lets it see. Off: frustum culling only.
+    pub portal_culling: bool,
 }
 
 impl Default for RenderDesc {
@@ -119,6 +122,7 @@ impl Default for RenderDesc {
             clamp: None,
             tile: None,
             seed: 0,
+            portal_culling: true,
         }
     }
 }

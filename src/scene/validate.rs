@@ -182,6 +182,8 @@ pub struct Scene {
     pub curves: Vec<crate::curves::Curve>,
     /// How the rasterizer tessellates patches, checked.
     pub tessellation: super::render_settings::TessellationDesc,
+    /// Cells and portals for portal culling (empty: none).
+    pub cells: super::cells::Cells,
     /// Time spent reading files and building meshes.
     pub load_time: Duration,
 }
@@ -323,6 +325,8 @@ impl Scene {
             objects.push(Object { name, mesh, material, transforms });
         }
         let curves = super::curve_meshes::add(&c, desc, &camera, &material_index, &mut meshes, &mut objects)?;
+        let names: Vec<String> = objects.iter().map(|o| o.name.clone()).collect();
+        let cells = super::cells::check(&desc.cells, &desc.portals, &names).map_err(|(k, p)| c.err(k, p))?;
         // The rasterizer and the Whitted tracer do not sample area lights: each flat emitter
         // lights their scenes as the spot light its far field is (below).
         if matches!(desc.render.integrator, Integrator::Raster | Integrator::Whitted) {
@@ -413,6 +417,7 @@ impl Scene {
             radiosity: desc.radiosity.clone(),
             tessellation: desc.tessellation.clone(),
             curves,
+            cells,
             load_time: start.elapsed(),
         })
     }
