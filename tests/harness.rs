@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use ashlar::harness::report::write_report;
-use ashlar::harness::run::{run_suite, Status};
+use ashlar::harness::run::{run_suite, RunOptions, Status};
 use ashlar::harness::suite::Suite;
 use ashlar::render::SceneRenderer;
 use ashlar::scene::Scene;
@@ -23,7 +23,7 @@ fn the_shipped_suite_passes_and_reports_in_every_format() {
     let suite = Suite::load(&root().join("tests/suite.toml")).unwrap();
     let out = out_dir().join("harness-pass");
     let _ = std::fs::remove_dir_all(&out);
-    let report = run_suite(&ctx, &suite, &out, false, false).unwrap();
+    let report = run_suite(&ctx, &suite, &out, RunOptions::default()).unwrap();
     for r in &report.results {
         println!("{}: {}", r.name, r.message);
     }
@@ -70,7 +70,7 @@ fn failures_are_reported_and_do_not_stop_the_others() {
         ),
     );
     let ctx = context();
-    let report = run_suite(&ctx, &Suite::load(&suite).unwrap(), &dir.join("report"), false, false).unwrap();
+    let report = run_suite(&ctx, &Suite::load(&suite).unwrap(), &dir.join("report"), RunOptions::default()).unwrap();
     let status: Vec<Status> = report.results.iter().map(|r| r.status).collect();
     assert_eq!(status, [Status::Fail, Status::Fail, Status::Error, Status::Pass]);
     assert!(report.results[0].message.contains("FLIP mean"), "{}", report.results[0].message);
@@ -90,6 +90,32 @@ fn failures_are_reported_and_do_not_stop_the_others() {
     let out = run(&["harness", suite.to_str().unwrap(), "--out", dir.join("cli").to_str().unwrap(), "--bless"]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("blessed"), "{}", String::from_utf8_lossy(&out.stdout));
     assert!(dir.join("new/visibility.png").exists());
+}
+
+#[test]
+fn the_reference_rasterizer_agrees_with_the_device_on_a_suite_scene() {
+    let dir = out_dir().join("harness-reference");
+    let _ = std::fs::remove_dir_all(&dir);
+    let suite = write_suite(
+        &dir,
+        &format!(
+            "[[scenes]]\nname = \"teaset\"\nscene = \"{}/scenes/teaset.toml\"\ngolden = \"{}/tests/golden/suite/teaset.png\"\n",
+            root().display(),
+            root().display()
+        ),
+    );
+    let ctx = context();
+    let options = RunOptions { reference_raster: true, ..RunOptions::default() };
+    let report = run_suite(&ctx, &Suite::load(&suite).unwrap(), &dir.join("report"), options).unwrap();
+    let r = &report.results[0];
+    assert_eq!(r.status, Status::Pass, "{}", r.message);
+    let a = r.reference_raster.as_ref().expect("the comparison ran");
+    assert!(a.triangles > 10_000 && a.covered > 100_000 && a.unexplained == 0, "{a}");
+    assert!(a.match_fraction() > 0.9999, "{a}");
+    let files = write_report(&report, &dir.join("report")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&files[1]).unwrap()).unwrap();
+    assert_eq!(json["results"][0]["reference_raster"]["unexplained"], 0);
+    finish(ctx);
 }
 
 #[test]

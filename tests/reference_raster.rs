@@ -282,3 +282,62 @@ fn bresenham_lines_match_the_diamond_exit_rule() {
     assert!(pixels > 1000 && differ * 100 <= pixels, "{differ} of {pixels}");
     finish(ctx);
 }
+
+/// A scene's opaque surfaces (flat, unlit and Phong) by the device and by the reference
+/// (`harness::reference_raster`): spheres, cubes, a mirrored instance, a double-sided quad,
+/// Newell's teapot cut on the CPU, a torus, under perspective (reverse-Z and conventional,
+/// finite far), orthographic and near-plane-cutting cameras; a transparent ball left out.
+#[test]
+fn a_scenes_flat_and_unlit_parts_match_the_device() {
+    use ashlar::harness::reference_raster;
+    use ashlar::scene::*;
+    let ctx = context();
+    let mut desc = SceneDesc {
+        output: OutputDesc { width: 160, height: 120, ..Default::default() },
+        camera: CameraDesc { eye: [1.5, 2.0, 7.0], target: [0.0, 0.5, 0.0], ..Default::default() },
+        ..Default::default()
+    };
+    desc.materials.insert("flat".into(), material(ShadingModel::Flat, [0.8, 0.3, 0.2]));
+    desc.materials.insert("unlit".into(), material(ShadingModel::Unlit, [0.2, 0.8, 0.3]));
+    desc.materials.insert("both".into(), MaterialDesc { double_sided: true, ..material(ShadingModel::Unlit, [0.9; 3]) });
+    desc.materials.insert("lit".into(), material(ShadingModel::Phong, [0.5; 3]));
+    desc.materials.insert("glass".into(), MaterialDesc { opacity: 0.5, ..material(ShadingModel::Phong, [0.5; 3]) });
+    let mirror = TransformDesc { translate: [-2.0, 0.5, 0.5], scale: ScaleDesc::PerAxis([-0.6, 0.6, 0.6]), ..Default::default() };
+    desc.objects = vec![
+        primitive(Primitive::Sphere, "flat", at([0.0, 0.8, 0.0], 0.9)),
+        primitive(Primitive::Cube, "unlit", at([1.6, 0.4, -0.5], 0.4)),
+        primitive(Primitive::Cone, "flat", mirror),
+        primitive(
+            Primitive::Plane,
+            "both",
+            TransformDesc { translate: [0.0, -0.2, 0.0], scale: ScaleDesc::Uniform(3.0), ..Default::default() },
+        ),
+        ObjectDesc {
+            mesh: MeshDesc { patches: Some("teapot.bpt".into()), patch_level: 6, ..Default::default() },
+            material: "flat".into(),
+            transform: TransformDesc { translate: [0.3, 0.5, 1.8], scale: ScaleDesc::Uniform(0.25), ..Default::default() },
+            ..Default::default()
+        },
+        primitive(Primitive::Torus, "lit", at([-1.0, 1.8, -1.0], 0.5)),
+        primitive(Primitive::Sphere, "glass", at([1.0, 1.8, 1.0], 0.3)),
+    ];
+    let cameras = [
+        desc.camera.clone(),
+        CameraDesc { depth: DepthMapping::Conventional, far: Some(40.0), ..desc.camera.clone() },
+        CameraDesc { projection: Projection::Orthographic, height: Some(5.0), far: Some(30.0), ..desc.camera.clone() },
+        // Close enough that the sphere and the plane cross the near plane.
+        CameraDesc { eye: [0.3, 0.7, 1.0], target: [0.0, 0.5, 0.0], near: 0.2, ..desc.camera.clone() },
+    ];
+    for cam in cameras {
+        desc.camera = cam.clone();
+        let scene = Scene::from_desc(&desc, &assets(), "reference scene").unwrap();
+        let a = reference_raster::compare(&ctx, &scene).unwrap();
+        println!("{:?} {:?}: {a}", cam.projection, cam.depth);
+        assert_eq!(a.objects, 6, "{a}");
+        assert_eq!(a.left_out, vec!["objects[6] (transparent)".to_string()], "{a}");
+        assert!(a.covered > 4000, "{a}");
+        assert_eq!(a.unexplained, 0, "{a}: {:?}", a.unexplained_pixels);
+        assert!(a.max_depth_difference < 1e-5, "{a}");
+    }
+    finish(ctx);
+}

@@ -9,7 +9,7 @@ use anyhow::{Context as _, Result};
 use ashlar::demo::{Cube, CubeOptions, TexturedQuad, Triangle};
 use ashlar::gpu::{list_devices, ColorFormat, ContextOptions};
 use ashlar::harness::report::write_report;
-use ashlar::harness::run::{run_suite, Status};
+use ashlar::harness::run::{run_suite, RunOptions, Status};
 use ashlar::harness::suite::Suite;
 use ashlar::harness::sweep;
 use ashlar::render::{DisplacementPath, Pass, RenderOptions, Renderer, SceneRenderer, TargetDesc};
@@ -41,6 +41,10 @@ enum Command {
         /// Write missing goldens (look at them before committing them).
         #[arg(long)]
         bless: bool,
+        /// Also rasterize each scene's flat and unlit parts on the CPU (`ashlar::reference`)
+        /// and compare coverage and depth with the device pixel for pixel.
+        #[arg(long)]
+        reference_raster: bool,
     },
     /// Render one scene over a grid of quality settings, compare each with a reference, and
     /// print error against median time; writes table.md, sweep.csv, sweep.png and sweep.svg.
@@ -140,11 +144,11 @@ fn options(cli_validation: bool) -> ContextOptions {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Info => info(),
-        Command::Harness { suite, out, bless } => {
+        Command::Harness { suite, out, bless, reference_raster } => {
             check_output_dir(&out)?;
             let suite = Suite::load(&suite)?;
             let ctx = Context::new(&options(cli.validation))?;
-            let report = run_suite(&ctx, &suite, &out, bless, true)?;
+            let report = run_suite(&ctx, &suite, &out, RunOptions { bless, progress: true, reference_raster })?;
             let files = write_report(&report, &out)?;
             for r in report.results.iter().filter(|r| r.status == Status::Blessed) {
                 println!("blessed {} (look at it before committing it)", r.golden.display());

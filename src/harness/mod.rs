@@ -4,6 +4,7 @@
 pub mod compare;
 pub mod golden;
 pub mod metrics;
+pub mod reference_raster;
 pub mod report;
 pub mod run;
 pub mod suite;

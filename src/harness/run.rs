@@ -39,6 +39,9 @@ pub struct SceneResult {
     pub actual: Option<String>,
     pub golden_copy: Option<String>,
     pub difference: Option<String>,
+    /// With `--reference-raster`: the scene's flat and unlit parts by the device and by the
+    /// CPU's reference rasterizer, compared pixel for pixel.
+    pub reference_raster: Option<super::reference_raster::Agreement>,
     #[serde(skip)]
     pub elapsed: Duration,
 }
@@ -58,12 +61,12 @@ impl SuiteReport {
     }
 }
 
-fn render(ctx: &Context, e: &Entry) -> Result<(image::RgbaImage, f64)> {
+fn render(ctx: &Context, e: &Entry) -> Result<(image::RgbaImage, f64, Scene)> {
     let scene = Scene::load(&e.scene)?;
     let mut r = SceneRenderer::new(ctx, &scene)?;
     let t = Instant::now();
     let px = r.render(&scene)?;
-    Ok((px.to_rgba8(), t.elapsed().as_secs_f64() * 1e3))
+    Ok((px.to_rgba8(), t.elapsed().as_secs_f64() * 1e3, scene))
 }
 
 fn save(img: &image::RgbaImage, dir: &Path, name: &str, file: &str) -> Result<String> {
@@ -72,7 +75,7 @@ fn save(img: &image::RgbaImage, dir: &Path, name: &str, file: &str) -> Result<St
     Ok(rel)
 }
 
-fn run_one(ctx: &Context, e: &Entry, out: &Path, bless: bool) -> SceneResult {
+fn run_one(ctx: &Context, e: &Entry, out: &Path, bless: bool, reference_raster: bool) -> SceneResult {
     let start = Instant::now();
     let mut r = SceneResult {
         name: e.name.clone(),
@@ -85,10 +88,11 @@ fn run_one(ctx: &Context, e: &Entry, out: &Path, bless: bool) -> SceneResult {
         actual: None,
         golden_copy: None,
         difference: None,
+        reference_raster: None,
         elapsed: Duration::ZERO,
     };
     let outcome = (|| -> Result<()> {
-        let (actual, ms) = render(ctx, e)?;
+        let (actual, ms, scene) = render(ctx, e)?;
         r.render_ms = ms;
         std::fs::create_dir_all(out.join(&e.name)).map_err(|cause| Error::Write { path: out.join(&e.name), cause })?;
         r.actual = Some(save(&actual, out, &e.name, "actual.png")?);
@@ -107,6 +111,15 @@ fn run_one(ctx: &Context, e: &Entry, out: &Path, bless: bool) -> SceneResult {
                 r.difference = Some(save(&flip_heatmap(&actual, &g)?, out, &e.name, "difference.png")?);
             }
         }
+        if reference_raster {
+            let a = super::reference_raster::compare(ctx, &scene)?;
+            r.message = format!("{}; {a}", r.message);
+            // A pixel that is neither a tie at an edge nor a tie in depth breaks a rule.
+            if a.unexplained > 0 && r.status == Status::Pass {
+                r.status = Status::Fail;
+            }
+            r.reference_raster = Some(a);
+        }
         Ok(())
     })();
     if let Err(err) = outcome {
@@ -117,9 +130,22 @@ fn run_one(ctx: &Context, e: &Entry, out: &Path, bless: bool) -> SceneResult {
     r
 }
 
+/// How a suite runs.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions {
+    /// Write missing goldens.
+    pub bless: bool,
+    /// A progress bar on a terminal, plain lines elsewhere.
+    pub progress: bool,
+    /// Compare each scene's flat and unlit parts with the reference rasterizer too; a pixel
+    /// that differs unexplained fails the scene.
+    pub reference_raster: bool,
+}
+
 /// Runs every scene of the suite; a scene that fails or cannot render does not stop the
-/// others. With `progress`, a progress bar shows on a terminal and plain lines elsewhere.
-pub fn run_suite(ctx: &Context, suite: &Suite, out: &Path, bless: bool, progress: bool) -> Result<SuiteReport> {
+/// others.
+pub fn run_suite(ctx: &Context, suite: &Suite, out: &Path, options: RunOptions) -> Result<SuiteReport> {
+    let RunOptions { bless, progress, reference_raster } = options;
     std::fs::create_dir_all(out).map_err(|cause| Error::Write { path: out.into(), cause })?;
     let n = suite.entries.len();
     let bar = (progress && std::io::stderr().is_terminal()).then(|| {
@@ -135,7 +161,7 @@ pub fn run_suite(ctx: &Context, suite: &Suite, out: &Path, bless: bool, progress
         if let Some(b) = &bar {
             b.set_message(e.name.clone());
         }
-        let r = run_one(ctx, e, out, bless);
+        let r = run_one(ctx, e, out, bless, reference_raster);
         match &bar {
             Some(b) => {
                 b.println(format!("{}: {}", r.name, r.message));

@@ -115,8 +115,20 @@ impl Target {
                         continue;
                     }
                     covered += 1;
-                    // Barycentrics: edge k is opposite vertex (k + 2) % 3.
-                    let l = [e[1] as f64 / area2 as f64, e[2] as f64 / area2 as f64, e[0] as f64 / area2 as f64];
+                    // Coverage is decided on the snapped positions; depth and attributes are
+                    // interpolated on the unsnapped ones, as lavapipe does (with snapped ones a
+                    // sliver's plane tilts: 1e-4 off in depth at a teapot's edge). Snapped
+                    // barycentrics (edge k is opposite vertex (k + 2) % 3) where the
+                    // unsnapped triangle has no area.
+                    let q = DVec2::new(px as f64 + sx, py as f64 + sy);
+                    let (a, b, c) = (attrs[0].0, attrs[1].0, attrs[2].0);
+                    let area = (b - a).perp_dot(c - a);
+                    let l = if area.abs() > 1e-12 {
+                        let (l1, l2) = ((q - a).perp_dot(c - a) / area, (b - a).perp_dot(q - a) / area);
+                        [1.0 - l1 - l2, l1, l2]
+                    } else {
+                        [e[1] as f64 / area2 as f64, e[2] as f64 / area2 as f64, e[0] as f64 / area2 as f64]
+                    };
                     let z = (0..3).map(|i| l[i] * attrs[i].1).sum::<f64>() as f32;
                     let at = ((py as u32 * self.width + px as u32) as usize) * self.samples + s;
                     let nearer = match self.compare {
