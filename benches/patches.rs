@@ -90,7 +90,7 @@ fn teapot(level: u32, target_px: Option<f64>) -> SceneDesc {
 /// The median of 5 frames (after one to warm up), and the GPU patches' triangles.
 fn frame_ms(ctx: &Context, desc: &SceneDesc, root: &std::path::Path, path: DisplacementPath) -> anyhow::Result<(f64, u64)> {
     let scene = Scene::from_desc(desc, &root.join("assets"), "bench")?;
-    let mut r = SceneRenderer::with_options(ctx, &scene, &RenderOptions { displacement: path })?;
+    let mut r = SceneRenderer::with_options(ctx, &scene, &RenderOptions { displacement: path, ..Default::default() })?;
     Ok((median_ms(&mut r, &scene)?, r.stats().bezier_patches[2]))
 }
 

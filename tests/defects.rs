@@ -173,7 +173,8 @@ fn mirror_scene(mirror: bool) -> SceneDesc {
 fn render_with(desc: &SceneDesc, path: DisplacementPath) -> image::RgbaImage {
     let scene = Scene::from_desc(desc, &assets(), "mirror test").unwrap_or_else(|e| panic!("{e}"));
     let ctx = context();
-    let mut r = ashlar::render::SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path }).unwrap();
+    let mut r =
+        ashlar::render::SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path, ..Default::default() }).unwrap();
     let img = ldr(r.render(&scene).unwrap());
     drop(r);
     finish(ctx);

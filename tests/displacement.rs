@@ -31,7 +31,7 @@ fn unlit() -> MaterialDesc {
 }
 
 fn render(desc: &SceneDesc, path: DisplacementPath) -> (image::RgbaImage, RenderStats) {
-    let (px, stats) = render_desc_with(desc, &RenderOptions { displacement: path });
+    let (px, stats) = render_desc_with(desc, &RenderOptions { displacement: path, ..Default::default() });
     (ldr(px), stats)
 }
 
@@ -207,12 +207,14 @@ fn extreme_displacement_stays_finite() {
             let ctx = context();
             if path == DisplacementPath::Cpu && level == 64 {
                 // 2,208 x 64^2 triangles is over the CPU path's limit: an error naming the object.
-                let e = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path }).map(|_| ()).unwrap_err();
+                let e = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path, ..Default::default() })
+                    .map(|_| ())
+                    .unwrap_err();
                 assert!(e.to_string().contains("objects[0]") && e.to_string().contains("at most 8388608"), "{e}");
                 finish(ctx);
                 continue;
             }
-            let mut r = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path }).unwrap();
+            let mut r = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement: path, ..Default::default() }).unwrap();
             let img = hdr(r.render(&scene).unwrap());
             drop(r);
             finish(ctx);

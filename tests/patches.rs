@@ -62,7 +62,7 @@ fn bad_patch_files_name_the_key_file_and_line() {
 }
 
 fn render_path(desc: &SceneDesc, path: DisplacementPath) -> (image::RgbaImage, RenderStats) {
-    let (px, stats) = render_desc_with(desc, &RenderOptions { displacement: path });
+    let (px, stats) = render_desc_with(desc, &RenderOptions { displacement: path, ..Default::default() });
     (ldr(px), stats)
 }
 

@@ -206,3 +206,84 @@ fn wireframe_materials_draw_the_edges_only() {
     assert!(stats.pipelines.iter().any(|p| p.contains("unlit+wireframe")), "{:?}", stats.pipelines);
     assert!(w > 150 && w * 3 < f, "filled {f}, wireframe {w}");
 }
+
+/// The wireframe overlay (`RenderOptions::wireframe`) by both paths, polygon-mode lines and
+/// the barycentric-edge shader: edges in the overlay's colour on the cube only, a fraction of
+/// its pixels, the two paths within a factor of two of each other; the edges of a cube hidden
+/// behind a wall are not drawn (the wall's own diagonal is).
+#[test]
+fn the_wireframe_overlay_outlines_what_is_seen_by_lines_and_by_barycentrics() {
+    use ashlar::render::passes::wireframe::{WirePath, Wireframe};
+    use ashlar::render::RenderOptions;
+    let desc = |hidden: bool| {
+        let mut objects = vec![primitive(Primitive::Cube, "grey", at([0.0; 3], 1.0))];
+        if hidden {
+            // A wall between the eye and the cube, covering it.
+            objects = vec![
+                primitive(Primitive::Cube, "grey", at([0.0; 3], 0.5)),
+                primitive(
+                    Primitive::Cube,
+                    "grey",
+                    TransformDesc { translate: [1.0, 0.75, 1.5], scale: ScaleDesc::PerAxis([1.5, 1.5, 0.05]), ..Default::default() },
+                ),
+            ];
+        }
+        SceneDesc {
+            output: OutputDesc { width: 96, height: 96, msaa: 1, ..Default::default() },
+            camera: CameraDesc { eye: [2.0, 1.5, 3.0], target: [0.0, 0.0, 0.0], fov_y: 45.0, ..Default::default() },
+            materials: [("grey".to_string(), material(ShadingModel::Lambert, [0.5, 0.5, 0.5]))].into(),
+            lights: vec![LightDesc { kind: LightKind::Ambient, intensity: 1.0, ..Default::default() }],
+            objects,
+            ..Default::default()
+        }
+    };
+    let red = |p: &image::RgbaImage| p.pixels().filter(|p| p.0[0] > 200 && p.0[1] < 60).count();
+    let (plain, _) = render_desc(&desc(false));
+    let plain = ldr(plain);
+    assert_eq!(red(&plain), 0);
+    let mut counts = Vec::new();
+    for path in [WirePath::Lines, WirePath::Barycentric] {
+        let options = RenderOptions { wireframe: Some(Wireframe { color: [1.0, 0.0, 0.0], path }), ..Default::default() };
+        let (img, stats) = render_desc_with(&desc(false), &options);
+        let img = ldr(img);
+        let n = red(&img);
+        assert!(stats.passes.iter().any(|p| p == "wireframe overlay"), "{:?}", stats.passes);
+        let name = if path == WirePath::Lines { "wireframe (lines)" } else { "wireframe (barycentric)" };
+        assert!(stats.pipelines.iter().any(|p| p.starts_with(name)), "{:?}", stats.pipelines);
+        // Edges only where the cube is (its silhouette's pixels included).
+        let background = plain.get_pixel(0, 0);
+        let stray = img.enumerate_pixels().filter(|(x, y, p)| {
+            red(&image::RgbaImage::from_pixel(1, 1, **p)) == 1
+                && [(0i32, 0i32), (1, 0), (-1, 0), (0, 1), (0, -1)].iter().all(|(dx, dy)| {
+                    let (qx, qy) = ((*x as i32 + dx).clamp(0, 95) as u32, (*y as i32 + dy).clamp(0, 95) as u32);
+                    plain.get_pixel(qx, qy) == background
+                })
+        });
+        assert_eq!(stray.count(), 0, "{path:?}: edges off the cube");
+        let cube_px = plain.pixels().filter(|p| *p != background).count();
+        println!("{path:?}: {n} edge pixels of {cube_px} cube pixels");
+        assert!(n > 100 && n * 3 < cube_px, "{path:?}: {n} of {cube_px}");
+        // Behind the wall the small cube's edges are hidden: as many edge pixels as the wall alone.
+        let (hidden, _) = render_desc_with(&desc(true), &options);
+        let mut wall_only = desc(true);
+        wall_only.objects.remove(0);
+        let (wall, _) = render_desc_with(&wall_only, &options);
+        assert_eq!(red(&ldr(hidden)), red(&ldr(wall)), "{path:?}: hidden edges show");
+        counts.push(n);
+    }
+    assert!(counts[0] * 2 > counts[1] && counts[1] * 2 > counts[0], "lines {} vs barycentric {}", counts[0], counts[1]);
+}
+
+#[test]
+fn the_wireframe_overlay_is_refused_where_nothing_is_rasterized() {
+    use ashlar::render::passes::wireframe::Wireframe;
+    use ashlar::render::{RenderOptions, SceneRenderer};
+    let mut desc = scene_file("whitted.toml", 32, 32);
+    desc.render.samples_per_pixel = 1;
+    let scene = Scene::from_desc(&desc, &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes"), "whitted").unwrap();
+    let ctx = context();
+    let options = RenderOptions { wireframe: Some(Wireframe::default()), ..Default::default() };
+    let e = SceneRenderer::with_options(&ctx, &scene, &options).map(|_| ()).unwrap_err().to_string();
+    assert!(e.contains("wireframe overlay") && e.contains("whitted"), "{e}");
+    finish(ctx);
+}

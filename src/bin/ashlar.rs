@@ -12,6 +12,7 @@ use ashlar::harness::report::write_report;
 use ashlar::harness::run::{run_suite, RunOptions, Status};
 use ashlar::harness::suite::Suite;
 use ashlar::harness::sweep;
+use ashlar::render::passes::wireframe::Wireframe;
 use ashlar::render::{DisplacementPath, Pass, RenderOptions, Renderer, SceneRenderer, TargetDesc};
 use ashlar::scene::Scene;
 use ashlar::Context;
@@ -87,6 +88,11 @@ enum Command {
         /// Frustum culling only, even in a scene with cells and portals (render.portal_culling = false).
         #[arg(long)]
         no_portals: bool,
+        /// Draw every opaque triangle's edges over the picture, in this colour (linear RGB,
+        /// `r,g,b`; black without a value): polygon-mode lines where the device has
+        /// fillModeNonSolid, else a barycentric-edge shader.
+        #[arg(long, value_name = "R,G,B", num_args = 0..=1, default_missing_value = "0,0,0")]
+        wireframe: Option<String>,
         #[arg(long, value_enum, default_value_t = Demo::Cube)]
         demo: Demo,
         #[arg(short, long, default_value = "out/cube.png")]
@@ -188,7 +194,7 @@ fn run(cli: Cli) -> Result<()> {
             println!("{title}\n{table}wrote {}/{{table.md,sweep.csv,sweep.png,sweep.svg}}", out.display());
             check_validation(&ctx)
         }
-        Command::Render { scene: Some(path), stats, output, displacement, no_portals, .. } => {
+        Command::Render { scene: Some(path), stats, output, displacement, no_portals, wireframe, .. } => {
             // Everything that can be checked is checked before any GPU work starts.
             ashlar::output::check_output_path(&output, true)?;
             let t0 = Instant::now();
@@ -199,7 +205,8 @@ fn run(cli: Cli) -> Result<()> {
                 Displacement::Auto => DisplacementPath::Auto,
                 Displacement::Cpu => DisplacementPath::Cpu,
             };
-            let mut renderer = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement })?;
+            let wireframe = wireframe.map(|c| parse_color(&c)).transpose()?.map(|color| Wireframe { color, ..Wireframe::default() });
+            let mut renderer = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement, wireframe })?;
             // Ray-traced frames report each tile: a bar on a terminal with the samples per pixel
             // traced and the time left (each adaptive round is a pass of its own).
             let bar = std::io::stderr().is_terminal().then(|| {
@@ -274,6 +281,19 @@ fn create_parent(output: &std::path::Path) -> Result<()> {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     Ok(())
+}
+
+/// `r,g,b` in linear RGB, each finite and non-negative.
+fn parse_color(text: &str) -> anyhow::Result<[f32; 3]> {
+    let parts: Vec<f32> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| anyhow::anyhow!("--wireframe {text:?}: {e}"))?;
+    match parts[..] {
+        [r, g, b] if parts.iter().all(|c| c.is_finite() && *c >= 0.0) => Ok([r, g, b]),
+        _ => anyhow::bail!("--wireframe {text:?}: give three finite non-negative numbers r,g,b"),
+    }
 }
 
 /// A report folder must be a folder (or not exist yet): checked before any rendering.

@@ -303,6 +303,8 @@ pub enum PassKind {
     Opaque,
     /// Line curves and control polygons (line lists, flattened each frame).
     Lines,
+    /// The wireframe overlay: the opaque triangles' edges (`RenderOptions::wireframe`).
+    Wireframe,
     BillboardsAlphaTested,
     Skybox,
     /// The forward pass's transparent draws, back to front.
@@ -335,9 +337,15 @@ impl PassKind {
         match self {
             RayTrace(..) | RadiositySolve | ParticleSimulation | ParticleSort | ShadowMap(_) => Scope::Before,
             RadiosityDisplay => Scope::Target,
-            Opaque | Lines | BillboardsAlphaTested | Skybox | Transparent | BillboardsBlended | ParticlesAlpha | ParticlesAdditive => {
-                Scope::Target
-            }
+            Opaque
+            | Wireframe
+            | Lines
+            | BillboardsAlphaTested
+            | Skybox
+            | Transparent
+            | BillboardsBlended
+            | ParticlesAlpha
+            | ParticlesAdditive => Scope::Target,
             Resolve(_) | Downsample(_) | Readback | Encode(_) => Scope::After,
         }
     }
@@ -354,6 +362,7 @@ impl PassKind {
             ShadowMap(i) => format!("shadow map {i}"),
             Opaque => "opaque".into(),
             Lines => "lines (curves flattened on the CPU)".into(),
+            Wireframe => "wireframe overlay".into(),
             BillboardsAlphaTested => "billboards (alpha-tested)".into(),
             Skybox => "skybox".into(),
             Transparent => "transparent (sorted back to front)".into(),
@@ -435,6 +444,14 @@ pub struct FramePlan {
 }
 
 impl FramePlan {
+    /// With the wireframe overlay, right after the opaque draws it outlines.
+    pub fn with_wireframe(mut self) -> FramePlan {
+        if let Some(i) = self.passes.iter().position(|p| *p == PassKind::Opaque) {
+            self.passes.insert(i + 1, PassKind::Wireframe);
+        }
+        self
+    }
+
     /// Without tessellation shaders patch meshes draw the CPU's triangles: their pipelines
     /// are the plain ones.
     pub fn without_gpu_patches(mut self) -> FramePlan {

@@ -16,6 +16,7 @@ use super::passes::lines::LinePass;
 use super::passes::particles::ParticleSystems;
 use super::passes::shadow::ShadowPass;
 use super::passes::skybox::SkyboxPass;
+use super::passes::wireframe::WireframePass;
 use super::passes::{Build, DrawTarget, Geometry};
 use super::patch_levels::{self, LevelRule};
 use super::plan::{FramePlan, PassKind, PipelineKey, Post, Scope};
@@ -38,9 +39,11 @@ pub enum DisplacementPath {
 }
 
 /// Choices a renderer makes once, when it is made.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RenderOptions {
     pub displacement: DisplacementPath,
+    /// Draw every opaque triangle's edges over the picture (rasterized scenes).
+    pub wireframe: Option<super::passes::wireframe::Wireframe>,
 }
 
 /// What a renderer's plan was made from, beyond the objects and materials: a scene that
@@ -140,6 +143,8 @@ pub(crate) struct Rasterizer {
     /// Only in scenes with emitters.
     particles: Option<ParticleSystems>,
     lines: Option<LinePass>,
+    /// Only with `RenderOptions::wireframe`.
+    wireframe: Option<WireframePass>,
     gpu: GpuScene,
     target: Target,
     /// Displacement runs in tessellation shaders (else displaced meshes were made on the CPU).
@@ -166,6 +171,7 @@ impl Rasterizer {
     pub fn with_options(ctx: &Context, scene: &Scene, options: &RenderOptions) -> Result<Rasterizer> {
         let tessellate = options.displacement == DisplacementPath::Auto && ctx.info().tessellation;
         let plan = if tessellate { FramePlan::new(scene) } else { FramePlan::new(scene).without_gpu_patches() };
+        let plan = if options.wireframe.is_some() { plan.with_wireframe() } else { plan };
         let mut stats = RenderStats { load: scene.load_time, ..Default::default() };
         let t_upload = Instant::now();
         super::target::check_scene_output(ctx, &plan.target, &scene.source)?;
@@ -194,6 +200,7 @@ impl Rasterizer {
         let billboards = Billboards::new(&mut build, &gpu.frame)?;
         let particles = ParticleSystems::new(&mut build, &gpu.frame)?;
         let lines = LinePass::new(&mut build)?;
+        let wireframe = options.wireframe.map(|w| WireframePass::new(&mut build, &w)).transpose()?;
         stats.pipeline_creation = t_pipelines.elapsed();
         stats.passes = plan.passes.iter().map(|p| p.name()).collect();
 
@@ -205,6 +212,9 @@ impl Rasterizer {
         }
         if let Some(l) = &lines {
             l.write_sets(&gpu.frame)?;
+        }
+        if let Some(w) = &wireframe {
+            w.write_sets(&gpu.frame, gpu.geometry.vertices.as_ref(), gpu.geometry.indices.as_ref())?;
         }
         if let Some(sky) = &skybox {
             let (cube, sampler) = gpu.environment.as_ref().ok_or_else(|| Error::invalid("skybox", "the scene has no environment map"))?;
@@ -225,6 +235,7 @@ impl Rasterizer {
             billboards,
             particles,
             lines,
+            wireframe,
             gpu,
             target,
             tessellate,
@@ -458,6 +469,13 @@ impl Rasterizer {
             self.stats.line_segments = l.prepare(scene)?;
         }
         let lines = self.lines.as_ref();
+        let wireframe = self.wireframe.as_ref();
+        // Displaced surfaces are outlined by nothing: their triangles are made on the GPU.
+        let outlined: Vec<Draw> = if wireframe.is_some() {
+            p.opaque.iter().filter(|d| !(self.tessellate && self.plan.pipelines[d.pipeline].displaced)).copied().collect()
+        } else {
+            Vec::new()
+        };
         let (target, plan, forward, shadows, skybox) = (&self.target, &self.plan, &self.forward, &self.shadows, &self.skybox);
         let billboards = self.billboards.as_ref();
         let particles = &mut self.particles;
@@ -498,6 +516,7 @@ impl Rasterizer {
                     }
                     PassKind::Opaque => forward.record(dev, cmd, &geo, &p.opaque),
                     PassKind::Lines => lines.ok_or_else(|| missing(pass))?.record(dev, cmd),
+                    PassKind::Wireframe => wireframe.ok_or_else(|| missing(pass))?.record(dev, cmd, &geo, &outlined),
                     PassKind::BillboardsAlphaTested => billboards.ok_or_else(|| missing(pass))?.record(dev, cmd, false),
                     PassKind::Skybox => skybox.as_ref().ok_or_else(|| missing(pass))?.record(dev, cmd),
                     PassKind::Transparent => forward.record(dev, cmd, &geo, &p.transparent),

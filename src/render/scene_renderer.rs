@@ -30,6 +30,16 @@ impl SceneRenderer {
     }
 
     pub fn with_options(ctx: &Context, scene: &Scene, options: &RenderOptions) -> Result<SceneRenderer> {
+        if options.wireframe.is_some() && scene.render.integrator != crate::scene::Integrator::Raster {
+            return Err(Error::invalid(
+                "wireframe overlay",
+                format!(
+                    "{} draws with integrator = \"{}\", which rasterizes no scene triangles to outline: use \"raster\"",
+                    scene.source,
+                    format!("{:?}", scene.render.integrator).to_lowercase()
+                ),
+            ));
+        }
         let inner = if scene.render.ray_traced() {
             Inner::Trace(Box::new(Tracer::new(ctx, scene)?))
         } else if scene.render.integrator == crate::scene::Integrator::Radiosity {

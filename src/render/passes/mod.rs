@@ -12,6 +12,7 @@ pub mod skybox;
 mod sprite;
 pub mod trace;
 pub mod trace_buffers;
+pub mod wireframe;
 
 pub use draws::{DrawTarget, Geometry, MeshRange};
 
