@@ -1,17 +1,13 @@
 #version 460
 // variants: barycentric=BARYCENTRIC
-// The wireframe overlay: every opaque triangle's edges over the picture. Placed as
-// forward.vert places it, then pulled a little towards the eye so that the edges win the
-// depth test against their own surface and lose it to anything in front.
+// The wireframe overlay: every opaque triangle's edges over the picture, placed as
+// forward.vert places them (the pipeline's slope-scaled depth bias pulls them towards the eye
+// so that they win the depth test against their own surface and lose it to what is in front).
 // LINES (no define): polygon mode LINE draws the edges. BARYCENTRIC: for devices without
 // fillModeNonSolid the triangles are drawn filled, non-indexed, each vertex pulled from the
 // scene's vertex and index buffers (bound as storage buffers) and given its corner of the
 // barycentric coordinates; the fragment shader keeps what lies near an edge.
 #include "scene.glsl"
-
-layout(constant_id = 0) const uint REVERSE_Z = 1u;
-// The relative pull towards the eye.
-const float BIAS = 2.0e-4;
 
 #ifdef BARYCENTRIC
 layout(std430, set = 0, binding = 9) readonly buffer Vertices { float f[]; } b_vertices;
@@ -43,9 +39,4 @@ void main() {
     vec3 position = a_position;
 #endif
     gl_Position = u_frame.view_proj * vec4(instance_point(inst, position), 1.0);
-    if (REVERSE_Z == 1u) {
-        gl_Position.z = min(gl_Position.z * (1.0 + BIAS), gl_Position.w);
-    } else {
-        gl_Position.z *= 1.0 - BIAS;
-    }
 }

@@ -209,7 +209,7 @@ fn wireframe_materials_draw_the_edges_only() {
 
 /// The wireframe overlay (`RenderOptions::wireframe`) by both paths, polygon-mode lines and
 /// the barycentric-edge shader: edges in the overlay's colour on the cube only, a fraction of
-/// its pixels, the two paths within a factor of two of each other; the edges of a cube hidden
+/// its pixels, the two paths within a third of each other; the edges of a cube hidden
 /// behind a wall are not drawn (the wall's own diagonal is).
 #[test]
 fn the_wireframe_overlay_outlines_what_is_seen_by_lines_and_by_barycentrics() {
@@ -246,6 +246,7 @@ fn the_wireframe_overlay_outlines_what_is_seen_by_lines_and_by_barycentrics() {
         let options = RenderOptions { wireframe: Some(Wireframe { color: [1.0, 0.0, 0.0], path }), ..Default::default() };
         let (img, stats) = render_desc_with(&desc(false), &options);
         let img = ldr(img);
+        img.save(out_dir().join(format!("wireframe-overlay-{path:?}.png"))).ok();
         let n = red(&img);
         assert!(stats.passes.iter().any(|p| p == "wireframe overlay"), "{:?}", stats.passes);
         let name = if path == WirePath::Lines { "wireframe (lines)" } else { "wireframe (barycentric)" };
@@ -271,7 +272,7 @@ fn the_wireframe_overlay_outlines_what_is_seen_by_lines_and_by_barycentrics() {
         assert_eq!(red(&ldr(hidden)), red(&ldr(wall)), "{path:?}: hidden edges show");
         counts.push(n);
     }
-    assert!(counts[0] * 2 > counts[1] && counts[1] * 2 > counts[0], "lines {} vs barycentric {}", counts[0], counts[1]);
+    assert!(counts[0] * 4 > counts[1] * 3 && counts[1] * 4 > counts[0] * 3, "lines {} vs barycentric {}", counts[0], counts[1]);
 }
 
 #[test]

@@ -95,7 +95,10 @@ impl WireframePass {
                 wireframe: !barycentric,
                 depth: target.depth_test(false),
                 bindings: &bindings,
-                specialization: &[(0, target.reverse_z as u32), (1, r), (2, g), (3, bl)],
+                specialization: &[(1, r), (2, g), (3, bl)],
+                // Towards the eye (larger depth in reverse-Z), by the depth's slope across
+                // the pixel and a few units of its precision.
+                depth_bias: Some(if target.reverse_z { (4.0, 1.5) } else { (-4.0, -1.5) }),
                 push_constant_size: if barycentric { 4 } else { 0 },
                 ..Default::default()
             },
