@@ -65,7 +65,44 @@ pub enum Error {
     Encode { path: PathBuf, cause: image::ImageError },
 }
 
+/// What kind of failure an error is, for exit codes and a scheduler's retry policy: bad
+/// input fails again wherever it runs; a device, driver or machine failure may not.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Failure {
+    BadInput,
+    Device,
+}
+
 impl Error {
+    pub fn failure(&self) -> Failure {
+        match self {
+            Error::Scene { .. }
+            | Error::InvalidArgument { .. }
+            | Error::UnsupportedSamples { .. }
+            | Error::ImageTooLarge { .. }
+            | Error::TooLarge { .. }
+            | Error::ZeroSizedImage { .. }
+            | Error::UnsupportedFormat { .. }
+            | Error::DeviceNotFound { .. }
+            | Error::Encode { .. } => Failure::BadInput,
+            // No device or loader here, a lost or busy device, memory, a full disk, and
+            // shaders the build should have made: another try (or another machine) may pass.
+            Error::NoLoader(_)
+            | Error::NoDevice
+            | Error::NoSuitableDevice(_)
+            | Error::NoValidationLayer
+            | Error::GpuTimeout { .. }
+            | Error::GpuBusy { .. }
+            | Error::Vulkan { .. }
+            | Error::Alloc { .. }
+            | Error::UnknownShader(_)
+            | Error::Reflection { .. }
+            | Error::LayoutMismatch(_)
+            | Error::Write { .. } => Failure::Device,
+        }
+    }
+
     pub(crate) fn invalid(what: impl Into<String>, problem: impl Into<String>) -> Self {
         Error::InvalidArgument { what: what.into(), problem: problem.into() }
     }

@@ -36,5 +36,5 @@ pub mod shader_ids;
 pub mod trace;
 
 pub use ash;
-pub use error::{Error, Result};
+pub use error::{Error, Failure, Result};
 pub use gpu::{Context, ContextOptions};

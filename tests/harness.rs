@@ -82,10 +82,11 @@ fn failures_are_reported_and_do_not_stop_the_others() {
     assert!(text.contains("failures=\"2\"") && text.contains("errors=\"1\""), "{text}");
     finish(ctx);
 
-    // The command line: exit 1 on failure; --bless writes the missing golden and says so.
+    // The command line: exit 2 when a scene is bad input (the broken one; failed pictures
+    // alone exit 1, tests/shards.rs); --bless writes the missing golden and says so.
     let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_ashlar")).args(args).output().unwrap();
     let out = run(&["harness", suite.to_str().unwrap(), "--out", dir.join("cli").to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stderr).contains("[4/4] good: pass"));
     let out = run(&["harness", suite.to_str().unwrap(), "--out", dir.join("cli").to_str().unwrap(), "--bless"]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("blessed"), "{}", String::from_utf8_lossy(&out.stdout));

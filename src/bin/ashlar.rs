@@ -1,7 +1,7 @@
 //! The `ashlar` command line: thin; it parses, calls the library, prints.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -10,8 +10,10 @@ use ashlar::demo::{Cube, CubeOptions, TexturedQuad, Triangle};
 use ashlar::gpu::{list_devices, ColorFormat, ContextOptions};
 use ashlar::harness::report::write_report;
 use ashlar::harness::run::{run_suite, RunOptions, Status};
+use ashlar::harness::shard::Shard;
 use ashlar::harness::suite::Suite;
 use ashlar::harness::sweep;
+use ashlar::harness::sweep_partial::{self, SweepPart};
 use ashlar::render::passes::wireframe::Wireframe;
 use ashlar::render::{DisplacementPath, Pass, RenderOptions, Renderer, SceneRenderer, TargetDesc};
 use ashlar::scene::Scene;
@@ -46,6 +48,25 @@ enum Command {
         /// and compare coverage and depth with the device pixel for pixel.
         #[arg(long)]
         reference_raster: bool,
+        /// Run shard I of N (from 0): this process's share of the scenes, balanced by cost,
+        /// written as OUT/shards/part-I-of-N.json for `ashlar merge`. Without it the index
+        /// comes from JOB_COMPLETION_INDEX (Kubernetes), SLURM_ARRAY_TASK_ID (Slurm) or
+        /// ASHLAR_SHARD_INDEX, when one is set.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// The shard count where the scheduler does not say it (a Kubernetes Indexed Job's
+        /// completions).
+        #[arg(long, value_name = "N")]
+        shards: Option<usize>,
+    },
+    /// Join the partial reports of a sharded harness run (every DIR/shards/part-*.json) into
+    /// the report an unsharded run writes; exit codes as the harness's.
+    Merge {
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// The report folder (default: the first DIR).
+        #[arg(short, long)]
+        out: Option<PathBuf>,
     },
     /// Render one scene over a grid of quality settings, compare each with a reference, and
     /// print error against median time; writes table.md, sweep.csv, sweep.png and sweep.svg.
@@ -72,6 +93,13 @@ enum Command {
         set: Vec<String>,
         #[arg(short, long, default_value = "out/sweep")]
         out: PathBuf,
+        /// Run shard I of N of the grid's points (balanced by cost; each shard renders the
+        /// reference too), written as OUT/shards/sweep-part-I-of-N.json for `ashlar merge`;
+        /// or from the scheduler's environment, as for `harness`.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        #[arg(long, value_name = "N")]
+        shards: Option<usize>,
     },
     /// Render a scene file (.toml or .json), or a built-in demo, to an image file
     /// (.png, .exr or .hdr).
@@ -136,7 +164,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("ashlar: error: {e:#}");
-            ExitCode::FAILURE
+            ExitCode::from(exit_code(&e))
         }
     }
 }
@@ -150,24 +178,51 @@ fn options(cli_validation: bool) -> ContextOptions {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Info => info(),
-        Command::Harness { suite, out, bless, reference_raster } => {
+        Command::Harness { suite, out, bless, reference_raster, shard, shards } => {
             check_output_dir(&out)?;
+            let shard = match shard {
+                Some(s) => Some(Shard::parse(&s)?),
+                None => Shard::from_env(|k| std::env::var(k).ok(), shards)?,
+            };
             let suite = Suite::load(&suite)?;
             let ctx = Context::new(&options(cli.validation))?;
-            let report = run_suite(&ctx, &suite, &out, RunOptions { bless, progress: true, reference_raster })?;
-            let files = write_report(&report, &out)?;
+            let report = run_suite(&ctx, &suite, &out, RunOptions { bless, progress: true, reference_raster, shard })?;
             for r in report.results.iter().filter(|r| r.status == Status::Blessed) {
                 println!("blessed {} (look at it before committing it)", r.golden.display());
             }
-            println!("ashlar harness: {} passed, {} failed; report: {}", report.passed, report.failed, files[0].display());
-            check_validation(&ctx)?;
-            if !report.success() {
-                anyhow::bail!("{} of {} scenes failed", report.failed, report.results.len());
+            match shard {
+                Some(s) => println!(
+                    "ashlar harness: shard {s}: {} passed, {} failed; partial report: {} (join the shards with `ashlar merge`)",
+                    report.passed,
+                    report.failed,
+                    ashlar::harness::partial::part_path(&out, s).display()
+                ),
+                None => {
+                    let files = write_report(&report, &out)?;
+                    println!("ashlar harness: {} passed, {} failed; report: {}", report.passed, report.failed, files[0].display());
+                }
             }
-            Ok(())
+            check_validation(&ctx)?;
+            exit_with(report.exit_code(), format!("{} of {} scenes failed", report.failed, report.results.len()))
         }
-        Command::Sweep { scene, grid, reference, reference_image, repeats, set, out } => {
+        Command::Merge { dirs, out } => {
+            let out = out.unwrap_or_else(|| dirs[0].clone());
             check_output_dir(&out)?;
+            if sweep_partial::present(&dirs[0]) {
+                let (points, scene, devices) = sweep_partial::merge(&dirs)?;
+                return write_sweep(&points, &format!("{}: error against time on {devices}", scene.display()), &out);
+            }
+            let report = ashlar::harness::partial::merge(&dirs, &out)?;
+            let files = write_report(&report, &out)?;
+            println!("ashlar merge: {} passed, {} failed; report: {}", report.passed, report.failed, files[0].display());
+            exit_with(report.exit_code(), format!("{} of {} scenes failed", report.failed, report.results.len()))
+        }
+        Command::Sweep { scene, grid, reference, reference_image, repeats, set, out, shard, shards } => {
+            check_output_dir(&out)?;
+            let shard = match shard {
+                Some(s) => Some(Shard::parse(&s)?),
+                None => Shard::from_env(|k| std::env::var(k).ok(), shards)?,
+            };
             let mut desc = ashlar::scene::load::read_scene_file(&scene)?;
             for s in &set {
                 let (k, v) = sweep::parse_axis(s)?;
@@ -184,14 +239,23 @@ fn run(cli: Cli) -> Result<()> {
                 ),
             };
             let ctx = Context::new(&options(cli.validation))?;
+            if let Some(sh) = shard {
+                let owner = ashlar::harness::shard::assign(&sweep::point_costs(&desc, &grid)?, sh.count);
+                let mine: Vec<usize> = (0..owner.len()).filter(|&i| owner[i] == sh.index).collect();
+                let points = sweep::run_points(&ctx, &desc, &base, &grid, &reference, repeats, Some(&mine))?;
+                let part =
+                    SweepPart { scene: scene.clone(), points_total: owner.len(), shard: sh, device: ctx.info().name.clone(), points };
+                let path = sweep_partial::write(&out, &part)?;
+                println!(
+                    "ashlar sweep: shard {sh}: {} of {} points; partial: {} (join the shards with `ashlar merge`)",
+                    part.points.len(),
+                    owner.len(),
+                    path.display()
+                );
+                return check_validation(&ctx);
+            }
             let points = sweep::run_sweep(&ctx, &desc, &base, &grid, &reference, repeats)?;
-            std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-            let table = sweep::table(&points);
-            ashlar::output::write_file(&out.join("table.md"), table.as_bytes())?;
-            ashlar::output::write_file(&out.join("sweep.csv"), sweep::csv(&points).as_bytes())?;
-            let title = format!("{}: error against time on {}", scene.display(), ctx.info().name);
-            sweep::plot(&points, &title, &out.join("sweep.png"), &out.join("sweep.svg"))?;
-            println!("{title}\n{table}wrote {}/{{table.md,sweep.csv,sweep.png,sweep.svg}}", out.display());
+            write_sweep(&points, &format!("{}: error against time on {}", scene.display(), ctx.info().name), &out)?;
             check_validation(&ctx)
         }
         Command::Render { scene: Some(path), stats, output, displacement, no_portals, wireframe, .. } => {
@@ -302,6 +366,50 @@ fn check_output_dir(out: &std::path::Path) -> Result<()> {
         anyhow::bail!("output folder {}: exists and is not a folder", out.display());
     }
     Ok(())
+}
+
+/// A sweep's table, CSV and plots into `out`, and the table printed.
+fn write_sweep(points: &[sweep::Point], title: &str, out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let table = sweep::table(points);
+    ashlar::output::write_file(&out.join("table.md"), table.as_bytes())?;
+    ashlar::output::write_file(&out.join("sweep.csv"), sweep::csv(points).as_bytes())?;
+    sweep::plot(points, title, &out.join("sweep.png"), &out.join("sweep.svg"))?;
+    println!("{title}\n{table}wrote {}/{{table.md,sweep.csv,sweep.png,sweep.svg}}", out.display());
+    Ok(())
+}
+
+/// The harness's exit codes for a scheduler's retry policy: 0 pass, 1 a picture failed,
+/// 2 bad input (do not retry), 3 a device or machine failure (retry).
+#[derive(Debug)]
+struct Exit(u8, String);
+
+impl std::fmt::Display for Exit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.1)
+    }
+}
+
+impl std::error::Error for Exit {}
+
+fn exit_with(code: u8, message: String) -> Result<()> {
+    if code == 0 {
+        Ok(())
+    } else {
+        Err(Exit(code, message).into())
+    }
+}
+
+/// An error's exit code: its own for `Exit`; 3 for a device or machine failure; 2 for bad
+/// input and anything else (a flag, a file).
+fn exit_code(e: &anyhow::Error) -> u8 {
+    if let Some(Exit(code, _)) = e.downcast_ref::<Exit>() {
+        return *code;
+    }
+    match e.downcast_ref::<ashlar::Error>().map(ashlar::Error::failure) {
+        Some(ashlar::Failure::Device) => 3,
+        _ => 2,
+    }
 }
 
 fn check_validation(ctx: &Context) -> Result<()> {

@@ -4,8 +4,11 @@
 pub mod compare;
 pub mod golden;
 pub mod metrics;
+pub mod partial;
 pub mod reference_raster;
 pub mod report;
 pub mod run;
+pub mod shard;
 pub mod suite;
 pub mod sweep;
+pub mod sweep_partial;

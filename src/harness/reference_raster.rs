@@ -13,7 +13,7 @@
 //! bits or f32 rounding may go either way), or two surfaces at the same depth there.
 
 use glam::{DMat4, DVec2, DVec3, DVec4, Mat4, Vec4};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
 use crate::gpu::{ColorFormat, Context, CullMode, DepthTest};
@@ -24,7 +24,7 @@ use crate::render::{Pass, Renderer, TargetDesc};
 use crate::scene::{DepthMapping, Projection, Scene};
 
 /// How the two rasterizations agree.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Agreement {
     pub width: u32,
     pub height: u32,

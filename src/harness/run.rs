@@ -5,7 +5,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::golden::{self, Verdict};
 use super::metrics::{flip_heatmap, Metrics};
@@ -16,7 +16,7 @@ use crate::output::Pixels;
 use crate::render::SceneRenderer;
 use crate::scene::Scene;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     Pass,
@@ -26,7 +26,7 @@ pub enum Status {
     Error,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SceneResult {
     pub name: String,
     pub scene: PathBuf,
@@ -42,11 +42,27 @@ pub struct SceneResult {
     /// With `--reference-raster`: the scene's flat and unlit parts by the device and by the
     /// CPU's reference rasterizer, compared pixel for pixel.
     pub reference_raster: Option<super::reference_raster::Agreement>,
-    #[serde(skip)]
+    /// For `Status::Error`: bad input (no retry helps) or a device or machine failure.
+    pub failure: Option<crate::error::Failure>,
+    /// Loading, rendering, comparing and writing, in seconds.
+    #[serde(with = "seconds")]
     pub elapsed: Duration,
 }
 
-#[derive(Debug, Clone, Serialize)]
+mod seconds {
+    use std::time::Duration;
+
+    pub fn serialize<S: serde::Serializer>(d: &Duration, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_f64(d.as_secs_f64())
+    }
+
+    pub fn deserialize<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Duration, D::Error> {
+        let x: f64 = serde::Deserialize::deserialize(d)?;
+        Ok(Duration::try_from_secs_f64(x).unwrap_or_default())
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SuiteReport {
     pub suite: PathBuf,
     pub device: String,
@@ -58,6 +74,27 @@ pub struct SuiteReport {
 impl SuiteReport {
     pub fn success(&self) -> bool {
         self.failed == 0
+    }
+
+    /// The exit code a scheduler's per-index retry policy can act on: 0 every scene passed,
+    /// 1 a picture failed, 2 bad input (do not retry), 3 a device or machine failure (retry).
+    pub fn exit_code(&self) -> u8 {
+        let failures: Vec<_> = self.results.iter().filter(|r| r.status == Status::Error).map(|r| r.failure).collect();
+        if failures.iter().any(|f| *f != Some(crate::error::Failure::BadInput)) {
+            3
+        } else if !failures.is_empty() {
+            2
+        } else if self.success() {
+            0
+        } else {
+            1
+        }
+    }
+
+    /// Passed and failed counted from the results.
+    pub fn from_results(suite: PathBuf, device: String, results: Vec<SceneResult>) -> SuiteReport {
+        let passed = results.iter().filter(|r| matches!(r.status, Status::Pass | Status::Blessed)).count();
+        SuiteReport { suite, device, passed, failed: results.len() - passed, results }
     }
 }
 
@@ -89,6 +126,7 @@ fn run_one(ctx: &Context, e: &Entry, out: &Path, bless: bool, reference_raster: 
         golden_copy: None,
         difference: None,
         reference_raster: None,
+        failure: None,
         elapsed: Duration::ZERO,
     };
     let outcome = (|| -> Result<()> {
@@ -125,6 +163,7 @@ fn run_one(ctx: &Context, e: &Entry, out: &Path, bless: bool, reference_raster: 
     if let Err(err) = outcome {
         r.status = Status::Error;
         r.message = err.to_string();
+        r.failure = Some(err.failure());
     }
     r.elapsed = start.elapsed();
     r
@@ -140,14 +179,30 @@ pub struct RunOptions {
     /// Compare each scene's flat and unlit parts with the reference rasterizer too; a pixel
     /// that differs unexplained fails the scene.
     pub reference_raster: bool,
+    /// Run only this shard's share of the scenes and write a partial report
+    /// (`shards/part-I-of-N.json`) after each, for `merge`; finished scenes whose inputs and
+    /// picture are unchanged since a previous try are not rendered again.
+    pub shard: Option<super::shard::Shard>,
 }
 
 /// Runs every scene of the suite; a scene that fails or cannot render does not stop the
 /// others.
 pub fn run_suite(ctx: &Context, suite: &Suite, out: &Path, options: RunOptions) -> Result<SuiteReport> {
-    let RunOptions { bless, progress, reference_raster } = options;
+    let RunOptions { bless, progress, reference_raster, shard } = options;
     std::fs::create_dir_all(out).map_err(|cause| Error::Write { path: out.into(), cause })?;
-    let n = suite.entries.len();
+    // This shard's entries (all of them unsharded), by their place in the suite.
+    let mine: Vec<usize> = match shard {
+        None => (0..suite.entries.len()).collect(),
+        Some(s) => {
+            let costs: Vec<f64> = suite.entries.iter().map(|e| super::shard::scene_cost(&e.scene)).collect();
+            let owner = super::shard::assign(&costs, s.count);
+            (0..suite.entries.len()).filter(|&i| owner[i] == s.index).collect()
+        }
+    };
+    let device = ctx.info().name.clone();
+    let mode = format!("bless={bless} reference_raster={reference_raster}");
+    let mut partial = shard.map(|s| super::partial::Partial::resume(out, suite, s, &device, &mode));
+    let n = mine.len();
     let bar = (progress && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(n as u64);
         b.set_style(
@@ -157,24 +212,35 @@ pub fn run_suite(ctx: &Context, suite: &Suite, out: &Path, options: RunOptions) 
         b
     });
     let mut results = Vec::new();
-    for (i, e) in suite.entries.iter().enumerate() {
+    for (k, &i) in mine.iter().enumerate() {
+        let e = &suite.entries[i];
         if let Some(b) = &bar {
             b.set_message(e.name.clone());
         }
-        let r = run_one(ctx, e, out, bless, reference_raster);
+        let reused = partial.as_ref().and_then(|p| p.finished(i, e, out));
+        let was_reused = reused.is_some();
+        let r = reused.unwrap_or_else(|| run_one(ctx, e, out, bless, reference_raster));
+        let line = format!(
+            "{}: {}{}",
+            r.name,
+            r.message,
+            if was_reused { " (finished before, inputs unchanged: not rendered again)" } else { "" }
+        );
         match &bar {
             Some(b) => {
-                b.println(format!("{}: {}", r.name, r.message));
+                b.println(line);
                 b.inc(1);
             }
-            None if progress => eprintln!("[{}/{n}] {}: {}", i + 1, r.name, r.message),
+            None if progress => eprintln!("[{}/{n}] {line}", k + 1),
             None => {}
+        }
+        if let Some(p) = &mut partial {
+            p.record(i, e, &r, out)?;
         }
         results.push(r);
     }
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let passed = results.iter().filter(|r| matches!(r.status, Status::Pass | Status::Blessed)).count();
-    Ok(SuiteReport { suite: suite.source.clone(), device: ctx.info().name.clone(), passed, failed: n - passed, results })
+    Ok(SuiteReport::from_results(suite.source.clone(), device, results))
 }

@@ -120,7 +120,7 @@ pub enum Reference {
     Settings(Vec<(String, String)>),
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct Point {
     /// `key=value` pairs, in grid order.
     pub settings: Vec<(String, String)>,
@@ -176,6 +176,41 @@ pub fn run_sweep(
     reference: &Reference,
     repeats: usize,
 ) -> Result<Vec<Point>> {
+    let mut points: Vec<Point> = run_points(ctx, base, base_dir, grid, reference, repeats, None)?.into_iter().map(|(_, p)| p).collect();
+    set_ratios(&mut points);
+    Ok(points)
+}
+
+/// Every setting of the grid, in order: what a sweep renders, and what shards split.
+pub fn grid_points(grid: &[(String, Vec<String>)]) -> Vec<Vec<(String, String)>> {
+    combinations(grid)
+}
+
+/// The estimated cost of each grid point (pixels times samples of the scene at that setting).
+pub fn point_costs(base: &SceneDesc, grid: &[(String, Vec<String>)]) -> Result<Vec<f64>> {
+    combinations(grid)
+        .iter()
+        .map(|settings| {
+            let mut d = base.clone();
+            for (k, v) in settings {
+                apply(&mut d, k, v)?;
+            }
+            Ok(super::shard::desc_cost(&d))
+        })
+        .collect()
+}
+
+/// The grid's points numbered in grid order (only those in `only`, when given), each with
+/// its ratio left at 0: `set_ratios` sets them once every point is in.
+pub fn run_points(
+    ctx: &Context,
+    base: &SceneDesc,
+    base_dir: &Path,
+    grid: &[(String, Vec<String>)],
+    reference: &Reference,
+    repeats: usize,
+    only: Option<&[usize]>,
+) -> Result<Vec<(usize, Point)>> {
     let reference_px = match reference {
         Reference::Image(p) => match image::open(p).map_err(|cause| Error::Encode { path: p.clone(), cause })? {
             image::DynamicImage::ImageRgba32F(i) => Pixels::Hdr(i),
@@ -192,7 +227,10 @@ pub fn run_sweep(
     };
     let reference_img = reference_px.to_rgba8();
     let mut points = Vec::new();
-    for settings in combinations(grid) {
+    for (i, settings) in combinations(grid).into_iter().enumerate() {
+        if only.is_some_and(|o| !o.contains(&i)) {
+            continue;
+        }
         let mut d = base.clone();
         for (k, v) in &settings {
             apply(&mut d, k, v)?;
@@ -203,9 +241,8 @@ pub fn run_sweep(
             (Pixels::Hdr(a), Pixels::Hdr(b)) => Some(crate::harness::metrics::rel_mse(a, b)?),
             _ => None,
         };
-        points.push(Point { settings, metrics, rel_mse, median_ms, min_ms, ratio: 0.0 });
+        points.push((i, Point { settings, metrics, rel_mse, median_ms, min_ms, ratio: 0.0 }));
     }
-    set_ratios(&mut points);
     Ok(points)
 }
 

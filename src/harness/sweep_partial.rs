@@ -1,0 +1,99 @@
+//! A sharded sweep: each shard renders the reference and its share of the grid's points
+//! (balanced by pixels times samples) and writes them to `OUT/shards/sweep-part-I-of-N.json`
+//! (write-to-temporary-then-rename); `merge` joins every shard's points back into grid
+//! order, and the caller writes the table, CSV and plot as an unsharded sweep does.
+//! Time ratios are set after the merge, against the cheapest point of the whole grid, so
+//! they compare like with like only where every shard ran on the same kind of machine.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::shard::Shard;
+use super::sweep::{set_ratios, Point};
+use crate::error::{Error, Result};
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SweepPart {
+    pub scene: PathBuf,
+    /// Points in the whole grid.
+    pub points_total: usize,
+    pub shard: Shard,
+    pub device: String,
+    pub points: Vec<(usize, Point)>,
+}
+
+pub fn part_path(out: &Path, shard: Shard) -> PathBuf {
+    out.join("shards").join(format!("sweep-part-{}-of-{}.json", shard.index, shard.count))
+}
+
+pub fn write(out: &Path, part: &SweepPart) -> Result<PathBuf> {
+    let path = part_path(out, part.shard);
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|cause| Error::Write { path: dir.into(), cause })?;
+    }
+    let json = serde_json::to_vec_pretty(part).map_err(|e| Error::invalid("sweep partial", e.to_string()))?;
+    crate::files::write_file(&path, &json)?;
+    Ok(path)
+}
+
+/// Whether `dir` holds a sharded sweep's partials (rather than a harness run's).
+pub fn present(dir: &Path) -> bool {
+    std::fs::read_dir(dir.join("shards"))
+        .map(|l| l.filter_map(|e| e.ok()).any(|e| e.file_name().to_string_lossy().starts_with("sweep-part-")))
+        .unwrap_or(false)
+}
+
+/// Every shard's points from `dirs`, in grid order with their ratios set; and the scene and
+/// devices they came from.
+pub fn merge(dirs: &[PathBuf]) -> Result<(Vec<Point>, PathBuf, String)> {
+    let bad = |problem: String| Error::invalid("ashlar merge", problem);
+    let mut parts = Vec::new();
+    for dir in dirs {
+        let listing = std::fs::read_dir(dir.join("shards")).map_err(|e| bad(format!("{}: no partial sweeps here ({e})", dir.display())))?;
+        let mut names: Vec<PathBuf> = listing
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("sweep-part-") && n.ends_with(".json")))
+            .collect();
+        names.sort();
+        for path in names {
+            let bytes = std::fs::read(&path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
+            let part: SweepPart =
+                serde_json::from_slice(&bytes).map_err(|e| bad(format!("{}: not a partial sweep: {e}", path.display())))?;
+            parts.push(part);
+        }
+    }
+    let Some(first) = parts.first() else { return Err(bad(format!("no partial sweeps under {dirs:?}"))) };
+    let (count, total, scene) = (first.shard.count, first.points_total, first.scene.clone());
+    let mut seen = vec![false; count];
+    for p in &parts {
+        if p.shard.count != count || p.points_total != total || p.scene != scene {
+            return Err(bad(format!(
+                "sweep shard {} of {} ({}) does not belong with shard {} of {count} ({})",
+                p.shard.index,
+                p.shard.count,
+                p.scene.display(),
+                first.shard.index,
+                scene.display()
+            )));
+        }
+        if std::mem::replace(&mut seen[p.shard.index], true) {
+            return Err(bad(format!("sweep shard {} of {count} appears twice", p.shard.index)));
+        }
+    }
+    let missing: Vec<String> = (0..count).filter(|&i| !seen[i]).map(|i| i.to_string()).collect();
+    if !missing.is_empty() {
+        return Err(bad(format!("sweep shards {} of {count} have not reported yet", missing.join(", "))));
+    }
+    let mut points: Vec<(usize, Point)> = parts.iter().flat_map(|p| p.points.iter().cloned()).collect();
+    points.sort_by_key(|p| p.0);
+    if points.iter().map(|p| p.0).collect::<Vec<_>>() != (0..total).collect::<Vec<_>>() {
+        return Err(bad(format!("the shards hold {} of the grid's {total} points", points.len())));
+    }
+    let mut points: Vec<Point> = points.into_iter().map(|p| p.1).collect();
+    set_ratios(&mut points);
+    let mut devices: Vec<String> = parts.iter().map(|p| p.device.clone()).collect();
+    devices.sort();
+    devices.dedup();
+    Ok((points, scene, devices.join(", ")))
+}

@@ -1,0 +1,267 @@
+//! Sharded harness runs: four local processes, each finding its index the way a scheduler
+//! gives it (Kubernetes' JOB_COMPLETION_INDEX, Slurm's array variables, Ashlar's own), then
+//! `ashlar merge`: the same summary.json as one unsharded run apart from timings, the same
+//! JUnit verdicts; a retried shard renders nothing again; exit codes a retry policy can use.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::*;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn ashlar(args: &[&str], env: &[(&str, String)]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_ashlar"));
+    c.args(args);
+    for var in [
+        "ASHLAR_SHARD_INDEX",
+        "ASHLAR_SHARD_COUNT",
+        "JOB_COMPLETION_INDEX",
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_COUNT",
+    ] {
+        c.env_remove(var);
+    }
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+/// Four scenes, one of them compared with another scene's golden (a failure), and one
+/// extra scene per shard-count test.
+fn suite(dir: &Path) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let (s, g) = (root().join("scenes"), root().join("tests/golden/suite"));
+    let body = format!(
+        "[[scenes]]\nname = \"visibility\"\nscene = \"{s}/visibility.json\"\ngolden = \"{g}/visibility.png\"\n\
+         [[scenes]]\nname = \"shadows\"\nscene = \"{s}/shadows.toml\"\ngolden = \"{g}/shadows.png\"\n\
+         [[scenes]]\nname = \"curves\"\nscene = \"{s}/curves.toml\"\ngolden = \"{g}/curves.png\"\n\
+         [[scenes]]\nname = \"wrong\"\nscene = \"{s}/shadows.toml\"\ngolden = \"{g}/visibility.png\"\n\
+         [[scenes]]\nname = \"teaset\"\nscene = \"{s}/teaset.toml\"\ngolden = \"{g}/teaset.png\"\n",
+        s = s.display(),
+        g = g.display()
+    );
+    let p = dir.join("suite.toml");
+    std::fs::write(&p, body).unwrap();
+    p
+}
+
+/// summary.json without what differs between runs: timings.
+fn verdicts(dir: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for r in v["results"].as_array_mut().unwrap() {
+        let r = r.as_object_mut().unwrap();
+        r.remove("render_ms");
+        r.remove("elapsed");
+    }
+    v
+}
+
+/// JUnit test cases as (name, verdict), timings left out.
+fn junit_verdicts(dir: &Path) -> Vec<(String, &'static str)> {
+    let x = std::fs::read_to_string(dir.join("junit.xml")).unwrap();
+    x.split("<testcase")
+        .skip(1)
+        .map(|case| {
+            let name = case.split("name=\"").nth(1).and_then(|s| s.split('"').next()).unwrap_or("").to_string();
+            let verdict = if case.contains("<failure") {
+                "failure"
+            } else if case.contains("<error") {
+                "error"
+            } else {
+                "pass"
+            };
+            (name, verdict)
+        })
+        .collect()
+}
+
+#[test]
+fn four_shards_merged_equal_one_unsharded_run() {
+    let dir = out_dir().join("shards");
+    let _ = std::fs::remove_dir_all(&dir);
+    let suite = suite(&dir);
+    let suite = suite.to_str().unwrap();
+    let one = dir.join("one");
+    let o = ashlar(&["harness", suite, "--out", one.to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "a picture failed: exit 1\n{}", text(&o));
+
+    // Four processes at once, into one folder, each told its index a different way.
+    let four = dir.join("four");
+    let out = four.to_str().unwrap();
+    let ways: [Vec<(&str, String)>; 4] = [
+        vec![("JOB_COMPLETION_INDEX", "0".into())],
+        vec![("SLURM_ARRAY_TASK_ID", "6".into()), ("SLURM_ARRAY_TASK_MIN", "5".into()), ("SLURM_ARRAY_TASK_COUNT", "4".into())],
+        vec![("ASHLAR_SHARD_INDEX", "2".into()), ("ASHLAR_SHARD_COUNT", "4".into())],
+        vec![],
+    ];
+    let children: Vec<_> = ways
+        .iter()
+        .enumerate()
+        .map(|(i, env)| {
+            let mut args = vec!["harness", suite, "--out", out];
+            match i {
+                0 => args.extend(["--shards", "4"]),
+                3 => args.extend(["--shard", "3/4"]),
+                _ => {}
+            }
+            ashlar(&args, env).spawn().unwrap()
+        })
+        .collect();
+    for c in children {
+        let o = c.wait_with_output().unwrap();
+        assert!(matches!(o.status.code(), Some(0) | Some(1)), "{}", text(&o));
+    }
+    for i in 0..4 {
+        assert!(four.join(format!("shards/part-{i}-of-4.json")).exists(), "shard {i} wrote its partial");
+    }
+    assert!(!four.join("summary.json").exists(), "shards leave the summary to merge");
+    let o = ashlar(&["merge", out], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert_eq!(verdicts(&one), verdicts(&four), "summary.json: the same apart from timings");
+    assert_eq!(junit_verdicts(&one), junit_verdicts(&four));
+    assert_eq!(junit_verdicts(&four).len(), 5);
+    for name in ["visibility", "shadows", "curves", "wrong", "teaset"] {
+        assert!(four.join(name).join("actual.png").exists(), "{name}");
+    }
+
+    // A retried index renders nothing again and leaves the same partial.
+    let part = four.join("shards/part-2-of-4.json");
+    let before = std::fs::read_to_string(&part).unwrap();
+    let o = ashlar(&["harness", suite, "--out", out, "--shard", "2/4"], &[]).output().unwrap();
+    let t = text(&o);
+    let scenes = before.matches("\"position\"").count();
+    assert_eq!(t.matches("not rendered again").count(), scenes, "{t}");
+    assert_eq!(verdicts_of_partial(&before), verdicts_of_partial(&std::fs::read_to_string(&part).unwrap()));
+
+    // Merging into another folder copies the pictures; a missing shard is named.
+    let elsewhere = dir.join("merged");
+    let o = ashlar(&["merge", out, "--out", elsewhere.to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(elsewhere.join("teaset/actual.png").exists() && elsewhere.join("index.html").exists());
+    std::fs::remove_file(four.join("shards/part-1-of-4.json")).unwrap();
+    let o = ashlar(&["merge", out], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("shards 1 of 4 have not reported yet"), "{}", text(&o));
+}
+
+fn verdicts_of_partial(json: &str) -> Vec<(String, String)> {
+    let v: serde_json::Value = serde_json::from_str(json).unwrap();
+    v["results"].as_array().unwrap().iter().map(|r| (r["result"]["name"].to_string(), r["result"]["message"].to_string())).collect()
+}
+
+#[test]
+fn exit_codes_tell_bad_input_from_failed_pictures() {
+    let dir = out_dir().join("shards-exit");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("bad.toml");
+    std::fs::write(&p, "[[scenes]]\nname = \"missing\"\nscene = \"nope.toml\"\ngolden = \"x.png\"\n").unwrap();
+    let o = ashlar(&["harness", p.to_str().unwrap(), "--out", dir.join("r").to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "a scene that cannot load is bad input\n{}", text(&o));
+    let o = ashlar(&["harness", p.to_str().unwrap(), "--shard", "1/1"], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("not below the shard count"), "{}", text(&o));
+    let o = ashlar(&["harness", p.to_str().unwrap(), "--out", dir.join("r").to_str().unwrap()], &[("JOB_COMPLETION_INDEX", "0".into())])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("--shards"), "{}", text(&o));
+    let o = ashlar(&["render", "nope.toml", "-o", dir.join("x.png").to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let o = ashlar(&["merge", dir.to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "nothing to merge\n{}", text(&o));
+}
+
+#[test]
+fn a_retry_renders_again_only_what_changed_or_was_lost() {
+    let dir = out_dir().join("shards-retry");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("vis.json");
+    std::fs::copy(root().join("scenes/visibility.json"), &scene).unwrap();
+    let g = root().join("tests/golden/suite");
+    let p = dir.join("suite.toml");
+    std::fs::write(
+        &p,
+        format!(
+            "[[scenes]]\nname = \"copy\"\nscene = \"vis.json\"\ngolden = \"{g}/visibility.png\"\n\
+             [[scenes]]\nname = \"shipped\"\nscene = \"{s}/visibility.json\"\ngolden = \"{g}/visibility.png\"\n",
+            g = g.display(),
+            s = root().join("scenes").display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("r");
+    let run = || {
+        let o = ashlar(&["harness", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--shard", "0/1"], &[]).output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+        text(&o).matches("not rendered again").count()
+    };
+    assert_eq!(run(), 0);
+    assert_eq!(run(), 2, "both finished and unchanged");
+    let mut t = std::fs::read_to_string(&scene).unwrap();
+    t.push('\n');
+    std::fs::write(&scene, t).unwrap();
+    assert_eq!(run(), 1, "the changed scene is rendered again");
+    std::fs::remove_file(out.join("shipped/actual.png")).unwrap();
+    assert_eq!(run(), 1, "a lost picture is rendered again");
+    // A partial cut short (a torn write cannot happen, but a hand-edited file can) is
+    // started over, not an error.
+    let part = out.join("shards/part-0-of-1.json");
+    let text_before = std::fs::read_to_string(&part).unwrap();
+    std::fs::write(&part, &text_before[..text_before.len() / 2]).unwrap();
+    assert_eq!(run(), 0);
+}
+
+/// A sweep split over three shards and merged: the same points with the same errors as the
+/// unsharded sweep (timings aside).
+#[test]
+fn a_sharded_sweep_merges_into_the_unsharded_table() {
+    let dir = out_dir().join("shards-sweep");
+    let _ = std::fs::remove_dir_all(&dir);
+    let scene = root().join("scenes/visibility.json");
+    let common = [
+        "--grid",
+        "msaa=1,4",
+        "--grid",
+        "supersampling=1,2",
+        "--reference",
+        "supersampling=4",
+        "--set",
+        "width=48",
+        "--set",
+        "height=36",
+        "--repeats",
+        "0",
+    ];
+    let errors = |d: &Path| -> Vec<String> {
+        std::fs::read_to_string(d.join("sweep.csv")).unwrap().lines().map(|l| l.split(',').take(8).collect::<Vec<_>>().join(",")).collect()
+    };
+    let one = dir.join("one");
+    let mut args = vec!["sweep", scene.to_str().unwrap()];
+    args.extend(common);
+    let o = ashlar(&[&args[..], &["--out", one.to_str().unwrap()]].concat(), &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let three = dir.join("three");
+    for i in 0..3 {
+        let shard = format!("{i}/3");
+        let o = ashlar(&[&args[..], &["--out", three.to_str().unwrap(), "--shard", &shard]].concat(), &[]).output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    }
+    let o = ashlar(&["merge", three.to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_eq!(errors(&one), errors(&three));
+    assert_eq!(errors(&three).len(), 5, "a header and four points");
+    assert!(three.join("sweep.png").exists() && three.join("table.md").exists());
+}
