@@ -1,9 +1,37 @@
 //! Writing files all or nothing: used by every output writer, and by the GPU layer for the
-//! pipeline cache. Depends on nothing but the error type.
+//! pipeline cache; and reading input files within a size limit. Depends on nothing but the
+//! error type.
 
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
+
+/// Reads an input file of at most `limit` bytes: a hostile scene may name a device
+/// (/dev/zero), a fifo or a file of many gigabytes, and must get an error, not a hang or an
+/// allocation of the whole. `Err` says what is wrong (the caller names the file's role).
+pub fn read_input(path: &Path, limit: u64) -> std::result::Result<Vec<u8>, String> {
+    use std::io::Read as _;
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read: {e}"))?;
+    if !meta.is_file() {
+        return Err("is not a regular file".into());
+    }
+    if meta.len() > limit {
+        return Err(format!("is {} bytes, more than the {limit} an input may have", meta.len()));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read: {e}"))?;
+    // The file may grow while it is read: take no more than the limit and one byte.
+    file.take(limit + 1).read_to_end(&mut bytes).map_err(|e| format!("cannot read: {e}"))?;
+    if bytes.len() as u64 > limit {
+        return Err(format!("grew past the {limit} bytes an input may have while it was read"));
+    }
+    Ok(bytes)
+}
+
+/// `read_input` as UTF-8 text.
+pub fn read_text(path: &Path, limit: u64) -> std::result::Result<String, String> {
+    String::from_utf8(read_input(path, limit)?).map_err(|e| format!("is not UTF-8 text: {e}"))
+}
 
 /// Writes `bytes` to `path` all or nothing: into a new temporary file beside it, renamed
 /// over `path` only once complete. On any failure the temporary file is removed, so nothing

@@ -22,6 +22,7 @@ pub mod curves;
 pub mod demo;
 pub mod error;
 pub mod files;
+pub mod fuzz_targets;
 pub mod gi;
 pub mod gpu;
 #[cfg(feature = "harness")]

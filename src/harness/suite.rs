@@ -54,8 +54,15 @@ pub struct Entry {
 impl Suite {
     pub fn load(path: &Path) -> Result<Suite> {
         let err = |key: String, problem: String| Error::Scene { file: path.display().to_string(), key, problem };
-        let text = std::fs::read_to_string(path).map_err(|e| err("(file)".into(), format!("cannot read: {e}")))?;
-        let de = toml::Deserializer::new(&text);
+        let text = crate::files::read_text(path, 64 << 20).map_err(|e| err("(file)".into(), e))?;
+        Suite::parse(&text, path)
+    }
+
+    /// A suite from its text; `path` is where it came from (errors name it; its paths are
+    /// relative to its folder).
+    pub fn parse(text: &str, path: &Path) -> Result<Suite> {
+        let err = |key: String, problem: String| Error::Scene { file: path.display().to_string(), key, problem };
+        let de = toml::Deserializer::new(text);
         let desc: SuiteDesc =
             serde_path_to_error::deserialize(de).map_err(|e| err(e.path().to_string(), e.inner().message().to_string()))?;
         let base = path.parent().unwrap_or(Path::new("."));

@@ -79,7 +79,10 @@ pub fn build(d: &HeightFieldDesc, base: &Path) -> Result<Mesh, (String, String)>
         }
         (None, Some(path)) => {
             let full = if path.is_absolute() { path.clone() } else { base.join(path) };
-            let img = image::open(&full).map_err(|e| ("image".to_string(), format!("{}: {e}", full.display())))?.to_luma32f();
+            let name = full.display().to_string();
+            let bytes = crate::files::read_input(&full, super::texture::MAX_FILE_BYTES)
+                .map_err(|e| ("image".to_string(), format!("{name} {e}")))?;
+            let img = super::texture::decode_image(&bytes, &name).map_err(|e| ("image".to_string(), e))?.to_luma32f();
             let (w, h) = img.dimensions();
             if w < 2 || h < 2 {
                 return fail("image", format!("{}: {w} x {h} is too small for a grid", full.display()));

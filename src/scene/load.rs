@@ -10,8 +10,11 @@ fn scene_error(path: &Path, key: impl Into<String>, problem: impl Into<String>) 
 }
 
 /// Parses a scene description from `path` (`.toml` or `.json`).
+/// The largest scene file read (a generated building of 3,672 objects is 1.6 MB).
+pub const MAX_SCENE_BYTES: u64 = 256 << 20;
+
 pub fn read_scene_file(path: &Path) -> Result<SceneDesc> {
-    let text = std::fs::read_to_string(path).map_err(|e| scene_error(path, "(file)", format!("cannot read: {e}")))?;
+    let text = crate::files::read_text(path, MAX_SCENE_BYTES).map_err(|e| scene_error(path, "(file)", e))?;
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("toml") => parse_toml(&text).map_err(|(k, p)| scene_error(path, k, p)),

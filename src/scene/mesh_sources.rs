@@ -95,7 +95,7 @@ pub(super) fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Pat
                 id,
                 Box::new(move || {
                     let fail = |p: String| c.err(format!("{k}.patches"), format!("{}: {p}", full.display()));
-                    let text = std::fs::read_to_string(&full).map_err(|e| fail(e.to_string()))?;
+                    let text = crate::files::read_text(&full, 256 << 20).map_err(fail)?;
                     let mut patches = super::patches::parse(&text).map_err(fail)?;
                     if basis == super::patches::PatchBasis::Bspline {
                         patches = patches.iter().map(|p| super::patches::BezierPatch::from_bspline(&p.0)).collect();

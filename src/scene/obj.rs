@@ -4,13 +4,61 @@ use std::path::Path;
 
 use super::mesh::Mesh;
 
+/// Every face index refers to an element that can exist: tobj turns a relative index that
+/// reaches before the first element into a huge unsigned one and multiplies it, which
+/// overflows (found by fuzzing: a panic in debug builds, a wrong vertex in release).
+fn check_face_indices(bytes: &[u8]) -> Result<(), String> {
+    let text = String::from_utf8_lossy(bytes);
+    let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
+    for (line_no, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => v += 1,
+            Some("vt") => vt += 1,
+            Some("vn") => vn += 1,
+            Some("f") => {
+                for corner in words {
+                    for (k, part) in corner.split('/').enumerate().take(3) {
+                        if part.is_empty() {
+                            continue;
+                        }
+                        let Ok(i) = part.parse::<i64>() else { continue };
+                        let (count, what) = [(v, "vertex"), (vt, "texture coordinate"), (vn, "normal")][k];
+                        // Relative indices count back from the elements read so far.
+                        let bad = if i < 0 { -i > count } else { i > (1 << 40) };
+                        if bad || i == 0 {
+                            return Err(format!("line {}: face index {i} refers to no {what} ({count} so far)", line_no + 1));
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// The largest OBJ file read: 1 GiB of text is some 30 million faces (10^8 faces would be
+/// some 3 GB, and several GB of memory once parsed).
+pub const MAX_OBJ_BYTES: u64 = 1 << 30;
+
 /// Loads an OBJ; `Err` says what is wrong with the file.
 pub fn load(path: &Path) -> Result<Mesh, String> {
     if !path.exists() {
         return Err(format!("OBJ file {} does not exist", path.display()));
     }
+    let bytes = crate::files::read_input(path, MAX_OBJ_BYTES).map_err(|e| format!("OBJ file {} {e}", path.display()))?;
+    parse(&bytes, &path.display().to_string())
+}
+
+/// An OBJ from its bytes (`name` for errors); material libraries are not read.
+pub fn parse(bytes: &[u8], name: &str) -> Result<Mesh, String> {
+    let path = name;
+    check_face_indices(bytes).map_err(|e| format!("OBJ file {path}: {e}"))?;
     let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
-    let (models, _materials) = tobj::load_obj(path, &options).map_err(|e| format!("OBJ file {}: {e}", path.display()))?;
+    let mut reader = std::io::BufReader::new(bytes);
+    let (models, _materials) =
+        tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed)).map_err(|e| format!("OBJ file {path}: {e}"))?;
     let mut mesh = Mesh::default();
     let all_normals = models.iter().all(|m| !m.mesh.normals.is_empty());
     let all_uvs = models.iter().all(|m| !m.mesh.texcoords.is_empty());
@@ -28,11 +76,11 @@ pub fn load(path: &Path) -> Result<Mesh, String> {
         }
         for &i in &m.indices {
             if i as usize >= count {
-                return Err(format!("OBJ file {}: face index {} is out of range for {count} vertices", path.display(), i + 1));
+                return Err(format!("OBJ file {path}: face index {} is out of range for {count} vertices", i + 1));
             }
             mesh.indices.push(base + i);
         }
     }
-    mesh.check().map_err(|e| format!("OBJ file {}: {e}", path.display()))?;
+    mesh.check().map_err(|e| format!("OBJ file {path}: {e}"))?;
     Ok(mesh)
 }

@@ -21,8 +21,10 @@ pub enum ColorSpace {
 /// Larger than any device's maxImageDimension2D that Ashlar has met; the device's own limit
 /// is checked again at upload.
 pub const MAX_DIMENSION: u32 = 16384;
-/// The most a decoder may allocate for one image.
-pub const MAX_DECODE_BYTES: u64 = 1 << 30;
+/// The most a decoder may allocate for one image: 8192 x 8192 RGBA8 twice over, or a
+/// 4096 x 4096 float environment map; a decompression bomb's claim beyond it is refused
+/// before its pixels are allocated.
+pub const MAX_DECODE_BYTES: u64 = 512 << 20;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct TextureData {
@@ -33,17 +35,31 @@ pub struct TextureData {
     pub pixels: Vec<u8>,
 }
 
-/// Reads an image file; `Err` names the file and the problem.
-pub fn load(path: &Path, space: ColorSpace) -> Result<TextureData, String> {
-    let name = path.display();
-    let reader = image::ImageReader::open(path).map_err(|e| format!("texture {name}: cannot open: {e}"))?;
+/// The largest image file read.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
+
+/// Decodes an image within the limits (`name` for errors): a header claiming 2^31 pixels or
+/// a decompression bomb is refused before its pixels are allocated.
+pub fn decode_image(bytes: &[u8], name: &str) -> Result<image::DynamicImage, String> {
+    let reader = image::ImageReader::new(std::io::Cursor::new(bytes));
     let mut reader = reader.with_guessed_format().map_err(|e| format!("texture {name}: {e}"))?;
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(MAX_DIMENSION);
     limits.max_image_height = Some(MAX_DIMENSION);
     limits.max_alloc = Some(MAX_DECODE_BYTES);
     reader.limits(limits);
-    let img = reader.decode().map_err(|e| format!("texture {name}: {e}"))?;
+    reader.decode().map_err(|e| format!("texture {name}: {e}"))
+}
+
+/// Reads an image file; `Err` names the file and the problem.
+pub fn load(path: &Path, space: ColorSpace) -> Result<TextureData, String> {
+    let name = path.display().to_string();
+    let bytes = crate::files::read_input(path, MAX_FILE_BYTES).map_err(|e| format!("texture {name}: cannot open: {e}"))?;
+    from_image(decode_image(&bytes, &name)?, &name, space)
+}
+
+/// An image as a texture in the slot's colour space.
+pub fn from_image(img: image::DynamicImage, name: &str, space: ColorSpace) -> Result<TextureData, String> {
     let (width, height) = (img.width(), img.height());
     if width == 0 || height == 0 {
         return Err(format!("texture {name}: the image is {width}x{height}"));

@@ -1,0 +1,143 @@
+//! The fuzz targets' regression test, on the stable toolchain: every seed of `fuzz/corpus/`
+//! and every input kept in `fuzz/regressions/` (crashes the fuzzers found, each fixed) through
+//! its entry point (`ashlar::fuzz_targets`), then a bounded number of deterministic
+//! mutations of each seed (bit flips, byte runs, truncations, splices, numbers made huge):
+//! none may panic. The coverage-guided runs are `cargo +nightly fuzz run TARGET`
+//! (docs/fuzzing.md).
+
+use std::path::PathBuf;
+
+type Target = fn(&[u8]);
+
+const TARGETS: [(&str, Target); 6] = [
+    ("scene_toml", ashlar::fuzz_targets::scene_toml),
+    ("scene_json", ashlar::fuzz_targets::scene_json),
+    ("obj", ashlar::fuzz_targets::obj),
+    ("patches", ashlar::fuzz_targets::patches),
+    ("texture", ashlar::fuzz_targets::texture),
+    ("suite", ashlar::fuzz_targets::suite),
+];
+
+fn inputs(kind: &str, target: &str) -> Vec<(PathBuf, Vec<u8>)> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fuzz").join(kind).join(target);
+    let mut files: Vec<PathBuf> =
+        std::fs::read_dir(&dir).map(|l| l.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect()).unwrap_or_default();
+    files.sort();
+    files.into_iter().map(|p| (p.clone(), std::fs::read(&p).unwrap())).collect()
+}
+
+fn run(target: Target, name: &str, data: &[u8], what: &str) {
+    let ok = std::panic::catch_unwind(|| target(data));
+    assert!(ok.is_ok(), "fuzz target {name} panicked on {what} ({} bytes)", data.len());
+}
+
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+/// One mutation of `seed` (`other` another seed of the target, for splices).
+fn mutate(r: &mut Rng, seed: &[u8], other: &[u8]) -> Vec<u8> {
+    let mut d = seed.to_vec();
+    for _ in 0..1 + r.below(4) {
+        let at = r.below(d.len());
+        match r.below(7) {
+            0 if !d.is_empty() => d[at] ^= 1 << r.below(8),
+            1 if !d.is_empty() => d[at] = r.next() as u8,
+            2 => d.truncate(at),
+            3 => {
+                let from = r.below(other.len());
+                let len = r.below(other.len() - from.min(other.len()) + 1).min(256);
+                let piece = other[from..(from + len).min(other.len())].to_vec();
+                d.splice(at..at, piece);
+            }
+            4 => {
+                // A number made huge, negative or not a number: where limits are checked.
+                let n = [&b"1e308"[..], b"-1", b"4294967295", b"99999999999", b"nan", b"0", b"65536"][r.below(7)];
+                d.splice(at..at, n.iter().copied());
+            }
+            5 if d.len() > 1 => {
+                let (a, b) = (r.below(d.len()), r.below(d.len()));
+                let (a, b) = (a.min(b), a.max(b));
+                let run = d[a..b].to_vec();
+                d.splice(b..b, run);
+            }
+            _ if !d.is_empty() => {
+                d.remove(at.min(d.len() - 1));
+            }
+            _ => {}
+        }
+    }
+    d
+}
+
+#[test]
+fn every_seed_and_kept_crash_and_their_mutations_pass_every_target() {
+    let mut total = 0;
+    for (name, target) in TARGETS {
+        let seeds = inputs("corpus", name);
+        assert!(!seeds.is_empty(), "fuzz/corpus/{name} has seeds");
+        for (path, data) in seeds.iter().chain(&inputs("regressions", name)) {
+            run(target, name, data, &path.display().to_string());
+            total += 1;
+        }
+        let mut r = Rng(0x9E37_79B9_7F4A_7C15 ^ name.len() as u64);
+        for k in 0..400 {
+            let (_, seed) = &seeds[k % seeds.len()];
+            let (_, other) = &seeds[r.below(seeds.len())];
+            let data = mutate(&mut r, seed, other);
+            run(target, name, &data, &format!("mutation {k} of a seed"));
+            total += 1;
+        }
+    }
+    println!("{total} inputs through the fuzz targets");
+}
+
+/// Files a hostile scene may name: a device that never ends, a file of gigabytes (an OBJ of
+/// 10^8 faces would be some 3 GB), documents nested past any parser's stack. Each gets an
+/// error naming the file, at once, without reading or allocating the whole.
+#[test]
+fn hostile_files_get_errors_not_hangs_or_allocations() {
+    use ashlar::scene::*;
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output/hostile");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene_with = |mesh: MeshDesc, map: Option<&str>| {
+        let mut d = SceneDesc::default();
+        let m = MaterialDesc { diffuse_map: map.map(|f| TextureDesc { file: f.into(), ..Default::default() }), ..Default::default() };
+        d.materials.insert("m".into(), m);
+        d.objects.push(ObjectDesc { mesh: MeshDesc { uv: UvSource::Planar, ..mesh }, material: "m".into(), ..Default::default() });
+        Scene::from_desc(&d, &dir, "hostile").map(|_| ()).unwrap_err().to_string()
+    };
+    let e = scene_with(MeshDesc { obj: Some("/dev/zero".into()), ..Default::default() }, None);
+    assert!(e.contains("/dev/zero") && e.contains("not a regular file"), "{e}");
+    let e = scene_with(MeshDesc { primitive: Some(Primitive::Cube), ..Default::default() }, Some("/dev/zero"));
+    assert!(e.contains("/dev/zero") && e.contains("not a regular file"), "{e}");
+    // A sparse file claiming 2 GiB: refused by its size, never read.
+    let huge = dir.join("huge.obj");
+    std::fs::File::create(&huge).unwrap().set_len(2 << 30).unwrap();
+    let e = scene_with(MeshDesc { obj: Some(huge.clone()), ..Default::default() }, None);
+    assert!(e.contains("huge.obj") && e.contains("more than the"), "{e}");
+    let huge_scene = dir.join("huge.toml");
+    std::fs::File::create(&huge_scene).unwrap().set_len(1 << 30).unwrap();
+    let e = Scene::load(&huge_scene).map(|_| ()).unwrap_err().to_string();
+    assert!(e.contains("more than the"), "{e}");
+    std::fs::remove_file(&huge).ok();
+    std::fs::remove_file(&huge_scene).ok();
+    // Nested 100,000 deep: an error from the parser's depth limit, not a stack overflow.
+    let deep_json = format!("{{\"objects\": {}{}}}", "[".repeat(100_000), "]".repeat(100_000));
+    assert!(load::parse_json(&deep_json).is_err());
+    let deep_toml = format!("x = {}{}\n", "[".repeat(100_000), "]".repeat(100_000));
+    assert!(load::parse_toml(&deep_toml).is_err());
+    ashlar::fuzz_targets::scene_json(deep_json.as_bytes());
+    ashlar::fuzz_targets::scene_toml(deep_toml.as_bytes());
+}
