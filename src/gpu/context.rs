@@ -118,6 +118,20 @@ impl Context {
     pub fn wait_idle(&self) -> Result<()> {
         self.device.wait_idle()
     }
+
+    /// Device memory as the allocator holds it now: live allocations, their bytes, and the
+    /// bytes of the memory blocks they are cut from (what the device has given out).
+    pub fn device_memory(&self) -> DeviceMemory {
+        let r = self.device.allocator().generate_report();
+        DeviceMemory { allocations: r.allocations.len(), allocated_bytes: r.total_allocated_bytes, block_bytes: r.total_capacity_bytes }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DeviceMemory {
+    pub allocations: usize,
+    pub allocated_bytes: u64,
+    pub block_bytes: u64,
 }
 
 /// Every device the loader reports: whether Ashlar can use it, and its details.
