@@ -186,7 +186,9 @@ pub fn parse(text: &str) -> Result<Vec<BezierPatch>, String> {
     if patches == 0 {
         return Err("line 1: the file has no patches".into());
     }
-    let mut indices = Vec::with_capacity(patches);
+    // Counts are claims: memory grows with the lines really there, not with the claim (a
+    // count of 5.5e15 asked for a 178-PB allocation; found by fuzzing).
+    let mut indices = Vec::with_capacity(patches.min(text.len() / 32 + 1));
     for k in 0..patches {
         let (n, l) = next(&format!("patch {}", k + 1))?;
         let idx: Vec<usize> = list(n, l, "a control-point index")?;
@@ -196,7 +198,7 @@ pub fn parse(text: &str) -> Result<Vec<BezierPatch>, String> {
         indices.push((n, idx));
     }
     let points = count(next("the point count")?, "point")?;
-    let mut p = Vec::with_capacity(points);
+    let mut p = Vec::with_capacity(points.min(text.len() / 6 + 1));
     for k in 0..points {
         let (n, l) = next(&format!("point {}", k + 1))?;
         let c: Vec<f64> = list(n, l, "a number")?;
