@@ -131,6 +131,19 @@ impl Partial {
     }
 }
 
+/// The partial files `DIR/shards/PREFIX*.json`, sorted.
+pub fn list_parts(dir: &Path, prefix: &str) -> Result<Vec<PathBuf>> {
+    let shards = dir.join("shards");
+    let listing = std::fs::read_dir(&shards)
+        .map_err(|e| Error::invalid("ashlar merge", format!("{}: no partial reports here ({e})", shards.display())))?;
+    let mut names: Vec<PathBuf> = listing
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with(prefix) && n.ends_with(".json")))
+        .collect();
+    names.sort();
+    Ok(names)
+}
+
 /// Joins every shard's partial found under `dirs` (each `DIR/shards/part-*.json`) into one
 /// report, the scenes in suite order, as an unsharded run reports them. The pictures each
 /// result names are copied into `out` when they are elsewhere. Every shard must be there
@@ -139,14 +152,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SuiteReport> {
     let bad = |problem: String| Error::invalid("ashlar merge", problem);
     let mut parts: Vec<(PathBuf, PartialDoc)> = Vec::new();
     for dir in dirs {
-        let shards = dir.join("shards");
-        let listing = std::fs::read_dir(&shards).map_err(|e| bad(format!("{}: no partial reports here ({e})", shards.display())))?;
-        let mut names: Vec<PathBuf> = listing
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("part-") && n.ends_with(".json")))
-            .collect();
-        names.sort();
-        for path in names {
+        for path in list_parts(dir, "part-")? {
             let bytes = std::fs::read(&path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
             let doc: PartialDoc =
                 serde_json::from_slice(&bytes).map_err(|e| bad(format!("{}: not a partial report: {e}", path.display())))?;

@@ -181,23 +181,18 @@ pub fn run_sweep(
     Ok(points)
 }
 
-/// Every setting of the grid, in order: what a sweep renders, and what shards split.
-pub fn grid_points(grid: &[(String, Vec<String>)]) -> Vec<Vec<(String, String)>> {
-    combinations(grid)
+/// The scene with `settings` applied, in order.
+fn with_settings(base: &SceneDesc, settings: &[(String, String)]) -> Result<SceneDesc> {
+    let mut d = base.clone();
+    for (k, v) in settings {
+        apply(&mut d, k, v)?;
+    }
+    Ok(d)
 }
 
 /// The estimated cost of each grid point (pixels times samples of the scene at that setting).
 pub fn point_costs(base: &SceneDesc, grid: &[(String, Vec<String>)]) -> Result<Vec<f64>> {
-    combinations(grid)
-        .iter()
-        .map(|settings| {
-            let mut d = base.clone();
-            for (k, v) in settings {
-                apply(&mut d, k, v)?;
-            }
-            Ok(super::shard::desc_cost(&d))
-        })
-        .collect()
+    combinations(grid).iter().map(|settings| Ok(super::shard::desc_cost(&with_settings(base, settings)?))).collect()
 }
 
 /// The grid's points numbered in grid order (only those in `only`, when given), each with
@@ -217,13 +212,7 @@ pub fn run_points(
             image::DynamicImage::ImageRgb32F(i) => Pixels::Hdr(image::DynamicImage::ImageRgb32F(i).to_rgba32f()),
             other => Pixels::Ldr(other.to_rgba8()),
         },
-        Reference::Settings(s) => {
-            let mut d = base.clone();
-            for (k, v) in s {
-                apply(&mut d, k, v)?;
-            }
-            timed(ctx, &d, base_dir, 0)?.0
-        }
+        Reference::Settings(s) => timed(ctx, &with_settings(base, s)?, base_dir, 0)?.0,
     };
     let reference_img = reference_px.to_rgba8();
     let mut points = Vec::new();
@@ -231,11 +220,7 @@ pub fn run_points(
         if only.is_some_and(|o| !o.contains(&i)) {
             continue;
         }
-        let mut d = base.clone();
-        for (k, v) in &settings {
-            apply(&mut d, k, v)?;
-        }
-        let (px, median_ms, min_ms) = timed(ctx, &d, base_dir, repeats)?;
+        let (px, median_ms, min_ms) = timed(ctx, &with_settings(base, &settings)?, base_dir, repeats)?;
         let metrics = measure(&px.to_rgba8(), &reference_img)?;
         let rel_mse = match (&px, &reference_px) {
             (Pixels::Hdr(a), Pixels::Hdr(b)) => Some(crate::harness::metrics::rel_mse(a, b)?),

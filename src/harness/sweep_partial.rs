@@ -50,13 +50,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Vec<Point>, PathBuf, String)> {
     let bad = |problem: String| Error::invalid("ashlar merge", problem);
     let mut parts = Vec::new();
     for dir in dirs {
-        let listing = std::fs::read_dir(dir.join("shards")).map_err(|e| bad(format!("{}: no partial sweeps here ({e})", dir.display())))?;
-        let mut names: Vec<PathBuf> = listing
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("sweep-part-") && n.ends_with(".json")))
-            .collect();
-        names.sort();
-        for path in names {
+        for path in super::partial::list_parts(dir, "sweep-part-")? {
             let bytes = std::fs::read(&path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
             let part: SweepPart =
                 serde_json::from_slice(&bytes).map_err(|e| bad(format!("{}: not a partial sweep: {e}", path.display())))?;
