@@ -2,7 +2,8 @@
 //! renderers made, used once and dropped, with the validation layer on: resident memory (the
 //! process's VmRSS) and device memory (the allocator's live allocations and blocks) at the
 //! start and end of each phase, and the validation messages (there must be none).
-//! `ASHLAR_SOAK_FRAMES` and `ASHLAR_SOAK_RENDERERS` change the counts.
+//! `ASHLAR_SOAK_FRAMES` and `ASHLAR_SOAK_RENDERERS` change the counts; `ASHLAR_SOAK_VALIDATION=0`
+//! runs without the layer (to tell its bookkeeping from Ashlar's).
 
 use std::time::Instant;
 
@@ -25,8 +26,9 @@ fn main() -> anyhow::Result<()> {
     desc.output.width = 64;
     desc.output.height = 48;
     let scene = Scene::from_desc(&desc, &root.join("scenes"), "soak")?;
-    let ctx = Context::new(&ContextOptions::default().with_validation(true))?;
-    println!("device: {}; scene: scenes/shadows.toml at 64 x 48, validation on", ctx.info().name);
+    let validation = std::env::var("ASHLAR_SOAK_VALIDATION").map_or(true, |v| v != "0");
+    let ctx = Context::new(&ContextOptions::default().with_validation(validation))?;
+    println!("device: {}; scene: scenes/shadows.toml at 64 x 48, validation {}", ctx.info().name, if validation { "on" } else { "off" });
     println!("| phase | count | seconds | RSS start MiB | RSS end MiB | RSS change | device allocations start | end | device block MiB start | end |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
     let row = |phase: &str, n: usize, secs: f64, rss: (u64, u64), dev: (ashlar::gpu::DeviceMemory, ashlar::gpu::DeviceMemory)| {
