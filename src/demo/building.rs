@@ -58,7 +58,8 @@ struct Wall {
     at: f64,
     from: f64,
     door: Option<f64>,
-    cells: Vec<String>,
+    /// The rooms on its sides, (i, j).
+    cells: Vec<(usize, usize)>,
 }
 
 fn room(i: usize, j: usize) -> String {
@@ -183,15 +184,15 @@ pub fn building(o: &BuildingOptions) -> SceneDesc {
         let centred = along_z && aj == corridor;
         let offset =
             if centred || rng.next() < 0.4 { ROOM / 2.0 } else { rng.range(0.4 + DOOR_WIDTH / 2.0, ROOM - 0.4 - DOOR_WIDTH / 2.0) };
-        walls.push(Wall { along_z, at, from, door: door[k].then_some(offset), cells: vec![room(ai, aj), room(bi, bj)] });
+        walls.push(Wall { along_z, at, from, door: door[k].then_some(offset), cells: vec![(ai, aj), (bi, bj)] });
     }
     for j in 0..nz {
-        walls.push(Wall { along_z: true, at: 0.0, from: j as f64 * ROOM, door: None, cells: vec![room(0, j)] });
-        walls.push(Wall { along_z: true, at: nx as f64 * ROOM, from: j as f64 * ROOM, door: None, cells: vec![room(nx - 1, j)] });
+        walls.push(Wall { along_z: true, at: 0.0, from: j as f64 * ROOM, door: None, cells: vec![(0, j)] });
+        walls.push(Wall { along_z: true, at: nx as f64 * ROOM, from: j as f64 * ROOM, door: None, cells: vec![(nx - 1, j)] });
     }
     for i in 0..nx {
-        walls.push(Wall { along_z: false, at: 0.0, from: i as f64 * ROOM, door: None, cells: vec![room(i, 0)] });
-        walls.push(Wall { along_z: false, at: nz as f64 * ROOM, from: i as f64 * ROOM, door: None, cells: vec![room(i, nz - 1)] });
+        walls.push(Wall { along_z: false, at: 0.0, from: i as f64 * ROOM, door: None, cells: vec![(i, 0)] });
+        walls.push(Wall { along_z: false, at: nz as f64 * ROOM, from: i as f64 * ROOM, door: None, cells: vec![(i, nz - 1)] });
     }
     for (k, w) in walls.iter().enumerate() {
         // A piece of the wall from `a` to `b` along it, from `y0` to `y1` up.
@@ -210,7 +211,7 @@ pub fn building(o: &BuildingOptions) -> SceneDesc {
                 let (a, b) = (c - DOOR_WIDTH / 2.0, c + DOOR_WIDTH / 2.0);
                 let at = |t: f64, y: f64| if w.along_z { [w.at, y, w.from + t] } else { [w.from + t, y, w.at] };
                 d.portals.push(PortalDesc {
-                    cells: [w.cells[0].clone(), w.cells[1].clone()],
+                    cells: [room(w.cells[0].0, w.cells[0].1), room(w.cells[1].0, w.cells[1].1)],
                     points: vec![at(a, 0.0), at(b, 0.0), at(b, DOOR_HEIGHT), at(a, DOOR_HEIGHT)],
                 });
                 vec![piece(0.0, a, 0.0, HEIGHT), piece(b, ROOM, 0.0, HEIGHT), piece(a, b, DOOR_HEIGHT, HEIGHT)]
@@ -220,9 +221,9 @@ pub fn building(o: &BuildingOptions) -> SceneDesc {
             let name = format!("wall{k}_{p}");
             d.objects.push(boxed(name.clone(), "wall", center, half));
             // A wall belongs to the rooms on both its sides.
-            for cell in &w.cells {
-                let c = d.cells.iter_mut().find(|c| &c.name == cell).expect("every wall's cells exist");
-                c.objects.push(name.clone());
+            for &(i, j) in &w.cells {
+                // Cells were pushed row by row.
+                d.cells[index(i, j)].objects.push(name.clone());
             }
         }
     }

@@ -104,6 +104,9 @@ impl Target {
         let (x0, x1) = ((lo(0) >> SUBPIXEL_BITS).max(0), ((hi(0) >> SUBPIXEL_BITS) + 1).min(self.width as i64 - 1));
         let (y0, y1) = ((lo(1) >> SUBPIXEL_BITS).max(0), ((hi(1) >> SUBPIXEL_BITS) + 1).min(self.height as i64 - 1));
         let positions = self.positions();
+        // The unsnapped triangle, for interpolating depth and attributes (below).
+        let (a, b, c) = (attrs[0].0, attrs[1].0, attrs[2].0);
+        let area = (b - a).perp_dot(c - a);
         let mut covered = 0;
         for py in y0..=y1 {
             for px in x0..=x1 {
@@ -121,8 +124,6 @@ impl Target {
                     // barycentrics (edge k is opposite vertex (k + 2) % 3) where the
                     // unsnapped triangle has no area.
                     let q = DVec2::new(px as f64 + sx, py as f64 + sy);
-                    let (a, b, c) = (attrs[0].0, attrs[1].0, attrs[2].0);
-                    let area = (b - a).perp_dot(c - a);
                     let l = if area.abs() > 1e-12 {
                         let (l1, l2) = ((q - a).perp_dot(c - a) / area, (b - a).perp_dot(q - a) / area);
                         [1.0 - l1 - l2, l1, l2]

@@ -6,7 +6,7 @@
 //! in the frustum narrowed by that chain, so leaving out the rest changes no pixel (walls
 //! opaque, the camera farther than its near distance from every wall).
 
-use glam::{DVec3, DVec4};
+use glam::{DMat4, DVec3, DVec4};
 
 use super::frame::Frustum;
 use crate::reference::clip::{sutherland_hodgman, ClipVertex};
@@ -68,6 +68,8 @@ impl Visibility {
 struct Walk<'a> {
     cells: &'a Cells,
     camera: &'a Camera,
+    /// The camera's view of camera-relative points.
+    view: DMat4,
     frusta: Vec<Vec<Frustum>>,
     path: Vec<usize>,
     stats: PortalStats,
@@ -86,7 +88,7 @@ pub fn walk(cells: &Cells, camera: &Camera, frustum: &Frustum) -> Visibility {
         ));
         return Visibility { frusta: None, stats };
     }
-    let mut w = Walk { cells, camera, frusta: vec![Vec::new(); cells.cells.len()], path: Vec::new(), stats };
+    let mut w = Walk { cells, camera, view: camera.view_relative(), frusta: vec![Vec::new(); cells.cells.len()], path: Vec::new(), stats };
     for &r in &roots {
         w.visit(r, frustum.clone());
     }
@@ -112,7 +114,7 @@ impl Walk<'_> {
                 continue;
             }
             self.stats.portals_tested += 1;
-            if let Some(narrowed) = through(self.camera, &frustum, &portal.points, portal.normal * sign) {
+            if let Some(narrowed) = through(self.camera, &self.view, &frustum, &portal.points, portal.normal * sign) {
                 self.stats.portals_passed += 1;
                 self.visit(next, narrowed);
             }
@@ -124,8 +126,7 @@ impl Walk<'_> {
 
 /// The frustum narrowed to what passes through a portal (world-space `points`, `normal`
 /// pointing the way the walk goes), or `None` when nothing does.
-fn through(camera: &Camera, frustum: &Frustum, points: &[DVec3], normal: DVec3) -> Option<Frustum> {
-    let view = camera.view_relative();
+fn through(camera: &Camera, view: &DMat4, frustum: &Frustum, points: &[DVec3], normal: DVec3) -> Option<Frustum> {
     // Camera-relative before view space: exact enough for buildings far from the origin.
     let rel: Vec<DVec3> = points.iter().map(|p| *p - camera.eye).collect();
     let n = view.transform_vector3(normal);

@@ -51,9 +51,8 @@ pub fn load(path: &Path) -> Result<Mesh, String> {
     parse(&bytes, &path.display().to_string())
 }
 
-/// An OBJ from its bytes (`name` for errors); material libraries are not read.
-pub fn parse(bytes: &[u8], name: &str) -> Result<Mesh, String> {
-    let path = name;
+/// An OBJ from its bytes (`path` names it in errors); material libraries are not read.
+pub fn parse(bytes: &[u8], path: &str) -> Result<Mesh, String> {
     check_face_indices(bytes).map_err(|e| format!("OBJ file {path}: {e}"))?;
     let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
     let mut reader = std::io::BufReader::new(bytes);
