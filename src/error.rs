@@ -37,6 +37,11 @@ pub enum Error {
     // printer (anyhow's `{:#}`) would say them twice.
     #[error("allocating GPU memory for {name}: {cause}")]
     Alloc { name: String, cause: gpu_allocator::AllocationError },
+    #[error(
+        "out of device memory: {what} needs {requested} bytes with {in_use} bytes in use, beyond {budget}; \
+         free what is no longer needed or render smaller; smaller work goes on"
+    )]
+    OutOfDeviceMemory { what: String, requested: u64, in_use: u64, budget: String },
     #[error("{samples}x MSAA is not supported by {device} for {format}; supported sample counts: {supported:?}")]
     UnsupportedSamples { samples: u32, device: String, format: String, supported: Vec<u32> },
     #[error("image size {width}x{height} is beyond the device limit maxImageDimension2D = {limit}")]
@@ -96,6 +101,7 @@ impl Error {
             | Error::GpuBusy { .. }
             | Error::Vulkan { .. }
             | Error::Alloc { .. }
+            | Error::OutOfDeviceMemory { .. }
             | Error::UnknownShader(_)
             | Error::Reflection { .. }
             | Error::LayoutMismatch(_)

@@ -26,6 +26,10 @@ struct Cli {
     /// Turn on the Vulkan validation layer (also ASHLAR_VALIDATION=1).
     #[arg(long, global = true)]
     validation: bool,
+    /// The most device memory the renderer's buffers and images may hold, like 512M or 2G
+    /// (also ASHLAR_DEVICE_MEMORY_LIMIT); beyond it a scene fails as on a full device (exit 3).
+    #[arg(long, global = true, value_name = "SIZE", value_parser = parse_size)]
+    memory_limit: Option<u64>,
     #[command(subcommand)]
     command: Command,
 }
@@ -169,13 +173,16 @@ fn main() -> ExitCode {
     }
 }
 
-fn options(cli_validation: bool) -> ContextOptions {
-    let defaults = ContextOptions::default();
-    let validation = defaults.validation || cli_validation;
-    defaults.with_validation(validation)
+fn parse_size(text: &str) -> std::result::Result<u64, String> {
+    ashlar::gpu::parse_bytes(text)
 }
 
 fn run(cli: Cli) -> Result<()> {
+    let options = |validation: bool| {
+        let defaults = ContextOptions::default();
+        let on = defaults.validation || validation;
+        ContextOptions { memory_limit: cli.memory_limit, ..defaults.with_validation(on) }
+    };
     match cli.command {
         Command::Info => info(),
         Command::Harness { suite, out, bless, reference_raster, shard, shards } => {
@@ -437,6 +444,7 @@ fn info() -> Result<()> {
         println!("    max sampler anisotropy: {}", i.max_anisotropy);
         println!("    tessellation shaders: {} (max level {})", i.tessellation, i.max_tessellation_level);
         println!("    max push constants: {} bytes", i.max_push_constants_size);
+        println!("    largest device-local heap: {:.1} MiB", i.device_local_bytes as f64 / (1u64 << 20) as f64);
     }
     Ok(())
 }

@@ -67,7 +67,7 @@ impl Buffer {
             BufferMemory::Upload => MemoryLocation::CpuToGpu,
             BufferMemory::Readback => MemoryLocation::GpuToCpu,
         };
-        let alloc = device.allocator().allocate(&AllocationCreateDesc {
+        let alloc = device.allocate(&AllocationCreateDesc {
             name,
             requirements,
             location,
@@ -76,7 +76,7 @@ impl Buffer {
         });
         // From here on `buffer` owns `raw`, so every early return frees it.
         let mut buffer = Buffer { raw, desc, allocation: None, device: device.clone() };
-        let alloc = alloc.map_err(|cause| Error::Alloc { name: name.into(), cause })?;
+        let alloc = alloc?;
         // SAFETY: the allocation satisfies the buffer's requirements and is not bound elsewhere.
         let bound = unsafe { device.raw.bind_buffer_memory(raw, alloc.memory(), alloc.offset()) };
         // Owned before the bind's result is looked at, so a failed bind frees it in `Drop`.
@@ -139,9 +139,7 @@ impl Drop for Buffer {
         // their fence before returning); the device is alive, held by our Arc.
         unsafe { self.device.raw.destroy_buffer(self.raw, None) };
         if let Some(a) = self.allocation.take() {
-            if let Err(e) = self.device.allocator().free(a) {
-                log::error!("freeing buffer memory: {e}");
-            }
+            self.device.free(a, "buffer");
         }
     }
 }

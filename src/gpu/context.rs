@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use super::debug::DebugReport;
 use super::device::{self, Candidate, Device, DeviceInfo};
 use super::instance::Instance;
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// Environment variable that picks a device by index or name fragment.
 pub const DEVICE_ENV: &str = "ASHLAR_DEVICE";
@@ -15,6 +15,8 @@ pub const DEVICE_ENV: &str = "ASHLAR_DEVICE";
 pub const VALIDATION_ENV: &str = "ASHLAR_VALIDATION";
 /// Environment variable naming a folder for the on-disk pipeline cache.
 pub const PIPELINE_CACHE_ENV: &str = "ASHLAR_PIPELINE_CACHE";
+/// Environment variable capping the device memory a context holds (`512M`, `2G`, bytes).
+pub const MEMORY_LIMIT_ENV: &str = "ASHLAR_DEVICE_MEMORY_LIMIT";
 
 #[derive(Debug, Clone)]
 pub struct ContextOptions {
@@ -27,6 +29,13 @@ pub struct ContextOptions {
     /// A folder to keep the pipeline cache in between runs (one file per device and driver
     /// version); `None` keeps it in memory only. Read from `ASHLAR_PIPELINE_CACHE`.
     pub pipeline_cache: Option<PathBuf>,
+    /// The most device memory this context's buffers and images may hold at once, in bytes;
+    /// beyond it an allocation fails with `Error::OutOfDeviceMemory` as it would on a full
+    /// device. For sharing a GPU between processes and for testing out-of-memory paths. It
+    /// bounds the allocations' bytes; the allocator takes memory from the device in blocks
+    /// (up to 256 MiB), so the blocks held may exceed it by less than one block.
+    /// `None` reads `ASHLAR_DEVICE_MEMORY_LIMIT` (no limit when it is unset).
+    pub memory_limit: Option<u64>,
 }
 
 impl Default for ContextOptions {
@@ -35,13 +44,18 @@ impl Default for ContextOptions {
         let validation =
             std::env::var(VALIDATION_ENV).map(|v| matches!(v.to_ascii_lowercase().as_str(), "1" | "true" | "on" | "yes")).unwrap_or(false);
         let pipeline_cache = std::env::var_os(PIPELINE_CACHE_ENV).filter(|v| !v.is_empty()).map(PathBuf::from);
-        ContextOptions { validation, device: std::env::var(DEVICE_ENV).ok(), loader: None, pipeline_cache }
+        ContextOptions { validation, device: std::env::var(DEVICE_ENV).ok(), loader: None, pipeline_cache, memory_limit: None }
     }
 }
 
 impl ContextOptions {
     pub fn with_validation(mut self, on: bool) -> Self {
         self.validation = on;
+        self
+    }
+
+    pub fn with_memory_limit(mut self, bytes: u64) -> Self {
+        self.memory_limit = Some(bytes);
         self
     }
 
@@ -82,7 +96,14 @@ impl Context {
         let instance = Arc::new(Instance::new(options.validation, options.loader.as_deref())?);
         let t1 = Instant::now();
         let report = instance.report.clone();
-        let device = Arc::new(Device::new(instance, options.device.as_deref(), options.pipeline_cache.as_deref())?);
+        let memory_limit = match options.memory_limit {
+            Some(l) => Some(l),
+            None => match std::env::var(MEMORY_LIMIT_ENV) {
+                Ok(v) if !v.trim().is_empty() => Some(parse_bytes(&v).map_err(|p| Error::invalid(MEMORY_LIMIT_ENV, p))?),
+                _ => None,
+            },
+        };
+        let device = Arc::new(Device::new(instance, options.device.as_deref(), options.pipeline_cache.as_deref(), memory_limit)?);
         let timings = StartupTimings { instance: t1 - t0, device: t1.elapsed() };
         log::info!("ashlar: using {} ({:?}, Vulkan {})", device.info.name, device.info.kind, device.info.api_version);
         Ok(Context { device, report, timings })
@@ -114,6 +135,18 @@ impl Context {
         self.device.save_pipeline_cache()
     }
 
+    /// The cap on the device memory this context's buffers and images hold, if any.
+    pub fn memory_limit(&self) -> Option<u64> {
+        self.device.memory_limit()
+    }
+
+    /// Changes the cap (`None`: none), for a program that shares the device with other work
+    /// as that work comes and goes. What is held already stays; a cap below it refuses every
+    /// new allocation until enough is freed.
+    pub fn set_memory_limit(&self, limit: Option<u64>) {
+        self.device.set_memory_limit(limit)
+    }
+
     /// Waits until the device has finished all submitted work.
     pub fn wait_idle(&self) -> Result<()> {
         self.device.wait_idle()
@@ -134,9 +167,49 @@ pub struct DeviceMemory {
     pub block_bytes: u64,
 }
 
+/// A byte count as people write one: `1048576`, `512K`, `64M`, `2G` (powers of 1024;
+/// `KiB`, `MB` and the like are read the same).
+pub fn parse_bytes(text: &str) -> std::result::Result<u64, String> {
+    let t = text.trim();
+    let split = t.find(|c: char| !c.is_ascii_digit() && c != '.').unwrap_or(t.len());
+    let (number, unit) = t.split_at(split);
+    let shift = match unit.trim().to_ascii_lowercase().trim_end_matches('b').trim_end_matches('i') {
+        "" => 0,
+        "k" => 10,
+        "m" => 20,
+        "g" => 30,
+        "t" => 40,
+        u => return Err(format!("{text:?}: unknown unit {u:?} (give bytes, or K, M, G, T)")),
+    };
+    let value: f64 = number.parse().map_err(|_| format!("{text:?}: not a size (like 512M or 2G)"))?;
+    let bytes = value * (1u64 << shift) as f64;
+    if !(bytes >= 1.0 && bytes < u64::MAX as f64) {
+        return Err(format!("{text:?}: a size must be at least 1 byte"));
+    }
+    Ok(bytes as u64)
+}
+
 /// Every device the loader reports: whether Ashlar can use it, and its details.
 pub fn list_devices() -> Result<Vec<(Candidate, DeviceInfo)>> {
     let instance = Instance::new(false, None)?;
     let found = device::candidates(&instance)?;
     Ok(found.into_iter().map(|(c, p)| (c, device::device_info(&instance.raw, p))).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_bytes;
+
+    #[test]
+    fn sizes_are_read_as_people_write_them() {
+        assert_eq!(parse_bytes("1048576"), Ok(1 << 20));
+        assert_eq!(parse_bytes("512K"), Ok(512 << 10));
+        assert_eq!(parse_bytes("64M"), Ok(64 << 20));
+        assert_eq!(parse_bytes("64MiB"), Ok(64 << 20));
+        assert_eq!(parse_bytes(" 2g "), Ok(2 << 30));
+        assert_eq!(parse_bytes("1.5G"), Ok(3 << 29));
+        for bad in ["", "M", "12X", "-5M", "0", "0.1", "1e400", "nan"] {
+            assert!(parse_bytes(bad).is_err(), "{bad:?} was read as a size");
+        }
+    }
 }

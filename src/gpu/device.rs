@@ -9,7 +9,10 @@ use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use ash::vk;
-use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, Allocator, AllocatorCreateDesc};
+use gpu_allocator::AllocationError;
 
 use super::conv;
 use super::instance::Instance;
@@ -47,6 +50,8 @@ pub struct DeviceInfo {
     pub line_width_range: [f32; 2],
     /// VK_EXT_line_rasterization modes the device draws (enabled when present).
     pub line_modes: LineModes,
+    /// The size of the largest device-local memory heap.
+    pub device_local_bytes: u64,
 }
 
 /// The line rasterization modes of VK_EXT_line_rasterization a device offers.
@@ -149,6 +154,11 @@ pub struct Device {
     pub(crate) queue_family: u32,
     queue: Mutex<vk::Queue>,
     allocator: ManuallyDrop<Mutex<Allocator>>,
+    /// What the context may hold in device memory at once (`ContextOptions::memory_limit`;
+    /// `u64::MAX`: no limit).
+    memory_limit: AtomicU64,
+    /// Bytes of the allocations live now; changed only with the allocator locked.
+    memory_in_use: AtomicU64,
     debug_utils: Option<ash::ext::debug_utils::Device>,
     pub(crate) info: DeviceInfo,
     /// Shared by every pipeline made on this device; saved on drop when persisted.
@@ -239,11 +249,28 @@ pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice
         fill_mode_non_solid: features.fill_mode_non_solid == vk::TRUE,
         line_width_range: l.line_width_range,
         line_modes: line_modes(instance, physical),
+        device_local_bytes: largest_local_heap(instance, physical),
     }
 }
 
+fn largest_local_heap(instance: &ash::Instance, physical: vk::PhysicalDevice) -> u64 {
+    // SAFETY: a plain query on a valid physical device handle.
+    let m = unsafe { instance.get_physical_device_memory_properties(physical) };
+    m.memory_heaps[..m.memory_heap_count as usize]
+        .iter()
+        .filter(|h| h.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL))
+        .map(|h| h.size)
+        .max()
+        .unwrap_or(0)
+}
+
 impl Device {
-    pub(crate) fn new(instance: Arc<Instance>, selector: Option<&str>, cache_dir: Option<&std::path::Path>) -> Result<Device> {
+    pub(crate) fn new(
+        instance: Arc<Instance>,
+        selector: Option<&str>,
+        cache_dir: Option<&std::path::Path>,
+        memory_limit: Option<u64>,
+    ) -> Result<Device> {
         let found = candidates(&instance)?;
         let list: Vec<Candidate> = found.iter().map(|(c, _)| c.clone()).collect();
         let index = choose_device(&list, selector)?;
@@ -315,6 +342,8 @@ impl Device {
             queue_family,
             queue: Mutex::new(queue),
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            memory_limit: AtomicU64::new(memory_limit.unwrap_or(u64::MAX)),
+            memory_in_use: AtomicU64::new(0),
             debug_utils,
             info,
             instance,
@@ -328,6 +357,60 @@ impl Device {
     /// The raw `ash` device, for programs that record their own Vulkan commands.
     pub fn raw(&self) -> &ash::Device {
         &self.raw
+    }
+
+    /// Memory for one buffer or image, within the context's limit. Out of memory (the
+    /// limit's or the device's) is `Error::OutOfDeviceMemory`, naming what asked and how
+    /// much is in use; nothing is held after it, so smaller work can go on.
+    pub(crate) fn allocate(&self, desc: &AllocationCreateDesc<'_>) -> Result<Allocation> {
+        let mut allocator = self.allocator();
+        let in_use = self.memory_in_use.load(Ordering::Relaxed);
+        let requested = desc.requirements.size;
+        let out_of_memory = |budget: String| Error::OutOfDeviceMemory { what: desc.name.into(), requested, in_use, budget };
+        if let Some(limit) = self.memory_limit() {
+            if in_use.saturating_add(requested) > limit {
+                return Err(out_of_memory(format!(
+                    "the memory limit of {limit} bytes (--memory-limit, ASHLAR_DEVICE_MEMORY_LIMIT, ContextOptions::memory_limit)"
+                )));
+            }
+        }
+        match allocator.allocate(desc) {
+            Ok(a) => {
+                self.memory_in_use.fetch_add(a.size(), Ordering::Relaxed);
+                Ok(a)
+            }
+            Err(AllocationError::OutOfMemory) => {
+                Err(out_of_memory(format!("the device's memory ({} bytes device-local)", self.info.device_local_bytes)))
+            }
+            Err(cause) => Err(Error::Alloc { name: desc.name.into(), cause }),
+        }
+    }
+
+    /// Gives an allocation from `allocate` back.
+    pub(crate) fn free(&self, allocation: Allocation, what: &str) {
+        let mut allocator = self.allocator();
+        let size = allocation.size();
+        match allocator.free(allocation) {
+            Ok(()) => {
+                self.memory_in_use.fetch_sub(size, Ordering::Relaxed);
+            }
+            Err(e) => log::error!("freeing {what} memory: {e}"),
+        }
+    }
+
+    /// Bytes of device memory held by live buffers and images.
+    pub fn memory_in_use(&self) -> u64 {
+        self.memory_in_use.load(Ordering::Relaxed)
+    }
+
+    pub fn memory_limit(&self) -> Option<u64> {
+        Some(self.memory_limit.load(Ordering::Relaxed)).filter(|&l| l != u64::MAX)
+    }
+
+    pub(crate) fn set_memory_limit(&self, limit: Option<u64>) {
+        // With the allocator locked, so that no allocation is checked against half of it.
+        let _allocator = self.allocator();
+        self.memory_limit.store(limit.unwrap_or(u64::MAX), Ordering::Relaxed);
     }
 
     pub(crate) fn allocator(&self) -> MutexGuard<'_, Allocator> {

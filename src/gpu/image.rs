@@ -137,16 +137,13 @@ impl Image {
                 limit: device.info.max_memory_allocation_size,
             });
         }
-        let alloc = device
-            .allocator()
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location: MemoryLocation::GpuOnly,
-                linear: false,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            })
-            .map_err(|cause| Error::Alloc { name: name.into(), cause })?;
+        let alloc = device.allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location: MemoryLocation::GpuOnly,
+            linear: false,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        })?;
         // SAFETY: the allocation satisfies the image's requirements.
         let bound = unsafe { device.raw.bind_image_memory(raw, alloc.memory(), alloc.offset()) };
         image.allocation = Some(alloc);
@@ -219,9 +216,7 @@ impl Drop for Image {
             self.device.raw.destroy_image(self.raw, None);
         }
         if let Some(a) = self.allocation.take() {
-            if let Err(e) = self.device.allocator().free(a) {
-                log::error!("freeing image memory: {e}");
-            }
+            self.device.free(a, "image");
         }
     }
 }

@@ -21,7 +21,7 @@ pub mod upload;
 
 pub use buffer::{Buffer, BufferDesc, BufferMemory};
 pub use commands::Commands;
-pub use context::{list_devices, Context, ContextOptions, DeviceMemory, PipelineCacheStatus, StartupTimings};
+pub use context::{list_devices, parse_bytes, Context, ContextOptions, DeviceMemory, PipelineCacheStatus, StartupTimings};
 pub use conv::{ColorFormat, CullMode};
 pub use debug::DebugReport;
 pub use device::{Device, DeviceInfo, DeviceKind};
