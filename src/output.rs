@@ -107,6 +107,11 @@ impl Pixels {
     /// final name and renamed into place (`write_file`), so a failure leaves nothing new and
     /// an existing file untouched.
     pub fn save(&self, path: &Path) -> Result<()> {
+        write_file(path, &self.encode(path)?)
+    }
+
+    /// The bytes `save` writes to `path` (its extension picks the format).
+    pub fn encode(&self, path: &Path) -> Result<Vec<u8>> {
         let format = output_format(path)?;
         let mut bytes = std::io::Cursor::new(Vec::new());
         let encoded = match format {
@@ -115,7 +120,7 @@ impl Pixels {
             _ => image::DynamicImage::ImageRgba32F(self.to_rgba32f()).to_rgb32f().write_to(&mut bytes, format),
         };
         encoded.map_err(|cause| Error::Encode { path: path.into(), cause })?;
-        write_file(path, bytes.get_ref())
+        Ok(bytes.into_inner())
     }
 }
 

@@ -265,3 +265,135 @@ fn a_sharded_sweep_merges_into_the_unsharded_table() {
     assert_eq!(errors(&three).len(), 5, "a header and four points");
     assert!(three.join("sweep.png").exists() && three.join("table.md").exists());
 }
+
+/// A small scene file for the frame tests (96 x 72, so that a frame is quick).
+fn small_scene(dir: &Path) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let desc = scene_file("shadows.toml", 96, 72);
+    let p = dir.join("scene.json");
+    std::fs::write(&p, serde_json::to_string(&desc).unwrap()).unwrap();
+    p
+}
+
+/// frames.json without its timing.
+fn frames_record(folder: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(folder.join("frames.json")).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("seconds");
+    v
+}
+
+#[test]
+fn an_orbit_rendered_as_three_shards_equals_one_run() {
+    let dir = out_dir().join("shards-frames");
+    let _ = std::fs::remove_dir_all(&dir);
+    let scene = small_scene(&dir);
+    let scene = scene.to_str().unwrap();
+    let run = |folder: &str, extra: &[&str], env: &[(&str, String)]| {
+        let pattern = dir.join(folder).join("orbit-###.png");
+        let mut args = vec!["render", scene, "--frames", "7", "--orbit", "300", "-o", pattern.to_str().unwrap()];
+        args.extend(extra);
+        ashlar(&args, env)
+    };
+    let o = run("one", &[], &[]).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("7 rendered, 0 already there"), "{}", text(&o));
+
+    type Way<'a> = (Vec<&'a str>, Vec<(&'a str, String)>);
+    let ways: [Way; 3] = [
+        (vec!["--shards", "3"], vec![("JOB_COMPLETION_INDEX", "0".into())]),
+        (vec![], vec![("SLURM_ARRAY_TASK_ID", "2".into()), ("SLURM_ARRAY_TASK_MIN", "1".into()), ("SLURM_ARRAY_TASK_COUNT", "3".into())]),
+        (vec!["--shard", "2/3"], vec![]),
+    ];
+    let piped = |mut c: Command| {
+        c.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped());
+        c.spawn().unwrap()
+    };
+    let children: Vec<_> = ways.iter().map(|(args, env)| piped(run("three", args, env))).collect();
+    let mut counts = Vec::new();
+    for c in children {
+        let o = c.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+        let t = text(&o);
+        counts.push(t.split(" of 7 frames").next().and_then(|s| s.rsplit(' ').next()).unwrap_or("?").to_string());
+    }
+    assert_eq!(counts, ["3", "2", "2"], "seven frames balanced over three shards");
+    let three = dir.join("three");
+    assert!(!three.join("frames.json").exists(), "shards leave frames.json to merge");
+    let o = ashlar(&["merge", three.to_str().unwrap()], &[]).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(frames_record(&dir.join("one")), frames_record(&three), "frames.json: the same apart from the time");
+    for i in 0..7 {
+        let name = format!("orbit-{i:03}.png");
+        let (a, b) = (std::fs::read(dir.join("one").join(&name)).unwrap(), std::fs::read(three.join(&name)).unwrap());
+        assert!(a == b, "{name} differs between one run and three shards");
+    }
+    // Frame 0 is the scene's own camera: the same picture as a plain render.
+    let still = dir.join("still.png");
+    let o = ashlar(&["render", scene, "-o", still.to_str().unwrap()], &[]).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let open = |p: &Path| image::open(p).unwrap().to_rgba8();
+    assert_eq!(open(&still), open(&three.join("orbit-000.png")));
+
+    // A retried index renders nothing it finished; a lost frame is rendered again.
+    let o = run("three", &["--shard", "1/3"], &[]).output().unwrap();
+    assert!(text(&o).contains("0 rendered, 2 already there"), "{}", text(&o));
+    let record = frames_record(&three);
+    let lost = record["frames"].as_array().unwrap().iter().find(|f| f["index"] == 4).unwrap()["file"].as_str().unwrap().to_string();
+    std::fs::remove_file(three.join(&lost)).unwrap();
+    // Seven frames of equal cost go round the shards: frame 4 is shard 1's, with frame 1.
+    let part = std::fs::read_to_string(three.join("shards/frames-part-1-of-3.json")).unwrap();
+    assert!(part.contains(&lost), "frame 4 is not in shard 1's record");
+    let o = run("three", &["--shard", "1/3"], &[]).output().unwrap();
+    assert!(text(&o).contains("1 rendered, 1 already there"), "{}", text(&o));
+    assert!(three.join(&lost).exists());
+
+    // A merge names what is wrong: a frame changed since its shard wrote it, a shard missing.
+    std::fs::write(three.join("orbit-005.png"), b"not the frame").unwrap();
+    let o = ashlar(&["merge", three.to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("orbit-005.png") && text(&o).contains("changed"), "{}", text(&o));
+    std::fs::remove_file(three.join("shards/frames-part-1-of-3.json")).unwrap();
+    let o = ashlar(&["merge", three.to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("shards 1 of 3 have not reported"), "{}", text(&o));
+}
+
+#[test]
+fn a_cameras_file_renders_a_frame_per_camera() {
+    let dir = out_dir().join("shards-cameras");
+    let _ = std::fs::remove_dir_all(&dir);
+    let scene = small_scene(&dir);
+    let scene = scene.to_str().unwrap();
+    // The orbit's first and third frames of four, as a cameras file: the same pictures.
+    let o = ashlar(&["render", scene, "--frames", "4", "-o", dir.join("orbit/f-#.png").to_str().unwrap()], &[]).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("orbit/frames.json")).unwrap()).unwrap();
+    let cam = |i: usize| serde_json::to_string(&record["frames"][i]["camera"]).unwrap();
+    let file = dir.join("cameras.json");
+    std::fs::write(&file, format!("{{\"cameras\": [{}, {{\"name\": \"back\", {}]}}", cam(0), &cam(2)[1..])).unwrap();
+    let o = ashlar(&["render", scene, "--cameras", file.to_str().unwrap(), "-o", dir.join("cams/c-##.png").to_str().unwrap()], &[])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    for (a, b) in [("orbit/f-0.png", "cams/c-00.png"), ("orbit/f-2.png", "cams/c-01.png")] {
+        assert_eq!(std::fs::read(dir.join(a)).unwrap(), std::fs::read(dir.join(b)).unwrap(), "{a} and {b}");
+    }
+    let names: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("cams/frames.json")).unwrap()).unwrap();
+    assert_eq!(names["frames"][0]["name"], "camera-0");
+    assert_eq!(names["frames"][1]["name"], "back");
+
+    // Bad input is exit 2, named, before anything is rendered.
+    std::fs::write(&file, "[[cameras]]\neye = [0.0, 1.0, 5.0]\n[[cameras]]\nfov_y = 0.0\n").unwrap();
+    let toml = dir.join("cameras.toml");
+    std::fs::rename(&file, &toml).unwrap();
+    let bad = dir.join("bad/c-#.png");
+    let o = ashlar(&["render", scene, "--cameras", toml.to_str().unwrap(), "-o", bad.to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("cameras[1]") && text(&o).contains("fov_y"), "{}", text(&o));
+    let o = ashlar(&["render", scene, "--frames", "3", "-o", dir.join("x/still.png").to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("run of #"), "{}", text(&o));
+    let o = ashlar(&["render", scene, "--shard", "0/2", "-o", dir.join("x/still.png").to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(!dir.join("bad").exists() && !dir.join("x").exists(), "nothing written for bad input");
+}

@@ -64,7 +64,9 @@ enum Command {
         shards: Option<usize>,
     },
     /// Join the partial reports of a sharded harness run (every DIR/shards/part-*.json) into
-    /// the report an unsharded run writes; exit codes as the harness's.
+    /// the report an unsharded run writes (exit codes as the harness's); likewise a sharded
+    /// sweep's (sweep-part-*) and a sharded `render --frames`'s records (frames-part-*, joined
+    /// into frames.json, the frames copied into --out where they are elsewhere).
     Merge {
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
@@ -125,6 +127,25 @@ enum Command {
         /// fillModeNonSolid, else a barycentric-edge shader.
         #[arg(long, value_name = "R,G,B", num_args = 0..=1, default_missing_value = "0,0,0")]
         wireframe: Option<String>,
+        /// Render N frames on an orbit about the camera's target (around its up axis, --orbit
+        /// degrees in all), into the numbered files -o names (frame-####.png), with a record
+        /// of them (frames.json) that a retry uses to skip finished frames.
+        #[arg(long, value_name = "N")]
+        frames: Option<usize>,
+        /// The orbit's angle in degrees, with --frames.
+        #[arg(long, value_name = "DEGREES", default_value_t = 360.0)]
+        orbit: f64,
+        /// Render a frame per camera of this file (.toml or .json: [[cameras]], each with an
+        /// optional name and the keys of a scene's [camera]), as --frames does.
+        #[arg(long, value_name = "FILE", conflicts_with = "frames")]
+        cameras: Option<PathBuf>,
+        /// With --frames or --cameras: render shard I of N of the frames, its record in
+        /// FOLDER/shards/frames-part-I-of-N.json for `ashlar merge`; or from the scheduler's
+        /// environment, as for `harness`.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        #[arg(long, value_name = "N")]
+        shards: Option<usize>,
         #[arg(long, value_enum, default_value_t = Demo::Cube)]
         demo: Demo,
         #[arg(short, long, default_value = "out/cube.png")]
@@ -215,6 +236,16 @@ fn run(cli: Cli) -> Result<()> {
         Command::Merge { dirs, out } => {
             let out = out.unwrap_or_else(|| dirs[0].clone());
             check_output_dir(&out)?;
+            if ashlar::harness::frames::present(&dirs[0]) {
+                let doc = ashlar::harness::frames::merge(&dirs, &out)?;
+                println!(
+                    "ashlar merge: {} frames of {}; record: {}",
+                    doc.frames.len(),
+                    doc.scene.display(),
+                    out.join("frames.json").display()
+                );
+                return Ok(());
+            }
             if sweep_partial::present(&dirs[0]) {
                 let (points, scene, devices) = sweep_partial::merge(&dirs)?;
                 return write_sweep(&points, &format!("{}: error against time on {devices}", scene.display()), &out);
@@ -265,19 +296,40 @@ fn run(cli: Cli) -> Result<()> {
             write_sweep(&points, &format!("{}: error against time on {}", scene.display(), ctx.info().name), &out)?;
             check_validation(&ctx)
         }
-        Command::Render { scene: Some(path), stats, output, displacement, no_portals, wireframe, .. } => {
+        Command::Render {
+            scene: Some(path),
+            stats,
+            output,
+            displacement,
+            no_portals,
+            wireframe,
+            frames,
+            orbit,
+            cameras,
+            shard,
+            shards,
+            ..
+        } => {
+            let displacement = match displacement {
+                Displacement::Auto => DisplacementPath::Auto,
+                Displacement::Cpu => DisplacementPath::Cpu,
+            };
+            let wireframe = wireframe.map(|c| parse_color(&c)).transpose()?.map(|color| Wireframe { color, ..Wireframe::default() });
+            let render_options = RenderOptions { displacement, wireframe };
+            if frames.is_some() || cameras.is_some() {
+                let many = Many { scene: path, output, frames, orbit, cameras, shard, shards, no_portals };
+                return render_many(many, render_options, options(cli.validation));
+            }
+            if shard.is_some() || shards.is_some() {
+                anyhow::bail!("--shard and --shards split the frames of --frames or --cameras; one frame is not split");
+            }
             // Everything that can be checked is checked before any GPU work starts.
             ashlar::output::check_output_path(&output, true)?;
             let t0 = Instant::now();
             let mut scene = Scene::load(&path)?;
             scene.render.portal_culling &= !no_portals;
             let ctx = Context::new(&options(cli.validation))?;
-            let displacement = match displacement {
-                Displacement::Auto => DisplacementPath::Auto,
-                Displacement::Cpu => DisplacementPath::Cpu,
-            };
-            let wireframe = wireframe.map(|c| parse_color(&c)).transpose()?.map(|color| Wireframe { color, ..Wireframe::default() });
-            let mut renderer = SceneRenderer::with_options(&ctx, &scene, &RenderOptions { displacement, wireframe })?;
+            let mut renderer = SceneRenderer::with_options(&ctx, &scene, &render_options)?;
             // Ray-traced frames report each tile: a bar on a terminal with the samples per pixel
             // traced and the time left (each adaptive round is a pass of its own).
             let bar = std::io::stderr().is_terminal().then(|| {
@@ -345,6 +397,72 @@ fn run(cli: Cli) -> Result<()> {
             check_validation(&ctx)
         }
     }
+}
+
+/// `ashlar render` of many frames: what the flags asked for.
+struct Many {
+    scene: PathBuf,
+    output: PathBuf,
+    frames: Option<usize>,
+    orbit: f64,
+    cameras: Option<PathBuf>,
+    shard: Option<String>,
+    shards: Option<usize>,
+    no_portals: bool,
+}
+
+fn render_many(m: Many, render: RenderOptions, context: ContextOptions) -> Result<()> {
+    use ashlar::harness::frames;
+    let shard = match &m.shard {
+        Some(s) => Some(Shard::parse(s)?),
+        None => Shard::from_env(|k| std::env::var(k).ok(), m.shards)?,
+    };
+    let desc = ashlar::scene::load::read_scene_file(&m.scene)?;
+    let cameras = match (&m.cameras, m.frames) {
+        (Some(file), _) => frames::load_cameras(file)?,
+        (None, Some(n)) => frames::orbit(&desc.camera, n, m.orbit)?,
+        (None, None) => unreachable!("render_many is called with --frames or --cameras"),
+    };
+    frames::check_pattern(&m.output, cameras.len())?;
+    let mut scene = Scene::load(&m.scene)?;
+    scene.render.portal_culling &= !m.no_portals;
+    let ctx = Context::new(&context)?;
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(0);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} frames, {elapsed} (about {eta} left)")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let progress = bar.clone().map(|b| -> Box<dyn Fn(usize, usize) + Send + Sync> {
+        Box::new(move |done, all| {
+            b.set_length(all as u64);
+            b.set_position(done as u64);
+        })
+    });
+    let mode = format!("{render:?} portals={}", scene.render.portal_culling);
+    let opts = frames::FramesOptions { shard, render, mode, progress };
+    let run = frames::render_frames(&ctx, &mut scene, &m.scene, &cameras, &m.output, &opts);
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let run = run?;
+    let what = match shard {
+        Some(s) => format!("shard {s}: {} of {} frames", run.owned, cameras.len()),
+        None => format!("{} frames", cameras.len()),
+    };
+    println!(
+        "ashlar render: {what} ({} rendered, {} already there) from {} on {} in {:.1} s; record: {}{}",
+        run.rendered,
+        run.skipped,
+        m.scene.display(),
+        ctx.info().name,
+        run.doc.seconds,
+        run.record.display(),
+        if shard.is_some() { " (join the shards with `ashlar merge`)" } else { "" }
+    );
+    check_validation(&ctx)
 }
 
 fn create_parent(output: &std::path::Path) -> Result<()> {

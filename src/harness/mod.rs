@@ -2,6 +2,7 @@
 //! reports (HTML, JSON, JUnit), and error-against-time sweeps.
 
 pub mod compare;
+pub mod frames;
 pub mod golden;
 pub mod metrics;
 pub mod partial;

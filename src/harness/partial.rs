@@ -40,14 +40,14 @@ pub struct PartialResult {
 /// FNV-1a, 64 bits: a content hash for telling whether a file changed, not a guard
 /// against anyone.
 #[derive(Clone, Copy)]
-struct Fnv(u64);
+pub(crate) struct Fnv(u64);
 
 impl Fnv {
-    fn new() -> Fnv {
+    pub(crate) fn new() -> Fnv {
         Fnv(0xcbf2_9ce4_8422_2325)
     }
 
-    fn add(mut self, bytes: &[u8]) -> Fnv {
+    pub(crate) fn add(mut self, bytes: &[u8]) -> Fnv {
         for b in bytes {
             self.0 = (self.0 ^ *b as u64).wrapping_mul(0x0100_0000_01b3);
         }
@@ -56,12 +56,12 @@ impl Fnv {
         self
     }
 
-    fn hex(self) -> String {
+    pub(crate) fn hex(self) -> String {
         format!("{:016x}", self.0)
     }
 }
 
-fn file_hash(path: &Path) -> Option<String> {
+pub(crate) fn file_hash(path: &Path) -> Option<String> {
     std::fs::read(path).ok().map(|b| Fnv::new().add(&b).hex())
 }
 

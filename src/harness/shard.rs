@@ -88,6 +88,28 @@ impl Shard {
     }
 }
 
+/// The partials of a run, `(shard, where it was found)`, are every shard of one count once:
+/// none twice, none missing, none of another count. `what` names the kind of run.
+pub fn check_complete(parts: &[(Shard, String)], what: &str) -> Result<()> {
+    let bad = |problem: String| Error::invalid("ashlar merge", problem);
+    let Some((first, place)) = parts.first() else { return Err(bad(format!("no {what} partials found"))) };
+    let count = first.count;
+    let mut seen = vec![false; count];
+    for (s, at) in parts {
+        if s.count != count {
+            return Err(bad(format!("{what} shard {s} ({at}) does not belong with shard {first} ({place})")));
+        }
+        if std::mem::replace(&mut seen[s.index], true) {
+            return Err(bad(format!("{what} shard {s} appears twice ({at})")));
+        }
+    }
+    let missing: Vec<String> = (0..count).filter(|&i| !seen[i]).map(|i| i.to_string()).collect();
+    if !missing.is_empty() {
+        return Err(bad(format!("{what} shards {} of {count} have not reported yet", missing.join(", "))));
+    }
+    Ok(())
+}
+
 /// The shard each item goes to: longest first to the least-loaded shard (ties to the lower
 /// index), so that no shard carries much more than the mean plus the largest item. The same
 /// costs give the same split in every process.

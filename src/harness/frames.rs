@@ -1,0 +1,444 @@
+//! Many frames of one scene (`ashlar render --frames`/`--cameras`): an orbit about the
+//! camera's target or a list of cameras, each frame written to a numbered file, optionally
+//! as one shard of a scheduler's array job.
+//!
+//! The run keeps a record (`frames.json` beside the frames, or `shards/frames-part-I-of-N.json`
+//! for a shard) of every frame written, with a hash of what it was made from (the program's
+//! version, the device, the options, the scene file, the camera, the file name) and of the
+//! file. It is rewritten by write-to-temporary-then-rename at most once a second while frames
+//! come in and at the end, also when a frame fails, so a retried index renders only what is
+//! not already there unchanged. `merge` joins the shards' records into the `frames.json` an
+//! unsharded run writes.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::partial::{file_hash, Fnv};
+use super::shard::Shard;
+use crate::error::{Error, Result};
+use crate::render::{render_sequence, RenderOptions, SceneRenderer, SequenceOptions};
+use crate::scene::desc::CameraDesc;
+use crate::scene::{Camera, Scene};
+
+/// More frames than this in one run is surely a mistake (a typo in `--frames`).
+pub const MAX_FRAMES: usize = 1_000_000;
+
+/// One frame's camera and its name (from the cameras file, or `orbit-N`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrameCamera {
+    pub name: String,
+    pub camera: CameraDesc,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CamerasFile {
+    cameras: Vec<CameraEntry>,
+}
+
+#[derive(Deserialize)]
+struct CameraEntry {
+    name: Option<String>,
+    #[serde(flatten)]
+    camera: CameraDesc,
+}
+
+fn bad(what: &str, problem: impl Into<String>) -> Error {
+    Error::invalid(what, problem)
+}
+
+/// `frames` cameras on a circle about `base`'s target, around its up axis, `degrees` in
+/// all (360: a turntable whose last frame stops one step short of the first).
+pub fn orbit(base: &CameraDesc, frames: usize, degrees: f64) -> Result<Vec<FrameCamera>> {
+    let what = "--orbit";
+    if frames == 0 || frames > MAX_FRAMES {
+        return Err(bad("--frames", format!("{frames}: give 1 to {MAX_FRAMES}")));
+    }
+    if !degrees.is_finite() {
+        return Err(bad(what, format!("{degrees}: not a finite angle")));
+    }
+    if base.transform.is_some() {
+        return Err(bad(what, "the scene's camera is given by camera.transform: an orbit needs camera.eye and camera.target"));
+    }
+    Camera::from_desc(base).map_err(|(k, p)| bad(what, format!("the scene's {k} {p}")))?;
+    let (eye, target, up) = (glam::DVec3::from(base.eye), glam::DVec3::from(base.target), glam::DVec3::from(base.up));
+    let axis = up.normalize();
+    let width = (frames - 1).to_string().len();
+    Ok((0..frames)
+        .map(|i| {
+            let angle = (degrees * i as f64 / frames as f64).to_radians();
+            let e = target + glam::DQuat::from_axis_angle(axis, angle) * (eye - target);
+            FrameCamera { name: format!("orbit-{i:0width$}"), camera: CameraDesc { eye: e.to_array(), ..base.clone() } }
+        })
+        .collect())
+}
+
+/// A cameras file (`.toml` or `.json`): `[[cameras]]`, each with an optional `name` and the
+/// keys of a scene's `[camera]`. Every camera is checked here, named by its place.
+pub fn load_cameras(path: &Path) -> Result<Vec<FrameCamera>> {
+    let what = format!("--cameras {}", path.display());
+    let text = crate::files::read_text(path, 64 << 20).map_err(|p| bad(&what, p))?;
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let file: CamerasFile = match ext.as_deref() {
+        Some("toml") => toml::from_str(&text).map_err(|e| bad(&what, e.to_string()))?,
+        Some("json") => serde_json::from_str(&text).map_err(|e| bad(&what, e.to_string()))?,
+        _ => return Err(bad(&what, "unknown format: use a .toml or .json file")),
+    };
+    if file.cameras.is_empty() || file.cameras.len() > MAX_FRAMES {
+        return Err(bad(&what, format!("{} cameras: give 1 to {MAX_FRAMES}", file.cameras.len())));
+    }
+    let width = (file.cameras.len() - 1).to_string().len();
+    let mut out = Vec::with_capacity(file.cameras.len());
+    for (i, c) in file.cameras.into_iter().enumerate() {
+        Camera::from_desc(&c.camera).map_err(|(k, p)| bad(&what, format!("cameras[{i}]: {k} {p}")))?;
+        let name = c.name.unwrap_or_else(|| format!("camera-{i:0width$}"));
+        if name.is_empty() || name.contains(['/', '\\']) {
+            return Err(bad(&what, format!("cameras[{i}].name {name:?}: give a name without slashes")));
+        }
+        if out.iter().any(|f: &FrameCamera| f.name == name) {
+            return Err(bad(&what, format!("cameras[{i}].name {name:?} is used twice")));
+        }
+        out.push(FrameCamera { name, camera: c.camera });
+    }
+    Ok(out)
+}
+
+/// Frame `index`'s file: the last run of `#` in the file name replaced by the index, zero
+/// padded to the run's length (`frame-####.png` -> `frame-0042.png`).
+pub fn frame_path(pattern: &Path, index: usize) -> PathBuf {
+    let name = pattern.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let Some(end) = name.rfind('#') else { return pattern.to_path_buf() };
+    let start = name[..end].rfind(|c| c != '#').map_or(0, |i| i + 1);
+    let width = end + 1 - start;
+    pattern.with_file_name(format!("{}{index:0width$}{}", &name[..start], &name[end + 1..]))
+}
+
+/// Checks the output pattern before any rendering: a run of `#` in the file name when there
+/// is more than one frame, and a format the extension names.
+pub fn check_pattern(pattern: &Path, frames: usize) -> Result<()> {
+    let name = pattern.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    if frames > 1 && !name.contains('#') {
+        return Err(bad(
+            "--output",
+            format!("{}: {frames} frames need a file name with a run of # for the frame number, like frame-####.png", pattern.display()),
+        ));
+    }
+    crate::output::check_output_path(&frame_path(pattern, 0), true)
+}
+
+/// What a run (or a shard of one) wrote: the record `frames.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FramesDoc {
+    pub scene: PathBuf,
+    /// Frames in the whole run.
+    pub frames_total: usize,
+    /// `None` for an unsharded run and for a merged one.
+    pub shard: Option<Shard>,
+    pub device: String,
+    /// Seconds spent rendering and writing (summed over the shards once merged).
+    pub seconds: f64,
+    /// The frames written, in order.
+    pub frames: Vec<FrameRecord>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrameRecord {
+    pub index: usize,
+    pub name: String,
+    /// The file, relative to the folder of frames.
+    pub file: String,
+    pub camera: CameraDesc,
+    pub input_hash: String,
+    pub output_hash: String,
+}
+
+/// How a run of frames goes.
+#[derive(Default)]
+pub struct FramesOptions {
+    pub shard: Option<Shard>,
+    pub render: RenderOptions,
+    /// Names the options that change a picture (for the input hash).
+    pub mode: String,
+    /// Called with (frames done, frames to do) as frames are written.
+    pub progress: Option<Box<dyn Fn(usize, usize) + Send + Sync>>,
+}
+
+/// What `render_frames` did.
+#[derive(Debug, Clone)]
+pub struct FramesRun {
+    pub rendered: usize,
+    /// Frames a previous try had already written, unchanged.
+    pub skipped: usize,
+    /// This run's share of the frames.
+    pub owned: usize,
+    pub record: PathBuf,
+    pub doc: FramesDoc,
+}
+
+/// Where a run writes its record.
+pub fn record_path(folder: &Path, shard: Option<Shard>) -> PathBuf {
+    match shard {
+        Some(s) => folder.join("shards").join(format!("frames-part-{}-of-{}.json", s.index, s.count)),
+        None => folder.join("frames.json"),
+    }
+}
+
+fn folder_of(pattern: &Path) -> PathBuf {
+    pattern.parent().filter(|p| !p.as_os_str().is_empty()).map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}
+
+fn write_doc(path: &Path, doc: &FramesDoc) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|cause| Error::Write { path: dir.into(), cause })?;
+    }
+    let json = serde_json::to_vec_pretty(doc).map_err(|e| Error::invalid("frames record", e.to_string()))?;
+    crate::files::write_file(path, &json)
+}
+
+/// Renders this run's share of `cameras` (all of them without a shard; balanced by cost,
+/// which is the same for every frame of one scene) into `pattern`'s numbered files, skipping
+/// frames a previous try wrote from the same inputs and left unchanged.
+pub fn render_frames(
+    ctx: &crate::Context,
+    scene: &mut Scene,
+    scene_file: &Path,
+    cameras: &[FrameCamera],
+    pattern: &Path,
+    options: &FramesOptions,
+) -> Result<FramesRun> {
+    let start = Instant::now();
+    check_pattern(pattern, cameras.len())?;
+    let folder = folder_of(pattern);
+    std::fs::create_dir_all(&folder).map_err(|cause| Error::Write { path: folder.clone(), cause })?;
+    let owned: Vec<usize> = match options.shard {
+        Some(s) => {
+            let cost = (scene.output.width as f64) * (scene.output.height as f64);
+            let owner = super::shard::assign(&vec![cost; cameras.len()], s.count);
+            (0..cameras.len()).filter(|&i| owner[i] == s.index).collect()
+        }
+        None => (0..cameras.len()).collect(),
+    };
+    let device = ctx.info().name.clone();
+    let scene_bytes = std::fs::read(scene_file).unwrap_or_default();
+    let input_hash = |i: usize, file: &str| -> String {
+        let camera = serde_json::to_string(&cameras[i].camera).unwrap_or_default();
+        Fnv::new()
+            .add(env!("CARGO_PKG_VERSION").as_bytes())
+            .add(device.as_bytes())
+            .add(options.mode.as_bytes())
+            .add(scene_file.to_string_lossy().as_bytes())
+            .add(&scene_bytes)
+            .add(camera.as_bytes())
+            .add(file.as_bytes())
+            .hex()
+    };
+    let record = record_path(&folder, options.shard);
+    let previous: Vec<FrameRecord> = std::fs::read(&record)
+        .ok()
+        .and_then(|b| serde_json::from_slice::<FramesDoc>(&b).ok())
+        .filter(|d| d.scene == scene_file && d.frames_total == cameras.len() && d.shard == options.shard)
+        .map(|d| d.frames)
+        .unwrap_or_default();
+    let file_name = |i: usize| frame_path(pattern, i).file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let mut kept = Vec::new();
+    let mut todo = Vec::new();
+    for &i in &owned {
+        let file = file_name(i);
+        let done = previous.iter().find(|r| {
+            r.index == i
+                && r.file == file
+                && r.input_hash == input_hash(i, &file)
+                && file_hash(&folder.join(&file)).as_deref() == Some(r.output_hash.as_str())
+        });
+        match done {
+            Some(r) => kept.push(r.clone()),
+            None => todo.push(i),
+        }
+    }
+    let doc = Mutex::new(FramesDoc {
+        scene: scene_file.to_path_buf(),
+        frames_total: cameras.len(),
+        shard: options.shard,
+        device: device.clone(),
+        seconds: 0.0,
+        frames: kept.clone(),
+    });
+    let written = std::sync::atomic::AtomicUsize::new(0);
+    let last_write = Mutex::new(Instant::now());
+    let save = |doc: &mut FramesDoc| -> Result<()> {
+        doc.frames.sort_by_key(|r| r.index);
+        doc.seconds = start.elapsed().as_secs_f64();
+        write_doc(&record, doc)
+    };
+    let outcome = if todo.is_empty() {
+        Ok(())
+    } else {
+        let mut renderer = SceneRenderer::with_options(ctx, scene, &options.render)?;
+        render_sequence(
+            &mut renderer,
+            scene,
+            todo.len(),
+            SequenceOptions::default(),
+            |k, s| {
+                let i = todo[k];
+                s.camera = Camera::from_desc(&cameras[i].camera)
+                    .map_err(|(key, p)| bad(&format!("frame {i} ({})", cameras[i].name), format!("{key} {p}")))?;
+                Ok(())
+            },
+            |k, px| {
+                let i = todo[k];
+                let file = file_name(i);
+                let path = folder.join(&file);
+                let bytes = px.encode(&path)?;
+                crate::files::write_file(&path, &bytes)?;
+                let r = FrameRecord {
+                    index: i,
+                    name: cameras[i].name.clone(),
+                    input_hash: input_hash(i, &file),
+                    output_hash: Fnv::new().add(&bytes).hex(),
+                    file,
+                    camera: cameras[i].camera.clone(),
+                };
+                let n = written.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                let mut d = doc.lock().unwrap_or_else(|p| p.into_inner());
+                d.frames.push(r);
+                // The record is rewritten at most once a second while frames come in: a
+                // retry after a kill renders again at most a second's frames.
+                let mut last = last_write.lock().unwrap_or_else(|p| p.into_inner());
+                if last.elapsed().as_secs_f64() >= 1.0 {
+                    save(&mut d)?;
+                    *last = Instant::now();
+                }
+                drop((last, d));
+                if let Some(p) = &options.progress {
+                    p(n, todo.len());
+                }
+                Ok(())
+            },
+        )
+        .map(|_| ())
+    };
+    // Written also after a failure, so that a retry skips the frames that were finished.
+    let mut doc = doc.into_inner().unwrap_or_else(|p| p.into_inner());
+    save(&mut doc)?;
+    outcome?;
+    Ok(FramesRun { rendered: todo.len(), skipped: kept.len(), owned: owned.len(), record, doc })
+}
+
+/// Whether `dir` holds the frame records of a sharded `ashlar render`.
+pub fn present(dir: &Path) -> bool {
+    std::fs::read_dir(dir.join("shards"))
+        .map(|l| l.filter_map(|e| e.ok()).any(|e| e.file_name().to_string_lossy().starts_with("frames-part-")))
+        .unwrap_or(false)
+}
+
+/// Joins every shard's record under `dirs` into `out/frames.json`, the record an unsharded
+/// run writes, copying frames that are elsewhere into `out`; every shard must be there once,
+/// every frame once, and every file as its shard wrote it.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<FramesDoc> {
+    let fail = |problem: String| Error::invalid("ashlar merge", problem);
+    let mut parts: Vec<(PathBuf, FramesDoc)> = Vec::new();
+    for dir in dirs {
+        for path in super::partial::list_parts(dir, "frames-part-")? {
+            let bytes = std::fs::read(&path).map_err(|e| fail(format!("{}: {e}", path.display())))?;
+            let doc: FramesDoc =
+                serde_json::from_slice(&bytes).map_err(|e| fail(format!("{}: not a frames record: {e}", path.display())))?;
+            parts.push((dir.clone(), doc));
+        }
+    }
+    let shards: Vec<(Shard, String)> = parts
+        .iter()
+        .map(|(dir, d)| {
+            d.shard.map(|s| (s, dir.display().to_string())).ok_or_else(|| fail(format!("{}: a record without a shard", dir.display())))
+        })
+        .collect::<Result<_>>()?;
+    super::shard::check_complete(&shards, "frames")?;
+    let (scene, total) = (parts[0].1.scene.clone(), parts[0].1.frames_total);
+    if let Some((dir, d)) = parts.iter().find(|(_, d)| d.scene != scene || d.frames_total != total) {
+        return Err(fail(format!(
+            "{}: frames of {} ({} in all) do not belong with frames of {} ({total} in all)",
+            dir.display(),
+            d.scene.display(),
+            d.frames_total,
+            scene.display()
+        )));
+    }
+    let mut frames: Vec<(PathBuf, FrameRecord)> =
+        parts.iter().flat_map(|(dir, d)| d.frames.iter().map(move |r| (dir.clone(), r.clone()))).collect();
+    frames.sort_by_key(|f| f.1.index);
+    if frames.iter().map(|f| f.1.index).ne(0..total) {
+        let have: Vec<usize> = frames.iter().map(|f| f.1.index).collect();
+        let missing: Vec<String> = (0..total).filter(|i| !have.contains(i)).take(20).map(|i| i.to_string()).collect();
+        return Err(fail(format!(
+            "the shards hold {} of the {total} frames; missing {} (a shard stopped part way?)",
+            frames.len(),
+            missing.join(", ")
+        )));
+    }
+    std::fs::create_dir_all(out).map_err(|cause| Error::Write { path: out.into(), cause })?;
+    for (dir, r) in &frames {
+        let from = dir.join(&r.file);
+        let bytes = std::fs::read(&from).map_err(|e| fail(format!("frame {}: {}: {e}", r.index, from.display())))?;
+        if Fnv::new().add(&bytes).hex() != r.output_hash {
+            return Err(fail(format!("frame {}: {} changed since its shard wrote it", r.index, from.display())));
+        }
+        if dir.as_path() != out {
+            crate::files::write_file(&out.join(&r.file), &bytes)?;
+        }
+    }
+    let mut devices: Vec<String> = parts.iter().map(|(_, d)| d.device.clone()).collect();
+    devices.sort();
+    devices.dedup();
+    let doc = FramesDoc {
+        scene,
+        frames_total: total,
+        shard: None,
+        device: devices.join(", "),
+        seconds: parts.iter().map(|(_, d)| d.seconds).sum(),
+        frames: frames.into_iter().map(|f| f.1).collect(),
+    };
+    write_doc(&out.join("frames.json"), &doc)?;
+    Ok(doc)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_numbers_fill_the_last_run_of_hashes() {
+        assert_eq!(frame_path(Path::new("out/frame-####.png"), 42), Path::new("out/frame-0042.png"));
+        assert_eq!(frame_path(Path::new("a#b-##.exr"), 7), Path::new("a#b-07.exr"));
+        assert_eq!(frame_path(Path::new("#.png"), 12345), Path::new("12345.png"));
+        assert_eq!(frame_path(Path::new("d#/still.png"), 3), Path::new("d#/still.png"));
+        assert!(check_pattern(Path::new("/tmp/x/still.png"), 1).is_ok());
+        let e = check_pattern(Path::new("/tmp/x/still.png"), 2).unwrap_err().to_string();
+        assert!(e.contains("--output") && e.contains("#"), "{e}");
+        assert!(check_pattern(Path::new("/tmp/x/f-##.bmp"), 2).unwrap_err().to_string().contains(".bmp"));
+    }
+
+    #[test]
+    fn an_orbit_keeps_its_distance_and_target() {
+        let base = CameraDesc { eye: [0.0, 1.0, 4.0], target: [0.0, 1.0, 0.0], ..CameraDesc::default() };
+        let o = orbit(&base, 4, 360.0).unwrap();
+        assert_eq!(o.len(), 4);
+        assert_eq!(o[0].camera, base);
+        let expect = [[0.0, 1.0, 4.0], [4.0, 1.0, 0.0], [0.0, 1.0, -4.0], [-4.0, 1.0, 0.0]];
+        for (c, e) in o.iter().zip(expect) {
+            for k in 0..3 {
+                assert!((c.camera.eye[k] - e[k]).abs() < 1e-12, "{} {:?} against {e:?}", c.name, c.camera.eye);
+            }
+        }
+        assert_eq!(o[3].name, "orbit-3");
+        assert!(orbit(&base, 0, 360.0).is_err());
+        assert!(orbit(&base, 3, f64::NAN).unwrap_err().to_string().contains("--orbit"));
+        let t = CameraDesc {
+            transform: Some([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]),
+            ..base
+        };
+        assert!(orbit(&t, 3, 360.0).unwrap_err().to_string().contains("camera.transform"));
+    }
+}
