@@ -141,3 +141,42 @@ fn hostile_files_get_errors_not_hangs_or_allocations() {
     ashlar::fuzz_targets::scene_json(deep_json.as_bytes());
     ashlar::fuzz_targets::scene_toml(deep_toml.as_bytes());
 }
+
+/// A scene file can ask for more geometry than any machine holds (a thousand distinct
+/// spheres of 4096 x 4096 segments would be some 30 GB): `render.max_triangles` refuses it
+/// with the object named, before anything is built where the count is known in advance, as
+/// OBJ and patch files are read, and once built for the rest.
+#[test]
+fn scenes_asking_for_more_triangles_than_the_budget_are_refused() {
+    use ashlar::scene::*;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let load = |objects: Vec<MeshDesc>, max: Option<u64>| {
+        let mut d = SceneDesc::default();
+        d.materials.insert("m".into(), MaterialDesc::default());
+        if let Some(m) = max {
+            d.render.max_triangles = m;
+        }
+        d.objects = objects.into_iter().map(|mesh| ObjectDesc { mesh, material: "m".into(), ..Default::default() }).collect();
+        Scene::from_desc(&d, &root, "budget").map(|s| s.meshes.iter().map(|m| m.indices.len() / 3).sum::<usize>())
+    };
+    let sphere = |segments: u32| MeshDesc { primitive: Some(Primitive::Sphere), segments, rings: 4096, ..Default::default() };
+    let many: Vec<MeshDesc> = (0..1000).map(|i| sphere(3000 + i)).collect();
+    let e = load(many, None).unwrap_err().to_string();
+    assert!(e.contains("objects[2].mesh") && e.contains("render.max_triangles = 67108864") && e.contains("nothing was built"), "{e}");
+    // The same sphere a thousand times is one mesh: within the budget (a small one here).
+    let shared: Vec<MeshDesc> = (0..1000).map(|_| MeshDesc { segments: 64, rings: 32, ..sphere(64) }).collect();
+    assert_eq!(load(shared, None).unwrap(), 64 * 32 * 2 - 2 * 64, "the sphere's triangles, counted once");
+
+    let bunny = MeshDesc { obj: Some(root.join("assets/stanford-bunny.obj")), ..Default::default() };
+    let e = load(vec![bunny.clone()], Some(10_000)).unwrap_err().to_string();
+    assert!(e.contains("stanford-bunny.obj") && e.contains("render.max_triangles = 10000"), "{e}");
+    assert!(load(vec![bunny], Some(100_000)).is_ok());
+    let teapot = MeshDesc { patches: Some(root.join("assets/teapot.bpt")), patch_level: 64, ..Default::default() };
+    let e = load(vec![teapot], Some(100_000)).unwrap_err().to_string();
+    assert!(e.contains("teapot.bpt") && e.contains("32 patches at patch_level 64 make 262144 triangles"), "{e}");
+    let implicit = MeshDesc { implicit: Some(implicit::ImplicitDesc { resolution: 64, ..Default::default() }), ..Default::default() };
+    let e = load(vec![implicit], Some(1000)).unwrap_err().to_string();
+    assert!(e.contains("render.max_triangles") && e.contains("objects[0]'s"), "{e}");
+    let e = load(vec![sphere(8)], Some(0)).unwrap_err().to_string();
+    assert!(e.contains("render.max_triangles") && e.contains("not in 1..="), "{e}");
+}

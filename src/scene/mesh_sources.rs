@@ -56,6 +56,65 @@ pub(super) fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<
     })
 }
 
+fn patch_triangles(patches: usize, level: u32) -> u64 {
+    patches as u64 * 2 * level as u64 * level as u64
+}
+
+/// The triangles a mesh will have, where that is known without building it: primitives
+/// (an upper bound), control grids, polygons and height fields with a resolution. OBJ and
+/// patch files are counted as they are read, implicit surfaces once built.
+fn planned_triangles(m: &MeshDesc) -> Option<u64> {
+    use super::mesh_desc::Primitive as P;
+    if let Some(p) = m.primitive {
+        let (s, r) = (m.segments.max(3) as u64, m.rings.max(2) as u64);
+        return Some(match p {
+            P::Plane => 2,
+            P::Cube => 12,
+            P::Disc => s,
+            P::Cylinder | P::Cone => 4 * s,
+            P::Sphere | P::Torus => 2 * s * r,
+        });
+    }
+    if !m.control_grid.is_empty() {
+        let patches = super::patches::from_grid(&m.control_grid, m.patch_basis).ok()?;
+        return Some(patch_triangles(patches.len(), m.patch_level));
+    }
+    if !m.polygons.is_empty() {
+        return Some(m.polygons.iter().map(|p| p.len().saturating_sub(2) as u64).sum());
+    }
+    let [nx, nz] = m.height_field.as_ref()?.resolution?;
+    Some(2 * nx as u64 * nz as u64)
+}
+
+/// Refuses, before any mesh is built, a scene whose distinct meshes would have more
+/// triangles than `render.max_triangles`, as far as that is known in advance; the error
+/// names the object that passes it.
+pub(super) fn check_planned_triangles(c: &Ctx, desc: &SceneDesc, base: &Path) -> Result<()> {
+    let mut seen = std::collections::HashSet::new();
+    let mut total = 0u64;
+    for (i, o) in desc.objects.iter().enumerate() {
+        let key = format!("objects[{i}].mesh");
+        // A source that cannot be named fails in the object loop, in order, with its own error.
+        let Ok((id, _)) = mesh_source(c, &key, &o.mesh, base) else { return Ok(()) };
+        if !seen.insert(format!("{id}:{:?}", o.mesh.uv)) {
+            continue;
+        }
+        let Some(n) = planned_triangles(&o.mesh) else { continue };
+        total = total.saturating_add(n);
+        if total > c.max_triangles {
+            return Err(c.err(
+                key,
+                format!(
+                    "makes {n} triangles, and the scene's meshes up to it {total}, beyond render.max_triangles = {} \
+                     (nothing was built; raise it, or lower segments, rings or patch_level)",
+                    c.max_triangles
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// A key that identifies the mesh (to load each once) and how to build it.
 pub(super) fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Path) -> Result<(String, MeshLoader<'a>)> {
     let key = key.to_string();
@@ -100,6 +159,14 @@ pub(super) fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Pat
                     if basis == super::patches::PatchBasis::Bspline {
                         patches = patches.iter().map(|p| super::patches::BezierPatch::from_bspline(&p.0)).collect();
                     }
+                    let triangles = patch_triangles(patches.len(), level);
+                    if triangles > c.max_triangles {
+                        return Err(fail(format!(
+                            "{} patches at patch_level {level} make {triangles} triangles, beyond render.max_triangles = {}",
+                            patches.len(),
+                            c.max_triangles
+                        )));
+                    }
                     Ok(super::patches::oriented_mesh(patches, level, orientation))
                 }),
             ));
@@ -128,7 +195,10 @@ pub(super) fn mesh_source<'a>(c: &'a Ctx, key: &str, m: &'a MeshDesc, base: &Pat
         (Some(path), None, true) => {
             let full: PathBuf = if path.is_absolute() { path.clone() } else { base.join(path) };
             let k = key.clone();
-            Ok((format!("obj:{}", full.display()), Box::new(move || obj::load(&full).map_err(|p| c.err(format!("{k}.obj"), p)))))
+            Ok((
+                format!("obj:{}", full.display()),
+                Box::new(move || obj::load_within(&full, c.max_triangles).map_err(|p| c.err(format!("{k}.obj"), p))),
+            ))
         }
         (None, Some(p), true) => {
             if m.segments < 3 || m.rings < 2 || m.segments > 4096 || m.rings > 4096 {

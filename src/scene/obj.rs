@@ -7,9 +7,10 @@ use super::mesh::Mesh;
 /// Every face index refers to an element that can exist: tobj turns a relative index that
 /// reaches before the first element into a huge unsigned one and multiplies it, which
 /// overflows (found by fuzzing: a panic in debug builds, a wrong vertex in release).
-fn check_face_indices(bytes: &[u8]) -> Result<(), String> {
+fn check_face_indices(bytes: &[u8]) -> Result<u64, String> {
     let text = String::from_utf8_lossy(bytes);
     let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
+    let mut triangles = 0u64;
     for (line_no, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         match words.next() {
@@ -17,7 +18,9 @@ fn check_face_indices(bytes: &[u8]) -> Result<(), String> {
             Some("vt") => vt += 1,
             Some("vn") => vn += 1,
             Some("f") => {
+                let mut corners = 0u64;
                 for corner in words {
+                    corners += 1;
                     for (k, part) in corner.split('/').enumerate().take(3) {
                         if part.is_empty() {
                             continue;
@@ -31,11 +34,12 @@ fn check_face_indices(bytes: &[u8]) -> Result<(), String> {
                         }
                     }
                 }
+                triangles += corners.saturating_sub(2);
             }
             _ => {}
         }
     }
-    Ok(())
+    Ok(triangles)
 }
 
 /// The largest OBJ file read: 1 GiB of text is some 30 million faces (10^8 faces would be
@@ -44,16 +48,30 @@ pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 
 /// Loads an OBJ; `Err` says what is wrong with the file.
 pub fn load(path: &Path) -> Result<Mesh, String> {
+    load_within(path, crate::scene::render_settings::DEFAULT_MAX_TRIANGLES)
+}
+
+/// `load`, refusing a file of more than `max_triangles` triangles before it is parsed.
+pub fn load_within(path: &Path, max_triangles: u64) -> Result<Mesh, String> {
     if !path.exists() {
         return Err(format!("OBJ file {} does not exist", path.display()));
     }
     let bytes = crate::files::read_input(path, MAX_OBJ_BYTES).map_err(|e| format!("OBJ file {} {e}", path.display()))?;
-    parse(&bytes, &path.display().to_string())
+    parse_within(&bytes, &path.display().to_string(), max_triangles)
 }
 
 /// An OBJ from its bytes (`path` names it in errors); material libraries are not read.
 pub fn parse(bytes: &[u8], path: &str) -> Result<Mesh, String> {
-    check_face_indices(bytes).map_err(|e| format!("OBJ file {path}: {e}"))?;
+    parse_within(bytes, path, crate::scene::render_settings::DEFAULT_MAX_TRIANGLES)
+}
+
+/// `parse`, refusing more than `max_triangles` triangles (counted in a first pass over the
+/// text, before the parser allocates for them).
+pub fn parse_within(bytes: &[u8], path: &str, max_triangles: u64) -> Result<Mesh, String> {
+    let triangles = check_face_indices(bytes).map_err(|e| format!("OBJ file {path}: {e}"))?;
+    if triangles > max_triangles {
+        return Err(format!("OBJ file {path}: its faces make {triangles} triangles, beyond render.max_triangles = {max_triangles}"));
+    }
     let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
     let mut reader = std::io::BufReader::new(bytes);
     let (models, _materials) =

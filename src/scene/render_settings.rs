@@ -105,7 +105,15 @@ pub struct RenderDesc {
     /// Rasterizer, in a scene with `[[cells]]`: leave out the objects of cells that no
     /// portal chain from the camera's cell lets it see. Off: frustum culling only.
     pub portal_culling: bool,
+    /// The most triangles the scene's distinct meshes may have together (instances are free):
+    /// primitives, grids and polygons are counted before anything is built, OBJ and patch
+    /// files as they are read, the rest once built. It bounds the memory a scene file can ask
+    /// for; raise it for a scene that needs more.
+    pub max_triangles: u64,
 }
+
+/// `render.max_triangles` by default: 2^26 triangles, some 2 GB of meshes on the CPU.
+pub const DEFAULT_MAX_TRIANGLES: u64 = 1 << 26;
 
 impl Default for RenderDesc {
     fn default() -> Self {
@@ -123,6 +131,7 @@ impl Default for RenderDesc {
             tile: None,
             seed: 0,
             portal_culling: true,
+            max_triangles: DEFAULT_MAX_TRIANGLES,
         }
     }
 }
@@ -216,6 +225,9 @@ impl RenderDesc {
     /// Checks the values; the error is (key under `render.`, problem).
     pub fn check(&self) -> Result<(), (String, String)> {
         let fail = |k: &str, p: String| Err((format!("render.{k}"), p));
+        if !(1..=1 << 32).contains(&self.max_triangles) {
+            return fail("max_triangles", format!("{} is not in 1..=4294967296", self.max_triangles));
+        }
         if !(1..=MAX_DEPTH).contains(&self.max_depth) {
             return fail("max_depth", format!("{} is not in 1..={MAX_DEPTH}", self.max_depth));
         }

@@ -188,8 +188,29 @@ pub struct Scene {
     pub load_time: Duration,
 }
 
+/// What was only known once built (OBJ files, implicit surfaces, curves' tubes) within
+/// `render.max_triangles` too, before anything goes to the device.
+fn check_built_triangles(c: &Ctx, meshes: &[Mesh], objects: &[Object]) -> Result<()> {
+    let triangles = |m: &Mesh| m.indices.len() as u64 / 3;
+    let total: u64 = meshes.iter().map(triangles).sum();
+    if total <= c.max_triangles {
+        return Ok(());
+    }
+    let (largest, n) = meshes.iter().enumerate().map(|(i, m)| (i, triangles(m))).max_by_key(|x| x.1).unwrap_or((0, 0));
+    let name = objects.iter().find(|o| o.mesh == largest).map_or("?", |o| o.name.as_str());
+    Err(c.err(
+        "render.max_triangles",
+        format!(
+            "the scene's meshes have {total} triangles (the largest, {name}'s, {n}), beyond the limit of {}; raise it or simplify",
+            c.max_triangles
+        ),
+    ))
+}
+
 pub(super) struct Ctx<'a> {
     pub(super) file: &'a str,
+    /// `render.max_triangles`, for the mesh loaders.
+    pub(super) max_triangles: u64,
 }
 
 impl Ctx<'_> {
@@ -224,7 +245,7 @@ impl Scene {
     /// relative mesh paths resolve against; `source` names the scene in errors.
     pub fn from_desc(desc: &SceneDesc, base: &Path, source: &str) -> Result<Scene> {
         let start = Instant::now();
-        let c = Ctx { file: source };
+        let c = Ctx { file: source, max_triangles: desc.render.max_triangles };
         let output = check_output(&c, &desc.output)?;
         desc.render.check().map_err(|(k, p)| c.err(k, p))?;
         desc.radiosity.check().map_err(|(k, p)| c.err(k, p))?;
@@ -271,6 +292,7 @@ impl Scene {
         let mut meshes = Vec::new();
         let mut mesh_index: HashMap<String, usize> = HashMap::new();
         let mut objects = Vec::new();
+        super::mesh_sources::check_planned_triangles(&c, desc, base)?;
         let mut preloaded = super::mesh_sources::preload_meshes(&c, desc, base);
         for (i, o) in desc.objects.iter().enumerate() {
             let key = |k: &str| format!("objects[{i}].{k}");
@@ -325,6 +347,7 @@ impl Scene {
             objects.push(Object { name, mesh, material, transforms });
         }
         let curves = super::curve_meshes::add(&c, desc, &camera, &material_index, &mut meshes, &mut objects)?;
+        check_built_triangles(&c, &meshes, &objects)?;
         let names: Vec<String> = objects.iter().map(|o| o.name.clone()).collect();
         let cells = super::cells::check(&desc.cells, &desc.portals, &names).map_err(|(k, p)| c.err(k, p))?;
         // The rasterizer and the Whitted tracer do not sample area lights: each flat emitter
@@ -424,14 +447,14 @@ impl Scene {
 
     /// Replaces the camera (for rendering the same scene from elsewhere).
     pub fn set_camera(&mut self, desc: &CameraDesc) -> Result<()> {
-        let c = Ctx { file: &self.source };
+        let c = Ctx { file: &self.source, max_triangles: self.render.max_triangles };
         self.camera = Camera::from_desc(desc).map_err(|(k, p)| c.err(k, p))?;
         Ok(())
     }
 
     /// Replaces light `index`; whether it casts a shadow cannot change after loading.
     pub fn set_light(&mut self, index: usize, desc: &LightDesc) -> Result<()> {
-        let c = Ctx { file: &self.source };
+        let c = Ctx { file: &self.source, max_triangles: self.render.max_triangles };
         let old = self.lights.get(index).ok_or_else(|| c.err(format!("lights[{index}]"), "no such light"))?;
         let new = check_light(&c, index, desc)?;
         if new.shadow != old.shadow || new.kind != old.kind {
