@@ -28,7 +28,14 @@ fn inputs(kind: &str, target: &str) -> Vec<(PathBuf, Vec<u8>)> {
 
 fn run(target: Target, name: &str, data: &[u8], what: &str) {
     let ok = std::panic::catch_unwind(|| target(data));
-    assert!(ok.is_ok(), "fuzz target {name} panicked on {what} ({} bytes)", data.len());
+    if ok.is_err() {
+        // Kept where the next step can find it: copy it into fuzz/regressions/NAME/ once fixed.
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output/fuzz-failures");
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join(format!("{name}-{:016x}", data.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x100_0000_01b3))));
+        std::fs::write(&file, data).unwrap();
+        panic!("fuzz target {name} panicked on {what} ({} bytes), kept as {}", data.len(), file.display());
+    }
 }
 
 struct Rng(u64);
@@ -101,6 +108,42 @@ fn every_seed_and_kept_crash_and_their_mutations_pass_every_target() {
         }
     }
     println!("{total} inputs through the fuzz targets");
+}
+
+/// The bounded-time run CI does in place of libFuzzer (no nightly toolchain there): each
+/// target gets ASHLAR_FUZZ_SECONDS (2 by default) of mutations stacked on the seeds and on
+/// earlier mutants, from a seed that changes every run and is printed, so that a failure
+/// reproduces with ASHLAR_FUZZ_SEED (and the failing input is kept, see `run`).
+#[test]
+fn every_target_takes_mutations_for_a_bounded_time() {
+    let seconds: f64 = std::env::var("ASHLAR_FUZZ_SECONDS").ok().and_then(|v| v.parse().ok()).unwrap_or(2.0);
+    let seed: u64 = std::env::var("ASHLAR_FUZZ_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or_else(|| {
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(1, |d| d.as_nanos() as u64) | 1
+    });
+    for (name, target) in TARGETS {
+        let seeds: Vec<Vec<u8>> = inputs("corpus", name).into_iter().map(|s| s.1).collect();
+        let mut r = Rng(seed ^ ((name.len() as u64) << 32) | 1);
+        let mut pool: Vec<Vec<u8>> = Vec::new();
+        let start = std::time::Instant::now();
+        let mut runs = 0u64;
+        while start.elapsed().as_secs_f64() < seconds {
+            let base = if pool.is_empty() || r.below(2) == 0 { &seeds[r.below(seeds.len())] } else { &pool[r.below(pool.len())] };
+            let other = &seeds[r.below(seeds.len())];
+            let data = mutate(&mut r, base, other);
+            run(target, name, &data, &format!("mutation {runs} from ASHLAR_FUZZ_SEED={seed}"));
+            runs += 1;
+            // A small pool of recent mutants, so that mutations stack a few deep.
+            if data.len() <= 1 << 16 {
+                if pool.len() < 64 {
+                    pool.push(data);
+                } else {
+                    let at = r.below(pool.len());
+                    pool[at] = data;
+                }
+            }
+        }
+        println!("{name}: {runs} mutations in {seconds} s ({:.0}/s), ASHLAR_FUZZ_SEED={seed}", runs as f64 / seconds.max(1e-9));
+    }
 }
 
 /// Files a hostile scene may name: a device that never ends, a file of gigabytes (an OBJ of
