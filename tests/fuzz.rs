@@ -32,7 +32,10 @@ fn run(target: Target, name: &str, data: &[u8], what: &str) {
         // Kept where the next step can find it: copy it into fuzz/regressions/NAME/ once fixed.
         let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output/fuzz-failures");
         std::fs::create_dir_all(&dir).unwrap();
-        let file = dir.join(format!("{name}-{:016x}", data.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x100_0000_01b3))));
+        let file = dir.join(format!(
+            "{name}-{:016x}",
+            data.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ *b as u64).wrapping_mul(0x100_0000_01b3))
+        ));
         std::fs::write(&file, data).unwrap();
         panic!("fuzz target {name} panicked on {what} ({} bytes), kept as {}", data.len(), file.display());
     }
@@ -117,9 +120,10 @@ fn every_seed_and_kept_crash_and_their_mutations_pass_every_target() {
 #[test]
 fn every_target_takes_mutations_for_a_bounded_time() {
     let seconds: f64 = std::env::var("ASHLAR_FUZZ_SECONDS").ok().and_then(|v| v.parse().ok()).unwrap_or(2.0);
-    let seed: u64 = std::env::var("ASHLAR_FUZZ_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or_else(|| {
-        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(1, |d| d.as_nanos() as u64) | 1
-    });
+    let seed: u64 = std::env::var("ASHLAR_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(1, |d| d.as_nanos() as u64) | 1);
     for (name, target) in TARGETS {
         let seeds: Vec<Vec<u8>> = inputs("corpus", name).into_iter().map(|s| s.1).collect();
         let mut r = Rng(seed ^ ((name.len() as u64) << 32) | 1);

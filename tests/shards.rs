@@ -122,8 +122,15 @@ fn four_shards_merged_equal_one_unsharded_run() {
         let o = c.wait_with_output().unwrap();
         assert!(matches!(o.status.code(), Some(0) | Some(1)), "{}", text(&o));
     }
+    let mut shard_verdicts = Vec::new();
     for i in 0..4 {
         assert!(four.join(format!("shards/part-{i}-of-4.json")).exists(), "shard {i} wrote its partial");
+        let junit = four.join(format!("shards/junit-part-{i}-of-4.xml"));
+        let x = std::fs::read_to_string(&junit).unwrap_or_else(|e| panic!("shard {i}'s JUnit {}: {e}", junit.display()));
+        let tmp = dir.join("junit-part");
+        std::fs::create_dir_all(&tmp).unwrap();
+        std::fs::write(tmp.join("junit.xml"), x).unwrap();
+        shard_verdicts.extend(junit_verdicts(&tmp));
     }
     assert!(!four.join("summary.json").exists(), "shards leave the summary to merge");
     let o = ashlar(&["merge", out], &[]).output().unwrap();
@@ -131,6 +138,10 @@ fn four_shards_merged_equal_one_unsharded_run() {
     assert_eq!(verdicts(&one), verdicts(&four), "summary.json: the same apart from timings");
     assert_eq!(junit_verdicts(&one), junit_verdicts(&four));
     assert_eq!(junit_verdicts(&four).len(), 5);
+    shard_verdicts.sort();
+    let mut all = junit_verdicts(&one);
+    all.sort();
+    assert_eq!(shard_verdicts, all, "the shards' own JUnit files hold every scene once, as one run does");
     for name in ["visibility", "shadows", "curves", "wrong", "teaset"] {
         assert!(four.join(name).join("actual.png").exists(), "{name}");
     }
@@ -396,4 +407,33 @@ fn a_cameras_file_renders_a_frame_per_camera() {
     let o = ashlar(&["render", scene, "--shard", "0/2", "-o", dir.join("x/still.png").to_str().unwrap()], &[]).output().unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(!dir.join("bad").exists() && !dir.join("x").exists(), "nothing written for bad input");
+}
+
+/// More shards than scenes: a shard with nothing to do still reports (an empty partial and
+/// JUnit), so that the merge finds every shard.
+#[test]
+fn more_shards_than_scenes_still_merge() {
+    let dir = out_dir().join("shards-idle");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let (s, g) = (root().join("scenes"), root().join("tests/golden/suite"));
+    let body = format!(
+        "[[scenes]]\nname = \"shadows\"\nscene = \"{s}/shadows.toml\"\ngolden = \"{g}/shadows.png\"\n",
+        s = s.display(),
+        g = g.display()
+    );
+    let suite = dir.join("suite.toml");
+    std::fs::write(&suite, body).unwrap();
+    let out = dir.join("out");
+    for i in 0..3 {
+        let o = ashlar(&["harness", suite.to_str().unwrap(), "--out", out.to_str().unwrap(), "--shard", &format!("{i}/3")], &[])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "shard {i}: {}", text(&o));
+        assert!(out.join(format!("shards/part-{i}-of-3.json")).exists(), "shard {i} reported");
+        assert!(out.join(format!("shards/junit-part-{i}-of-3.xml")).exists(), "shard {i} wrote its JUnit");
+    }
+    let o = ashlar(&["merge", out.to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_eq!(junit_verdicts(&out), [("shadows".to_string(), "pass")]);
 }

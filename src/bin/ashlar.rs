@@ -219,12 +219,16 @@ fn run(cli: Cli) -> Result<()> {
                 println!("blessed {} (look at it before committing it)", r.golden.display());
             }
             match shard {
-                Some(s) => println!(
-                    "ashlar harness: shard {s}: {} passed, {} failed; partial report: {} (join the shards with `ashlar merge`)",
-                    report.passed,
-                    report.failed,
-                    ashlar::harness::partial::part_path(&out, s).display()
-                ),
+                Some(s) => {
+                    let junit = ashlar::harness::partial::write_junit(&out, s, &report)?;
+                    println!(
+                        "ashlar harness: shard {s}: {} passed, {} failed; partial report: {}, {} (join the shards with `ashlar merge`)",
+                        report.passed,
+                        report.failed,
+                        ashlar::harness::partial::part_path(&out, s).display(),
+                        junit.display()
+                    )
+                }
                 None => {
                     let files = write_report(&report, &out)?;
                     println!("ashlar harness: {} passed, {} failed; report: {}", report.passed, report.failed, files[0].display());

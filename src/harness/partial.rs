@@ -69,6 +69,16 @@ pub fn part_path(out: &Path, shard: Shard) -> PathBuf {
     out.join("shards").join(format!("part-{}-of-{}.json", shard.index, shard.count))
 }
 
+/// A shard's own JUnit file, `DIR/shards/junit-part-I-of-N.xml`, for CI systems that
+/// collect one per parallel job (the merged report has the whole suite's).
+pub fn write_junit(out: &Path, shard: Shard, report: &SuiteReport) -> Result<PathBuf> {
+    let path = out.join("shards").join(format!("junit-part-{}-of-{}.xml", shard.index, shard.count));
+    let dir = out.join("shards");
+    std::fs::create_dir_all(&dir).map_err(|cause| Error::Write { path: dir, cause })?;
+    crate::files::write_file(&path, super::report::junit(report)?.as_bytes())?;
+    Ok(path)
+}
+
 /// A shard's partial report as it is being filled.
 pub struct Partial {
     path: PathBuf,
@@ -123,6 +133,12 @@ impl Partial {
         self.doc.results.retain(|p| p.position != position);
         self.doc.results.push(entry);
         self.doc.results.sort_by_key(|p| p.position);
+        self.save()
+    }
+
+    /// Writes the partial as it stands (also before the first scene: a shard that gets no
+    /// scenes, with more shards than scenes, still reports).
+    pub fn save(&self) -> Result<()> {
         let json = serde_json::to_vec_pretty(&self.doc).map_err(|e| Error::invalid("partial report", e.to_string()))?;
         if let Some(dir) = self.path.parent() {
             std::fs::create_dir_all(dir).map_err(|cause| Error::Write { path: dir.into(), cause })?;
@@ -160,31 +176,20 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SuiteReport> {
         }
     }
     let Some((_, first)) = parts.first() else { return Err(bad(format!("no partial reports under {dirs:?}"))) };
-    let (suite, scenes, count) = (first.suite.clone(), first.scenes, first.shard.count);
-    let mut seen = vec![false; count];
-    for (dir, d) in &parts {
-        if d.suite != suite || d.scenes != scenes || d.shard.count != count {
-            return Err(bad(format!(
-                "{}: shard {} of {} from {} ({} scenes) does not belong with shard {} of {} from {} ({} scenes)",
-                dir.display(),
-                d.shard.index,
-                d.shard.count,
-                d.suite.display(),
-                d.scenes,
-                first.shard.index,
-                count,
-                suite.display(),
-                scenes
-            )));
-        }
-        if std::mem::replace(&mut seen[d.shard.index], true) {
-            return Err(bad(format!("shard {} of {count} appears twice (under {})", d.shard.index, dir.display())));
-        }
+    let (suite, scenes) = (first.suite.clone(), first.scenes);
+    if let Some((dir, d)) = parts.iter().find(|(_, d)| d.suite != suite || d.scenes != scenes) {
+        return Err(bad(format!(
+            "{}: shard {} from {} ({} scenes) does not belong with shard {} from {} ({scenes} scenes)",
+            dir.display(),
+            d.shard,
+            d.suite.display(),
+            d.scenes,
+            first.shard,
+            suite.display(),
+        )));
     }
-    let missing: Vec<String> = (0..count).filter(|&i| !seen[i]).map(|i| i.to_string()).collect();
-    if !missing.is_empty() {
-        return Err(bad(format!("shards {} of {count} have not reported yet", missing.join(", "))));
-    }
+    let shards: Vec<_> = parts.iter().map(|(dir, d)| (d.shard, format!("under {}", dir.display()))).collect();
+    super::shard::check_complete(&shards, "harness")?;
     let mut results: Vec<(usize, PathBuf, SceneResult)> =
         parts.iter().flat_map(|(dir, d)| d.results.iter().map(move |p| (p.position, dir.clone(), p.result.clone()))).collect();
     results.sort_by_key(|r| r.0);

@@ -202,6 +202,9 @@ pub fn run_suite(ctx: &Context, suite: &Suite, out: &Path, options: RunOptions) 
     let device = ctx.info().name.clone();
     let mode = format!("bless={bless} reference_raster={reference_raster}");
     let mut partial = shard.map(|s| super::partial::Partial::resume(out, suite, s, &device, &mode));
+    if let Some(p) = &partial {
+        p.save()?;
+    }
     let n = mine.len();
     let bar = (progress && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(n as u64);

@@ -58,27 +58,18 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Vec<Point>, PathBuf, String)> {
         }
     }
     let Some(first) = parts.first() else { return Err(bad(format!("no partial sweeps under {dirs:?}"))) };
-    let (count, total, scene) = (first.shard.count, first.points_total, first.scene.clone());
-    let mut seen = vec![false; count];
-    for p in &parts {
-        if p.shard.count != count || p.points_total != total || p.scene != scene {
-            return Err(bad(format!(
-                "sweep shard {} of {} ({}) does not belong with shard {} of {count} ({})",
-                p.shard.index,
-                p.shard.count,
-                p.scene.display(),
-                first.shard.index,
-                scene.display()
-            )));
-        }
-        if std::mem::replace(&mut seen[p.shard.index], true) {
-            return Err(bad(format!("sweep shard {} of {count} appears twice", p.shard.index)));
-        }
+    let (total, scene) = (first.points_total, first.scene.clone());
+    if let Some(p) = parts.iter().find(|p| p.points_total != total || p.scene != scene) {
+        return Err(bad(format!(
+            "sweep shard {} ({}) does not belong with shard {} ({})",
+            p.shard,
+            p.scene.display(),
+            first.shard,
+            scene.display()
+        )));
     }
-    let missing: Vec<String> = (0..count).filter(|&i| !seen[i]).map(|i| i.to_string()).collect();
-    if !missing.is_empty() {
-        return Err(bad(format!("sweep shards {} of {count} have not reported yet", missing.join(", "))));
-    }
+    let shards: Vec<_> = parts.iter().map(|p| (p.shard, p.scene.display().to_string())).collect();
+    super::shard::check_complete(&shards, "sweep")?;
     let mut points: Vec<(usize, Point)> = parts.iter().flat_map(|p| p.points.iter().cloned()).collect();
     points.sort_by_key(|p| p.0);
     if points.iter().map(|p| p.0).collect::<Vec<_>>() != (0..total).collect::<Vec<_>>() {
