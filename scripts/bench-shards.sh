@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Harness throughput with 1, 2 and 4 local shards (docs/scale-out.md): the shipped suite's
 # five scenes four times over (20 scenes), every shard a process of its own started at once,
-# wall time from the first start to the last exit, then scenes per minute.
+# wall time from the first start to the last exit, then scenes per minute; then the same
+# for the frames of `ashlar render --frames`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --quiet --release --features cli --bin ashlar
@@ -30,5 +31,26 @@ for n in 1 2 4; do
     wall=$(awk "BEGIN { print $end - $start }")
     base=${base:-$wall}
     awk -v n="$n" -v w="$wall" -v b="$base" 'BEGIN { printf "| %d | %.1f | %.1f | %.2f |\n", n, w, 20 * 60 / w, b / w }'
+done
+rm -rf "$dir"
+
+# The same for `ashlar render --frames`: a 24-frame orbit of the showcase scene.
+echo
+echo "| shards | wall s | frames per minute | speed-up |"
+echo "|---|---|---|---|"
+dir=$(mktemp -d)
+base=""
+for n in 1 2 4; do
+    out="$dir/frames-$n"
+    start=$(date +%s.%N)
+    for i in $(seq 0 $((n - 1))); do
+        ./target/release/ashlar render scenes/showcase.toml --frames 24 -o "$out/f-##.png" --shard "$i/$n" > /dev/null 2>&1 &
+    done
+    wait
+    end=$(date +%s.%N)
+    ./target/release/ashlar merge "$out" > /dev/null
+    wall=$(awk "BEGIN { print $end - $start }")
+    base=${base:-$wall}
+    awk -v n="$n" -v w="$wall" -v b="$base" 'BEGIN { printf "| %d | %.1f | %.1f | %.2f |\n", n, w, 24 * 60 / w, b / w }'
 done
 rm -rf "$dir"

@@ -6,6 +6,8 @@
 # target's executions per second, coverage and corpus size. A crash stops its target and
 # leaves the input in fuzz/artifacts/TARGET/: fix it, then copy the input into
 # fuzz/regressions/TARGET/, which tests/fuzz.rs replays on stable in every CI run.
+# FUZZ_UPDATE_FOUND=1 also merges each working corpus, minimized, into fuzz/found/TARGET/,
+# which CI replays too.
 set -uo pipefail
 cd "$(dirname "$0")/../fuzz"
 seconds=${1:-60}
@@ -32,5 +34,11 @@ for t in $targets; do
     result=ok
     if [ "$code" -ne 0 ]; then result="crash, see $log"; status=1; fi
     echo "| $t | ${runs:-?} | ${eps:-?} | ${cov:-?} | ${ft:-?} | ${corp:-?} | ${rss:-?} MB | $result |"
+    if [ "${FUZZ_UPDATE_FOUND:-0}" = 1 ] && [ "$code" -eq 0 ]; then
+        # The working corpus minimized (a set covering the same features) into found/, which
+        # tests/fuzz.rs replays in every CI run.
+        mkdir -p "found/$t"
+        "target/x86_64-unknown-linux-gnu/release/$t" -set_cover_merge=1 "found/$t" "$work" > "target/found-$t.log" 2>&1
+    fi
 done
 exit $status

@@ -1,5 +1,7 @@
-//! The fuzz targets' regression test, on the stable toolchain: every seed of `fuzz/corpus/`
-//! and every input kept in `fuzz/regressions/` (crashes the fuzzers found, each fixed) through
+//! The fuzz targets' regression test, on the stable toolchain: every seed of `fuzz/corpus/`,
+//! every input of `fuzz/found/` (the coverage-guided runs' corpora, minimized to a set that
+//! covers the same features) and every input kept in `fuzz/regressions/` (crashes the
+//! fuzzers found, each fixed) through
 //! its entry point (`ashlar::fuzz_targets`), then a bounded number of deterministic
 //! mutations of each seed (bit flips, byte runs, truncations, splices, numbers made huge):
 //! none may panic. The coverage-guided runs are `cargo +nightly fuzz run TARGET`
@@ -97,7 +99,7 @@ fn every_seed_and_kept_crash_and_their_mutations_pass_every_target() {
     for (name, target) in TARGETS {
         let seeds = inputs("corpus", name);
         assert!(!seeds.is_empty(), "fuzz/corpus/{name} has seeds");
-        for (path, data) in seeds.iter().chain(&inputs("regressions", name)) {
+        for (path, data) in seeds.iter().chain(&inputs("found", name)).chain(&inputs("regressions", name)) {
             run(target, name, data, &path.display().to_string());
             total += 1;
         }
@@ -125,7 +127,7 @@ fn every_target_takes_mutations_for_a_bounded_time() {
         .and_then(|v| v.parse().ok())
         .unwrap_or_else(|| std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(1, |d| d.as_nanos() as u64) | 1);
     for (name, target) in TARGETS {
-        let seeds: Vec<Vec<u8>> = inputs("corpus", name).into_iter().map(|s| s.1).collect();
+        let seeds: Vec<Vec<u8>> = inputs("corpus", name).into_iter().chain(inputs("found", name)).map(|s| s.1).collect();
         let mut r = Rng(seed ^ ((name.len() as u64) << 32) | 1);
         let mut pool: Vec<Vec<u8>> = Vec::new();
         let start = std::time::Instant::now();
