@@ -28,6 +28,10 @@ spec:
         - name: ashlar
           image: ashlar:lavapipe      # or ashlar:nvidia with the NVIDIA runtime class
           args: ["harness", "/work/tests/suite.toml", "--out", "/out", "--shards", "4"]
+          # Frames instead (a 240-frame turntable, 60 frames an index):
+          # args: ["render", "/work/scenes/showcase.toml", "--frames", "240",
+          #        "-o", "/out/frames/f-###.png", "--shards", "4"]
+          # A GPU shared with other work: add "--memory-limit", "8G" (out of it: exit 3).
           resources:
             requests: { cpu: "2", memory: 2Gi }
           volumeMounts:

@@ -14,6 +14,8 @@
 #SBATCH --output=ashlar-%A_%a.log
 set -u
 ashlar harness tests/suite.toml --out out/harness
+# Frames instead (the same array splits them; ashlar merge out/frames joins the records):
+#   ashlar render scenes/showcase.toml --frames 240 -o out/frames/f-###.png
 code=$?
 if [ "$code" -eq 3 ] && [ "${SLURM_RESTART_COUNT:-0}" -lt 1 ]; then
     scontrol requeue "${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}"
