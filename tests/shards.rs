@@ -275,6 +275,23 @@ fn a_sharded_sweep_merges_into_the_unsharded_table() {
     assert_eq!(errors(&one), errors(&three));
     assert_eq!(errors(&three).len(), 5, "a header and four points");
     assert!(three.join("sweep.png").exists() && three.join("table.md").exists());
+
+    // A retried shard measures nothing it had measured; other inputs start it over.
+    let o = ashlar(&[&args[..], &["--out", three.to_str().unwrap(), "--shard", "0/3"]].concat(), &[]).output().unwrap();
+    assert!(text(&o).contains("1 of 4 points (0 measured, 1 already there)"), "{}", text(&o));
+    let mut other = args.clone();
+    let last = other.len() - 1;
+    other[last] = "1"; // --repeats 1 rather than 0
+    let o = ashlar(&[&other[..], &["--out", three.to_str().unwrap(), "--shard", "0/3"]].concat(), &[]).output().unwrap();
+    assert!(text(&o).contains("1 of 4 points (1 measured, 0 already there)"), "{}", text(&o));
+    let o = ashlar(&["merge", three.to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("measured from other inputs"), "{}", text(&o));
+    // A shard without points renders nothing, not even the reference, and still reports.
+    let seven = dir.join("seven");
+    let o = ashlar(&[&args[..], &["--out", seven.to_str().unwrap(), "--shard", "6/7"]].concat(), &[]).output().unwrap();
+    assert!(text(&o).contains("0 of 4 points (0 measured, 0 already there)"), "{}", text(&o));
+    assert!(seven.join("shards/sweep-part-6-of-7.json").exists());
 }
 
 /// A small scene file for the frame tests (96 x 72, so that a frame is quick).
@@ -367,6 +384,12 @@ fn an_orbit_rendered_as_three_shards_equals_one_run() {
     let o = ashlar(&["merge", three.to_str().unwrap()], &[]).output().unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("shards 1 of 3 have not reported"), "{}", text(&o));
+    // A shard rendered with other options does not join the others.
+    let o = run("three", &["--shard", "1/3", "--no-portals"], &[]).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let o = ashlar(&["merge", three.to_str().unwrap()], &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("rendered from other inputs"), "{}", text(&o));
 }
 
 #[test]

@@ -13,7 +13,7 @@ use ashlar::harness::run::{run_suite, RunOptions, Status};
 use ashlar::harness::shard::Shard;
 use ashlar::harness::suite::Suite;
 use ashlar::harness::sweep;
-use ashlar::harness::sweep_partial::{self, SweepPart};
+use ashlar::harness::sweep_partial;
 use ashlar::render::passes::wireframe::Wireframe;
 use ashlar::render::{DisplacementPath, Pass, RenderOptions, Renderer, SceneRenderer, TargetDesc};
 use ashlar::scene::Scene;
@@ -282,17 +282,14 @@ fn run(cli: Cli) -> Result<()> {
             };
             let ctx = Context::new(&options(cli.validation))?;
             if let Some(sh) = shard {
-                let owner = ashlar::harness::shard::assign(&sweep::point_costs(&desc, &grid)?, sh.count);
-                let mine: Vec<usize> = (0..owner.len()).filter(|&i| owner[i] == sh.index).collect();
-                let points = sweep::run_points(&ctx, &desc, &base, &grid, &reference, repeats, Some(&mine))?;
-                let part =
-                    SweepPart { scene: scene.clone(), points_total: owner.len(), shard: sh, device: ctx.info().name.clone(), points };
-                let path = sweep_partial::write(&out, &part)?;
+                let run = sweep_partial::run_shard(&ctx, &desc, &base, &scene, &grid, &reference, repeats, sh, &out)?;
                 println!(
-                    "ashlar sweep: shard {sh}: {} of {} points; partial: {} (join the shards with `ashlar merge`)",
-                    part.points.len(),
-                    owner.len(),
-                    path.display()
+                    "ashlar sweep: shard {sh}: {} of {} points ({} measured, {} already there); partial: {} (join the shards with `ashlar merge`)",
+                    run.part.points.len(),
+                    run.part.points_total,
+                    run.measured,
+                    run.kept,
+                    run.path.display()
                 );
                 return check_validation(&ctx);
             }

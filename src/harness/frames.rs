@@ -140,6 +140,10 @@ pub struct FramesDoc {
     pub device: String,
     /// Seconds spent rendering and writing (summed over the shards once merged).
     pub seconds: f64,
+    /// What every frame of the run shares (program version, options, scene file; not the
+    /// device): shards of other inputs do not merge.
+    #[serde(default)]
+    pub run_hash: String,
     /// The frames written, in order.
     pub frames: Vec<FrameRecord>,
 }
@@ -235,6 +239,13 @@ pub fn render_frames(
             .add(file.as_bytes())
             .hex()
     };
+    let run_hash = Fnv::new()
+        .add(env!("CARGO_PKG_VERSION").as_bytes())
+        .add(options.mode.as_bytes())
+        .add(scene_file.to_string_lossy().as_bytes())
+        .add(&scene_bytes)
+        .add(pattern.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default().as_bytes())
+        .hex();
     let record = record_path(&folder, options.shard);
     let previous: Vec<FrameRecord> = std::fs::read(&record)
         .ok()
@@ -264,6 +275,7 @@ pub fn render_frames(
         shard: options.shard,
         device: device.clone(),
         seconds: 0.0,
+        run_hash,
         frames: kept.clone(),
     });
     let written = std::sync::atomic::AtomicUsize::new(0);
@@ -357,6 +369,14 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<FramesDoc> {
         .collect::<Result<_>>()?;
     super::shard::check_complete(&shards, "frames")?;
     let (scene, total) = (parts[0].1.scene.clone(), parts[0].1.frames_total);
+    if let Some((dir, d)) = parts.iter().find(|(_, d)| d.run_hash != parts[0].1.run_hash) {
+        return Err(fail(format!(
+            "{}: shard {} rendered from other inputs than shard {} (another scene file, option, file name or program version): render it again with the others' options",
+            dir.display(),
+            d.shard.map_or("?".into(), |s| s.to_string()),
+            parts[0].1.shard.map_or("?".into(), |s| s.to_string())
+        )));
+    }
     if let Some((dir, d)) = parts.iter().find(|(_, d)| d.scene != scene || d.frames_total != total) {
         return Err(fail(format!(
             "{}: frames of {} ({} in all) do not belong with frames of {} ({total} in all)",
@@ -398,6 +418,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<FramesDoc> {
         shard: None,
         device: devices.join(", "),
         seconds: parts.iter().map(|(_, d)| d.seconds).sum(),
+        run_hash: parts[0].1.run_hash.clone(),
         frames: frames.into_iter().map(|f| f.1).collect(),
     };
     write_doc(&out.join("frames.json"), &doc)?;

@@ -113,6 +113,7 @@ pub fn apply(desc: &mut SceneDesc, key: &str, value: &str) -> Result<()> {
     Ok(())
 }
 
+#[derive(Debug)]
 pub enum Reference {
     /// A given image file.
     Image(PathBuf),
@@ -206,6 +207,25 @@ pub fn run_points(
     repeats: usize,
     only: Option<&[usize]>,
 ) -> Result<Vec<(usize, Point)>> {
+    run_points_with(ctx, base, base_dir, grid, reference, repeats, only, &mut |_, _| Ok(()))
+}
+
+/// `run_points`, calling `on_point` as each point is measured (a shard records it there).
+/// Nothing is rendered, the reference neither, when `only` is empty.
+#[allow(clippy::too_many_arguments)]
+pub fn run_points_with(
+    ctx: &Context,
+    base: &SceneDesc,
+    base_dir: &Path,
+    grid: &[(String, Vec<String>)],
+    reference: &Reference,
+    repeats: usize,
+    only: Option<&[usize]>,
+    on_point: &mut dyn FnMut(usize, &Point) -> Result<()>,
+) -> Result<Vec<(usize, Point)>> {
+    if only.is_some_and(|o| o.is_empty()) {
+        return Ok(Vec::new());
+    }
     let reference_px = match reference {
         Reference::Image(p) => match image::open(p).map_err(|cause| Error::Encode { path: p.clone(), cause })? {
             image::DynamicImage::ImageRgba32F(i) => Pixels::Hdr(i),
@@ -226,7 +246,9 @@ pub fn run_points(
             (Pixels::Hdr(a), Pixels::Hdr(b)) => Some(crate::harness::metrics::rel_mse(a, b)?),
             _ => None,
         };
-        points.push((i, Point { settings, metrics, rel_mse, median_ms, min_ms, ratio: 0.0 }));
+        let point = Point { settings, metrics, rel_mse, median_ms, min_ms, ratio: 0.0 };
+        on_point(i, &point)?;
+        points.push((i, point));
     }
     Ok(points)
 }

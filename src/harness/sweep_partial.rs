@@ -21,6 +21,67 @@ pub struct SweepPart {
     pub shard: Shard,
     pub device: String,
     pub points: Vec<(usize, Point)>,
+    /// What the points were measured from (program version, device, the scene as set, the
+    /// grid, the reference, the repeats): a retry keeps the points of the same inputs.
+    #[serde(default)]
+    pub input_hash: String,
+}
+
+/// What `run_shard` did.
+pub struct ShardRun {
+    pub part: SweepPart,
+    pub path: PathBuf,
+    pub measured: usize,
+    /// Points a previous try of this shard had measured from the same inputs.
+    pub kept: usize,
+}
+
+/// Measures this shard's share of the grid (balanced by cost), recording the partial after
+/// every point, and keeping the points a previous try of this shard measured from the same
+/// inputs: a retried index measures only what it had not.
+#[allow(clippy::too_many_arguments)]
+pub fn run_shard(
+    ctx: &crate::Context,
+    desc: &crate::scene::SceneDesc,
+    base_dir: &Path,
+    scene: &Path,
+    grid: &[(String, Vec<String>)],
+    reference: &super::sweep::Reference,
+    repeats: usize,
+    shard: Shard,
+    out: &Path,
+) -> Result<ShardRun> {
+    let owner = super::shard::assign(&super::sweep::point_costs(desc, grid)?, shard.count);
+    let mine: Vec<usize> = (0..owner.len()).filter(|&i| owner[i] == shard.index).collect();
+    let device = ctx.info().name.clone();
+    let input_hash = super::partial::Fnv::new()
+        .add(env!("CARGO_PKG_VERSION").as_bytes())
+        .add(device.as_bytes())
+        .add(serde_json::to_string(desc).unwrap_or_default().as_bytes())
+        .add(format!("{grid:?} {reference:?} {repeats}").as_bytes());
+    let input_hash = match reference {
+        super::sweep::Reference::Image(p) => input_hash.add(&std::fs::read(p).unwrap_or_default()),
+        super::sweep::Reference::Settings(_) => input_hash,
+    }
+    .hex();
+    let path = part_path(out, shard);
+    let previous: Vec<(usize, Point)> = std::fs::read(&path)
+        .ok()
+        .and_then(|b| serde_json::from_slice::<SweepPart>(&b).ok())
+        .filter(|p| p.scene == scene && p.points_total == owner.len() && p.shard == shard && p.input_hash == input_hash)
+        .map(|p| p.points.into_iter().filter(|(i, _)| mine.contains(i)).collect())
+        .unwrap_or_default();
+    let kept = previous.len();
+    let todo: Vec<usize> = mine.iter().copied().filter(|i| !previous.iter().any(|(j, _)| j == i)).collect();
+    let mut part = SweepPart { scene: scene.into(), points_total: owner.len(), shard, device, points: previous, input_hash };
+    write(out, &part)?;
+    let mut record = |i: usize, p: &Point| {
+        part.points.push((i, p.clone()));
+        part.points.sort_by_key(|p| p.0);
+        write(out, &part).map(|_| ())
+    };
+    let measured = super::sweep::run_points_with(ctx, desc, base_dir, grid, reference, repeats, Some(&todo), &mut record)?.len();
+    Ok(ShardRun { part, path, measured, kept })
 }
 
 pub fn part_path(out: &Path, shard: Shard) -> PathBuf {
@@ -59,6 +120,12 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Vec<Point>, PathBuf, String)> {
     }
     let Some(first) = parts.first() else { return Err(bad(format!("no partial sweeps under {dirs:?}"))) };
     let (total, scene) = (first.points_total, first.scene.clone());
+    if let Some(p) = parts.iter().find(|p| p.input_hash != first.input_hash) {
+        return Err(bad(format!(
+            "sweep shard {} was measured from other inputs than shard {} (another scene file, grid, reference, --set or --repeats): run it again with the others' options",
+            p.shard, first.shard
+        )));
+    }
     if let Some(p) = parts.iter().find(|p| p.points_total != total || p.scene != scene) {
         return Err(bad(format!(
             "sweep shard {} ({}) does not belong with shard {} ({})",
