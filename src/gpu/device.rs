@@ -408,7 +408,7 @@ impl Device {
     }
 
     pub(crate) fn set_memory_limit(&self, limit: Option<u64>) {
-        // With the allocator locked, so that no allocation is checked against half of it.
+        // Under the allocator's lock, so that it changes between allocations, not during one.
         let _allocator = self.allocator();
         self.memory_limit.store(limit.unwrap_or(u64::MAX), Ordering::Relaxed);
     }
