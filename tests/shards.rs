@@ -412,6 +412,25 @@ fn a_cameras_file_renders_a_frame_per_camera() {
     for (a, b) in [("orbit/f-0.png", "cams/c-00.png"), ("orbit/f-2.png", "cams/c-01.png")] {
         assert_eq!(std::fs::read(dir.join(a)).unwrap(), std::fs::read(dir.join(b)).unwrap(), "{a} and {b}");
     }
+    // With --frames, a path through the cameras: its ends are the cameras, its middle neither.
+    let o = ashlar(
+        &["render", scene, "--cameras", file.to_str().unwrap(), "--frames", "3", "-o", dir.join("path/p-#.png").to_str().unwrap()],
+        &[],
+    )
+    .output()
+    .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let read = |p: &str| std::fs::read(dir.join(p)).unwrap();
+    assert_eq!(read("path/p-0.png"), read("cams/c-00.png"));
+    assert_eq!(read("path/p-2.png"), read("cams/c-01.png"));
+    assert!(read("path/p-1.png") != read("path/p-0.png") && read("path/p-1.png") != read("path/p-2.png"));
+    let o = ashlar(
+        &["render", scene, "--cameras", file.to_str().unwrap(), "--orbit", "90", "-o", dir.join("x/o-#.png").to_str().unwrap()],
+        &[],
+    )
+    .output()
+    .unwrap();
+    assert_eq!(o.status.code(), Some(2), "--orbit with --cameras: {}", text(&o));
     let names: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("cams/frames.json")).unwrap()).unwrap();
     assert_eq!(names["frames"][0]["name"], "camera-0");
     assert_eq!(names["frames"][1]["name"], "back");

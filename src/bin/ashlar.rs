@@ -132,12 +132,13 @@ enum Command {
         /// of them (frames.json) that a retry uses to skip finished frames.
         #[arg(long, value_name = "N")]
         frames: Option<usize>,
-        /// The orbit's angle in degrees, with --frames.
-        #[arg(long, value_name = "DEGREES", default_value_t = 360.0)]
-        orbit: f64,
+        /// The orbit's angle in degrees, with --frames (360 by default).
+        #[arg(long, value_name = "DEGREES", requires = "frames", conflicts_with = "cameras")]
+        orbit: Option<f64>,
         /// Render a frame per camera of this file (.toml or .json: [[cameras]], each with an
-        /// optional name and the keys of a scene's [camera]), as --frames does.
-        #[arg(long, value_name = "FILE", conflicts_with = "frames")]
+        /// optional name and the keys of a scene's [camera]), as --frames does; with
+        /// --frames N, N frames along a Catmull-Rom path through the cameras.
+        #[arg(long, value_name = "FILE")]
         cameras: Option<PathBuf>,
         /// With --frames or --cameras: render shard I of N of the frames, its record in
         /// FOLDER/shards/frames-part-I-of-N.json for `ashlar merge`; or from the scheduler's
@@ -405,7 +406,7 @@ struct Many {
     scene: PathBuf,
     output: PathBuf,
     frames: Option<usize>,
-    orbit: f64,
+    orbit: Option<f64>,
     cameras: Option<PathBuf>,
     shard: Option<String>,
     shards: Option<usize>,
@@ -420,8 +421,9 @@ fn render_many(m: Many, render: RenderOptions, context: ContextOptions) -> Resul
     };
     let desc = ashlar::scene::load::read_scene_file(&m.scene)?;
     let cameras = match (&m.cameras, m.frames) {
-        (Some(file), _) => frames::load_cameras(file)?,
-        (None, Some(n)) => frames::orbit(&desc.camera, n, m.orbit)?,
+        (Some(file), None) => frames::load_cameras(file)?,
+        (Some(file), Some(n)) => frames::camera_path(&frames::load_cameras(file)?, n)?,
+        (None, Some(n)) => frames::orbit(&desc.camera, n, m.orbit.unwrap_or(360.0))?,
         (None, None) => unreachable!("render_many is called with --frames or --cameras"),
     };
     frames::check_pattern(&m.output, cameras.len())?;

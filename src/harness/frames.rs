@@ -76,6 +76,70 @@ pub fn orbit(base: &CameraDesc, frames: usize, degrees: f64) -> Result<Vec<Frame
         .collect())
 }
 
+/// `frames` cameras along a Catmull-Rom path through `keys` (eye, target and up; field of
+/// view, near and far, orthographic height), evenly in the keys' parameter: frame i at key
+/// time i (K - 1) / (frames - 1), so a frame that falls on a key is that key exactly. The
+/// ends repeat their key, so the path starts and stops along its first and last chords.
+pub fn camera_path(keys: &[FrameCamera], frames: usize) -> Result<Vec<FrameCamera>> {
+    use crate::curves::basis::{Basis, Cubic};
+    use glam::DVec3;
+    let what = "--cameras with --frames";
+    if frames == 0 || frames > MAX_FRAMES {
+        return Err(bad("--frames", format!("{frames}: give 1 to {MAX_FRAMES}")));
+    }
+    if keys.len() < 2 {
+        return Err(bad(what, format!("a path needs at least two cameras, not {}", keys.len())));
+    }
+    let k0 = &keys[0].camera;
+    for (i, k) in keys.iter().enumerate() {
+        let c = &k.camera;
+        if c.transform.is_some() {
+            return Err(bad(what, format!("cameras[{i}] ({}) is given by a transform: a path needs eye and target", k.name)));
+        }
+        if c.projection != k0.projection
+            || c.depth != k0.depth
+            || c.far.is_some() != k0.far.is_some()
+            || c.height.is_some() != k0.height.is_some()
+        {
+            return Err(bad(
+                what,
+                format!("cameras[{i}] ({}) differs from cameras[0] in projection, depth, or in giving far or height", k.name),
+            ));
+        }
+    }
+    let last = keys.len() - 1;
+    let key = |j: isize| &keys[j.clamp(0, last as isize) as usize].camera;
+    let scalar = |v: f64| DVec3::new(v, 0.0, 0.0);
+    let width = (frames - 1).to_string().len();
+    (0..frames)
+        .map(|i| {
+            let t = if frames == 1 { 0.0 } else { i as f64 * last as f64 / (frames - 1) as f64 };
+            let name = format!("path-{i:0width$}");
+            if t.fract() == 0.0 {
+                return Ok(FrameCamera { name, camera: key(t as isize).clone() });
+            }
+            let j = (t.floor() as isize).min(last as isize - 1);
+            let u = t - j as f64;
+            let along = |f: &dyn Fn(&CameraDesc) -> DVec3| {
+                Cubic::new(Basis::CatmullRom { tension: 0.0 }, [f(key(j - 1)), f(key(j)), f(key(j + 1)), f(key(j + 2))]).point(u)
+            };
+            let up = along(&|c| DVec3::from(c.up).normalize_or_zero());
+            let camera = CameraDesc {
+                eye: along(&|c| DVec3::from(c.eye)).to_array(),
+                target: along(&|c| DVec3::from(c.target)).to_array(),
+                up: up.to_array(),
+                fov_y: along(&|c| scalar(c.fov_y)).x,
+                near: along(&|c| scalar(c.near)).x,
+                far: k0.far.map(|_| along(&|c| scalar(c.far.unwrap_or(0.0))).x),
+                height: k0.height.map(|_| along(&|c| scalar(c.height.unwrap_or(0.0))).x),
+                ..k0.clone()
+            };
+            Camera::from_desc(&camera).map_err(|(k, p)| bad(what, format!("frame {i} of the path (key time {t:.3}): {k} {p}")))?;
+            Ok(FrameCamera { name, camera })
+        })
+        .collect()
+}
+
 /// A cameras file (`.toml` or `.json`): `[[cameras]]`, each with an optional `name` and the
 /// keys of a scene's `[camera]`. Every camera is checked here, named by its place.
 pub fn load_cameras(path: &Path) -> Result<Vec<FrameCamera>> {
@@ -439,6 +503,43 @@ mod tests {
         let e = check_pattern(Path::new("/tmp/x/still.png"), 2).unwrap_err().to_string();
         assert!(e.contains("--output") && e.contains("#"), "{e}");
         assert!(check_pattern(Path::new("/tmp/x/f-##.bmp"), 2).unwrap_err().to_string().contains(".bmp"));
+    }
+
+    #[test]
+    fn a_camera_path_passes_through_its_keys() {
+        let key = |name: &str, eye: [f64; 3], fov_y: f64| FrameCamera {
+            name: name.into(),
+            camera: CameraDesc { eye, target: [0.0, 0.0, 0.0], fov_y, ..CameraDesc::default() },
+        };
+        let keys = [key("a", [0.0, 0.0, 4.0], 40.0), key("b", [4.0, 0.0, 4.0], 50.0), key("c", [8.0, 0.0, 4.0], 60.0)];
+        let p = camera_path(&keys, 9).unwrap();
+        assert_eq!(p.len(), 9);
+        // Frames 0, 4 and 8 fall on the keys: the keys exactly.
+        for (f, k) in [(0, 0), (4, 1), (8, 2)] {
+            assert_eq!(p[f].camera, keys[k].camera);
+        }
+        // Keys evenly on a line: every frame stays on it and moves forward, and the field of
+        // view follows the eye (both are the same affine combination of the keys).
+        for (f, c) in p.iter().enumerate() {
+            assert!(c.camera.eye[1].abs() < 1e-12 && (c.camera.eye[2] - 4.0).abs() < 1e-12, "frame {f} left the line");
+            assert!(f == 0 || c.camera.eye[0] > p[f - 1].camera.eye[0], "frame {f} does not move forward");
+            assert!((c.camera.fov_y - (40.0 + 20.0 * c.camera.eye[0] / 8.0)).abs() < 1e-9, "frame {f}: fov follows the eye");
+        }
+        assert_eq!(p[8].name, "path-8");
+        assert!(camera_path(&keys[..1], 5).unwrap_err().to_string().contains("at least two"));
+        let ortho = FrameCamera {
+            camera: CameraDesc {
+                projection: crate::scene::desc::Projection::Orthographic,
+                far: Some(10.0),
+                height: Some(2.0),
+                ..keys[1].camera.clone()
+            },
+            ..keys[1].clone()
+        };
+        assert!(camera_path(&[keys[0].clone(), ortho], 5).unwrap_err().to_string().contains("cameras[1] (b)"));
+        // A path through the target is refused naming the frame.
+        let through = [key("a", [0.0, 0.0, 1.0], 40.0), key("b", [0.0, 0.0, -1.0], 40.0)];
+        assert!(camera_path(&through, 3).unwrap_err().to_string().contains("frame 1 of the path"));
     }
 
     #[test]
