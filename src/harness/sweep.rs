@@ -177,7 +177,8 @@ pub fn run_sweep(
     reference: &Reference,
     repeats: usize,
 ) -> Result<Vec<Point>> {
-    let mut points: Vec<Point> = run_points(ctx, base, base_dir, grid, reference, repeats, None)?.into_iter().map(|(_, p)| p).collect();
+    let mut points: Vec<Point> =
+        run_points(ctx, base, base_dir, grid, reference, repeats, None, &mut |_, _| Ok(()))?.into_iter().map(|(_, p)| p).collect();
     set_ratios(&mut points);
     Ok(points)
 }
@@ -197,23 +198,11 @@ pub fn point_costs(base: &SceneDesc, grid: &[(String, Vec<String>)]) -> Result<V
 }
 
 /// The grid's points numbered in grid order (only those in `only`, when given), each with
-/// its ratio left at 0: `set_ratios` sets them once every point is in.
-pub fn run_points(
-    ctx: &Context,
-    base: &SceneDesc,
-    base_dir: &Path,
-    grid: &[(String, Vec<String>)],
-    reference: &Reference,
-    repeats: usize,
-    only: Option<&[usize]>,
-) -> Result<Vec<(usize, Point)>> {
-    run_points_with(ctx, base, base_dir, grid, reference, repeats, only, &mut |_, _| Ok(()))
-}
-
-/// `run_points`, calling `on_point` as each point is measured (a shard records it there).
-/// Nothing is rendered, the reference neither, when `only` is empty.
+/// its ratio left at 0: `set_ratios` sets them once every point is in. `on_point` is called
+/// as each point is measured (a shard records it there). Nothing is rendered, the reference
+/// neither, when `only` is empty.
 #[allow(clippy::too_many_arguments)]
-pub fn run_points_with(
+pub fn run_points(
     ctx: &Context,
     base: &SceneDesc,
     base_dir: &Path,

@@ -80,7 +80,7 @@ pub fn run_shard(
         part.points.sort_by_key(|p| p.0);
         write(out, &part).map(|_| ())
     };
-    let measured = super::sweep::run_points_with(ctx, desc, base_dir, grid, reference, repeats, Some(&todo), &mut record)?.len();
+    let measured = super::sweep::run_points(ctx, desc, base_dir, grid, reference, repeats, Some(&todo), &mut record)?.len();
     Ok(ShardRun { part, path, measured, kept })
 }
 
