@@ -209,10 +209,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Info => info(),
         Command::Harness { suite, out, bless, reference_raster, shard, shards } => {
             check_output_dir(&out)?;
-            let shard = match shard {
-                Some(s) => Some(Shard::parse(&s)?),
-                None => Shard::from_env(|k| std::env::var(k).ok(), shards)?,
-            };
+            let shard = which_shard(shard.as_deref(), shards)?;
             let suite = Suite::load(&suite)?;
             let ctx = Context::new(&options(cli.validation))?;
             let report = run_suite(&ctx, &suite, &out, RunOptions { bless, progress: true, reference_raster, shard })?;
@@ -262,10 +259,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Sweep { scene, grid, reference, reference_image, repeats, set, out, shard, shards } => {
             check_output_dir(&out)?;
-            let shard = match shard {
-                Some(s) => Some(Shard::parse(&s)?),
-                None => Shard::from_env(|k| std::env::var(k).ok(), shards)?,
-            };
+            let shard = which_shard(shard.as_deref(), shards)?;
             let mut desc = ashlar::scene::load::read_scene_file(&scene)?;
             for s in &set {
                 let (k, v) = sweep::parse_axis(s)?;
@@ -318,8 +312,13 @@ fn run(cli: Cli) -> Result<()> {
             };
             let wireframe = wireframe.map(|c| parse_color(&c)).transpose()?.map(|color| Wireframe { color, ..Wireframe::default() });
             let render_options = RenderOptions { displacement, wireframe };
-            if frames.is_some() || cameras.is_some() {
-                let many = Many { scene: path, output, frames, orbit, cameras, shard, shards, no_portals };
+            let source = match (cameras, frames) {
+                (Some(file), frames) => Some(FrameSource::Cameras { file, frames }),
+                (None, Some(frames)) => Some(FrameSource::Orbit { frames, degrees: orbit.unwrap_or(360.0) }),
+                (None, None) => None,
+            };
+            if let Some(source) = source {
+                let many = Many { scene: path, output, source, shard: which_shard(shard.as_deref(), shards)?, no_portals };
                 return render_many(many, render_options, options(cli.validation));
             }
             if shard.is_some() || shards.is_some() {
@@ -401,33 +400,44 @@ fn run(cli: Cli) -> Result<()> {
     }
 }
 
+/// `--shard I/N`, or else the scheduler's environment (with `--shards N`).
+fn which_shard(flag: Option<&str>, shards: Option<usize>) -> Result<Option<Shard>> {
+    Ok(match flag {
+        Some(s) => Some(Shard::parse(s)?),
+        None => Shard::from_env(|k| std::env::var(k).ok(), shards)?,
+    })
+}
+
+/// Where the frames of `ashlar render --frames`/`--cameras` come from.
+enum FrameSource {
+    /// `--frames N [--orbit DEGREES]`: about the scene camera's target.
+    Orbit { frames: usize, degrees: f64 },
+    /// `--cameras FILE`: a frame per camera, or with `--frames N` a path through them.
+    Cameras { file: PathBuf, frames: Option<usize> },
+}
+
 /// `ashlar render` of many frames: what the flags asked for.
 struct Many {
     scene: PathBuf,
     output: PathBuf,
-    frames: Option<usize>,
-    orbit: Option<f64>,
-    cameras: Option<PathBuf>,
-    shard: Option<String>,
-    shards: Option<usize>,
+    source: FrameSource,
+    shard: Option<Shard>,
     no_portals: bool,
 }
 
 fn render_many(m: Many, render: RenderOptions, context: ContextOptions) -> Result<()> {
     use ashlar::harness::frames;
-    let shard = match &m.shard {
-        Some(s) => Some(Shard::parse(s)?),
-        None => Shard::from_env(|k| std::env::var(k).ok(), m.shards)?,
-    };
+    let shard = m.shard;
     let desc = ashlar::scene::load::read_scene_file(&m.scene)?;
-    let cameras = match (&m.cameras, m.frames) {
-        (Some(file), None) => frames::load_cameras(file)?,
-        (Some(file), Some(n)) => frames::camera_path(&frames::load_cameras(file)?, n)?,
-        (None, Some(n)) => frames::orbit(&desc.camera, n, m.orbit.unwrap_or(360.0))?,
-        (None, None) => unreachable!("render_many is called with --frames or --cameras"),
+    let cameras = match &m.source {
+        FrameSource::Orbit { frames, degrees } => frames::orbit(&desc.camera, *frames, *degrees)?,
+        FrameSource::Cameras { file, frames: None } => frames::load_cameras(file)?,
+        FrameSource::Cameras { file, frames: Some(n) } => frames::camera_path(&frames::load_cameras(file)?, *n)?,
     };
     frames::check_pattern(&m.output, cameras.len())?;
-    let mut scene = Scene::load(&m.scene)?;
+    // The description read once serves the orbit and the scene.
+    let base = m.scene.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut scene = Scene::from_desc(&desc, &base, &m.scene.display().to_string())?;
     scene.render.portal_culling &= !m.no_portals;
     let ctx = Context::new(&context)?;
     let bar = std::io::stderr().is_terminal().then(|| {

@@ -398,11 +398,6 @@ impl Device {
         }
     }
 
-    /// Bytes of device memory held by live buffers and images.
-    pub fn memory_in_use(&self) -> u64 {
-        self.memory_in_use.load(Ordering::Relaxed)
-    }
-
     pub fn memory_limit(&self) -> Option<u64> {
         Some(self.memory_limit.load(Ordering::Relaxed)).filter(|&l| l != u64::MAX)
     }

@@ -258,14 +258,6 @@ fn folder_of(pattern: &Path) -> PathBuf {
     pattern.parent().filter(|p| !p.as_os_str().is_empty()).map_or_else(|| PathBuf::from("."), Path::to_path_buf)
 }
 
-fn write_doc(path: &Path, doc: &FramesDoc) -> Result<()> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|cause| Error::Write { path: dir.into(), cause })?;
-    }
-    let json = serde_json::to_vec_pretty(doc).map_err(|e| Error::invalid("frames record", e.to_string()))?;
-    crate::files::write_file(path, &json)
-}
-
 /// Renders this run's share of `cameras` (all of them without a shard; balanced by cost,
 /// which is the same for every frame of one scene) into `pattern`'s numbered files, skipping
 /// frames a previous try wrote from the same inputs and left unchanged.
@@ -291,18 +283,6 @@ pub fn render_frames(
     };
     let device = ctx.info().name.clone();
     let scene_bytes = std::fs::read(scene_file).unwrap_or_default();
-    let input_hash = |i: usize, file: &str| -> String {
-        let camera = serde_json::to_string(&cameras[i].camera).unwrap_or_default();
-        Fnv::new()
-            .add(env!("CARGO_PKG_VERSION").as_bytes())
-            .add(device.as_bytes())
-            .add(options.mode.as_bytes())
-            .add(scene_file.to_string_lossy().as_bytes())
-            .add(&scene_bytes)
-            .add(camera.as_bytes())
-            .add(file.as_bytes())
-            .hex()
-    };
     let run_hash = Fnv::new()
         .add(env!("CARGO_PKG_VERSION").as_bytes())
         .add(options.mode.as_bytes())
@@ -310,6 +290,11 @@ pub fn render_frames(
         .add(&scene_bytes)
         .add(pattern.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default().as_bytes())
         .hex();
+    // A frame's inputs: the run's, the device, its camera and its file.
+    let input_hash = |i: usize, file: &str| -> String {
+        let camera = serde_json::to_string(&cameras[i].camera).unwrap_or_default();
+        Fnv::new().add(run_hash.as_bytes()).add(device.as_bytes()).add(camera.as_bytes()).add(file.as_bytes()).hex()
+    };
     let record = record_path(&folder, options.shard);
     let previous: Vec<FrameRecord> = std::fs::read(&record)
         .ok()
@@ -333,21 +318,22 @@ pub fn render_frames(
             None => todo.push(i),
         }
     }
-    let doc = Mutex::new(FramesDoc {
+    let skipped = kept.len();
+    let doc = FramesDoc {
         scene: scene_file.to_path_buf(),
         frames_total: cameras.len(),
         shard: options.shard,
         device: device.clone(),
         seconds: 0.0,
-        run_hash,
-        frames: kept.clone(),
-    });
-    let written = std::sync::atomic::AtomicUsize::new(0);
-    let last_write = Mutex::new(Instant::now());
+        run_hash: run_hash.clone(),
+        frames: kept,
+    };
+    // The record as frames come in, and when it was last written.
+    let progress = Mutex::new((doc, Instant::now()));
     let save = |doc: &mut FramesDoc| -> Result<()> {
         doc.frames.sort_by_key(|r| r.index);
         doc.seconds = start.elapsed().as_secs_f64();
-        write_doc(&record, doc)
+        super::partial::write_json(&record, doc, "frames record")
     };
     let outcome = if todo.is_empty() {
         Ok(())
@@ -358,12 +344,7 @@ pub fn render_frames(
             scene,
             todo.len(),
             SequenceOptions::default(),
-            |k, s| {
-                let i = todo[k];
-                s.camera = Camera::from_desc(&cameras[i].camera)
-                    .map_err(|(key, p)| bad(&format!("frame {i} ({})", cameras[i].name), format!("{key} {p}")))?;
-                Ok(())
-            },
+            |k, s| s.set_camera(&cameras[todo[k]].camera),
             |k, px| {
                 let i = todo[k];
                 let file = file_name(i);
@@ -378,19 +359,19 @@ pub fn render_frames(
                     file,
                     camera: cameras[i].camera.clone(),
                 };
-                let n = written.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                let mut d = doc.lock().unwrap_or_else(|p| p.into_inner());
+                let mut guard = progress.lock().unwrap_or_else(|p| p.into_inner());
+                let (d, last) = &mut *guard;
                 d.frames.push(r);
+                let done = d.frames.len() - skipped;
                 // The record is rewritten at most once a second while frames come in: a
                 // retry after a kill renders again at most a second's frames.
-                let mut last = last_write.lock().unwrap_or_else(|p| p.into_inner());
                 if last.elapsed().as_secs_f64() >= 1.0 {
-                    save(&mut d)?;
+                    save(d)?;
                     *last = Instant::now();
                 }
-                drop((last, d));
+                drop(guard);
                 if let Some(p) = &options.progress {
-                    p(n, todo.len());
+                    p(done, todo.len());
                 }
                 Ok(())
             },
@@ -398,17 +379,15 @@ pub fn render_frames(
         .map(|_| ())
     };
     // Written also after a failure, so that a retry skips the frames that were finished.
-    let mut doc = doc.into_inner().unwrap_or_else(|p| p.into_inner());
+    let mut doc = progress.into_inner().unwrap_or_else(|p| p.into_inner()).0;
     save(&mut doc)?;
     outcome?;
-    Ok(FramesRun { rendered: todo.len(), skipped: kept.len(), owned: owned.len(), record, doc })
+    Ok(FramesRun { rendered: todo.len(), skipped, owned: owned.len(), record, doc })
 }
 
 /// Whether `dir` holds the frame records of a sharded `ashlar render`.
 pub fn present(dir: &Path) -> bool {
-    std::fs::read_dir(dir.join("shards"))
-        .map(|l| l.filter_map(|e| e.ok()).any(|e| e.file_name().to_string_lossy().starts_with("frames-part-")))
-        .unwrap_or(false)
+    super::partial::has_parts(dir, "frames-part-")
 }
 
 /// Joins every shard's record under `dirs` into `out/frames.json`, the record an unsharded
@@ -416,15 +395,7 @@ pub fn present(dir: &Path) -> bool {
 /// every frame once, and every file as its shard wrote it.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<FramesDoc> {
     let fail = |problem: String| Error::invalid("ashlar merge", problem);
-    let mut parts: Vec<(PathBuf, FramesDoc)> = Vec::new();
-    for dir in dirs {
-        for path in super::partial::list_parts(dir, "frames-part-")? {
-            let bytes = std::fs::read(&path).map_err(|e| fail(format!("{}: {e}", path.display())))?;
-            let doc: FramesDoc =
-                serde_json::from_slice(&bytes).map_err(|e| fail(format!("{}: not a frames record: {e}", path.display())))?;
-            parts.push((dir.clone(), doc));
-        }
-    }
+    let parts: Vec<(PathBuf, FramesDoc)> = super::partial::read_parts(dirs, "frames-part-", "frames record")?;
     let shards: Vec<(Shard, String)> = parts
         .iter()
         .map(|(dir, d)| {
@@ -485,7 +456,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<FramesDoc> {
         run_hash: parts[0].1.run_hash.clone(),
         frames: frames.into_iter().map(|f| f.1).collect(),
     };
-    write_doc(&out.join("frames.json"), &doc)?;
+    super::partial::write_json(&out.join("frames.json"), &doc, "frames record")?;
     Ok(doc)
 }
 

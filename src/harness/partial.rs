@@ -139,12 +139,43 @@ impl Partial {
     /// Writes the partial as it stands (also before the first scene: a shard that gets no
     /// scenes, with more shards than scenes, still reports).
     pub fn save(&self) -> Result<()> {
-        let json = serde_json::to_vec_pretty(&self.doc).map_err(|e| Error::invalid("partial report", e.to_string()))?;
-        if let Some(dir) = self.path.parent() {
-            std::fs::create_dir_all(dir).map_err(|cause| Error::Write { path: dir.into(), cause })?;
-        }
-        crate::files::write_file(&self.path, &json)
+        write_json(&self.path, &self.doc, "partial report")
     }
+}
+
+/// `value` as pretty JSON into `path` (its folder made), all or nothing; `what` names it in
+/// errors.
+pub(crate) fn write_json(path: &Path, value: &impl Serialize, what: &str) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|cause| Error::Write { path: dir.into(), cause })?;
+    }
+    let json = serde_json::to_vec_pretty(value).map_err(|e| Error::invalid(what, e.to_string()))?;
+    crate::files::write_file(path, &json)
+}
+
+/// Whether `dir/shards` holds partial files whose names start with `prefix`.
+pub fn has_parts(dir: &Path, prefix: &str) -> bool {
+    std::fs::read_dir(dir.join("shards"))
+        .map(|l| l.filter_map(|e| e.ok()).any(|e| e.file_name().to_string_lossy().starts_with(prefix)))
+        .unwrap_or(false)
+}
+
+/// Every `DIR/shards/PREFIX*.json` under `dirs`, read as `T`, with the folder it was found
+/// in; `what` names the kind in errors ("partial report").
+pub(crate) fn read_parts<T: serde::de::DeserializeOwned>(dirs: &[PathBuf], prefix: &str, what: &str) -> Result<Vec<(PathBuf, T)>> {
+    let bad = |problem: String| Error::invalid("ashlar merge", problem);
+    let mut parts = Vec::new();
+    for dir in dirs {
+        for path in list_parts(dir, prefix)? {
+            let bytes = std::fs::read(&path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
+            let doc: T = serde_json::from_slice(&bytes).map_err(|e| bad(format!("{}: not a {what}: {e}", path.display())))?;
+            parts.push((dir.clone(), doc));
+        }
+    }
+    if parts.is_empty() {
+        return Err(bad(format!("no {what}s under {dirs:?}")));
+    }
+    Ok(parts)
 }
 
 /// The partial files `DIR/shards/PREFIX*.json`, sorted.
@@ -166,16 +197,8 @@ pub fn list_parts(dir: &Path, prefix: &str) -> Result<Vec<PathBuf>> {
 /// exactly once, each from the same suite and count.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SuiteReport> {
     let bad = |problem: String| Error::invalid("ashlar merge", problem);
-    let mut parts: Vec<(PathBuf, PartialDoc)> = Vec::new();
-    for dir in dirs {
-        for path in list_parts(dir, "part-")? {
-            let bytes = std::fs::read(&path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
-            let doc: PartialDoc =
-                serde_json::from_slice(&bytes).map_err(|e| bad(format!("{}: not a partial report: {e}", path.display())))?;
-            parts.push((dir.clone(), doc));
-        }
-    }
-    let Some((_, first)) = parts.first() else { return Err(bad(format!("no partial reports under {dirs:?}"))) };
+    let parts: Vec<(PathBuf, PartialDoc)> = read_parts(dirs, "part-", "partial report")?;
+    let first = &parts[0].1;
     let (suite, scenes) = (first.suite.clone(), first.scenes);
     if let Some((dir, d)) = parts.iter().find(|(_, d)| d.suite != suite || d.scenes != scenes) {
         return Err(bad(format!(

@@ -90,35 +90,21 @@ pub fn part_path(out: &Path, shard: Shard) -> PathBuf {
 
 pub fn write(out: &Path, part: &SweepPart) -> Result<PathBuf> {
     let path = part_path(out, part.shard);
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|cause| Error::Write { path: dir.into(), cause })?;
-    }
-    let json = serde_json::to_vec_pretty(part).map_err(|e| Error::invalid("sweep partial", e.to_string()))?;
-    crate::files::write_file(&path, &json)?;
+    super::partial::write_json(&path, part, "sweep partial")?;
     Ok(path)
 }
 
 /// Whether `dir` holds a sharded sweep's partials (rather than a harness run's).
 pub fn present(dir: &Path) -> bool {
-    std::fs::read_dir(dir.join("shards"))
-        .map(|l| l.filter_map(|e| e.ok()).any(|e| e.file_name().to_string_lossy().starts_with("sweep-part-")))
-        .unwrap_or(false)
+    super::partial::has_parts(dir, "sweep-part-")
 }
 
 /// Every shard's points from `dirs`, in grid order with their ratios set; and the scene and
 /// devices they came from.
 pub fn merge(dirs: &[PathBuf]) -> Result<(Vec<Point>, PathBuf, String)> {
     let bad = |problem: String| Error::invalid("ashlar merge", problem);
-    let mut parts = Vec::new();
-    for dir in dirs {
-        for path in super::partial::list_parts(dir, "sweep-part-")? {
-            let bytes = std::fs::read(&path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
-            let part: SweepPart =
-                serde_json::from_slice(&bytes).map_err(|e| bad(format!("{}: not a partial sweep: {e}", path.display())))?;
-            parts.push(part);
-        }
-    }
-    let Some(first) = parts.first() else { return Err(bad(format!("no partial sweeps under {dirs:?}"))) };
+    let parts: Vec<SweepPart> = super::partial::read_parts(dirs, "sweep-part-", "partial sweep")?.into_iter().map(|(_, p)| p).collect();
+    let first = &parts[0];
     let (total, scene) = (first.points_total, first.scene.clone());
     if let Some(p) = parts.iter().find(|p| p.input_hash != first.input_hash) {
         return Err(bad(format!(

@@ -19,15 +19,34 @@ type MeshLoader<'a> = Box<dyn FnOnce() -> Result<Mesh> + Send + 'a>;
 /// is most of a large scene's start-up. Results are keyed by cache key; a load error stays
 /// in its slot until the object loop reaches the first object that uses it, so errors are
 /// still reported in object order. Objects past a description error are not preloaded.
-pub(super) fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<String, Result<Mesh>> {
+///
+/// Before anything is loaded, the distinct meshes whose triangles are known in advance are
+/// counted against `render.max_triangles`: a scene that would pass it is refused, naming the
+/// object that passes it, and nothing is built.
+pub(super) fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> Result<HashMap<String, Result<Mesh>>> {
     let mut jobs: Vec<(String, MeshLoader<'_>, UvSource)> = Vec::new();
     let mut seen = std::collections::HashSet::new();
+    let mut planned = 0u64;
     for (i, o) in desc.objects.iter().enumerate() {
         let Ok((mut key, load)) = mesh_source(c, &format!("objects[{i}].mesh"), &o.mesh, base) else { break };
         key.push_str(&format!(":{:?}", o.mesh.uv));
-        if seen.insert(key.clone()) {
-            jobs.push((key, load, o.mesh.uv));
+        if !seen.insert(key.clone()) {
+            continue;
         }
+        if let Some(n) = planned_triangles(&o.mesh) {
+            planned = planned.saturating_add(n);
+            if planned > c.max_triangles {
+                return Err(c.err(
+                    format!("objects[{i}].mesh"),
+                    format!(
+                        "makes {n} triangles, and the scene's meshes up to it {planned}, beyond render.max_triangles = {} \
+                         (nothing was built; raise it, or lower segments, rings or patch_level)",
+                        c.max_triangles
+                    ),
+                ));
+            }
+        }
+        jobs.push((key, load, o.mesh.uv));
     }
     let finish = |load: MeshLoader<'_>, uv: UvSource| {
         load().map(|mut m| {
@@ -38,14 +57,14 @@ pub(super) fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<
     };
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len());
     if threads <= 1 {
-        return jobs.into_iter().map(|(k, load, uv)| (k, finish(load, uv))).collect();
+        return Ok(jobs.into_iter().map(|(k, load, uv)| (k, finish(load, uv))).collect());
     }
     // Dealt round-robin, so that large files spread over the threads as well as small ones.
     let mut shares: Vec<Vec<(String, MeshLoader<'_>, UvSource)>> = (0..threads).map(|_| Vec::new()).collect();
     for (i, job) in jobs.into_iter().enumerate() {
         shares[i % threads].push(job);
     }
-    std::thread::scope(|s| {
+    Ok(std::thread::scope(|s| {
         let finish = &finish;
         let handles: Vec<_> = shares
             .into_iter()
@@ -53,7 +72,7 @@ pub(super) fn preload_meshes(c: &Ctx, desc: &SceneDesc, base: &Path) -> HashMap<
             .collect();
         // A thread that panicked loaded nothing: its meshes load again in the object loop.
         handles.into_iter().filter_map(|h| h.join().ok()).flatten().collect()
-    })
+    }))
 }
 
 fn patch_triangles(patches: usize, level: u32) -> u64 {
@@ -84,35 +103,6 @@ fn planned_triangles(m: &MeshDesc) -> Option<u64> {
     }
     let [nx, nz] = m.height_field.as_ref()?.resolution?;
     Some(2 * nx as u64 * nz as u64)
-}
-
-/// Refuses, before any mesh is built, a scene whose distinct meshes would have more
-/// triangles than `render.max_triangles`, as far as that is known in advance; the error
-/// names the object that passes it.
-pub(super) fn check_planned_triangles(c: &Ctx, desc: &SceneDesc, base: &Path) -> Result<()> {
-    let mut seen = std::collections::HashSet::new();
-    let mut total = 0u64;
-    for (i, o) in desc.objects.iter().enumerate() {
-        let key = format!("objects[{i}].mesh");
-        // A source that cannot be named fails in the object loop, in order, with its own error.
-        let Ok((id, _)) = mesh_source(c, &key, &o.mesh, base) else { return Ok(()) };
-        if !seen.insert(format!("{id}:{:?}", o.mesh.uv)) {
-            continue;
-        }
-        let Some(n) = planned_triangles(&o.mesh) else { continue };
-        total = total.saturating_add(n);
-        if total > c.max_triangles {
-            return Err(c.err(
-                key,
-                format!(
-                    "makes {n} triangles, and the scene's meshes up to it {total}, beyond render.max_triangles = {} \
-                     (nothing was built; raise it, or lower segments, rings or patch_level)",
-                    c.max_triangles
-                ),
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// A key that identifies the mesh (to load each once) and how to build it.

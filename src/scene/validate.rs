@@ -292,8 +292,7 @@ impl Scene {
         let mut meshes = Vec::new();
         let mut mesh_index: HashMap<String, usize> = HashMap::new();
         let mut objects = Vec::new();
-        super::mesh_sources::check_planned_triangles(&c, desc, base)?;
-        let mut preloaded = super::mesh_sources::preload_meshes(&c, desc, base);
+        let mut preloaded = super::mesh_sources::preload_meshes(&c, desc, base)?;
         for (i, o) in desc.objects.iter().enumerate() {
             let key = |k: &str| format!("objects[{i}].{k}");
             let material = *material_index.get(&o.material).ok_or_else(|| {
