@@ -123,3 +123,83 @@ fn the_first_error_stops_the_sequence_and_keeps_what_was_done() {
     drop(r);
     finish(ctx);
 }
+
+/// Frames `cameras` of `scene` rendered with frames in flight (and workers), against the same
+/// frames each rendered alone by a renderer of its own: byte for byte. Every per-frame
+/// resource the host writes must belong to a frame slot, or a frame in flight reads the next
+/// frame's data (the validation layer cannot see such a race, only the pictures can).
+fn in_flight_equals_alone(ctx: &ashlar::Context, scene: &mut Scene, options: &ashlar::render::RenderOptions, frames: usize, what: &str) {
+    let camera = |i: usize| {
+        let a = (i as f64 - 2.0) * 0.35;
+        CameraDesc { eye: [5.0 * a.sin(), 1.6 + 0.1 * i as f64, 5.0 * a.cos()], target: [0.0, 0.4, 0.0], fov_y: 50.0, ..Default::default() }
+    };
+    let mut alone = Vec::new();
+    for i in 0..frames {
+        scene.set_camera(&camera(i)).unwrap();
+        let mut r = SceneRenderer::with_options(ctx, scene, options).unwrap_or_else(|e| panic!("{what}: {e}"));
+        alone.push(r.render(scene).unwrap());
+    }
+    for in_flight in [2, 3] {
+        let mut r = SceneRenderer::with_options(ctx, scene, options).unwrap();
+        let got = Mutex::new(BTreeMap::new());
+        render_sequence(
+            &mut r,
+            scene,
+            frames,
+            SequenceOptions { workers: 2, depth: 3, in_flight },
+            |i, s| s.set_camera(&camera(i)),
+            |i, px| {
+                got.lock().unwrap().insert(i, px.clone());
+                Ok(())
+            },
+        )
+        .unwrap_or_else(|e| panic!("{what}: {e}"));
+        let got = got.into_inner().unwrap();
+        assert_eq!(got.len(), frames);
+        for (i, px) in &got {
+            if px != &alone[*i] {
+                let (a, b) = (ldr(px.clone()), ldr(alone[*i].clone()));
+                let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+                panic!("{what}, {in_flight} in flight: frame {i} differs from the frame rendered alone in {differ} pixels");
+            }
+        }
+        println!("{what}: {frames} frames with {in_flight} in flight equal the frames rendered alone");
+    }
+}
+
+/// One scene with every rasterizer pass kind (forward, shadows, lines, ribbons and tubes,
+/// billboards, particles, skybox, portals, patches, and the wireframe overlay), and a
+/// Whitted and a path-traced scene: seven frames in flight are the frames rendered alone.
+#[test]
+fn every_pass_kind_in_flight_draws_each_frame_as_it_draws_alone() {
+    let ctx = context();
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/all-passes.toml");
+    let desc = ashlar::scene::load::read_scene_file(&path).unwrap();
+    let mut scene = Scene::from_desc(&desc, path.parent().unwrap(), "all-passes").unwrap_or_else(|e| panic!("{e}"));
+    let wire = ashlar::render::passes::wireframe::Wireframe { color: [0.1, 0.9, 0.2], ..Default::default() };
+    let options = ashlar::render::RenderOptions { wireframe: Some(wire), ..Default::default() };
+    {
+        let r = SceneRenderer::with_options(&ctx, &scene, &options).unwrap();
+        let passes = r.stats().passes.join(" ");
+        for pass in ["shadow", "opaque", "skybox", "lines", "wireframe", "billboards", "particle"] {
+            assert!(passes.contains(pass), "the scene draws a {pass} pass: {passes}");
+        }
+        let pipelines = r.stats().pipelines.join(" ");
+        assert!(pipelines.contains("patch"), "bicubic patches on the GPU: {pipelines}");
+    }
+    in_flight_equals_alone(&ctx, &mut scene, &options, 7, "every raster pass");
+    for integrator in [Integrator::Whitted, Integrator::Path] {
+        let mut d = desc_traced();
+        d.render = RenderDesc { integrator, samples_per_pixel: 4, max_depth: 3, ..Default::default() };
+        let mut scene = Scene::from_desc(&d, &assets(), "traced").unwrap();
+        in_flight_equals_alone(&ctx, &mut scene, &Default::default(), 6, &format!("{integrator:?}"));
+    }
+    finish(ctx);
+}
+
+fn desc_traced() -> SceneDesc {
+    let mut d = desc();
+    d.output.width = 32;
+    d.output.height = 24;
+    d
+}

@@ -466,7 +466,7 @@ impl Rasterizer {
         }
         let geo = Geometry { instances: Some(&self.gpu.instances), ..self.gpu.geometry.view() };
         if let Some(l) = &mut self.lines {
-            self.stats.line_segments = l.prepare(scene)?;
+            self.stats.line_segments = l.prepare(scene, slot)?;
         }
         let lines = self.lines.as_ref();
         let wireframe = self.wireframe.as_ref();
@@ -515,7 +515,7 @@ impl Rasterizer {
                         }
                     }
                     PassKind::Opaque => forward.record(dev, cmd, &geo, &p.opaque),
-                    PassKind::Lines => lines.ok_or_else(|| missing(pass))?.record(dev, cmd),
+                    PassKind::Lines => lines.ok_or_else(|| missing(pass))?.record(dev, cmd, slot),
                     PassKind::Wireframe => wireframe.ok_or_else(|| missing(pass))?.record(dev, cmd, &geo, &outlined),
                     PassKind::BillboardsAlphaTested => billboards.ok_or_else(|| missing(pass))?.record(dev, cmd, false),
                     PassKind::Skybox => skybox.as_ref().ok_or_else(|| missing(pass))?.record(dev, cmd),

@@ -1,6 +1,8 @@
 //! Lines: the scene's line curves and control polygons, flattened on the CPU every frame for
 //! that frame's camera (to each curve's `tolerance_px`, dashed in pixels), drawn as Vulkan
 //! line lists with a dynamic width, one pipeline per rasterization mode the scene uses.
+//! The vertices are host-written every frame, so each frame slot has its own buffer: a
+//! frame never rewrites (or frees, when it grows) one that a frame in flight still reads.
 
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
@@ -46,7 +48,8 @@ struct Run {
 pub struct LinePass {
     sets: DescriptorSets,
     pipelines: Vec<(LineMode, Pipeline)>,
-    vertices: Option<Buffer>,
+    /// One vertex buffer per frame slot, made when the slot first draws lines.
+    vertices: Vec<Option<Buffer>>,
     runs: Vec<Run>,
     ctx: Context,
 }
@@ -118,16 +121,17 @@ impl LinePass {
             pipelines.push((mode, pipeline));
         }
         let sets = pipelines[0].1.set0("lines")?;
-        Ok(Some(LinePass { sets, pipelines, vertices: None, runs: Vec::new(), ctx: ctx.clone() }))
+        Ok(Some(LinePass { sets, pipelines, vertices: Vec::new(), runs: Vec::new(), ctx: ctx.clone() }))
     }
 
     pub fn write_sets(&self, frame: &Buffer) -> Result<()> {
         self.sets.write(0, &[(plan::FRAME.binding, Resource::Uniform(frame))])
     }
 
-    /// Flattens every line for this frame's camera into the vertex buffer (grown when it is
-    /// too small); returns the segments drawn.
-    pub fn prepare(&mut self, scene: &Scene) -> Result<u64> {
+    /// Flattens every line for this frame's camera into frame slot `slot`'s vertex buffer
+    /// (grown when it is too small); returns the segments drawn. The slot's previous frame
+    /// must be finished: its buffer is rewritten, or replaced.
+    pub fn prepare(&mut self, scene: &Scene, slot: usize) -> Result<u64> {
         let (w, h) = (scene.output.width, scene.output.height);
         let segments = segments(&scene.curves, &scene.camera, w, h);
         let info = self.ctx.info();
@@ -153,19 +157,24 @@ impl LinePass {
             }
         }
         let bytes: &[u8] = bytemuck::cast_slice(&vertices);
-        if self.vertices.as_ref().is_none_or(|b| b.desc.size < bytes.len() as u64) {
+        if self.vertices.len() <= slot {
+            self.vertices.resize_with(slot + 1, || None);
+        }
+        let buffer = &mut self.vertices[slot];
+        if buffer.as_ref().is_none_or(|b| b.desc.size < bytes.len() as u64) {
             let size = (bytes.len() as u64).next_power_of_two().max(4096);
             let desc = BufferDesc { size, usage: vk::BufferUsageFlags::VERTEX_BUFFER, memory: BufferMemory::Upload };
-            self.vertices = Some(Buffer::new(self.ctx.device(), desc, "line vertices")?);
+            *buffer = Some(Buffer::new(self.ctx.device(), desc, &format!("line vertices (frame slot {slot})"))?);
         }
-        if let Some(b) = &mut self.vertices {
+        if let Some(b) = buffer {
             b.write(bytes)?;
         }
         Ok(vertices.len() as u64 / 2)
     }
 
-    pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
-        let Some(v) = &self.vertices else { return };
+    /// Records the draws `prepare` made for frame slot `slot`.
+    pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer, slot: usize) {
+        let Some(Some(v)) = self.vertices.get(slot) else { return };
         // SAFETY: inside the target's rendering scope; the buffer lives as long as the pass.
         unsafe { dev.cmd_bind_vertex_buffers(cmd, 0, &[v.raw], &[0]) };
         let mut bound = usize::MAX;
