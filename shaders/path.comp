@@ -90,6 +90,21 @@ float lobes_pdf(Lobes l, vec3 wo, vec3 wi) {
     return (1.0 - l.p_glossy) * bsdf_pdf(l.diffuse, wo, wi) + l.p_glossy * bsdf_pdf(l.glossy, wo, wi);
 }
 
+// Reflection leaves above the geometric surface. Lobes are sampled about the shading normal,
+// so on a smooth mesh a sampled direction can lie below the facet the ray hit: pbrt-v4 and
+// Mitsuba 3 trace it into the object, where the path is lost (a white sphere of 16 x 8
+// segments in the white furnace had pixels at 31/32). Here a reflected direction below the
+// facet is mirrored in the facet's plane, keeping the sample's weight: the path goes on as
+// if reflected by the facet, and a lossless material stays lossless. Direct light is
+// evaluated as before (the same as Whitted and the rasterizer). `g_ng_local` is the
+// geometric normal in the hit's shading frame.
+vec3 g_ng_local = vec3(0.0, 0.0, 1.0);
+
+vec3 above_facet(vec3 w) {
+    float c = dot(w, g_ng_local);
+    return c < 0.0 ? w - 2.0 * c * g_ng_local : w;
+}
+
 // The lights' convention is the rasterizer's: a white Lambertian surface facing a light of
 // colour 1 has radiance 1, so a light's irradiance is pi times its colour.
 vec3 direct_light(Surface sf, Lobes l, vec3 wo, vec3 t, vec3 b) {
@@ -118,11 +133,15 @@ vec3 direct_light(Surface sf, Lobes l, vec3 wo, vec3 t, vec3 b) {
     return sum;
 }
 
-// The power heuristic (beta = 2) of Veach's multiple importance sampling.
+// The power heuristic (beta = 2) of Veach's multiple importance sampling, as 1 / (1 + (b/a)^2):
+// a tiny emitter's density (1e20 for a side of 1e-8 100 away) squared overflows f32, and
+// a2 / (a2 + b2) was inf / inf, a NaN that lost every sample.
 float power_heuristic(float a, float b) {
-    float a2 = a * a;
-    float b2 = b * b;
-    return a2 + b2 > 0.0 ? a2 / (a2 + b2) : 0.0;
+    if (!(a > 0.0)) {
+        return 0.0;
+    }
+    float r = b / a;
+    return 1.0 / (1.0 + r * r);
 }
 
 #ifdef AREA_LIGHTS
@@ -234,6 +253,7 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
         vec3 b;
         bsdf_basis(sf.n, t, b);
         vec3 wo = vec3(dot(sf.v, t), dot(sf.v, b), dot(sf.v, sf.n));
+        g_ng_local = vec3(dot(sf.ng, t), dot(sf.ng, b), dot(sf.ng, sf.n));
         if (!l.delta) {
             sum += throughput * direct_light(sf, l, wo, t, b);
 #ifdef AREA_LIGHTS
@@ -261,12 +281,20 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
             vec3 flip = sf.front ? vec3(1.0) : vec3(1.0, 1.0, -1.0);
             ok = bsdf_sample(l.glossy, wo * flip, u, pick, s);
             s.wi *= flip;
+            // A mirror's reflection below the facet leaves above it (the dielectric's
+            // transmission may go below).
+            s.wi = l.glossy.kind == BSDF_MIRROR ? above_facet(s.wi) : s.wi;
         } else {
             bool glossy = pick < l.p_glossy;
             ok = bsdf_sample(glossy ? l.glossy : l.diffuse, wo, u, 0.0, s);
             float pdf = lobes_pdf(l, wo, s.wi);
             prev_pdf = pdf;
             s.weight = (pdf > 0.0 && s.wi.z > 0.0) ? lobes_eval(l, wo, s.wi) * s.wi.z / pdf : vec3(0.0);
+            // Weighed as sampled, traced above the facet. (Its MIS weight against light
+            // sampling keeps the sampled direction's density: exact where the normals agree,
+            // an approximation only for the directions within their difference of the
+            // facet's horizon.)
+            s.wi = above_facet(s.wi);
         }
         if (!ok || max(s.weight.r, max(s.weight.g, s.weight.b)) <= 0.0) {
             break;

@@ -192,3 +192,100 @@ fn a_hundred_thousand_samples_converge_to_the_closed_form() {
     assert_eq!((t.error.min_samples, t.error.max_samples), (100_000, 100_000));
     assert!((mean - want).abs() < 5.0 * se + 2e-5 * want, "{mean} against {want}");
 }
+
+/// A square emitter of side `side` facing down 100 above the floor (radiance 2 x 100^2 /
+/// side^2, so its power, and the floor's radiance, is the same at every size), the camera
+/// `distance` from the origin on the diagonal (x, 0.5 + x, 0) looking at the floor below the
+/// light through a field that sees 0.01 of it. Camera-relative coordinates are exact in f32
+/// (x an integer), and the light is high enough that where a ray 1e6 long lands on the floor
+/// (an f32 step there is 0.06) changes its irradiance by 1e-6: what is measured is the
+/// emitter, not the floor's own rounding.
+const TINY_HEIGHT: f64 = 100.0;
+
+fn tiny_emitter(side: f64, distance: f64) -> SceneDesc {
+    let mut d = floor_under(square(), 0.5 * side, true, [0.0; 3], LightSampling::Mis, 4);
+    d.materials.get_mut("glow").unwrap().emissive_strength = (RADIANCE as f64 * TINY_HEIGHT * TINY_HEIGHT / (side * side)) as f32;
+    d.objects[1].transform.translate = [0.0, TINY_HEIGHT, 0.0];
+    d.output.width = 8;
+    d.output.height = 8;
+    if distance > 0.0 {
+        let x = (distance / 2f64.sqrt()).round();
+        d.camera.eye = [x, 0.5 + x, 0.0];
+        d.camera.up = [0.0, 1.0, 0.0];
+    }
+    let eye = glam::DVec3::from(d.camera.eye);
+    d.camera.fov_y = 2.0 * (0.005 / eye.length()).atan().to_degrees();
+    d
+}
+
+/// Emitters from 1e-3 down to 1e-8 on a side, seen by cameras 0, 2, 1e3 and 1e6 away: the
+/// floor gets the closed form within 0.3% (3 times the 1.1e-3 standard error the defect was
+/// measured with; the 0.01 of floor the camera sees varies by 1e-8), whatever the camera's
+/// position. With areas from camera-relative f32 vertices a side of 1e-6 two units away lit
+/// the floor to 0.967, and sides below an f32 step lit nothing.
+#[test]
+fn tiny_emitters_keep_their_power_wherever_the_camera_is() {
+    for side in [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8] {
+        // The square's exact form (rho L A / (pi h^2) to 1e-10 and below).
+        let x = 0.5 * side / TINY_HEIGHT;
+        let s = x / (1.0 + x * x).sqrt();
+        let radiance = RADIANCE as f64 * TINY_HEIGHT * TINY_HEIGHT / (side * side);
+        let want = ALBEDO as f64 * radiance * 4.0 / PI * s * s.atan();
+        let mut seen = Vec::new();
+        for distance in [0.0, 2.0, 1e3, 1e6] {
+            let (mean, se, _) = mean_and_error(&tiny_emitter(side, distance));
+            let rel = mean / want - 1.0;
+            println!("side {side:e}, camera {distance:e} away: {mean:.6} ({:+.4}%, standard error {:.4}%)", 100.0 * rel, 100.0 * se / want);
+            assert!(rel.abs() < 3e-3 + 3.0 * se / want, "side {side:e}, camera {distance:e} away: {mean} against {want}");
+            seen.push(mean);
+        }
+        let (lo, hi) = seen.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &m| (lo.min(m), hi.max(m)));
+        assert!(hi / lo - 1.0 < 3e-3, "side {side:e}: {seen:?} by camera position");
+    }
+}
+
+/// A lamp panel (the 1 x 1 emitter) with an explicit point light of the same power just
+/// under it, drawn by the rasterizer and Whitted: by default the panel lights the floor too
+/// (its far-field spot), so the floor gets about twice the light, the renderer lists the
+/// added light and the scene warns once of the doubled lamp. With `far_field_light = false`
+/// the panel is only seen: the floor is the picture of the explicit light alone, pixel for
+/// pixel, with no added light and no warning.
+#[test]
+fn an_emitter_over_an_explicit_light_lights_once_when_it_is_only_seen() {
+    for integrator in [Integrator::Raster, Integrator::Whitted] {
+        let mut lamp = floor_under(square(), 0.5, true, [0.0; 3], LightSampling::Mis, 1);
+        lamp.render.integrator = integrator;
+        // The far field's intensity: colour L A / pi at unit distance.
+        let c = RADIANCE / std::f32::consts::PI;
+        lamp.lights = vec![LightDesc {
+            kind: LightKind::Point,
+            position: [0.0, 0.99, 0.0],
+            color: [c; 3],
+            attenuation: [0.0, 0.0, 1.0],
+            ..Default::default()
+        }];
+        let mut alone = lamp.clone();
+        alone.objects.truncate(1);
+        let mut seen_only = lamp.clone();
+        seen_only.materials.get_mut("glow").unwrap().far_field_light = false;
+
+        let scene = Scene::from_desc(&lamp, &assets(), "lamp").unwrap();
+        assert_eq!(scene.emitter_lights.len(), 1, "{integrator:?}: the panel adds its spot");
+        assert_eq!(scene.warnings.len(), 1, "{integrator:?}: {:?}", scene.warnings);
+        assert!(scene.warnings[0].contains("lights[0]") && scene.warnings[0].contains("far_field_light = false"), "{}", scene.warnings[0]);
+        let (doubled, stats) = render_desc(&lamp);
+        let listed = stats.to_string();
+        assert!(listed.contains("lights added by emitters") && listed.contains("lights[1] from \"objects[1]\""), "{listed}");
+        let quiet = Scene::from_desc(&seen_only, &assets(), "lamp").unwrap();
+        assert!(quiet.emitter_lights.is_empty() && quiet.warnings.is_empty(), "{:?}", quiet.warnings);
+        let (once, stats) = render_desc(&seen_only);
+        assert!(!stats.to_string().contains("lights added by emitters"));
+        let (alone_px, _) = render_desc(&alone);
+        let (once, doubled, alone_px) = (hdr(once), hdr(doubled), hdr(alone_px));
+        assert_eq!(once, alone_px, "{integrator:?}: a panel that is only seen adds no light");
+        let mean = |img: &image::Rgba32FImage| img.pixels().map(|p| p.0[0] as f64).sum::<f64>() / img.pixels().len() as f64;
+        let ratio = mean(&doubled) / mean(&alone_px);
+        println!("{integrator:?}: the panel with its far-field spot gives {ratio:.3} times the explicit light's");
+        assert!((ratio - 2.0).abs() < 0.05, "{integrator:?}: {ratio}");
+    }
+}

@@ -54,6 +54,41 @@ fn a_white_sphere_in_the_white_furnace_disappears() {
     assert!(stats.pipelines[0].starts_with("path tracing (path.env.comp"), "{:?}", stats.pipelines);
 }
 
+/// The same furnace with a coarse sphere (16 x 8 segments), where the smooth shading normals
+/// and the facets' geometric normals differ most (up to about 16 degrees): cosine samples about the
+/// shading normal fall below the facet, and went into the sphere, where they were lost (some
+/// pixels at 31/32). Folded back above the facet (path.comp), every sample escapes with
+/// weight 1: every pixel is 1. A mirror-like coarse sphere likewise.
+#[test]
+fn a_coarse_smooth_sphere_in_the_white_furnace_loses_no_sample() {
+    let env = Some(EnvironmentDesc { faces: Some(uniform_faces("furnace-coarse", [255; 3])), skybox: true, ..Default::default() });
+    let coarse = MeshDesc { primitive: Some(Primitive::Sphere), segments: 16, rings: 8, ..Default::default() };
+    let white = material(ShadingModel::Lambert, [1.0; 3]);
+    let mirror = MaterialDesc { environment: EnvironmentMode::Reflect, specular: [1.0; 3], ..material(ShadingModel::BlinnPhong, [0.0; 3]) };
+    for (name, m) in [("lambert", white), ("mirror", mirror)] {
+        let d = path(
+            SceneDesc {
+                output: OutputDesc { width: 32, height: 32, format: OutputFormat::Hdr, ..Default::default() },
+                camera: CameraDesc { eye: [0.0, 0.8, 3.0], target: [0.0; 3], fov_y: 45.0, ..Default::default() },
+                materials: [("m".to_string(), m)].into(),
+                objects: vec![ObjectDesc { mesh: coarse.clone(), material: "m".into(), ..Default::default() }],
+                environment: env.clone(),
+                ..Default::default()
+            },
+            8,
+            32,
+        );
+        let (px, stats) = render_desc(&d);
+        let img = hdr(px);
+        let off: Vec<f32> = img.pixels().map(|p| (0..3).map(|c| (p.0[c] - 1.0).abs()).fold(0.0, f32::max)).collect();
+        let worst = off.iter().cloned().fold(0.0, f32::max);
+        let lost = off.iter().filter(|e| **e > 1e-3).count();
+        println!("coarse sphere ({name}) in the white furnace: worst |L - 1| {worst:.2e}, {lost} pixels off by more than 1e-3");
+        assert!(stats.trace.unwrap().secondary_rays > 0);
+        assert!(worst < 1e-4, "{name}: every pixel is 1: worst {worst}, {lost} pixels lose light");
+    }
+}
+
 /// The camera inside a closed diffuse sphere of albedo 1/2 that emits 1/2: the radiance
 /// everywhere is Le (1 + rho + rho^2 + ...) = Le / (1 - rho) = 1, less rho^16 for paths cut at
 /// 16 rays. Russian roulette keeps the estimate unbiased: the image mean is within 1%. The

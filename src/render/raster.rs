@@ -172,7 +172,7 @@ impl Rasterizer {
         let tessellate = options.displacement == DisplacementPath::Auto && ctx.info().tessellation;
         let plan = if tessellate { FramePlan::new(scene) } else { FramePlan::new(scene).without_gpu_patches() };
         let plan = if options.wireframe.is_some() { plan.with_wireframe() } else { plan };
-        let mut stats = RenderStats { load: scene.load_time, ..Default::default() };
+        let mut stats = RenderStats::for_scene(scene);
         let t_upload = Instant::now();
         super::target::check_scene_output(ctx, &plan.target, &scene.source)?;
         // Memory can still run out: say which input asked for it.

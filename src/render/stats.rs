@@ -11,6 +11,9 @@ pub struct RenderStats {
     pub passes: Vec<String>,
     /// Every buffer and image created for the scene, by name and the bytes of memory it holds.
     pub resources: Vec<(String, u64)>,
+    /// The lights that emitters added as their far-field spots (rasterizer, Whitted), each as
+    /// "lights[i] from OBJECT".
+    pub lights_from_emitters: Vec<String>,
     pub instances_drawn: usize,
     pub instances_culled: usize,
     pub triangles_drawn: u64,
@@ -204,6 +207,9 @@ impl fmt::Display for RenderStats {
         for (name, bytes) in &self.resources {
             writeln!(f, "  {name}: {bytes} bytes")?;
         }
+        if !self.lights_from_emitters.is_empty() {
+            writeln!(f, "lights added by emitters (their far-field spots): {}", self.lights_from_emitters.join(", "))?;
+        }
         // What the rasterizer drew; a ray-traced frame reports its rays below instead.
         if self.trace.is_none() {
             writeln!(
@@ -242,5 +248,13 @@ impl fmt::Display for RenderStats {
             ms(self.render),
             ms(self.readback)
         )
+    }
+}
+
+impl RenderStats {
+    /// `RenderStats` of a renderer of `scene`, before it builds anything.
+    pub(crate) fn for_scene(scene: &crate::scene::Scene) -> RenderStats {
+        let lights_from_emitters = scene.emitter_lights.iter().map(|e| format!("lights[{}] from {:?}", e.light, e.object)).collect();
+        RenderStats { load: scene.load_time, lights_from_emitters, ..Default::default() }
     }
 }

@@ -111,7 +111,7 @@ impl Tracer {
     /// bits, t, 1; or all ones, -1, 0 for a miss) instead of a colour: for tests.
     pub fn build(ctx: &Context, scene: &Scene, outputs_hits: bool) -> Result<Tracer> {
         let plan = FramePlan::new(scene);
-        let mut stats = RenderStats { load: scene.load_time, ..Default::default() };
+        let mut stats = RenderStats::for_scene(scene);
         let t = Instant::now();
         let traced = TraceScene::build(scene, scene.render.acceleration);
         let build_time = t.elapsed();
@@ -153,7 +153,7 @@ impl Tracer {
         } else {
             None
         };
-        let emitter_data = if pass.reads_emitters() { Emitters::of(scene, &traced) } else { Emitters::default() };
+        let emitter_data = if pass.reads_emitters() { Emitters::of(scene) } else { Emitters::default() };
         let emitters = if pass.reads_emitters() {
             let bytes = (emitter_data.items.len().max(1) * std::mem::size_of::<EmitterGpu>()) as u64;
             Some(host_buffer(ctx, bytes, vk::BufferUsageFlags::STORAGE_BUFFER, "emitting triangles", build.stats)?)
@@ -350,7 +350,7 @@ impl Tracer {
             rebuilt = tb.elapsed();
             self.pass.structures.place(&self.traced)?;
             if let Some(buf) = &mut self.emitters {
-                self.emitter_data = Emitters::of(scene, &self.traced);
+                self.emitter_data = Emitters::of(scene);
                 buf.write(bytemuck::cast_slice(&self.emitter_data.items))?;
             }
             self.placed_for = Some((scene.camera.eye, transforms(scene).copied().collect()));

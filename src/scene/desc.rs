@@ -372,6 +372,11 @@ pub struct MaterialDesc {
     pub emissive: [f32; 3],
     #[serde(alias = "emission_strength")]
     pub emissive_strength: f32,
+    /// Whether a flat emitter also lights the scene for the integrators that cannot sample
+    /// area lights (the rasterizer and Whitted), as the spot light its far field is. False:
+    /// it is only seen (a visible lamp panel over an explicit light). The path tracer and
+    /// radiosity always take its light from the surface itself.
+    pub far_field_light: bool,
     /// 1 is opaque; less is drawn blended, after opaque objects, back to front.
     pub opacity: f32,
     pub double_sided: bool,
@@ -466,6 +471,7 @@ impl Default for MaterialDesc {
             metallic: 0.0,
             emissive: [0.0, 0.0, 0.0],
             emissive_strength: 1.0,
+            far_field_light: true,
             opacity: 1.0,
             double_sided: false,
             wireframe: false,

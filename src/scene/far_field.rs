@@ -53,3 +53,38 @@ pub(super) fn emitter_as_spot(mesh: &Mesh, to_world: &DMat4, m: &MaterialDesc) -
         ..Default::default()
     })
 }
+
+/// Whether `p` lies within an emitter's extent: its world-space box grown by half its
+/// diagonal on every side. An explicit point or spot light there stands for the same lamp
+/// as the emitter's far-field spot, so its light would be counted twice.
+pub(super) fn within_extent(mesh: &Mesh, to_world: &DMat4, p: DVec3) -> bool {
+    let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    for v in &mesh.positions {
+        let w = to_world.transform_point3(DVec3::from(v.map(f64::from)));
+        lo = lo.min(w);
+        hi = hi.max(w);
+    }
+    let grow = DVec3::splat(0.5 * (hi - lo).length());
+    p.cmpge(lo - grow).all() && p.cmple(hi + grow).all()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_extent_is_the_box_grown_by_half_its_diagonal() {
+        // A unit square in the xz-plane at height 2: diagonal sqrt(2), grown by 0.707.
+        let mesh = Mesh {
+            positions: vec![[-0.5, 0.0, -0.5], [0.5, 0.0, -0.5], [0.5, 0.0, 0.5], [-0.5, 0.0, 0.5]],
+            normals: vec![[0.0, -1.0, 0.0]; 4],
+            indices: vec![0, 1, 2, 0, 2, 3],
+            ..Default::default()
+        };
+        let t = DMat4::from_translation(DVec3::new(0.0, 2.0, 0.0));
+        assert!(within_extent(&mesh, &t, DVec3::new(0.0, 1.9, 0.0)), "just under the panel");
+        assert!(within_extent(&mesh, &t, DVec3::new(1.2, 1.4, 0.0)), "within the grown box");
+        assert!(!within_extent(&mesh, &t, DVec3::new(0.0, 1.0, 0.0)), "a metre below");
+        assert!(!within_extent(&mesh, &t, DVec3::new(1.3, 2.0, 0.0)), "beside it, past the margin");
+    }
+}

@@ -33,4 +33,6 @@ pub use mesh::{Bounds, Mesh};
 pub use mesh_desc::*;
 pub use particles::{Emitter, ParticleBlend, ParticlesDesc, SimulationDesc};
 pub use render_settings::{Acceleration, FresnelTerm, Integrator, LightSampling, PixelFilter, RadiosityDesc, RenderDesc, TessellationDesc};
-pub use validate::{Billboards, Light, MapRef, Material, Object, Scene, Texture, DISPLACEMENT_SLOT, MAP_SLOTS, MAX_BILLBOARDS};
+pub use validate::{
+    Billboards, EmitterLight, Light, MapRef, Material, Object, Scene, Texture, DISPLACEMENT_SLOT, MAP_SLOTS, MAX_BILLBOARDS,
+};

@@ -144,6 +144,15 @@ impl Light {
     }
 }
 
+/// A light that an emitter added (`Scene::emitter_lights`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmitterLight {
+    /// Its index in `Scene::lights`.
+    pub light: usize,
+    /// The emitting object (and instance) it stands for.
+    pub object: String,
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Object {
     pub name: String,
@@ -184,6 +193,11 @@ pub struct Scene {
     pub tessellation: super::render_settings::TessellationDesc,
     /// Cells and portals for portal culling (empty: none).
     pub cells: super::cells::Cells,
+    /// The lights that flat emitters added for the rasterizer or Whitted (their far-field
+    /// spots, at the end of `lights`), and which object each stands for.
+    pub emitter_lights: Vec<EmitterLight>,
+    /// What the scene's checks found suspicious but not wrong (also logged as warnings).
+    pub warnings: Vec<String>,
     /// Time spent reading files and building meshes.
     pub load_time: Duration,
 }
@@ -350,18 +364,37 @@ impl Scene {
         let names: Vec<String> = objects.iter().map(|o| o.name.clone()).collect();
         let cells = super::cells::check(&desc.cells, &desc.portals, &names).map_err(|(k, p)| c.err(k, p))?;
         // The rasterizer and the Whitted tracer do not sample area lights: each flat emitter
-        // lights their scenes as the spot light its far field is (below).
+        // lights their scenes as the spot light its far field is, unless its material says
+        // it is only seen (`far_field_light = false`).
+        let mut emitter_lights = Vec::new();
+        let mut warnings = Vec::new();
         if matches!(desc.render.integrator, Integrator::Raster | Integrator::Whitted) {
-            for o in &objects {
-                for t in &o.transforms {
-                    if let Some(l) = super::far_field::emitter_as_spot(&meshes[o.mesh], t, &materials[o.material].desc) {
-                        let light = check_light(&c, lights.len(), &l).map_err(|e| {
-                            c.err(format!("objects.{}", o.name), format!("as a light for {:?}: {e}", desc.render.integrator))
-                        })?;
-                        lights.push(light);
+            let explicit = lights.len();
+            for o in objects.iter().filter(|o| materials[o.material].desc.far_field_light) {
+                for (j, t) in o.transforms.iter().enumerate() {
+                    let Some(l) = super::far_field::emitter_as_spot(&meshes[o.mesh], t, &materials[o.material].desc) else { continue };
+                    let light = check_light(&c, lights.len(), &l)
+                        .map_err(|e| c.err(format!("objects.{}", o.name), format!("as a light for {:?}: {e}", desc.render.integrator)))?;
+                    let object = if o.transforms.len() > 1 { format!("{} (instance {j})", o.name) } else { o.name.clone() };
+                    for (k, e) in lights[..explicit].iter().enumerate() {
+                        if matches!(e.kind, LightKind::Point | LightKind::Spot)
+                            && super::far_field::within_extent(&meshes[o.mesh], t, e.position)
+                        {
+                            warnings.push(format!(
+                                "lights[{k}] sits within the emitter {object:?}, which also lights this {} scene as its far-field spot \
+                                 light: that lamp's light is counted twice (set far_field_light = false on material {:?} to keep only lights[{k}])",
+                                format!("{:?}", desc.render.integrator).to_lowercase(),
+                                materials[o.material].name
+                            ));
+                        }
                     }
+                    emitter_lights.push(EmitterLight { light: lights.len(), object });
+                    lights.push(light);
                 }
             }
+        }
+        for w in &warnings {
+            log::warn!("{source}: {w}");
         }
         let billboards = desc.billboards.iter().enumerate().map(|(i, b)| check_billboards(&c, i, b, base)).collect::<Result<Vec<_>>>()?;
         super::particles::check_simulation(&desc.simulation).map_err(|(k, p)| c.err(format!("simulation.{k}"), p))?;
@@ -440,6 +473,8 @@ impl Scene {
             tessellation: desc.tessellation.clone(),
             curves,
             cells,
+            emitter_lights,
+            warnings,
             load_time: start.elapsed(),
         })
     }
