@@ -702,3 +702,146 @@ fn a_ray_traced_orbit_renders_as_a_sequence() {
     drop(r);
     finish(ctx);
 }
+
+/// A coarse smooth sphere (16 x 8 segments, radius 1) seen through an orthographic camera
+/// from +z, lit by one directional light from `light` (no ambient), Whitted at depth 1;
+/// `wall`: a 1e-3-thick wall in the plane x = `wall` cutting through it. Returns the scene
+/// and the view's centre and height.
+fn terminator_scene(light: [f64; 3], wall: Option<f64>, centre: [f64; 2], height: f64) -> SceneDesc {
+    let sphere = MeshDesc { primitive: Some(Primitive::Sphere), segments: 16, rings: 8, ..Default::default() };
+    let mut objects = vec![ObjectDesc { mesh: sphere, material: "m".into(), ..Default::default() }];
+    if let Some(x) = wall {
+        objects.push(primitive(Primitive::Cube, "m", rotated([x, 0.0, 0.0], [0.0005, 2.0, 2.0], [0.0; 3])));
+    }
+    traced(
+        SceneDesc {
+            output: OutputDesc {
+                width: 96,
+                height: 96,
+                format: OutputFormat::Hdr,
+                background: vec![0.0, 0.0, 0.0, 0.0],
+                ..Default::default()
+            },
+            camera: CameraDesc {
+                projection: Projection::Orthographic,
+                eye: [centre[0], centre[1], 5.0],
+                target: [centre[0], centre[1], 0.0],
+                height: Some(height),
+                far: Some(20.0),
+                ..Default::default()
+            },
+            materials: [("m".to_string(), material(ShadingModel::Lambert, [1.0; 3]))].into(),
+            lights: vec![LightDesc { kind: LightKind::Directional, direction: light.map(|c| -c), ..Default::default() }],
+            objects,
+            ..Default::default()
+        },
+        1,
+    )
+}
+
+/// Per pixel of `d`'s 96 x 96 view, the CPU's closed form on the sphere (object 0): the
+/// pixel centre's ray down -z meets a facet; the Lambert term of the light with the
+/// interpolated normal there, kd max(0, n.l), is what the shaders evaluate. `None` off the
+/// sphere or within 1e-3 of a facet's edge (where f32 and f64 may pick another facet).
+fn terminator_closed_form(d: &SceneDesc, scene: &Scene) -> Vec<Option<(f64, glam::DVec3)>> {
+    use glam::DVec3;
+    let map = scene.camera.pixel_map(96, 96);
+    let c = map(DVec3::ZERO);
+    let (sx, sy) = (map(DVec3::X).x - c.x, map(DVec3::Y).y - c.y);
+    let l = -DVec3::from(d.lights[0].direction).normalize();
+    let mesh = &scene.meshes[scene.objects[0].mesh];
+    let v = |k: u32| DVec3::from(mesh.positions[k as usize].map(f64::from));
+    let n = |k: u32| DVec3::from(mesh.normals[k as usize].map(f64::from));
+    let mut out = Vec::new();
+    for j in 0..96 {
+        for i in 0..96 {
+            let o = DVec3::new((i as f64 + 0.5 - c.x) / sx, (j as f64 + 0.5 - c.y) / sy, 10.0);
+            let dir = DVec3::NEG_Z;
+            let mut best: Option<(f64, DVec3, f64)> = None;
+            for t in mesh.indices.chunks_exact(3) {
+                let (a, b, cc) = (v(t[0]), v(t[1]), v(t[2]));
+                let (e1, e2) = (b - a, cc - a);
+                let p = dir.cross(e2);
+                let det = e1.dot(p);
+                if det.abs() < 1e-12 {
+                    continue;
+                }
+                let s = o - a;
+                let u = s.dot(p) / det;
+                let q = s.cross(e1);
+                let w = dir.dot(q) / det;
+                let dist = e2.dot(q) / det;
+                if u < 0.0 || w < 0.0 || u + w > 1.0 || dist <= 0.0 || best.is_some_and(|b| b.0 <= dist) {
+                    continue;
+                }
+                let ns = (n(t[0]) * (1.0 - u - w) + n(t[1]) * u + n(t[2]) * w).normalize();
+                let edge = u.min(w).min(1.0 - u - w);
+                best = Some((dist, ns, edge));
+            }
+            out.push(best.filter(|b| b.2 > 1e-3).map(|(dist, ns, _)| (ns.dot(l).max(0.0), o + dir * dist)));
+        }
+    }
+    out
+}
+
+/// The shadow terminator: on the coarse sphere under a light from the side, shadow rays from
+/// the facets hit their neighbours where n.l is small but positive, and those pixels were
+/// black (96 of them with the first light, where the closed form is up to 0.165). With the
+/// shading point lifted onto the vertices' tangent planes (Hanika 2021) every pixel is the
+/// closed form within 1e-3 (measured: 8e-7), and none that the closed form lights is black.
+#[test]
+fn the_shadow_terminator_of_a_coarse_sphere_is_the_closed_form() {
+    for light in [[1.0, 0.3, 0.4], [0.2, -1.0, 0.5], [-0.6, 0.1, 0.15]] {
+        let d = terminator_scene(light, None, [0.0, 0.0], 2.4);
+        let scene = Scene::from_desc(&d, &assets(), "terminator").unwrap();
+        let want = terminator_closed_form(&d, &scene);
+        let img = hdr(render_desc(&d).0);
+        let (mut worst, mut black, mut compared) = (0.0f64, 0, 0);
+        for (k, w) in want.iter().enumerate() {
+            let (Some((w, _)), px) = (w, img.get_pixel(k as u32 % 96, k as u32 / 96).0) else { continue };
+            if px[3] < 1.0 {
+                continue;
+            }
+            compared += 1;
+            worst = worst.max((px[0] as f64 - w).abs());
+            if *w > 1e-5 && px[0] == 0.0 {
+                black += 1;
+            }
+        }
+        println!("terminator, light from {light:?}: {compared} pixels, worst |L - closed form| {worst:.2e}, {black} black where lit");
+        assert!(compared > 3000, "{compared}");
+        assert!(black == 0 && worst < 1e-3, "light from {light:?}: worst {worst}, {black} black pixels where the closed form lights");
+    }
+}
+
+/// The lift must not carry a shadow ray through a thin wall: a wall 1e-3 thick cuts the coarse
+/// sphere at x = 0.7, the light beyond it on +x. There the lift, along the vertex normals,
+/// leans towards +x by about 0.7 of its length (up to 0.03), across the wall for points
+/// within about 0.02 of it. Every sphere pixel behind the wall (x below it by more than a
+/// pixel) is black, however close to it; in front of it the closed form. The view is zoomed
+/// onto the wall (a pixel is 0.004). Without the check of the segment from the hit to the
+/// lifted point, 472 of the 4,491 pixels behind the wall were lit.
+#[test]
+fn the_lifted_shading_point_does_not_leak_through_a_thin_wall() {
+    let wall = 0.7;
+    let d = terminator_scene([1.0, 0.3, 0.4], Some(wall), [wall, 0.3], 0.4);
+    let scene = Scene::from_desc(&d, &assets(), "thin wall").unwrap();
+    let want = terminator_closed_form(&d, &scene);
+    let img = hdr(render_desc(&d).0);
+    let (mut leaks, mut behind, mut worst_lit) = (0, 0, 0.0f64);
+    for (k, w) in want.iter().enumerate() {
+        let (Some((w, p)), px) = (w, img.get_pixel(k as u32 % 96, k as u32 / 96).0) else { continue };
+        if p.x < wall - 0.005 {
+            behind += 1;
+            if px[0] != 0.0 {
+                leaks += 1;
+            }
+        } else if p.x > wall + 0.005 {
+            worst_lit = worst_lit.max((px[0] as f64 - w).abs());
+        }
+    }
+    println!("thin wall: {behind} pixels behind it, {leaks} lit; in front, worst |L - closed form| {worst_lit:.2e}");
+    assert!(behind > 1000, "{behind}");
+    assert_eq!(leaks, 0, "light through the wall");
+    assert!(worst_lit < 1e-3, "{worst_lit}");
+}

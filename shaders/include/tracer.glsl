@@ -74,7 +74,13 @@ uint g_max_tests = 0u;
 // local term, read by ray_visibility).
 vec3 g_above;
 vec3 g_below;
-vec3 g_normal; // geometric, facing the incoming ray
+vec3 g_normal;  // geometric, facing the incoming ray
+vec3 g_shading; // the shading normal, facing the incoming ray
+// Shadow rays towards lights on the shaded side leave from the shading point of Hanika
+// (2021), offset: `g_lifted`, once `g_lift_checked` says no surface lies between it and the
+// hit (a thin wall within the offset would otherwise let light through).
+vec3 g_lifted;
+bool g_lift_checked;
 
 void end_ray(uint nodes0, uint tests0) {
     g_max_nodes = max(g_max_nodes, g_nodes - nodes0);
@@ -93,11 +99,30 @@ vec3 offset_ray(vec3 p, vec3 n) {
     return mix(pi, p + FLOAT_SCALE * n, lessThan(abs(p), vec3(ORIGIN)));
 }
 
+// Where a shadow ray towards direction l leaves: below the surface for a light behind both
+// normals, else from the lifted shading point (which is g_above where the facet's vertex
+// normals lift nothing, and where the segment to it is blocked).
+vec3 shadow_origin(vec3 l) {
+    if (dot(l, g_normal) < 0.0 && dot(l, g_shading) <= 0.0) {
+        return g_below;
+    }
+    if (!g_lift_checked) {
+        g_lift_checked = true;
+        g_shadow_rays += 1u;
+        Hit h;
+        h.t = 1.0;
+        if (trace_scene(g_above, g_lifted - g_above, 0.0, h, true)) {
+            g_lifted = g_above;
+        }
+    }
+    return g_lifted;
+}
+
 float ray_visibility(vec3 p, vec3 l, float dist) {
     g_shadow_rays += 1u;
     uint nodes0 = g_nodes;
     uint tests0 = g_tests;
-    vec3 o = dot(l, g_normal) >= 0.0 ? g_above : g_below;
+    vec3 o = shadow_origin(l);
     Hit h;
     // Towards a point light the ray stops short of it: t in (0, 1) along o -> light.
     bool point = dist < FAR_AWAY;
@@ -114,7 +139,7 @@ float ray_visible_to(vec3 end) {
     g_shadow_rays += 1u;
     uint nodes0 = g_nodes;
     uint tests0 = g_tests;
-    vec3 o = dot(end - g_above, g_normal) >= 0.0 ? g_above : g_below;
+    vec3 o = shadow_origin(end - g_above);
     Hit h;
     h.t = 1.0;
     bool blocked = trace_scene(o, end - o, 0.0, h, true);
@@ -169,8 +194,36 @@ Surface surface_at(Hit h, vec3 d) {
     // A shading normal facing away from the viewer is bent back to the horizon's side.
     vec3 n = model == MODEL_FLAT ? ng : (dot(ns, v) > 0.0 ? ns : normalize(ns - v * (dot(ns, v) - 1e-4)));
     g_normal = ng;
+    g_shading = n;
     g_above = offset_ray(p, ng);
     g_below = offset_ray(p, -ng);
+    // Hanika, "Hacking the shadow terminator" (Ray Tracing Gems II, 2021): on a smooth mesh
+    // a point of a facet lies below the tangent planes of its vertices' normals, so a shadow
+    // ray towards a light the shading normal faces can hit the neighbouring facets, and
+    // pixels near the terminator go black. The point is lifted onto those planes (each
+    // vertex's share by its barycentric weight, only where it lies below), in object space
+    // (planes stay planes under the transform). Zero on flat facets.
+    g_lifted = g_above;
+    g_lift_checked = true;
+    if (model != MODEL_FLAT) {
+        float side = front ? 1.0 : -1.0;
+        vec3 lift = vec3(0.0);
+        vec3 na = sh.na.xyz;
+        vec3 nb = sh.nb.xyz;
+        vec3 nc = sh.nc.xyz;
+        if (dot(na, na) > 0.0 && dot(nb, nb) > 0.0 && dot(nc, nc) > 0.0) {
+            na = normalize(na) * side;
+            nb = normalize(nb) * side;
+            nc = normalize(nc) * side;
+            lift -= w0 * min(0.0, dot(p_obj - tri.a.xyz, na)) * na;
+            lift -= h.uv.x * min(0.0, dot(p_obj - tri.b.xyz, nb)) * nb;
+            lift -= h.uv.y * min(0.0, dot(p_obj - tri.c.xyz, nc)) * nc;
+        }
+        if (dot(lift, lift) > 0.0) {
+            g_lifted = offset_ray(row_point(inst.to_world, p_obj + lift), ng);
+            g_lift_checked = false;
+        }
+    }
 
 #ifdef PROCEDURAL
     if (m.procedural.x > 0.0) {
