@@ -154,6 +154,14 @@ fn only_what_the_scene_uses_is_built() {
     );
     assert_eq!(s.passes, vec!["shadow map 0", "opaque", "transparent (sorted back to front)", "MSAA 4x resolve", "readback"]);
     assert!(s.resources.iter().any(|(n, _)| n == "lights"));
+    // The frame graph runs the same passes, after the frame data's copies, and says what
+    // each uses: the shadow map written as depth, then sampled by both forward passes.
+    let names: Vec<&str> = s.graph.iter().map(|l| l.split(':').next().unwrap_or("").trim_end_matches(" [target]")).collect();
+    assert_eq!(names, ["frame data copies", "shadow map 0", "opaque", "transparent (sorted back to front)", "MSAA 4x resolve", "readback"]);
+    assert!(s.graph[1].contains("depth shadow map"), "{}", s.graph[1]);
+    assert!(s.graph[2].contains("sampled shadow map") && s.graph[3].contains("sampled shadow map"), "{:?}", s.graph);
+    assert!(s.graph[5].contains("transfer_src target resolve"), "{}", s.graph[5]);
+    assert!(s.barriers_per_frame > 0);
 }
 
 #[test]

@@ -28,25 +28,117 @@ pub struct StageAccess {
 
 /// The stage, access and layout of a state when an image is used in it.
 pub fn state_info(state: ImageState) -> StageAccess {
-    use vk::AccessFlags2 as A;
-    use vk::PipelineStageFlags2 as S;
-    let (stage, access, layout) = match state {
-        ImageState::Undefined => (S::NONE, A::NONE, vk::ImageLayout::UNDEFINED),
-        ImageState::ColorAttachment => {
-            (S::COLOR_ATTACHMENT_OUTPUT, A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+    let access = match state {
+        ImageState::Undefined => {
+            return StageAccess { stage: vk::PipelineStageFlags2::NONE, access: vk::AccessFlags2::NONE, layout: vk::ImageLayout::UNDEFINED }
         }
-        ImageState::DepthAttachment => (
-            S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
-            A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
-            vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-        ),
-        ImageState::TransferSrc => (S::ALL_TRANSFER, A::TRANSFER_READ, vk::ImageLayout::TRANSFER_SRC_OPTIMAL),
-        ImageState::TransferDst => (S::ALL_TRANSFER, A::TRANSFER_WRITE, vk::ImageLayout::TRANSFER_DST_OPTIMAL),
-        ImageState::FragmentShaderRead => (S::FRAGMENT_SHADER, A::SHADER_SAMPLED_READ, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL),
-        ImageState::ComputeShaderRead => (S::COMPUTE_SHADER, A::SHADER_SAMPLED_READ, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL),
-        ImageState::ComputeStorage => (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE, vk::ImageLayout::GENERAL),
+        ImageState::ColorAttachment => ImageAccess::Color,
+        ImageState::DepthAttachment => ImageAccess::Depth,
+        ImageState::TransferSrc => ImageAccess::TransferSrc,
+        ImageState::TransferDst => ImageAccess::TransferDst,
+        ImageState::FragmentShaderRead => ImageAccess::Sampled(Shaders::Fragment),
+        ImageState::ComputeShaderRead => ImageAccess::Sampled(Shaders::Compute),
+        ImageState::ComputeStorage => ImageAccess::Storage(Shaders::Compute),
     };
-    StageAccess { stage, access, layout }
+    access.info()
+}
+
+/// The shader stages that touch a resource.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Shaders {
+    Vertex,
+    Fragment,
+    /// Every graphics stage: vertex, tessellation and fragment shaders.
+    Graphics,
+    Compute,
+}
+
+impl Shaders {
+    pub fn stages(self) -> vk::PipelineStageFlags2 {
+        use vk::PipelineStageFlags2 as S;
+        match self {
+            Shaders::Vertex => S::VERTEX_SHADER,
+            Shaders::Fragment => S::FRAGMENT_SHADER,
+            Shaders::Graphics => S::VERTEX_SHADER | S::TESSELLATION_CONTROL_SHADER | S::TESSELLATION_EVALUATION_SHADER | S::FRAGMENT_SHADER,
+            Shaders::Compute => S::COMPUTE_SHADER,
+        }
+    }
+}
+
+/// How a pass uses an image: the frame graph's words for it. Each implies a stage, an
+/// access and a layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ImageAccess {
+    /// A colour attachment, read and written (blending).
+    Color,
+    /// A depth attachment, tested and written.
+    Depth,
+    TransferSrc,
+    TransferDst,
+    /// Read through a sampler.
+    Sampled(Shaders),
+    /// A storage image read and written (GENERAL layout).
+    Storage(Shaders),
+}
+
+impl ImageAccess {
+    pub fn info(self) -> StageAccess {
+        use vk::AccessFlags2 as A;
+        use vk::PipelineStageFlags2 as S;
+        let (stage, access, layout) = match self {
+            ImageAccess::Color => (
+                S::COLOR_ATTACHMENT_OUTPUT,
+                A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE,
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            ),
+            ImageAccess::Depth => (
+                S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
+                A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+            ),
+            ImageAccess::TransferSrc => (S::ALL_TRANSFER, A::TRANSFER_READ, vk::ImageLayout::TRANSFER_SRC_OPTIMAL),
+            ImageAccess::TransferDst => (S::ALL_TRANSFER, A::TRANSFER_WRITE, vk::ImageLayout::TRANSFER_DST_OPTIMAL),
+            ImageAccess::Sampled(s) => (s.stages(), A::SHADER_SAMPLED_READ, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL),
+            ImageAccess::Storage(s) => (s.stages(), A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE, vk::ImageLayout::GENERAL),
+        };
+        StageAccess { stage, access, layout }
+    }
+}
+
+/// How a pass uses a buffer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BufferAccess {
+    TransferSrc,
+    TransferDst,
+    Uniform(Shaders),
+    StorageRead(Shaders),
+    StorageWrite(Shaders),
+    /// Read and written by the same pass.
+    Storage(Shaders),
+    /// Per-vertex or per-instance attributes.
+    Vertex,
+    Index,
+    /// Read by the host after the frame's fence.
+    HostRead,
+}
+
+impl BufferAccess {
+    pub fn info(self) -> StageAccess {
+        use vk::AccessFlags2 as A;
+        use vk::PipelineStageFlags2 as S;
+        let (stage, access) = match self {
+            BufferAccess::TransferSrc => (S::ALL_TRANSFER, A::TRANSFER_READ),
+            BufferAccess::TransferDst => (S::ALL_TRANSFER, A::TRANSFER_WRITE),
+            BufferAccess::Uniform(s) => (s.stages(), A::UNIFORM_READ),
+            BufferAccess::StorageRead(s) => (s.stages(), A::SHADER_STORAGE_READ),
+            BufferAccess::StorageWrite(s) => (s.stages(), A::SHADER_STORAGE_WRITE),
+            BufferAccess::Storage(s) => (s.stages(), A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE),
+            BufferAccess::Vertex => (S::VERTEX_ATTRIBUTE_INPUT, A::VERTEX_ATTRIBUTE_READ),
+            BufferAccess::Index => (S::INDEX_INPUT, A::INDEX_READ),
+            BufferAccess::HostRead => (S::HOST, A::HOST_READ),
+        };
+        StageAccess { stage, access, layout: vk::ImageLayout::UNDEFINED }
+    }
 }
 
 /// The barrier that moves `image` from one state to another.
@@ -78,7 +170,7 @@ pub fn image_transition(
 }
 
 /// Only writes need to be made available; reads in the source scope need just the stage.
-fn writes_of(access: vk::AccessFlags2) -> vk::AccessFlags2 {
+pub fn writes_of(access: vk::AccessFlags2) -> vk::AccessFlags2 {
     use vk::AccessFlags2 as A;
     access & (A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE | A::TRANSFER_WRITE | A::SHADER_WRITE | A::SHADER_STORAGE_WRITE)
 }
@@ -95,20 +187,6 @@ pub fn transfer_to_host(buffer: vk::Buffer) -> vk::BufferMemoryBarrier2<'static>
         .buffer(buffer)
         .offset(0)
         .size(vk::WHOLE_SIZE)
-}
-
-/// Compute shaders' storage-buffer writes made visible to what reads them next: vertex
-/// input (geometry a compute pass made), vertex and fragment shaders, or more compute.
-pub fn compute_to_graphics() -> vk::MemoryBarrier2<'static> {
-    use vk::AccessFlags2 as A;
-    use vk::PipelineStageFlags2 as S;
-    memory(
-        (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE),
-        (
-            S::VERTEX_ATTRIBUTE_INPUT | S::INDEX_INPUT | S::VERTEX_SHADER | S::FRAGMENT_SHADER | S::COMPUTE_SHADER,
-            A::VERTEX_ATTRIBUTE_READ | A::INDEX_READ | A::SHADER_STORAGE_READ,
-        ),
-    )
 }
 
 /// A global memory dependency: `src` writes made visible to `dst` accesses.

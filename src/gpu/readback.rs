@@ -30,6 +30,12 @@ impl Readback {
     /// Records the copy of a single-sampled image (already in TRANSFER_SRC layout) into the
     /// buffer, and the barrier that makes it visible to the host after the fence wait.
     pub fn record_copy(&self, dev: &ash::Device, cmd: vk::CommandBuffer, image: &Image) {
+        self.record_image_copy(dev, cmd, image);
+        barrier::record(dev, cmd, &[], &[barrier::transfer_to_host(self.buffer.raw)]);
+    }
+
+    /// The copy alone, for a caller that derives the barriers (the frame graph).
+    pub fn record_image_copy(&self, dev: &ash::Device, cmd: vk::CommandBuffer, image: &Image) {
         let region = [vk::BufferImageCopy::default()
             .image_subresource(vk::ImageSubresourceLayers {
                 aspect_mask: image.desc.aspect(),
@@ -40,7 +46,10 @@ impl Readback {
             .image_extent(vk::Extent3D { width: self.width, height: self.height, depth: 1 })];
         // SAFETY: the image is TRANSFER_SRC and the buffer is large enough for the extent.
         unsafe { dev.cmd_copy_image_to_buffer(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, self.buffer.raw, &region) };
-        barrier::record(dev, cmd, &[], &[barrier::transfer_to_host(self.buffer.raw)]);
+    }
+
+    pub fn buffer_raw(&self) -> vk::Buffer {
+        self.buffer.raw
     }
 
     /// The bytes of host memory the buffer holds.

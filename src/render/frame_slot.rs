@@ -2,7 +2,8 @@
 //! writes (frame uniforms, instances, lights, shadow matrices, billboard positions). The
 //! frame's command buffer starts by copying them into the buffers the passes bind, so the
 //! CPU can prepare the next frame into another slot while this one is still on the GPU.
-//! Frames run on the one queue in submission order, so the bound buffers need no copies.
+//! Frames run on the one queue in submission order, so the bound buffers need no copies
+//! of their own; the frame graph orders each copy after the last frame's reads.
 
 use ash::vk;
 
@@ -11,7 +12,6 @@ use super::gpu_scene::GpuScene;
 use super::passes::billboards::Billboards;
 use super::passes::shadow::ShadowPass;
 use crate::error::Result;
-use crate::gpu::barrier;
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, Commands, Context};
 
 /// Field order is drop order: the command buffer waits for its submission before the host
@@ -20,7 +20,7 @@ pub struct FrameSlot {
     pub commands: Commands,
     /// (host copy, the buffer it fills) for frame uniforms, instances, lights, shadow
     /// matrices and each billboard group, in that order; absent ones are left out.
-    staging: Vec<(Buffer, vk::Buffer)>,
+    staging: Vec<(String, Buffer, vk::Buffer)>,
     /// Bytes of each staging buffer the last `write` filled.
     filled: Vec<u64>,
     /// The generation of frame data the host copies hold.
@@ -29,9 +29,10 @@ pub struct FrameSlot {
     shadows: bool,
 }
 
-fn staging_for(ctx: &Context, target: &Buffer, name: &str) -> Result<(Buffer, vk::Buffer)> {
+/// A host copy for `target`, named `what` (the slot's number goes into the object's name).
+fn staging_for(ctx: &Context, target: &Buffer, index: usize, what: &str) -> Result<(String, Buffer, vk::Buffer)> {
     let desc = BufferDesc { size: target.desc.size, usage: vk::BufferUsageFlags::TRANSFER_SRC, memory: BufferMemory::Upload };
-    Ok((Buffer::new(ctx.device(), desc, name)?, target.raw))
+    Ok((what.to_string(), Buffer::new(ctx.device(), desc, &format!("frame slot {index} {what}"))?, target.raw))
 }
 
 impl FrameSlot {
@@ -43,16 +44,16 @@ impl FrameSlot {
         billboards: Option<&Billboards>,
         index: usize,
     ) -> Result<FrameSlot> {
-        let name = |what: &str| format!("frame slot {index} {what}");
-        let mut staging = vec![staging_for(ctx, &gpu.frame, &name("frame"))?, staging_for(ctx, &gpu.instances, &name("instances"))?];
+        let mut staging =
+            vec![staging_for(ctx, &gpu.frame, index, "frame uniforms")?, staging_for(ctx, &gpu.instances, index, "instances")?];
         if let Some(l) = &gpu.lights {
-            staging.push(staging_for(ctx, l, &name("lights"))?);
+            staging.push(staging_for(ctx, l, index, "lights")?);
         }
         if let Some(s) = shadows {
-            staging.push(staging_for(ctx, &s.matrices, &name("shadow matrices"))?);
+            staging.push(staging_for(ctx, &s.matrices, index, "shadow matrices")?);
         }
         for (i, b) in billboards.into_iter().flat_map(|b| b.position_buffers()).enumerate() {
-            staging.push(staging_for(ctx, b, &name(&format!("billboards[{i}] positions")))?);
+            staging.push(staging_for(ctx, b, index, &format!("billboards[{i}] positions"))?);
         }
         let filled = vec![0; staging.len()];
         Ok(FrameSlot { commands, staging, filled, written: None, lights: gpu.lights.is_some(), shadows: shadows.is_some() })
@@ -75,7 +76,7 @@ impl FrameSlot {
         }
         parts.extend(p.billboards.iter().map(|b| bytemuck::cast_slice::<[f32; 4], u8>(b)));
         for (i, bytes) in parts.into_iter().enumerate() {
-            if let Some((host, _)) = self.staging.get_mut(i) {
+            if let Some((_, host, _)) = self.staging.get_mut(i) {
                 if !bytes.is_empty() {
                     host.write(bytes)?;
                 }
@@ -86,6 +87,12 @@ impl FrameSlot {
         Ok(())
     }
 
+    /// (host copy, the buffer it fills) for each piece of frame data, in `staging`'s order:
+    /// the same buffers to fill in every slot, a host copy of each per slot.
+    pub fn staging(&self) -> impl Iterator<Item = (&str, vk::Buffer, vk::Buffer)> {
+        self.staging.iter().map(|(name, host, target)| (name.as_str(), host.raw, *target))
+    }
+
     /// The command buffer to record into, and the copies to record first.
     pub fn parts(&mut self) -> (&mut Commands, Copies<'_>) {
         (&mut self.commands, Copies { staging: &self.staging, filled: &self.filled })
@@ -94,31 +101,20 @@ impl FrameSlot {
 
 /// A slot's copies from its host copies into the bound buffers.
 pub struct Copies<'a> {
-    staging: &'a [(Buffer, vk::Buffer)],
+    staging: &'a [(String, Buffer, vk::Buffer)],
     filled: &'a [u64],
 }
 
 impl Copies<'_> {
-    /// Records the copies into the bound buffers, after the previous frame's reads of them
-    /// and before this frame's.
+    /// Records the copies into the bound buffers (the frame graph orders them after the
+    /// previous frame's reads and before this frame's).
     pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
-        use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
-        let readers = S::VERTEX_ATTRIBUTE_INPUT
-            | S::VERTEX_SHADER
-            | S::TESSELLATION_EVALUATION_SHADER
-            | S::TESSELLATION_CONTROL_SHADER
-            | S::FRAGMENT_SHADER
-            | S::COMPUTE_SHADER;
-        let reads = A::VERTEX_ATTRIBUTE_READ | A::UNIFORM_READ | A::SHADER_STORAGE_READ;
-        // Write after read: the previous frame's reads finish before the copies overwrite.
-        barrier::record_memory(dev, cmd, &[barrier::memory((readers, A::NONE), (S::ALL_TRANSFER, A::TRANSFER_WRITE))]);
-        for ((host, target), &bytes) in self.staging.iter().zip(self.filled) {
+        for ((_, host, target), &bytes) in self.staging.iter().zip(self.filled) {
             if bytes > 0 {
                 let region = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size: bytes }];
                 // SAFETY: both buffers hold at least `bytes`; `cmd` is recording.
                 unsafe { dev.cmd_copy_buffer(cmd, host.raw, *target, &region) };
             }
         }
-        barrier::record_memory(dev, cmd, &[barrier::memory((S::ALL_TRANSFER, A::TRANSFER_WRITE), (readers, reads))]);
     }
 }

@@ -5,13 +5,16 @@ mod frame_slot;
 pub mod geometry;
 pub mod gpu_scene;
 pub mod gpu_types;
+pub mod graph;
 mod materials;
 pub mod passes;
 pub mod patch_levels;
 pub mod plan;
 pub mod portals;
+mod post;
 mod radiosity;
 mod raster;
+mod raster_graph;
 mod scene_renderer;
 pub mod sequence;
 pub mod shadow_fit;
@@ -75,6 +78,11 @@ impl Renderer {
             target.end(dev, cmd);
             recorded
         })
+    }
+
+    /// The readback buffer the last frame was copied into.
+    pub(crate) fn readback(&self) -> &crate::gpu::readback::Readback {
+        self.target.readback(0)
     }
 
     pub fn rgba8(&self) -> Result<RgbaImage> {

@@ -9,13 +9,13 @@ use ash::vk;
 use glam::{DMat4, DVec3};
 
 use super::passes::colored_mesh::{MeshDraw, MeshDrawDesc, Vertex};
-use super::plan::{FramePlan, Post};
+use super::plan::FramePlan;
 use super::stats::{RadiosityStats, RenderStats};
 use super::{Pass, Renderer};
 use crate::error::{Error, Result};
 use crate::gi::radiosity::Solver;
 use crate::gpu::{Context, CullMode, DepthTest};
-use crate::output::{self, Pixels};
+use crate::output::Pixels;
 use crate::scene::{Projection, Scene};
 
 /// What the solution was made from; a scene that differs here needs another solve.
@@ -61,6 +61,8 @@ pub(crate) struct RadiosityRenderer {
     stats: RenderStats,
     /// A frame drawn by `render_sequence`'s submit, waiting to be taken.
     pub pending: Option<Pixels>,
+    /// Float pixels on their way to 8 bits.
+    encode_scratch: Option<image::Rgba32FImage>,
     ctx: Context,
 }
 
@@ -109,7 +111,17 @@ impl RadiosityRenderer {
             radiosity: Some(RadiosityStats { report: solver.report.clone(), frames: 0 }),
             ..Default::default()
         };
-        Ok(RadiosityRenderer { draw, renderer, origin, made: Made::of(scene), plan, stats, pending: None, ctx: ctx.clone() })
+        Ok(RadiosityRenderer {
+            draw,
+            renderer,
+            origin,
+            made: Made::of(scene),
+            plan,
+            stats,
+            pending: None,
+            encode_scratch: None,
+            ctx: ctx.clone(),
+        })
     }
 
     pub fn stats(&self) -> &RenderStats {
@@ -152,11 +164,9 @@ impl RadiosityRenderer {
         self.renderer.render(&[&Display(&self.draw)])?;
         self.stats.render = t.elapsed();
         let t = Instant::now();
-        let hdr = self.renderer.rgba32f()?;
-        *out = match self.plan.post {
-            Post::Encode { tonemap, exposure, encoding } => Pixels::Ldr(output::encode(&hdr, tonemap, exposure, encoding)),
-            Post::Hdr | Post::None => Pixels::Hdr(hdr),
-        };
+        let (w, h) = (self.plan.target.width, self.plan.target.height);
+        let src = super::post::Source::Readback(self.renderer.readback());
+        super::post::deliver(self.plan.post, (w, h), src, &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         if let Some(r) = &mut self.stats.radiosity {
             r.frames += 1;

@@ -10,6 +10,7 @@ use super::frame::{self, Draw};
 use super::frame_slot::FrameSlot;
 use super::gpu_scene::GpuScene;
 use super::gpu_types::{FrameData, InstanceData};
+use super::graph::Step;
 use super::passes::billboards::Billboards;
 use super::passes::forward::ForwardPass;
 use super::passes::lines::LinePass;
@@ -19,12 +20,13 @@ use super::passes::skybox::SkyboxPass;
 use super::passes::wireframe::WireframePass;
 use super::passes::{Build, DrawTarget, Geometry};
 use super::patch_levels::{self, LevelRule};
-use super::plan::{FramePlan, PassKind, PipelineKey, Post, Scope};
+use super::plan::{FramePlan, PassKind, PipelineKey};
+use super::raster_graph::{self, Node, RasterGraph};
 use super::stats::RenderStats;
 use super::Target;
 use crate::error::{Error, Result};
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, Commands, Context};
-use crate::output::{self, Pixels};
+use crate::output::Pixels;
 use crate::scene::{LightKind, OutputDesc, ParticleBlend, Scene};
 use glam::Mat4;
 
@@ -145,6 +147,8 @@ pub(crate) struct Rasterizer {
     lines: Option<LinePass>,
     /// Only with `RenderOptions::wireframe`.
     wireframe: Option<WireframePass>,
+    /// The frame as passes and the resources they use: the order and every barrier.
+    graph: RasterGraph,
     gpu: GpuScene,
     target: Target,
     /// Displacement runs in tessellation shaders (else displaced meshes were made on the CPU).
@@ -227,7 +231,17 @@ impl Rasterizer {
             .map(|o| plan.pipelines.iter().position(|k| *k == PipelineKey::of_object(scene, o, tessellate)).unwrap_or(0))
             .collect();
         let slots = vec![FrameSlot::new(ctx, commands, &gpu, shadows.as_ref(), billboards.as_ref(), 0)?];
+        let graph = raster_graph::build(raster_graph::Parts {
+            plan: &plan,
+            target: &target,
+            slots: &slots,
+            shadows: shadows.as_ref(),
+            particles: particles.as_ref(),
+            lines: lines.as_ref(),
+        })?;
+        stats.graph = graph.graph.describe();
         Ok(Rasterizer {
+            graph,
             slots,
             forward,
             shadows,
@@ -337,6 +351,17 @@ impl Rasterizer {
             }
             self.slots.push(FrameSlot::new(&self.ctx, commands, &self.gpu, self.shadows.as_ref(), self.billboards.as_ref(), i)?);
         }
+        // The graph again, over every slot's versions, from the states the frames so far left.
+        let mut graph = raster_graph::build(raster_graph::Parts {
+            plan: &self.plan,
+            target: &self.target,
+            slots: &self.slots,
+            shadows: self.shadows.as_ref(),
+            particles: self.particles.as_ref(),
+            lines: self.lines.as_ref(),
+        })?;
+        graph.graph.inherit(&self.graph.graph);
+        self.graph = graph;
         Ok(())
     }
 
@@ -467,6 +492,9 @@ impl Rasterizer {
         let geo = Geometry { instances: Some(&self.gpu.instances), ..self.gpu.geometry.view() };
         if let Some(l) = &mut self.lines {
             self.stats.line_segments = l.prepare(scene, slot)?;
+            if let (Some(h), Some(raw)) = (self.graph.line_vertices, l.vertex_buffer(slot)) {
+                self.graph.graph.set_buffer_version(h, slot, raw);
+            }
         }
         let lines = self.lines.as_ref();
         let wireframe = self.wireframe.as_ref();
@@ -476,43 +504,47 @@ impl Rasterizer {
         } else {
             Vec::new()
         };
-        let (target, plan, forward, shadows, skybox) = (&self.target, &self.plan, &self.forward, &self.shadows, &self.skybox);
+        let (target, forward, shadows, skybox) = (&self.target, &self.forward, &self.shadows, &self.skybox);
         let billboards = self.billboards.as_ref();
         let particles = &mut self.particles;
+        let graph = &mut self.graph.graph;
         let missing = |pass: PassKind| Error::invalid(format!("pass {}", pass.name()), "the plan names it but it was not built");
         let (commands, copies) = self.slots[slot].parts();
         let steps = commands.submit(|dev, cmd| {
-            if copy {
-                copies.record(dev, cmd);
-            }
             let mut steps = 0;
-            let mut in_target = false;
-            for &pass in &plan.passes {
-                match (pass.scope(), in_target) {
-                    (Scope::Target, false) => {
-                        target.begin(dev, cmd, clear, depth_clear);
-                        in_target = true;
+            graph.record(dev, cmd, slot, |step, dev, cmd| {
+                let pass = match step {
+                    Step::Pass(Node::Pass(pass)) => *pass,
+                    Step::BeginTarget => {
+                        target.begin_rendering(dev, cmd, clear, depth_clear);
+                        return Ok(());
                     }
-                    (Scope::After, true) => {
-                        // Ending the scope records the resolve, the blits and the copy out.
-                        target.end_into(dev, cmd, slot);
-                        in_target = false;
+                    Step::EndTarget => {
+                        target.end_rendering(dev, cmd);
+                        return Ok(());
                     }
-                    _ => {}
-                }
+                    Step::Pass(Node::Copies) => {
+                        if copy {
+                            copies.record(dev, cmd);
+                        }
+                        return Ok(());
+                    }
+                    Step::Pass(Node::Blit(level)) => {
+                        target.record_blit(dev, cmd, *level);
+                        return Ok(());
+                    }
+                    Step::Pass(Node::CopyOut) => {
+                        target.record_copy_out(dev, cmd, slot);
+                        return Ok(());
+                    }
+                };
                 match pass {
                     PassKind::ParticleSimulation => steps = particles.as_mut().ok_or_else(|| missing(pass))?.record_simulation(dev, cmd),
                     PassKind::ParticleSort => particles.as_ref().ok_or_else(|| missing(pass))?.record_sort(dev, cmd),
                     PassKind::ShadowMap(layer) => {
                         let s = shadows.as_ref().ok_or_else(|| missing(pass))?;
                         let m = p.shadow_matrices.get(layer).ok_or_else(|| missing(pass))?;
-                        if layer == 0 {
-                            s.record_begin(dev, cmd);
-                        }
                         s.record_layer(dev, cmd, &geo, layer, m, &p.shadow_casters);
-                        if layer + 1 == p.shadow_matrices.len() {
-                            s.record_end(dev, cmd);
-                        }
                     }
                     PassKind::Opaque => forward.record(dev, cmd, &geo, &p.opaque),
                     PassKind::Lines => lines.ok_or_else(|| missing(pass))?.record(dev, cmd, slot),
@@ -528,19 +560,16 @@ impl Rasterizer {
                         particles.as_ref().ok_or_else(|| missing(pass))?.record_draws(dev, cmd, ParticleBlend::Additive)
                     }
                     PassKind::RayTrace(..) | PassKind::RadiositySolve | PassKind::RadiosityDisplay => return Err(missing(pass)),
-                    // Recorded by the target's end above; encoding runs after the fence.
+                    // The resolve is the end of the rendering scope; the rest are the graph's
+                    // own nodes, and encoding runs after the fence.
                     PassKind::Resolve(_) | PassKind::Downsample(_) | PassKind::Readback | PassKind::Encode(_) => {}
                 }
-            }
-            if in_target {
-                target.end_into(dev, cmd, slot);
-            }
+                Ok(())
+            })?;
             Ok(steps)
         })?;
+        self.stats.barriers_per_frame = self.graph.graph.barriers_last();
         self.stats.simulation_steps = steps;
-        if let Some(s) = &mut self.shadows {
-            s.frame_done();
-        }
         self.stats.render = t.elapsed();
         self.stats.instances_drawn = p.instances_drawn;
         self.stats.shadow_texels_per_unit = p.shadow_texels_per_unit.clone();
@@ -577,22 +606,8 @@ impl Rasterizer {
         self.stats.render += t.elapsed();
         let t = Instant::now();
         let (w, h) = (self.plan.target.width, self.plan.target.height);
-        let readback = self.target.readback(slot);
-        match (self.plan.post, &mut *out) {
-            (Post::None, Pixels::Ldr(img)) if img.dimensions() == (w, h) => readback.rgba8_into(img)?,
-            (Post::None, _) => *out = Pixels::Ldr(readback.rgba8()?),
-            (Post::Hdr, Pixels::Hdr(img)) if img.dimensions() == (w, h) => readback.rgba32f_into(img)?,
-            (Post::Hdr, _) => *out = Pixels::Hdr(readback.rgba32f()?),
-            (Post::Encode { tonemap, exposure, encoding }, out) => {
-                // The float pixels go through a scratch image the renderer keeps.
-                let hdr = self.encode_scratch.get_or_insert_with(|| image::Rgba32FImage::new(w, h));
-                readback.rgba32f_into(hdr)?;
-                match out {
-                    Pixels::Ldr(img) if img.dimensions() == (w, h) => output::encode_into(hdr, tonemap, exposure, encoding, img),
-                    out => *out = Pixels::Ldr(output::encode(hdr, tonemap, exposure, encoding)),
-                }
-            }
-        }
+        let src = super::post::Source::Readback(self.target.readback(slot));
+        super::post::deliver(self.plan.post, (w, h), src, &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         Ok(())
     }
@@ -634,8 +649,18 @@ impl Rasterizer {
         // The readback buffer is dropped on return: a timed-out copy is waited out first.
         self.slots.iter_mut().try_for_each(|s| s.commands.finish())?;
         self.slots[0].commands.run_settled(|dev, cmd| {
+            // Outside the frame graph (a readback for tools), so its own barriers: after
+            // everything before, between the simulation and the sort, and before everything
+            // after (the graph's states stay true for the next frame).
+            use crate::gpu::barrier;
+            use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
+            let all = (S::ALL_COMMANDS, A::MEMORY_READ | A::MEMORY_WRITE);
+            let shader_rw = (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE);
+            barrier::record_memory(dev, cmd, &[barrier::memory(all, shader_rw)]);
             systems.record_simulation(dev, cmd);
+            barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, shader_rw)]);
             systems.record_sort(dev, cmd);
+            barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, all)]);
             if let Some(from) = systems.buffer(index, order) {
                 ParticleSystems::record_copy(dev, cmd, from, &readback);
             }

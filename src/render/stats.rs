@@ -9,6 +9,11 @@ pub struct RenderStats {
     pub pipelines: Vec<String>,
     /// The passes each frame records, in order.
     pub passes: Vec<String>,
+    /// The frame graph (rasterized scenes): each pass with the resources it uses and how,
+    /// and the passes left out.
+    pub graph: Vec<String>,
+    /// Barriers the graph derived for the last frame.
+    pub barriers_per_frame: usize,
     /// Every buffer and image created for the scene, by name and the bytes of memory it holds.
     pub resources: Vec<(String, u64)>,
     /// The lights that emitters added as their far-field spots (rasterizer, Whitted), each as
@@ -202,6 +207,12 @@ impl fmt::Display for RenderStats {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "pipelines built ({}): {}", self.pipelines.len(), self.pipelines.join(", "))?;
         writeln!(f, "passes per frame: {}", self.passes.join(" -> "))?;
+        if !self.graph.is_empty() {
+            writeln!(f, "frame graph ({} barriers derived last frame):", self.barriers_per_frame)?;
+            for line in &self.graph {
+                writeln!(f, "  {line}")?;
+            }
+        }
         let total: u64 = self.resources.iter().map(|(_, b)| b).sum();
         writeln!(f, "resources ({}, {:.1} MiB of memory in all):", self.resources.len(), total as f64 / (1 << 20) as f64)?;
         for (name, bytes) in &self.resources {

@@ -187,7 +187,35 @@ impl Target {
         barriers.extend(self.resolve.iter().map(|r| to_attachment(r, ImageState::ColorAttachment)));
         barriers.extend(self.depth.iter().map(|d| to_attachment(d, ImageState::DepthAttachment)));
         barrier::record(dev, cmd, &barriers, &[]);
+        self.begin_rendering(dev, cmd, clear, depth_clear);
+    }
 
+    /// The images a frame graph tracks: the colour attachment, the resolve image (MSAA),
+    /// depth, and each supersampling level in order.
+    pub(crate) fn graph_images(&self) -> (&Image, Option<&Image>, Option<&Image>, &[Image]) {
+        (&self.color, self.resolve.as_ref(), self.depth.as_ref(), &self.downsampled)
+    }
+
+    /// Supersampling level `level`: a linear blit from the level before (or the rendered
+    /// image) into it; the graph has put both in their transfer layouts.
+    pub(crate) fn record_blit(&self, dev: &ash::Device, cmd: vk::CommandBuffer, level: usize) {
+        let src = if level == 0 { self.rendered() } else { &self.downsampled[level - 1] };
+        mipmaps::blit_linear(dev, cmd, src, 0, &self.downsampled[level], 0);
+    }
+
+    /// The final image into frame slot `slot`'s readback (the graph makes it visible).
+    pub(crate) fn record_copy_out(&self, dev: &ash::Device, cmd: vk::CommandBuffer, slot: usize) {
+        self.readback(slot).record_image_copy(dev, cmd, self.downsampled.last().unwrap_or(self.rendered()));
+    }
+
+    /// Ends dynamic rendering (and with it the MSAA resolve).
+    pub(crate) fn end_rendering(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        // SAFETY: matches `begin_rendering`.
+        unsafe { dev.cmd_end_rendering(cmd) };
+    }
+
+    /// Begins dynamic rendering with the attachments already in their layouts.
+    pub(crate) fn begin_rendering(&self, dev: &ash::Device, cmd: vk::CommandBuffer, clear: [f32; 4], depth_clear: f32) {
         let mut color = vk::RenderingAttachmentInfo::default()
             .image_view(self.color.view)
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)

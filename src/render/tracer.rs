@@ -13,12 +13,12 @@ use super::gpu_scene::{host_buffer, upload_environment, upload_materials};
 use super::gpu_types::{FrameData, LightData};
 use super::passes::trace::{TraceFrameData, TracePass, COUNTER_WORDS};
 use super::passes::{Build, DrawTarget};
-use super::plan::{FramePlan, Post};
+use super::plan::FramePlan;
 use super::stats::{RenderStats, TraceStats};
 use crate::error::{Error, Result};
 use crate::gi::estimate::{adaptive_targets, PictureError, PixelSums};
 use crate::gpu::{Buffer, Commands, Context, Image, Sampler};
-use crate::output::{self, Pixels};
+use crate::output::Pixels;
 use crate::scene::{Projection, Scene};
 use crate::trace::emitters::EmitterGpu;
 use crate::trace::{Emitters, TraceScene};
@@ -502,24 +502,7 @@ impl Tracer {
         let t = Instant::now();
         let bytes = self.pass.readback.mapped().ok_or_else(|| Error::invalid("trace readback", "the buffer is not host-visible"))?;
         let floats: &[f32] = bytemuck::cast_slice(bytes);
-        match (self.plan.post, &mut *out) {
-            (Post::Hdr, Pixels::Hdr(img)) if img.dimensions() == (w, h) => img.copy_from_slice(floats),
-            (Post::Hdr, _) | (Post::None, _) => {
-                *out = Pixels::Hdr(
-                    image::Rgba32FImage::from_raw(w, h, floats.to_vec())
-                        .ok_or_else(|| Error::invalid("trace readback", "holds fewer pixels than the output"))?,
-                )
-            }
-            (Post::Encode { tonemap, exposure, encoding }, out) => {
-                // The float pixels go through a scratch image the tracer keeps: no allocation per frame.
-                let hdr = self.encode_scratch.get_or_insert_with(|| image::Rgba32FImage::new(w, h));
-                hdr.copy_from_slice(floats);
-                match out {
-                    Pixels::Ldr(img) if img.dimensions() == (w, h) => output::encode_into(hdr, tonemap, exposure, encoding, img),
-                    out => *out = Pixels::Ldr(output::encode(hdr, tonemap, exposure, encoding)),
-                }
-            }
-        }
+        super::post::deliver(self.plan.post, (w, h), super::post::Source::Floats(floats), &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         Ok(())
     }

@@ -172,6 +172,11 @@ impl LinePass {
         Ok(vertices.len() as u64 / 2)
     }
 
+    /// Frame slot `slot`'s vertex buffer, once `prepare` has made it.
+    pub fn vertex_buffer(&self, slot: usize) -> Option<vk::Buffer> {
+        self.vertices.get(slot)?.as_ref().map(|b| b.raw)
+    }
+
     /// Records the draws `prepare` made for frame slot `slot`.
     pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer, slot: usize) {
         let Some(Some(v)) = self.vertices.get(slot) else { return };

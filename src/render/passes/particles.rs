@@ -260,11 +260,9 @@ impl ParticleSystems {
                 // SAFETY: the buffer was made with TRANSFER_DST; `cmd` is recording.
                 unsafe { dev.cmd_fill_buffer(cmd, e.state.raw, 0, vk::WHOLE_SIZE, 0) };
             }
+            // Within the pass: the clear before the first step (the graph orders the rest).
             barrier::record_memory(dev, cmd, &[barrier::memory((S::ALL_TRANSFER, A::TRANSFER_WRITE), shader_rw)]);
             self.fresh = false;
-        } else {
-            // Last frame's vertex shaders read the state this frame's steps write.
-            barrier::record_memory(dev, cmd, &[barrier::memory((S::VERTEX_SHADER, A::SHADER_STORAGE_READ), shader_rw)]);
         }
         let steps = self.wanted.saturating_sub(self.simulated);
         for f in self.simulated..self.wanted {
@@ -289,8 +287,6 @@ impl ParticleSystems {
             barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, shader_rw)]);
         }
         self.simulated = self.wanted;
-        // The sort (compute) and the draws (vertex shaders) read the state next.
-        barrier::record_memory(dev, cmd, &[barrier::compute_to_graphics()]);
         steps
     }
 
@@ -331,7 +327,19 @@ impl ParticleSystems {
                 }
             }
         }
-        barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, (S::VERTEX_SHADER, A::SHADER_STORAGE_READ))]);
+    }
+
+    /// Every emitter's state buffer, and each alpha emitter's sort order, by name: what the
+    /// frame graph orders the simulation, the sort and the draws by.
+    pub fn graph_buffers(&self) -> Vec<(String, vk::Buffer, bool)> {
+        let mut out = Vec::new();
+        for (i, e) in self.emitters.iter().enumerate() {
+            out.push((format!("particles[{i}] state"), e.state.raw, false));
+            if let Some(o) = &e.order {
+                out.push((format!("particles[{i}] order"), o.raw, true));
+            }
+        }
+        out
     }
 
     /// The eye (and orthographic axis) this frame sorts and draws for.

@@ -6,7 +6,6 @@ use ash::vk;
 use super::draws::{self, Geometry};
 use super::Build;
 use crate::error::Result;
-use crate::gpu::barrier::{self, ImageState};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::sampler::Wrap;
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline, Sampler, SamplerDesc};
@@ -23,8 +22,6 @@ pub struct ShadowPass {
     pub sampler: Sampler,
     /// Each layer's clip-from-world matrix, for the forward shaders.
     pub matrices: Buffer,
-    /// The map was read by last frame's fragment shaders (else it is new).
-    was_read: bool,
 }
 
 impl ShadowPass {
@@ -90,7 +87,7 @@ impl ShadowPass {
         } else {
             None
         };
-        Ok(Some(ShadowPass { sets, pipeline, patches, map, sampler, matrices, was_read: false }))
+        Ok(Some(ShadowPass { sets, pipeline, patches, map, sampler, matrices }))
     }
 
     /// Points the pass's sets at the instance buffer (and the frame, which sets the patches'
@@ -101,13 +98,6 @@ impl ShadowPass {
             sets.write(0, &[(plan::FRAME.binding, Resource::Uniform(frame)), (plan::INSTANCES.binding, Resource::Storage(instances))])?;
         }
         Ok(())
-    }
-
-    /// Makes the map writable as depth: from last frame's reads, or from nothing.
-    pub fn record_begin(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
-        let from = if self.was_read { ImageState::FragmentShaderRead } else { ImageState::Undefined };
-        let map = &self.map;
-        barrier::record(dev, cmd, &[barrier::image_transition(map.raw, map.full_range(), from, ImageState::DepthAttachment)], &[]);
     }
 
     /// Layer `layer`'s depth pass: every caster from the light's view.
@@ -167,17 +157,5 @@ impl ShadowPass {
         }
         // SAFETY: matches the begin above.
         unsafe { dev.cmd_end_rendering(cmd) };
-    }
-
-    /// After the last layer: the map becomes readable by the forward pass's fragment shaders.
-    pub fn record_end(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
-        let map = &self.map;
-        let t = barrier::image_transition(map.raw, map.full_range(), ImageState::DepthAttachment, ImageState::FragmentShaderRead);
-        barrier::record(dev, cmd, &[t], &[]);
-    }
-
-    /// The frame was submitted: next frame starts from the fragment shaders' reads.
-    pub fn frame_done(&mut self) {
-        self.was_read = true;
     }
 }

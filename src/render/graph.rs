@@ -1,0 +1,740 @@
+//! The frame graph: each pass declares the images and buffers it uses and how
+//! (`ImageAccess`, `BufferAccess`); the graph orders the passes, leaves out those whose
+//! results nothing reads, and derives every barrier between them from those declarations
+//! (`gpu/barrier.rs` says what each access means). A resource the host writes for a frame
+//! is versioned per frame slot, and the graph refuses to record a slot it has no version
+//! for. Resources keep their state from one recording to the next, so last frame's reads
+//! are waited for before this frame writes.
+//!
+//! Passes that draw into the target form one rendering scope: their barriers are recorded
+//! before it begins (none may go inside dynamic rendering), and no barrier separates two of
+//! them on the attachments they share (rasterization order keeps their draws in order).
+//!
+//! The graph holds no pass objects: a pass carries a payload `P` (for the rasterizer, its
+//! `PassKind`), and `record` calls back with each payload in order.
+
+use std::fmt::Write as _;
+
+use ash::vk;
+
+use crate::error::{Error, Result};
+use crate::gpu::barrier::{self, BufferAccess, ImageAccess, StageAccess};
+
+/// An image the graph knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ImageHandle(usize);
+
+/// A buffer the graph knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct BufferHandle(usize);
+
+#[derive(Debug, Clone, Copy)]
+enum Raw {
+    Image { image: vk::Image, range: vk::ImageSubresourceRange },
+    Buffer(vk::Buffer),
+}
+
+#[derive(Debug, Clone)]
+struct Resource {
+    name: String,
+    /// One version, or one per frame slot.
+    versions: Vec<Raw>,
+    /// Read outside the graph after the frame (a readback): passes that write it are kept.
+    output: bool,
+    /// Written by the host each frame: must have a version per frame slot.
+    host_written: bool,
+}
+
+/// One use of a resource by a pass.
+#[derive(Debug, Clone, PartialEq)]
+struct Use {
+    resource: usize,
+    stage: vk::PipelineStageFlags2,
+    access: vk::AccessFlags2,
+    /// UNDEFINED for buffers.
+    layout: vk::ImageLayout,
+    /// The pass overwrites every texel (a cleared attachment): earlier contents may go.
+    discard: bool,
+    /// Declared in two image layouts (refused: an image has one layout within a pass).
+    two_layouts: bool,
+    /// How, in the graph's words (`--stats`).
+    what: String,
+}
+
+impl Use {
+    fn writes(&self) -> bool {
+        !barrier::writes_of(self.access).is_empty()
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Node<P> {
+    payload: P,
+    name: String,
+    uses: Vec<Use>,
+    in_target: bool,
+    /// Kept whatever reads its results (work the host waits for, such as a simulation).
+    side_effect: bool,
+}
+
+/// Declares one pass's uses.
+pub struct PassBuilder<'a> {
+    uses: &'a mut Vec<Use>,
+    in_target: &'a mut bool,
+    side_effect: &'a mut bool,
+}
+
+impl PassBuilder<'_> {
+    fn add(&mut self, resource: usize, info: StageAccess, discard: bool, what: &'static str) -> &mut Self {
+        // Two uses of one resource in a pass are one use of both.
+        if let Some(u) = self.uses.iter_mut().find(|u| u.resource == resource) {
+            u.stage |= info.stage;
+            u.access |= info.access;
+            u.discard &= discard;
+            u.two_layouts |= u.layout != info.layout;
+            if !u.what.split('+').any(|w| w == what) {
+                u.what = format!("{}+{what}", u.what);
+            }
+            return self;
+        }
+        let u =
+            Use { resource, stage: info.stage, access: info.access, layout: info.layout, discard, two_layouts: false, what: what.into() };
+        self.uses.push(u);
+        self
+    }
+
+    pub fn image(&mut self, h: ImageHandle, access: ImageAccess) -> &mut Self {
+        self.add(h.0, access.info(), false, image_word(access))
+    }
+
+    /// An image whose earlier contents the pass does not need (it clears or overwrites it).
+    pub fn image_discarding(&mut self, h: ImageHandle, access: ImageAccess) -> &mut Self {
+        self.add(h.0, access.info(), true, image_word(access))
+    }
+
+    pub fn buffer(&mut self, h: BufferHandle, access: BufferAccess) -> &mut Self {
+        self.add(h.0, access.info(), false, buffer_word(access))
+    }
+
+    /// The pass draws into the target (inside its rendering scope).
+    pub fn in_target(&mut self) -> &mut Self {
+        *self.in_target = true;
+        self
+    }
+
+    /// Keep the pass even where nothing reads what it writes.
+    pub fn side_effect(&mut self) -> &mut Self {
+        *self.side_effect = true;
+        self
+    }
+}
+
+fn image_word(a: ImageAccess) -> &'static str {
+    match a {
+        ImageAccess::Color => "color",
+        ImageAccess::Depth => "depth",
+        ImageAccess::TransferSrc => "transfer_src",
+        ImageAccess::TransferDst => "transfer_dst",
+        ImageAccess::Sampled(_) => "sampled",
+        ImageAccess::Storage(_) => "storage",
+    }
+}
+
+fn buffer_word(a: BufferAccess) -> &'static str {
+    match a {
+        BufferAccess::TransferSrc => "transfer_src",
+        BufferAccess::TransferDst => "transfer_dst",
+        BufferAccess::Uniform(_) => "uniform",
+        BufferAccess::StorageRead(_) => "storage_read",
+        BufferAccess::StorageWrite(_) => "storage_write",
+        BufferAccess::Storage(_) => "storage",
+        BufferAccess::Vertex => "vertex",
+        BufferAccess::Index => "index",
+        BufferAccess::HostRead => "host_read",
+    }
+}
+
+/// Resources and passes, in the order the passes were declared.
+pub struct GraphBuilder<P> {
+    resources: Vec<Resource>,
+    nodes: Vec<Node<P>>,
+}
+
+impl<P> Default for GraphBuilder<P> {
+    fn default() -> Self {
+        GraphBuilder { resources: Vec::new(), nodes: Vec::new() }
+    }
+}
+
+impl<P: Clone> GraphBuilder<P> {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn resource(&mut self, name: &str, versions: Vec<Raw>, host_written: bool) -> usize {
+        self.resources.push(Resource { name: name.into(), versions, output: false, host_written });
+        self.resources.len() - 1
+    }
+
+    /// An image made outside the graph (an attachment, a shadow map).
+    pub fn import_image(&mut self, name: &str, image: vk::Image, range: vk::ImageSubresourceRange) -> ImageHandle {
+        ImageHandle(self.resource(name, vec![Raw::Image { image, range }], false))
+    }
+
+    /// A buffer made outside the graph, one for every frame slot.
+    pub fn import_buffer(&mut self, name: &str, buffer: vk::Buffer) -> BufferHandle {
+        BufferHandle(self.resource(name, vec![Raw::Buffer(buffer)], false))
+    }
+
+    /// A buffer the host writes each frame, one version per frame slot (`versions[slot]`).
+    pub fn import_host_buffer(&mut self, name: &str, versions: &[vk::Buffer]) -> BufferHandle {
+        BufferHandle(self.resource(name, versions.iter().map(|b| Raw::Buffer(*b)).collect(), true))
+    }
+
+    /// A buffer made outside the graph with one version per frame slot (written by the device).
+    pub fn import_buffer_per_slot(&mut self, name: &str, versions: &[vk::Buffer]) -> BufferHandle {
+        BufferHandle(self.resource(name, versions.iter().map(|b| Raw::Buffer(*b)).collect(), false))
+    }
+
+    /// The host reads `h` after the frame: what writes it is kept, and its last write is
+    /// made visible to the host at the end of the frame.
+    pub fn output(&mut self, h: BufferHandle) {
+        self.resources[h.0].output = true;
+    }
+
+    /// Declares a pass; `uses` says what it reads and writes.
+    pub fn pass(&mut self, payload: P, name: impl Into<String>, uses: impl FnOnce(&mut PassBuilder<'_>)) {
+        let mut node = Node { payload, name: name.into(), uses: Vec::new(), in_target: false, side_effect: false };
+        uses(&mut PassBuilder { uses: &mut node.uses, in_target: &mut node.in_target, side_effect: &mut node.side_effect });
+        self.nodes.push(node);
+    }
+
+    /// Orders the passes and leaves out those whose results nothing reads.
+    ///
+    /// Order: a pass that reads a resource comes after the passes declared before it that
+    /// write it; one that reads what only passes declared after it write comes after those;
+    /// writes of one resource keep their declared order. Among passes free to go, the one
+    /// declared first goes first, so a list already in order stays as it is.
+    pub fn compile(self) -> Result<Graph<P>> {
+        let GraphBuilder { resources, nodes } = self;
+        for n in &nodes {
+            if let Some(u) = n.uses.iter().find(|u| u.two_layouts) {
+                return Err(Error::invalid(
+                    format!("frame graph pass {}", n.name),
+                    format!("uses image {} in two layouts", resources[u.resource].name),
+                ));
+            }
+        }
+        let count = nodes.len();
+        let mut after: Vec<Vec<usize>> = vec![Vec::new(); count];
+        for (r, _) in resources.iter().enumerate() {
+            let writers: Vec<usize> = (0..count).filter(|&i| nodes[i].uses.iter().any(|u| u.resource == r && u.writes())).collect();
+            for (i, n) in nodes.iter().enumerate() {
+                let Some(u) = n.uses.iter().find(|u| u.resource == r) else { continue };
+                let before: Vec<usize> = writers.iter().copied().filter(|&w| w < i).collect();
+                if u.writes() {
+                    // Writes keep their order; a write waits for the reads declared before
+                    // it of an earlier write (a read declared before every write reads
+                    // what the writes make, so it goes after them instead).
+                    after[i].extend(before);
+                    let first_writer = writers.first().copied().unwrap_or(usize::MAX);
+                    let readers =
+                        (first_writer.saturating_add(1)..i).filter(|&j| nodes[j].uses.iter().any(|v| v.resource == r && !v.writes()));
+                    after[i].extend(readers);
+                } else if before.is_empty() {
+                    after[i].extend(writers.iter().copied().filter(|&w| w > i));
+                } else {
+                    after[i].extend(before);
+                }
+            }
+        }
+        // Kahn's algorithm, the earliest declared ready pass first.
+        let mut order = Vec::with_capacity(count);
+        let mut placed = vec![false; count];
+        while order.len() < count {
+            let next = (0..count).find(|&i| !placed[i] && after[i].iter().all(|&d| placed[d]));
+            let Some(i) = next else {
+                let stuck: Vec<&str> = (0..count).filter(|&i| !placed[i]).map(|i| nodes[i].name.as_str()).collect();
+                return Err(Error::invalid("frame graph", format!("passes wait on each other: {}", stuck.join(", "))));
+            };
+            placed[i] = true;
+            order.push(i);
+        }
+        // Keep what an output, a side effect or a kept pass needs, walking back from the end.
+        let mut needed: Vec<bool> = resources.iter().map(|r| r.output).collect();
+        let mut kept = vec![false; count];
+        for &i in order.iter().rev() {
+            let n = &nodes[i];
+            let useful = n.side_effect || n.uses.iter().any(|u| u.writes() && needed[u.resource]);
+            if useful {
+                kept[i] = true;
+                for u in &n.uses {
+                    // What it reads is needed from the passes before; what it overwrites
+                    // whole is not (unless something after reads it too).
+                    if !u.writes() || !u.discard {
+                        needed[u.resource] = true;
+                    }
+                }
+            }
+        }
+        let culled = order.iter().filter(|&&i| !kept[i]).map(|&i| nodes[i].name.clone()).collect();
+        let order: Vec<usize> = order.into_iter().filter(|&i| kept[i]).collect();
+        // One rendering scope a frame: the target clears when it begins.
+        let scopes = order.windows(2).filter(|w| !nodes[w[0]].in_target && nodes[w[1]].in_target).count()
+            + order.first().is_some_and(|&i| nodes[i].in_target) as usize;
+        if scopes > 1 {
+            return Err(Error::invalid(
+                "frame graph",
+                "the passes in the target do not follow one another: a pass outside it orders between them",
+            ));
+        }
+        let states = resources.iter().map(|r| vec![State::default(); r.versions.len()]).collect();
+        Ok(Graph { resources, nodes, order, culled, states, barriers_last: 0 })
+    }
+}
+
+/// Stages, and the accesses within them.
+type StageMask = (vk::PipelineStageFlags2, vk::AccessFlags2);
+
+/// A resource version's state between its uses.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct State {
+    layout: vk::ImageLayout,
+    /// The last write (stage, written accesses), or a layout transition (stage, none).
+    write: Option<StageMask>,
+    /// Stages and accesses the last write has been made visible to.
+    visible: StageMask,
+    /// Stages that read it since the last write.
+    reads: vk::PipelineStageFlags2,
+    /// Used last inside the target's rendering scope number `n` (of this recording).
+    scope: Option<u64>,
+}
+
+/// One derived dependency, before it becomes a Vulkan barrier.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Dependency {
+    resource: usize,
+    src: StageMask,
+    dst: StageMask,
+    layouts: (vk::ImageLayout, vk::ImageLayout),
+}
+
+/// What comes next while a graph records.
+pub enum Step<'a, P> {
+    BeginTarget,
+    Pass(&'a P),
+    EndTarget,
+}
+
+/// A compiled graph: the passes to record, in order, and each resource's state.
+pub struct Graph<P> {
+    resources: Vec<Resource>,
+    nodes: Vec<Node<P>>,
+    order: Vec<usize>,
+    culled: Vec<String>,
+    states: Vec<Vec<State>>,
+    barriers_last: usize,
+}
+
+/// The dependency that `u` needs after `s`, and the state after `u`. `scope`: the rendering
+/// scope `u` is in, if any.
+fn transition(s: State, u: &Use, scope: Option<u64>) -> (Option<(StageMask, vk::ImageLayout)>, State) {
+    let writes = barrier::writes_of(u.access);
+    let new_layout = u.layout;
+    let layout_change = new_layout != vk::ImageLayout::UNDEFINED && s.layout != new_layout;
+    // Inside one rendering scope, uses of the same attachment follow rasterization order
+    // (other resources' barriers all go before the scope, so they are derived as usual).
+    let attachment = matches!(new_layout, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL | vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL);
+    if attachment && scope.is_some() && s.scope == scope && !layout_change {
+        let mut next = s;
+        if !writes.is_empty() {
+            next.write = Some((
+                u.stage | s.write.map_or(vk::PipelineStageFlags2::NONE, |w| w.0),
+                writes | s.write.map_or(vk::AccessFlags2::NONE, |w| w.1),
+            ));
+        }
+        return (None, next);
+    }
+    let (src_stage, src_access) = s.write.unwrap_or((vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE));
+    let old_layout = if u.discard { vk::ImageLayout::UNDEFINED } else { s.layout };
+    if !writes.is_empty() || layout_change {
+        // Write after write or read, or a layout transition: wait for all of it.
+        let src_stage = src_stage | s.reads;
+        let needed = s.write.is_some() || !s.reads.is_empty() || layout_change;
+        let next = State {
+            layout: if new_layout == vk::ImageLayout::UNDEFINED { s.layout } else { new_layout },
+            write: Some((u.stage, writes)),
+            visible: (u.stage, u.access),
+            reads: if writes.is_empty() { u.stage } else { vk::PipelineStageFlags2::NONE },
+            scope,
+        };
+        let layouts = if new_layout == vk::ImageLayout::UNDEFINED { vk::ImageLayout::UNDEFINED } else { old_layout };
+        return (needed.then_some(((src_stage, src_access), layouts)), next);
+    }
+    // A read in the same layout: wait only if the last write is not yet visible here.
+    let mut next = s;
+    next.reads |= u.stage;
+    next.scope = scope;
+    let seen = s.visible.0.contains(u.stage) && s.visible.1.contains(u.access);
+    if s.write.is_some() && !seen {
+        next.visible = (s.visible.0 | u.stage, s.visible.1 | u.access);
+        return (Some(((src_stage, src_access), s.layout)), next);
+    }
+    (None, next)
+}
+
+/// A run of passes recorded together: one outside the target, or every pass of one
+/// rendering scope; its barriers go first.
+struct Group {
+    in_target: bool,
+    /// Positions in `Graph::order`.
+    passes: std::ops::Range<usize>,
+    /// (the node that needs it, the dependency)
+    deps: Vec<(usize, Dependency)>,
+}
+
+impl<P> Graph<P> {
+    /// Frame slot `slot`'s version of `h` is now `buffer` (one made as the frame needed it).
+    pub fn set_buffer_version(&mut self, h: BufferHandle, slot: usize, buffer: vk::Buffer) {
+        if let Some(v) = self.resources[h.0].versions.get_mut(slot) {
+            *v = Raw::Buffer(buffer);
+        }
+    }
+
+    /// Takes over the states `old` left its resources in (matched by name, version by
+    /// version), for a graph rebuilt over the same resources (more frame slots).
+    pub fn inherit<Q>(&mut self, old: &Graph<Q>) {
+        for (r, res) in self.resources.iter().enumerate() {
+            if let Some(o) = old.resources.iter().position(|x| x.name == res.name) {
+                for (v, s) in self.states[r].iter_mut().enumerate() {
+                    if let Some(prev) = old.states[o].get(v) {
+                        *s = *prev;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Refuses a frame slot that a host-written resource has no version for.
+    pub fn check_slot(&self, slot: usize) -> Result<()> {
+        match self.resources.iter().find(|r| r.host_written && r.versions.len() <= slot) {
+            Some(r) => Err(Error::invalid(
+                format!("frame graph resource {}", r.name),
+                format!("the host writes it every frame but it has {} versions, none for frame slot {slot}", r.versions.len()),
+            )),
+            None => Ok(()),
+        }
+    }
+
+    fn version(&self, resource: usize, slot: usize) -> usize {
+        slot.min(self.resources[resource].versions.len() - 1)
+    }
+
+    /// The groups of one recording for `slot` with their dependencies, and the final ones
+    /// that make outputs visible to the host; moves the resources' states on.
+    fn schedule(&mut self, slot: usize) -> (Vec<Group>, Vec<Dependency>) {
+        let mut groups = Vec::new();
+        let mut k = 0;
+        let mut scope_number = 0u64;
+        while k < self.order.len() {
+            let in_target = self.nodes[self.order[k]].in_target;
+            let run = if in_target { self.order[k..].iter().take_while(|&&i| self.nodes[i].in_target).count() } else { 1 };
+            scope_number += in_target as u64;
+            let scope = in_target.then_some(scope_number);
+            let mut deps = Vec::new();
+            for &i in &self.order[k..k + run] {
+                for u in &self.nodes[i].uses {
+                    let v = self.version(u.resource, slot);
+                    let (dep, next) = transition(self.states[u.resource][v], u, scope);
+                    self.states[u.resource][v] = next;
+                    if let Some((src, old)) = dep {
+                        deps.push((i, Dependency { resource: u.resource, src, dst: (u.stage, u.access), layouts: (old, u.layout) }));
+                    }
+                }
+            }
+            groups.push(Group { in_target, passes: k..k + run, deps });
+            k += run;
+        }
+        let host = BufferAccess::HostRead.info();
+        let mut last = Vec::new();
+        for r in 0..self.resources.len() {
+            if !self.resources[r].output {
+                continue;
+            }
+            let v = self.version(r, slot);
+            let u = Use {
+                resource: r,
+                stage: host.stage,
+                access: host.access,
+                layout: host.layout,
+                discard: false,
+                two_layouts: false,
+                what: "host_read".into(),
+            };
+            let (dep, next) = transition(self.states[r][v], &u, None);
+            // The host's reads end the frame: the next frame's writes wait on its fence.
+            self.states[r][v] = State { reads: vk::PipelineStageFlags2::NONE, ..next };
+            if let Some((src, old)) = dep {
+                last.push(Dependency { resource: r, src, dst: (host.stage, host.access), layouts: (old, host.layout) });
+            }
+        }
+        (groups, last)
+    }
+
+    /// Records the passes for frame slot `slot`: for each group, the barriers it needs, then
+    /// its passes (`record` gets `Step::Pass`), those in the target between
+    /// `Step::BeginTarget` and `Step::EndTarget`. Outputs are made visible to the host last.
+    pub fn record(
+        &mut self,
+        dev: &ash::Device,
+        cmd: vk::CommandBuffer,
+        slot: usize,
+        mut record: impl FnMut(Step<'_, P>, &ash::Device, vk::CommandBuffer) -> Result<()>,
+    ) -> Result<()> {
+        self.check_slot(slot)?;
+        let (groups, last) = self.schedule(slot);
+        let mut barriers = last.len();
+        for g in &groups {
+            let deps: Vec<Dependency> = g.deps.iter().map(|d| d.1).collect();
+            barriers += deps.len();
+            self.record_dependencies(dev, cmd, slot, &deps);
+            if g.in_target {
+                record(Step::BeginTarget, dev, cmd)?;
+            }
+            for &i in &self.order[g.passes.clone()] {
+                record(Step::Pass(&self.nodes[i].payload), dev, cmd)?;
+            }
+            if g.in_target {
+                record(Step::EndTarget, dev, cmd)?;
+            }
+        }
+        self.record_dependencies(dev, cmd, slot, &last);
+        self.barriers_last = barriers;
+        Ok(())
+    }
+
+    fn record_dependencies(&self, dev: &ash::Device, cmd: vk::CommandBuffer, slot: usize, deps: &[Dependency]) {
+        if deps.is_empty() {
+            return;
+        }
+        let mut images = Vec::new();
+        let mut buffers = Vec::new();
+        for d in deps {
+            let src_stage = d.src.0;
+            match self.resources[d.resource].versions[self.version(d.resource, slot)] {
+                Raw::Image { image, range } => images.push(
+                    vk::ImageMemoryBarrier2::default()
+                        .src_stage_mask(src_stage)
+                        .src_access_mask(d.src.1)
+                        .dst_stage_mask(d.dst.0)
+                        .dst_access_mask(d.dst.1)
+                        .old_layout(d.layouts.0)
+                        .new_layout(d.layouts.1)
+                        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                        .image(image)
+                        .subresource_range(range),
+                ),
+                Raw::Buffer(buffer) => buffers.push(
+                    vk::BufferMemoryBarrier2::default()
+                        .src_stage_mask(src_stage)
+                        .src_access_mask(d.src.1)
+                        .dst_stage_mask(d.dst.0)
+                        .dst_access_mask(d.dst.1)
+                        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                        .buffer(buffer)
+                        .offset(0)
+                        .size(vk::WHOLE_SIZE),
+                ),
+            }
+        }
+        barrier::record(dev, cmd, &images, &buffers);
+    }
+
+    /// The payloads of the passes recorded, in order.
+    pub fn passes(&self) -> impl Iterator<Item = &P> {
+        self.order.iter().map(|&i| &self.nodes[i].payload)
+    }
+
+    /// Barriers the last recording derived.
+    pub fn barriers_last(&self) -> usize {
+        self.barriers_last
+    }
+
+    /// The graph as `--stats` prints it: each pass with what it uses and how, the passes
+    /// left out, and the resources.
+    pub fn describe(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for &i in &self.order {
+            let n = &self.nodes[i];
+            let mut line = n.name.clone();
+            if n.in_target {
+                line.push_str(" [target]");
+            }
+            let uses: Vec<String> = n.uses.iter().map(|u| format!("{} {}", u.what, self.resources[u.resource].name)).collect();
+            if !uses.is_empty() {
+                let _ = write!(line, ": {}", uses.join(", "));
+            }
+            out.push(line);
+        }
+        for c in &self.culled {
+            out.push(format!("(left out, nothing reads its results) {c}"));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ash::vk::Handle;
+    use vk::AccessFlags2 as A;
+    use vk::PipelineStageFlags2 as S;
+
+    use crate::gpu::barrier::Shaders;
+
+    fn image(g: &mut GraphBuilder<&'static str>, name: &str, raw: u64) -> ImageHandle {
+        g.import_image(name, vk::Image::from_raw(raw), vk::ImageSubresourceRange::default())
+    }
+
+    /// The dependencies of one recording, computed without a device: (pass, dependency).
+    fn dependencies(g: &mut Graph<&'static str>, slot: usize) -> Vec<(String, Dependency)> {
+        let (groups, last) = g.schedule(slot);
+        let mut out: Vec<(String, Dependency)> =
+            groups.iter().flat_map(|gr| gr.deps.iter().map(|(i, d)| (g.nodes[*i].name.clone(), *d))).collect();
+        out.extend(last.into_iter().map(|d| ("(host)".to_string(), d)));
+        out
+    }
+
+    #[test]
+    fn passes_whose_results_nothing_reads_are_left_out() {
+        let mut g = GraphBuilder::new();
+        let shadow = image(&mut g, "shadow map", 1);
+        let unused = image(&mut g, "debug view", 2);
+        let color = image(&mut g, "color", 3);
+        let out = g.import_buffer("readback", vk::Buffer::from_raw(4));
+        g.output(out);
+        g.pass("shadow", "shadow", |p| {
+            p.image_discarding(shadow, ImageAccess::Depth);
+        });
+        g.pass("debug", "debug", |p| {
+            p.image(unused, ImageAccess::Storage(Shaders::Compute));
+        });
+        g.pass("forward", "forward", |p| {
+            p.image(shadow, ImageAccess::Sampled(Shaders::Fragment)).image_discarding(color, ImageAccess::Color);
+        });
+        g.pass("copy", "copy", |p| {
+            p.image(color, ImageAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+        });
+        let g = g.compile().unwrap();
+        assert_eq!(g.passes().copied().collect::<Vec<_>>(), ["shadow", "forward", "copy"]);
+        assert_eq!(g.describe().last().unwrap(), "(left out, nothing reads its results) debug");
+    }
+
+    #[test]
+    fn a_reader_declared_before_its_writer_goes_after_it() {
+        let mut g = GraphBuilder::new();
+        let data = g.import_buffer("data", vk::Buffer::from_raw(1));
+        let out = g.import_buffer("out", vk::Buffer::from_raw(2));
+        g.output(out);
+        g.pass("use", "use", |p| {
+            p.buffer(data, BufferAccess::StorageRead(Shaders::Compute)).buffer(out, BufferAccess::StorageWrite(Shaders::Compute));
+        });
+        g.pass("make", "make", |p| {
+            p.buffer(data, BufferAccess::StorageWrite(Shaders::Compute));
+        });
+        let g = g.compile().unwrap();
+        assert_eq!(g.passes().copied().collect::<Vec<_>>(), ["make", "use"]);
+    }
+
+    #[test]
+    fn barriers_follow_from_the_declared_uses() {
+        let mut g = GraphBuilder::new();
+        let shadow = image(&mut g, "shadow map", 1);
+        let color = image(&mut g, "color", 2);
+        let uniforms = g.import_buffer("uniforms", vk::Buffer::from_raw(3));
+        let staging = g.import_host_buffer("uniforms (host copy)", &[vk::Buffer::from_raw(4), vk::Buffer::from_raw(5)]);
+        let out = g.import_buffer("readback", vk::Buffer::from_raw(6));
+        g.output(out);
+        g.pass("upload", "upload", |p| {
+            p.buffer(staging, BufferAccess::TransferSrc).buffer(uniforms, BufferAccess::TransferDst);
+        });
+        g.pass("shadow", "shadow", |p| {
+            p.buffer(uniforms, BufferAccess::Uniform(Shaders::Vertex)).image_discarding(shadow, ImageAccess::Depth);
+        });
+        g.pass("opaque", "opaque", |p| {
+            p.in_target()
+                .buffer(uniforms, BufferAccess::Uniform(Shaders::Graphics))
+                .image(shadow, ImageAccess::Sampled(Shaders::Fragment))
+                .image_discarding(color, ImageAccess::Color);
+        });
+        g.pass("blended", "blended", |p| {
+            p.in_target().buffer(uniforms, BufferAccess::Uniform(Shaders::Graphics)).image(color, ImageAccess::Color);
+        });
+        g.pass("copy", "copy", |p| {
+            p.image(color, ImageAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+        });
+        let mut g = g.compile().unwrap();
+        let first = dependencies(&mut g, 0);
+        let names: Vec<(&str, &str)> = first.iter().map(|(p, d)| (p.as_str(), g.resources[d.resource].name.as_str())).collect();
+        // Frame 1: the upload's copy is waited for by the shadow pass's vertex shader, then
+        // again by the forward pass's other stages; the map goes from depth to sampled; the
+        // colour is cleared from nothing; the second pass in the target needs no barrier.
+        assert_eq!(
+            names,
+            [
+                ("shadow", "uniforms"),
+                ("shadow", "shadow map"),
+                ("opaque", "uniforms"),
+                ("opaque", "shadow map"),
+                ("opaque", "color"),
+                ("copy", "color"),
+                ("(host)", "readback"),
+            ]
+        );
+        let d = |k: usize| first[k].1;
+        assert_eq!(d(0).src, (S::ALL_TRANSFER, A::TRANSFER_WRITE));
+        assert_eq!(d(0).dst, (S::VERTEX_SHADER, A::UNIFORM_READ));
+        assert_eq!(d(1).layouts, (vk::ImageLayout::UNDEFINED, vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL));
+        assert_eq!(d(3).src.1, A::DEPTH_STENCIL_ATTACHMENT_WRITE, "only writes are made available");
+        assert_eq!(d(3).layouts, (vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL));
+        assert_eq!(d(5).src, (S::COLOR_ATTACHMENT_OUTPUT, A::COLOR_ATTACHMENT_WRITE));
+        // Frame 2: the upload waits for frame 1's reads of the uniforms (write after read),
+        // and the shadow pass for frame 1's sampling of the map.
+        let second = dependencies(&mut g, 1);
+        let upload = second.iter().find(|(p, _)| p == "upload").expect("a barrier before the upload").1;
+        assert_eq!(g.resources[upload.resource].name, "uniforms");
+        assert!(upload.src.0.contains(S::VERTEX_SHADER | S::FRAGMENT_SHADER | S::ALL_TRANSFER), "{:?}", upload.src);
+        assert_eq!(upload.src.1, A::TRANSFER_WRITE, "reads need no making available, last frame's copy does");
+        let shadow = second.iter().find(|(p, d)| p == "shadow" && g.resources[d.resource].name == "shadow map").unwrap().1;
+        assert_eq!(shadow.src.0, S::FRAGMENT_SHADER);
+        assert_eq!(shadow.layouts.0, vk::ImageLayout::UNDEFINED, "a discarded map is not kept");
+    }
+
+    #[test]
+    fn a_host_written_resource_needs_a_version_for_every_slot() {
+        let mut g = GraphBuilder::<&'static str>::new();
+        let staging = g.import_host_buffer("lines", &[vk::Buffer::from_raw(1)]);
+        let out = g.import_buffer("out", vk::Buffer::from_raw(2));
+        g.output(out);
+        g.pass("copy", "copy", |p| {
+            p.buffer(staging, BufferAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+        });
+        let g = g.compile().unwrap();
+        assert!(g.check_slot(0).is_ok());
+        let e = g.check_slot(1).expect_err("slot 1 has no version").to_string();
+        assert!(e.contains("lines") && e.contains("frame slot 1"), "{e}");
+    }
+
+    #[test]
+    fn an_image_in_two_layouts_in_one_pass_is_refused() {
+        let mut g = GraphBuilder::new();
+        let img = image(&mut g, "map", 1);
+        g.pass("bad", "bad", |p| {
+            p.side_effect().image(img, ImageAccess::Sampled(Shaders::Fragment)).image(img, ImageAccess::TransferDst);
+        });
+        let e = g.compile().err().expect("refused").to_string();
+        assert!(e.contains("bad") && e.contains("two layouts"), "{e}");
+    }
+}
