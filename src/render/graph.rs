@@ -181,7 +181,7 @@ impl<P: Clone> GraphBuilder<P> {
         ImageHandle(self.resource(name, vec![Raw::Image { image, range }], false))
     }
 
-    /// A buffer made outside the graph, one for every frame slot.
+    /// A buffer made outside the graph, the same in every frame slot.
     pub fn import_buffer(&mut self, name: &str, buffer: vk::Buffer) -> BufferHandle {
         BufferHandle(self.resource(name, vec![Raw::Buffer(buffer)], false))
     }
@@ -217,6 +217,9 @@ impl<P: Clone> GraphBuilder<P> {
     /// declared first goes first, so a list already in order stays as it is.
     pub fn compile(self) -> Result<Graph<P>> {
         let GraphBuilder { resources, nodes } = self;
+        if let Some(r) = resources.iter().find(|r| r.versions.is_empty()) {
+            return Err(Error::invalid(format!("frame graph resource {}", r.name), "was imported with no buffer or image"));
+        }
         for n in &nodes {
             if let Some(u) = n.uses.iter().find(|u| u.two_layouts) {
                 return Err(Error::invalid(
@@ -270,10 +273,8 @@ impl<P: Clone> GraphBuilder<P> {
                 kept[i] = true;
                 for u in &n.uses {
                     // What it reads is needed from the passes before; what it overwrites
-                    // whole is not (unless something after reads it too).
-                    if !u.writes() || !u.discard {
-                        needed[u.resource] = true;
-                    }
+                    // whole is not.
+                    needed[u.resource] = !u.writes() || !u.discard;
                 }
             }
         }
@@ -288,13 +289,39 @@ impl<P: Clone> GraphBuilder<P> {
                 "the passes in the target do not follow one another: a pass outside it orders between them",
             ));
         }
+        check_scope(&resources, &nodes, &order)?;
         let states = resources.iter().map(|r| vec![State::default(); r.versions.len()]).collect();
-        Ok(Graph { resources, nodes, order, culled, states, barriers_last: 0 })
+        Ok(Graph { resources, nodes, order, culled, states, scopes: 0, barriers_last: 0 })
     }
 }
 
 /// Stages, and the accesses within them.
 type StageMask = (vk::PipelineStageFlags2, vk::AccessFlags2);
+
+/// No barrier may go inside a rendering scope, so its passes may share a resource only as
+/// attachments (kept in order by rasterization) or as reads in one layout.
+fn check_scope<P>(resources: &[Resource], nodes: &[Node<P>], order: &[usize]) -> Result<()> {
+    let in_scope: Vec<&Node<P>> = order.iter().map(|&i| &nodes[i]).filter(|n| n.in_target).collect();
+    for (k, a) in in_scope.iter().enumerate() {
+        for u in &a.uses {
+            let attachment = matches!(u.layout, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL | vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL);
+            for b in &in_scope[k + 1..] {
+                let Some(v) = b.uses.iter().find(|v| v.resource == u.resource) else { continue };
+                let clash = if attachment { v.layout != u.layout } else { u.writes() || v.writes() || v.layout != u.layout };
+                if clash {
+                    return Err(Error::invalid(
+                        format!("frame graph passes {} and {}", a.name, b.name),
+                        format!(
+                            "both use {} inside the target's rendering scope, where no barrier can go between them",
+                            resources[u.resource].name
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
 
 /// A resource version's state between its uses.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -333,6 +360,8 @@ pub struct Graph<P> {
     order: Vec<usize>,
     culled: Vec<String>,
     states: Vec<Vec<State>>,
+    /// Rendering scopes recorded so far (each gets its own number).
+    scopes: u64,
     barriers_last: usize,
 }
 
@@ -364,7 +393,8 @@ fn transition(s: State, u: &Use, scope: Option<u64>) -> (Option<(StageMask, vk::
         let next = State {
             layout: if new_layout == vk::ImageLayout::UNDEFINED { s.layout } else { new_layout },
             write: Some((u.stage, writes)),
-            visible: (u.stage, u.access),
+            // A write is visible to nothing yet (a layout transition is, to its own stages).
+            visible: if writes.is_empty() { (u.stage, u.access) } else { (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE) },
             reads: if writes.is_empty() { u.stage } else { vk::PipelineStageFlags2::NONE },
             scope,
         };
@@ -377,10 +407,21 @@ fn transition(s: State, u: &Use, scope: Option<u64>) -> (Option<(StageMask, vk::
     next.scope = scope;
     let seen = s.visible.0.contains(u.stage) && s.visible.1.contains(u.access);
     if s.write.is_some() && !seen {
-        next.visible = (s.visible.0 | u.stage, s.visible.1 | u.access);
+        // Only the latest (stages, accesses) is remembered: the union of two would claim
+        // pairs no barrier made visible. Another read may get a barrier again, never none.
+        next.visible = (u.stage, u.access);
         return (Some(((src_stage, src_access), s.layout)), next);
     }
     (None, next)
+}
+
+/// One recording, worked out before anything is recorded.
+struct Schedule {
+    groups: Vec<Group>,
+    last: Vec<Dependency>,
+    states: Vec<Vec<State>>,
+    /// Rendering scopes numbered so far.
+    scopes: u64,
 }
 
 /// A run of passes recorded together: one outside the target, or every pass of one
@@ -404,6 +445,7 @@ impl<P> Graph<P> {
     /// Takes over the states `old` left its resources in (matched by name, version by
     /// version), for a graph rebuilt over the same resources (more frame slots).
     pub fn inherit<Q>(&mut self, old: &Graph<Q>) {
+        self.scopes = old.scopes;
         for (r, res) in self.resources.iter().enumerate() {
             if let Some(o) = old.resources.iter().position(|x| x.name == res.name) {
                 for (v, s) in self.states[r].iter_mut().enumerate() {
@@ -417,10 +459,11 @@ impl<P> Graph<P> {
 
     /// Refuses a frame slot that a host-written resource has no version for.
     pub fn check_slot(&self, slot: usize) -> Result<()> {
-        match self.resources.iter().find(|r| r.host_written && r.versions.len() <= slot) {
+        // A host-written resource, or one with a version per slot, must have this slot's.
+        match self.resources.iter().find(|r| (r.host_written || r.versions.len() > 1) && r.versions.len() <= slot) {
             Some(r) => Err(Error::invalid(
                 format!("frame graph resource {}", r.name),
-                format!("the host writes it every frame but it has {} versions, none for frame slot {slot}", r.versions.len()),
+                format!("it has a version per frame slot, {} of them, none for frame slot {slot}", r.versions.len()),
             )),
             None => Ok(()),
         }
@@ -430,12 +473,15 @@ impl<P> Graph<P> {
         slot.min(self.resources[resource].versions.len() - 1)
     }
 
-    /// The groups of one recording for `slot` with their dependencies, and the final ones
-    /// that make outputs visible to the host; moves the resources' states on.
-    fn schedule(&mut self, slot: usize) -> (Vec<Group>, Vec<Dependency>) {
+    /// The groups of one recording for `slot` with their dependencies, the final ones that
+    /// make outputs visible to the host, and the states the recording leaves (taken only
+    /// once it has been recorded).
+    fn schedule(&self, slot: usize) -> Schedule {
+        let mut states = self.states.clone();
         let mut groups = Vec::new();
         let mut k = 0;
-        let mut scope_number = 0u64;
+        // Scopes are numbered across recordings: last frame's scope is not this one's.
+        let mut scope_number = self.scopes;
         while k < self.order.len() {
             let in_target = self.nodes[self.order[k]].in_target;
             let run = if in_target { self.order[k..].iter().take_while(|&&i| self.nodes[i].in_target).count() } else { 1 };
@@ -445,8 +491,8 @@ impl<P> Graph<P> {
             for &i in &self.order[k..k + run] {
                 for u in &self.nodes[i].uses {
                     let v = self.version(u.resource, slot);
-                    let (dep, next) = transition(self.states[u.resource][v], u, scope);
-                    self.states[u.resource][v] = next;
+                    let (dep, next) = transition(states[u.resource][v], u, scope);
+                    states[u.resource][v] = next;
                     if let Some((src, old)) = dep {
                         deps.push((i, Dependency { resource: u.resource, src, dst: (u.stage, u.access), layouts: (old, u.layout) }));
                     }
@@ -457,8 +503,8 @@ impl<P> Graph<P> {
         }
         let host = BufferAccess::HostRead.info();
         let mut last = Vec::new();
-        for r in 0..self.resources.len() {
-            if !self.resources[r].output {
+        for (r, res) in self.resources.iter().enumerate() {
+            if !res.output {
                 continue;
             }
             let v = self.version(r, slot);
@@ -471,14 +517,14 @@ impl<P> Graph<P> {
                 two_layouts: false,
                 what: "host_read".into(),
             };
-            let (dep, next) = transition(self.states[r][v], &u, None);
+            let (dep, next) = transition(states[r][v], &u, None);
             // The host's reads end the frame: the next frame's writes wait on its fence.
-            self.states[r][v] = State { reads: vk::PipelineStageFlags2::NONE, ..next };
+            states[r][v] = State { reads: vk::PipelineStageFlags2::NONE, ..next };
             if let Some((src, old)) = dep {
                 last.push(Dependency { resource: r, src, dst: (host.stage, host.access), layouts: (old, host.layout) });
             }
         }
-        (groups, last)
+        Schedule { groups, last, states, scopes: scope_number }
     }
 
     /// Records the passes for frame slot `slot`: for each group, the barriers it needs, then
@@ -492,7 +538,7 @@ impl<P> Graph<P> {
         mut record: impl FnMut(Step<'_, P>, &ash::Device, vk::CommandBuffer) -> Result<()>,
     ) -> Result<()> {
         self.check_slot(slot)?;
-        let (groups, last) = self.schedule(slot);
+        let Schedule { groups, last, states, scopes } = self.schedule(slot);
         let mut barriers = last.len();
         for g in &groups {
             let deps: Vec<Dependency> = g.deps.iter().map(|d| d.1).collect();
@@ -510,6 +556,9 @@ impl<P> Graph<P> {
         }
         self.record_dependencies(dev, cmd, slot, &last);
         self.barriers_last = barriers;
+        // Recorded: the resources are now in the states it leaves.
+        self.states = states;
+        self.scopes = scopes;
         Ok(())
     }
 
@@ -600,7 +649,8 @@ mod tests {
 
     /// The dependencies of one recording, computed without a device: (pass, dependency).
     fn dependencies(g: &mut Graph<&'static str>, slot: usize) -> Vec<(String, Dependency)> {
-        let (groups, last) = g.schedule(slot);
+        let Schedule { groups, last, states, scopes } = g.schedule(slot);
+        (g.states, g.scopes) = (states, scopes);
         let mut out: Vec<(String, Dependency)> =
             groups.iter().flat_map(|gr| gr.deps.iter().map(|(i, d)| (g.nodes[*i].name.clone(), *d))).collect();
         out.extend(last.into_iter().map(|d| ("(host)".to_string(), d)));
@@ -630,6 +680,24 @@ mod tests {
         let g = g.compile().unwrap();
         assert_eq!(g.passes().copied().collect::<Vec<_>>(), ["shadow", "forward", "copy"]);
         assert_eq!(g.describe().last().unwrap(), "(left out, nothing reads its results) debug");
+    }
+
+    #[test]
+    fn a_pass_whose_image_is_overwritten_whole_is_left_out() {
+        let mut g = GraphBuilder::new();
+        let img = image(&mut g, "image", 1);
+        let out = g.import_buffer("readback", vk::Buffer::from_raw(2));
+        g.output(out);
+        for name in ["first", "second"] {
+            g.pass(name, name, |p| {
+                p.image_discarding(img, ImageAccess::TransferDst);
+            });
+        }
+        g.pass("copy", "copy", |p| {
+            p.image(img, ImageAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+        });
+        let g = g.compile().unwrap();
+        assert_eq!(g.passes().copied().collect::<Vec<_>>(), ["second", "copy"]);
     }
 
     #[test]
@@ -710,6 +778,69 @@ mod tests {
         let shadow = second.iter().find(|(p, d)| p == "shadow" && g.resources[d.resource].name == "shadow map").unwrap().1;
         assert_eq!(shadow.src.0, S::FRAGMENT_SHADER);
         assert_eq!(shadow.layouts.0, vk::ImageLayout::UNDEFINED, "a discarded map is not kept");
+    }
+
+    #[test]
+    fn each_frame_waits_for_the_last_frames_attachment_writes() {
+        let mut g = GraphBuilder::new();
+        let depth = image(&mut g, "depth", 1);
+        let color = image(&mut g, "color", 2);
+        let out = g.import_buffer("readback", vk::Buffer::from_raw(3));
+        g.output(out);
+        g.pass("draw", "draw", |p| {
+            p.in_target().image_discarding(depth, ImageAccess::Depth).image_discarding(color, ImageAccess::Color);
+        });
+        g.pass("more", "more", |p| {
+            p.in_target().image(depth, ImageAccess::Depth).image(color, ImageAccess::Color);
+        });
+        g.pass("copy", "copy", |p| {
+            p.image(color, ImageAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+        });
+        let mut g = g.compile().unwrap();
+        dependencies(&mut g, 0);
+        // Depth stays in its attachment layout between frames; the second frame's clear
+        // must still wait for the first frame's depth writes.
+        let second = dependencies(&mut g, 0);
+        let d = second.iter().find(|(p, d)| p == "draw" && g.resources[d.resource].name == "depth").expect("a barrier on depth").1;
+        assert!(d.src.1.contains(A::DEPTH_STENCIL_ATTACHMENT_WRITE), "{:?}", d.src);
+        assert_eq!(d.layouts.0, vk::ImageLayout::UNDEFINED);
+        assert!(!second.iter().any(|(p, _)| p == "more"), "inside the scope, no barrier: {second:?}");
+    }
+
+    #[test]
+    fn a_write_is_made_visible_even_to_its_own_stage() {
+        let mut g = GraphBuilder::new();
+        let state = g.import_buffer("state", vk::Buffer::from_raw(1));
+        let order = g.import_buffer("order", vk::Buffer::from_raw(2));
+        g.output(order);
+        g.pass("simulate", "simulate", |p| {
+            p.buffer(state, BufferAccess::Storage(Shaders::Compute));
+        });
+        g.pass("sort", "sort", |p| {
+            p.buffer(state, BufferAccess::StorageRead(Shaders::Compute)).buffer(order, BufferAccess::StorageWrite(Shaders::Compute));
+        });
+        let mut g = g.compile().unwrap();
+        let deps = dependencies(&mut g, 0);
+        let d = deps.iter().find(|(p, _)| p == "sort").expect("the sort waits for the simulation").1;
+        assert_eq!((d.src, d.dst), ((S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ)));
+    }
+
+    #[test]
+    fn a_dependency_inside_the_rendering_scope_is_refused() {
+        let mut g = GraphBuilder::new();
+        let color = image(&mut g, "color", 1);
+        let data = g.import_buffer("data", vk::Buffer::from_raw(2));
+        g.pass("write", "write", |p| {
+            p.in_target()
+                .side_effect()
+                .image_discarding(color, ImageAccess::Color)
+                .buffer(data, BufferAccess::StorageWrite(Shaders::Fragment));
+        });
+        g.pass("read", "read", |p| {
+            p.in_target().side_effect().image(color, ImageAccess::Color).buffer(data, BufferAccess::StorageRead(Shaders::Vertex));
+        });
+        let e = g.compile().err().expect("refused").to_string();
+        assert!(e.contains("data") && e.contains("rendering scope"), "{e}");
     }
 
     #[test]

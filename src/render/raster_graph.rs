@@ -90,6 +90,7 @@ pub(crate) fn build(p: Parts<'_>) -> Result<RasterGraph> {
     g.output(readback);
     let line_vertices = p.lines.map(|_| g.import_host_buffer("line vertices", &vec![vk::Buffer::null(); slots]));
 
+    let mut first_in_target = true;
     for &kind in &p.plan.passes {
         let name = kind.name();
         match kind {
@@ -146,10 +147,15 @@ pub(crate) fn build(p: Parts<'_>) -> Result<RasterGraph> {
             _ if kind.scope() == Scope::Target => g.pass(Node::Pass(kind), name, |u| {
                 u.in_target();
                 reads_frame_data(u);
-                // The scope clears colour and depth when it begins.
-                u.image_discarding(color_h, ImageAccess::Color);
-                if let Some(d) = depth_h {
-                    u.image_discarding(d, ImageAccess::Depth);
+                // The scope clears colour and depth when it begins: its first pass starts
+                // them afresh, the others draw over what it drew.
+                let first = std::mem::take(&mut first_in_target);
+                for (h, access) in [(Some(color_h), ImageAccess::Color), (depth_h, ImageAccess::Depth)] {
+                    match (h, first) {
+                        (Some(h), true) => u.image_discarding(h, access),
+                        (Some(h), false) => u.image(h, access),
+                        (None, _) => u,
+                    };
                 }
                 match kind {
                     PassKind::Opaque | PassKind::Transparent => {
