@@ -80,11 +80,6 @@ impl Renderer {
         })
     }
 
-    /// The readback buffer the last frame was copied into.
-    pub(crate) fn readback(&self) -> &crate::gpu::readback::Readback {
-        self.target.readback(0)
-    }
-
     pub fn rgba8(&self) -> Result<RgbaImage> {
         self.target.readback(0).rgba8()
     }

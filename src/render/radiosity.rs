@@ -1,20 +1,22 @@
 //! The radiosity side of `SceneRenderer`: the scene solved once on the CPU when the renderer
 //! is made (`gi::radiosity`), its vertex radiances uploaded as a coloured mesh, and each frame
 //! that mesh drawn from the scene's camera by the rasterizer, which interpolates the colours
-//! across each patch (Gouraud), then read back and encoded like a traced frame.
+//! across each patch (Gouraud), through the frame graph the rasterizer's frames use (the
+//! display pass, resolve, supersampling blits, the copy out), then read back and encoded
+//! like a traced frame.
 
 use std::time::Instant;
 
-use ash::vk;
 use glam::{DMat4, DVec3};
 
 use super::passes::colored_mesh::{MeshDraw, MeshDrawDesc, Vertex};
-use super::plan::FramePlan;
+use super::plan::{FramePlan, PassKind};
+use super::raster_graph::{self, Node, RasterGraph};
 use super::stats::{RadiosityStats, RenderStats};
-use super::{Pass, Renderer};
+use super::Target;
 use crate::error::{Error, Result};
 use crate::gi::radiosity::Solver;
-use crate::gpu::{Context, CullMode, DepthTest};
+use crate::gpu::{Commands, Context, CullMode, DepthTest};
 use crate::output::Pixels;
 use crate::scene::{Projection, Scene};
 
@@ -38,22 +40,13 @@ impl Made {
     }
 }
 
-struct Display<'a>(&'a MeshDraw);
-
-impl Pass for Display<'_> {
-    fn name(&self) -> &str {
-        "radiosity display"
-    }
-    fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer) -> Result<()> {
-        self.0.record(dev, cmd);
-        Ok(())
-    }
-}
-
-/// Field order is drop order: the mesh and the target before the context.
+/// Field order is drop order: the command buffer (which waits for its frame), the mesh and
+/// the target before the context.
 pub(crate) struct RadiosityRenderer {
+    commands: Commands,
     draw: MeshDraw,
-    renderer: Renderer,
+    graph: RasterGraph,
+    target: Target,
     /// The display mesh's positions are relative to this point (f32 near it is finest).
     origin: DVec3,
     made: Made,
@@ -83,7 +76,10 @@ impl RadiosityRenderer {
             .map(|(p, l)| Vertex { position: (*p - origin).as_vec3().to_array(), color: l.map(|c| c as f32), uv: [0.0; 2] })
             .collect();
         let indices: Vec<u32> = solver.mesh.patches.iter().flat_map(|p| p.corners).collect();
-        let renderer = Renderer::new(ctx, plan.target)?;
+        let target = Target::new(ctx, plan.target)?;
+        let commands = Commands::new(ctx.device(), "radiosity frame")?;
+        let parts = raster_graph::Parts { plan: &plan, target: &target, slots: &[], shadows: None, particles: None, lines: None };
+        let graph = raster_graph::build(parts)?;
         let draw = MeshDraw::new(
             ctx,
             &plan.target,
@@ -100,6 +96,7 @@ impl RadiosityRenderer {
             },
         )?;
         let stats = RenderStats {
+            graph: graph.graph.describe(),
             load: scene.load_time,
             upload: t.elapsed(),
             pipelines: vec!["radiosity display (mesh.vert + color.frag)".into()],
@@ -112,8 +109,10 @@ impl RadiosityRenderer {
             ..Default::default()
         };
         Ok(RadiosityRenderer {
+            commands,
             draw,
-            renderer,
+            graph,
+            target,
             origin,
             made: Made::of(scene),
             plan,
@@ -158,14 +157,28 @@ impl RadiosityRenderer {
         let view = cam.view_relative() * DMat4::from_translation(self.origin - cam.eye);
         self.draw.set_transform(proj * view.as_mat4())?;
         let bg = &scene.output.background;
-        self.renderer.clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
+        let clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
         self.stats.prepare = t.elapsed();
         let t = Instant::now();
-        self.renderer.render(&[&Display(&self.draw)])?;
+        let (target, draw, graph) = (&self.target, &self.draw, &mut self.graph.graph);
+        self.commands.run(|dev, cmd| {
+            graph.record(dev, cmd, 0, |step, dev, cmd| {
+                // Reverse-Z, whatever the camera's own mapping (see the projection above).
+                match raster_graph::record_shared(step, target, dev, cmd, (clear, 0.0), 0) {
+                    None | Some(Node::Pass(PassKind::Resolve(_))) => Ok(()),
+                    Some(Node::Pass(PassKind::RadiosityDisplay)) => {
+                        draw.record(dev, cmd);
+                        Ok(())
+                    }
+                    Some(node) => Err(Error::invalid(format!("frame graph node {node:?}"), "is not radiosity's")),
+                }
+            })
+        })?;
+        self.stats.barriers_per_frame = self.graph.graph.barriers_last();
         self.stats.render = t.elapsed();
         let t = Instant::now();
         let (w, h) = (self.plan.target.width, self.plan.target.height);
-        let src = super::post::Source::Readback(self.renderer.readback());
+        let src = super::post::Source::Readback(self.target.readback(0));
         super::post::deliver(self.plan.post, (w, h), src, &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         if let Some(r) = &mut self.stats.radiosity {

@@ -10,7 +10,6 @@ use super::frame::{self, Draw};
 use super::frame_slot::FrameSlot;
 use super::gpu_scene::GpuScene;
 use super::gpu_types::{FrameData, InstanceData};
-use super::graph::Step;
 use super::passes::billboards::Billboards;
 use super::passes::forward::ForwardPass;
 use super::passes::lines::LinePass;
@@ -513,30 +512,16 @@ impl Rasterizer {
         let steps = commands.submit(|dev, cmd| {
             let mut steps = 0;
             graph.record(dev, cmd, slot, |step, dev, cmd| {
-                let pass = match step {
-                    Step::Pass(Node::Pass(pass)) => *pass,
-                    Step::BeginTarget => {
-                        target.begin_rendering(dev, cmd, clear, depth_clear);
-                        return Ok(());
-                    }
-                    Step::EndTarget => {
-                        target.end_rendering(dev, cmd);
-                        return Ok(());
-                    }
-                    Step::Pass(Node::Copies) => {
+                let pass = match raster_graph::record_shared(step, target, dev, cmd, (clear, depth_clear), slot) {
+                    None => return Ok(()),
+                    Some(Node::Copies) => {
                         if copy {
                             copies.record(dev, cmd);
                         }
                         return Ok(());
                     }
-                    Step::Pass(Node::Blit(level)) => {
-                        target.record_blit(dev, cmd, *level);
-                        return Ok(());
-                    }
-                    Step::Pass(Node::CopyOut) => {
-                        target.record_copy_out(dev, cmd, slot);
-                        return Ok(());
-                    }
+                    Some(Node::Pass(pass)) => pass,
+                    Some(node) => return Err(Error::invalid(format!("frame graph node {node:?}"), "is not the rasterizer's")),
                 };
                 match pass {
                     PassKind::ParticleSimulation => steps = particles.as_mut().ok_or_else(|| missing(pass))?.record_simulation(dev, cmd),

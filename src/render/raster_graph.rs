@@ -2,12 +2,13 @@
 //! and images it reads and writes, so that `graph.rs` derives every barrier between them:
 //! the frame data's copies after last frame's reads, the particle state between the
 //! simulation, the sort and the draws, the shadow map between its layers and the forward
-//! pass, the target's attachments, the supersampling blits and the copy out.
+//! pass, the target's attachments, the supersampling blits and the copy out. Radiosity's
+//! display draws through the same graph (no frame data, one slot).
 
 use ash::vk;
 
 use super::frame_slot::FrameSlot;
-use super::graph::{BufferHandle, Graph, GraphBuilder, ImageHandle, PassBuilder};
+use super::graph::{BufferHandle, Graph, GraphBuilder, ImageHandle, PassBuilder, Step};
 use super::passes::lines::LinePass;
 use super::passes::particles::ParticleSystems;
 use super::passes::shadow::ShadowPass;
@@ -27,6 +28,27 @@ pub(crate) enum Node {
     Blit(usize),
     /// The final image into the slot's readback.
     CopyOut,
+}
+
+/// Records the steps every rasterized graph shares: the target's rendering scope (cleared
+/// to `clear` and `depth_clear`), the supersampling blits and the copy out into frame slot
+/// `slot`'s readback. Returns the node the caller records itself (a pass, the copies).
+pub(crate) fn record_shared(
+    step: Step<'_, Node>,
+    target: &Target,
+    dev: &ash::Device,
+    cmd: vk::CommandBuffer,
+    (clear, depth_clear): ([f32; 4], f32),
+    slot: usize,
+) -> Option<Node> {
+    match step {
+        Step::BeginTarget => target.begin_rendering(dev, cmd, clear, depth_clear),
+        Step::EndTarget => target.end_rendering(dev, cmd),
+        Step::Pass(Node::Blit(level)) => target.record_blit(dev, cmd, *level),
+        Step::Pass(Node::CopyOut) => target.record_copy_out(dev, cmd, slot),
+        Step::Pass(node) => return Some(*node),
+    }
+    None
 }
 
 /// What the graph is built over.
@@ -142,8 +164,8 @@ pub(crate) fn build(p: Parts<'_>) -> Result<RasterGraph> {
             }),
             // After the fence, on the CPU.
             PassKind::Encode(_) => {}
-            // Not rasterizer passes: `render::raster` refuses a plan that names them.
-            PassKind::RayTrace(..) | PassKind::RadiositySolve | PassKind::RadiosityDisplay => {}
+            // Not drawn on the GPU in a frame: the tracer has its own loop, the solve runs once.
+            PassKind::RayTrace(..) | PassKind::RadiositySolve => {}
             _ if kind.scope() == Scope::Target => g.pass(Node::Pass(kind), name, |u| {
                 u.in_target();
                 reads_frame_data(u);
