@@ -156,17 +156,46 @@ pub fn image_transition(
     let dst = state_info(to);
     let (src_stage, src_access) =
         if from == ImageState::Undefined { (dst.stage, writes_of(dst.access)) } else { (src.stage, writes_of(src.access)) };
+    image_barrier(image, range, (src_stage, src_access), (dst.stage, dst.access), (src.layout, dst.layout))
+}
+
+/// A barrier on `image`: `src` (stages, accesses) before `dst`, and its layout from one to the other.
+pub fn image_barrier(
+    image: vk::Image,
+    range: vk::ImageSubresourceRange,
+    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    (old, new): (vk::ImageLayout, vk::ImageLayout),
+) -> vk::ImageMemoryBarrier2<'static> {
     vk::ImageMemoryBarrier2::default()
-        .src_stage_mask(src_stage)
-        .src_access_mask(src_access)
-        .dst_stage_mask(dst.stage)
-        .dst_access_mask(dst.access)
-        .old_layout(src.layout)
-        .new_layout(dst.layout)
+        .src_stage_mask(src.0)
+        .src_access_mask(src.1)
+        .dst_stage_mask(dst.0)
+        .dst_access_mask(dst.1)
+        .old_layout(old)
+        .new_layout(new)
         .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .image(image)
         .subresource_range(range)
+}
+
+/// A barrier on the whole of `buffer`: `src` (stages, accesses) before `dst`.
+pub fn buffer_barrier(
+    buffer: vk::Buffer,
+    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+) -> vk::BufferMemoryBarrier2<'static> {
+    vk::BufferMemoryBarrier2::default()
+        .src_stage_mask(src.0)
+        .src_access_mask(src.1)
+        .dst_stage_mask(dst.0)
+        .dst_access_mask(dst.1)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(buffer)
+        .offset(0)
+        .size(vk::WHOLE_SIZE)
 }
 
 /// Only writes need to be made available; reads in the source scope need just the stage.
@@ -177,16 +206,9 @@ pub fn writes_of(access: vk::AccessFlags2) -> vk::AccessFlags2 {
 
 /// Makes transfer writes to a buffer visible to the host after the fence wait.
 pub fn transfer_to_host(buffer: vk::Buffer) -> vk::BufferMemoryBarrier2<'static> {
-    vk::BufferMemoryBarrier2::default()
-        .src_stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)
-        .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-        .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-        .dst_access_mask(vk::AccessFlags2::HOST_READ)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .buffer(buffer)
-        .offset(0)
-        .size(vk::WHOLE_SIZE)
+    use vk::AccessFlags2 as A;
+    use vk::PipelineStageFlags2 as S;
+    buffer_barrier(buffer, (S::ALL_TRANSFER, A::TRANSFER_WRITE), (S::HOST, A::HOST_READ))
 }
 
 /// A global memory dependency: `src` writes made visible to `dst` accesses.

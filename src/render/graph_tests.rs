@@ -1,0 +1,232 @@
+//! The frame graph's rules, checked without a device: the order, the culling and the
+//! barriers `render/graph.rs` derives.
+
+use super::*;
+use ash::vk::Handle;
+use vk::AccessFlags2 as A;
+use vk::PipelineStageFlags2 as S;
+
+use crate::gpu::barrier::Shaders;
+
+fn image(g: &mut GraphBuilder<&'static str>, name: &str, raw: u64) -> ImageHandle {
+    g.import_image(name, vk::Image::from_raw(raw), vk::ImageSubresourceRange::default())
+}
+
+/// The dependencies of one recording, computed without a device: (pass, dependency).
+fn dependencies(g: &mut Graph<&'static str>, slot: usize) -> Vec<(String, Dependency)> {
+    let Schedule { groups, last, states, scopes } = g.schedule(slot);
+    (g.states, g.scopes) = (states, scopes);
+    let mut out: Vec<(String, Dependency)> =
+        groups.iter().flat_map(|gr| gr.deps.iter().map(|(i, d)| (g.nodes[*i].name.clone(), *d))).collect();
+    out.extend(last.into_iter().map(|d| ("(host)".to_string(), d)));
+    out
+}
+
+#[test]
+fn passes_whose_results_nothing_reads_are_left_out() {
+    let mut g = GraphBuilder::new();
+    let shadow = image(&mut g, "shadow map", 1);
+    let unused = image(&mut g, "debug view", 2);
+    let color = image(&mut g, "color", 3);
+    let out = g.import_buffer("readback", vk::Buffer::from_raw(4));
+    g.output(out);
+    g.pass("shadow", "shadow", |p| {
+        p.image_discarding(shadow, ImageAccess::Depth);
+    });
+    g.pass("debug", "debug", |p| {
+        p.image(unused, ImageAccess::Storage(Shaders::Compute));
+    });
+    g.pass("forward", "forward", |p| {
+        p.image(shadow, ImageAccess::Sampled(Shaders::Fragment)).image_discarding(color, ImageAccess::Color);
+    });
+    g.pass("copy", "copy", |p| {
+        p.image(color, ImageAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+    });
+    let g = g.compile().unwrap();
+    assert_eq!(g.passes().copied().collect::<Vec<_>>(), ["shadow", "forward", "copy"]);
+    assert_eq!(g.describe().last().unwrap(), "(left out, nothing reads its results) debug");
+}
+
+#[test]
+fn a_pass_whose_image_is_overwritten_whole_is_left_out() {
+    let mut g = GraphBuilder::new();
+    let img = image(&mut g, "image", 1);
+    let out = g.import_buffer("readback", vk::Buffer::from_raw(2));
+    g.output(out);
+    for name in ["first", "second"] {
+        g.pass(name, name, |p| {
+            p.image_discarding(img, ImageAccess::TransferDst);
+        });
+    }
+    g.pass("copy", "copy", |p| {
+        p.image(img, ImageAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+    });
+    let g = g.compile().unwrap();
+    assert_eq!(g.passes().copied().collect::<Vec<_>>(), ["second", "copy"]);
+}
+
+#[test]
+fn a_reader_declared_before_its_writer_goes_after_it() {
+    let mut g = GraphBuilder::new();
+    let data = g.import_buffer("data", vk::Buffer::from_raw(1));
+    let out = g.import_buffer("out", vk::Buffer::from_raw(2));
+    g.output(out);
+    g.pass("use", "use", |p| {
+        p.buffer(data, BufferAccess::StorageRead(Shaders::Compute)).buffer(out, BufferAccess::StorageWrite(Shaders::Compute));
+    });
+    g.pass("make", "make", |p| {
+        p.buffer(data, BufferAccess::StorageWrite(Shaders::Compute));
+    });
+    let g = g.compile().unwrap();
+    assert_eq!(g.passes().copied().collect::<Vec<_>>(), ["make", "use"]);
+}
+
+#[test]
+fn barriers_follow_from_the_declared_uses() {
+    let mut g = GraphBuilder::new();
+    let shadow = image(&mut g, "shadow map", 1);
+    let color = image(&mut g, "color", 2);
+    let uniforms = g.import_buffer("uniforms", vk::Buffer::from_raw(3));
+    let staging = g.import_host_buffer("uniforms (host copy)", &[vk::Buffer::from_raw(4), vk::Buffer::from_raw(5)]);
+    let out = g.import_buffer("readback", vk::Buffer::from_raw(6));
+    g.output(out);
+    g.pass("upload", "upload", |p| {
+        p.buffer(staging, BufferAccess::TransferSrc).buffer(uniforms, BufferAccess::TransferDst);
+    });
+    g.pass("shadow", "shadow", |p| {
+        p.buffer(uniforms, BufferAccess::Uniform(Shaders::Vertex)).image_discarding(shadow, ImageAccess::Depth);
+    });
+    g.pass("opaque", "opaque", |p| {
+        p.in_target()
+            .buffer(uniforms, BufferAccess::Uniform(Shaders::Graphics))
+            .image(shadow, ImageAccess::Sampled(Shaders::Fragment))
+            .image_discarding(color, ImageAccess::Color);
+    });
+    g.pass("blended", "blended", |p| {
+        p.in_target().buffer(uniforms, BufferAccess::Uniform(Shaders::Graphics)).image(color, ImageAccess::Color);
+    });
+    g.pass("copy", "copy", |p| {
+        p.image(color, ImageAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+    });
+    let mut g = g.compile().unwrap();
+    let first = dependencies(&mut g, 0);
+    let names: Vec<(&str, &str)> = first.iter().map(|(p, d)| (p.as_str(), g.resources[d.resource].name.as_str())).collect();
+    // Frame 1: the upload's copy is waited for by the shadow pass's vertex shader, then
+    // again by the forward pass's other stages; the map goes from depth to sampled; the
+    // colour is cleared from nothing; the second pass in the target needs no barrier.
+    assert_eq!(
+        names,
+        [
+            ("shadow", "uniforms"),
+            ("shadow", "shadow map"),
+            ("opaque", "uniforms"),
+            ("opaque", "shadow map"),
+            ("opaque", "color"),
+            ("copy", "color"),
+            ("(host)", "readback"),
+        ]
+    );
+    let d = |k: usize| first[k].1;
+    assert_eq!(d(0).src, (S::ALL_TRANSFER, A::TRANSFER_WRITE));
+    assert_eq!(d(0).dst, (S::VERTEX_SHADER, A::UNIFORM_READ));
+    assert_eq!(d(1).layouts, (vk::ImageLayout::UNDEFINED, vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL));
+    assert_eq!(d(3).src.1, A::DEPTH_STENCIL_ATTACHMENT_WRITE, "only writes are made available");
+    assert_eq!(d(3).layouts, (vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL));
+    assert_eq!(d(5).src, (S::COLOR_ATTACHMENT_OUTPUT, A::COLOR_ATTACHMENT_WRITE));
+    // Frame 2: the upload waits for frame 1's reads of the uniforms (write after read),
+    // and the shadow pass for frame 1's sampling of the map.
+    let second = dependencies(&mut g, 1);
+    let upload = second.iter().find(|(p, _)| p == "upload").expect("a barrier before the upload").1;
+    assert_eq!(g.resources[upload.resource].name, "uniforms");
+    assert!(upload.src.0.contains(S::VERTEX_SHADER | S::FRAGMENT_SHADER | S::ALL_TRANSFER), "{:?}", upload.src);
+    assert_eq!(upload.src.1, A::TRANSFER_WRITE, "reads need no making available, last frame's copy does");
+    let shadow = second.iter().find(|(p, d)| p == "shadow" && g.resources[d.resource].name == "shadow map").unwrap().1;
+    assert_eq!(shadow.src.0, S::FRAGMENT_SHADER);
+    assert_eq!(shadow.layouts.0, vk::ImageLayout::UNDEFINED, "a discarded map is not kept");
+}
+
+#[test]
+fn each_frame_waits_for_the_last_frames_attachment_writes() {
+    let mut g = GraphBuilder::new();
+    let depth = image(&mut g, "depth", 1);
+    let color = image(&mut g, "color", 2);
+    let out = g.import_buffer("readback", vk::Buffer::from_raw(3));
+    g.output(out);
+    g.pass("draw", "draw", |p| {
+        p.in_target().image_discarding(depth, ImageAccess::Depth).image_discarding(color, ImageAccess::Color);
+    });
+    g.pass("more", "more", |p| {
+        p.in_target().image(depth, ImageAccess::Depth).image(color, ImageAccess::Color);
+    });
+    g.pass("copy", "copy", |p| {
+        p.image(color, ImageAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+    });
+    let mut g = g.compile().unwrap();
+    dependencies(&mut g, 0);
+    // Depth stays in its attachment layout between frames; the second frame's clear
+    // must still wait for the first frame's depth writes.
+    let second = dependencies(&mut g, 0);
+    let d = second.iter().find(|(p, d)| p == "draw" && g.resources[d.resource].name == "depth").expect("a barrier on depth").1;
+    assert!(d.src.1.contains(A::DEPTH_STENCIL_ATTACHMENT_WRITE), "{:?}", d.src);
+    assert_eq!(d.layouts.0, vk::ImageLayout::UNDEFINED);
+    assert!(!second.iter().any(|(p, _)| p == "more"), "inside the scope, no barrier: {second:?}");
+}
+
+#[test]
+fn a_write_is_made_visible_even_to_its_own_stage() {
+    let mut g = GraphBuilder::new();
+    let state = g.import_buffer("state", vk::Buffer::from_raw(1));
+    let order = g.import_buffer("order", vk::Buffer::from_raw(2));
+    g.output(order);
+    g.pass("simulate", "simulate", |p| {
+        p.buffer(state, BufferAccess::Storage(Shaders::Compute));
+    });
+    g.pass("sort", "sort", |p| {
+        p.buffer(state, BufferAccess::StorageRead(Shaders::Compute)).buffer(order, BufferAccess::StorageWrite(Shaders::Compute));
+    });
+    let mut g = g.compile().unwrap();
+    let deps = dependencies(&mut g, 0);
+    let d = deps.iter().find(|(p, _)| p == "sort").expect("the sort waits for the simulation").1;
+    assert_eq!((d.src, d.dst), ((S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ)));
+}
+
+#[test]
+fn a_dependency_inside_the_rendering_scope_is_refused() {
+    let mut g = GraphBuilder::new();
+    let color = image(&mut g, "color", 1);
+    let data = g.import_buffer("data", vk::Buffer::from_raw(2));
+    g.pass("write", "write", |p| {
+        p.in_target().side_effect().image_discarding(color, ImageAccess::Color).buffer(data, BufferAccess::StorageWrite(Shaders::Fragment));
+    });
+    g.pass("read", "read", |p| {
+        p.in_target().side_effect().image(color, ImageAccess::Color).buffer(data, BufferAccess::StorageRead(Shaders::Vertex));
+    });
+    let e = g.compile().err().expect("refused").to_string();
+    assert!(e.contains("data") && e.contains("rendering scope"), "{e}");
+}
+
+#[test]
+fn a_host_written_resource_needs_a_version_for_every_slot() {
+    let mut g = GraphBuilder::<&'static str>::new();
+    let staging = g.import_host_buffer("lines", &[vk::Buffer::from_raw(1)]);
+    let out = g.import_buffer("out", vk::Buffer::from_raw(2));
+    g.output(out);
+    g.pass("copy", "copy", |p| {
+        p.buffer(staging, BufferAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+    });
+    let g = g.compile().unwrap();
+    assert!(g.check_slot(0).is_ok());
+    let e = g.check_slot(1).expect_err("slot 1 has no version").to_string();
+    assert!(e.contains("lines") && e.contains("frame slot 1"), "{e}");
+}
+
+#[test]
+fn an_image_in_two_layouts_in_one_pass_is_refused() {
+    let mut g = GraphBuilder::new();
+    let img = image(&mut g, "map", 1);
+    g.pass("bad", "bad", |p| {
+        p.side_effect().image(img, ImageAccess::Sampled(Shaders::Fragment)).image(img, ImageAccess::TransferDst);
+    });
+    let e = g.compile().err().expect("refused").to_string();
+    assert!(e.contains("bad") && e.contains("two layouts"), "{e}");
+}
