@@ -50,7 +50,7 @@ fn main() -> anyhow::Result<()> {
     let pipeline_time = t.elapsed();
 
     // SAFETY: the baseline is plain raw-ash code on the system's Vulkan device.
-    let mut base = unsafe { baseline::Baseline::new(width, height, shader::spirv("triangle.vert")?, shader::spirv("triangle.frag")?) };
+    let mut base = unsafe { baseline::Baseline::new(width, height, shader::TRIANGLE_VERT.spirv(), shader::TRIANGLE_FRAG.spirv()) };
 
     let mut ashlar_img = RgbaImage::new(width, height);
     let mut base_img = vec![0u8; (width * height * 4) as usize];

@@ -1,5 +1,5 @@
 #version 460
-// variants: area=AREA_LIGHTS | adaptive=ADAPTIVE_TARGETS | env=ENVIRONMENT | procedural=PROCEDURAL | spheres=ACCEL_SPHERES | grid=ACCEL_GRID
+// variants: area=AREA_LIGHTS | adaptive=ADAPTIVE_TARGETS | env=ENVIRONMENT | procedural=PROCEDURAL | accel={bvh, spheres=ACCEL_SPHERES, grid=ACCEL_GRID}
 // Unidirectional path tracing: at each hit the material's BSDF (bsdf.glsl: a diffuse lobe and
 // the model's glossy lobe, or a mirror, or a smooth dielectric) is sampled for the next
 // direction; point, spot and directional lights are sampled directly with a shadow ray (BSDF

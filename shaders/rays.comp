@@ -1,5 +1,5 @@
 #version 460
-// variants: spheres=ACCEL_SPHERES | grid=ACCEL_GRID
+// variants: accel={bvh, spheres=ACCEL_SPHERES, grid=ACCEL_GRID}
 // Traces a list of rays through a scene's structures: the closest hit, or whether anything
 // is hit (shadow rays). For tests against the CPU twin and for benchmarks against other
 // ray tracers: the same rays, one invocation each.

@@ -1,5 +1,5 @@
 #version 460
-// variants: env=ENVIRONMENT | procedural=PROCEDURAL | spheres=ACCEL_SPHERES | grid=ACCEL_GRID
+// variants: env=ENVIRONMENT | procedural=PROCEDURAL | accel={bvh, spheres=ACCEL_SPHERES, grid=ACCEL_GRID}
 // Whitted ray tracing (Whitted 1980): per sample, a primary ray; at each hit the scene's
 // shading model gives the local term with a shadow ray per light, and mirrors and dielectrics
 // spawn reflected and refracted rays up to MAX_DEPTH rays deep. One invocation per pixel of

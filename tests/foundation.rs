@@ -5,7 +5,7 @@ mod common;
 
 use ash::vk;
 use ashlar::demo::{Cube, CubeOptions, TexturedQuad, Triangle};
-use ashlar::gpu::shader::{self, Binding};
+use ashlar::gpu::shader::{self, Binding, Shader};
 use ashlar::gpu::{Buffer, BufferDesc, BufferMemory, CullMode, DepthTest, GraphicsDesc, Pipeline};
 use ashlar::render::{Renderer, TargetDesc};
 use ashlar::{Context, ContextOptions, Error};
@@ -150,13 +150,13 @@ fn image_sizes_beyond_the_device_name_the_limit() {
     finish(ctx);
 }
 
-fn pipeline_with(ctx: &Context, fragment: &str, bindings: &[Binding], push: u32) -> ashlar::Result<Pipeline> {
+fn pipeline_with(ctx: &Context, fragment: Shader, bindings: &[Binding], push: u32) -> ashlar::Result<Pipeline> {
     pipeline_with_layout(ctx, fragment, bindings, push, ashlar::demo::Vertex::layout())
 }
 
 fn pipeline_with_layout(
     ctx: &Context,
-    fragment: &str,
+    fragment: Shader,
     bindings: &[Binding],
     push: u32,
     vertex_layout: ashlar::gpu::VertexLayout,
@@ -165,7 +165,7 @@ fn pipeline_with_layout(
         ctx.device(),
         &GraphicsDesc {
             name: "mismatch probe",
-            vertex: "mesh.vert",
+            vertex: shader::MESH_VERT,
             fragment: Some(fragment),
             vertex_layout,
             color_format: Some(vk::Format::R8G8B8A8_SRGB),
@@ -190,30 +190,30 @@ fn pipeline_with_layout(
 fn shader_layout_mismatches_name_shader_and_binding() {
     let ctx = context();
     // Rust thinks binding 0 is a texture; the shader has a uniform block there.
-    let err = pipeline_with(&ctx, "color.frag", &[Binding::texture(0, 0)], 0).err().unwrap().to_string();
+    let err = pipeline_with(&ctx, shader::COLOR_FRAG, &[Binding::texture(0, 0)], 0).err().unwrap().to_string();
     assert!(err.contains("mesh.vert + color.frag") && err.contains("set 0 binding 0"), "{err}");
     assert!(err.contains("UNIFORM_BUFFER") && err.contains("COMBINED_IMAGE_SAMPLER"), "{err}");
     // Rust forgets the texture the fragment shader samples.
-    let err = pipeline_with(&ctx, "textured.frag", &[Binding::uniform(0, 0)], 0).err().unwrap().to_string();
+    let err = pipeline_with(&ctx, shader::TEXTURED_FRAG, &[Binding::uniform(0, 0)], 0).err().unwrap().to_string();
     assert!(err.contains("set 0 binding 1") && err.contains("never binds"), "{err}");
     // Rust binds something no shader declares.
-    let err = pipeline_with(&ctx, "color.frag", &[Binding::uniform(0, 0), Binding::uniform(1, 0)], 0).err().unwrap().to_string();
+    let err = pipeline_with(&ctx, shader::COLOR_FRAG, &[Binding::uniform(0, 0), Binding::uniform(1, 0)], 0).err().unwrap().to_string();
     assert!(err.contains("set 1 binding 0") && err.contains("do not declare"), "{err}");
     // Push constants the shaders do not expect.
-    let err = pipeline_with(&ctx, "color.frag", &[Binding::uniform(0, 0)], 16).err().unwrap().to_string();
+    let err = pipeline_with(&ctx, shader::COLOR_FRAG, &[Binding::uniform(0, 0)], 16).err().unwrap().to_string();
     assert!(err.contains("0 bytes of push constants") && err.contains("Rust pushes 16"), "{err}");
-    // A shader that was never compiled.
-    let err = pipeline_with(&ctx, "missing.frag", &[], 0).err().unwrap().to_string();
+    // A shader name that was never compiled (only a user's string can name one).
+    let err = Shader::named("missing.frag").unwrap_err().to_string();
     assert!(err.contains("\"missing.frag\""), "{err}");
     // And the matching declaration works.
-    pipeline_with(&ctx, "textured.frag", &[Binding::uniform(0, 0), Binding::texture(0, 1)], 0).unwrap();
+    pipeline_with(&ctx, shader::TEXTURED_FRAG, &[Binding::uniform(0, 0), Binding::texture(0, 1)], 0).unwrap();
     finish(ctx);
 }
 
 #[test]
 fn reflection_reads_bindings_and_stages() {
-    let vs = shader::reflect("mesh.vert").unwrap();
-    let fs = shader::reflect("textured.frag").unwrap();
+    let vs = shader::reflect(shader::MESH_VERT).unwrap();
+    let fs = shader::reflect(shader::TEXTURED_FRAG).unwrap();
     let merged = shader::merge(&[("mesh.vert", vs), ("textured.frag", fs)]).unwrap();
     let (ubo, ubo_stages) = merged.bindings[&(0, 0)];
     let (tex, tex_stages) = merged.bindings[&(0, 1)];
@@ -221,9 +221,10 @@ fn reflection_reads_bindings_and_stages() {
     assert_eq!(ubo_stages, vk::ShaderStageFlags::VERTEX);
     assert_eq!(tex, Binding::texture(0, 1));
     assert_eq!(tex_stages, vk::ShaderStageFlags::FRAGMENT);
-    assert!(shader::names().count() >= 5);
-    for name in shader::names() {
-        shader::reflect(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert!(Shader::all().count() >= 5);
+    for s in Shader::all() {
+        shader::reflect(s).unwrap_or_else(|e| panic!("{s}: {e}"));
+        assert_eq!(Shader::named(s.name()).unwrap(), s);
     }
 }
 
@@ -264,7 +265,7 @@ fn validation_warnings_fail_tests_too() {
     // A vertex attribute (location 7) that mesh.vert never reads.
     let mut layout = ashlar::demo::Vertex::layout();
     layout.attributes.push(ashlar::gpu::VertexAttribute { location: 7, format: vk::Format::R32_SFLOAT, offset: 0 });
-    let pipeline = pipeline_with_layout(&ctx, "color.frag", &[Binding::uniform(0, 0)], 0, layout).unwrap();
+    let pipeline = pipeline_with_layout(&ctx, shader::COLOR_FRAG, &[Binding::uniform(0, 0)], 0, layout).unwrap();
     drop(pipeline);
     drop(ctx);
     assert_eq!(report.errors(), 0);

@@ -67,7 +67,7 @@ fn device_image(
     let indices: Vec<u32> = (0..vertices.len() as u32).collect();
     let desc = MeshDrawDesc {
         name: "reference comparison",
-        fragment: "color.frag",
+        fragment: ashlar::gpu::shader::COLOR_FRAG,
         cull: CullMode::None,
         depth: DepthTest::Off,
         vertices,

@@ -3,6 +3,7 @@ use glam::{Mat4, Vec3};
 
 use super::Vertex;
 use crate::error::Result;
+use crate::gpu::shader;
 use crate::gpu::{Context, CullMode, DepthTest};
 use crate::math;
 use crate::render::passes::colored_mesh::{MeshDraw, MeshDrawDesc};
@@ -77,7 +78,7 @@ impl Cube {
             target,
             MeshDrawDesc {
                 name: "cube",
-                fragment: "color.frag",
+                fragment: shader::COLOR_FRAG,
                 cull: options.cull,
                 depth: if options.depth_test { DepthTest::ReverseZ { write: true } } else { DepthTest::Off },
                 vertices: &vertices,

@@ -3,6 +3,7 @@ use glam::Mat4;
 
 use super::Vertex;
 use crate::error::Result;
+use crate::gpu::shader;
 use crate::gpu::{upload, ColorFormat, Commands, Context, CullMode, DepthTest, Image, Sampler, SamplerDesc};
 use crate::render::passes::colored_mesh::{MeshDraw, MeshDrawDesc};
 use crate::render::{Pass, TargetDesc};
@@ -46,7 +47,7 @@ impl TexturedQuad {
             target,
             MeshDrawDesc {
                 name: "textured quad",
-                fragment: "textured.frag",
+                fragment: shader::TEXTURED_FRAG,
                 cull: CullMode::None,
                 depth: DepthTest::Off,
                 vertices: &vertices,

@@ -1,6 +1,7 @@
 use ash::vk;
 
 use crate::error::Result;
+use crate::gpu::shader;
 use crate::gpu::{Context, CullMode, DepthTest, GraphicsDesc, Pipeline, VertexLayout};
 use crate::render::{Pass, TargetDesc};
 
@@ -15,8 +16,8 @@ impl Triangle {
             ctx.device(),
             &GraphicsDesc {
                 name: "triangle",
-                vertex: "triangle.vert",
-                fragment: Some("triangle.frag"),
+                vertex: shader::TRIANGLE_VERT,
+                fragment: Some(shader::TRIANGLE_FRAG),
                 vertex_layout: VertexLayout::default(),
                 color_format: Some(target.format.vk()),
                 depth_format: target.depth_format(),

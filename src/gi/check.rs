@@ -7,7 +7,7 @@ use glam::{Vec2, Vec3};
 use super::bsdf::Bsdf;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::Resource;
-use crate::gpu::shader::Binding;
+use crate::gpu::shader::{self, Binding};
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, Commands, ComputeDesc, Context, Pipeline};
 
 #[repr(C)]
@@ -65,7 +65,7 @@ pub fn sample_on_gpu(ctx: &Context, cases: &[(Bsdf, Vec3, Vec2, f32)]) -> Result
         dev,
         &ComputeDesc {
             name: "bsdf check",
-            shader: "bsdf_check.comp",
+            shader: shader::BSDF_CHECK_COMP,
             bindings: &[cases_b, results_b],
             push_constant_size: 4,
             specialization: &[],

@@ -26,6 +26,9 @@ pub struct DeviceInfo {
     pub kind: DeviceKind,
     pub api_version: String,
     pub driver: String,
+    /// VkPhysicalDeviceDriverProperties::driverID: decisions about a driver's behaviour
+    /// are made on this, never on a name.
+    pub driver_id: vk::DriverId,
     pub max_image_dimension_2d: u32,
     /// Sample counts usable for both colour and depth attachments.
     pub msaa_counts: Vec<u32>,
@@ -212,6 +215,14 @@ pub(crate) fn candidates(instance: &Instance) -> Result<Vec<(Candidate, vk::Phys
         .collect())
 }
 
+impl DeviceInfo {
+    /// The loop iterations one shader invocation may run in all before the driver ends its
+    /// loops early: llvmpipe's 65535; `None` where the driver has no such limit.
+    pub fn invocation_loop_limit(&self) -> Option<u32> {
+        (self.driver_id == vk::DriverId::MESA_LLVMPIPE).then_some(65_535)
+    }
+}
+
 pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice) -> DeviceInfo {
     // SAFETY: plain queries on a valid physical device handle.
     let (props, features, driver) = unsafe {
@@ -222,9 +233,10 @@ pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice
         instance.get_physical_device_properties2(physical, &mut p2);
         let props = p2.properties;
         let driver_name = driver.driver_info_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        (props, instance.get_physical_device_features(physical), (driver_name, m3.max_memory_allocation_size, m4.max_buffer_size))
+        let sizes = (m3.max_memory_allocation_size, m4.max_buffer_size);
+        (props, instance.get_physical_device_features(physical), (driver_name, driver.driver_id, sizes))
     };
-    let (driver, max_allocation, max_buffer) = driver;
+    let (driver, driver_id, (max_allocation, max_buffer)) = driver;
     // 0 is a device that did not fill the structure in: no limit known beyond the others.
     let known = |v: u64| if v == 0 { u64::MAX } else { v };
     let l = &props.limits;
@@ -234,6 +246,7 @@ pub(crate) fn device_info(instance: &ash::Instance, physical: vk::PhysicalDevice
         kind: DeviceKind::from_vk(props.device_type),
         api_version: conv::version_string(props.api_version),
         driver,
+        driver_id,
         max_image_dimension_2d: l.max_image_dimension2_d,
         msaa_counts: conv::sample_counts(counts),
         max_anisotropy: if features.sampler_anisotropy == vk::TRUE { l.max_sampler_anisotropy } else { 1.0 },

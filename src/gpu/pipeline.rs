@@ -8,7 +8,7 @@ use ash::vk;
 use super::conv::{self, CullMode};
 use super::descriptor::{DescriptorSetLayout, DescriptorSets};
 use super::device::Device;
-use super::shader::{self, Binding, ShaderModule};
+use super::shader::{self, Binding, Shader, ShaderModule};
 use crate::error::{Error, Result, VkContext};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -55,18 +55,18 @@ pub enum Blend {
 /// Tessellation control and evaluation shaders; the vertex stream is patches of
 /// `control_points` vertices.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Tessellation<'a> {
-    pub control: &'a str,
-    pub evaluation: &'a str,
+pub struct Tessellation {
+    pub control: Shader,
+    pub evaluation: Shader,
     pub control_points: u32,
 }
 
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct GraphicsDesc<'a> {
     pub name: &'a str,
-    pub vertex: &'a str,
+    pub vertex: Shader,
     /// `None` for depth-only pipelines.
-    pub fragment: Option<&'a str>,
+    pub fragment: Option<Shader>,
     pub vertex_layout: VertexLayout,
     /// `None` for pipelines without a colour attachment.
     pub color_format: Option<vk::Format>,
@@ -83,7 +83,7 @@ pub struct GraphicsDesc<'a> {
     /// Rasterizer depth bias (constant factor, slope factor), for shadow maps.
     pub depth_bias: Option<(f32, f32)>,
     /// Between the vertex and fragment stages; the device must have the feature.
-    pub tessellation: Option<Tessellation<'a>>,
+    pub tessellation: Option<Tessellation>,
     /// Triangle strips instead of lists (a quad in four vertices).
     pub strip: bool,
     /// Line lists instead of triangles, with a dynamic width and this rasterization mode
@@ -94,28 +94,53 @@ pub struct GraphicsDesc<'a> {
 }
 
 /// A compute pipeline: one shader, its layout from reflection.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct ComputeDesc<'a> {
     pub name: &'a str,
-    pub shader: &'a str,
+    pub shader: Shader,
     pub bindings: &'a [Binding],
     pub push_constant_size: u32,
     pub specialization: &'a [(u32, u32)],
 }
 
-impl GraphicsDesc<'_> {
-    /// The shader names joined for messages: `mesh.vert + color.frag`.
-    pub fn shader_names(&self) -> String {
-        self.stage_names().join(" + ")
+impl<'a> GraphicsDesc<'a> {
+    /// A pipeline of one vertex shader and nothing else set: no fragment shader, no
+    /// attachments, one sample, no culling, depth or blending. The base of a struct update.
+    pub fn new(name: &'a str, vertex: Shader) -> Self {
+        GraphicsDesc {
+            name,
+            vertex,
+            fragment: None,
+            vertex_layout: VertexLayout::default(),
+            color_format: None,
+            depth_format: None,
+            samples: 1,
+            cull: CullMode::default(),
+            depth: DepthTest::default(),
+            blend: Blend::default(),
+            bindings: &[],
+            push_constant_size: 0,
+            specialization: &[],
+            depth_bias: None,
+            tessellation: None,
+            strip: false,
+            lines: None,
+            wireframe: false,
+        }
     }
 
-    fn stage_names(&self) -> Vec<&str> {
-        let mut names = vec![self.vertex];
+    /// The shader names joined for messages: `mesh.vert + color.frag`.
+    pub fn shader_names(&self) -> String {
+        self.stages().iter().map(|s| s.name()).collect::<Vec<_>>().join(" + ")
+    }
+
+    fn stages(&self) -> Vec<Shader> {
+        let mut stages = vec![self.vertex];
         if let Some(t) = &self.tessellation {
-            names.extend([t.control, t.evaluation]);
+            stages.extend([t.control, t.evaluation]);
         }
-        names.extend(self.fragment);
-        names
+        stages.extend(self.fragment);
+        stages
     }
 }
 
@@ -140,10 +165,11 @@ fn specialization(constants: &[(u32, u32)]) -> (Vec<vk::SpecializationMapEntry>,
 impl Pipeline {
     /// The pipeline layout for `shaders`, after checking their joined interface against what
     /// Rust binds; `raw` is filled in by the caller.
-    fn with_layout(device: &Arc<Device>, name: &str, shaders: &[&str], bindings: &[Binding], push_size: u32) -> Result<Pipeline> {
-        let stages_iface = shaders.iter().map(|s| Ok((*s, shader::reflect(s)?))).collect::<Result<Vec<_>>>()?;
+    fn with_layout(device: &Arc<Device>, name: &str, shaders: &[Shader], bindings: &[Binding], push_size: u32) -> Result<Pipeline> {
+        let stages_iface = shaders.iter().map(|s| Ok((s.name(), shader::reflect(*s)?))).collect::<Result<Vec<_>>>()?;
         let iface = shader::merge(&stages_iface)?;
-        shader::check(&shaders.join(" + "), &iface, bindings, push_size)?;
+        let names: Vec<&str> = shaders.iter().map(|s| s.name()).collect();
+        shader::check(&names.join(" + "), &iface, bindings, push_size)?;
         if push_size > device.info.max_push_constants_size {
             return Err(Error::invalid(
                 format!("pipeline {name}"),
@@ -212,11 +238,10 @@ impl Pipeline {
         }
         let samples = conv::sample_count_flag(d.samples)
             .ok_or_else(|| Error::invalid(format!("pipeline {}", d.name), format!("{} samples", d.samples)))?;
-        let mut pipeline = Self::with_layout(device, d.name, &d.stage_names(), d.bindings, d.push_constant_size)?;
+        let mut pipeline = Self::with_layout(device, d.name, &d.stages(), d.bindings, d.push_constant_size)?;
         let layout = pipeline.layout;
 
-        let modules =
-            d.stage_names().iter().map(|n| Ok((shader::stage_of(n)?, ShaderModule::new(device, n)?))).collect::<Result<Vec<_>>>()?;
+        let modules = d.stages().iter().map(|s| Ok((s.stage(), ShaderModule::new(device, *s)?))).collect::<Result<Vec<_>>>()?;
         let (entries, data) = specialization(d.specialization);
         let spec = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
         let stages: Vec<_> = modules

@@ -11,31 +11,51 @@ use ash::vk;
 use super::device::Device;
 use crate::error::{Error, Result, VkContext};
 
-mod embedded {
-    include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
+/// One compiled shader of `shaders/`, in one variant: an index into the table build.rs
+/// generates. Shaders are named by its constants (`shader::MESH_VERT`) and variant types
+/// (`ForwardFrag { shadows: true, ..Default::default() }.shader()`), never by strings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Shader(u16);
+
+include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
+
+impl Shader {
+    /// Its file name as build.rs wrote it (`forward.shadows.frag`), for messages and stats.
+    pub fn name(self) -> &'static str {
+        TABLE[self.0 as usize].0
+    }
+
+    pub fn spirv(self) -> &'static [u8] {
+        TABLE[self.0 as usize].1
+    }
+
+    pub fn stage(self) -> vk::ShaderStageFlags {
+        // build.rs compiles only these stages, so the name ends in one of them.
+        match self.name().rsplit('.').next() {
+            Some("vert") => vk::ShaderStageFlags::VERTEX,
+            Some("frag") => vk::ShaderStageFlags::FRAGMENT,
+            Some("tesc") => vk::ShaderStageFlags::TESSELLATION_CONTROL,
+            Some("tese") => vk::ShaderStageFlags::TESSELLATION_EVALUATION,
+            Some("geom") => vk::ShaderStageFlags::GEOMETRY,
+            _ => vk::ShaderStageFlags::COMPUTE,
+        }
+    }
+
+    /// Every compiled shader and variant.
+    pub fn all() -> impl Iterator<Item = Shader> {
+        (0..TABLE.len() as u16).map(Shader)
+    }
+
+    /// The shader of a file name, for tools that take names from a user.
+    pub fn named(name: &str) -> Result<Shader> {
+        Shader::all().find(|s| s.name() == name).ok_or_else(|| Error::UnknownShader(name.into()))
+    }
 }
 
-/// The SPIR-V of a shader, by its file name under `shaders/` (e.g. `"mesh.vert"`).
-pub fn spirv(name: &str) -> Result<&'static [u8]> {
-    embedded::ALL.iter().find(|(n, _)| *n == name).map(|(_, b)| *b).ok_or_else(|| Error::UnknownShader(name.into()))
-}
-
-/// The names of every embedded shader.
-pub fn names() -> impl Iterator<Item = &'static str> {
-    embedded::ALL.iter().map(|(n, _)| *n)
-}
-
-pub fn stage_of(name: &str) -> Result<vk::ShaderStageFlags> {
-    let ext = name.rsplit('.').next().unwrap_or("");
-    Ok(match ext {
-        "vert" => vk::ShaderStageFlags::VERTEX,
-        "frag" => vk::ShaderStageFlags::FRAGMENT,
-        "comp" => vk::ShaderStageFlags::COMPUTE,
-        "tesc" => vk::ShaderStageFlags::TESSELLATION_CONTROL,
-        "tese" => vk::ShaderStageFlags::TESSELLATION_EVALUATION,
-        "geom" => vk::ShaderStageFlags::GEOMETRY,
-        _ => return Err(Error::UnknownShader(name.into())),
-    })
+impl std::fmt::Display for Shader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// One descriptor binding, as the Rust side declares it or as a shader uses it.
@@ -74,8 +94,8 @@ fn reflect_error(shader: &str, e: impl std::fmt::Display) -> Error {
 }
 
 /// The interface of one embedded shader.
-pub fn reflect(name: &str) -> Result<Interface> {
-    reflect_spirv(name, spirv(name)?, stage_of(name)?)
+pub fn reflect(shader: Shader) -> Result<Interface> {
+    reflect_spirv(shader.name(), shader.spirv(), shader.stage())
 }
 
 pub fn reflect_spirv(name: &str, code: &[u8], stage: vk::ShaderStageFlags) -> Result<Interface> {
@@ -174,9 +194,9 @@ pub(crate) struct ShaderModule {
 }
 
 impl ShaderModule {
-    pub(crate) fn new(device: &Arc<Device>, name: &str) -> Result<ShaderModule> {
-        let code = spirv(name)?;
-        let words = ash::util::read_spv(&mut std::io::Cursor::new(code)).map_err(|e| reflect_error(name, e))?;
+    pub(crate) fn new(device: &Arc<Device>, shader: Shader) -> Result<ShaderModule> {
+        let name = shader.name();
+        let words = ash::util::read_spv(&mut std::io::Cursor::new(shader.spirv())).map_err(|e| reflect_error(name, e))?;
         let info = vk::ShaderModuleCreateInfo::default().code(&words);
         // SAFETY: the words are SPIR-V produced by shaderc at build time.
         let raw = unsafe { device.raw.create_shader_module(&info, None) }.vk("vkCreateShaderModule")?;
@@ -189,5 +209,32 @@ impl Drop for ShaderModule {
     fn drop(&mut self) {
         // SAFETY: modules may be destroyed once pipelines using them are created.
         unsafe { self.device.raw.destroy_shader_module(self.raw, None) };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A variant value names the file build.rs compiled for it, and no two values one file.
+    #[test]
+    fn variant_types_name_their_compiled_files() {
+        let frag = ForwardFrag { shadows: true, normal: true, env: true, ..Default::default() };
+        assert_eq!(frag.shader().name(), "forward.shadows.normal.env.frag");
+        assert_eq!(ForwardFrag::default().shader().name(), "forward.frag");
+        assert_eq!(WhittedComp { accel: Accel::Grid, ..Default::default() }.shader().name(), "whitted.grid.comp");
+        let path = PathComp { area: true, procedural: true, accel: Accel::Spheres, ..Default::default() };
+        assert_eq!(path.shader().name(), "path.area.procedural.spheres.comp");
+        assert_eq!(MESH_VERT.name(), "mesh.vert");
+        assert_eq!(PathComp::default().shader().stage(), vk::ShaderStageFlags::COMPUTE);
+        assert_eq!(PatchTese { procedural: true }.shader().stage(), vk::ShaderStageFlags::TESSELLATION_EVALUATION);
+        // One member of a group at a time: no `spheres.grid` was compiled.
+        assert!(Shader::all().all(|s| !s.name().contains("spheres.grid")));
+        let mut names: Vec<&str> = Shader::all().map(Shader::name).collect();
+        let count = names.len();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), count);
+        assert_eq!(Shader::all().filter(|s| s.name().starts_with("path.")).count(), 16 * 3);
     }
 }

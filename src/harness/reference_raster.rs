@@ -16,6 +16,7 @@ use glam::{DMat4, DVec2, DVec3, DVec4, Mat4, Vec4};
 use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
+use crate::gpu::shader;
 use crate::gpu::{ColorFormat, Context, CullMode, DepthTest};
 use crate::reference::clip::{sutherland_hodgman, ClipVertex, VIEW_VOLUME};
 use crate::reference::triangle::{Cull, DepthCompare, Target};
@@ -203,7 +204,7 @@ pub fn compare(ctx: &Context, scene: &Scene) -> Result<Agreement> {
             &r.desc(),
             MeshDrawDesc {
                 name: "reference comparison",
-                fragment: "reference_ids.frag",
+                fragment: shader::REFERENCE_IDS_FRAG,
                 cull: if cull { CullMode::Back } else { CullMode::None },
                 depth: DepthTest::ReverseZ { write: true },
                 vertices: &vertices,

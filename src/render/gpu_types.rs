@@ -135,11 +135,11 @@ const _: () = assert!(std::mem::size_of::<LightData>() == 80);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gpu::shader::spirv;
+    use crate::gpu::shader::{self, DisplaceTese, ForwardFrag, ForwardVert, Shader};
     use crate::gpu::struct_layout::{rust_fields, struct_layout};
 
-    fn check(shader: &str, glsl: &str, (fields, size): (Vec<(&str, usize, usize)>, usize)) {
-        let layout = struct_layout(spirv(shader).unwrap(), glsl).unwrap_or_else(|e| panic!("{shader}: {e}"));
+    fn check(shader: Shader, glsl: &str, (fields, size): (Vec<(&str, usize, usize)>, usize)) {
+        let layout = struct_layout(shader.spirv(), glsl).unwrap_or_else(|e| panic!("{shader}: {e}"));
         layout.check(&format!("{glsl} in {shader}"), &fields, size).unwrap_or_else(|e| panic!("{e}"));
     }
 
@@ -147,14 +147,14 @@ mod tests {
     #[test]
     fn the_shared_structs_match_their_spirv_layout() {
         check(
-            "forward.vert",
+            ForwardVert::default().shader(),
             "Frame",
             rust_fields!(FrameData { view, proj, view_proj, ambient, camera, tessellation, tessellation_flags }),
         );
-        check("shadow.vert", "Instance", rust_fields!(InstanceData { rows, info }));
-        check("displace.tese", "Instance", rust_fields!(InstanceData { rows, info }));
+        check(shader::SHADOW_VERT, "Instance", rust_fields!(InstanceData { rows, info }));
+        check(DisplaceTese::default().shader(), "Instance", rust_fields!(InstanceData { rows, info }));
         check(
-            "forward.frag",
+            ForwardFrag::default().shader(),
             "Material",
             rust_fields!(MaterialData {
                 diffuse_opacity,
@@ -172,8 +172,16 @@ mod tests {
                 displacement_uv,
             }),
         );
-        check("forward.frag", "Light", rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone }));
-        check("forward.gouraud.vert", "Light", rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone }));
+        check(
+            ForwardFrag::default().shader(),
+            "Light",
+            rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone }),
+        );
+        check(
+            ForwardVert { gouraud: true, ..Default::default() }.shader(),
+            "Light",
+            rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone }),
+        );
     }
 
     /// The forward pass reads instances as vertex attributes: their offsets are the struct's.
@@ -189,12 +197,12 @@ mod tests {
 
     #[test]
     fn a_layout_that_differs_is_reported() {
-        let layout = struct_layout(spirv("forward.frag").unwrap(), "Light").unwrap();
+        let layout = struct_layout(ForwardFrag::default().shader().spirv(), "Light").unwrap();
         let (mut fields, size) = rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone });
         fields.swap(0, 1);
         assert!(layout.check("Light", &fields, size).unwrap_err().contains("differ"));
         let (fields, _) = rust_fields!(LightData { position_kind, direction_shadow, color, attenuation, cone });
         assert!(layout.check("Light", &fields, 96).unwrap_err().contains("96 in Rust"));
-        assert!(struct_layout(spirv("forward.frag").unwrap(), "NoSuchStruct").unwrap_err().contains("no struct"));
+        assert!(struct_layout(ForwardFrag::default().shader().spirv(), "NoSuchStruct").unwrap_err().contains("no struct"));
     }
 }

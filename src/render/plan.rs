@@ -4,7 +4,7 @@
 
 use ash::vk;
 
-use crate::gpu::shader::Binding;
+use crate::gpu::shader::{self, Binding, DisplaceTese, ForwardFrag, ForwardVert, PatchTese, Shader, UnlitFrag};
 use crate::gpu::ColorFormat;
 use crate::render::TargetDesc;
 use crate::scene::{Encoding, OutputFormat, Scene, ShadingModel, Tonemap};
@@ -29,21 +29,21 @@ pub struct PipelineKey {
 }
 
 /// A forward pipeline's shader stages.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Stages {
-    pub vertex: String,
+    pub vertex: Shader,
     /// Control and evaluation shaders.
-    pub tessellation: Option<(String, String)>,
-    pub fragment: String,
+    pub tessellation: Option<(Shader, Shader)>,
+    pub fragment: Shader,
 }
 
 impl Stages {
     pub fn names(&self) -> String {
-        let mut n = vec![self.vertex.as_str()];
+        let mut n = vec![self.vertex.name()];
         if let Some((c, e)) = &self.tessellation {
-            n.extend([c.as_str(), e.as_str()]);
+            n.extend([c.name(), e.name()]);
         }
-        n.push(&self.fragment);
+        n.push(self.fragment.name());
         n.join(" + ")
     }
 }
@@ -100,58 +100,29 @@ impl PipelineKey {
     /// tessellated on the GPU (else the mesh was subdivided on the CPU and draws as any other).
     pub fn stages(&self, shadows: bool, tessellate: bool) -> Stages {
         let (vertex, fragment) = self.shaders(shadows);
+        let procedural = self.procedural;
         if self.patches && tessellate {
-            let tese = if self.procedural { "patch.procedural.tese" } else { "patch.tese" };
-            return Stages { vertex: "patch.vert".into(), tessellation: Some(("patch.tesc".into(), tese.into())), fragment };
+            let tese = PatchTese { procedural }.shader();
+            return Stages { vertex: shader::PATCH_VERT, tessellation: Some((shader::PATCH_TESC, tese)), fragment };
         }
         if self.displaced && tessellate {
-            let tese = if self.procedural { "displace.procedural.tese" } else { "displace.tese" };
-            return Stages { vertex: "displace.vert".into(), tessellation: Some(("displace.tesc".into(), tese.into())), fragment };
+            let tese = DisplaceTese { procedural }.shader();
+            return Stages { vertex: shader::DISPLACE_VERT, tessellation: Some((shader::DISPLACE_TESC, tese)), fragment };
         }
         Stages { vertex, tessellation: None, fragment }
     }
 
     /// The vertex and fragment shaders, given whether the scene has shadows (Gouraud lights
     /// per vertex, so it takes no shadows; unlit has no lights at all).
-    fn shaders(&self, shadows: bool) -> (String, String) {
-        let mut vertex_features = Vec::new();
-        if self.tangents() {
-            vertex_features.push("tangents");
-        }
-        if self.procedural {
-            vertex_features.push("procedural");
-        }
-        let vertex = variant("forward", &vertex_features, "vert");
-        let vertex = vertex.as_str();
-        let mut features = Vec::new();
+    fn shaders(&self, shadows: bool) -> (Shader, Shader) {
+        let [diffuse, normal, bump] = self.maps;
+        let procedural = self.procedural;
+        let vertex = ForwardVert { tangents: self.tangents(), procedural, ..Default::default() }.shader();
         match self.model {
-            ShadingModel::Gouraud => return ("forward.gouraud.vert".into(), "gouraud.frag".into()),
-            ShadingModel::Unlit => {
-                if self.maps[0] {
-                    features.push("diffuse");
-                }
-                if self.procedural {
-                    features.push("procedural");
-                }
-                return (vertex.into(), variant("unlit", &features, "frag"));
-            }
-            _ => {}
+            ShadingModel::Gouraud => (ForwardVert { gouraud: true, ..Default::default() }.shader(), shader::GOURAUD_FRAG),
+            ShadingModel::Unlit => (vertex, UnlitFrag { diffuse, procedural }.shader()),
+            _ => (vertex, ForwardFrag { shadows, diffuse, normal, bump, procedural, env: self.environment }.shader()),
         }
-        if shadows {
-            features.push("shadows");
-        }
-        for (on, name) in self.maps.iter().zip(["diffuse", "normal", "bump"]) {
-            if *on {
-                features.push(name);
-            }
-        }
-        if self.procedural {
-            features.push("procedural");
-        }
-        if self.environment {
-            features.push("env");
-        }
-        (vertex.into(), variant("forward", &features, "frag"))
     }
 
     /// What Rust binds for these shaders; checked against their reflection.
@@ -214,18 +185,6 @@ impl PipelineKey {
         }
         n
     }
-}
-
-/// `forward` + [shadows, normal] -> `forward.shadows.normal.frag`: build.rs's variant names.
-fn variant(stem: &str, features: &[&str], ext: &str) -> String {
-    let mut n = stem.to_string();
-    for f in features {
-        n.push('.');
-        n.push_str(f);
-    }
-    n.push('.');
-    n.push_str(ext);
-    n
 }
 
 /// How many lights of each kind the light buffer holds, in buffer order. The forward shaders

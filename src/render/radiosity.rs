@@ -16,6 +16,7 @@ use super::stats::{RadiosityStats, RenderStats};
 use super::Target;
 use crate::error::{Error, Result};
 use crate::gi::radiosity::Solver;
+use crate::gpu::shader;
 use crate::gpu::{Commands, Context, CullMode, DepthTest};
 use crate::output::Pixels;
 use crate::scene::{Projection, Scene};
@@ -85,7 +86,7 @@ impl RadiosityRenderer {
             &plan.target,
             MeshDrawDesc {
                 name: "radiosity",
-                fragment: "color.frag",
+                fragment: shader::COLOR_FRAG,
                 // Patches face the way their surfaces do, not their winding.
                 cull: CullMode::None,
                 depth: DepthTest::ReverseZ { write: true },
@@ -99,7 +100,7 @@ impl RadiosityRenderer {
             graph: graph.graph.describe(),
             load: scene.load_time,
             upload: t.elapsed(),
-            pipelines: vec!["radiosity display (mesh.vert + color.frag)".into()],
+            pipelines: vec![format!("radiosity display ({} + {})", shader::MESH_VERT, shader::COLOR_FRAG)],
             passes: plan.passes.iter().map(|p| p.name()).collect(),
             resources: vec![
                 ("radiosity vertices".into(), (vertices.len() * std::mem::size_of::<Vertex>()) as u64),

@@ -9,3 +9,13 @@ pub mod scene_data;
 pub use emitters::Emitters;
 pub use query::{QueryHit, QueryRay, RayQuery};
 pub use scene_data::{GpuArrays, TraceScene};
+
+/// The trace shaders' `accel` variant for a scene's structures.
+pub fn accel_variant(a: crate::scene::Acceleration) -> crate::gpu::shader::Accel {
+    use crate::gpu::shader::Accel;
+    match a {
+        crate::scene::Acceleration::Bvh => Accel::Bvh,
+        crate::scene::Acceleration::Spheres => Accel::Spheres,
+        crate::scene::Acceleration::Grid => Accel::Grid,
+    }
+}

@@ -10,11 +10,11 @@ use glam::Vec3;
 
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
-use crate::gpu::shader::Binding;
+use crate::gpu::shader::{Binding, RaysComp};
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, Commands, ComputeDesc, Context, Pipeline};
 use crate::render::passes::trace_buffers::TraceBuffers;
 use crate::render::RenderStats;
-use crate::scene::{Acceleration, Scene};
+use crate::scene::Scene;
 use crate::trace::TraceScene;
 
 const RAYS: Binding = Binding::storage(0, 21);
@@ -74,11 +74,7 @@ impl RayQuery {
         let mut stats = RenderStats::default();
         let mut buffers = TraceBuffers::upload(ctx, scene, &traced, &mut commands, &mut stats)?;
         buffers.place(&traced)?;
-        let shader = match scene.render.acceleration {
-            Acceleration::Bvh => "rays.comp",
-            Acceleration::Spheres => "rays.spheres.comp",
-            Acceleration::Grid => "rays.grid.comp",
-        };
+        let shader = RaysComp { accel: super::accel_variant(scene.render.acceleration) }.shader();
         let mut bindings = buffers.bindings(false);
         bindings.extend([RAYS, HITS]);
         let pipeline = Pipeline::compute(

@@ -8,6 +8,7 @@ use super::sprite;
 use super::Build;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::shader;
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
 use crate::render::plan;
 use crate::scene::{AlphaMode, BillboardFacing, Scene};
@@ -47,9 +48,7 @@ impl Billboards {
             let pipeline = Pipeline::graphics(
                 dev,
                 &GraphicsDesc {
-                    name,
-                    vertex: "billboard.vert",
-                    fragment: Some("billboard.frag"),
+                    fragment: Some(shader::BILLBOARD_FRAG),
                     color_format: Some(target.color),
                     depth_format: Some(target.depth),
                     samples: target.samples,
@@ -60,10 +59,10 @@ impl Billboards {
                     push_constant_size: 32,
                     specialization: &[(0, !blend as u32)],
                     strip: true,
-                    ..Default::default()
+                    ..GraphicsDesc::new(name, shader::BILLBOARD_VERT)
                 },
             )?;
-            stats.pipelines.push(format!("{name} (billboard.vert + billboard.frag)"));
+            stats.pipelines.push(format!("{name} ({} + {})", shader::BILLBOARD_VERT, shader::BILLBOARD_FRAG));
             pipelines[blend as usize] = Some(pipeline);
         }
         let mut groups = Vec::new();

@@ -6,7 +6,7 @@ use glam::Mat4;
 
 use crate::error::Result;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
-use crate::gpu::shader::Binding;
+use crate::gpu::shader::{self, Binding, Shader};
 use crate::gpu::{
     upload, Buffer, BufferDesc, BufferMemory, Commands, Context, CullMode, DepthTest, GraphicsDesc, Image, Pipeline, Sampler,
 };
@@ -26,7 +26,7 @@ pub struct MeshDraw {
 
 pub struct MeshDrawDesc<'a> {
     pub name: &'a str,
-    pub fragment: &'a str,
+    pub fragment: Shader,
     pub cull: CullMode,
     pub depth: DepthTest,
     pub vertices: &'a [Vertex],
@@ -79,7 +79,7 @@ impl MeshDraw {
             dev,
             &GraphicsDesc {
                 name: d.name,
-                vertex: "mesh.vert",
+                vertex: shader::MESH_VERT,
                 fragment: Some(d.fragment),
                 vertex_layout: Vertex::layout(),
                 color_format: Some(target.format.vk()),
@@ -122,7 +122,7 @@ impl MeshDraw {
         let layout = pipeline
             .set_layouts
             .first()
-            .ok_or_else(|| crate::error::Error::LayoutMismatch(format!("mesh.vert + {} declare no set 0", d.fragment)))?;
+            .ok_or_else(|| crate::error::Error::LayoutMismatch(format!("{} + {} declare no set 0", shader::MESH_VERT, d.fragment)))?;
         let sets = DescriptorSets::new(dev, layout, 1, d.name)?;
         let mut writes = vec![(0, Resource::Uniform(&uniform))];
         if let Some((image, sampler)) = d.texture {

@@ -51,9 +51,7 @@ pub fn pipeline(ctx: &Context, plan: &FramePlan, key: &PipelineKey, target: &Dra
     let pipeline = Pipeline::graphics(
         ctx.device(),
         &GraphicsDesc {
-            name: &name,
-            vertex: &stages.vertex,
-            fragment: Some(&stages.fragment),
+            fragment: Some(stages.fragment),
             vertex_layout: layout,
             color_format: Some(target.color),
             depth_format: Some(target.depth),
@@ -64,12 +62,12 @@ pub fn pipeline(ctx: &Context, plan: &FramePlan, key: &PipelineKey, target: &Dra
             blend: if key.blend { Blend::Alpha } else { Blend::Off },
             bindings: &bindings,
             specialization: &specialization,
-            tessellation: stages.tessellation.as_ref().map(|(c, e)| Tessellation {
-                control: c,
-                evaluation: e,
+            tessellation: stages.tessellation.map(|(control, evaluation)| Tessellation {
+                control,
+                evaluation,
                 control_points: if key.patches { 16 } else { 3 },
             }),
-            ..Default::default()
+            ..GraphicsDesc::new(&name, stages.vertex)
         },
     )?;
     let how = if key.displaced && !tess { ", displaced on the CPU" } else { "" };

@@ -14,6 +14,7 @@ use crate::curves::shape::dashes;
 use crate::curves::{Curve, CurveStyle, LineMode};
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::shader;
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, CullMode, GraphicsDesc, Pipeline, VertexAttribute, VertexLayout};
 use crate::render::plan;
 use crate::scene::{Camera, Scene};
@@ -102,9 +103,7 @@ impl LinePass {
             let pipeline = Pipeline::graphics(
                 ctx.device(),
                 &GraphicsDesc {
-                    name: &name,
-                    vertex: "line.vert",
-                    fragment: Some("line.frag"),
+                    fragment: Some(shader::LINE_FRAG),
                     vertex_layout: layout(),
                     color_format: Some(target.color),
                     depth_format: Some(target.depth),
@@ -114,10 +113,10 @@ impl LinePass {
                     blend: if mode == LineMode::Smooth { Blend::Alpha } else { Blend::Off },
                     bindings: &[plan::FRAME],
                     lines: Some(vk_mode(mode)),
-                    ..Default::default()
+                    ..GraphicsDesc::new(&name, shader::LINE_VERT)
                 },
             )?;
-            b.stats.pipelines.push(format!("{name} (line.vert + line.frag)"));
+            b.stats.pipelines.push(format!("{name} ({} + {})", shader::LINE_VERT, shader::LINE_FRAG));
             pipelines.push((mode, pipeline));
         }
         let sets = pipelines[0].1.set0("lines")?;

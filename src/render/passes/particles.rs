@@ -10,7 +10,7 @@ use super::Build;
 use crate::error::{Error, Result};
 use crate::gpu::barrier;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
-use crate::gpu::shader::Binding;
+use crate::gpu::shader::{self, Binding, ParticleVert};
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, ComputeDesc, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
 use crate::render::plan;
 use crate::scene::particles::{self, Emitter, Particle, ParticleBlend};
@@ -107,36 +107,36 @@ impl ParticleSystems {
             dev,
             &ComputeDesc {
                 name: "particles simulate",
-                shader: "particles.comp",
+                shader: shader::PARTICLES_COMP,
                 bindings: &[STATE],
                 push_constant_size: std::mem::size_of::<StepPush>() as u32,
                 specialization: &[],
             },
         )?;
-        stats.pipelines.push("particles simulate (particles.comp)".into());
+        stats.pipelines.push(format!("particles simulate ({})", shader::PARTICLES_COMP));
         let sorted = scene.particles.iter().any(|e| e.blend == ParticleBlend::Alpha);
         let sort = if sorted {
             let keys = Pipeline::compute(
                 dev,
                 &ComputeDesc {
                     name: "particle keys",
-                    shader: "particle_keys.comp",
+                    shader: shader::PARTICLE_KEYS_COMP,
                     bindings: &[STATE, ORDER],
                     push_constant_size: std::mem::size_of::<KeysPush>() as u32,
-                    ..Default::default()
+                    specialization: &[],
                 },
             )?;
             let bitonic = Pipeline::compute(
                 dev,
                 &ComputeDesc {
                     name: "bitonic sort",
-                    shader: "bitonic.comp",
+                    shader: shader::BITONIC_COMP,
                     bindings: &[ORDER],
                     push_constant_size: 12,
-                    ..Default::default()
+                    specialization: &[],
                 },
             )?;
-            stats.pipelines.push("particle sort (particle_keys.comp, bitonic.comp)".into());
+            stats.pipelines.push(format!("particle sort ({}, {})", shader::PARTICLE_KEYS_COMP, shader::BITONIC_COMP));
             Some((keys, bitonic))
         } else {
             None
@@ -147,7 +147,8 @@ impl ParticleSystems {
                 continue;
             }
             let alpha = blend == ParticleBlend::Alpha;
-            let (name, vertex) = if alpha { ("particles+alpha", "particle.sorted.vert") } else { ("particles+additive", "particle.vert") };
+            let name = if alpha { "particles+alpha" } else { "particles+additive" };
+            let vertex = ParticleVert { sorted: alpha }.shader();
             let mut bindings = vec![plan::FRAME, plan::SPRITE, PARTICLES];
             if alpha {
                 bindings.push(PARTICLE_ORDER);
@@ -155,9 +156,7 @@ impl ParticleSystems {
             let pipeline = Pipeline::graphics(
                 dev,
                 &GraphicsDesc {
-                    name,
-                    vertex,
-                    fragment: Some("particle.frag"),
+                    fragment: Some(shader::PARTICLE_FRAG),
                     color_format: Some(target.color),
                     depth_format: Some(target.depth),
                     samples: target.samples,
@@ -169,10 +168,10 @@ impl ParticleSystems {
                     push_constant_size: std::mem::size_of::<DrawPush>() as u32,
                     // Four vertices a quad instead of six: a third fewer vertex shader runs.
                     strip: true,
-                    ..Default::default()
+                    ..GraphicsDesc::new(name, vertex)
                 },
             )?;
-            stats.pipelines.push(format!("{name} ({vertex} + particle.frag)"));
+            stats.pipelines.push(format!("{name} ({vertex} + {})", shader::PARTICLE_FRAG));
             draw[blend_index(blend)] = Some(pipeline);
         }
 
@@ -403,18 +402,18 @@ impl ParticleSystems {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gpu::shader::spirv;
+    use crate::gpu::shader::Shader;
     use crate::gpu::struct_layout::{rust_fields, struct_layout};
 
     /// The push-constant blocks of the particle shaders, member by member, from the SPIR-V.
     #[test]
     fn the_push_constants_match_their_spirv_layout() {
-        let check = |shader: &str, block: &str, (fields, size): (Vec<(&str, usize, usize)>, usize)| {
-            let layout = struct_layout(spirv(shader).unwrap(), block).unwrap_or_else(|e| panic!("{shader}: {e}"));
+        let check = |shader: Shader, block: &str, (fields, size): (Vec<(&str, usize, usize)>, usize)| {
+            let layout = struct_layout(shader.spirv(), block).unwrap_or_else(|e| panic!("{shader}: {e}"));
             layout.check(&format!("{block} in {shader}"), &fields, size).unwrap_or_else(|e| panic!("{e}"));
         };
-        check("particles.comp", "Step", rust_fields!(StepPush { velocity_cos, gravity_drag, timing, shape, spawn, slot }));
-        check("particle_keys.comp", "Keys", rust_fields!(KeysPush { origin, axis, count, padded }));
-        check("particle.vert", "Draw", rust_fields!(DrawPush { origin_lifetime, color_start, color_end, size }));
+        check(shader::PARTICLES_COMP, "Step", rust_fields!(StepPush { velocity_cos, gravity_drag, timing, shape, spawn, slot }));
+        check(shader::PARTICLE_KEYS_COMP, "Keys", rust_fields!(KeysPush { origin, axis, count, padded }));
+        check(ParticleVert::default().shader(), "Draw", rust_fields!(DrawPush { origin_lifetime, color_start, color_end, size }));
     }
 }

@@ -8,6 +8,7 @@ use super::Build;
 use crate::error::Result;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::sampler::Wrap;
+use crate::gpu::shader;
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline, Sampler, SamplerDesc};
 use crate::render::frame::Draw;
 use crate::render::plan::{self};
@@ -51,8 +52,6 @@ impl ShadowPass {
         // bias pushes stored depth away from the light, more on slopes, so lit surfaces do
         // not shadow themselves.
         let depth_only = GraphicsDesc {
-            name: "shadow depth",
-            vertex: "shadow.vert",
             fragment: None,
             vertex_layout: crate::render::gpu_types::MeshVertex::position_layout(),
             color_format: None,
@@ -63,18 +62,19 @@ impl ShadowPass {
             bindings: &[plan::INSTANCES],
             push_constant_size: 64,
             depth_bias: Some((-2.0, -2.5)),
-            ..Default::default()
+            ..GraphicsDesc::new("shadow depth", shader::SHADOW_VERT)
         };
         let pipeline = Pipeline::graphics(dev, &depth_only)?;
-        stats.pipelines.push("shadow depth (shadow.vert)".into());
+        stats.pipelines.push(format!("shadow depth ({})", shader::SHADOW_VERT));
         let sets = pipeline.set0("shadow depth")?;
         let patches = if b.tessellate && plan.pipelines.iter().any(|k| k.patches && !k.blend) {
-            let tessellation = crate::gpu::Tessellation { control: "patch.tesc", evaluation: "patch_shadow.tese", control_points: 16 };
+            let tessellation =
+                crate::gpu::Tessellation { control: shader::PATCH_TESC, evaluation: shader::PATCH_SHADOW_TESE, control_points: 16 };
             let p = Pipeline::graphics(
                 dev,
                 &GraphicsDesc {
                     name: "shadow depth, patches",
-                    vertex: "patch.vert",
+                    vertex: shader::PATCH_VERT,
                     bindings: &[plan::FRAME, plan::INSTANCES],
                     // No culling by the camera's view: a patch out of it may cast into it.
                     specialization: &[(7, 0)],
@@ -82,7 +82,12 @@ impl ShadowPass {
                     ..depth_only.clone()
                 },
             )?;
-            stats.pipelines.push("shadow depth, patches (patch.vert + patch.tesc + patch_shadow.tese)".into());
+            stats.pipelines.push(format!(
+                "shadow depth, patches ({} + {} + {})",
+                shader::PATCH_VERT,
+                shader::PATCH_TESC,
+                shader::PATCH_SHADOW_TESE
+            ));
             Some((p.set0("shadow depth, patches")?, p))
         } else {
             None

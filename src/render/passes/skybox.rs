@@ -7,6 +7,7 @@ use super::draws::{self};
 use super::Build;
 use crate::error::Result;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
+use crate::gpu::shader;
 use crate::gpu::{Buffer, CullMode, DepthTest, GraphicsDesc, Image, Pipeline, Sampler};
 use crate::render::plan;
 
@@ -22,9 +23,7 @@ impl SkyboxPass {
         let pipeline = Pipeline::graphics(
             ctx.device(),
             &GraphicsDesc {
-                name: "skybox",
-                vertex: "skybox.vert",
-                fragment: Some("skybox.frag"),
+                fragment: Some(shader::SKYBOX_FRAG),
                 color_format: Some(target.color),
                 depth_format: Some(target.depth),
                 samples: target.samples,
@@ -32,10 +31,10 @@ impl SkyboxPass {
                 depth: DepthTest::Far { reverse: target.reverse_z },
                 bindings: &[plan::FRAME, plan::ENVIRONMENT],
                 specialization: &[(0, target.reverse_z as u32)],
-                ..Default::default()
+                ..GraphicsDesc::new("skybox", shader::SKYBOX_VERT)
             },
         )?;
-        stats.pipelines.push("skybox (skybox.vert + skybox.frag)".into());
+        stats.pipelines.push(format!("skybox ({} + {})", shader::SKYBOX_VERT, shader::SKYBOX_FRAG));
         let sets = pipeline.set0("skybox")?;
         Ok(SkyboxPass { sets, pipeline })
     }

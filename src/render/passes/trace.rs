@@ -9,11 +9,11 @@ use super::Build;
 use crate::error::Result;
 use crate::gpu::barrier;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
-use crate::gpu::shader::Binding;
+use crate::gpu::shader::{Binding, PathComp, Shader, WhittedComp};
 use crate::gpu::{Buffer, BufferMemory, ComputeDesc, Image, Pipeline, Sampler};
 use crate::render::gpu_scene::tracked_buffer;
 use crate::render::plan;
-use crate::scene::{Acceleration, FresnelTerm, LightSampling, PixelFilter, Scene};
+use crate::scene::{FresnelTerm, Integrator, LightSampling, PixelFilter, Scene};
 use crate::trace::TraceScene;
 
 pub const TRACE_FRAME: Binding = Binding::uniform(0, 10);
@@ -27,9 +27,10 @@ pub const TARGETS: Binding = Binding::storage(0, 22);
 /// Bytes of a pixel's running sums (`Sum` in `tracer.glsl`).
 pub const SUM_BYTES: usize = 48;
 
-/// llvmpipe ends every loop of an invocation after 65535 iterations in all; the shader
-/// counts its own and reports a batch that came within this many of it.
-const LLVMPIPE_LOOP_BUDGET: u32 = 60_000;
+/// Where the driver ends every loop of an invocation after a number of iterations in all
+/// (llvmpipe: 65535), the shader counts its own and reports a batch that came within this
+/// many of it.
+const LOOP_BUDGET_BELOW_LIMIT: u32 = 5_535;
 /// Counter words per tile (see `whitted.comp`).
 pub const COUNTER_WORDS: usize = 10;
 const GROUP: u32 = 8;
@@ -55,29 +56,41 @@ struct Push {
     batch: [u32; 4],
 }
 
-/// The shader variant for a scene: `whitted.env.procedural.grid.comp` and the like.
-pub fn shader_name(scene: &Scene) -> String {
-    let path = scene.render.integrator == crate::scene::Integrator::Path;
-    let mut n = String::from(if path { "path" } else { "whitted" });
-    if path && crate::trace::Emitters::any(scene) {
-        n.push_str(".area");
+/// The trace shader a scene needs: `path.comp` or `whitted.comp` in the variant of its
+/// structures, environment, patterns and (path tracing) emitters and adaptive sampling.
+pub enum TraceShader {
+    Whitted(WhittedComp),
+    Path(PathComp),
+}
+
+impl TraceShader {
+    pub fn of(scene: &Scene) -> TraceShader {
+        let env = scene.environment.is_some();
+        let procedural = scene.objects.iter().any(|o| scene.materials[o.material].desc.procedural.is_some());
+        let accel = crate::trace::accel_variant(scene.render.acceleration);
+        match scene.render.integrator {
+            Integrator::Path => TraceShader::Path(PathComp {
+                area: crate::trace::Emitters::any(scene),
+                adaptive: scene.render.target_error.is_some(),
+                env,
+                procedural,
+                accel,
+            }),
+            _ => TraceShader::Whitted(WhittedComp { env, procedural, accel }),
+        }
     }
-    if path && scene.render.target_error.is_some() {
-        n.push_str(".adaptive");
+
+    pub fn shader(&self) -> Shader {
+        match self {
+            TraceShader::Whitted(v) => v.shader(),
+            TraceShader::Path(v) => v.shader(),
+        }
     }
-    if scene.environment.is_some() {
-        n.push_str(".env");
+
+    /// The shader samples the emitting triangles (binding 21).
+    pub fn area_lights(&self) -> bool {
+        matches!(self, TraceShader::Path(PathComp { area: true, .. }))
     }
-    if scene.objects.iter().any(|o| scene.materials[o.material].desc.procedural.is_some()) {
-        n.push_str(".procedural");
-    }
-    match scene.render.acceleration {
-        Acceleration::Bvh => {}
-        Acceleration::Spheres => n.push_str(".spheres"),
-        Acceleration::Grid => n.push_str(".grid"),
-    }
-    n.push_str(".comp");
-    n
 }
 
 /// Field order is drop order: the set before the pipeline's layouts, buffers after.
@@ -150,7 +163,8 @@ impl TracePass {
         let tiles = tiles(w, h, r.tile_size());
         let counters = host(tiles.len() * COUNTER_WORDS * 4, storage, BufferMemory::Readback, "trace counters")?;
 
-        let name = shader_name(scene);
+        let variant = TraceShader::of(scene);
+        let shader = variant.shader();
         let mut bindings = vec![plan::MATERIALS, TRACE_FRAME, PIXELS, COUNTERS, SUMS];
         // The frame uniforms hold the ambient light, which only the Whitted shader adds.
         let frame_uniforms = r.integrator != crate::scene::Integrator::Path;
@@ -164,12 +178,13 @@ impl TracePass {
         if environment.is_some() {
             bindings.push(plan::ENVIRONMENT);
         }
-        if name.contains(".area") {
+        if variant.area_lights() {
             bindings.push(EMITTERS);
         }
         if targets.is_some() {
             bindings.push(TARGETS);
         }
+        let loop_budget = ctx.info().invocation_loop_limit().map(|limit| limit - LOOP_BUDGET_BELOW_LIMIT);
         let mut specialization = p.light_groups.specialization().to_vec();
         specialization.extend([
             (7, r.max_depth),
@@ -188,7 +203,7 @@ impl TracePass {
                 },
             ),
             (10, outputs_hits as u32),
-            (11, if ctx.info().name.contains("llvmpipe") { LLVMPIPE_LOOP_BUDGET } else { 0 }),
+            (11, loop_budget.unwrap_or(0)),
             // A float constant, passed as its bits; 0 is no clamp.
             (13, r.clamp.unwrap_or(0.0).to_bits()),
             (
@@ -204,14 +219,14 @@ impl TracePass {
             dev,
             &ComputeDesc {
                 name: "ray tracing",
-                shader: &name,
+                shader,
                 bindings: &bindings,
                 push_constant_size: std::mem::size_of::<Push>() as u32,
                 specialization: &specialization,
             },
         )?;
         let kind = if r.integrator == crate::scene::Integrator::Path { "path tracing" } else { "whitted ray tracing" };
-        stats.pipelines.push(format!("{kind} ({name}, max depth {})", r.max_depth));
+        stats.pipelines.push(format!("{kind} ({shader}, max depth {})", r.max_depth));
         let sets = pipeline.set0("whitted set")?;
         Ok(TracePass {
             sets,
@@ -227,8 +242,8 @@ impl TracePass {
             tiles,
             frame_uniforms,
             seed: r.seed,
-            area_lights: name.contains(".area"),
-            loop_budget: ctx.info().name.contains("llvmpipe").then_some(LLVMPIPE_LOOP_BUDGET),
+            area_lights: variant.area_lights(),
+            loop_budget,
         })
     }
 

@@ -10,7 +10,7 @@ use super::draws::Geometry;
 use super::Build;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
-use crate::gpu::shader::Binding;
+use crate::gpu::shader::{Binding, WireframeFrag, WireframeVert};
 use crate::gpu::{Buffer, CullMode, GraphicsDesc, Pipeline};
 use crate::render::frame::Draw;
 use crate::render::gpu_types::{with_instances, MeshVertex};
@@ -64,16 +64,11 @@ impl WireframePass {
             WirePath::Lines => false,
             WirePath::Barycentric => true,
         };
-        let (vertex, fragment, base, bindings, name) = if barycentric {
-            (
-                "wireframe.barycentric.vert",
-                "wireframe.barycentric.frag",
-                Default::default(),
-                vec![plan::FRAME, VERTICES, INDICES],
-                "wireframe (barycentric)",
-            )
+        let (vertex, fragment) = (WireframeVert { barycentric }.shader(), WireframeFrag { barycentric }.shader());
+        let (base, bindings, name) = if barycentric {
+            (Default::default(), vec![plan::FRAME, VERTICES, INDICES], "wireframe (barycentric)")
         } else {
-            ("wireframe.vert", "wireframe.frag", MeshVertex::position_layout(), vec![plan::FRAME], "wireframe (lines)")
+            (MeshVertex::position_layout(), vec![plan::FRAME], "wireframe (lines)")
         };
         // The instance's placement rows only: the overlay has no use for its material.
         let mut layout = with_instances(base);
@@ -84,8 +79,6 @@ impl WireframePass {
         let pipeline = Pipeline::graphics(
             ctx.device(),
             &GraphicsDesc {
-                name,
-                vertex,
                 fragment: Some(fragment),
                 vertex_layout: layout,
                 color_format: Some(target.color),
@@ -100,7 +93,7 @@ impl WireframePass {
                 // the pixel and a few units of its precision.
                 depth_bias: Some(if target.reverse_z { (4.0, 1.5) } else { (-4.0, -1.5) }),
                 push_constant_size: if barycentric { 4 } else { 0 },
-                ..Default::default()
+                ..GraphicsDesc::new(name, vertex)
             },
         )?;
         b.stats.pipelines.push(format!("{name} ({vertex} + {fragment})"));
