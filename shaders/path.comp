@@ -39,51 +39,25 @@ float path_random(uint dim) {
     return float(pcg(g_pixel_seed + pcg(g_sample + pcg(dim + 1013u))) >> 8) * (1.0 / 16777216.0);
 }
 
-// A material as BSDF lobes: a diffuse one and a glossy one mixed by their reflectance, or a
-// single delta lobe.
-struct Lobes {
-    Bsdf diffuse;
-    Bsdf glossy;
-    float p_glossy; // the probability of sampling the glossy lobe
-    bool delta;
-};
-
+// A material as BSDF lobes: its shading model's (lights.glsl, the rasterizer's too), the
+// glossy one sampled in proportion to the lobes' reflectance, or a single delta lobe.
 Lobes lobes_of(Surface sf) {
     Material m = sf.m;
-    vec3 kd = m.diffuse_opacity.rgb;
-    vec3 ks = m.specular_shininess.rgb;
-    float n = m.specular_shininess.w;
     uint env = uint(m.environment.x);
-    Lobes l;
-    l.diffuse = Bsdf(BSDF_LAMBERT, kd, vec2(0.0));
-    l.glossy = Bsdf(BSDF_LAMBERT, vec3(0.0), vec2(0.0));
-    l.delta = false;
+    Lobes l = model_lobes(sf.model, m);
     if (env == ENV_REFLECT) {
-        l.glossy = Bsdf(BSDF_MIRROR, ks, vec2(0.0));
+        l.glossy = Bsdf(BSDF_MIRROR, m.specular_shininess.rgb, vec2(0.0));
+        l.glossy_fresnel = vec3(0.0);
         l.delta = true;
     } else if (env == ENV_REFRACT || env == ENV_FRESNEL) {
         l.glossy = Bsdf(BSDF_DIELECTRIC, vec3(1.0), vec2(m.environment.y, 0.0));
+        l.glossy_fresnel = vec3(0.0);
         l.delta = true;
-    } else if (sf.model == MODEL_PHONG || sf.model == MODEL_GOURAUD) {
-        l.glossy = Bsdf(BSDF_PHONG, ks, vec2(n, 0.0));
-    } else if (sf.model == MODEL_BLINN_PHONG || sf.model == MODEL_FLAT) {
-        l.glossy = Bsdf(BSDF_BLINN_PHONG, ks, vec2(n, 0.0));
-    } else if (sf.model == MODEL_WARD) {
-        l.glossy = Bsdf(BSDF_WARD, ks, vec2(max(m.params.y, 1e-3), max(m.params.z, 1e-3)));
-    } else if (sf.model == MODEL_PBR) {
-        float metallic = m.ambient_metallic.w;
-        float rough = clamp(m.emissive_roughness.w, 0.02, 1.0);
-        l.glossy = Bsdf(BSDF_GGX, mix(vec3(0.04), kd, metallic), vec2(rough * rough, 0.0));
-        l.diffuse.color = kd * (1.0 - metallic);
     }
     float wd = l.delta ? 0.0 : luminance(l.diffuse.color);
     float wg = l.delta ? 1.0 : luminance(l.glossy.color);
     l.p_glossy = wd + wg > 0.0 ? wg / (wd + wg) : 0.0;
     return l;
-}
-
-vec3 lobes_eval(Lobes l, vec3 wo, vec3 wi) {
-    return bsdf_eval(l.diffuse, wo, wi) + bsdf_eval(l.glossy, wo, wi);
 }
 
 float lobes_pdf(Lobes l, vec3 wo, vec3 wi) {
@@ -251,7 +225,7 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
         Lobes l = lobes_of(sf);
         vec3 t;
         vec3 b;
-        bsdf_basis(sf.n, t, b);
+        shading_frame(sf.n, sf.t, t, b);
         vec3 wo = vec3(dot(sf.v, t), dot(sf.v, b), dot(sf.v, sf.n));
         g_ng_local = vec3(dot(sf.ng, t), dot(sf.ng, b), dot(sf.ng, sf.n));
         if (!l.delta) {

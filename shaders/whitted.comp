@@ -83,9 +83,7 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
         if (model == MODEL_UNLIT) {
             local = m.diffuse_opacity.rgb;
         } else {
-            vec3 around = cross(vec3(0.0, 1.0, 0.0), n);
-            vec3 t = dot(around, around) > 1e-12 ? normalize(around) : vec3(1.0, 0.0, 0.0);
-            local = ambient_and_emissive(m) + reflected_light(model, m, p, n, t, v);
+            local = ambient_and_emissive(m) + reflected_light(model, m, p, n, sf.t, v);
         }
         sum += r.weight * opacity * local;
         if (r.depth >= MAX_DEPTH) {

@@ -225,3 +225,67 @@ fn a_point_light_inside_a_diffuse_sphere_gives_the_closed_form() {
     println!("point light in a diffuse sphere: mean {mean:.5}, closed form {want:.5}");
     assert!((mean - want).abs() < 0.01 * want, "mean {mean} against {want}");
 }
+
+/// One material definition (lights.glsl's `model_lobes`): under one directional light, with
+/// nothing to reflect light between surfaces, the rasterizer and the path tracer at depth 1
+/// give the same picture of a sphere for every shading model that is a reflectance function.
+/// (One sample a pixel is the pixel's centre, as the rasterizer shades it, and the light is a
+/// delta: no noise to allow for.) Before the models were one code, path-traced Phong was
+/// (n + 2) / 2 times the rasterizer's highlight, Blinn-Phong (n + 8) / 8, Ward pi, and pbr
+/// differed in its geometry term and diffuse weight. Gouraud (lit per vertex) and wrap (no
+/// reflectance function) are the rasterizer's own and left out.
+#[test]
+fn every_shading_model_looks_the_same_rasterized_and_path_traced() {
+    let glossy = |model, shininess| MaterialDesc {
+        specular: [0.5, 0.45, 0.4],
+        shininess,
+        ..material(model, [0.5, 0.3, 0.2])
+    };
+    let pbr = |metallic, roughness| MaterialDesc { metallic, roughness: Some(roughness), ..material(ShadingModel::Pbr, [0.9, 0.6, 0.3]) };
+    let models: Vec<(&str, MaterialDesc)> = vec![
+        ("lambert", material(ShadingModel::Lambert, [0.7, 0.5, 0.3])),
+        ("phong n=40", glossy(ShadingModel::Phong, 40.0)),
+        ("blinn-phong n=80", glossy(ShadingModel::BlinnPhong, 80.0)),
+        ("blinn-phong n=80 fresnel", MaterialDesc { fresnel: true, ..glossy(ShadingModel::BlinnPhong, 80.0) }),
+        ("flat", glossy(ShadingModel::Flat, 20.0)),
+        ("ward", MaterialDesc { alpha_x: 0.15, alpha_y: 0.4, ..glossy(ShadingModel::Ward, 1.0) }),
+        ("pbr dielectric r=0.4", pbr(0.0, 0.4)),
+        ("pbr metal r=0.25", pbr(1.0, 0.25)),
+        ("pbr half-metal r=0.7", pbr(0.5, 0.7)),
+    ];
+    for (name, m) in models {
+        let scene = |integrator| SceneDesc {
+            output: OutputDesc { width: 64, height: 64, format: OutputFormat::Hdr, ..Default::default() },
+            camera: CameraDesc { eye: [0.0, 0.5, 3.2], target: [0.0; 3], fov_y: 45.0, ..Default::default() },
+            materials: [("m".to_string(), m.clone())].into(),
+            lights: vec![LightDesc { kind: LightKind::Directional, direction: [-0.6, -0.7, -0.5], intensity: 1.5, ..Default::default() }],
+            objects: vec![primitive(Primitive::Sphere, "m", at([0.0; 3], 1.0))],
+            render: RenderDesc { integrator, max_depth: 1, samples_per_pixel: 1, ..Default::default() },
+            ..Default::default()
+        };
+        let raster = hdr(render_desc(&scene(Integrator::Raster)).0);
+        let traced = hdr(render_desc(&scene(Integrator::Path)).0);
+        let (mut lit, mut close, mut sum_r, mut sum_p, mut worst) = (0, 0, 0.0f64, 0.0f64, 0.0f32);
+        for (a, b) in raster.pixels().zip(traced.pixels()) {
+            if a.0[..3].iter().chain(&b.0[..3]).all(|v| *v == 0.0) {
+                continue;
+            }
+            lit += 1;
+            let d = (0..3).map(|c| (a.0[c] - b.0[c]).abs() / (1e-2 + a.0[c].abs())).fold(0.0, f32::max);
+            close += (d <= 2e-3) as usize;
+            worst = worst.max(d);
+            sum_r += a.0[..3].iter().map(|v| *v as f64).sum::<f64>();
+            sum_p += b.0[..3].iter().map(|v| *v as f64).sum::<f64>();
+        }
+        println!("{name}: {close} of {lit} pixels within 0.2%, worst {worst:.2e}, path / raster over the sphere {:.5}", sum_p / sum_r);
+        assert!(lit > 1500, "{name}: the sphere is in the picture ({lit} pixels)");
+        // Pixels on the silhouette may be covered by one and missed by the other. Ward's
+        // tangent is interpolated between vertices by the rasterizer and made from the
+        // interpolated normal by the tracer: the same field, apart by up to 2% of a pixel's
+        // value where it turns fast (near the poles).
+        let (share, most) = if name == "ward" { (0.95, 2e-2) } else { (0.98, f32::INFINITY) };
+        assert!(close as f64 >= share * lit as f64, "{name}: {close} of {lit} pixels agree");
+        assert!(name != "ward" || worst < most, "{name}: worst {worst}");
+        assert!((sum_p / sum_r - 1.0).abs() < 2e-3, "{name}: path / raster {}", sum_p / sum_r);
+    }
+}

@@ -1,6 +1,8 @@
 // BSDFs with importance sampling in the local shading frame (normal +z): the GPU side of
 // src/gi/bsdf.rs, line for line (tests/bsdf.rs compares the two on the same numbers). The
 // formulas are in docs/global-illumination.md.
+#ifndef ASHLAR_BSDF_GLSL
+#define ASHLAR_BSDF_GLSL
 #include "ids.glsl"
 
 const float BSDF_PI = 3.14159265358979;
@@ -149,11 +151,11 @@ vec3 bsdf_eval(Bsdf b, vec3 wo, vec3 wi) {
         return b.color / BSDF_PI;
     } else if (b.kind == BSDF_PHONG) {
         float n = b.params.x;
-        return b.color * ((n + 2.0) / (2.0 * BSDF_PI) * pow(max(dot(bsdf_reflect(wo), wi), 0.0), n));
+        return b.color * ((n + 2.0) / (2.0 * BSDF_PI) * pow(max(dot(bsdf_reflect(wo), wi), 1e-30), n));
     } else if (b.kind == BSDF_BLINN_PHONG) {
         float n = b.params.x;
         vec3 h = normalize(wo + wi);
-        return b.color * ((n + 8.0) / (8.0 * BSDF_PI) * pow(max(h.z, 0.0), n));
+        return b.color * ((n + 8.0) / (8.0 * BSDF_PI) * pow(max(h.z, 1e-30), n));
     } else if (b.kind == BSDF_WARD) {
         float ax = b.params.x;
         float ay = b.params.y;
@@ -234,3 +236,4 @@ bool bsdf_sample(Bsdf b, vec3 wo, vec2 u, float lobe, out BsdfSample s) {
     s = BsdfSample(normalize(-wo * eta + n * (eta * cos_i - cos_t)), 1.0 - f, vec3(eta * eta), true);
     return true;
 }
+#endif

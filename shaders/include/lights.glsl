@@ -1,5 +1,6 @@
 // The light buffer (set 0, binding 3) and the shading models. Needs scene.glsl.
 #include "ids.glsl"
+#include "bsdf.glsl"
 
 struct Light {
     vec4 position_kind;    // xyz camera-relative position, w kind
@@ -84,111 +85,153 @@ vec3 spot_light(Light light, vec3 p, vec3 fallback_dir, out vec3 l, out float d)
     return radiance * falloff * spot_cone(cos_angle, light.cone.x, light.cone.y);
 }
 
-vec3 brdf_times_cos(uint model, Material m, vec3 n, vec3 t, vec3 v, vec3 l);
-
 // A light's reflected contribution, times its visibility only where there is light to
 // block: a ray tracer sends no shadow ray for a light behind the surface.
 vec3 visible(vec3 unshadowed, int layer, vec3 p, vec3 l, float d) {
     return max(unshadowed.r, max(unshadowed.g, unshadowed.b)) > 0.0 ? unshadowed * light_visibility(layer, p, l, d) : vec3(0.0);
 }
 
-// Light reflected towards v at p, summed over every light of the scene.
-vec3 reflected_light(uint model, Material m, vec3 p, vec3 n, vec3 t, vec3 v) {
-    vec3 sum = vec3(0.0);
-    vec3 l;
-    float d;
-    for (uint i = 0u; i < DIRECTIONAL_SHADOWED; ++i) {
-        Light light = b_lights.items[i];
-        l = -light.direction_shadow.xyz;
-        sum += visible(light.color.rgb * brdf_times_cos(model, m, n, t, v, l), int(i), p, l, FAR_AWAY);
-    }
-    for (uint i = 0u; i < DIRECTIONAL; ++i) {
-        Light light = b_lights.items[FIRST_DIRECTIONAL + i];
-        l = -light.direction_shadow.xyz;
-        sum += visible(light.color.rgb * brdf_times_cos(model, m, n, t, v, l), -1, p, l, FAR_AWAY);
-    }
-    for (uint i = 0u; i < POINT; ++i) {
-        vec3 radiance = point_light(b_lights.items[FIRST_POINT + i], p, n, l, d);
-        sum += visible(radiance * brdf_times_cos(model, m, n, t, v, l), -1, p, l, d);
-    }
-    for (uint i = 0u; i < SPOT_SHADOWED; ++i) {
-        vec3 radiance = spot_light(b_lights.items[FIRST_SPOT_SHADOWED + i], p, n, l, d);
-        sum += visible(radiance * brdf_times_cos(model, m, n, t, v, l), int(DIRECTIONAL_SHADOWED + i), p, l, d);
-    }
-    for (uint i = 0u; i < SPOT; ++i) {
-        vec3 radiance = spot_light(b_lights.items[FIRST_SPOT + i], p, n, l, d);
-        sum += visible(radiance * brdf_times_cos(model, m, n, t, v, l), -1, p, l, d);
-    }
-    return sum;
+// fresnel_schlick with a scalar F0.
+float schlick_weight(float f0, float cos_theta) {
+    return f0 + (1.0 - f0) * pow(clamp(1.0 - cos_theta, 0.0, 1.0), 5.0);
 }
 
 vec3 fresnel_schlick(vec3 f0, float cos_theta) {
     return f0 + (1.0 - f0) * pow(clamp(1.0 - cos_theta, 0.0, 1.0), 5.0);
 }
 
-// pow that is defined at 0^0 (= 1 for shininess 0) and never NaN for huge exponents.
-float safe_pow(float x, float e) {
-    return pow(max(x, 1e-30), e);
-}
+// A shading model as BSDF lobes (bsdf.glsl), the one definition every integrator shades
+// with: the rasterizer and Whitted evaluate them towards each light, the path tracer also
+// samples them. With the lights' convention (a white Lambertian surface facing a light of
+// colour 1 has radiance 1), a light of colour E reflects pi f(wo, wi) cos(theta_i) E.
+//   lambert:        kd / pi
+//   phong, gouraud: kd / pi + ks / pi cos^n(R, wi): Phong's ks (R.V)^n N.L, a normalized
+//                   Phong lobe of colour 2 ks / (n + 2)
+//   blinn_phong, flat: kd / pi + ks / pi cos^n(theta_h): a normalized Blinn-Phong lobe of
+//                   colour 8 ks / (n + 8)
+//   ward:           kd / pi + Ward's anisotropic lobe of ks
+//   pbr:            the glTF metallic-roughness BRDF: GGX (height-correlated Smith) with
+//                   F0 = mix(0.04, kd, metallic), alpha = roughness^2, over a diffuse lobe
+//                   (1 - metallic) kd / pi weighted by 1 - F(0.04, wo.h)
+// `fresnel` (the classic models) weights the glossy lobe by F(ks, wo.h) / max(ks). Wrap
+// lighting is no reflectance function (it lights points facing away from the light): the
+// rasterizer and Whitted add it as its own term, the path tracer shades its Lambert part.
+struct Lobes {
+    Bsdf diffuse;
+    Bsdf glossy;
+    float diffuse_f0;    // > 0: the diffuse lobe is weighted by 1 - F(diffuse_f0, wo.h)
+    vec3 glossy_fresnel; // non-zero: the glossy lobe is weighted by F(this, wo.h) / max(this)
+    float p_glossy;      // the path tracer's probability of sampling the glossy lobe
+    bool delta;
+};
 
-// Light reflected towards v by one light, for every model but unlit.
-// n, v, l unit; t unit tangent (Ward); radiance arriving.
-vec3 brdf_times_cos(uint model, Material m, vec3 n, vec3 t, vec3 v, vec3 l) {
+Lobes model_lobes(uint model, Material m) {
     vec3 kd = m.diffuse_opacity.rgb;
     vec3 ks = m.specular_shininess.rgb;
-    float shininess = m.specular_shininess.w;
-    bool fresnel = m.params.w > 0.5;
+    float n = max(m.specular_shininess.w, 0.0);
+    Lobes l;
+    l.diffuse = Bsdf(BSDF_LAMBERT, kd, vec2(0.0));
+    l.glossy = Bsdf(BSDF_LAMBERT, vec3(0.0), vec2(0.0));
+    l.diffuse_f0 = 0.0;
+    l.glossy_fresnel = m.params.w > 0.5 ? ks : vec3(0.0);
+    l.p_glossy = 0.0;
+    l.delta = false;
+    if (model == MODEL_PHONG || model == MODEL_GOURAUD) {
+        l.glossy = Bsdf(BSDF_PHONG, ks * (2.0 / (n + 2.0)), vec2(n, 0.0));
+    } else if (model == MODEL_BLINN_PHONG || model == MODEL_FLAT) {
+        l.glossy = Bsdf(BSDF_BLINN_PHONG, ks * (8.0 / (n + 8.0)), vec2(n, 0.0));
+    } else if (model == MODEL_WARD) {
+        l.glossy = Bsdf(BSDF_WARD, ks, vec2(max(m.params.y, 1e-3), max(m.params.z, 1e-3)));
+    } else if (model == MODEL_PBR) {
+        float metallic = m.ambient_metallic.w;
+        float rough = clamp(m.emissive_roughness.w, 0.02, 1.0);
+        l.glossy = Bsdf(BSDF_GGX, mix(vec3(0.04), kd, metallic), vec2(rough * rough, 0.0));
+        l.diffuse.color = kd * (1.0 - metallic);
+        l.diffuse_f0 = 0.04;
+        l.glossy_fresnel = vec3(0.0);
+    }
+    return l;
+}
+
+// f(wo, wi) of the lobes together, in the local frame (normal +z).
+vec3 lobes_eval(Lobes l, vec3 wo, vec3 wi) {
+    vec3 diffuse = bsdf_eval(l.diffuse, wo, wi);
+    vec3 glossy = bsdf_eval(l.glossy, wo, wi);
+    if (l.diffuse_f0 > 0.0 || max(l.glossy_fresnel.r, max(l.glossy_fresnel.g, l.glossy_fresnel.b)) > 0.0) {
+        vec3 h = wo + wi;
+        float c = dot(h, h) > 0.0 ? clamp(dot(wo, normalize(h)), 0.0, 1.0) : 1.0;
+        if (l.diffuse_f0 > 0.0) {
+            diffuse *= 1.0 - schlick_weight(l.diffuse_f0, c);
+        }
+        vec3 ks = l.glossy_fresnel;
+        if (max(ks.r, max(ks.g, ks.b)) > 0.0) {
+            glossy *= fresnel_schlick(ks, c) / max(ks.r, max(ks.g, ks.b));
+        }
+    }
+    return diffuse + glossy;
+}
+
+// A unit tangent frame about n, along t where t is not parallel to n (Ward's anisotropy
+// follows it), else any.
+void shading_frame(vec3 n, vec3 t, out vec3 tx, out vec3 ty) {
+    vec3 along = t - n * dot(n, t);
+    if (dot(along, along) > 1e-12) {
+        tx = normalize(along);
+        ty = cross(n, tx);
+    } else {
+        bsdf_basis(n, tx, ty);
+    }
+}
+
+// pi f(v, l) cos(theta_l) of one light's direction l, from the lobes in the frame (tx, ty, n).
+// v may lie a little below an interpolated normal's horizon at a silhouette: shaded as just
+// above it, as the rasterizer always has.
+vec3 brdf_times_cos(uint model, Material m, Lobes lobes, vec3 n, vec3 tx, vec3 ty, vec3 v, vec3 l) {
     float nl = dot(n, l);
     if (model == MODEL_WRAP) {
         float w = m.params.x;
-        return kd * max((nl + w) / (1.0 + w), 0.0);
+        return m.diffuse_opacity.rgb * max((nl + w) / (1.0 + w), 0.0);
     }
     if (nl <= 0.0) {
         return vec3(0.0);
     }
-    vec3 h = normalize(l + v);
-    if (model == MODEL_LAMBERT) {
-        return kd * nl;
+    vec3 wo = vec3(dot(v, tx), dot(v, ty), max(dot(v, n), 1e-4));
+    vec3 wi = vec3(dot(l, tx), dot(l, ty), nl);
+    return PI * lobes_eval(lobes, wo, wi) * nl;
+}
+
+// Light reflected towards v at p, summed over every light of the scene.
+vec3 reflected_light(uint model, Material m, vec3 p, vec3 n, vec3 t, vec3 v) {
+    Lobes lobes = model_lobes(model, m);
+    vec3 tx;
+    vec3 ty;
+    shading_frame(n, t, tx, ty);
+    vec3 sum = vec3(0.0);
+    vec3 l;
+    float d;
+    for (uint i = 0u; i < DIRECTIONAL_SHADOWED; ++i) {
+        Light light = b_lights.items[i];
+        l = -light.direction_shadow.xyz;
+        sum += visible(light.color.rgb * brdf_times_cos(model, m, lobes, n, tx, ty, v, l), int(i), p, l, FAR_AWAY);
     }
-    if (model == MODEL_PBR) {
-        float metallic = m.ambient_metallic.w;
-        float rough = clamp(m.emissive_roughness.w, 0.02, 1.0);
-        float a2 = rough * rough * rough * rough;
-        float nv = max(dot(n, v), 1e-4);
-        float nh = max(dot(n, h), 0.0);
-        vec3 f0 = mix(vec3(0.04), kd, metallic);
-        vec3 f = fresnel_schlick(f0, max(dot(h, v), 0.0));
-        float dd = nh * nh * (a2 - 1.0) + 1.0;
-        float d = a2 / (PI * dd * dd);
-        float k = (rough + 1.0) * (rough + 1.0) / 8.0;
-        float g = (nl / (nl * (1.0 - k) + k)) * (nv / (nv * (1.0 - k) + k));
-        vec3 spec = d * g * f / (4.0 * nl * nv);
-        vec3 diffuse = (1.0 - f) * (1.0 - metallic) * kd / PI;
-        // Scaled by pi so that a white Lambertian surface matches the lambert model.
-        return PI * (diffuse + spec) * nl;
+    for (uint i = 0u; i < DIRECTIONAL; ++i) {
+        Light light = b_lights.items[FIRST_DIRECTIONAL + i];
+        l = -light.direction_shadow.xyz;
+        sum += visible(light.color.rgb * brdf_times_cos(model, m, lobes, n, tx, ty, v, l), -1, p, l, FAR_AWAY);
     }
-    vec3 spec;
-    if (model == MODEL_PHONG || model == MODEL_GOURAUD) {
-        vec3 r = reflect(-l, n);
-        spec = ks * safe_pow(dot(r, v), shininess);
-    } else if (model == MODEL_WARD) {
-        float ax = max(m.params.y, 1e-3);
-        float ay = max(m.params.z, 1e-3);
-        vec3 b = cross(n, t);
-        float nv = max(dot(n, v), 1e-4);
-        float nh = max(dot(n, h), 1e-4);
-        float ht = dot(h, t) / ax;
-        float hb = dot(h, b) / ay;
-        float e = -(ht * ht + hb * hb) / (nh * nh);
-        spec = ks * exp(e) / (4.0 * PI * ax * ay * sqrt(nl * nv));
-    } else {
-        // Blinn-Phong, and flat (Blinn-Phong with the face normal).
-        spec = ks * safe_pow(dot(n, h), shininess);
+    for (uint i = 0u; i < POINT; ++i) {
+        vec3 radiance = point_light(b_lights.items[FIRST_POINT + i], p, n, l, d);
+        sum += visible(radiance * brdf_times_cos(model, m, lobes, n, tx, ty, v, l), -1, p, l, d);
     }
-    if (fresnel) {
-        spec *= fresnel_schlick(ks, max(dot(h, v), 0.0)) / max(max(ks.r, max(ks.g, ks.b)), 1e-4);
+    for (uint i = 0u; i < SPOT_SHADOWED; ++i) {
+        vec3 radiance = spot_light(b_lights.items[FIRST_SPOT_SHADOWED + i], p, n, l, d);
+        sum += visible(radiance * brdf_times_cos(model, m, lobes, n, tx, ty, v, l), int(DIRECTIONAL_SHADOWED + i), p, l, d);
     }
-    return kd * nl + spec * nl;
+    for (uint i = 0u; i < SPOT; ++i) {
+        vec3 radiance = spot_light(b_lights.items[FIRST_SPOT + i], p, n, l, d);
+        sum += visible(radiance * brdf_times_cos(model, m, lobes, n, tx, ty, v, l), -1, p, l, d);
+    }
+    return sum;
 }
 
 vec3 ambient_and_emissive(Material m) {

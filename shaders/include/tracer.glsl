@@ -166,6 +166,7 @@ struct Surface {
     vec3 n;     // shading normal, facing the ray
     vec3 ng;    // geometric normal, facing the ray
     vec3 v;     // towards the ray's origin
+    vec3 t;     // Ward: its anisotropy's tangent, as the rasterizer's; else 0 (any frame)
     bool front; // the ray arrived on the side the vertex normals point to
     uint model;
     Material m;
@@ -183,7 +184,15 @@ Surface surface_at(Hit h, vec3 d) {
     placed.rows = inst.to_world;
     vec3 ng = instance_normal(placed, cross(tri.b.xyz - tri.a.xyz, tri.c.xyz - tri.a.xyz));
     Shading sh = b_shading.items[h.triangle];
-    vec3 ns = instance_normal(placed, sh.na.xyz * w0 + sh.nb.xyz * h.uv.x + sh.nc.xyz * h.uv.y);
+    vec3 ns_obj = sh.na.xyz * w0 + sh.nb.xyz * h.uv.x + sh.nc.xyz * h.uv.y;
+    vec3 ns = instance_normal(placed, ns_obj);
+    // Ward's anisotropy runs along the direction around the object's y axis (forward.vert).
+    vec3 t = vec3(0.0);
+    if (model == MODEL_WARD) {
+        vec3 around = cross(vec3(0.0, 1.0, 0.0), ns_obj);
+        around = dot(around, around) > 1e-12 ? around : vec3(1.0, 0.0, 0.0);
+        t = normalize(instance_vector(placed, around));
+    }
     // Outside is where the vertex normals point (the winding may disagree): it decides
     // whether a ray enters or leaves a dielectric.
     ng = dot(ng, ns) < 0.0 ? -ng : ng;
@@ -240,7 +249,7 @@ Surface surface_at(Hit h, vec3 d) {
         m.ambient_metallic.rgb *= pattern;
     }
 #endif
-    return Surface(p, p_obj, n, ng, v, front, model, m);
+    return Surface(p, p_obj, n, ng, v, t, front, model, m);
 }
 
 // Radiance along a primary ray; `first_hit`: its hit (instance slot, triangle, t, 1) or a miss.
