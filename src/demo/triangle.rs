@@ -2,7 +2,7 @@ use ash::vk;
 
 use crate::error::Result;
 use crate::gpu::shader;
-use crate::gpu::{Context, CullMode, DepthTest, GraphicsDesc, Pipeline, VertexLayout};
+use crate::gpu::{Context, CullMode, GraphicsDesc, Pipeline};
 use crate::render::{Pass, TargetDesc};
 
 /// One triangle whose vertices come from the vertex shader: the benchmark's frame.
@@ -15,24 +15,12 @@ impl Triangle {
         let pipeline = Pipeline::graphics(
             ctx.device(),
             &GraphicsDesc {
-                name: "triangle",
-                vertex: shader::TRIANGLE_VERT,
                 fragment: Some(shader::TRIANGLE_FRAG),
-                vertex_layout: VertexLayout::default(),
                 color_format: Some(target.format.vk()),
                 depth_format: target.depth_format(),
                 samples: target.samples,
                 cull: CullMode::None,
-                depth: DepthTest::Off,
-                blend: Default::default(),
-                bindings: &[],
-                push_constant_size: 0,
-                specialization: &[],
-                depth_bias: None,
-                tessellation: None,
-                strip: false,
-                wireframe: false,
-                lines: None,
+                ..GraphicsDesc::new("triangle", shader::TRIANGLE_VERT)
             },
         )?;
         Ok(Triangle { pipeline })

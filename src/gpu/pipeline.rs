@@ -105,7 +105,8 @@ pub struct ComputeDesc<'a> {
 
 impl<'a> GraphicsDesc<'a> {
     /// A pipeline of one vertex shader and nothing else set: no fragment shader, no
-    /// attachments, one sample, no culling, depth or blending. The base of a struct update.
+    /// attachments, one sample, back faces culled (`CullMode`'s default), no depth test or
+    /// blending. The base of a struct update.
     pub fn new(name: &'a str, vertex: Shader) -> Self {
         GraphicsDesc {
             name,
