@@ -22,8 +22,8 @@ void main() {
     e_uv[gl_InvocationID] = c_uv[gl_InvocationID];
     e_instance[gl_InvocationID] = c_instance[gl_InvocationID];
     if (gl_InvocationID == 0) {
-        Material m = b_materials.items[b_instances.items[c_instance[0]].info.x];
-        float level = clamp(m.displacement.z, 1.0, float(MAX_LEVEL));
+        Material m = material_at(b_instances.items[c_instance[0]].info.x);
+        float level = clamp(m.tessellation, 1.0, float(MAX_LEVEL));
         gl_TessLevelOuter[0] = level;
         gl_TessLevelOuter[1] = level;
         gl_TessLevelOuter[2] = level;

@@ -28,8 +28,8 @@ layout(location = 7) out vec3 v_object;
 // gathered texels (the sampler still applies the wrap mode): llvmpipe's own bilinear weights
 // have 8 bits, which makes one-texel differences, and so normals, noisy.
 float height(vec2 uv, Material m) {
-    vec2 st = uv * m.displacement_uv.xy;
-    if (m.displacement_uv.z < 0.5) {
+    vec2 st = uv * m.displacement_uv;
+    if (!m.displacement_linear) {
         return textureLod(u_height, st, 0.0).r;
     }
     vec2 size = vec2(textureSize(u_height, 0));
@@ -46,9 +46,9 @@ void main() {
     n = dot(n, n) > 0.0 ? normalize(n) : vec3(0.0, 1.0, 0.0);
     vec2 uv = e_uv[0] * w.x + e_uv[1] * w.y + e_uv[2] * w.z;
     Instance inst = b_instances.items[e_instance[0]];
-    Material m = b_materials.items[inst.info.x];
-    float scale = m.displacement.x;
-    vec3 moved = p + n * (height(uv, m) - m.displacement.y) * scale;
+    Material m = material_at(inst.info.x);
+    float scale = m.displacement_scale;
+    vec3 moved = p + n * (height(uv, m) - m.displacement_midlevel) * scale;
 
     // dP/du and dP/dv of the base triangle (zero where its UVs are degenerate).
     vec3 e1 = e_position[1] - e_position[0];
@@ -63,7 +63,7 @@ void main() {
         b = (e2 * d1.x - e1 * d2.x) / r;
     }
     // Central differences one texel apart, in mesh UV units.
-    vec2 step = 1.0 / (vec2(textureSize(u_height, 0)) * m.displacement_uv.xy);
+    vec2 step = 1.0 / (vec2(textureSize(u_height, 0)) * m.displacement_uv);
     float dh_du = (height(uv + vec2(step.x, 0.0), m) - height(uv - vec2(step.x, 0.0), m)) / (2.0 * step.x);
     float dh_dv = (height(uv + vec2(0.0, step.y), m) - height(uv - vec2(0.0, step.y), m)) / (2.0 * step.y);
     vec3 tp = t - n * dot(n, t);
@@ -81,9 +81,8 @@ void main() {
     gl_Position = u_frame.view_proj * world;
     v_position = world.xyz;
     v_normal = instance_normal(inst, normal);
-    vec3 around = cross(vec3(0.0, 1.0, 0.0), normal);
-    around = dot(around, around) > 1e-12 ? around : vec3(1.0, 0.0, 0.0);
-    v_tangent = normalize(instance_vector(inst, around));
+    // Ward's tangent, as forward.vert's.
+    v_tangent = instance_vector(inst, cross(vec3(0.0, 1.0, 0.0), normal));
     v_uv = uv;
     v_material = inst.info.x;
 #ifdef PROCEDURAL

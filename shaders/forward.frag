@@ -61,15 +61,15 @@ layout(set = 0, binding = 6) uniform samplerCube u_environment;
 // Environment mapping in world orientation (the view vector v from view_vector): R = I - 2(N.I)N as GLSL's reflect, T by Snell's law, mixed by
 // Fresnel-Schlick with F0 = ((n - 1) / (n + 1))^2.
 vec3 environment_term(Material m, vec3 tint, vec3 n, vec3 v) {
-    uint mode = uint(m.environment.x);
-    float ior = m.environment.y;
+    uint mode = m.environment;
+    float ior = m.ior;
     vec3 i = -v;
     vec3 reflected = texture(u_environment, reflect(i, n)).rgb;
     vec3 t = refract(i, n, 1.0 / ior);
     // Total internal reflection gives t = 0: all is reflected then.
     vec3 refracted = dot(t, t) > 0.0 ? texture(u_environment, t).rgb : reflected;
     if (mode == ENV_REFLECT) {
-        return m.specular_shininess.rgb * reflected;
+        return m.specular * reflected;
     } else if (mode == ENV_REFRACT) {
         return tint * refracted;
     }
@@ -101,7 +101,7 @@ vec3 bumped(vec3 p, vec3 n, vec2 slope, float scale) {
 #endif
 
 void main() {
-    Material m = b_materials.items[v_material];
+    Material m = material_at(v_material);
     vec3 v = view_vector(v_position);
     vec3 n;
     if (MODEL == MODEL_FLAT) {
@@ -112,41 +112,44 @@ void main() {
         n = normalize(v_normal);
         n = gl_FrontFacing ? n : -n;
     }
-    vec3 t = normalize(v_tangent - n * dot(n, v_tangent));
+    // The tangent as given: shading_frame makes it a unit vector square to n where it can.
+    vec3 t = v_tangent;
 #ifdef NORMAL_MAP
     {
-        vec3 tn = sample_scaled(u_normal_map, v_uv, m.map_scales.xy).xyz * 2.0 - 1.0;
-        tn.xy *= m.maps.w;
+        t = normalize(v_tangent - n * dot(n, v_tangent));
+        vec3 tn = sample_scaled(u_normal_map, v_uv, m.normal_uv).xyz * 2.0 - 1.0;
+        tn.xy *= m.normal_scale;
         vec3 b = cross(n, t) * v_handedness;
         vec3 mapped = t * tn.x + b * tn.y + n * tn.z;
         n = dot(mapped, mapped) > 0.0 ? normalize(mapped) : n;
     }
 #endif
 #ifdef BUMP_MAP
-    n = bumped(v_position, n, height_and_slope(u_bump_map, v_uv, m.map_scales.zw).yz, m.maps.z);
+    n = bumped(v_position, n, height_and_slope(u_bump_map, v_uv, m.bump_uv).yz, m.bump_scale);
 #endif
 #ifdef DIFFUSE_MAP
-    vec4 texel = sample_scaled(u_diffuse_map, v_uv, m.maps.xy);
-    m.diffuse_opacity *= texel;
-    m.ambient_metallic.rgb *= texel.rgb;
+    vec4 texel = sample_scaled(u_diffuse_map, v_uv, m.diffuse_uv);
+    m.diffuse *= texel.rgb;
+    m.opacity *= texel.a;
+    m.ambient *= texel.rgb;
 #endif
 #ifdef PROCEDURAL
     vec3 pattern = procedural_color(m);
-    m.diffuse_opacity.rgb *= pattern;
-    m.ambient_metallic.rgb *= pattern;
+    m.diffuse *= pattern;
+    m.ambient *= pattern;
 #endif
 #ifdef ENVIRONMENT
     // A refracting surface transmits instead of scattering: its diffuse colour tints what
     // comes through and takes no part in the lighting.
-    vec3 tint = m.diffuse_opacity.rgb;
-    if (uint(m.environment.x) == ENV_REFRACT || uint(m.environment.x) == ENV_FRESNEL) {
-        m.diffuse_opacity.rgb = vec3(0.0);
-        m.ambient_metallic.rgb = vec3(0.0);
+    vec3 tint = m.diffuse;
+    if (m.environment == ENV_REFRACT || m.environment == ENV_FRESNEL) {
+        m.diffuse = vec3(0.0);
+        m.ambient = vec3(0.0);
     }
 #endif
     vec3 color = ambient_and_emissive(m) + reflected_light(MODEL, m, v_position, n, t, v);
 #ifdef ENVIRONMENT
     color += environment_term(m, tint, n, v);
 #endif
-    o_color = vec4(color, m.diffuse_opacity.a);
+    o_color = vec4(color, m.opacity);
 }

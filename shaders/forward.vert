@@ -56,10 +56,10 @@ void main() {
     v_normal = instance_normal(inst, a_normal);
     v_tangent = vec3(0.0);
     if (VERTEX_MODEL == MODEL_WARD) {
-        // Ward's anisotropy runs along the direction around the object's y axis.
-        vec3 around = cross(vec3(0.0, 1.0, 0.0), a_normal);
-        around = dot(around, around) > 1e-12 ? around : vec3(1.0, 0.0, 0.0);
-        v_tangent = normalize(instance_vector(inst, around));
+        // Ward's anisotropy runs around the object's y axis: y x n. Linear in n and left
+        // unnormalized, so that interpolated it is y x (the interpolated normal), the ray
+        // tracer's tangent (tracer.glsl); zero at the poles, where any frame is taken.
+        v_tangent = instance_vector(inst, cross(vec3(0.0, 1.0, 0.0), a_normal));
     }
 #ifdef TANGENTS
     v_tangent = instance_vector(inst, a_tangent.xyz);
@@ -72,10 +72,10 @@ void main() {
     v_object = a_position;
 #endif
 #ifdef GOURAUD
-    Material m = b_materials.items[inst.info.x];
+    Material m = material_at(inst.info.x);
     vec3 n = v_normal;
     vec3 v = view_vector(world.xyz);
     vec3 color = ambient_and_emissive(m) + reflected_light(MODEL_GOURAUD, m, world.xyz, n, v_tangent, v);
-    v_color = vec4(color, m.diffuse_opacity.a);
+    v_color = vec4(color, m.opacity);
 #endif
 }

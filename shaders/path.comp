@@ -43,14 +43,14 @@ float path_random(uint dim) {
 // glossy one sampled in proportion to the lobes' reflectance, or a single delta lobe.
 Lobes lobes_of(Surface sf) {
     Material m = sf.m;
-    uint env = uint(m.environment.x);
+    uint env = m.environment;
     Lobes l = model_lobes(sf.model, m);
     if (env == ENV_REFLECT) {
-        l.glossy = Bsdf(BSDF_MIRROR, m.specular_shininess.rgb, vec2(0.0));
+        l.glossy = Bsdf(BSDF_MIRROR, m.specular, vec2(0.0));
         l.glossy_fresnel = vec3(0.0);
         l.delta = true;
     } else if (env == ENV_REFRACT || env == ENV_FRESNEL) {
-        l.glossy = Bsdf(BSDF_DIELECTRIC, vec3(1.0), vec2(m.environment.y, 0.0));
+        l.glossy = Bsdf(BSDF_DIELECTRIC, vec3(1.0), vec2(m.ior, 0.0));
         l.glossy_fresnel = vec3(0.0);
         l.delta = true;
     }
@@ -201,9 +201,9 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
             break;
         }
         Surface sf = surface_at(h, d);
-        vec3 le = sf.m.emissive_roughness.rgb;
+        vec3 le = sf.m.emission;
         // Emitters emit on the side their vertex normals face (both if double-sided).
-        if (max(le.r, max(le.g, le.b)) > 0.0 && (sf.front || sf.m.environment.z > 0.5)) {
+        if (max(le.r, max(le.g, le.b)) > 0.0 && (sf.front || sf.m.double_sided)) {
             float w = 1.0;
 #ifdef AREA_LIGHTS
             if (prev_pdf > 0.0) {
@@ -219,7 +219,7 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
         }
         if (sf.model == MODEL_UNLIT) {
             // Unlit surfaces show their colour and scatter nothing.
-            sum += throughput * sf.m.diffuse_opacity.rgb;
+            sum += throughput * sf.m.diffuse;
             break;
         }
         Lobes l = lobes_of(sf);

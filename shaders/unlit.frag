@@ -15,13 +15,13 @@ layout(set = 1, binding = 0) uniform sampler2D u_diffuse_map;
 #endif
 
 void main() {
-    Material m = b_materials.items[v_material];
-    vec4 diffuse = m.diffuse_opacity;
+    Material m = material_at(v_material);
+    vec4 diffuse = vec4(m.diffuse, m.opacity);
 #ifdef DIFFUSE_MAP
-    diffuse *= sample_scaled(u_diffuse_map, v_uv, m.maps.xy);
+    diffuse *= sample_scaled(u_diffuse_map, v_uv, m.diffuse_uv);
 #endif
 #ifdef PROCEDURAL
     diffuse.rgb *= procedural_color(m);
 #endif
-    o_color = vec4(diffuse.rgb + m.emissive_roughness.rgb, diffuse.a);
+    o_color = vec4(diffuse.rgb + m.emission, diffuse.a);
 }

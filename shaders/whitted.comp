@@ -69,19 +69,19 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
         vec3 n = sf.n;
         vec3 v = sf.v;
         bool front = sf.front;
-        uint env = uint(m.environment.x);
+        uint env = m.environment;
         bool dielectric = env == ENV_REFRACT || env == ENV_FRESNEL;
-        vec3 tint = m.diffuse_opacity.rgb;
+        vec3 tint = m.diffuse;
         if (dielectric) {
             // As in the rasterizer: a transmitting surface's diffuse colour tints what comes
             // through and takes no part in the lighting.
-            m.diffuse_opacity.rgb = vec3(0.0);
-            m.ambient_metallic.rgb = vec3(0.0);
+            m.diffuse = vec3(0.0);
+            m.ambient = vec3(0.0);
         }
-        float opacity = m.diffuse_opacity.a;
+        float opacity = m.opacity;
         vec3 local;
         if (model == MODEL_UNLIT) {
-            local = m.diffuse_opacity.rgb;
+            local = m.diffuse;
         } else {
             local = ambient_and_emissive(m) + reflected_light(model, m, p, n, sf.t, v);
         }
@@ -95,13 +95,13 @@ vec3 radiance(vec3 o, vec3 d, out vec4 first_hit) {
         }
         vec3 w = r.weight * opacity;
         if (env == ENV_REFLECT) {
-            vec3 kr = m.specular_shininess.rgb;
+            vec3 kr = m.specular;
             if (max(kr.r, max(kr.g, kr.b)) > 0.0 && top < 17u) {
                 stack[top++] = Pending(g_above, reflect(-v, n), w * kr, r.depth + 1u);
             }
         } else if (dielectric) {
             // Entering through the front, leaving through the back.
-            float ior = m.environment.y;
+            float ior = m.ior;
             float eta = front ? 1.0 / ior : ior;
             float cos_i = clamp(dot(n, v), 0.0, 1.0);
             float f = fresnel_term(cos_i, eta);

@@ -19,17 +19,22 @@ pub const LIGHT_DIRECTIONAL: u32 = 1;
 pub const LIGHT_POINT: u32 = 2;
 pub const LIGHT_SPOT: u32 = 3;
 
-// Procedural textures, in the material's procedural.x (0: none).
+// Procedural textures, in the material's `pattern` (0: none).
 pub const PROC_CHECKER: u32 = 1;
 pub const PROC_NOISE: u32 = 2;
 pub const PROC_MARBLE: u32 = 3;
 pub const PROC_WOOD: u32 = 4;
 
-// Environment mapping, in the material's environment.x.
+// Environment mapping, in the material's `environment`.
 pub const ENV_NONE: u32 = 0;
 pub const ENV_REFLECT: u32 = 1;
 pub const ENV_REFRACT: u32 = 2;
 pub const ENV_FRESNEL: u32 = 3;
+
+// Material flags, in the material record's `flags` (render/material_record.rs).
+pub const MATERIAL_FRESNEL: u32 = 1;
+pub const MATERIAL_DOUBLE_SIDED: u32 = 2;
+pub const MATERIAL_DISPLACEMENT_LINEAR: u32 = 4;
 
 // Ray tracing: the pixel filter and the Fresnel term (specialization constants 8 and 9).
 pub const FILTER_BOX: u32 = 0;
@@ -72,6 +77,9 @@ pub const GLSL: &[(&str, u32)] = &[
     ("ENV_REFLECT", ENV_REFLECT),
     ("ENV_REFRACT", ENV_REFRACT),
     ("ENV_FRESNEL", ENV_FRESNEL),
+    ("MATERIAL_FRESNEL", MATERIAL_FRESNEL),
+    ("MATERIAL_DOUBLE_SIDED", MATERIAL_DOUBLE_SIDED),
+    ("MATERIAL_DISPLACEMENT_LINEAR", MATERIAL_DISPLACEMENT_LINEAR),
     ("FILTER_BOX", FILTER_BOX),
     ("FILTER_GAUSSIAN", FILTER_GAUSSIAN),
     ("FRESNEL_EXACT", FRESNEL_EXACT),

@@ -236,11 +236,7 @@ fn a_point_light_inside_a_diffuse_sphere_gives_the_closed_form() {
 /// reflectance function) are the rasterizer's own and left out.
 #[test]
 fn every_shading_model_looks_the_same_rasterized_and_path_traced() {
-    let glossy = |model, shininess| MaterialDesc {
-        specular: [0.5, 0.45, 0.4],
-        shininess,
-        ..material(model, [0.5, 0.3, 0.2])
-    };
+    let glossy = |model, shininess| MaterialDesc { specular: [0.5, 0.45, 0.4], shininess, ..material(model, [0.5, 0.3, 0.2]) };
     let pbr = |metallic, roughness| MaterialDesc { metallic, roughness: Some(roughness), ..material(ShadingModel::Pbr, [0.9, 0.6, 0.3]) };
     let models: Vec<(&str, MaterialDesc)> = vec![
         ("lambert", material(ShadingModel::Lambert, [0.7, 0.5, 0.3])),
@@ -279,13 +275,8 @@ fn every_shading_model_looks_the_same_rasterized_and_path_traced() {
         }
         println!("{name}: {close} of {lit} pixels within 0.2%, worst {worst:.2e}, path / raster over the sphere {:.5}", sum_p / sum_r);
         assert!(lit > 1500, "{name}: the sphere is in the picture ({lit} pixels)");
-        // Pixels on the silhouette may be covered by one and missed by the other. Ward's
-        // tangent is interpolated between vertices by the rasterizer and made from the
-        // interpolated normal by the tracer: the same field, apart by up to 2% of a pixel's
-        // value where it turns fast (near the poles).
-        let (share, most) = if name == "ward" { (0.95, 2e-2) } else { (0.98, f32::INFINITY) };
-        assert!(close as f64 >= share * lit as f64, "{name}: {close} of {lit} pixels agree");
-        assert!(name != "ward" || worst < most, "{name}: worst {worst}");
+        // Pixels on the silhouette may be covered by one and missed by the other.
+        assert!(close as f64 >= 0.98 * lit as f64, "{name}: {close} of {lit} pixels agree");
         assert!((sum_p / sum_r - 1.0).abs() < 2e-3, "{name}: path / raster {}", sum_p / sum_r);
     }
 }

@@ -211,3 +211,114 @@ fn fresnel_schlick_brightens_specular_at_grazing_angles() {
     println!("grazing highlight: plain {plain}, with Fresnel-Schlick {schlick}");
     assert!(plain > 0.0 && schlick > 5.0 * plain, "{plain} -> {schlick}");
 }
+
+/// What each lane of a material's GPU record means: every field of two materials (one with
+/// everything set to values no other field has, one all defaults) goes through the Rust
+/// packer and the shaders' `unpack_material` (`material_check.comp`) and comes back under its
+/// own name. The expectations are read from the material, not from the packer.
+#[test]
+fn a_material_means_the_same_packed_and_unpacked() {
+    use ashlar::render::material_record::{unpacked_on_gpu, MaterialRecord};
+    let map = |scale, mag_filter| Some(TextureDesc { scale, mag_filter, ..Default::default() });
+    let full = MaterialDesc {
+        diffuse: [0.11, 0.12, 0.13],
+        opacity: 0.14,
+        specular: [0.21, 0.22, 0.23],
+        shininess: 24.0,
+        metallic: 0.34,
+        emissive: [0.41, 0.42, 0.43],
+        emissive_strength: 3.0,
+        wrap: 0.51,
+        alpha_x: 0.52,
+        alpha_y: 0.53,
+        fresnel: true,
+        double_sided: true,
+        diffuse_map: map([1.5, 2.5], FilterMode::Nearest),
+        normal_map: map([3.5, 4.5], FilterMode::Nearest),
+        bump_map: map([5.5, 6.5], FilterMode::Nearest),
+        bump_scale: 0.61,
+        normal_scale: 0.62,
+        procedural: Some(ProceduralDesc {
+            kind: procedural::ProceduralKind::Wood,
+            scale: 7.5,
+            octaves: 5,
+            turbulence: 0.71,
+            colors: [[0.72, 0.73, 0.74], [0.75, 0.76, 0.77]],
+        }),
+        environment: EnvironmentMode::Fresnel,
+        ior: 1.33,
+        displacement_map: map([8.5, 9.5], FilterMode::Linear),
+        displacement_scale: 0.81,
+        displacement_midlevel: 0.82,
+        tessellation: 13,
+        ..Default::default()
+    };
+    let materials = [
+        Material { name: "full".into(), desc: full, ambient: [0.31, 0.32, 0.33], roughness: 0.44, maps: [None, None, None, None] },
+        Material {
+            name: "default".into(),
+            desc: MaterialDesc::default(),
+            ambient: [0.0; 3],
+            roughness: 0.5,
+            maps: [None, None, None, None],
+        },
+    ];
+    let records: Vec<MaterialRecord> = materials.iter().map(MaterialRecord::pack).collect();
+    let ctx = common::context();
+    let unpacked = unpacked_on_gpu(&ctx, &records).unwrap_or_else(|e| panic!("{e}"));
+    for (m, got) in materials.iter().zip(&unpacked) {
+        let d = &m.desc;
+        let uv = |t: &Option<TextureDesc>| t.as_ref().map_or(vec![1.0, 1.0], |t| t.scale.to_vec());
+        let bit = |b: bool| vec![b as u32 as f32];
+        let p = d.procedural.as_ref();
+        // In Material's order (material.glsl), bools as 0 or 1.
+        let expected: Vec<(&str, Vec<f32>)> = vec![
+            ("diffuse", d.diffuse.to_vec()),
+            ("opacity", vec![d.opacity]),
+            ("specular", d.specular.to_vec()),
+            ("shininess", vec![d.shininess]),
+            ("ambient", m.ambient.to_vec()),
+            ("metallic", vec![d.metallic]),
+            ("emission", d.emissive.iter().map(|e| e * d.emissive_strength).collect()),
+            ("roughness", vec![m.roughness]),
+            ("ward_alpha", vec![d.alpha_x, d.alpha_y]),
+            ("wrap", vec![d.wrap]),
+            ("fresnel", bit(d.fresnel)),
+            ("double_sided", bit(d.double_sided)),
+            ("diffuse_uv", uv(&d.diffuse_map)),
+            ("normal_uv", uv(&d.normal_map)),
+            ("bump_uv", uv(&d.bump_map)),
+            ("bump_scale", vec![d.bump_scale]),
+            ("normal_scale", vec![d.normal_scale]),
+            ("pattern", vec![p.map_or(0.0, |p| p.kind.id() as f32)]),
+            ("pattern_a", p.map_or(vec![0.0; 3], |p| p.colors[0].to_vec())),
+            ("pattern_b", p.map_or(vec![0.0; 3], |p| p.colors[1].to_vec())),
+            ("pattern_scale", vec![p.map_or(0.0, |p| p.scale)]),
+            ("pattern_octaves", vec![p.map_or(0.0, |p| p.octaves as f32)]),
+            ("pattern_turbulence", vec![p.map_or(0.0, |p| p.turbulence)]),
+            ("environment", vec![d.environment.id() as f32]),
+            ("ior", vec![d.ior]),
+            ("displacement_uv", uv(&d.displacement_map)),
+            ("displacement_linear", bit(d.displacement_map.as_ref().is_some_and(|t| t.mag_filter == FilterMode::Linear))),
+            ("displacement_scale", vec![d.displacement_scale]),
+            ("displacement_midlevel", vec![d.displacement_midlevel]),
+            ("tessellation", vec![d.tessellation as f32]),
+        ];
+        if m.name == "full" {
+            // No two values alike (bools aside), so that no swap of two lanes can pass.
+            let mut values: Vec<f32> = expected.iter().filter(|(_, v)| v.len() > 1 || v[0] != 1.0).flat_map(|(_, v)| v.clone()).collect();
+            let n = values.len();
+            values.sort_by(f32::total_cmp);
+            values.dedup();
+            assert_eq!(values.len(), n, "the full material's values are distinct");
+        }
+        let mut at = 0;
+        for (name, want) in &expected {
+            let have = &got[at..at + want.len()];
+            assert_eq!(have, want.as_slice(), "{}: {name}", m.name);
+            at += want.len();
+        }
+        assert!(got[at..].iter().all(|v| *v == 0.0), "{}: the check shader wrote {} floats, the list names {at}", m.name, got.len());
+    }
+    common::finish(ctx);
+}

@@ -126,14 +126,14 @@ struct Lobes {
 };
 
 Lobes model_lobes(uint model, Material m) {
-    vec3 kd = m.diffuse_opacity.rgb;
-    vec3 ks = m.specular_shininess.rgb;
-    float n = max(m.specular_shininess.w, 0.0);
+    vec3 kd = m.diffuse;
+    vec3 ks = m.specular;
+    float n = max(m.shininess, 0.0);
     Lobes l;
     l.diffuse = Bsdf(BSDF_LAMBERT, kd, vec2(0.0));
     l.glossy = Bsdf(BSDF_LAMBERT, vec3(0.0), vec2(0.0));
     l.diffuse_f0 = 0.0;
-    l.glossy_fresnel = m.params.w > 0.5 ? ks : vec3(0.0);
+    l.glossy_fresnel = m.fresnel ? ks : vec3(0.0);
     l.p_glossy = 0.0;
     l.delta = false;
     if (model == MODEL_PHONG || model == MODEL_GOURAUD) {
@@ -141,10 +141,10 @@ Lobes model_lobes(uint model, Material m) {
     } else if (model == MODEL_BLINN_PHONG || model == MODEL_FLAT) {
         l.glossy = Bsdf(BSDF_BLINN_PHONG, ks * (8.0 / (n + 8.0)), vec2(n, 0.0));
     } else if (model == MODEL_WARD) {
-        l.glossy = Bsdf(BSDF_WARD, ks, vec2(max(m.params.y, 1e-3), max(m.params.z, 1e-3)));
+        l.glossy = Bsdf(BSDF_WARD, ks, max(m.ward_alpha, vec2(1e-3)));
     } else if (model == MODEL_PBR) {
-        float metallic = m.ambient_metallic.w;
-        float rough = clamp(m.emissive_roughness.w, 0.02, 1.0);
+        float metallic = m.metallic;
+        float rough = clamp(m.roughness, 0.02, 1.0);
         l.glossy = Bsdf(BSDF_GGX, mix(vec3(0.04), kd, metallic), vec2(rough * rough, 0.0));
         l.diffuse.color = kd * (1.0 - metallic);
         l.diffuse_f0 = 0.04;
@@ -189,8 +189,8 @@ void shading_frame(vec3 n, vec3 t, out vec3 tx, out vec3 ty) {
 vec3 brdf_times_cos(uint model, Material m, Lobes lobes, vec3 n, vec3 tx, vec3 ty, vec3 v, vec3 l) {
     float nl = dot(n, l);
     if (model == MODEL_WRAP) {
-        float w = m.params.x;
-        return m.diffuse_opacity.rgb * max((nl + w) / (1.0 + w), 0.0);
+        float w = m.wrap;
+        return m.diffuse * max((nl + w) / (1.0 + w), 0.0);
     }
     if (nl <= 0.0) {
         return vec3(0.0);
@@ -235,5 +235,5 @@ vec3 reflected_light(uint model, Material m, vec3 p, vec3 n, vec3 t, vec3 v) {
 }
 
 vec3 ambient_and_emissive(Material m) {
-    return m.ambient_metallic.rgb * u_frame.ambient.rgb + m.emissive_roughness.rgb;
+    return m.ambient * u_frame.ambient.rgb + m.emission;
 }

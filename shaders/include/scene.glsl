@@ -28,22 +28,13 @@ struct Instance {
 };
 layout(std430, set = 0, binding = 1) readonly buffer Instances { Instance items[]; } b_instances;
 
-struct Material {
-    vec4 diffuse_opacity;
-    vec4 specular_shininess;
-    vec4 ambient_metallic;
-    vec4 emissive_roughness;
-    vec4 params;      // x: wrap, y: alpha_x, z: alpha_y, w: fresnel (0 or 1)
-    vec4 maps;        // xy: diffuse map uv scale, z: bump scale, w: normal scale
-    vec4 map_scales;  // xy: normal map uv scale, zw: bump map uv scale
-    vec4 procedural;  // x: kind (0 none), y: scale, z: octaves, w: turbulence
-    vec4 procedural_a;
-    vec4 procedural_b;
-    vec4 environment; // x: mode (0 none, 1 reflect, 2 refract, 3 fresnel), y: ior, z: double-sided (emits on both sides)
-    vec4 displacement; // x: scale, y: midlevel, z: tessellation level
-    vec4 displacement_uv; // xy: displacement map uv scale, z: 1 for linear filtering
-};
-layout(std430, set = 0, binding = 2) readonly buffer Materials { Material items[]; } b_materials;
+#include "material.glsl"
+layout(std430, set = 0, binding = 2) readonly buffer Materials { MaterialRecord items[]; } b_materials;
+
+// Material `index` of the scene's table, unpacked into named fields.
+Material material_at(uint index) {
+    return unpack_material(b_materials.items[index]);
+}
 
 
 vec3 instance_point(Instance inst, vec3 p) {

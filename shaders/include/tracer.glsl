@@ -174,7 +174,7 @@ struct Surface {
 
 Surface surface_at(Hit h, vec3 d) {
     TraceInstance inst = b_trace_instances.items[h.instance];
-    Material m = b_materials.items[inst.info.y];
+    Material m = material_at(inst.info.y);
     uint model = inst.info.z;
     Triangle tri = b_triangles.items[h.triangle];
     float w0 = 1.0 - h.uv.x - h.uv.y;
@@ -186,13 +186,9 @@ Surface surface_at(Hit h, vec3 d) {
     Shading sh = b_shading.items[h.triangle];
     vec3 ns_obj = sh.na.xyz * w0 + sh.nb.xyz * h.uv.x + sh.nc.xyz * h.uv.y;
     vec3 ns = instance_normal(placed, ns_obj);
-    // Ward's anisotropy runs along the direction around the object's y axis (forward.vert).
-    vec3 t = vec3(0.0);
-    if (model == MODEL_WARD) {
-        vec3 around = cross(vec3(0.0, 1.0, 0.0), ns_obj);
-        around = dot(around, around) > 1e-12 ? around : vec3(1.0, 0.0, 0.0);
-        t = normalize(instance_vector(placed, around));
-    }
+    // Ward's anisotropy runs around the object's y axis, y x n of the interpolated normal,
+    // as the rasterizer's (forward.vert); zero at the poles, where any frame is taken.
+    vec3 t = model == MODEL_WARD ? instance_vector(placed, cross(vec3(0.0, 1.0, 0.0), ns_obj)) : vec3(0.0);
     // Outside is where the vertex normals point (the winding may disagree): it decides
     // whether a ray enters or leaves a dielectric.
     ng = dot(ng, ns) < 0.0 ? -ng : ng;
@@ -235,18 +231,18 @@ Surface surface_at(Hit h, vec3 d) {
     }
 
 #ifdef PROCEDURAL
-    if (m.procedural.x > 0.0) {
-        float scale = m.procedural.y;
+    if (m.pattern != 0u) {
+        float scale = m.pattern_scale;
         // A ray has no screen footprint to filter the checker by (samples per pixel do
         // that): a width of 1e-4 of the point's magnitude keeps its division well
         // conditioned in f32 (a zero width would be all rounding) and blurs nothing visible.
-        g_iters += uint(m.procedural.z); // fBm's octave loop
+        g_iters += uint(m.pattern_octaves); // fBm's octave loop
         vec3 q = p_obj * scale;
         vec3 footprint = vec3(max(length(q), 1.0) * 1e-4);
-        float k = procedural_mix(uint(m.procedural.x), q, footprint, int(m.procedural.z), m.procedural.w);
-        vec3 pattern = mix(m.procedural_a.rgb, m.procedural_b.rgb, k);
-        m.diffuse_opacity.rgb *= pattern;
-        m.ambient_metallic.rgb *= pattern;
+        float k = procedural_mix(m.pattern, q, footprint, m.pattern_octaves, m.pattern_turbulence);
+        vec3 pattern = mix(m.pattern_a, m.pattern_b, k);
+        m.diffuse *= pattern;
+        m.ambient *= pattern;
     }
 #endif
     return Surface(p, p_obj, n, ng, v, t, front, model, m);

@@ -11,6 +11,7 @@ pub mod device;
 pub mod image;
 mod instance;
 pub mod mipmaps;
+pub mod oneshot;
 pub mod pipeline;
 pub mod pipeline_cache;
 pub mod readback;

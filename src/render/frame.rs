@@ -335,45 +335,6 @@ pub fn frame_and_lights(scene: &Scene, plan: &FramePlan) -> (FrameData, Vec<Ligh
     (frame, lights)
 }
 
-fn uv_scale(t: &Option<crate::scene::TextureDesc>) -> [f32; 2] {
-    t.as_ref().map_or([1.0, 1.0], |t| t.scale)
-}
-
-/// The material table as the GPU reads it.
-pub fn material_data(scene: &Scene) -> Vec<MaterialData> {
-    scene
-        .materials
-        .iter()
-        .map(|m| {
-            let d = &m.desc;
-            let [dr, dg, db] = d.diffuse;
-            let [sr, sg, sb] = d.specular;
-            let [ar, ag, ab] = m.ambient;
-            let [er, eg, eb] = d.emission();
-            MaterialData {
-                diffuse_opacity: [dr, dg, db, d.opacity],
-                specular_shininess: [sr, sg, sb, d.shininess],
-                ambient_metallic: [ar, ag, ab, d.metallic],
-                emissive_roughness: [er, eg, eb, m.roughness],
-                params: [d.wrap, d.alpha_x, d.alpha_y, if d.fresnel { 1.0 } else { 0.0 }],
-                maps: [uv_scale(&d.diffuse_map)[0], uv_scale(&d.diffuse_map)[1], d.bump_scale, d.normal_scale],
-                map_scales: [uv_scale(&d.normal_map)[0], uv_scale(&d.normal_map)[1], uv_scale(&d.bump_map)[0], uv_scale(&d.bump_map)[1]],
-                procedural: d.procedural.as_ref().map_or([0.0; 4], |p| [p.kind.id() as f32, p.scale, p.octaves as f32, p.turbulence]),
-                procedural_a: d.procedural.as_ref().map_or([0.0; 4], |p| [p.colors[0][0], p.colors[0][1], p.colors[0][2], 0.0]),
-                procedural_b: d.procedural.as_ref().map_or([0.0; 4], |p| [p.colors[1][0], p.colors[1][1], p.colors[1][2], 0.0]),
-                environment: [d.environment.id() as f32, d.ior, d.double_sided as u32 as f32, 0.0],
-                displacement: [d.displacement_scale, d.displacement_midlevel, d.tessellation as f32, 0.0],
-                displacement_uv: [
-                    uv_scale(&d.displacement_map)[0],
-                    uv_scale(&d.displacement_map)[1],
-                    d.displacement_map.as_ref().map_or(0.0, |t| (t.mag_filter == crate::scene::FilterMode::Linear) as u32 as f32),
-                    0.0,
-                ],
-            }
-        })
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

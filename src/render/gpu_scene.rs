@@ -5,9 +5,9 @@
 
 use ash::vk;
 
-use super::frame;
 use super::geometry::SceneGeometry;
 use super::gpu_types::{FrameData, InstanceData, LightData};
+use super::material_record::MaterialRecord;
 use super::materials;
 use super::passes::Build;
 use super::plan::{self};
@@ -127,7 +127,7 @@ pub fn upload_materials(
     commands: &mut crate::gpu::Commands,
     stats: &mut RenderStats,
 ) -> Result<Buffer> {
-    let mut material_bytes = frame::material_data(scene);
+    let mut material_bytes: Vec<MaterialRecord> = scene.materials.iter().map(MaterialRecord::pack).collect();
     if material_bytes.is_empty() {
         // A scene of billboards only: one unused record, since buffers cannot be empty.
         material_bytes.push(bytemuck::Zeroable::zeroed());

@@ -1,4 +1,5 @@
-//! Rust mirrors of the GLSL structs in `shaders/include/scene.glsl` and `lights.glsl`.
+//! Rust mirrors of the GLSL structs in `shaders/include/scene.glsl` and `lights.glsl`
+//! (the material record has its own module, `material_record`).
 //! The sizes are asserted here; a change on one side without the other fails the build.
 
 use ash::vk;
@@ -90,27 +91,6 @@ pub struct InstanceData {
     pub info: [u32; 4],
 }
 
-/// `Material`, std430.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable)]
-pub struct MaterialData {
-    pub diffuse_opacity: [f32; 4],
-    pub specular_shininess: [f32; 4],
-    pub ambient_metallic: [f32; 4],
-    pub emissive_roughness: [f32; 4],
-    pub params: [f32; 4],
-    pub maps: [f32; 4],
-    pub map_scales: [f32; 4],
-    pub procedural: [f32; 4],
-    pub procedural_a: [f32; 4],
-    pub procedural_b: [f32; 4],
-    pub environment: [f32; 4],
-    /// x: scale, y: midlevel, z: tessellation level.
-    pub displacement: [f32; 4],
-    /// xy: the displacement map's UV scale; z: 1 for linear filtering.
-    pub displacement_uv: [f32; 4],
-}
-
 /// `Light`, std430.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
@@ -129,7 +109,6 @@ pub const LIGHT_SPOT: f32 = crate::shader_ids::LIGHT_SPOT as f32;
 const _: () = assert!(std::mem::size_of::<MeshVertex>() == 32);
 const _: () = assert!(std::mem::size_of::<FrameData>() == 256);
 const _: () = assert!(std::mem::size_of::<InstanceData>() == 64);
-const _: () = assert!(std::mem::size_of::<MaterialData>() == 208);
 const _: () = assert!(std::mem::size_of::<LightData>() == 80);
 
 #[cfg(test)]
@@ -153,25 +132,6 @@ mod tests {
         );
         check(shader::SHADOW_VERT, "Instance", rust_fields!(InstanceData { rows, info }));
         check(DisplaceTese::default().shader(), "Instance", rust_fields!(InstanceData { rows, info }));
-        check(
-            ForwardFrag::default().shader(),
-            "Material",
-            rust_fields!(MaterialData {
-                diffuse_opacity,
-                specular_shininess,
-                ambient_metallic,
-                emissive_roughness,
-                params,
-                maps,
-                map_scales,
-                procedural,
-                procedural_a,
-                procedural_b,
-                environment,
-                displacement,
-                displacement_uv,
-            }),
-        );
         check(
             ForwardFrag::default().shader(),
             "Light",

@@ -6,6 +6,7 @@ pub mod geometry;
 pub mod gpu_scene;
 pub mod gpu_types;
 pub mod graph;
+pub mod material_record;
 mod materials;
 pub mod passes;
 pub mod patch_levels;
