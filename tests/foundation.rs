@@ -273,3 +273,75 @@ fn validation_warnings_fail_tests_too() {
     let rejected = std::panic::catch_unwind(|| assert_no_validation_errors(&report));
     assert!(rejected.is_err(), "a warning must fail the check");
 }
+
+/// `Graph::run`: a split pass recorded again in one submission and across submissions, the
+/// barriers between its recordings derived (synchronization validation is on: a missing one
+/// fails), the host seeing its outputs between submissions, and a pass that is not split
+/// refused when it asks to go again.
+#[test]
+fn a_split_pass_is_recorded_again_within_and_across_submissions() {
+    use ashlar::gpu::barrier::BufferAccess;
+    use ashlar::render::graph::{GraphBuilder, Split, Step};
+    let ctx = context();
+    let usage = vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
+    let mut work = Buffer::new(ctx.device(), BufferDesc { size: 20, usage, memory: BufferMemory::Readback }, "split work").unwrap();
+    work.write(&[0; 20]).unwrap();
+    let out = Buffer::new(ctx.device(), BufferDesc { size: 20, usage, memory: BufferMemory::Readback }, "split out").unwrap();
+    let build = |count_split: bool| {
+        let mut g = GraphBuilder::new();
+        let (w, o) = (g.import_buffer("work", work.handle()), g.import_buffer("out", out.handle()));
+        g.output(w);
+        g.output(o);
+        g.pass("count", "count", |p| {
+            p.buffer(w, BufferAccess::TransferDst);
+            if count_split {
+                p.split();
+            }
+        });
+        g.pass("copy", "copy", |p| {
+            p.buffer(w, BufferAccess::TransferSrc).buffer(o, BufferAccess::TransferDst);
+        });
+        g.compile().unwrap()
+    };
+    let mut graph = build(true);
+    assert!(graph.describe()[0].contains("[split]"), "{:?}", graph.describe());
+    let mut cmds = ashlar::gpu::Commands::new(ctx.device(), "split").unwrap();
+    let asks = [Split::Again, Split::Again, Split::Submit, Split::Again, Split::Done];
+    let words = |b: &Buffer| -> Vec<u32> { bytemuck::pod_collect_to_vec(b.mapped().unwrap()) };
+    let mut calls = 0;
+    let mut seen_between = Vec::new();
+    graph
+        .run(
+            &mut cmds,
+            0,
+            |_| false,
+            |step, dev, cmd| {
+                let Step::Pass(&name) = step else { return Ok(Split::Done) };
+                if name == "copy" {
+                    // SAFETY: both buffers are live, 20 bytes, with the transfer usages.
+                    unsafe {
+                        dev.cmd_copy_buffer(cmd, work.handle(), out.handle(), &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size: 20 }])
+                    };
+                    return Ok(Split::Done);
+                }
+                if calls == 3 {
+                    seen_between = words(&work);
+                }
+                // SAFETY: as above; word `calls` of the buffer.
+                unsafe { dev.cmd_fill_buffer(cmd, work.handle(), calls as u64 * 4, 4, calls + 1) };
+                calls += 1;
+                Ok(asks[calls as usize - 1])
+            },
+        )
+        .unwrap();
+    assert_eq!(calls, 5);
+    assert_eq!(seen_between, [1, 2, 3, 0, 0], "the first submission ran and was visible before the fourth recording");
+    assert_eq!(words(&out), [1, 2, 3, 4, 5]);
+    // Between the five fills four barriers, one before the copy, and the host's: at least six.
+    assert!(graph.barriers_last() >= 6, "{} barriers", graph.barriers_last());
+    let mut plain = build(false);
+    let err = plain.run(&mut cmds, 0, |_| false, |_, _, _| Ok(Split::Again)).unwrap_err();
+    assert!(err.to_string().contains("count") && err.to_string().contains("not split"), "{err}");
+    drop((cmds, work, out));
+    finish(ctx);
+}

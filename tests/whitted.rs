@@ -368,6 +368,11 @@ fn each_integrator_builds_only_its_own_work() {
         s.resources
     );
     assert!(!s.resources.iter().any(|(n, _)| n.contains("grid")), "no grid for a BVH scene");
+    // The traced frame is a graph too: reset, the tiles (split into submissions), the copies.
+    let names: Vec<&str> = s.graph.iter().map(|l| l.split(':').next().unwrap()).collect();
+    assert_eq!(names, ["reset sums", "trace tiles (whitted.comp) [split]", "copy to host"], "{:?}", s.graph);
+    assert!(s.graph[1].contains("storage_read lights") && s.graph[1].contains("uniform frame uniforms"), "{:?}", s.graph);
+    assert!(s.barriers_per_frame > 0);
     let (_, s) = render_desc(&diffuse_scene(true, true));
     assert!(!s.resources.iter().any(|(n, _)| n.contains("trace")) && s.trace.is_none());
     let mut g = traced(diffuse_scene(true, false), 1);

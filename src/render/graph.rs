@@ -11,7 +11,11 @@
 //! them on the attachments they share (rasterization order keeps their draws in order).
 //!
 //! The graph holds no pass objects: a pass carries a payload `P` (for the rasterizer, its
-//! `PassKind`), and `record` calls back with each payload in order.
+//! `PassKind`), and `record` calls back with each payload in order, into one command buffer.
+//! `run` records and submits itself, and lets a compute pass declared `split` ask to be
+//! recorded again, in the same submission (a chain of dispatches, the barriers between them
+//! derived as any other) or in the next one (the host looks at what it wrote first): the ray
+//! tracer's tiles and the batches its loop budget allows.
 
 use std::fmt::Write as _;
 
@@ -19,6 +23,7 @@ use ash::vk;
 
 use crate::error::{Error, Result};
 use crate::gpu::barrier::{self, BufferAccess, ImageAccess, StageAccess};
+use crate::gpu::Commands;
 
 /// An image the graph knows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -75,6 +80,19 @@ struct Node<P> {
     in_target: bool,
     /// Kept whatever reads its results (work the host waits for, such as a simulation).
     side_effect: bool,
+    /// May ask to be recorded again (`Split`).
+    split: bool,
+}
+
+/// What a pass recorded by `Graph::run` asks for next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Split {
+    /// It is finished: the next pass follows.
+    Done,
+    /// Record it again in this submission, after the barriers its own uses need.
+    Again,
+    /// Submit what is recorded and wait, outputs visible to the host, then record it again.
+    Submit,
 }
 
 /// Declares one pass's uses.
@@ -82,6 +100,7 @@ pub struct PassBuilder<'a> {
     uses: &'a mut Vec<Use>,
     in_target: &'a mut bool,
     side_effect: &'a mut bool,
+    split: &'a mut bool,
 }
 
 impl PassBuilder<'_> {
@@ -125,6 +144,13 @@ impl PassBuilder<'_> {
     /// Keep the pass even where nothing reads what it writes.
     pub fn side_effect(&mut self) -> &mut Self {
         *self.side_effect = true;
+        self
+    }
+
+    /// The pass may be recorded several times, in one submission or several (`Split`); only
+    /// outside the target.
+    pub fn split(&mut self) -> &mut Self {
+        *self.split = true;
         self
     }
 }
@@ -204,8 +230,13 @@ impl<P: Clone> GraphBuilder<P> {
 
     /// Declares a pass; `uses` says what it reads and writes.
     pub fn pass(&mut self, payload: P, name: impl Into<String>, uses: impl FnOnce(&mut PassBuilder<'_>)) {
-        let mut node = Node { payload, name: name.into(), uses: Vec::new(), in_target: false, side_effect: false };
-        uses(&mut PassBuilder { uses: &mut node.uses, in_target: &mut node.in_target, side_effect: &mut node.side_effect });
+        let mut node = Node { payload, name: name.into(), uses: Vec::new(), in_target: false, side_effect: false, split: false };
+        uses(&mut PassBuilder {
+            uses: &mut node.uses,
+            in_target: &mut node.in_target,
+            side_effect: &mut node.side_effect,
+            split: &mut node.split,
+        });
         self.nodes.push(node);
     }
 
@@ -221,6 +252,12 @@ impl<P: Clone> GraphBuilder<P> {
             return Err(Error::invalid(format!("frame graph resource {}", r.name), "was imported with no buffer or image"));
         }
         for n in &nodes {
+            if n.split && n.in_target {
+                return Err(Error::invalid(
+                    format!("frame graph pass {}", n.name),
+                    "is split and in the target: no submission can end inside a rendering scope",
+                ));
+            }
             if let Some(u) = n.uses.iter().find(|u| u.two_layouts) {
                 return Err(Error::invalid(
                     format!("frame graph pass {}", n.name),
@@ -489,18 +526,33 @@ impl<P> Graph<P> {
             let scope = in_target.then_some(scope_number);
             let mut deps = Vec::new();
             for &i in &self.order[k..k + run] {
-                for u in &self.nodes[i].uses {
-                    let v = self.version(u.resource, slot);
-                    let (dep, next) = transition(states[u.resource][v], u, scope);
-                    states[u.resource][v] = next;
-                    if let Some((src, old)) = dep {
-                        deps.push((i, Dependency { resource: u.resource, src, dst: (u.stage, u.access), layouts: (old, u.layout) }));
-                    }
-                }
+                deps.extend(self.uses_of(&mut states, i, slot, scope));
             }
             groups.push(Group { in_target, passes: k..k + run, deps });
             k += run;
         }
+        let last = self.host_reads(&mut states, slot);
+        Schedule { groups, last, states, scopes: scope_number }
+    }
+
+    /// The dependencies of pass `i` from `states`, which it moves on (`scope`: the rendering
+    /// scope it is in, if any).
+    fn uses_of(&self, states: &mut [Vec<State>], i: usize, slot: usize, scope: Option<u64>) -> Vec<(usize, Dependency)> {
+        let mut deps = Vec::new();
+        for u in &self.nodes[i].uses {
+            let v = self.version(u.resource, slot);
+            let (dep, next) = transition(states[u.resource][v], u, scope);
+            states[u.resource][v] = next;
+            if let Some((src, old)) = dep {
+                deps.push((i, Dependency { resource: u.resource, src, dst: (u.stage, u.access), layouts: (old, u.layout) }));
+            }
+        }
+        deps
+    }
+
+    /// The dependencies that make every output's last write visible to the host, which
+    /// reads them once the submission's fence has signalled.
+    fn host_reads(&self, states: &mut [Vec<State>], slot: usize) -> Vec<Dependency> {
         let host = BufferAccess::HostRead.info();
         let mut last = Vec::new();
         for (r, res) in self.resources.iter().enumerate() {
@@ -518,13 +570,13 @@ impl<P> Graph<P> {
                 what: "host_read".into(),
             };
             let (dep, next) = transition(states[r][v], &u, None);
-            // The host's reads end the frame: the next frame's writes wait on its fence.
+            // The host's reads end the submission: later writes wait on its fence.
             states[r][v] = State { reads: vk::PipelineStageFlags2::NONE, ..next };
             if let Some((src, old)) = dep {
                 last.push(Dependency { resource: r, src, dst: (host.stage, host.access), layouts: (old, host.layout) });
             }
         }
-        Schedule { groups, last, states, scopes: scope_number }
+        last
     }
 
     /// Records the passes for frame slot `slot`: for each group, the barriers it needs, then
@@ -562,6 +614,77 @@ impl<P> Graph<P> {
         Ok(())
     }
 
+    /// Records and submits the passes for frame slot `slot` that `skip` does not leave out,
+    /// none in the target, waiting for each submission: `record` gets each pass
+    /// (`Step::Pass`) and says what next; a pass not declared `split` must say `Done`.
+    /// Outputs are made visible to the host at the end of every submission.
+    pub fn run(
+        &mut self,
+        commands: &mut Commands,
+        slot: usize,
+        skip: impl Fn(&P) -> bool,
+        mut record: impl FnMut(Step<'_, P>, &ash::Device, vk::CommandBuffer) -> Result<Split>,
+    ) -> Result<()> {
+        self.check_slot(slot)?;
+        let order: Vec<usize> = self.order.iter().copied().filter(|&i| !skip(&self.nodes[i].payload)).collect();
+        if let Some(&i) = order.iter().find(|&&i| self.nodes[i].in_target) {
+            return Err(Error::invalid(
+                format!("frame graph pass {}", self.nodes[i].name),
+                "draws into the target: Graph::record records it",
+            ));
+        }
+        let mut at = 0;
+        let mut barriers = 0;
+        loop {
+            let before = self.states.clone();
+            let finished = commands.run(|dev, cmd| loop {
+                let Some(&i) = order.get(at) else {
+                    let mut states = std::mem::take(&mut self.states);
+                    let last = self.host_reads(&mut states, slot);
+                    self.states = states;
+                    barriers += last.len();
+                    self.record_dependencies(dev, cmd, slot, &last);
+                    return Ok(true);
+                };
+                let mut states = std::mem::take(&mut self.states);
+                let deps: Vec<Dependency> = self.uses_of(&mut states, i, slot, None).into_iter().map(|d| d.1).collect();
+                self.states = states;
+                barriers += deps.len();
+                self.record_dependencies(dev, cmd, slot, &deps);
+                let asked = record(Step::Pass(&self.nodes[i].payload), dev, cmd)?;
+                if asked != Split::Done && !self.nodes[i].split {
+                    return Err(Error::invalid(
+                        format!("frame graph pass {}", self.nodes[i].name),
+                        "asked to be recorded again but is not split",
+                    ));
+                }
+                match asked {
+                    Split::Done => at += 1,
+                    Split::Again => {}
+                    Split::Submit => {
+                        let mut states = std::mem::take(&mut self.states);
+                        let last = self.host_reads(&mut states, slot);
+                        self.states = states;
+                        barriers += last.len();
+                        self.record_dependencies(dev, cmd, slot, &last);
+                        return Ok(false);
+                    }
+                }
+            });
+            match finished {
+                Ok(true) => break,
+                Ok(false) => {}
+                Err(e) => {
+                    // Not submitted (or not known to have run): the states it would leave are not taken.
+                    self.states = before;
+                    return Err(e);
+                }
+            }
+        }
+        self.barriers_last = barriers;
+        Ok(())
+    }
+
     fn record_dependencies(&self, dev: &ash::Device, cmd: vk::CommandBuffer, slot: usize, deps: &[Dependency]) {
         if deps.is_empty() {
             return;
@@ -596,6 +719,9 @@ impl<P> Graph<P> {
             let mut line = n.name.clone();
             if n.in_target {
                 line.push_str(" [target]");
+            }
+            if n.split {
+                line.push_str(" [split]");
             }
             let uses: Vec<String> = n.uses.iter().map(|u| format!("{} {}", u.what, self.resources[u.resource].name)).collect();
             if !uses.is_empty() {

@@ -230,3 +230,14 @@ fn an_image_in_two_layouts_in_one_pass_is_refused() {
     let e = g.compile().err().expect("refused").to_string();
     assert!(e.contains("bad") && e.contains("two layouts"), "{e}");
 }
+
+#[test]
+fn a_split_pass_in_the_target_is_refused() {
+    let mut g = GraphBuilder::new();
+    let color = image(&mut g, "color", 1);
+    g.pass("draw", "draw", |p| {
+        p.in_target().split().image(color, ImageAccess::Color);
+    });
+    let err = g.compile().err().expect("refused");
+    assert!(err.to_string().contains("draw") && err.to_string().contains("rendering scope"), "{err}");
+}

@@ -21,6 +21,7 @@ pub mod sequence;
 pub mod shadow_fit;
 pub mod stats;
 pub mod target;
+mod tile_run;
 mod tracer;
 
 use ash::vk;

@@ -9,7 +9,7 @@ pub struct RenderStats {
     pub pipelines: Vec<String>,
     /// The passes each frame records, in order.
     pub passes: Vec<String>,
-    /// The frame graph (rasterized scenes): each pass with the resources it uses and how,
+    /// The frame graph: each pass with the resources it uses and how,
     /// and the passes left out.
     pub graph: Vec<String>,
     /// Barriers the graph derived for the last frame.

@@ -1,7 +1,8 @@
 //! The ray tracer's side of `SceneRenderer`: the scene's acceleration structures built once
 //! on the CPU and uploaded, and per frame the camera-relative instances and top level, the
-//! frame and light buffers, then one submission per tile (no single submission runs long:
-//! GPUs have watchdogs) and the pixels read back.
+//! frame and light buffers, then the frame's graph (`TracePass::graph`): the sums reset,
+//! the tiles in as many submissions as they need (`tile_run`: no single submission runs
+//! long, GPUs have watchdogs) and the copies to the host, whose pixels are then delivered.
 
 use std::time::{Duration, Instant};
 
@@ -11,10 +12,12 @@ use glam::DMat4;
 use super::frame;
 use super::gpu_scene::{host_buffer, upload_environment, upload_materials};
 use super::gpu_types::{FrameData, LightData};
-use super::passes::trace::{TraceFrameData, TracePass, COUNTER_WORDS};
+use super::graph::{Graph, Split, Step};
+use super::passes::trace::{SharedBuffers, TraceFrameData, TraceNode, TracePass, COUNTER_WORDS};
 use super::passes::{Build, DrawTarget};
 use super::plan::FramePlan;
 use super::stats::{RenderStats, TraceStats};
+use super::tile_run::TileRun;
 use crate::error::{Error, Result};
 use crate::gi::estimate::{adaptive_targets, PictureError, PixelSums};
 use crate::gpu::{Buffer, Commands, Context, Image, Sampler};
@@ -68,8 +71,11 @@ impl Made {
 /// Field order is drop order: the command buffer and the pass first, the context last.
 pub(crate) struct Tracer {
     commands: Commands,
+    /// The frame's passes and the states of the buffers they use, across frames.
+    graph: Graph<TraceNode>,
     pass: TracePass,
-    frame: Buffer,
+    /// The frame uniforms (the ambient light), for the Whitted shader only.
+    frame: Option<Buffer>,
     lights: Option<Buffer>,
     /// Path tracing with area lights: the emitting triangles, rewritten when the eye moves.
     emitters: Option<Buffer>,
@@ -123,24 +129,14 @@ impl Tracer {
         let environment = upload_environment(ctx, scene, build.commands, build.stats)?;
         let materials = upload_materials(ctx, scene, build.commands, build.stats)?;
         let env = environment.as_ref().map(|(c, s)| (c, s));
-        // A scene too large for the device's buffers is an error naming the limit and the scene.
-        let pass = TracePass::new(&mut build, &traced, env, outputs_hits).map_err(|e| {
-            // The per-pixel buffers grow with the output, the others with the geometry.
-            let what = match &e {
-                Error::TooLarge { what, .. } => what.clone(),
-                Error::Alloc { name, .. } => name.clone(),
-                _ => return e,
-            };
-            let (key, problem) = if what.contains("pixels") || what.contains("sums") {
-                ("output", "the frame is too large to trace on this device (lower output.width or output.height)")
-            } else {
-                ("objects", "the scene is too large to trace on this device")
-            };
-            Error::Scene { file: scene.source.clone(), key: key.into(), problem: format!("{problem}: {e}") }
-        })?;
+        let pass = TracePass::new(&mut build, &traced, env, outputs_hits)?;
         // Written by the host each frame, as the rasterizer's are.
-        let frame =
-            host_buffer(ctx, std::mem::size_of::<FrameData>() as u64, vk::BufferUsageFlags::UNIFORM_BUFFER, "frame uniforms", build.stats)?;
+        let frame = if pass.reads_frame_uniforms() {
+            let size = std::mem::size_of::<FrameData>() as u64;
+            Some(host_buffer(ctx, size, vk::BufferUsageFlags::UNIFORM_BUFFER, "frame uniforms", build.stats)?)
+        } else {
+            None
+        };
         let lights = if plan.needs_lights {
             let n = plan.light_groups.total().max(1) as u64;
             Some(host_buffer(
@@ -160,7 +156,10 @@ impl Tracer {
         } else {
             None
         };
-        pass.write_sets(&frame, &materials, lights.as_ref(), env, emitters.as_ref())?;
+        let shared = SharedBuffers { frame: frame.as_ref(), materials: &materials, lights: lights.as_ref(), emitters: emitters.as_ref() };
+        pass.write_sets(&shared, env)?;
+        let graph = pass.graph(&shared)?;
+        stats.graph = graph.describe();
         stats.upload = t_upload.elapsed();
         stats.passes = plan.passes.iter().map(|p| p.name()).collect();
         stats.trace = Some(TraceStats {
@@ -177,6 +176,7 @@ impl Tracer {
         let budgeted = pass.loop_budget.is_some();
         Ok(Tracer {
             commands,
+            graph,
             pass,
             frame,
             lights,
@@ -276,22 +276,18 @@ impl Tracer {
         let (moved, rebuilt) = self.prepare(scene)?;
         self.stats.prepare = t.elapsed();
         let t = Instant::now();
-        self.commands.run(|dev, cmd| {
-            self.pass.record_reset(dev, cmd);
-            Ok(())
-        })?;
         let spp = scene.render.samples_per_pixel;
         self.samples = 0;
         self.rounds = 0;
         self.redone = 0;
-        self.trace_to(scene, spp, None)?;
+        self.trace_to(scene, spp, None, true)?;
         if let Some(goal) = scene.render.target_error {
             // Each round at most quadruples a pixel's samples: the variance estimates of few
             // samples are rough, and the next round corrects them.
             while let Some(targets) =
                 adaptive_targets(&self.read_sums(), self.plan.target.width as usize, goal, 4, scene.render.max_samples_per_pixel)
             {
-                self.trace_to(scene, 0, Some(&targets))?;
+                self.trace_to(scene, 0, Some(&targets), false)?;
             }
         }
         self.finish_frame(t.elapsed(), rebuilt, moved);
@@ -327,9 +323,9 @@ impl Tracer {
         }
         if self.pass.targets.is_some() {
             let targets: Vec<u32> = self.read_sums().iter().map(|p| p.samples() + extra).collect();
-            self.trace_to(scene, 0, Some(&targets))?;
+            self.trace_to(scene, 0, Some(&targets), false)?;
         } else {
-            self.trace_to(scene, self.samples + extra, None)?;
+            self.trace_to(scene, self.samples + extra, None, false)?;
         }
         self.finish_frame(t.elapsed(), rebuilt, moved);
         Ok(())
@@ -357,7 +353,9 @@ impl Tracer {
         }
         self.stats.frame_data_reused = !moved;
         let (frame_data, lights) = frame::frame_and_lights(scene, &self.plan);
-        self.frame.write(bytemuck::bytes_of(&frame_data))?;
+        if let Some(f) = &mut self.frame {
+            f.write(bytemuck::bytes_of(&frame_data))?;
+        }
         if let Some(l) = &mut self.lights {
             l.write(bytemuck::cast_slice(&lights))?;
         }
@@ -378,13 +376,11 @@ impl Tracer {
         }
     }
 
-    /// Traces every tile until each pixel holds `uniform` samples, or (adaptive) its entry of
-    /// `targets`. A tile goes in submissions of `self.batch` samples a pixel; a submission
-    /// some of whose invocations ran into the device's loop budget left those pixels as they
-    /// were, and goes again in smaller steps (kept for the tiles and frames after).
-    fn trace_to(&mut self, scene: &Scene, uniform: u32, targets: Option<&[u32]>) -> Result<()> {
+    /// Runs the frame's graph: (with `reset`) the sums zeroed, every tile traced until each
+    /// pixel holds `uniform` samples, or (adaptive) its entry of `targets`, and the pixels and
+    /// sums copied to the host.
+    fn trace_to(&mut self, scene: &Scene, uniform: u32, targets: Option<&[u32]>, reset: bool) -> Result<()> {
         let (w, h) = (self.plan.target.width, self.plan.target.height);
-        let strata = scene.render.samples_per_pixel;
         let n = self.pass.tiles.len();
         // Samples per pixel each tile still needs: the most any of its pixels needs.
         let need: Vec<u32> = match targets {
@@ -411,68 +407,29 @@ impl Tracer {
                 vec![uniform.saturating_sub(self.samples); n]
             }
         };
-        let planned: u64 = need.iter().zip(&self.pass.tiles).map(|(k, r)| *k as u64 * (r[2] * r[3]) as u64).sum();
-        let mut traced = 0u64;
         // An adaptive pixel's target sits in the buffer; the push constant's must not cap it.
         let target = if targets.is_some() { u32::MAX } else { uniform };
-        for (i, &tile_need) in need.iter().enumerate() {
-            let mut done = 0;
-            let cut_word = (i * COUNTER_WORDS + 7) * 4;
-            let cuts = |pass: &TracePass| pass.counters.mapped().map_or(0, |c| bytemuck::pod_read_unaligned::<u32>(&c[cut_word..][..4]));
-            // The last submission of the frame copies the pixels and sums to the host, so an
-            // empty one is recorded when nothing is left to trace.
-            let pixels = (self.pass.tiles[i][2] * self.pass.tiles[i][3]).max(1);
-            while done < tile_need || (i + 1 == n && done == 0) {
-                // No dispatch traces more than about 2^20 pixel samples (GPUs have watchdogs).
-                let step = self.batch.min(tile_need - done).min(((1u32 << 20) / pixels).max(1)).max(1);
-                // Dispatches of `step` samples each, one after another in a submission of
-                // about 2^20 pixel samples: a small tile with many samples needs few
-                // submissions, and none runs long.
-                let chain = ((tile_need - done).div_ceil(step)).min(((1u32 << 20) / (pixels * step)).max(1)).max(1);
-                let before = cuts(&self.pass);
-                let last = i + 1 == n && done + chain * step >= tile_need;
-                let pass = &self.pass;
-                self.commands.run(|dev, cmd| {
-                    for k in 0..chain {
-                        pass.record_tile(dev, cmd, i, [w, h], strata, step, target, last && k + 1 == chain);
-                    }
-                    Ok(())
-                })?;
-                if cuts(&self.pass) > before {
-                    if self.batch == 1 {
-                        return Err(Error::Scene {
-                            file: scene.source.clone(),
-                            key: "render.max_depth".into(),
-                            problem: format!(
-                                "one sample of a pixel runs more loop iterations than {} allows an invocation (about 65535 on llvmpipe); \
-                                 lower render.max_depth or simplify the scene",
-                                self.ctx.info().name
-                            ),
-                        });
-                    }
-                    self.batch = (self.batch / 4).max(1);
-                    self.redone += 1;
-                    continue;
+        let Tracer { commands, graph, pass, batch, redone, progress, ctx, .. } = self;
+        let strata = scene.render.samples_per_pixel;
+        let device = ctx.info().name.clone();
+        let mut tiles = TileRun::new(pass, need, [w, h], strata, target, batch, redone, progress, &scene.source, &device);
+        graph.run(
+            commands,
+            0,
+            |node| *node == TraceNode::Reset && !reset,
+            |step, dev, cmd| match step {
+                Step::Pass(TraceNode::Reset) => {
+                    pass.record_reset(dev, cmd);
+                    Ok(Split::Done)
                 }
-                done += chain * step;
-                // As many samples a dispatch as half the device's loop budget allows, from the
-                // most iterations a sample has taken in this tile so far.
-                if let Some(budget) = self.pass.loop_budget {
-                    let per_sample =
-                        self.pass.counters.mapped().map_or(0, |c| bytemuck::pod_read_unaligned::<u32>(&c[cut_word + 8..][..4]));
-                    if let Some(fit) = (budget / 2).checked_div(per_sample) {
-                        self.batch = fit.clamp(1, 4096);
-                    }
+                Step::Pass(TraceNode::Tiles) => tiles.next(dev, cmd),
+                Step::Pass(TraceNode::CopyOut) => {
+                    pass.record_copy_out(dev, cmd);
+                    Ok(Split::Done)
                 }
-                if tile_need == 0 {
-                    break;
-                }
-            }
-            traced += tile_need as u64 * (self.pass.tiles[i][2] * self.pass.tiles[i][3]) as u64;
-            if let Some(p) = &mut self.progress {
-                p(traced, planned);
-            }
-        }
+                Step::BeginTarget | Step::EndTarget => Ok(Split::Done),
+            },
+        )?;
         if targets.is_none() {
             self.samples = uniform.max(self.samples);
         } else {
@@ -483,6 +440,7 @@ impl Tracer {
 
     fn finish_frame(&mut self, render: Duration, rebuilt: Duration, moved: bool) {
         self.stats.render = render;
+        self.stats.barriers_per_frame = self.graph.barriers_last();
         self.pending = true;
         let counters: Vec<u32> = bytemuck::pod_collect_to_vec(self.pass.counters.mapped().unwrap_or(&[]));
         let error = PictureError::of(&self.read_sums());

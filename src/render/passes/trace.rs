@@ -6,12 +6,13 @@ use ash::vk;
 
 use super::trace_buffers::TraceBuffers;
 use super::Build;
-use crate::error::Result;
-use crate::gpu::barrier;
+use crate::error::{Error, Result};
+use crate::gpu::barrier::{BufferAccess, Shaders};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::{Binding, PathComp, Shader, WhittedComp};
 use crate::gpu::{Buffer, BufferMemory, ComputeDesc, Image, Pipeline, Sampler};
 use crate::render::gpu_scene::tracked_buffer;
+use crate::render::graph::{Graph, GraphBuilder};
 use crate::render::plan;
 use crate::scene::{FresnelTerm, Integrator, LightSampling, PixelFilter, Scene};
 use crate::trace::TraceScene;
@@ -93,10 +94,28 @@ impl TraceShader {
     }
 }
 
+/// A traced frame's passes, as its graph holds them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TraceNode {
+    Reset,
+    Tiles,
+    CopyOut,
+}
+
+/// The scene's buffers the trace pass binds beside its own.
+pub struct SharedBuffers<'a> {
+    /// The frame uniforms, where the shader reads them (`reads_frame_uniforms`).
+    pub frame: Option<&'a Buffer>,
+    pub materials: &'a Buffer,
+    pub lights: Option<&'a Buffer>,
+    pub emitters: Option<&'a Buffer>,
+}
+
 /// Field order is drop order: the set before the pipeline's layouts, buffers after.
 pub struct TracePass {
     sets: DescriptorSets,
     pipeline: Pipeline,
+    shader: Shader,
     pub trace_frame: Buffer,
     pub structures: TraceBuffers,
     pub pixels: Buffer,
@@ -138,25 +157,38 @@ impl TracePass {
         let (commands, stats) = (&mut *b.commands, &mut *b.stats);
         let dev = ctx.device();
         let r = &scene.render;
-        let structures = TraceBuffers::upload(ctx, scene, traced, commands, stats)?;
+        // A scene too large for the device's buffers is an error naming the limit and what
+        // to change: the per-pixel buffers grow with the output, the others with the geometry.
+        let too_large = |key: &'static str, problem: &'static str| {
+            move |e: Error| match e {
+                Error::TooLarge { .. } | Error::Alloc { .. } => {
+                    Error::Scene { file: scene.source.clone(), key: key.into(), problem: format!("{problem}: {e}") }
+                }
+                e => e,
+            }
+        };
+        let geometry = too_large("objects", "the scene is too large to trace on this device");
+        let frame_size = too_large("output", "the frame is too large to trace on this device (lower output.width or output.height)");
+        let structures = TraceBuffers::upload(ctx, scene, traced, commands, stats).map_err(geometry)?;
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let mut host = |size: usize, usage, memory, name: &str| tracked_buffer(ctx, size as u64, usage, memory, name, stats);
         let trace_frame =
             host(std::mem::size_of::<TraceFrameData>(), vk::BufferUsageFlags::UNIFORM_BUFFER, BufferMemory::Upload, "trace frame")?;
         let (w, h) = (p.target.width, p.target.height);
-        let pixel_bytes = w as usize * h as usize * 16;
-        let pixels = host(pixel_bytes, storage | vk::BufferUsageFlags::TRANSFER_SRC, BufferMemory::Device, "trace pixels RGBA32F")?;
-        let readback = host(pixel_bytes, vk::BufferUsageFlags::TRANSFER_DST, BufferMemory::Readback, "trace pixels readback")?;
-        let sum_bytes = w as usize * h as usize * SUM_BYTES;
-        let sums = host(
-            sum_bytes,
+        let mut per_pixel = |bytes_per_pixel: usize, usage, memory, name: &str| {
+            host(w as usize * h as usize * bytes_per_pixel, usage, memory, name).map_err(frame_size)
+        };
+        let pixels = per_pixel(16, storage | vk::BufferUsageFlags::TRANSFER_SRC, BufferMemory::Device, "trace pixels RGBA32F")?;
+        let readback = per_pixel(16, vk::BufferUsageFlags::TRANSFER_DST, BufferMemory::Readback, "trace pixels readback")?;
+        let sums = per_pixel(
+            SUM_BYTES,
             storage | vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST,
             BufferMemory::Device,
             "trace sample sums",
         )?;
-        let sums_readback = host(sum_bytes, vk::BufferUsageFlags::TRANSFER_DST, BufferMemory::Readback, "trace sample sums readback")?;
+        let sums_readback = per_pixel(SUM_BYTES, vk::BufferUsageFlags::TRANSFER_DST, BufferMemory::Readback, "trace sample sums readback")?;
         let targets = if r.target_error.is_some() && r.integrator == crate::scene::Integrator::Path {
-            Some(host(w as usize * h as usize * 4, storage, BufferMemory::Upload, "adaptive sample targets")?)
+            Some(per_pixel(4, storage, BufferMemory::Upload, "adaptive sample targets")?)
         } else {
             None
         };
@@ -231,6 +263,7 @@ impl TracePass {
         Ok(TracePass {
             sets,
             pipeline,
+            shader,
             trace_frame,
             structures,
             pixels,
@@ -247,20 +280,19 @@ impl TracePass {
         })
     }
 
+    /// Whether the shader reads the frame uniforms (the ambient light: Whitted only).
+    pub fn reads_frame_uniforms(&self) -> bool {
+        self.frame_uniforms
+    }
+
     /// Whether the shader reads the emitting triangles (binding 21).
     pub fn reads_emitters(&self) -> bool {
         self.area_lights
     }
 
     /// Binds the scene's shared buffers (frame, materials, lights, environment) and its own.
-    pub fn write_sets(
-        &self,
-        frame: &Buffer,
-        materials: &Buffer,
-        lights: Option<&Buffer>,
-        environment: Option<(&Image, &Sampler)>,
-        emitters: Option<&Buffer>,
-    ) -> Result<()> {
+    pub fn write_sets(&self, shared: &SharedBuffers<'_>, environment: Option<(&Image, &Sampler)>) -> Result<()> {
+        let SharedBuffers { frame, materials, lights, emitters } = *shared;
         let mut w = vec![
             (plan::MATERIALS.binding, Resource::Storage(materials)),
             (TRACE_FRAME.binding, Resource::Uniform(&self.trace_frame)),
@@ -275,8 +307,12 @@ impl TracePass {
             w.push((plan::LIGHTS.binding, Resource::Storage(l)));
         }
         w.extend(self.structures.writes(true));
-        if self.frame_uniforms {
-            w.push((plan::FRAME.binding, Resource::Uniform(frame)));
+        match frame {
+            Some(f) if self.frame_uniforms => w.push((plan::FRAME.binding, Resource::Uniform(f))),
+            None if self.frame_uniforms => {
+                return Err(Error::invalid("whitted set", "the shader reads the frame uniforms; none were given"))
+            }
+            _ => {}
         }
         if let Some((cube, sampler)) = environment {
             w.push((plan::ENVIRONMENT.binding, Resource::Texture(cube, sampler)));
@@ -291,17 +327,11 @@ impl TracePass {
     pub fn record_reset(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
         // SAFETY: `cmd` is recording; the buffer is alive and was made with TRANSFER_DST.
         unsafe { dev.cmd_fill_buffer(cmd, self.sums.raw, 0, vk::WHOLE_SIZE, 0) };
-        use vk::AccessFlags2 as A;
-        use vk::PipelineStageFlags2 as S;
-        let filled =
-            barrier::memory((S::ALL_TRANSFER, A::TRANSFER_WRITE), (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE));
-        barrier::record_memory(dev, cmd, &[filled]);
     }
 
     /// Records up to `step` more samples for each pixel of tile `index`, each pixel going on
     /// from its own count to `target` (or its adaptive target); `strata`: the samples per
-    /// pixel the strata are laid out for; `last`: then the copy of every pixel and its sums
-    /// to the host.
+    /// pixel the strata are laid out for.
     #[allow(clippy::too_many_arguments)]
     pub fn record_tile(
         &self,
@@ -312,7 +342,6 @@ impl TracePass {
         strata: u32,
         step: u32,
         target: u32,
-        last: bool,
     ) {
         let t = self.tiles[index];
         let batch = [0, step, target, self.seed];
@@ -323,32 +352,69 @@ impl TracePass {
             dev.cmd_push_constants(cmd, self.pipeline.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));
             dev.cmd_dispatch(cmd, t[2].div_ceil(GROUP), t[3].div_ceil(GROUP), 1);
         }
-        use vk::AccessFlags2 as A;
-        use vk::PipelineStageFlags2 as S;
-        // The next batch reads the sums this one wrote.
-        let sums = barrier::memory(
-            (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE),
-            (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE),
-        );
-        barrier::record_memory(dev, cmd, &[sums]);
-        if last {
-            let to_copy = barrier::memory((S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::ALL_TRANSFER, A::TRANSFER_READ));
-            barrier::record_memory(dev, cmd, &[to_copy]);
-            let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: self.pixels.desc.size };
-            let sums = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: self.sums.desc.size };
-            // SAFETY: the buffers are alive and large enough; the barrier above orders the writes.
-            unsafe {
-                dev.cmd_copy_buffer(cmd, self.pixels.raw, self.readback.raw, &[region]);
-                dev.cmd_copy_buffer(cmd, self.sums.raw, self.sums_readback.raw, &[sums]);
-            }
-            barrier::record(
-                dev,
-                cmd,
-                &[],
-                &[barrier::transfer_to_host(self.readback.raw), barrier::transfer_to_host(self.sums_readback.raw)],
-            );
+    }
+
+    /// Copies every pixel and its sums to their host buffers.
+    pub fn record_copy_out(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
+        let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: self.pixels.desc.size };
+        let sums = vk::BufferCopy { src_offset: 0, dst_offset: 0, size: self.sums.desc.size };
+        // SAFETY: the buffers are alive and large enough; the graph orders the writes before.
+        unsafe {
+            dev.cmd_copy_buffer(cmd, self.pixels.raw, self.readback.raw, &[region]);
+            dev.cmd_copy_buffer(cmd, self.sums.raw, self.sums_readback.raw, &[sums]);
         }
-        let to_host = barrier::memory((S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::HOST, A::HOST_READ));
-        barrier::record_memory(dev, cmd, &[to_host]);
+    }
+
+    /// The frame as a graph: the sums reset, the tiles traced (one pass, split into as many
+    /// dispatches and submissions as the tiles and the loop budget need) and the copies to
+    /// the host, over every buffer the shader reads. `shared`: the scene's buffers the pass
+    /// binds (materials, and the host-written frame uniforms, lights and emitters).
+    pub fn graph(&self, shared: &SharedBuffers<'_>) -> Result<Graph<TraceNode>> {
+        let mut g = GraphBuilder::new();
+        let sums = g.import_buffer("trace sample sums", self.sums.raw);
+        let pixels = g.import_buffer("trace pixels", self.pixels.raw);
+        let counters = g.import_host_buffer("trace counters", &[self.counters.raw]);
+        let readback = g.import_buffer("trace pixels readback", self.readback.raw);
+        let sums_readback = g.import_buffer("trace sample sums readback", self.sums_readback.raw);
+        for out in [counters, readback, sums_readback] {
+            g.output(out);
+        }
+        let mut reads = vec![
+            (g.import_buffer("materials", shared.materials.raw), BufferAccess::StorageRead(Shaders::Compute)),
+            (g.import_host_buffer("trace frame", &[self.trace_frame.raw]), BufferAccess::Uniform(Shaders::Compute)),
+        ];
+        for (name, raw, host) in self.structures.buffers() {
+            let h = if host { g.import_host_buffer(name, &[raw]) } else { g.import_buffer(name, raw) };
+            reads.push((h, BufferAccess::StorageRead(Shaders::Compute)));
+        }
+        if let Some(f) = shared.frame.filter(|_| self.frame_uniforms) {
+            reads.push((g.import_host_buffer("frame uniforms", &[f.raw]), BufferAccess::Uniform(Shaders::Compute)));
+        }
+        let host_read =
+            [("lights", shared.lights), ("emitting triangles", shared.emitters), ("adaptive sample targets", self.targets.as_ref())];
+        for (name, buffer) in host_read {
+            if let Some(b) = buffer {
+                reads.push((g.import_host_buffer(name, &[b.raw]), BufferAccess::StorageRead(Shaders::Compute)));
+            }
+        }
+        g.pass(TraceNode::Reset, "reset sums", |p| {
+            p.buffer(sums, BufferAccess::TransferDst);
+        });
+        g.pass(TraceNode::Tiles, format!("trace tiles ({})", self.shader), |p| {
+            p.split()
+                .buffer(sums, BufferAccess::Storage(Shaders::Compute))
+                .buffer(pixels, BufferAccess::StorageWrite(Shaders::Compute))
+                .buffer(counters, BufferAccess::Storage(Shaders::Compute));
+            for (h, a) in &reads {
+                p.buffer(*h, *a);
+            }
+        });
+        g.pass(TraceNode::CopyOut, "copy to host", |p| {
+            p.buffer(pixels, BufferAccess::TransferSrc)
+                .buffer(sums, BufferAccess::TransferSrc)
+                .buffer(readback, BufferAccess::TransferDst)
+                .buffer(sums_readback, BufferAccess::TransferDst);
+        });
+        g.compile()
     }
 }

@@ -70,6 +70,20 @@ impl TraceBuffers {
         self.instances.write(bytemuck::cast_slice(&traced.instances_gpu()))
     }
 
+    /// Every buffer, named, and whether the host rewrites it (for the frame graph).
+    pub fn buffers(&self) -> Vec<(&'static str, vk::Buffer, bool)> {
+        let mut b = vec![
+            ("trace top-level nodes", self.top_nodes.raw, true),
+            ("trace instances", self.instances.raw, true),
+            ("trace triangles", self.triangles.raw, false),
+            ("trace vertex normals", self.shading.raw, false),
+            ("trace meshes", self.meshes.raw, false),
+        ];
+        b.extend(self.nodes.as_ref().map(|n| ("trace bottom-level nodes", n.raw, false)));
+        b.extend(self.grid.as_ref().map(|g| ("trace grid cells", g.raw, false)));
+        b
+    }
+
     /// The bindings a shader of this scene's structure declares (`shading`: with the normals).
     pub fn bindings(&self, shading: bool) -> Vec<Binding> {
         let mut b = vec![TOP_NODES, INSTANCES, TRIANGLES, MESHES];
