@@ -6,6 +6,7 @@ pub mod geometry;
 pub mod gpu_scene;
 pub mod gpu_types;
 pub mod graph;
+mod integrator;
 pub mod material_record;
 mod materials;
 pub mod passes;
