@@ -7,6 +7,7 @@ pub mod gpu_scene;
 pub mod gpu_types;
 pub mod graph;
 mod integrator;
+mod made_for;
 pub mod material_record;
 mod materials;
 pub mod passes;

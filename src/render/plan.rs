@@ -520,10 +520,6 @@ impl FramePlan {
         }
     }
 
-    pub fn ray_traced_plan(&self) -> bool {
-        self.passes.iter().any(|p| matches!(p, PassKind::RayTrace(..)))
-    }
-
     pub fn shadows(&self) -> bool {
         !self.shadow_lights.is_empty()
     }

@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use glam::{DMat4, DVec3};
 
+use super::made_for::MadeFor;
 use super::passes::colored_mesh::{MeshDraw, MeshDrawDesc, Vertex};
 use super::plan::{FramePlan, PassKind};
 use super::raster_graph::{self, Node, RasterGraph};
@@ -21,26 +22,6 @@ use crate::gpu::{Commands, Context, CullMode, DepthTest};
 use crate::output::Pixels;
 use crate::scene::{Projection, Scene};
 
-/// What the solution was made from; a scene that differs here needs another solve.
-#[derive(Debug, Clone, PartialEq)]
-struct Made {
-    parts: Vec<(usize, usize, Vec<DMat4>)>,
-    materials: Vec<crate::scene::MaterialDesc>,
-    radiosity: crate::scene::RadiosityDesc,
-    output: crate::scene::OutputDesc,
-}
-
-impl Made {
-    fn of(scene: &Scene) -> Made {
-        Made {
-            parts: scene.objects.iter().map(|o| (o.mesh, o.material, o.transforms.clone())).collect(),
-            materials: scene.materials.iter().map(|m| m.desc.clone()).collect(),
-            radiosity: scene.radiosity.clone(),
-            output: scene.output.clone(),
-        }
-    }
-}
-
 /// Field order is drop order: the command buffer (which waits for its frame), the mesh and
 /// the target before the context.
 pub(crate) struct RadiosityRenderer {
@@ -50,7 +31,7 @@ pub(crate) struct RadiosityRenderer {
     target: Target,
     /// The display mesh's positions are relative to this point (f32 near it is finest).
     origin: DVec3,
-    made: Made,
+    made: MadeFor,
     plan: FramePlan,
     stats: RenderStats,
     /// A frame drawn by `render_sequence`'s submit, waiting to be taken.
@@ -115,7 +96,7 @@ impl RadiosityRenderer {
             graph,
             target,
             origin,
-            made: Made::of(scene),
+            made: MadeFor::radiosity(scene),
             plan,
             stats,
             pending: None,
@@ -138,15 +119,7 @@ impl RadiosityRenderer {
 
     /// Draws the solution from `scene`'s camera (which may have moved: no new solve).
     pub fn render_into(&mut self, scene: &Scene, out: &mut Pixels) -> Result<()> {
-        if Made::of(scene) != self.made {
-            return Err(Error::Scene {
-                file: scene.source.clone(),
-                key: "(scene)".into(),
-                problem: "cannot draw this scene from the radiosity solution: its objects, materials, output or radiosity settings \
-                          differ from those it was solved for (make a new renderer)"
-                    .into(),
-            });
-        }
+        self.made.check(scene)?;
         let t = Instant::now();
         let cam = &scene.camera;
         let aspect = self.plan.target.width as f64 / self.plan.target.height as f64;

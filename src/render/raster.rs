@@ -10,6 +10,7 @@ use super::frame::{self, Draw};
 use super::frame_slot::FrameSlot;
 use super::gpu_scene::GpuScene;
 use super::gpu_types::{FrameData, InstanceData};
+use super::made_for::MadeFor;
 use super::passes::billboards::Billboards;
 use super::passes::forward::ForwardPass;
 use super::passes::lines::LinePass;
@@ -26,7 +27,7 @@ use super::Target;
 use crate::error::{Error, Result};
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, Commands, Context};
 use crate::output::Pixels;
-use crate::scene::{LightKind, OutputDesc, ParticleBlend, Scene};
+use crate::scene::{ParticleBlend, Scene};
 use glam::Mat4;
 
 /// Where displacement maps and bicubic patches are tessellated.
@@ -45,40 +46,6 @@ pub struct RenderOptions {
     pub displacement: DisplacementPath,
     /// Draw every opaque triangle's edges over the picture (rasterized scenes).
     pub wireframe: Option<super::passes::wireframe::Wireframe>,
-}
-
-/// What a renderer's plan was made from, beyond the objects and materials: a scene that
-/// differs here needs another renderer.
-#[derive(Debug, Clone, PartialEq)]
-struct Signature {
-    output: OutputDesc,
-    /// Each light's kind, shadow flag and whether it lights nothing (a zero-width spot).
-    lights: Vec<(LightKind, bool, bool)>,
-    skybox: bool,
-    environment: bool,
-}
-
-impl Signature {
-    fn of(scene: &Scene) -> Signature {
-        Signature {
-            output: scene.output.clone(),
-            lights: scene.lights.iter().map(Self::light).collect(),
-            skybox: scene.skybox,
-            environment: scene.environment.is_some(),
-        }
-    }
-
-    fn light(l: &crate::scene::Light) -> (LightKind, bool, bool) {
-        (l.kind, l.shadow, l.lights_nothing())
-    }
-
-    /// Whether `scene` has this signature, compared in place (this runs every frame).
-    fn matches(&self, scene: &Scene) -> bool {
-        self.output == scene.output
-            && self.lights.iter().copied().eq(scene.lights.iter().map(Self::light))
-            && self.skybox == scene.skybox
-            && self.environment == scene.environment.is_some()
-    }
 }
 
 /// What a frame's CPU work (`frame::prepare`) is derived from, beyond what the renderer was
@@ -153,11 +120,8 @@ pub(crate) struct Rasterizer {
     /// Displacement runs in tessellation shaders (else displaced meshes were made on the CPU).
     tessellate: bool,
     pipeline_of: Vec<usize>,
-    /// What the renderer was made for, to refuse a scene that changed: each object's (mesh,
-    /// material), each material's settings, and the rest of what the plan depends on.
-    object_parts: Vec<(usize, usize)>,
-    material_descs: Vec<crate::scene::MaterialDesc>,
-    signature: Signature,
+    /// What the renderer was made for, to refuse a scene that changed.
+    made: MadeFor,
     reverse_z: bool,
     plan: FramePlan,
     stats: RenderStats,
@@ -253,9 +217,7 @@ impl Rasterizer {
             target,
             tessellate,
             pipeline_of,
-            object_parts: scene.objects.iter().map(|o| (o.mesh, o.material)).collect(),
-            material_descs: scene.materials.iter().map(|m| m.desc.clone()).collect(),
-            signature: Signature::of(scene),
+            made: MadeFor::raster(scene),
             reverse_z,
             plan,
             stats,
@@ -298,34 +260,20 @@ impl Rasterizer {
             Some(p) => !p.matches(scene),
             None => !scene.particles.is_empty(),
         };
-        let meshes_changed = scene.meshes.len() != self.gpu.geometry.scene_meshes
-            || scene.objects.len() != self.object_parts.len()
-            || scene.objects.iter().zip(&self.object_parts).any(|(o, p)| (o.mesh, o.material) != *p);
-        let materials_changed = scene.materials.len() != self.material_descs.len()
-            || scene.materials.iter().zip(&self.material_descs).any(|(m, d)| m.desc != *d);
-        let problem = if meshes_changed || sizes_changed {
+        let problem = if let Some(p) = self.made.difference(scene) {
+            Some(p)
+        } else if scene.meshes.len() != self.gpu.geometry.scene_meshes || sizes_changed {
             Some("its meshes or objects differ from the scene this renderer was made for")
-        } else if materials_changed {
-            Some("its materials differ from the scene this renderer was made for (materials are uploaded once)")
         } else if particles_changed {
             Some("its particle emitters differ from the scene this renderer was made for")
         } else if scene.instance_count() * if self.plan.shadows() { 2 } else { 1 } > self.gpu.instance_capacity {
             Some("it has more instances than when the renderer was made")
         } else if scene.camera.reverse_z() != self.reverse_z {
             Some("the camera's depth mapping is fixed when the renderer is made")
-        } else if !self.signature.matches(scene) {
-            Some("its lights, shadows, environment or output settings differ from the scene this renderer was made for")
         } else {
             None
         };
-        match problem {
-            Some(p) => Err(Error::Scene {
-                file: scene.source.clone(),
-                key: "(scene)".into(),
-                problem: format!("cannot render with this renderer: {p}"),
-            }),
-            None => Ok(()),
-        }
+        problem.map_or(Ok(()), |p| Err(super::made_for::refused(scene, p)))
     }
 
     /// `render` into `out`, reusing its memory where it already has the output's size and

@@ -13,6 +13,7 @@ use super::frame;
 use super::gpu_scene::{host_buffer, upload_environment, upload_materials};
 use super::gpu_types::{FrameData, LightData};
 use super::graph::{Graph, Split, Step};
+use super::made_for::MadeFor;
 use super::passes::trace::{SharedBuffers, TraceFrameData, TraceNode, TracePass, COUNTER_WORDS};
 use super::passes::{Build, DrawTarget};
 use super::plan::FramePlan;
@@ -30,44 +31,6 @@ use crate::trace::{Emitters, TraceScene};
 /// current sampling pass.
 pub type Progress = Box<dyn FnMut(u64, u64) + Send>;
 
-/// What the tracer was made for; a scene that differs here needs another renderer.
-#[derive(Debug, Clone, PartialEq)]
-struct Made {
-    parts: Vec<(usize, usize, usize)>,
-    materials: Vec<crate::scene::MaterialDesc>,
-    lights: Vec<crate::scene::LightKind>,
-    output: crate::scene::OutputDesc,
-    render: crate::scene::RenderDesc,
-    environment: bool,
-}
-
-impl Made {
-    fn parts(scene: &Scene) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
-        scene.objects.iter().map(|o| (o.mesh, o.material, o.transforms.len()))
-    }
-
-    fn of(scene: &Scene) -> Made {
-        Made {
-            parts: Self::parts(scene).collect(),
-            materials: scene.materials.iter().map(|m| m.desc.clone()).collect(),
-            lights: scene.lights.iter().map(|l| l.kind).collect(),
-            output: scene.output.clone(),
-            render: scene.render.clone(),
-            environment: scene.environment.is_some(),
-        }
-    }
-
-    /// Whether `scene` is what this was made from, compared in place (this runs every frame).
-    fn matches(&self, scene: &Scene) -> bool {
-        self.parts.iter().copied().eq(Self::parts(scene))
-            && self.materials.iter().eq(scene.materials.iter().map(|m| &m.desc))
-            && self.lights.iter().copied().eq(scene.lights.iter().map(|l| l.kind))
-            && self.output == scene.output
-            && self.render == scene.render
-            && self.environment == scene.environment.is_some()
-    }
-}
-
 /// Field order is drop order: the command buffer and the pass first, the context last.
 pub(crate) struct Tracer {
     commands: Commands,
@@ -83,7 +46,7 @@ pub(crate) struct Tracer {
     _materials: Buffer,
     _environment: Option<(Image, Sampler)>,
     traced: TraceScene,
-    made: Made,
+    made: MadeFor,
     /// The camera eye and transforms the instances were last placed for.
     placed_for: Option<(glam::DVec3, Vec<DMat4>)>,
     plan: FramePlan,
@@ -185,7 +148,7 @@ impl Tracer {
             _materials: materials,
             _environment: environment,
             traced,
-            made: Made::of(scene),
+            made: MadeFor::traced(scene),
             placed_for: None,
             plan,
             stats,
@@ -228,16 +191,7 @@ impl Tracer {
     }
 
     fn check_same_scene(&self, scene: &Scene) -> Result<()> {
-        if !self.made.matches(scene) {
-            return Err(Error::Scene {
-                file: scene.source.clone(),
-                key: "(scene)".into(),
-                problem: "cannot render with this renderer: its objects, materials, lights, output or render settings differ from \
-                          the scene this renderer was made for"
-                    .into(),
-            });
-        }
-        Ok(())
+        self.made.check(scene)
     }
 
     /// The camera ray's inverse view-projection and the flags `whitted.comp` reads.

@@ -1,12 +1,13 @@
 //! The frame graph's rules, checked without a device: the order, the culling and the
-//! barriers `render/graph.rs` derives.
+//! barriers the graph derives.
 
 use super::*;
 use ash::vk::Handle;
 use vk::AccessFlags2 as A;
 use vk::PipelineStageFlags2 as S;
 
-use crate::gpu::barrier::Shaders;
+use super::record::Schedule;
+use crate::gpu::barrier::{BufferAccess, ImageAccess, Shaders};
 
 fn image(g: &mut GraphBuilder<&'static str>, name: &str, raw: u64) -> ImageHandle {
     g.import_image(name, vk::Image::from_raw(raw), vk::ImageSubresourceRange::default())

@@ -1,0 +1,183 @@
+//! The frame graph: each pass declares the images and buffers it uses and how
+//! (`ImageAccess`, `BufferAccess`); the graph orders the passes, leaves out those whose
+//! results nothing reads, and derives every barrier between them from those declarations
+//! (`gpu/barrier.rs` says what each access means). A resource the host writes for a frame
+//! is versioned per frame slot, and the graph refuses to record a slot it has no version
+//! for. Resources keep their state from one recording to the next, so last frame's reads
+//! are waited for before this frame writes.
+//!
+//! Passes that draw into the target form one rendering scope: their barriers are recorded
+//! before it begins (none may go inside dynamic rendering), and no barrier separates two of
+//! them on the attachments they share (rasterization order keeps their draws in order).
+//!
+//! The graph holds no pass objects: a pass carries a payload `P` (for the rasterizer, its
+//! `PassKind`), and `record` calls back with each payload in order, into one command buffer.
+//! `run` records and submits itself, and lets a compute pass declared `split` ask to be
+//! recorded again, in the same submission (a chain of dispatches, the barriers between them
+//! derived as any other) or in the next one (the host looks at what it wrote first): the ray
+//! tracer's tiles and the batches its loop budget allows.
+
+mod build;
+mod record;
+
+use std::fmt::Write as _;
+
+use ash::vk;
+
+use crate::gpu::barrier;
+pub use build::{GraphBuilder, PassBuilder};
+
+/// An image the graph knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ImageHandle(usize);
+
+/// A buffer the graph knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct BufferHandle(usize);
+
+#[derive(Debug, Clone, Copy)]
+enum Raw {
+    Image { image: vk::Image, range: vk::ImageSubresourceRange },
+    Buffer(vk::Buffer),
+}
+
+#[derive(Debug, Clone)]
+struct Resource {
+    name: String,
+    /// One version, or one per frame slot.
+    versions: Vec<Raw>,
+    /// Read outside the graph after the frame (a readback): passes that write it are kept.
+    output: bool,
+    /// Written by the host each frame: must have a version per frame slot.
+    host_written: bool,
+}
+
+/// One use of a resource by a pass.
+#[derive(Debug, Clone, PartialEq)]
+struct Use {
+    resource: usize,
+    stage: vk::PipelineStageFlags2,
+    access: vk::AccessFlags2,
+    /// UNDEFINED for buffers.
+    layout: vk::ImageLayout,
+    /// The pass overwrites every texel (a cleared attachment): earlier contents may go.
+    discard: bool,
+    /// Declared in two image layouts (refused: an image has one layout within a pass).
+    two_layouts: bool,
+    /// How, in the graph's words (`--stats`).
+    what: String,
+}
+
+impl Use {
+    fn writes(&self) -> bool {
+        !barrier::writes_of(self.access).is_empty()
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Node<P> {
+    payload: P,
+    name: String,
+    uses: Vec<Use>,
+    in_target: bool,
+    /// Kept whatever reads its results (work the host waits for, such as a simulation).
+    side_effect: bool,
+    /// May ask to be recorded again (`Split`).
+    split: bool,
+}
+
+/// What a pass recorded by `Graph::run` asks for next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Split {
+    /// It is finished: the next pass follows.
+    Done,
+    /// Record it again in this submission, after the barriers its own uses need.
+    Again,
+    /// Submit what is recorded and wait, outputs visible to the host, then record it again.
+    Submit,
+}
+
+/// Stages, and the accesses within them.
+type StageMask = (vk::PipelineStageFlags2, vk::AccessFlags2);
+
+/// A resource version's state between its uses.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct State {
+    layout: vk::ImageLayout,
+    /// The last write (stage, written accesses), or a layout transition (stage, none).
+    write: Option<StageMask>,
+    /// Stages and accesses the last write has been made visible to.
+    visible: StageMask,
+    /// Stages that read it since the last write.
+    reads: vk::PipelineStageFlags2,
+    /// Used last inside the target's rendering scope number `n` (of this recording).
+    scope: Option<u64>,
+}
+
+/// One derived dependency, before it becomes a Vulkan barrier.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Dependency {
+    resource: usize,
+    src: StageMask,
+    dst: StageMask,
+    layouts: (vk::ImageLayout, vk::ImageLayout),
+}
+
+/// What comes next while a graph records.
+pub enum Step<'a, P> {
+    BeginTarget,
+    Pass(&'a P),
+    EndTarget,
+}
+
+/// A compiled graph: the passes to record, in order, and each resource's state.
+pub struct Graph<P> {
+    resources: Vec<Resource>,
+    nodes: Vec<Node<P>>,
+    order: Vec<usize>,
+    culled: Vec<String>,
+    states: Vec<Vec<State>>,
+    /// Rendering scopes recorded so far (each gets its own number).
+    scopes: u64,
+    barriers_last: usize,
+}
+
+impl<P> Graph<P> {
+    /// The payloads of the passes recorded, in order.
+    pub fn passes(&self) -> impl Iterator<Item = &P> {
+        self.order.iter().map(|&i| &self.nodes[i].payload)
+    }
+
+    /// Barriers the last recording derived.
+    pub fn barriers_last(&self) -> usize {
+        self.barriers_last
+    }
+
+    /// The graph as `--stats` prints it: each pass with what it uses and how, the passes
+    /// left out, and the resources.
+    pub fn describe(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for &i in &self.order {
+            let n = &self.nodes[i];
+            let mut line = n.name.clone();
+            if n.in_target {
+                line.push_str(" [target]");
+            }
+            if n.split {
+                line.push_str(" [split]");
+            }
+            let uses: Vec<String> = n.uses.iter().map(|u| format!("{} {}", u.what, self.resources[u.resource].name)).collect();
+            if !uses.is_empty() {
+                let _ = write!(line, ": {}", uses.join(", "));
+            }
+            out.push(line);
+        }
+        for c in &self.culled {
+            out.push(format!("(left out, nothing reads its results) {c}"));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests;

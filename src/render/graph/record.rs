@@ -1,0 +1,309 @@
+//! Recording a compiled graph: each use's state moved on, the dependency it needs derived
+//! and recorded as a barrier (`gpu/barrier.rs`), into one command buffer (`record`) or
+//! submitted in as many submissions as split passes ask for (`run`).
+
+use ash::vk;
+
+use super::{BufferHandle, Dependency, Graph, Raw, Split, StageMask, State, Step, Use};
+use crate::error::{Error, Result};
+use crate::gpu::barrier::{self, BufferAccess};
+use crate::gpu::Commands;
+
+/// The dependency that `u` needs after `s`, and the state after `u`. `scope`: the rendering
+/// scope `u` is in, if any.
+fn transition(s: State, u: &Use, scope: Option<u64>) -> (Option<(StageMask, vk::ImageLayout)>, State) {
+    let writes = barrier::writes_of(u.access);
+    let new_layout = u.layout;
+    let layout_change = new_layout != vk::ImageLayout::UNDEFINED && s.layout != new_layout;
+    // Inside one rendering scope, uses of the same attachment follow rasterization order
+    // (other resources' barriers all go before the scope, so they are derived as usual).
+    let attachment = matches!(new_layout, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL | vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL);
+    if attachment && scope.is_some() && s.scope == scope && !layout_change {
+        let mut next = s;
+        if !writes.is_empty() {
+            next.write = Some((
+                u.stage | s.write.map_or(vk::PipelineStageFlags2::NONE, |w| w.0),
+                writes | s.write.map_or(vk::AccessFlags2::NONE, |w| w.1),
+            ));
+        }
+        return (None, next);
+    }
+    let (src_stage, src_access) = s.write.unwrap_or((vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE));
+    let old_layout = if u.discard { vk::ImageLayout::UNDEFINED } else { s.layout };
+    if !writes.is_empty() || layout_change {
+        // Write after write or read, or a layout transition: wait for all of it.
+        let src_stage = src_stage | s.reads;
+        let needed = s.write.is_some() || !s.reads.is_empty() || layout_change;
+        let next = State {
+            layout: if new_layout == vk::ImageLayout::UNDEFINED { s.layout } else { new_layout },
+            write: Some((u.stage, writes)),
+            // A write is visible to nothing yet (a layout transition is, to its own stages).
+            visible: if writes.is_empty() { (u.stage, u.access) } else { (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE) },
+            reads: if writes.is_empty() { u.stage } else { vk::PipelineStageFlags2::NONE },
+            scope,
+        };
+        let layouts = if new_layout == vk::ImageLayout::UNDEFINED { vk::ImageLayout::UNDEFINED } else { old_layout };
+        return (needed.then_some(((src_stage, src_access), layouts)), next);
+    }
+    // A read in the same layout: wait only if the last write is not yet visible here.
+    let mut next = s;
+    next.reads |= u.stage;
+    next.scope = scope;
+    let seen = s.visible.0.contains(u.stage) && s.visible.1.contains(u.access);
+    if s.write.is_some() && !seen {
+        // Only the latest (stages, accesses) is remembered: the union of two would claim
+        // pairs no barrier made visible. Another read may get a barrier again, never none.
+        next.visible = (u.stage, u.access);
+        return (Some(((src_stage, src_access), s.layout)), next);
+    }
+    (None, next)
+}
+
+/// One recording, worked out before anything is recorded.
+pub(super) struct Schedule {
+    pub(super) groups: Vec<Group>,
+    pub(super) last: Vec<Dependency>,
+    pub(super) states: Vec<Vec<State>>,
+    /// Rendering scopes numbered so far.
+    pub(super) scopes: u64,
+}
+
+/// A run of passes recorded together: one outside the target, or every pass of one
+/// rendering scope; its barriers go first.
+pub(super) struct Group {
+    in_target: bool,
+    /// Positions in `Graph::order`.
+    passes: std::ops::Range<usize>,
+    /// (the node that needs it, the dependency)
+    pub(super) deps: Vec<(usize, Dependency)>,
+}
+
+impl<P> Graph<P> {
+    /// Frame slot `slot`'s version of `h` is now `buffer` (one made as the frame needed it).
+    pub fn set_buffer_version(&mut self, h: BufferHandle, slot: usize, buffer: vk::Buffer) {
+        if let Some(v) = self.resources[h.0].versions.get_mut(slot) {
+            *v = Raw::Buffer(buffer);
+        }
+    }
+
+    /// Takes over the states `old` left its resources in (matched by name, version by
+    /// version), for a graph rebuilt over the same resources (more frame slots).
+    pub fn inherit<Q>(&mut self, old: &Graph<Q>) {
+        self.scopes = old.scopes;
+        for (r, res) in self.resources.iter().enumerate() {
+            if let Some(o) = old.resources.iter().position(|x| x.name == res.name) {
+                for (v, s) in self.states[r].iter_mut().enumerate() {
+                    if let Some(prev) = old.states[o].get(v) {
+                        *s = *prev;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Refuses a frame slot that a host-written resource has no version for.
+    pub fn check_slot(&self, slot: usize) -> Result<()> {
+        // A host-written resource, or one with a version per slot, must have this slot's.
+        match self.resources.iter().find(|r| (r.host_written || r.versions.len() > 1) && r.versions.len() <= slot) {
+            Some(r) => Err(Error::invalid(
+                format!("frame graph resource {}", r.name),
+                format!("it has a version per frame slot, {} of them, none for frame slot {slot}", r.versions.len()),
+            )),
+            None => Ok(()),
+        }
+    }
+
+    fn version(&self, resource: usize, slot: usize) -> usize {
+        slot.min(self.resources[resource].versions.len() - 1)
+    }
+
+    /// The groups of one recording for `slot` with their dependencies, the final ones that
+    /// make outputs visible to the host, and the states the recording leaves (taken only
+    /// once it has been recorded).
+    pub(super) fn schedule(&self, slot: usize) -> Schedule {
+        let mut states = self.states.clone();
+        let mut groups = Vec::new();
+        let mut k = 0;
+        // Scopes are numbered across recordings: last frame's scope is not this one's.
+        let mut scope_number = self.scopes;
+        while k < self.order.len() {
+            let in_target = self.nodes[self.order[k]].in_target;
+            let run = if in_target { self.order[k..].iter().take_while(|&&i| self.nodes[i].in_target).count() } else { 1 };
+            scope_number += in_target as u64;
+            let scope = in_target.then_some(scope_number);
+            let mut deps = Vec::new();
+            for &i in &self.order[k..k + run] {
+                deps.extend(self.uses_of(&mut states, i, slot, scope));
+            }
+            groups.push(Group { in_target, passes: k..k + run, deps });
+            k += run;
+        }
+        let last = self.host_reads(&mut states, slot);
+        Schedule { groups, last, states, scopes: scope_number }
+    }
+
+    /// The dependencies of pass `i` from `states`, which it moves on (`scope`: the rendering
+    /// scope it is in, if any).
+    fn uses_of(&self, states: &mut [Vec<State>], i: usize, slot: usize, scope: Option<u64>) -> Vec<(usize, Dependency)> {
+        let mut deps = Vec::new();
+        for u in &self.nodes[i].uses {
+            let v = self.version(u.resource, slot);
+            let (dep, next) = transition(states[u.resource][v], u, scope);
+            states[u.resource][v] = next;
+            if let Some((src, old)) = dep {
+                deps.push((i, Dependency { resource: u.resource, src, dst: (u.stage, u.access), layouts: (old, u.layout) }));
+            }
+        }
+        deps
+    }
+
+    /// The dependencies that make every output's last write visible to the host, which
+    /// reads them once the submission's fence has signalled.
+    fn host_reads(&self, states: &mut [Vec<State>], slot: usize) -> Vec<Dependency> {
+        let host = BufferAccess::HostRead.info();
+        let mut last = Vec::new();
+        for (r, res) in self.resources.iter().enumerate() {
+            if !res.output {
+                continue;
+            }
+            let v = self.version(r, slot);
+            let u = Use {
+                resource: r,
+                stage: host.stage,
+                access: host.access,
+                layout: host.layout,
+                discard: false,
+                two_layouts: false,
+                what: "host_read".into(),
+            };
+            let (dep, next) = transition(states[r][v], &u, None);
+            // The host's reads end the submission: later writes wait on its fence.
+            states[r][v] = State { reads: vk::PipelineStageFlags2::NONE, ..next };
+            if let Some((src, old)) = dep {
+                last.push(Dependency { resource: r, src, dst: (host.stage, host.access), layouts: (old, host.layout) });
+            }
+        }
+        last
+    }
+
+    /// Records the passes for frame slot `slot`: for each group, the barriers it needs, then
+    /// its passes (`record` gets `Step::Pass`), those in the target between
+    /// `Step::BeginTarget` and `Step::EndTarget`. Outputs are made visible to the host last.
+    pub fn record(
+        &mut self,
+        dev: &ash::Device,
+        cmd: vk::CommandBuffer,
+        slot: usize,
+        mut record: impl FnMut(Step<'_, P>, &ash::Device, vk::CommandBuffer) -> Result<()>,
+    ) -> Result<()> {
+        self.check_slot(slot)?;
+        let Schedule { groups, last, states, scopes } = self.schedule(slot);
+        let mut barriers = last.len();
+        for g in &groups {
+            let deps: Vec<Dependency> = g.deps.iter().map(|d| d.1).collect();
+            barriers += deps.len();
+            self.record_dependencies(dev, cmd, slot, &deps);
+            if g.in_target {
+                record(Step::BeginTarget, dev, cmd)?;
+            }
+            for &i in &self.order[g.passes.clone()] {
+                record(Step::Pass(&self.nodes[i].payload), dev, cmd)?;
+            }
+            if g.in_target {
+                record(Step::EndTarget, dev, cmd)?;
+            }
+        }
+        self.record_dependencies(dev, cmd, slot, &last);
+        self.barriers_last = barriers;
+        // Recorded: the resources are now in the states it leaves.
+        self.states = states;
+        self.scopes = scopes;
+        Ok(())
+    }
+
+    /// Records and submits the passes for frame slot `slot` that `skip` does not leave out,
+    /// none in the target, waiting for each submission: `record` gets each pass
+    /// (`Step::Pass`) and says what next; a pass not declared `split` must say `Done`.
+    /// Outputs are made visible to the host at the end of every submission.
+    pub fn run(
+        &mut self,
+        commands: &mut Commands,
+        slot: usize,
+        skip: impl Fn(&P) -> bool,
+        mut record: impl FnMut(Step<'_, P>, &ash::Device, vk::CommandBuffer) -> Result<Split>,
+    ) -> Result<()> {
+        self.check_slot(slot)?;
+        let order: Vec<usize> = self.order.iter().copied().filter(|&i| !skip(&self.nodes[i].payload)).collect();
+        if let Some(&i) = order.iter().find(|&&i| self.nodes[i].in_target) {
+            return Err(Error::invalid(
+                format!("frame graph pass {}", self.nodes[i].name),
+                "draws into the target: Graph::record records it",
+            ));
+        }
+        let mut at = 0;
+        let mut barriers = 0;
+        loop {
+            let before = self.states.clone();
+            let finished = commands.run(|dev, cmd| loop {
+                let Some(&i) = order.get(at) else {
+                    let mut states = std::mem::take(&mut self.states);
+                    let last = self.host_reads(&mut states, slot);
+                    self.states = states;
+                    barriers += last.len();
+                    self.record_dependencies(dev, cmd, slot, &last);
+                    return Ok(true);
+                };
+                let mut states = std::mem::take(&mut self.states);
+                let deps: Vec<Dependency> = self.uses_of(&mut states, i, slot, None).into_iter().map(|d| d.1).collect();
+                self.states = states;
+                barriers += deps.len();
+                self.record_dependencies(dev, cmd, slot, &deps);
+                let asked = record(Step::Pass(&self.nodes[i].payload), dev, cmd)?;
+                if asked != Split::Done && !self.nodes[i].split {
+                    return Err(Error::invalid(
+                        format!("frame graph pass {}", self.nodes[i].name),
+                        "asked to be recorded again but is not split",
+                    ));
+                }
+                match asked {
+                    Split::Done => at += 1,
+                    Split::Again => {}
+                    Split::Submit => {
+                        let mut states = std::mem::take(&mut self.states);
+                        let last = self.host_reads(&mut states, slot);
+                        self.states = states;
+                        barriers += last.len();
+                        self.record_dependencies(dev, cmd, slot, &last);
+                        return Ok(false);
+                    }
+                }
+            });
+            match finished {
+                Ok(true) => break,
+                Ok(false) => {}
+                Err(e) => {
+                    // Not submitted (or not known to have run): the states it would leave are not taken.
+                    self.states = before;
+                    return Err(e);
+                }
+            }
+        }
+        self.barriers_last = barriers;
+        Ok(())
+    }
+
+    fn record_dependencies(&self, dev: &ash::Device, cmd: vk::CommandBuffer, slot: usize, deps: &[Dependency]) {
+        if deps.is_empty() {
+            return;
+        }
+        let mut images = Vec::new();
+        let mut buffers = Vec::new();
+        for d in deps {
+            match self.resources[d.resource].versions[self.version(d.resource, slot)] {
+                Raw::Image { image, range } => images.push(barrier::image_barrier(image, range, d.src, d.dst, d.layouts)),
+                Raw::Buffer(buffer) => buffers.push(barrier::buffer_barrier(buffer, d.src, d.dst)),
+            }
+        }
+        barrier::record(dev, cmd, &images, &buffers);
+    }
+}
