@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use glam::{DMat4, DVec3};
 
+use super::graph::Split;
 use super::made_for::MadeFor;
 use super::passes::colored_mesh::{MeshDraw, MeshDrawDesc, Vertex};
 use super::plan::{FramePlan, PassKind};
@@ -139,10 +140,10 @@ impl RadiosityRenderer {
             graph.record(dev, cmd, 0, |step, dev, cmd| {
                 // Reverse-Z, whatever the camera's own mapping (see the projection above).
                 match raster_graph::record_shared(step, target, dev, cmd, (clear, 0.0), 0) {
-                    None | Some(Node::Pass(PassKind::Resolve(_))) => Ok(()),
+                    None | Some(Node::Pass(PassKind::Resolve(_))) => Ok(Split::Done),
                     Some(Node::Pass(PassKind::RadiosityDisplay)) => {
                         draw.record(dev, cmd);
-                        Ok(())
+                        Ok(Split::Done)
                     }
                     Some(node) => Err(Error::invalid(format!("frame graph node {node:?}"), "is not radiosity's")),
                 }

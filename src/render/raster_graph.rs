@@ -119,13 +119,18 @@ pub(crate) fn build(p: Parts<'_>) -> Result<RasterGraph> {
             PassKind::ParticleSimulation => g.pass(Node::Pass(kind), name, |u| {
                 // Kept: the simulation's steps must run even in a frame that draws nothing.
                 u.side_effect();
+                // The first frame clears the states (a transfer), then each step reads and
+                // writes them: one split pass, its steps' barriers derived.
+                u.split();
                 for (h, order) in &particles {
                     if !order {
-                        u.buffer(*h, BufferAccess::Storage(Shaders::Compute));
+                        u.buffer(*h, BufferAccess::TransferDst).buffer(*h, BufferAccess::Storage(Shaders::Compute));
                     }
                 }
             }),
             PassKind::ParticleSort => g.pass(Node::Pass(kind), name, |u| {
+                // The keys, then each bitonic stage: one dispatch a recording.
+                u.split();
                 for (h, order) in &particles {
                     let access = if *order { BufferAccess::Storage(Shaders::Compute) } else { BufferAccess::StorageRead(Shaders::Compute) };
                     u.buffer(*h, access);

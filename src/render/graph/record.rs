@@ -59,23 +59,18 @@ fn transition(s: State, u: &Use, scope: Option<u64>) -> (Option<(StageMask, vk::
     (None, next)
 }
 
-/// One recording, worked out before anything is recorded.
+/// One recording worked out without a device (the graph's tests): every dependency with
+/// the pass that needs it, the final ones that make outputs visible to the host, and the
+/// states and scope count it leaves.
+/// Where `walk` hands the dependencies due: (the pass that needs it, the dependency).
+type DependencySink<'a> = dyn FnMut(&[(usize, Dependency)]) + 'a;
+
+#[cfg(test)]
 pub(super) struct Schedule {
-    pub(super) groups: Vec<Group>,
+    pub(super) deps: Vec<(usize, Dependency)>,
     pub(super) last: Vec<Dependency>,
     pub(super) states: Vec<Vec<State>>,
-    /// Rendering scopes numbered so far.
     pub(super) scopes: u64,
-}
-
-/// A run of passes recorded together: one outside the target, or every pass of one
-/// rendering scope; its barriers go first.
-pub(super) struct Group {
-    in_target: bool,
-    /// Positions in `Graph::order`.
-    passes: std::ops::Range<usize>,
-    /// (the node that needs it, the dependency)
-    pub(super) deps: Vec<(usize, Dependency)>,
 }
 
 impl<P> Graph<P> {
@@ -117,29 +112,69 @@ impl<P> Graph<P> {
         slot.min(self.resources[resource].versions.len() - 1)
     }
 
-    /// The groups of one recording for `slot` with their dependencies, the final ones that
-    /// make outputs visible to the host, and the states the recording leaves (taken only
-    /// once it has been recorded).
+    /// One recording for `slot` as `record` would make it, every pass done at once.
+    #[cfg(test)]
     pub(super) fn schedule(&self, slot: usize) -> Schedule {
-        let mut states = self.states.clone();
-        let mut groups = Vec::new();
+        let (mut states, mut scopes) = (self.states.clone(), self.scopes);
+        let mut deps = Vec::new();
+        let last = self.walk(&mut states, &mut scopes, slot, &mut |d| deps.extend_from_slice(d), &mut |_| Ok(Split::Done));
+        Schedule { deps, last: last.unwrap_or_default(), states, scopes }
+    }
+
+    /// Walks one recording for `slot` from `states`, moving them on: `deps` gets the
+    /// dependencies due before each group (every pass of a rendering scope, or one pass
+    /// outside it, again before each repetition of a split pass), `step` each step, and
+    /// answers for a pass what next. Returns the dependencies that make outputs visible to
+    /// the host at the end. A split pass may ask `Again`; `Submit` is `run`'s.
+    fn walk(
+        &self,
+        states: &mut [Vec<State>],
+        scopes: &mut u64,
+        slot: usize,
+        deps: &mut DependencySink<'_>,
+        step: &mut dyn FnMut(Step<'_, P>) -> Result<Split>,
+    ) -> Result<Vec<Dependency>> {
         let mut k = 0;
-        // Scopes are numbered across recordings: last frame's scope is not this one's.
-        let mut scope_number = self.scopes;
         while k < self.order.len() {
             let in_target = self.nodes[self.order[k]].in_target;
             let run = if in_target { self.order[k..].iter().take_while(|&&i| self.nodes[i].in_target).count() } else { 1 };
-            scope_number += in_target as u64;
-            let scope = in_target.then_some(scope_number);
-            let mut deps = Vec::new();
+            // Scopes are numbered across recordings: last frame's scope is not this one's.
+            *scopes += in_target as u64;
+            let scope = in_target.then_some(*scopes);
+            let mut due = Vec::new();
             for &i in &self.order[k..k + run] {
-                deps.extend(self.uses_of(&mut states, i, slot, scope));
+                due.extend(self.uses_of(states, i, slot, scope));
             }
-            groups.push(Group { in_target, passes: k..k + run, deps });
+            deps(&due);
+            if in_target {
+                step(Step::BeginTarget)?;
+            }
+            for &i in &self.order[k..k + run] {
+                loop {
+                    match step(Step::Pass(&self.nodes[i].payload))? {
+                        Split::Done => break,
+                        Split::Again if self.nodes[i].split => deps(&self.uses_of(states, i, slot, None)),
+                        _ => return Err(self.refused(i)),
+                    }
+                }
+            }
+            if in_target {
+                step(Step::EndTarget)?;
+            }
             k += run;
         }
-        let last = self.host_reads(&mut states, slot);
-        Schedule { groups, last, states, scopes: scope_number }
+        Ok(self.host_reads(states, slot))
+    }
+
+    /// The error for pass `i` asking for what it may not: to go again unsplit, or (split,
+    /// in `record`) for a submission.
+    fn refused(&self, i: usize) -> Error {
+        let what = if self.nodes[i].split {
+            "asked for a submission, which Graph::record cannot make (Graph::run can)"
+        } else {
+            "asked to be recorded again but is not split"
+        };
+        Error::invalid(format!("frame graph pass {}", self.nodes[i].name), what)
     }
 
     /// The dependencies of pass `i` from `states`, which it moves on (`scope`: the rendering
@@ -187,34 +222,28 @@ impl<P> Graph<P> {
     }
 
     /// Records the passes for frame slot `slot`: for each group, the barriers it needs, then
-    /// its passes (`record` gets `Step::Pass`), those in the target between
-    /// `Step::BeginTarget` and `Step::EndTarget`. Outputs are made visible to the host last.
+    /// its passes (`record` gets `Step::Pass` and says what next: a split pass may ask to go
+    /// again), those in the target between `Step::BeginTarget` and `Step::EndTarget`. Outputs
+    /// are made visible to the host last.
     pub fn record(
         &mut self,
         dev: &ash::Device,
         cmd: vk::CommandBuffer,
         slot: usize,
-        mut record: impl FnMut(Step<'_, P>, &ash::Device, vk::CommandBuffer) -> Result<()>,
+        mut record: impl FnMut(Step<'_, P>, &ash::Device, vk::CommandBuffer) -> Result<Split>,
     ) -> Result<()> {
         self.check_slot(slot)?;
-        let Schedule { groups, last, states, scopes } = self.schedule(slot);
-        let mut barriers = last.len();
-        for g in &groups {
-            let deps: Vec<Dependency> = g.deps.iter().map(|d| d.1).collect();
-            barriers += deps.len();
-            self.record_dependencies(dev, cmd, slot, &deps);
-            if g.in_target {
-                record(Step::BeginTarget, dev, cmd)?;
-            }
-            for &i in &self.order[g.passes.clone()] {
-                record(Step::Pass(&self.nodes[i].payload), dev, cmd)?;
-            }
-            if g.in_target {
-                record(Step::EndTarget, dev, cmd)?;
-            }
-        }
+        let (mut states, mut scopes) = (self.states.clone(), self.scopes);
+        let mut barriers = 0;
+        let last = {
+            let mut deps = |d: &[(usize, Dependency)]| {
+                barriers += d.len();
+                self.record_dependencies(dev, cmd, slot, &d.iter().map(|x| x.1).collect::<Vec<_>>());
+            };
+            self.walk(&mut states, &mut scopes, slot, &mut deps, &mut |s| record(s, dev, cmd))?
+        };
         self.record_dependencies(dev, cmd, slot, &last);
-        self.barriers_last = barriers;
+        self.barriers_last = barriers + last.len();
         // Recorded: the resources are now in the states it leaves.
         self.states = states;
         self.scopes = scopes;

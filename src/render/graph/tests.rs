@@ -15,10 +15,9 @@ fn image(g: &mut GraphBuilder<&'static str>, name: &str, raw: u64) -> ImageHandl
 
 /// The dependencies of one recording, computed without a device: (pass, dependency).
 fn dependencies(g: &mut Graph<&'static str>, slot: usize) -> Vec<(String, Dependency)> {
-    let Schedule { groups, last, states, scopes } = g.schedule(slot);
+    let Schedule { deps, last, states, scopes } = g.schedule(slot);
     (g.states, g.scopes) = (states, scopes);
-    let mut out: Vec<(String, Dependency)> =
-        groups.iter().flat_map(|gr| gr.deps.iter().map(|(i, d)| (g.nodes[*i].name.clone(), *d))).collect();
+    let mut out: Vec<(String, Dependency)> = deps.iter().map(|(i, d)| (g.nodes[*i].name.clone(), *d)).collect();
     out.extend(last.into_iter().map(|d| ("(host)".to_string(), d)));
     out
 }

@@ -12,6 +12,7 @@ use crate::gpu::barrier;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::{self, Binding, ParticleVert};
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, ComputeDesc, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
+use crate::render::graph::Split;
 use crate::render::plan;
 use crate::scene::particles::{self, Emitter, Particle, ParticleBlend};
 use crate::scene::Scene;
@@ -249,22 +250,23 @@ impl ParticleSystems {
         scene.particles.len() == self.emitters.len() && scene.particles.iter().zip(&self.emitters).all(|(a, b)| a.same_as(&b.emitter))
     }
 
-    /// Records the steps from where the state is to `wanted` (clearing it first on the first
-    /// frame); returns the steps recorded. The sort and the draws that follow may read it.
-    pub fn record_simulation(&mut self, dev: &ash::Device, cmd: vk::CommandBuffer) -> u64 {
-        use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
-        let shader_rw = (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE);
+    /// Simulation steps the next frame runs.
+    pub fn steps_due(&self) -> u64 {
+        self.wanted.saturating_sub(self.simulated)
+    }
+
+    /// Records the simulation's next dispatches: the states cleared (the first frame), then
+    /// one step of every emitter a call, up to `wanted`. The pass is split: the graph puts
+    /// the barriers between the calls.
+    pub fn record_simulation(&mut self, dev: &ash::Device, cmd: vk::CommandBuffer) -> Split {
         if self.fresh {
             for e in &self.emitters {
                 // SAFETY: the buffer was made with TRANSFER_DST; `cmd` is recording.
                 unsafe { dev.cmd_fill_buffer(cmd, e.state.raw, 0, vk::WHOLE_SIZE, 0) };
             }
-            // Within the pass: the clear before the first step (the graph orders the rest).
-            barrier::record_memory(dev, cmd, &[barrier::memory((S::ALL_TRANSFER, A::TRANSFER_WRITE), shader_rw)]);
             self.fresh = false;
-        }
-        let steps = self.wanted.saturating_sub(self.simulated);
-        for f in self.simulated..self.wanted {
+        } else if self.simulated < self.wanted {
+            let f = self.simulated;
             for e in &self.emitters {
                 let x = &e.emitter;
                 let sp = particles::spawns(x.rate, self.step, f);
@@ -283,24 +285,54 @@ impl ParticleSystems {
                     dev.cmd_dispatch(cmd, x.capacity.div_ceil(GROUP), 1, 1);
                 }
             }
-            barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, shader_rw)]);
+            self.simulated += 1;
         }
-        self.simulated = self.wanted;
+        if self.simulated < self.wanted {
+            Split::Again
+        } else {
+            Split::Done
+        }
+    }
+
+    /// The sort's dispatches, in order: for each alpha emitter, its keys (`None`) and then
+    /// its bitonic stages (k, j).
+    fn sort_steps(&self) -> Vec<(usize, Option<[u32; 2]>)> {
+        let mut steps = Vec::new();
+        if self.sort.is_none() {
+            return steps;
+        }
+        for (i, e) in self.emitters.iter().enumerate() {
+            if e.sort_sets.is_none() || e.order.is_none() {
+                continue;
+            }
+            let n = e.padded();
+            steps.push((i, None));
+            let mut k = 2;
+            while k <= n {
+                let mut j = k / 2;
+                while j > 0 {
+                    steps.push((i, Some([k, j])));
+                    j /= 2;
+                }
+                k *= 2;
+            }
+        }
         steps
     }
 
-    /// Records the sort keys for `eye` (depth along the axis in an orthographic view) and
-    /// the bitonic sort of every alpha-blended emitter.
-    pub fn record_sort(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {
-        use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
-        let shader_rw = (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE);
-        let (eye, ortho_axis) = (self.last_eye, self.last_axis);
-        if let Some((keys, bitonic)) = &self.sort {
-            for e in &self.emitters {
-                let (Some((key_sets, sort_sets)), Some(_)) = (&e.sort_sets, &e.order) else { continue };
-                let n = e.padded();
-                let origin = (e.emitter.origin - eye).as_vec3();
-                let axis = ortho_axis.map_or([0.0; 4], |a| a.as_vec3().extend(1.0).to_array());
+    /// Records dispatch `*at` of the sort of every alpha-blended emitter for this frame's eye
+    /// (depth along the axis in an orthographic view): the keys, then the bitonic stages,
+    /// one a call. The pass is split: the graph puts the barriers between the calls.
+    pub fn record_sort(&self, dev: &ash::Device, cmd: vk::CommandBuffer, at: &mut usize) -> Split {
+        let steps = self.sort_steps();
+        let (Some(&(i, stage)), Some((keys, bitonic))) = (steps.get(*at), &self.sort) else { return Split::Done };
+        let e = &self.emitters[i];
+        let Some((key_sets, sort_sets)) = &e.sort_sets else { return Split::Done };
+        let n = e.padded();
+        match stage {
+            None => {
+                let origin = (e.emitter.origin - self.last_eye).as_vec3();
+                let axis = self.last_axis.map_or([0.0; 4], |a| a.as_vec3().extend(1.0).to_array());
                 let push = KeysPush { origin: origin.extend(0.0).to_array(), axis, count: e.emitter.capacity, padded: n };
                 keys.bind(dev, cmd, key_sets.raw(0));
                 // SAFETY: the keys layout has a compute push range of KeysPush's size.
@@ -308,23 +340,21 @@ impl ParticleSystems {
                     dev.cmd_push_constants(cmd, keys.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));
                     dev.cmd_dispatch(cmd, n.div_ceil(GROUP), 1, 1);
                 }
-                barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, shader_rw)]);
+            }
+            Some([k, j]) => {
                 bitonic.bind(dev, cmd, sort_sets.raw(0));
-                let mut k = 2;
-                while k <= n {
-                    let mut j = k / 2;
-                    while j > 0 {
-                        // SAFETY: the sort layout has a 12-byte compute push range.
-                        unsafe {
-                            dev.cmd_push_constants(cmd, bitonic.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::cast_slice(&[k, j, n]));
-                            dev.cmd_dispatch(cmd, n.div_ceil(GROUP), 1, 1);
-                        }
-                        barrier::record_memory(dev, cmd, &[barrier::memory(shader_rw, shader_rw)]);
-                        j /= 2;
-                    }
-                    k *= 2;
+                // SAFETY: the sort layout has a 12-byte compute push range.
+                unsafe {
+                    dev.cmd_push_constants(cmd, bitonic.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::cast_slice(&[k, j, n]));
+                    dev.cmd_dispatch(cmd, n.div_ceil(GROUP), 1, 1);
                 }
             }
+        }
+        *at += 1;
+        if *at < steps.len() {
+            Split::Again
+        } else {
+            Split::Done
         }
     }
 

@@ -1,0 +1,334 @@
+//! The rasterizer's side of `SceneRenderer`: uploads a scene once (`GpuScene`), builds only
+//! the passes its plan names, each with only the pipelines it needs, and renders it as often
+//! as asked (camera, lights and transforms may change in between): here what it is made of
+//! and its frames in flight; `prepare` a frame's CPU work and recording through the frame
+//! graph; `particles` the particle systems as a user drives and reads them.
+
+use std::time::Instant;
+
+use super::frame;
+use super::frame_slot::FrameSlot;
+use super::gpu_scene::GpuScene;
+use super::made_for::MadeFor;
+use super::passes::billboards::Billboards;
+use super::passes::forward::ForwardPass;
+use super::passes::lines::LinePass;
+use super::passes::particles::ParticleSystems;
+use super::passes::shadow::ShadowPass;
+use super::passes::skybox::SkyboxPass;
+use super::passes::wireframe::WireframePass;
+use super::passes::{Build, DrawTarget};
+use super::plan::{FramePlan, PassKind, PipelineKey};
+use super::raster_graph::{self, RasterGraph};
+use super::stats::RenderStats;
+use super::Target;
+use crate::error::{Error, Result};
+use crate::gpu::{Commands, Context};
+use crate::output::Pixels;
+use crate::scene::Scene;
+
+mod particles;
+mod prepare;
+
+use prepare::FrameInputs;
+
+/// Where displacement maps and bicubic patches are tessellated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DisplacementPath {
+    /// Tessellation shaders where the device has them, else the CPU's meshes.
+    #[default]
+    Auto,
+    /// Always the CPU's: displaced meshes subdivided at load, patches as tessellated at load.
+    Cpu,
+}
+
+/// Choices a renderer makes once, when it is made.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RenderOptions {
+    pub displacement: DisplacementPath,
+    /// Draw every opaque triangle's edges over the picture (rasterized scenes).
+    pub wireframe: Option<super::passes::wireframe::Wireframe>,
+}
+
+/// Field order is drop order: the command buffer and the passes (pipelines, sets) first,
+/// then what they bind (the uploaded scene, the target), the context last.
+pub(crate) struct Rasterizer {
+    /// Frames in flight: one slot unless `set_frames_in_flight` asked for more. Slot 0's
+    /// command buffer also carries the uploads and the particle readbacks.
+    slots: Vec<FrameSlot>,
+    forward: ForwardPass,
+    shadows: Option<ShadowPass>,
+    skybox: Option<SkyboxPass>,
+    /// Only in scenes with billboards.
+    billboards: Option<Billboards>,
+    /// Only in scenes with emitters.
+    particles: Option<ParticleSystems>,
+    lines: Option<LinePass>,
+    /// Only with `RenderOptions::wireframe`.
+    wireframe: Option<WireframePass>,
+    /// The frame as passes and the resources they use: the order and every barrier.
+    graph: RasterGraph,
+    gpu: GpuScene,
+    target: Target,
+    /// Displacement runs in tessellation shaders (else displaced meshes were made on the CPU).
+    tessellate: bool,
+    pipeline_of: Vec<usize>,
+    /// What the renderer was made for, to refuse a scene that changed.
+    made: MadeFor,
+    reverse_z: bool,
+    plan: FramePlan,
+    stats: RenderStats,
+    /// Float pixels on their way to 8 bits, for outputs tone mapped on the CPU.
+    encode_scratch: Option<image::Rgba32FImage>,
+    /// The last frame's inputs and CPU work, and which generation of it the bound buffers
+    /// hold (each new `Prepared` is a new generation).
+    last_frame: Option<(FrameInputs, frame::Prepared, u64)>,
+    bound_generation: Option<u64>,
+    ctx: Context,
+}
+
+impl Rasterizer {
+    pub fn with_options(ctx: &Context, scene: &Scene, options: &RenderOptions) -> Result<Rasterizer> {
+        let tessellate = options.displacement == DisplacementPath::Auto && ctx.info().tessellation;
+        let plan = if tessellate { FramePlan::new(scene) } else { FramePlan::new(scene).without_gpu_patches() };
+        let plan = if options.wireframe.is_some() { plan.with_wireframe() } else { plan };
+        let mut stats = RenderStats::for_scene(scene);
+        let t_upload = Instant::now();
+        super::target::check_scene_output(ctx, &plan.target, &scene.source)?;
+        // Memory can still run out: say which input asked for it.
+        let target = Target::new(ctx, plan.target).map_err(|e| match e {
+            Error::Alloc { .. } | Error::TooLarge { .. } => Error::Scene {
+                file: scene.source.clone(),
+                key: "output".into(),
+                problem: format!("the render target does not fit in memory: {e}"),
+            },
+            e => e,
+        })?;
+        stats.resources.extend(target.resources());
+        let mut commands = Commands::new(ctx.device(), "scene frame")?;
+        let reverse_z = scene.camera.reverse_z();
+        let target_formats =
+            DrawTarget { color: plan.target.format.vk(), depth: plan.depth_format(), samples: plan.target.samples, reverse_z };
+        let mut build = Build { ctx, scene, plan: &plan, tessellate, target: target_formats, commands: &mut commands, stats: &mut stats };
+        let gpu = GpuScene::upload(&mut build)?;
+        build.stats.upload = t_upload.elapsed();
+
+        let t_pipelines = Instant::now();
+        let forward = ForwardPass::new(&mut build, &gpu.textures)?;
+        let shadows = ShadowPass::new(&mut build)?;
+        let skybox = if plan.has(PassKind::Skybox) { Some(SkyboxPass::new(&mut build)?) } else { None };
+        let billboards = Billboards::new(&mut build, &gpu.frame)?;
+        let particles = ParticleSystems::new(&mut build, &gpu.frame)?;
+        let lines = LinePass::new(&mut build)?;
+        let wireframe = options.wireframe.map(|w| WireframePass::new(&mut build, &w)).transpose()?;
+        stats.pipeline_creation = t_pipelines.elapsed();
+        stats.passes = plan.passes.iter().map(|p| p.name()).collect();
+
+        // Bind what each pass reads.
+        let shadow_res = shadows.as_ref().map(|s| (&s.map, &s.sampler, &s.matrices));
+        forward.write_sets(|b| gpu.resource(b, shadow_res))?;
+        if let Some(s) = &shadows {
+            s.write_sets(&gpu.instances, &gpu.frame)?;
+        }
+        if let Some(l) = &lines {
+            l.write_sets(&gpu.frame)?;
+        }
+        if let Some(w) = &wireframe {
+            w.write_sets(&gpu.frame, gpu.geometry.vertices.as_ref(), gpu.geometry.indices.as_ref())?;
+        }
+        if let Some(sky) = &skybox {
+            let (cube, sampler) = gpu.environment.as_ref().ok_or_else(|| Error::invalid("skybox", "the scene has no environment map"))?;
+            sky.write_sets(&gpu.frame, cube, sampler)?;
+        }
+
+        let pipeline_of: Vec<usize> = scene
+            .objects
+            .iter()
+            .map(|o| plan.pipelines.iter().position(|k| *k == PipelineKey::of_object(scene, o, tessellate)).unwrap_or(0))
+            .collect();
+        let slots = vec![FrameSlot::new(ctx, commands, &gpu, shadows.as_ref(), billboards.as_ref(), 0)?];
+        let graph = raster_graph::build(raster_graph::Parts {
+            plan: &plan,
+            target: &target,
+            slots: &slots,
+            shadows: shadows.as_ref(),
+            particles: particles.as_ref(),
+            lines: lines.as_ref(),
+        })?;
+        stats.graph = graph.graph.describe();
+        Ok(Rasterizer {
+            graph,
+            slots,
+            forward,
+            shadows,
+            skybox,
+            billboards,
+            particles,
+            lines,
+            wireframe,
+            gpu,
+            target,
+            tessellate,
+            pipeline_of,
+            made: MadeFor::raster(scene),
+            reverse_z,
+            plan,
+            stats,
+            encode_scratch: None,
+            last_frame: None,
+            bound_generation: None,
+            ctx: ctx.clone(),
+        })
+    }
+
+    /// How long a frame may take on the GPU before `render` reports a timeout (default
+    /// 300 s). After a timeout the renderer refuses work until `wait_idle` returns.
+    pub fn set_frame_timeout(&mut self, timeout: std::time::Duration) {
+        self.slots.iter_mut().for_each(|s| s.commands.set_timeout(timeout));
+    }
+
+    /// Waits, without a time limit, for a frame that timed out; then the renderer works again.
+    pub fn wait_idle(&mut self) -> Result<()> {
+        self.slots.iter_mut().try_for_each(|s| s.commands.wait_idle())
+    }
+
+    pub fn stats(&self) -> &RenderStats {
+        &self.stats
+    }
+
+    pub fn plan(&self) -> &FramePlan {
+        &self.plan
+    }
+
+    pub fn context(&self) -> &Context {
+        &self.ctx
+    }
+
+    fn check_same_scene(&self, scene: &Scene) -> Result<()> {
+        let sizes_changed = match &self.billboards {
+            Some(b) => !b.matches(scene),
+            None => !scene.billboards.is_empty(),
+        };
+        let particles_changed = match &self.particles {
+            Some(p) => !p.matches(scene),
+            None => !scene.particles.is_empty(),
+        };
+        let problem = if let Some(p) = self.made.difference(scene) {
+            Some(p)
+        } else if scene.meshes.len() != self.gpu.geometry.scene_meshes || sizes_changed {
+            Some("its meshes or objects differ from the scene this renderer was made for")
+        } else if particles_changed {
+            Some("its particle emitters differ from the scene this renderer was made for")
+        } else if scene.instance_count() * if self.plan.shadows() { 2 } else { 1 } > self.gpu.instance_capacity {
+            Some("it has more instances than when the renderer was made")
+        } else if scene.camera.reverse_z() != self.reverse_z {
+            Some("the camera's depth mapping is fixed when the renderer is made")
+        } else {
+            None
+        };
+        problem.map_or(Ok(()), |p| Err(super::made_for::refused(scene, p)))
+    }
+
+    /// `render` into `out`, reusing its memory where it already has the output's size and
+    /// kind (8-bit or float), as it does from the second frame on: no allocation per frame.
+    pub fn render_into(&mut self, scene: &Scene, out: &mut Pixels) -> Result<()> {
+        self.submit_frame(scene, 0)?;
+        self.finish_frame(0, out)
+    }
+
+    /// Frames that may be in flight at once (at least 1): `render_sequence` prepares and
+    /// submits a frame while earlier ones are still on the GPU. Each slot adds a command
+    /// buffer, host copies of the per-frame data and a readback buffer.
+    pub fn set_frames_in_flight(&mut self, frames: usize) -> Result<()> {
+        self.finish_all()?;
+        let frames = frames.max(1);
+        self.target.set_slots(&self.ctx, frames)?;
+        while self.slots.len() < frames {
+            let i = self.slots.len();
+            let mut commands = Commands::new(self.ctx.device(), &format!("scene frame {i}"))?;
+            if let Some(t) = self.slots.first().map(|s| s.commands.timeout()) {
+                commands.set_timeout(t);
+            }
+            self.slots.push(FrameSlot::new(&self.ctx, commands, &self.gpu, self.shadows.as_ref(), self.billboards.as_ref(), i)?);
+        }
+        // The graph again, over every slot's versions, from the states the frames so far left.
+        let mut graph = raster_graph::build(raster_graph::Parts {
+            plan: &self.plan,
+            target: &self.target,
+            slots: &self.slots,
+            shadows: self.shadows.as_ref(),
+            particles: self.particles.as_ref(),
+            lines: self.lines.as_ref(),
+        })?;
+        graph.graph.inherit(&self.graph.graph);
+        self.graph = graph;
+        Ok(())
+    }
+
+    pub fn frames_in_flight(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Whether frame slot `slot` holds a submitted frame not yet finished.
+    pub(crate) fn slot_pending(&self, slot: usize) -> bool {
+        self.slots.get(slot).is_some_and(|s| s.commands.pending())
+    }
+
+    /// Waits for every frame in flight (their pixels are dropped).
+    pub(crate) fn finish_all(&mut self) -> Result<()> {
+        self.slots.iter_mut().try_for_each(|s| s.commands.finish())
+    }
+
+    /// Prepares `scene`'s next frame into slot `slot` and submits it without waiting.
+    pub(crate) fn submit_frame(&mut self, scene: &Scene, slot: usize) -> Result<()> {
+        self.check_same_scene(scene)?;
+        if slot >= self.slots.len() {
+            return Err(Error::invalid(format!("frame slot {slot}"), format!("the renderer has {} frames in flight", self.slots.len())));
+        }
+        let t = Instant::now();
+        if self.slots[slot].commands.pending() {
+            return Err(Error::GpuBusy { what: format!("frame slot {slot}") });
+        }
+        let (inputs, p, generation) = match self.last_frame.take() {
+            Some((inputs, p, generation)) if inputs.same_as(scene) => {
+                self.stats.frame_data_reused = true;
+                (inputs, p, generation)
+            }
+            Some((mut inputs, _, generation)) => {
+                self.stats.frame_data_reused = false;
+                inputs.refresh(scene);
+                (inputs, self.prepare(scene), generation + 1)
+            }
+            None => {
+                self.stats.frame_data_reused = false;
+                (FrameInputs::of(scene), self.prepare(scene), 0)
+            }
+        };
+        self.slots[slot].write(&p, generation)?;
+        let copy = self.bound_generation != Some(generation);
+        self.stats.prepare = t.elapsed();
+        let result = self.record_and_submit(scene, slot, &p, copy);
+        if result.is_ok() {
+            self.bound_generation = Some(generation);
+        }
+        self.last_frame = Some((inputs, p, generation));
+        result
+    }
+
+    /// Waits for the frame in slot `slot` and reads its pixels into `out` (reusing its
+    /// memory where it has the output's size and kind).
+    pub(crate) fn finish_frame(&mut self, slot: usize, out: &mut Pixels) -> Result<()> {
+        let t = Instant::now();
+        let Some(s) = self.slots.get_mut(slot) else {
+            return Err(Error::invalid(format!("frame slot {slot}"), "no such slot"));
+        };
+        s.commands.finish()?;
+        self.stats.render += t.elapsed();
+        let t = Instant::now();
+        let (w, h) = (self.plan.target.width, self.plan.target.height);
+        let src = super::post::Source::Readback(self.target.readback(slot));
+        super::post::deliver(self.plan.post, (w, h), src, &mut self.encode_scratch, out)?;
+        self.stats.readback = t.elapsed();
+        Ok(())
+    }
+}

@@ -1,0 +1,75 @@
+//! The rasterizer's particle systems as a user drives them: steps run ahead, and the GPU's
+//! state read back for tests and tools.
+
+use ash::vk;
+
+use super::Rasterizer;
+use crate::error::{Error, Result};
+use crate::gpu::{Buffer, BufferDesc, BufferMemory};
+use crate::render::graph::Split;
+use crate::render::passes::particles::ParticleSystems;
+
+impl Rasterizer {
+    /// Moves every particle system `frames` fixed steps on; the next render shows the result.
+    pub fn advance(&mut self, frames: u64) {
+        if let Some(p) = &mut self.particles {
+            p.wanted += frames;
+        }
+    }
+
+    /// The simulation step the next frame shows (0 without particles).
+    pub fn frame_number(&self) -> u64 {
+        self.particles.as_ref().map_or(0, |p| p.wanted)
+    }
+
+    /// Emitter `index`'s particles at the step the next frame shows (running the steps
+    /// still due), read back from the GPU: for tests and tools.
+    pub fn read_particles(&mut self, index: usize) -> Result<Vec<crate::scene::particles::Particle>> {
+        Ok(bytemuck::pod_collect_to_vec(&self.read_particle_buffer(index, false)?))
+    }
+
+    /// The draw order of alpha emitter `index` as the last frame's eye sorted it: particle
+    /// indices, far to near, dead ones last, then padding past the capacity.
+    pub fn read_particle_order(&mut self, index: usize) -> Result<Vec<u32>> {
+        let pairs: Vec<[u32; 2]> = bytemuck::pod_collect_to_vec(&self.read_particle_buffer(index, true)?);
+        Ok(pairs.iter().map(|p| p[1]).collect())
+    }
+
+    fn read_particle_buffer(&mut self, index: usize, order: bool) -> Result<Vec<u8>> {
+        let Some(systems) = &mut self.particles else { return Err(Error::invalid("particles", "the scene has no particle emitters")) };
+        let what = if order { "an alpha emitter's sort order" } else { "an emitter" };
+        let size = systems
+            .buffer(index, order)
+            .map(|b| b.desc.size)
+            .ok_or_else(|| Error::invalid(format!("particles[{index}]"), format!("is not {what}")))?;
+        let desc = BufferDesc { size, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
+        let readback = Buffer::new(self.ctx.device(), desc, "particle readback")?;
+        // The readback buffer is dropped on return: a timed-out copy is waited out first.
+        self.slots.iter_mut().try_for_each(|s| s.commands.finish())?;
+        self.slots[0].commands.run_settled(|dev, cmd| {
+            // Outside the frame graph (a readback for tools), so its own barriers, one full
+            // barrier after everything before and after each dispatch of the simulation and
+            // the sort (the graph's states stay true for the next frame).
+            use crate::gpu::barrier;
+            use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
+            let all = (S::ALL_COMMANDS, A::MEMORY_READ | A::MEMORY_WRITE);
+            let full = || barrier::record_memory(dev, cmd, &[barrier::memory(all, all)]);
+            full();
+            while systems.record_simulation(dev, cmd) == Split::Again {
+                full();
+            }
+            full();
+            let mut at = 0;
+            while systems.record_sort(dev, cmd, &mut at) == Split::Again {
+                full();
+            }
+            full();
+            if let Some(from) = systems.buffer(index, order) {
+                ParticleSystems::record_copy(dev, cmd, from, &readback);
+            }
+            Ok(())
+        })?;
+        let bytes = readback.mapped().ok_or_else(|| Error::invalid("particle readback", "the buffer is not host-visible"))?;
+        Ok(bytes.to_vec())
+    }
+}
