@@ -174,8 +174,9 @@ vec3 lobes_eval(Lobes l, vec3 wo, vec3 wi) {
 // A unit tangent frame about n, along t where t is not parallel to n (Ward's anisotropy
 // follows it), else any.
 void shading_frame(vec3 n, vec3 t, out vec3 tx, out vec3 ty) {
+    // Relative: Ward's tangent comes unnormalized (y x n, scaled by the instance).
     vec3 along = t - n * dot(n, t);
-    if (dot(along, along) > 1e-12) {
+    if (dot(along, along) > 1e-12 * dot(t, t)) {
         tx = normalize(along);
         ty = cross(n, tx);
     } else {

@@ -2,7 +2,8 @@
 //! and unpacked there by `unpack_material` into the named fields every shader reads. The
 //! pair is checked twice: member by member against the SPIR-V layout (the test below) and
 //! for meaning, each field's value from a material through the packer and the shader's
-//! unpacker and back (`unpacked_on_gpu`, `tests/materials.rs`).
+//! unpacker and back (`unpacked_on_gpu`,
+//! `tests/shading.rs::a_material_means_the_same_packed_and_unpacked`).
 
 use bytemuck::{Pod, Zeroable};
 

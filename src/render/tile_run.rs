@@ -18,22 +18,22 @@ const SUBMISSION_SAMPLES: u32 = 1 << 20;
 
 /// Where a frame's tiles stand, and the tracer's settings the run may change.
 pub(super) struct TileRun<'a> {
-    pub pass: &'a TracePass,
+    pass: &'a TracePass,
     /// Samples per pixel each tile still needs.
-    pub need: Vec<u32>,
-    pub image: [u32; 2],
+    need: Vec<u32>,
+    image: [u32; 2],
     /// The samples per pixel the strata are laid out for.
-    pub strata: u32,
+    strata: u32,
     /// The samples a pixel ends with (u32::MAX: each pixel's adaptive target).
-    pub target: u32,
+    target: u32,
     /// Samples per pixel per dispatch; smaller after a submission ran into the loop budget.
-    pub batch: &'a mut u32,
+    batch: &'a mut u32,
     /// Submissions traced again in smaller steps.
-    pub redone: &'a mut usize,
-    pub progress: &'a mut Option<Progress>,
+    redone: &'a mut usize,
+    progress: &'a mut Option<Progress>,
     /// For the error a sample too long for the loop budget gives.
-    pub source: &'a str,
-    pub device: &'a str,
+    source: &'a str,
+    device: &'a str,
     tile: usize,
     /// Samples done in the current tile.
     done: u32,

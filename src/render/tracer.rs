@@ -13,7 +13,7 @@ use super::frame;
 use super::gpu_scene::{host_buffer, upload_environment, upload_materials};
 use super::gpu_types::{FrameData, LightData};
 use super::graph::{Graph, Split, Step};
-use super::made_for::MadeFor;
+use super::made_for::{transforms, MadeFor};
 use super::passes::trace::{SharedBuffers, TraceFrameData, TraceNode, TracePass, COUNTER_WORDS};
 use super::passes::{Build, DrawTarget};
 use super::plan::FramePlan;
@@ -60,15 +60,13 @@ pub(crate) struct Tracer {
     samples: u32,
     /// Rounds of adaptive sampling in this frame.
     rounds: u32,
+    /// Barriers the graph derived in this frame's runs (each adaptive round is one).
+    barriers: usize,
     /// A traced frame waits in the readback buffer for `read_frame`.
     pub pending: bool,
     /// Float pixels on their way to 8 bits.
     encode_scratch: Option<image::Rgba32FImage>,
     ctx: Context,
-}
-
-fn transforms(scene: &Scene) -> impl Iterator<Item = &DMat4> {
-    scene.objects.iter().flat_map(|o| o.transforms.iter())
 }
 
 impl Tracer {
@@ -159,6 +157,7 @@ impl Tracer {
             redone: 0,
             samples: 0,
             rounds: 0,
+            barriers: 0,
             pending: false,
             encode_scratch: None,
             ctx: ctx.clone(),
@@ -234,6 +233,7 @@ impl Tracer {
         self.samples = 0;
         self.rounds = 0;
         self.redone = 0;
+        self.barriers = 0;
         self.trace_to(scene, spp, None, true)?;
         if let Some(goal) = scene.render.target_error {
             // Each round at most quadruples a pixel's samples: the variance estimates of few
@@ -266,6 +266,7 @@ impl Tracer {
                 ),
             });
         }
+        self.barriers = 0;
         let t = Instant::now();
         let (moved, rebuilt) = self.prepare(scene)?;
         if moved {
@@ -384,6 +385,7 @@ impl Tracer {
                 Step::BeginTarget | Step::EndTarget => Ok(Split::Done),
             },
         )?;
+        self.barriers += self.graph.barriers_last();
         if targets.is_none() {
             self.samples = uniform.max(self.samples);
         } else {
@@ -394,7 +396,7 @@ impl Tracer {
 
     fn finish_frame(&mut self, render: Duration, rebuilt: Duration, moved: bool) {
         self.stats.render = render;
-        self.stats.barriers_per_frame = self.graph.barriers_last();
+        self.stats.barriers_per_frame = self.barriers;
         self.pending = true;
         let counters: Vec<u32> = bytemuck::pod_collect_to_vec(self.pass.counters.mapped().unwrap_or(&[]));
         let error = PictureError::of(&self.read_sums());

@@ -59,12 +59,12 @@ fn transition(s: State, u: &Use, scope: Option<u64>) -> (Option<(StageMask, vk::
     (None, next)
 }
 
-/// One recording worked out without a device (the graph's tests): every dependency with
-/// the pass that needs it, the final ones that make outputs visible to the host, and the
-/// states and scope count it leaves.
 /// Where `walk` hands the dependencies due: (the pass that needs it, the dependency).
 type DependencySink<'a> = dyn FnMut(&[(usize, Dependency)]) + 'a;
 
+/// One recording worked out without a device (the graph's tests): every dependency with
+/// the pass that needs it, the final ones that make outputs visible to the host, and the
+/// states and scope count it leaves.
 #[cfg(test)]
 pub(super) struct Schedule {
     pub(super) deps: Vec<(usize, Dependency)>,
@@ -311,8 +311,11 @@ impl<P> Graph<P> {
                 Ok(true) => break,
                 Ok(false) => {}
                 Err(e) => {
-                    // Not submitted (or not known to have run): the states it would leave are not taken.
-                    self.states = before;
+                    // Recorded but not submitted: the states it would leave are not taken. A
+                    // submission that timed out is still pending and will run: they are.
+                    if !commands.pending() {
+                        self.states = before;
+                    }
                     return Err(e);
                 }
             }

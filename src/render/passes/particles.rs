@@ -74,6 +74,9 @@ impl EmitterGpu {
     }
 }
 
+/// One dispatch of the particle sort: the emitter, and its bitonic stage (k, j) or its keys.
+pub type SortStep = (usize, Option<[u32; 2]>);
+
 /// Field order is drop order: descriptor sets and buffers before the pipelines' layouts.
 pub struct ParticleSystems {
     emitters: Vec<EmitterGpu>,
@@ -294,9 +297,9 @@ impl ParticleSystems {
         }
     }
 
-    /// The sort's dispatches, in order: for each alpha emitter, its keys (`None`) and then
-    /// its bitonic stages (k, j).
-    fn sort_steps(&self) -> Vec<(usize, Option<[u32; 2]>)> {
+    /// The sort's dispatches this frame, in order: for each alpha emitter, its keys (`None`)
+    /// and then its bitonic stages (k, j).
+    pub fn sort_steps(&self) -> Vec<SortStep> {
         let mut steps = Vec::new();
         if self.sort.is_none() {
             return steps;
@@ -320,11 +323,11 @@ impl ParticleSystems {
         steps
     }
 
-    /// Records dispatch `*at` of the sort of every alpha-blended emitter for this frame's eye
-    /// (depth along the axis in an orthographic view): the keys, then the bitonic stages,
-    /// one a call. The pass is split: the graph puts the barriers between the calls.
-    pub fn record_sort(&self, dev: &ash::Device, cmd: vk::CommandBuffer, at: &mut usize) -> Split {
-        let steps = self.sort_steps();
+    /// Records dispatch `*at` of `steps` (`sort_steps`), the sort of every alpha-blended
+    /// emitter for this frame's eye (depth along the axis in an orthographic view): the keys,
+    /// then the bitonic stages, one a call. The pass is split: the graph puts the barriers
+    /// between the calls.
+    pub fn record_sort(&self, dev: &ash::Device, cmd: vk::CommandBuffer, steps: &[SortStep], at: &mut usize) -> Split {
         let (Some(&(i, stage)), Some((keys, bitonic))) = (steps.get(*at), &self.sort) else { return Split::Done };
         let e = &self.emitters[i];
         let Some((key_sets, sort_sets)) = &e.sort_sets else { return Split::Done };
@@ -342,7 +345,10 @@ impl ParticleSystems {
                 }
             }
             Some([k, j]) => {
-                bitonic.bind(dev, cmd, sort_sets.raw(0));
+                // Bound once an emitter, after its keys (barriers keep the binding).
+                if *at == 0 || steps[*at - 1].1.is_none() {
+                    bitonic.bind(dev, cmd, sort_sets.raw(0));
+                }
                 // SAFETY: the sort layout has a 12-byte compute push range.
                 unsafe {
                     dev.cmd_push_constants(cmd, bitonic.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::cast_slice(&[k, j, n]));

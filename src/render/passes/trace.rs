@@ -1,6 +1,7 @@
 //! The ray-tracing pass: the compute shader `whitted.comp` in the variant a scene needs (its
 //! bottom-level structure, an environment, procedural patterns), the storage buffers it
-//! walks, and one dispatch per tile of the image.
+//! walks, its dispatches over tiles of the image (`tile_run` cuts them), and the frame's
+//! graph of passes (`TracePass::graph`).
 
 use ash::vk;
 
@@ -53,7 +54,7 @@ pub struct TraceFrameData {
 struct Push {
     tile: [u32; 4],
     image: [u32; 4],
-    /// 0, the most samples a pixel traces in this submission, the samples a pixel ends with, the seed.
+    /// 0, the most samples a pixel traces in this dispatch, the samples a pixel ends with, the seed.
     batch: [u32; 4],
 }
 

@@ -216,7 +216,7 @@ impl Rasterizer {
         let problem = if let Some(p) = self.made.difference(scene) {
             Some(p)
         } else if scene.meshes.len() != self.gpu.geometry.scene_meshes || sizes_changed {
-            Some("its meshes or objects differ from the scene this renderer was made for")
+            Some("its meshes or billboard sizes differ from the scene this renderer was made for")
         } else if particles_changed {
             Some("its particle emitters differ from the scene this renderer was made for")
         } else if scene.instance_count() * if self.plan.shadows() { 2 } else { 1 } > self.gpu.instance_capacity {

@@ -59,8 +59,8 @@ impl Rasterizer {
                 full();
             }
             full();
-            let mut at = 0;
-            while systems.record_sort(dev, cmd, &mut at) == Split::Again {
+            let (steps, mut at) = (systems.sort_steps(), 0);
+            while systems.record_sort(dev, cmd, &steps, &mut at) == Split::Again {
                 full();
             }
             full();

@@ -163,6 +163,7 @@ impl Rasterizer {
         let missing = |pass: PassKind| Error::invalid(format!("pass {}", pass.name()), "the plan names it but it was not built");
         let (commands, copies) = self.slots[slot].parts();
         let steps = particles.as_ref().map_or(0, |p| p.steps_due());
+        let sort_steps = particles.as_ref().map(|p| p.sort_steps()).unwrap_or_default();
         commands.submit(|dev, cmd| {
             let mut sort_at = 0;
             graph.record(dev, cmd, slot, |step, dev, cmd| {
@@ -182,7 +183,7 @@ impl Rasterizer {
                         return Ok(particles.as_mut().ok_or_else(|| missing(pass))?.record_simulation(dev, cmd))
                     }
                     PassKind::ParticleSort => {
-                        return Ok(particles.as_ref().ok_or_else(|| missing(pass))?.record_sort(dev, cmd, &mut sort_at))
+                        return Ok(particles.as_ref().ok_or_else(|| missing(pass))?.record_sort(dev, cmd, &sort_steps, &mut sort_at))
                     }
                     PassKind::ShadowMap(layer) => {
                         let s = shadows.as_ref().ok_or_else(|| missing(pass))?;
