@@ -16,24 +16,29 @@ use crate::error::{Error, Result};
 /// No dispatch traces more than about this many pixel samples, nor does a submission.
 const SUBMISSION_SAMPLES: u32 = 1 << 20;
 
-/// Where a frame's tiles stand, and the tracer's settings the run may change.
-pub(super) struct TileRun<'a> {
-    pass: &'a TracePass,
+/// What a frame's tiles are traced for, and the tracer's settings the run may change.
+pub(super) struct TileJob<'a> {
+    pub pass: &'a TracePass,
     /// Samples per pixel each tile still needs.
-    need: Vec<u32>,
-    image: [u32; 2],
+    pub need: Vec<u32>,
+    pub image: [u32; 2],
     /// The samples per pixel the strata are laid out for.
-    strata: u32,
+    pub strata: u32,
     /// The samples a pixel ends with (u32::MAX: each pixel's adaptive target).
-    target: u32,
+    pub target: u32,
     /// Samples per pixel per dispatch; smaller after a submission ran into the loop budget.
-    batch: &'a mut u32,
+    pub batch: &'a mut u32,
     /// Submissions traced again in smaller steps.
-    redone: &'a mut usize,
-    progress: &'a mut Option<Progress>,
+    pub redone: &'a mut usize,
+    pub progress: &'a mut Option<Progress>,
     /// For the error a sample too long for the loop budget gives.
-    source: &'a str,
-    device: &'a str,
+    pub source: &'a str,
+    pub device: &'a str,
+}
+
+/// Where a frame's tiles stand.
+pub(super) struct TileRun<'a> {
+    job: TileJob<'a>,
     tile: usize,
     /// Samples done in the current tile.
     done: u32,
@@ -50,46 +55,14 @@ pub(super) struct TileRun<'a> {
 }
 
 impl<'a> TileRun<'a> {
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        pass: &'a TracePass,
-        need: Vec<u32>,
-        image: [u32; 2],
-        strata: u32,
-        target: u32,
-        batch: &'a mut u32,
-        redone: &'a mut usize,
-        progress: &'a mut Option<Progress>,
-        source: &'a str,
-        device: &'a str,
-    ) -> TileRun<'a> {
-        let planned = need.iter().zip(&pass.tiles).map(|(k, r)| *k as u64 * (r[2] * r[3]) as u64).sum();
-        TileRun {
-            pass,
-            need,
-            image,
-            strata,
-            target,
-            batch,
-            redone,
-            progress,
-            source,
-            device,
-            tile: 0,
-            done: 0,
-            step: 0,
-            chain: 0,
-            left: 0,
-            cuts_before: 0,
-            submitted: false,
-            traced: 0,
-            planned,
-        }
+    pub fn new(job: TileJob<'a>) -> TileRun<'a> {
+        let planned = job.need.iter().zip(&job.pass.tiles).map(|(k, r)| *k as u64 * (r[2] * r[3]) as u64).sum();
+        TileRun { job, tile: 0, done: 0, step: 0, chain: 0, left: 0, cuts_before: 0, submitted: false, traced: 0, planned }
     }
 
     fn counter(&self, tile: usize, word: usize) -> u32 {
         let at = (tile * COUNTER_WORDS + word) * 4;
-        self.pass.counters.mapped().map_or(0, |c| bytemuck::pod_read_unaligned::<u32>(&c[at..][..4]))
+        self.job.pass.counters.mapped().map_or(0, |c| bytemuck::pod_read_unaligned::<u32>(&c[at..][..4]))
     }
 
     /// Invocations of `tile` cut short by the loop budget (counter word 7).
@@ -98,13 +71,13 @@ impl<'a> TileRun<'a> {
     }
 
     fn pixels(&self, tile: usize) -> u32 {
-        let r = self.pass.tiles[tile];
+        let r = self.job.pass.tiles[tile];
         r[2] * r[3]
     }
 
     fn finish_tile(&mut self) {
-        self.traced += self.need[self.tile] as u64 * self.pixels(self.tile) as u64;
-        if let Some(p) = self.progress.as_mut() {
+        self.traced += self.job.need[self.tile] as u64 * self.pixels(self.tile) as u64;
+        if let Some(p) = self.job.progress.as_mut() {
             p(self.traced, self.planned);
         }
         self.tile += 1;
@@ -116,29 +89,29 @@ impl<'a> TileRun<'a> {
     fn check_submitted(&mut self) -> Result<()> {
         self.submitted = false;
         if self.cuts(self.tile) > self.cuts_before {
-            if *self.batch == 1 {
+            if *self.job.batch == 1 {
                 return Err(Error::Scene {
-                    file: self.source.to_string(),
+                    file: self.job.source.to_string(),
                     key: "render.max_depth".into(),
                     problem: format!(
                         "one sample of a pixel runs more loop iterations than {} allows an invocation (about 65535 on llvmpipe); \
                          lower render.max_depth or simplify the scene",
-                        self.device
+                        self.job.device
                     ),
                 });
             }
-            *self.batch = (*self.batch / 4).max(1);
-            *self.redone += 1;
+            *self.job.batch = (*self.job.batch / 4).max(1);
+            *self.job.redone += 1;
             return Ok(());
         }
         self.done += self.chain * self.step;
-        if let Some(budget) = self.pass.loop_budget {
+        if let Some(budget) = self.job.pass.loop_budget {
             // Counter word 9: the most iterations a sample of this tile has taken so far.
             if let Some(fit) = (budget / 2).checked_div(self.counter(self.tile, 9)) {
-                *self.batch = fit.clamp(1, 4096);
+                *self.job.batch = fit.clamp(1, 4096);
             }
         }
-        if self.done >= self.need[self.tile] {
+        if self.done >= self.job.need[self.tile] {
             self.finish_tile();
         }
         Ok(())
@@ -150,20 +123,20 @@ impl<'a> TileRun<'a> {
         if self.submitted {
             self.check_submitted()?;
         }
-        while self.tile < self.need.len() && self.need[self.tile] == 0 {
+        while self.tile < self.job.need.len() && self.job.need[self.tile] == 0 {
             self.finish_tile();
         }
-        if self.tile == self.need.len() {
+        if self.tile == self.job.need.len() {
             return Ok(Split::Done);
         }
         if self.left == 0 {
-            let (pixels, rest) = (self.pixels(self.tile).max(1), self.need[self.tile] - self.done);
-            self.step = (*self.batch).min(rest).min((SUBMISSION_SAMPLES / pixels).max(1)).max(1);
+            let (pixels, rest) = (self.pixels(self.tile).max(1), self.job.need[self.tile] - self.done);
+            self.step = (*self.job.batch).min(rest).min((SUBMISSION_SAMPLES / pixels).max(1)).max(1);
             self.chain = rest.div_ceil(self.step).min((SUBMISSION_SAMPLES / (pixels * self.step)).max(1)).max(1);
             self.left = self.chain;
             self.cuts_before = self.cuts(self.tile);
         }
-        self.pass.record_tile(dev, cmd, self.tile, self.image, self.strata, self.step, self.target);
+        self.job.pass.record_tile(dev, cmd, self.tile, self.job.image, self.job.strata, self.step, self.job.target);
         self.left -= 1;
         if self.left > 0 {
             return Ok(Split::Again);

@@ -18,7 +18,7 @@ use super::passes::trace::{SharedBuffers, TraceFrameData, TraceNode, TracePass, 
 use super::passes::{Build, DrawTarget};
 use super::plan::FramePlan;
 use super::stats::{RenderStats, TraceStats};
-use super::tile_run::TileRun;
+use super::tile_run::{TileJob, TileRun};
 use crate::error::{Error, Result};
 use crate::gi::estimate::{adaptive_targets, PictureError, PixelSums};
 use crate::gpu::{Buffer, Commands, Context, Image, Sampler};
@@ -367,7 +367,8 @@ impl Tracer {
         let Tracer { commands, graph, pass, batch, redone, progress, ctx, .. } = self;
         let strata = scene.render.samples_per_pixel;
         let device = ctx.info().name.clone();
-        let mut tiles = TileRun::new(pass, need, [w, h], strata, target, batch, redone, progress, &scene.source, &device);
+        let job = TileJob { pass, need, image: [w, h], strata, target, batch, redone, progress, source: &scene.source, device: &device };
+        let mut tiles = TileRun::new(job);
         graph.run(
             commands,
             0,

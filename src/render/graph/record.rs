@@ -275,11 +275,7 @@ impl<P> Graph<P> {
             let before = self.states.clone();
             let finished = commands.run(|dev, cmd| loop {
                 let Some(&i) = order.get(at) else {
-                    let mut states = std::mem::take(&mut self.states);
-                    let last = self.host_reads(&mut states, slot);
-                    self.states = states;
-                    barriers += last.len();
-                    self.record_dependencies(dev, cmd, slot, &last);
+                    barriers += self.end_submission(dev, cmd, slot);
                     return Ok(true);
                 };
                 let mut states = std::mem::take(&mut self.states);
@@ -289,20 +285,13 @@ impl<P> Graph<P> {
                 self.record_dependencies(dev, cmd, slot, &deps);
                 let asked = record(Step::Pass(&self.nodes[i].payload), dev, cmd)?;
                 if asked != Split::Done && !self.nodes[i].split {
-                    return Err(Error::invalid(
-                        format!("frame graph pass {}", self.nodes[i].name),
-                        "asked to be recorded again but is not split",
-                    ));
+                    return Err(self.refused(i));
                 }
                 match asked {
                     Split::Done => at += 1,
                     Split::Again => {}
                     Split::Submit => {
-                        let mut states = std::mem::take(&mut self.states);
-                        let last = self.host_reads(&mut states, slot);
-                        self.states = states;
-                        barriers += last.len();
-                        self.record_dependencies(dev, cmd, slot, &last);
+                        barriers += self.end_submission(dev, cmd, slot);
                         return Ok(false);
                     }
                 }
@@ -322,6 +311,16 @@ impl<P> Graph<P> {
         }
         self.barriers_last = barriers;
         Ok(())
+    }
+
+    /// Records the barriers that make every output visible to the host at the end of a
+    /// submission; returns how many.
+    fn end_submission(&mut self, dev: &ash::Device, cmd: vk::CommandBuffer, slot: usize) -> usize {
+        let mut states = std::mem::take(&mut self.states);
+        let last = self.host_reads(&mut states, slot);
+        self.states = states;
+        self.record_dependencies(dev, cmd, slot, &last);
+        last.len()
     }
 
     fn record_dependencies(&self, dev: &ash::Device, cmd: vk::CommandBuffer, slot: usize, deps: &[Dependency]) {
