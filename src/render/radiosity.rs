@@ -10,6 +10,7 @@ use std::time::Instant;
 use glam::{DMat4, DVec3};
 
 use super::graph::Split;
+use super::integrator::Integrator;
 use super::made_for::MadeFor;
 use super::passes::colored_mesh::{MeshDraw, MeshDrawDesc, Vertex};
 use super::plan::{FramePlan, PassKind};
@@ -105,21 +106,24 @@ impl RadiosityRenderer {
             ctx: ctx.clone(),
         })
     }
+}
 
-    pub fn stats(&self) -> &RenderStats {
+/// Radiosity draws the solution whole in `submit_frame`; the pixels wait for `finish_frame`.
+impl Integrator for RadiosityRenderer {
+    fn stats(&self) -> &RenderStats {
         &self.stats
     }
 
-    pub fn plan(&self) -> &FramePlan {
+    fn plan(&self) -> &FramePlan {
         &self.plan
     }
 
-    pub fn context(&self) -> &Context {
+    fn context(&self) -> &Context {
         &self.ctx
     }
 
     /// Draws the solution from `scene`'s camera (which may have moved: no new solve).
-    pub fn render_into(&mut self, scene: &Scene, out: &mut Pixels) -> Result<()> {
+    fn render_into(&mut self, scene: &Scene, out: &mut Pixels) -> Result<()> {
         self.made.check(scene)?;
         let t = Instant::now();
         let cam = &scene.camera;
@@ -161,6 +165,27 @@ impl RadiosityRenderer {
             self.stats.triangles_drawn = r.report.patches as u64;
             self.stats.instances_drawn = scene.instance_count();
         }
+        Ok(())
+    }
+
+    fn submit_frame(&mut self, scene: &Scene, _slot: usize) -> Result<()> {
+        let mut px = Pixels::Hdr(image::Rgba32FImage::new(0, 0));
+        self.render_into(scene, &mut px)?;
+        self.pending = Some(px);
+        Ok(())
+    }
+
+    fn finish_frame(&mut self, _slot: usize, out: &mut Pixels) -> Result<()> {
+        *out = self.pending.take().ok_or_else(|| Error::invalid("radiosity frame", "no frame was submitted"))?;
+        Ok(())
+    }
+
+    fn slot_pending(&self, slot: usize) -> bool {
+        slot == 0 && self.pending.is_some()
+    }
+
+    fn finish_all(&mut self) -> Result<()> {
+        self.pending = None;
         Ok(())
     }
 }

@@ -13,6 +13,7 @@ use super::frame;
 use super::gpu_scene::{host_buffer, upload_environment, upload_materials};
 use super::gpu_types::{FrameData, LightData};
 use super::graph::{Graph, Split, Step};
+use super::integrator::Integrator;
 use super::made_for::{transforms, MadeFor};
 use super::passes::trace::{SharedBuffers, TraceFrameData, TraceNode, TracePass, COUNTER_WORDS};
 use super::passes::{Build, DrawTarget};
@@ -164,31 +165,6 @@ impl Tracer {
         })
     }
 
-    pub fn stats(&self) -> &RenderStats {
-        &self.stats
-    }
-
-    pub fn plan(&self) -> &FramePlan {
-        &self.plan
-    }
-
-    pub fn context(&self) -> &Context {
-        &self.ctx
-    }
-
-    pub fn commands(&mut self) -> &mut Commands {
-        &mut self.commands
-    }
-
-    pub fn set_progress(&mut self, progress: Option<Progress>) {
-        self.progress = progress;
-    }
-
-    /// The scene-order instance index of the shader's instance slot `slot` (for hit tests).
-    pub fn instance_of_slot(&self, slot: u32) -> Option<u32> {
-        self.traced.instance_of_slot(slot)
-    }
-
     fn check_same_scene(&self, scene: &Scene) -> Result<()> {
         self.made.check(scene)
     }
@@ -214,11 +190,6 @@ impl Tracer {
             forward: forward.extend(0.0).to_array(),
             emitters: [self.emitter_data.items.len() as f32, self.emitter_data.total_power, 0.0, 0.0],
         }
-    }
-
-    pub fn render_into(&mut self, scene: &Scene, out: &mut Pixels) -> Result<()> {
-        self.trace_frame_only(scene)?;
-        self.read_frame(out)
     }
 
     /// Traces a frame of `scene`, every tile, into the readback buffer: `samples_per_pixel`
@@ -420,5 +391,60 @@ impl Tracer {
         super::post::deliver(self.plan.post, (w, h), super::post::Source::Floats(floats), &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         Ok(())
+    }
+}
+
+/// A traced frame is traced whole by `submit_frame` (its graph submits tile by tile) and
+/// waits in the readback buffer for `finish_frame`.
+impl Integrator for Tracer {
+    fn stats(&self) -> &RenderStats {
+        &self.stats
+    }
+
+    fn plan(&self) -> &FramePlan {
+        &self.plan
+    }
+
+    fn context(&self) -> &Context {
+        &self.ctx
+    }
+
+    fn set_progress(&mut self, progress: Option<Progress>) {
+        self.progress = progress;
+    }
+
+    /// The scene-order instance index of the shader's instance slot `slot` (for hit tests).
+    fn instance_of_slot(&self, slot: u32) -> Option<u32> {
+        self.traced.instance_of_slot(slot)
+    }
+
+    fn submit_frame(&mut self, scene: &Scene, _slot: usize) -> Result<()> {
+        self.trace_frame_only(scene)
+    }
+
+    fn finish_frame(&mut self, _slot: usize, out: &mut Pixels) -> Result<()> {
+        self.read_frame(out)
+    }
+
+    fn slot_pending(&self, slot: usize) -> bool {
+        slot == 0 && self.pending
+    }
+
+    fn finish_all(&mut self) -> Result<()> {
+        self.pending = false;
+        Ok(())
+    }
+
+    fn set_frame_timeout(&mut self, timeout: Duration) {
+        self.commands.set_timeout(timeout)
+    }
+
+    fn wait_idle(&mut self) -> Result<()> {
+        self.commands.wait_idle()
+    }
+
+    fn render_more(&mut self, scene: &Scene, extra: u32) -> Option<Result<Pixels>> {
+        let mut out = Pixels::Hdr(image::Rgba32FImage::new(0, 0));
+        Some(self.trace_more(scene, extra).and_then(|_| self.read_frame(&mut out)).map(|_| out))
     }
 }

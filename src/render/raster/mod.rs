@@ -9,6 +9,7 @@ use std::time::Instant;
 use super::frame;
 use super::frame_slot::FrameSlot;
 use super::gpu_scene::GpuScene;
+use super::integrator::Integrator;
 use super::made_for::MadeFor;
 use super::passes::billboards::Billboards;
 use super::passes::forward::ForwardPass;
@@ -181,29 +182,6 @@ impl Rasterizer {
         })
     }
 
-    /// How long a frame may take on the GPU before `render` reports a timeout (default
-    /// 300 s). After a timeout the renderer refuses work until `wait_idle` returns.
-    pub fn set_frame_timeout(&mut self, timeout: std::time::Duration) {
-        self.slots.iter_mut().for_each(|s| s.commands.set_timeout(timeout));
-    }
-
-    /// Waits, without a time limit, for a frame that timed out; then the renderer works again.
-    pub fn wait_idle(&mut self) -> Result<()> {
-        self.slots.iter_mut().try_for_each(|s| s.commands.wait_idle())
-    }
-
-    pub fn stats(&self) -> &RenderStats {
-        &self.stats
-    }
-
-    pub fn plan(&self) -> &FramePlan {
-        &self.plan
-    }
-
-    pub fn context(&self) -> &Context {
-        &self.ctx
-    }
-
     fn check_same_scene(&self, scene: &Scene) -> Result<()> {
         let sizes_changed = match &self.billboards {
             Some(b) => !b.matches(scene),
@@ -228,18 +206,36 @@ impl Rasterizer {
         };
         problem.map_or(Ok(()), |p| Err(super::made_for::refused(scene, p)))
     }
+}
 
-    /// `render` into `out`, reusing its memory where it already has the output's size and
-    /// kind (8-bit or float), as it does from the second frame on: no allocation per frame.
-    pub fn render_into(&mut self, scene: &Scene, out: &mut Pixels) -> Result<()> {
-        self.submit_frame(scene, 0)?;
-        self.finish_frame(0, out)
+impl Integrator for Rasterizer {
+    /// How long a frame may take on the GPU before `render` reports a timeout (default
+    /// 300 s). After a timeout the renderer refuses work until `wait_idle` returns.
+    fn set_frame_timeout(&mut self, timeout: std::time::Duration) {
+        self.slots.iter_mut().for_each(|s| s.commands.set_timeout(timeout));
+    }
+
+    /// Waits, without a time limit, for a frame that timed out; then the renderer works again.
+    fn wait_idle(&mut self) -> Result<()> {
+        self.slots.iter_mut().try_for_each(|s| s.commands.wait_idle())
+    }
+
+    fn stats(&self) -> &RenderStats {
+        &self.stats
+    }
+
+    fn plan(&self) -> &FramePlan {
+        &self.plan
+    }
+
+    fn context(&self) -> &Context {
+        &self.ctx
     }
 
     /// Frames that may be in flight at once (at least 1): `render_sequence` prepares and
     /// submits a frame while earlier ones are still on the GPU. Each slot adds a command
     /// buffer, host copies of the per-frame data and a readback buffer.
-    pub fn set_frames_in_flight(&mut self, frames: usize) -> Result<()> {
+    fn set_frames_in_flight(&mut self, frames: usize) -> Result<()> {
         self.finish_all()?;
         let frames = frames.max(1);
         self.target.set_slots(&self.ctx, frames)?;
@@ -265,22 +261,22 @@ impl Rasterizer {
         Ok(())
     }
 
-    pub fn frames_in_flight(&self) -> usize {
+    fn frames_in_flight(&self) -> usize {
         self.slots.len()
     }
 
     /// Whether frame slot `slot` holds a submitted frame not yet finished.
-    pub(crate) fn slot_pending(&self, slot: usize) -> bool {
+    fn slot_pending(&self, slot: usize) -> bool {
         self.slots.get(slot).is_some_and(|s| s.commands.pending())
     }
 
     /// Waits for every frame in flight (their pixels are dropped).
-    pub(crate) fn finish_all(&mut self) -> Result<()> {
+    fn finish_all(&mut self) -> Result<()> {
         self.slots.iter_mut().try_for_each(|s| s.commands.finish())
     }
 
     /// Prepares `scene`'s next frame into slot `slot` and submits it without waiting.
-    pub(crate) fn submit_frame(&mut self, scene: &Scene, slot: usize) -> Result<()> {
+    fn submit_frame(&mut self, scene: &Scene, slot: usize) -> Result<()> {
         self.check_same_scene(scene)?;
         if slot >= self.slots.len() {
             return Err(Error::invalid(format!("frame slot {slot}"), format!("the renderer has {} frames in flight", self.slots.len())));
@@ -317,7 +313,7 @@ impl Rasterizer {
 
     /// Waits for the frame in slot `slot` and reads its pixels into `out` (reusing its
     /// memory where it has the output's size and kind).
-    pub(crate) fn finish_frame(&mut self, slot: usize, out: &mut Pixels) -> Result<()> {
+    fn finish_frame(&mut self, slot: usize, out: &mut Pixels) -> Result<()> {
         let t = Instant::now();
         let Some(s) = self.slots.get_mut(slot) else {
             return Err(Error::invalid(format!("frame slot {slot}"), "no such slot"));
@@ -330,5 +326,30 @@ impl Rasterizer {
         super::post::deliver(self.plan.post, (w, h), src, &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         Ok(())
+    }
+
+    /// Moves every particle system `frames` fixed steps on; the next render shows the result.
+    fn advance(&mut self, frames: u64) {
+        if let Some(p) = &mut self.particles {
+            p.wanted += frames;
+        }
+    }
+
+    /// The simulation step the next frame shows (0 without particles).
+    fn frame_number(&self) -> u64 {
+        self.particles.as_ref().map_or(0, |p| p.wanted)
+    }
+
+    /// Emitter `index`'s particles at the step the next frame shows (running the steps
+    /// still due), read back from the GPU: for tests and tools.
+    fn read_particles(&mut self, index: usize) -> Result<Vec<crate::scene::particles::Particle>> {
+        Ok(bytemuck::pod_collect_to_vec(&self.read_particle_buffer(index, false)?))
+    }
+
+    /// The draw order of alpha emitter `index` as the last frame's eye sorted it: particle
+    /// indices, far to near, dead ones last, then padding past the capacity.
+    fn read_particle_order(&mut self, index: usize) -> Result<Vec<u32>> {
+        let pairs: Vec<[u32; 2]> = bytemuck::pod_collect_to_vec(&self.read_particle_buffer(index, true)?);
+        Ok(pairs.iter().map(|p| p[1]).collect())
     }
 }

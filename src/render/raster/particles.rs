@@ -10,32 +10,7 @@ use crate::render::graph::Split;
 use crate::render::passes::particles::ParticleSystems;
 
 impl Rasterizer {
-    /// Moves every particle system `frames` fixed steps on; the next render shows the result.
-    pub fn advance(&mut self, frames: u64) {
-        if let Some(p) = &mut self.particles {
-            p.wanted += frames;
-        }
-    }
-
-    /// The simulation step the next frame shows (0 without particles).
-    pub fn frame_number(&self) -> u64 {
-        self.particles.as_ref().map_or(0, |p| p.wanted)
-    }
-
-    /// Emitter `index`'s particles at the step the next frame shows (running the steps
-    /// still due), read back from the GPU: for tests and tools.
-    pub fn read_particles(&mut self, index: usize) -> Result<Vec<crate::scene::particles::Particle>> {
-        Ok(bytemuck::pod_collect_to_vec(&self.read_particle_buffer(index, false)?))
-    }
-
-    /// The draw order of alpha emitter `index` as the last frame's eye sorted it: particle
-    /// indices, far to near, dead ones last, then padding past the capacity.
-    pub fn read_particle_order(&mut self, index: usize) -> Result<Vec<u32>> {
-        let pairs: Vec<[u32; 2]> = bytemuck::pod_collect_to_vec(&self.read_particle_buffer(index, true)?);
-        Ok(pairs.iter().map(|p| p[1]).collect())
-    }
-
-    fn read_particle_buffer(&mut self, index: usize, order: bool) -> Result<Vec<u8>> {
+    pub(super) fn read_particle_buffer(&mut self, index: usize, order: bool) -> Result<Vec<u8>> {
         let Some(systems) = &mut self.particles else { return Err(Error::invalid("particles", "the scene has no particle emitters")) };
         let what = if order { "an alpha emitter's sort order" } else { "an emitter" };
         let size = systems
