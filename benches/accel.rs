@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use ashlar::accel::{self, Ray};
+use ashlar::trace::accel::{self, Ray};
 use glam::Vec3;
 
 fn main() -> anyhow::Result<()> {

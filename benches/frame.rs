@@ -1,4 +1,4 @@
-//! `cargo bench --features demo --bench frame [-- --frames N --width W --height H]`
+//! `cargo bench --bench frame [-- --frames N --width W --height H]`
 //!
 //! The triangle at 1920x1080 with readback: Ashlar against a minimal raw-ash program
 //! doing the same frame, in the same process, frames interleaved so that machine noise

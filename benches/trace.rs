@@ -9,8 +9,8 @@
 
 use std::time::{Duration, Instant};
 
-use ashlar::accel::{self, Ray};
 use ashlar::scene::*;
+use ashlar::trace::accel::{self, Ray};
 use ashlar::trace::{QueryRay, RayQuery};
 use ashlar::{Context, ContextOptions};
 use glam::{Vec3, Vec3A};

@@ -5,7 +5,7 @@ FROM rust:1-bookworm AS build
 WORKDIR /src
 COPY . .
 # The setup script installs the Vulkan and shaderc packages and merges shaderc's archives.
-RUN bash scripts/setup.sh && cargo build --release --features cli --bin ashlar
+RUN bash scripts/setup.sh && cargo build --release -p ashlar-cli
 
 FROM debian:bookworm-slim
 RUN apt-get update \

@@ -1,5 +1,5 @@
 //! Chapter 7: portal culling in a generated building of 120 rooms and several thousand
-//! objects (`demo::building`). `cargo run --release --features demo --example building`
+//! objects (`demo::building`). `cargo run --release --example building`
 //! writes the scene as out/building/building.toml (load it with `ashlar render`), renders
 //! the corridor camera and a camera in a doorway to out/building/*.png, and prints what
 //! portal culling left out.

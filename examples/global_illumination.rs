@@ -3,16 +3,16 @@
 //! the path tracer at 64 samples a pixel, and radiosity drawn by the rasterizer. The top row
 //! is the pictures, the bottom row their FLIP maps against the reference; the times and
 //! errors are printed as a table.
-//! `cargo run --release --example global_illumination --features harness` writes
+//! `cargo run --release --example global_illumination` writes
 //! out/global_illumination.png and out/global_illumination.md.
 
 use std::time::Instant;
 
-use ashlar::harness::metrics::{flip_heatmap, measure, rel_mse};
 use ashlar::output::{tile, Pixels};
 use ashlar::render::SceneRenderer;
 use ashlar::scene::*;
 use ashlar::{Context, ContextOptions};
+use ashlar_harness::metrics::{flip_heatmap, measure, rel_mse};
 
 const SIZE: u32 = 160;
 

@@ -5,7 +5,7 @@
 # for the frames of `ashlar render --frames` (a 24-frame orbit of the showcase).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --quiet --release --features cli --bin ashlar
+cargo build --quiet --release -p ashlar-cli
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 suite="$dir/suite.toml"

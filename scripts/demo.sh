@@ -3,4 +3,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-cargo run --release --quiet --features cli --bin ashlar -- render scenes/showcase.toml -o out/showcase.png --stats "$@"
+cargo run --release --quiet -p ashlar-cli -- render scenes/showcase.toml -o out/showcase.png --stats "$@"

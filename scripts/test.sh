@@ -4,5 +4,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 # Tests need a real device (they fail without one rather than skip); say so plainly first.
-cargo run --quiet --features cli --bin ashlar -- info
-cargo test --all-features --no-fail-fast "$@"
+cargo run --quiet -p ashlar-cli -- info
+cargo test --no-fail-fast "$@"

@@ -109,7 +109,9 @@ impl Error {
         }
     }
 
-    pub(crate) fn invalid(what: impl Into<String>, problem: impl Into<String>) -> Self {
+    /// Bad input or an impossible setting: `what` names the input, `problem` says what is
+    /// wrong with it. The harness and embedding programs report their own inputs this way.
+    pub fn invalid(what: impl Into<String>, problem: impl Into<String>) -> Self {
         Error::InvalidArgument { what: what.into(), problem: problem.into() }
     }
 }

@@ -55,11 +55,3 @@ pub fn texture(data: &[u8]) {
         let _ = texture::from_image(img, "fuzz", ColorSpace::Srgb);
     }
 }
-
-/// A harness suite file.
-#[cfg(feature = "harness")]
-pub fn suite(data: &[u8]) {
-    if let Ok(t) = std::str::from_utf8(data) {
-        let _ = crate::harness::suite::Suite::parse(t, Path::new("/nonexistent/suite.toml"));
-    }
-}

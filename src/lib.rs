@@ -7,26 +7,22 @@
 //! - [`gpu`]: the Vulkan layer, one module per object family.
 //! - [`scene`]: the scene model: descriptions, validation, meshes, textures.
 //! - [`render`]: the plan, the uploaded scene, the passes and the renderers.
-//! - `demo` (feature `demo`): the built-in first pictures (triangle, cube, textured quad).
-//! - `harness` (feature `harness`): image comparison, golden checks, reports, sweeps.
+//! - [`demo`]: the built-in first pictures (triangle, cube, textured quad).
 //!
-//! The library alone needs neither feature; the `ashlar` program (feature `cli`) has both.
+//! Image comparison, golden checks, reports and sweeps are the `ashlar-harness` crate; the
+//! `ashlar` program is `ashlar-cli`. This crate needs neither.
 
 // `!(x > 0.0)` is how this crate rejects NaN along with the out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod accel;
 pub mod color;
 pub mod curves;
-#[cfg(feature = "demo")]
 pub mod demo;
 pub mod error;
 pub mod files;
 pub mod fuzz_targets;
 pub mod gi;
 pub mod gpu;
-#[cfg(feature = "harness")]
-pub mod harness;
 pub mod math;
 pub mod output;
 pub mod reference;

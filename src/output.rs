@@ -94,11 +94,7 @@ impl Pixels {
     pub fn to_rgba32f(&self) -> Rgba32FImage {
         match self {
             Pixels::Hdr(i) => i.clone(),
-            Pixels::Ldr(i) => Rgba32FImage::from_fn(i.width(), i.height(), |x, y| {
-                let p = i.get_pixel(x, y).0;
-                let f = |v: u8| srgb_to_linear(v as f32 / 255.0);
-                image::Rgba([f(p[0]), f(p[1]), f(p[2]), p[3] as f32 / 255.0])
-            }),
+            Pixels::Ldr(i) => crate::color::srgb8_to_linear(i),
         }
     }
 

@@ -2,9 +2,9 @@
 //! rays from inside closed meshes never escape, and degenerate input is harmless. No device
 //! is needed.
 
-use ashlar::accel::{self, Blas, Instance, MeshAccel, Ray, TwoLevel};
 use ashlar::scene::Acceleration;
 use ashlar::scene::{obj, primitives, Mesh, Primitive};
+use ashlar::trace::accel::{self, Blas, Instance, MeshAccel, Ray, TwoLevel};
 use glam::Vec3;
 
 /// A small deterministic generator (PCG-style), so failures reproduce.

@@ -95,8 +95,8 @@ fn tessellation_and_cpu_subdivision_agree() {
         let (cpu, cs) = render(&lit(level), DisplacementPath::Cpu);
         assert!(gs.pipelines.iter().any(|p| p.contains("displace.tese")), "{:?}", gs.pipelines);
         assert!(cs.pipelines.iter().all(|p| !p.contains("displace.")), "{:?}", cs.pipelines);
-        let m = ashlar::harness::metrics::measure(&gpu, &cpu).unwrap();
-        let unlike = ashlar::harness::metrics::measure(&gpu, &flat).unwrap();
+        let m = ashlar_harness::metrics::measure(&gpu, &cpu).unwrap();
+        let unlike = ashlar_harness::metrics::measure(&gpu, &flat).unwrap();
         std::fs::create_dir_all(out_dir()).unwrap();
         gpu.save(out_dir().join(format!("displacement-gpu-{level}.png"))).unwrap();
         cpu.save(out_dir().join(format!("displacement-cpu-{level}.png"))).unwrap();

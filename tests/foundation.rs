@@ -114,20 +114,6 @@ fn missing_loader_says_what_to_install() {
 }
 
 #[test]
-fn missing_driver_says_what_to_install() {
-    // A loader that finds no driver manifest: run the CLI with the driver list pointed away.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
-        .arg("info")
-        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
-        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success());
-    assert!(stderr.contains("install mesa-vulkan-drivers"), "{stderr}");
-}
-
-#[test]
 fn unsupported_msaa_names_the_supported_counts() {
     let ctx = context();
     let supported = ctx.info().msaa_counts.clone();

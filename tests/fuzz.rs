@@ -17,7 +17,7 @@ const TARGETS: [(&str, Target); 6] = [
     ("obj", ashlar::fuzz_targets::obj),
     ("patches", ashlar::fuzz_targets::patches),
     ("texture", ashlar::fuzz_targets::texture),
-    ("suite", ashlar::fuzz_targets::suite),
+    ("suite", ashlar_harness::suite::fuzz),
 ];
 
 fn inputs(kind: &str, target: &str) -> Vec<(PathBuf, Vec<u8>)> {

@@ -4,13 +4,12 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-use ashlar::harness::report::write_report;
-use ashlar::harness::run::{run_suite, RunOptions, Status};
-use ashlar::harness::suite::Suite;
 use ashlar::render::SceneRenderer;
 use ashlar::scene::Scene;
+use ashlar_harness::report::write_report;
+use ashlar_harness::run::{run_suite, RunOptions, Status};
+use ashlar_harness::suite::Suite;
 use common::{context, finish, out_dir};
 
 fn root() -> PathBuf {
@@ -81,16 +80,6 @@ fn failures_are_reported_and_do_not_stop_the_others() {
     let text = std::fs::read_to_string(&junit[2]).unwrap();
     assert!(text.contains("failures=\"2\"") && text.contains("errors=\"1\""), "{text}");
     finish(ctx);
-
-    // The command line: exit 2 when a scene is bad input (the broken one; failed pictures
-    // alone exit 1, tests/shards.rs); --bless writes the missing golden and says so.
-    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_ashlar")).args(args).output().unwrap();
-    let out = run(&["harness", suite.to_str().unwrap(), "--out", dir.join("cli").to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("[4/4] good: pass"));
-    let out = run(&["harness", suite.to_str().unwrap(), "--out", dir.join("cli").to_str().unwrap(), "--bless"]);
-    assert!(String::from_utf8_lossy(&out.stdout).contains("blessed"), "{}", String::from_utf8_lossy(&out.stdout));
-    assert!(dir.join("new/visibility.png").exists());
 }
 
 #[test]
@@ -145,7 +134,7 @@ fn the_same_scene_rendered_twice_in_one_process_is_bit_identical() {
 
 #[test]
 fn a_sweep_measures_error_falling_as_quality_rises() {
-    use ashlar::harness::sweep::{self, Reference};
+    use ashlar_harness::sweep::{self, Reference};
     let mut desc = ashlar::scene::load::read_scene_file(&root().join("scenes/shadows.toml")).unwrap();
     desc.output.width = 96;
     desc.output.height = 60;

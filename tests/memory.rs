@@ -6,11 +6,11 @@
 
 mod common;
 
-use ashlar::harness::run::{run_suite, RunOptions, Status};
-use ashlar::harness::suite::Suite;
 use ashlar::render::SceneRenderer;
 use ashlar::scene::Scene;
 use ashlar::{Context, ContextOptions, Error, Failure};
+use ashlar_harness::run::{run_suite, RunOptions, Status};
+use ashlar_harness::suite::Suite;
 use common::*;
 
 fn scene(name: &str, width: u32, height: u32) -> Scene {
@@ -144,42 +144,4 @@ fn the_harness_reports_the_scene_that_does_not_fit_and_renders_the_rest() {
     assert_eq!(s.status, Status::Pass, "the scene after the one that did not fit: {}", s.message);
     assert_eq!(report.exit_code(), 3);
     finish(ctx);
-}
-
-/// The command line's `--memory-limit` (and its variable): too little memory is exit 3 with
-/// the message, a size it cannot read is exit 2 naming it, before any GPU work.
-#[test]
-fn the_command_line_takes_a_memory_limit() {
-    let dir = out_dir().join("memory-cli");
-    let _ = std::fs::remove_dir_all(&dir);
-    let scene = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/shadows.toml");
-    let out = dir.join("shadows.png");
-    let run = |limit: &str, env: Option<&str>| {
-        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"));
-        c.args(["--validation", "render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()]);
-        if !limit.is_empty() {
-            c.args(["--memory-limit", limit]);
-        }
-        c.env_remove("ASHLAR_DEVICE_MEMORY_LIMIT");
-        if let Some(v) = env {
-            c.env("ASHLAR_DEVICE_MEMORY_LIMIT", v);
-        }
-        let o = c.output().unwrap();
-        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
-    };
-    let (code, err) = run("4M", None);
-    assert_eq!(code, Some(3), "{err}");
-    assert!(err.contains("out of device memory") && err.contains("4194304 bytes"), "{err}");
-    assert!(!out.exists(), "a picture was written by a failed render");
-    let (code, err) = run("", Some("4M"));
-    assert_eq!(code, Some(3), "the variable: {err}");
-    let (code, err) = run("12X", None);
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("12X") && err.contains("unit"), "{err}");
-    let (code, err) = run("", Some("lots"));
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("ASHLAR_DEVICE_MEMORY_LIMIT") && err.contains("lots"), "{err}");
-    let (code, err) = run("1G", None);
-    assert_eq!(code, Some(0), "{err}");
-    assert!(out.is_file());
 }

@@ -100,8 +100,8 @@ fn gpu_and_cpu_patches_agree() {
         assert!(cs.pipelines.iter().all(|p| !p.contains("patch.")), "{:?}", cs.pipelines);
         gpu.save(dir.join(format!("{file}-gpu.png"))).unwrap();
         cpu.save(dir.join(format!("{file}-cpu.png"))).unwrap();
-        let m = ashlar::harness::metrics::measure(&gpu, &cpu).unwrap();
-        let unlike = ashlar::harness::metrics::measure(&coarse, &cpu).unwrap();
+        let m = ashlar_harness::metrics::measure(&gpu, &cpu).unwrap();
+        let unlike = ashlar_harness::metrics::measure(&coarse, &cpu).unwrap();
         println!(
             "{file}: GPU vs CPU level 16 mean FLIP {:.4}, level 2 vs CPU {:.4}; GPU stats {:?}",
             m.flip_mean, unlike.flip_mean, gs.bezier_patches
@@ -213,7 +213,7 @@ fn gpu_patches_take_textures_and_shadows() {
     let (gpu, gs) = render_path(&d, DisplacementPath::Auto);
     let (cpu, _) = render_path(&d, DisplacementPath::Cpu);
     gpu.save(out_dir().join("patches/textured-shadowed-gpu.png")).unwrap();
-    let m = ashlar::harness::metrics::measure(&gpu, &cpu).unwrap();
+    let m = ashlar_harness::metrics::measure(&gpu, &cpu).unwrap();
     println!("textured, shadowed: GPU vs CPU mean FLIP {:.4}; {:?}", m.flip_mean, gs.pipelines);
     assert!(gs.pipelines.iter().any(|p| p.contains("diffuse_map+patches")), "{:?}", gs.pipelines);
     assert!(m.flip_mean < 0.01, "{m:?}");

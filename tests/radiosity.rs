@@ -162,13 +162,13 @@ fn radiosity_and_path_tracing_agree_on_the_cornell_box() {
     let (p, _) = render_desc(&path);
     let (r, stats) = render_desc(&rad);
     let (p, r) = (ldr(p), ldr(r));
-    let flip = ashlar::harness::metrics::flip_map(&r, &p).unwrap();
+    let flip = ashlar_harness::metrics::flip_map(&r, &p).unwrap();
     let mean = flip.iter().map(|&x| x as f64).sum::<f64>() / flip.len() as f64;
     let dir = out_dir();
     std::fs::create_dir_all(&dir).unwrap();
     p.save(dir.join("cornell-path.png")).unwrap();
     r.save(dir.join("cornell-radiosity.png")).unwrap();
-    ashlar::harness::metrics::flip_heatmap(&r, &p).unwrap().save(dir.join("cornell-radiosity-vs-path.png")).unwrap();
+    ashlar_harness::metrics::flip_heatmap(&r, &p).unwrap().save(dir.join("cornell-radiosity-vs-path.png")).unwrap();
     println!("Cornell box, radiosity against path tracing: mean FLIP {mean:.4}; {}", stats.radiosity.unwrap());
     assert!(mean < 0.1, "mean FLIP {mean}");
 }

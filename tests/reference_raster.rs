@@ -284,13 +284,13 @@ fn bresenham_lines_match_the_diamond_exit_rule() {
 }
 
 /// A scene's opaque surfaces (flat, unlit and Phong) by the device and by the reference
-/// (`harness::reference_raster`): spheres, cubes, a mirrored instance, a double-sided quad,
+/// (`ashlar_harness::reference_raster`): spheres, cubes, a mirrored instance, a double-sided quad,
 /// Newell's teapot cut on the CPU, a torus, under perspective (reverse-Z and conventional,
 /// finite far), orthographic and near-plane-cutting cameras; a transparent ball left out.
 #[test]
 fn a_scenes_flat_and_unlit_parts_match_the_device() {
-    use ashlar::harness::reference_raster;
     use ashlar::scene::*;
+    use ashlar_harness::reference_raster;
     let ctx = context();
     let mut desc = SceneDesc {
         output: OutputDesc { width: 160, height: 120, ..Default::default() },

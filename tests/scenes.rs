@@ -211,10 +211,10 @@ fn a_scene_far_from_the_origin_renders_like_the_same_scene_at_it() {
     let (origin, far) = (render_at(0.0), render_at(1e7));
     let lit = origin.pixels().filter(|p| p.0[0] > 40).count();
     assert!(lit > 1000, "the torus must be in the picture ({lit} lit pixels)");
-    let c = ashlar::harness::compare::compare(
+    let c = ashlar_harness::compare::compare(
         &far,
         &origin,
-        ashlar::harness::compare::Tolerance { max_channel_diff: 2, max_different_fraction: 0.0 },
+        ashlar_harness::compare::Tolerance { max_channel_diff: 2, max_different_fraction: 0.0 },
     )
     .unwrap();
     println!("offset 1e7 vs origin: {c}");

@@ -5,9 +5,9 @@ mod common;
 
 use std::path::PathBuf;
 
-use ashlar::harness::golden::{self, Thresholds};
 use ashlar::render::SceneRenderer;
 use ashlar::scene::*;
+use ashlar_harness::golden::{self, Thresholds};
 use common::*;
 use image::Rgba32FImage;
 
@@ -84,10 +84,9 @@ fn every_stiff_scene_is_finite_matches_its_golden_and_shows_what_it_must() {
 #[test]
 fn the_stiff_suite_runs_through_the_harness() {
     let ctx = context();
-    let suite = ashlar::harness::suite::Suite::load(&stiff_dir().join("suite.toml")).unwrap();
+    let suite = ashlar_harness::suite::Suite::load(&stiff_dir().join("suite.toml")).unwrap();
     let report =
-        ashlar::harness::run::run_suite(&ctx, &suite, &out_dir().join("stiff-harness"), ashlar::harness::run::RunOptions::default())
-            .unwrap();
+        ashlar_harness::run::run_suite(&ctx, &suite, &out_dir().join("stiff-harness"), ashlar_harness::run::RunOptions::default()).unwrap();
     assert!(report.success(), "{:?}", report.results.iter().map(|r| format!("{}: {}", r.name, r.message)).collect::<Vec<_>>());
     finish(ctx);
 }

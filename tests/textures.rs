@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use ashlar::gpu::mipmaps;
 use ashlar::gpu::upload::{self, MipPath};
 use ashlar::gpu::{ColorFormat, Commands};
-use ashlar::harness::sweep::{self, Reference};
 use ashlar::scene::*;
+use ashlar_harness::sweep::{self, Reference};
 use common::*;
 
 fn data(name: &str) -> PathBuf {

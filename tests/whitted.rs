@@ -8,10 +8,10 @@ mod common;
 
 use std::path::PathBuf;
 
-use ashlar::accel::Ray;
 use ashlar::output::Pixels;
 use ashlar::render::SceneRenderer;
 use ashlar::scene::*;
+use ashlar::trace::accel::Ray;
 use ashlar::trace::TraceScene;
 use common::*;
 use glam::Vec3;
@@ -276,7 +276,7 @@ fn depth_one_matches_the_rasterizer_on_a_diffuse_scene() {
     let ldr = |i: &image::Rgba32FImage| ashlar::output::encode(i, Tonemap::None, 1.0, Encoding::Srgb);
     let raster = ldr(&hdr(render_desc(&diffuse_scene(true, true)).0));
     let ray = ldr(&hdr(render_desc(&traced(diffuse_scene(true, false), 1)).0));
-    let m = ashlar::harness::metrics::measure(&ray, &raster).unwrap();
+    let m = ashlar_harness::metrics::measure(&ray, &raster).unwrap();
     println!("with a floor and shadows: mean FLIP {:.4}, p99 {:.4}", m.flip_mean, m.flip_p99);
     assert!(m.flip_mean < 0.05, "mean FLIP {}", m.flip_mean);
 }

@@ -1,3 +1,3 @@
 #![no_main]
-// See src/fuzz_targets.rs: the entry point, and tests/fuzz.rs: its regression test.
-libfuzzer_sys::fuzz_target!(|data: &[u8]| ashlar::fuzz_targets::suite(data));
+// See crates/ashlar-harness/src/suite.rs: the entry point, and tests/fuzz.rs: its regression test.
+libfuzzer_sys::fuzz_target!(|data: &[u8]| ashlar_harness::suite::fuzz(data));

@@ -1,5 +1,5 @@
 // Ray traversal for the compute-shader ray tracers: the two-level structure built on the CPU
-// (src/accel, src/trace/scene_data.rs) and watertight intersection, mirroring the CPU twin.
+// (src/trace/accel, src/trace/scene_data.rs) and watertight intersection, mirroring the CPU twin.
 // Bindings 11-17 of set 0. The bottom level is a BVH of boxes, or with ACCEL_SPHERES a tree
 // of spheres, or with ACCEL_GRID a uniform grid (build-time variants: each scene's shader
 // holds one traversal and binds only its buffers).

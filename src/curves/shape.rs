@@ -1,15 +1,14 @@
 //! Curves as scene content: `[[curves]]` (what the user wrote) checked into a `Curve`, a
 //! chain of cubic segments of one form or a NURBS, with how it is drawn. Flattening to a
-//! screen tolerance, dashes, and the meshes of ribbons and tubes are pure functions here;
-//! the rasterizer draws lines from `Curve::lines` every frame, the ribbon and tube meshes
-//! are made once at load for the scene's camera.
+//! screen tolerance and dashes are pure functions here; the rasterizer draws lines from
+//! `Curve::lines` every frame, and the scene makes ribbon and tube meshes of the flattened
+//! points once at load for its camera (`scene::curve_meshes`).
 
 use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 
 use super::flatten::flatten;
 use super::{Basis, Cubic, Nurbs};
-use crate::scene::Mesh;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -342,68 +341,4 @@ pub fn dashes<T: Copy>(points: &[(DVec3, T)], on: f64, off: f64, length: &dyn Fn
         out.push(current);
     }
     out
-}
-
-/// A unit vector perpendicular to `d`.
-fn perpendicular(d: DVec3) -> DVec3 {
-    let other = if d.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
-    d.cross(other).normalize()
-}
-
-/// A strip `width` wide along the polyline, turned to face `eye` at every point (side =
-/// direction x view); where the curve points at the eye, any side perpendicular to it.
-pub fn ribbon(points: &[(DVec3, DVec3)], width: f64, eye: DVec3) -> Mesh {
-    let mut m = Mesh::default();
-    let half = width / 2.0;
-    let mut last_side = None;
-    for (i, (p, d)) in points.iter().enumerate() {
-        let view = (eye - *p).normalize_or_zero();
-        let side = d.cross(view).try_normalize().or(last_side).unwrap_or_else(|| perpendicular(*d));
-        last_side = Some(side);
-        let normal = side.cross(*d).try_normalize().unwrap_or(view);
-        let v = i as f32 / (points.len() - 1).max(1) as f32;
-        for (s, u) in [(-1.0, 0.0), (1.0, 1.0)] {
-            m.positions.push((*p + side * (half * s)).as_vec3().to_array());
-            m.normals.push(normal.as_vec3().to_array());
-            m.uvs.push([u, v]);
-        }
-    }
-    for i in 0..points.len().saturating_sub(1) as u32 {
-        let (a, b, c, d) = (2 * i, 2 * i + 1, 2 * i + 2, 2 * i + 3);
-        // Counter-clockwise seen from the side the normal faces (side x direction).
-        m.indices.extend([a, b, c, b, d, c]);
-    }
-    m
-}
-
-/// A tube of diameter `width` with `sides` around, its rings carried along the polyline by
-/// parallel transport (the rotation-minimizing frame), so it does not twist; open ends.
-pub fn tube(points: &[(DVec3, DVec3)], width: f64, sides: u32) -> Mesh {
-    let mut m = Mesh::default();
-    let r = width / 2.0;
-    let mut normal = points.first().map_or(DVec3::Y, |(_, d)| perpendicular(*d));
-    let mut prev_d = points.first().map_or(DVec3::X, |(_, d)| *d);
-    for (i, (p, d)) in points.iter().enumerate() {
-        // Carry the frame: remove the part of the normal along the new direction.
-        if d.dot(prev_d) < 1.0 - 1e-12 {
-            normal = (normal - *d * normal.dot(*d)).try_normalize().unwrap_or_else(|| perpendicular(*d));
-        }
-        prev_d = *d;
-        let binormal = d.cross(normal).normalize_or_zero();
-        for k in 0..=sides {
-            let a = k as f64 / sides as f64 * std::f64::consts::TAU;
-            let n = normal * a.cos() + binormal * a.sin();
-            m.positions.push((*p + n * r).as_vec3().to_array());
-            m.normals.push(n.try_normalize().unwrap_or(DVec3::Y).as_vec3().to_array());
-            m.uvs.push([k as f32 / sides as f32, i as f32 / (points.len() - 1).max(1) as f32]);
-        }
-    }
-    let row = sides + 1;
-    for i in 0..points.len().saturating_sub(1) as u32 {
-        for k in 0..sides {
-            let a = i * row + k;
-            m.indices.extend([a, a + 1, a + row, a + 1, a + row + 1, a + row]);
-        }
-    }
-    m
 }

@@ -19,9 +19,9 @@ use std::time::{Duration, Instant};
 
 use glam::{DVec3, Vec3};
 
-use crate::accel::{bvh, Bvh, Ray};
 use crate::color::luminance;
 use crate::scene::{RadiosityDesc, Scene};
+use crate::trace::accel::{bvh, Bvh, Ray};
 
 /// A patch: a triangle of the subdivided scene, facing `normal`.
 #[derive(Debug, Clone)]

@@ -4,10 +4,11 @@
 
 use glam::{DMat4, DVec3, Mat4};
 
+use super::frustum::Frustum;
 use super::gpu_types::*;
 use super::plan::FramePlan;
 use super::shadow_fit::{self, PlacedBox};
-use crate::scene::{Camera, LightKind, Projection, Scene};
+use crate::scene::{LightKind, Scene};
 
 /// One instanced draw of a mesh with a pipeline.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,57 +50,6 @@ pub struct Prepared {
     pub patches: [u64; 3],
     /// Portal culling's walk, in a scene with cells and `render.portal_culling` on.
     pub portals: Option<super::portals::PortalStats>,
-}
-
-/// Planes `n . p + d >= 0` bounding what the camera sees, in view space: the near and far
-/// planes, then the sides (through the eye for a perspective camera). Portal culling
-/// narrows the sides to what a portal lets through.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Frustum {
-    planes: Vec<(DVec3, f64)>,
-    depth_planes: usize,
-}
-
-impl Frustum {
-    pub fn new(camera: &Camera, aspect: f64) -> Frustum {
-        let mut planes = vec![(DVec3::NEG_Z, -camera.near)];
-        if let Some(far) = camera.far {
-            planes.push((DVec3::Z, far));
-        }
-        let depth_planes = planes.len();
-        match camera.projection {
-            Projection::Perspective => {
-                let ty = (camera.fov_y_degrees.to_radians() / 2.0).tan();
-                let tx = ty * aspect;
-                // Side planes through the eye; inward normals, normalized.
-                for n in [DVec3::new(-1.0, 0.0, -tx), DVec3::new(1.0, 0.0, -tx), DVec3::new(0.0, -1.0, -ty), DVec3::new(0.0, 1.0, -ty)] {
-                    planes.push((n.normalize(), 0.0));
-                }
-            }
-            Projection::Orthographic => {
-                let (hx, hy) = (camera.height * aspect / 2.0, camera.height / 2.0);
-                planes.extend([(DVec3::NEG_X, hx), (DVec3::X, hx), (DVec3::NEG_Y, hy), (DVec3::Y, hy)]);
-            }
-        }
-        Frustum { planes, depth_planes }
-    }
-
-    /// Whether a sphere (view space) may be visible.
-    pub fn sees(&self, center: DVec3, radius: f64) -> bool {
-        self.planes.iter().all(|(n, d)| n.dot(center) + d >= -radius)
-    }
-
-    /// The side planes.
-    pub fn sides(&self) -> &[(DVec3, f64)] {
-        &self.planes[self.depth_planes..]
-    }
-
-    /// The same near and far planes with other sides.
-    pub fn with_sides(&self, sides: impl IntoIterator<Item = (DVec3, f64)>) -> Frustum {
-        let mut planes = self.planes[..self.depth_planes].to_vec();
-        planes.extend(sides);
-        Frustum { planes, depth_planes: self.depth_planes }
-    }
 }
 
 fn max_scale(m: &DMat4) -> f64 {
@@ -333,21 +283,4 @@ pub fn frame_and_lights(scene: &Scene, plan: &FramePlan) -> (FrameData, Vec<Ligh
         tessellation_flags: [if scene.tessellation.cull { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
     };
     (frame, lights)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::scene::CameraDesc;
-
-    #[test]
-    fn frustum_keeps_what_is_in_front_and_drops_what_is_not() {
-        let cam = Camera::from_desc(&CameraDesc::default()).unwrap();
-        let f = Frustum::new(&cam, 1.0);
-        assert!(f.sees(DVec3::new(0.0, 0.0, -5.0), 1.0));
-        assert!(!f.sees(DVec3::new(0.0, 0.0, 5.0), 1.0), "behind the eye");
-        assert!(!f.sees(DVec3::new(100.0, 0.0, -5.0), 1.0), "far to the right");
-        assert!(f.sees(DVec3::new(2.5, 0.0, -5.0), 1.0), "straddles the right plane");
-        assert!(!f.sees(DVec3::new(0.0, 0.0, -0.01), 0.005), "in front of the near plane");
-    }
 }

@@ -10,13 +10,13 @@ use super::gpu_types::{FrameData, InstanceData, LightData};
 use super::material_record::MaterialRecord;
 use super::materials;
 use super::passes::Build;
-use super::plan::{self};
 use super::stats::RenderStats;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::Resource;
 use crate::gpu::sampler::Wrap;
 use crate::gpu::shader::Binding;
 use crate::gpu::{upload, Buffer, BufferDesc, BufferMemory, Context, Image, Sampler, SamplerDesc};
+use crate::render::bindings;
 
 /// Field order is drop order.
 pub struct GpuScene {
@@ -91,13 +91,13 @@ impl GpuScene {
     /// map and matrices come from the shadow pass).
     pub fn resource<'a>(&'a self, b: &Binding, shadows: Option<(&'a Image, &'a Sampler, &'a Buffer)>) -> Option<Resource<'a>> {
         match *b {
-            x if x == plan::FRAME => Some(Resource::Uniform(&self.frame)),
-            x if x == plan::INSTANCES => Some(Resource::Storage(&self.instances)),
-            x if x == plan::MATERIALS => Some(Resource::Storage(&self.materials)),
-            x if x == plan::LIGHTS => self.lights.as_ref().map(Resource::Storage),
-            x if x == plan::SHADOW_MAPS => shadows.map(|(m, s, _)| Resource::Texture(m, s)),
-            x if x == plan::SHADOW_MATRICES => shadows.map(|(_, _, b)| Resource::Storage(b)),
-            x if x == plan::ENVIRONMENT => self.environment.as_ref().map(|(c, s)| Resource::Texture(c, s)),
+            x if x == bindings::FRAME => Some(Resource::Uniform(&self.frame)),
+            x if x == bindings::INSTANCES => Some(Resource::Storage(&self.instances)),
+            x if x == bindings::MATERIALS => Some(Resource::Storage(&self.materials)),
+            x if x == bindings::LIGHTS => self.lights.as_ref().map(Resource::Storage),
+            x if x == bindings::SHADOW_MAPS => shadows.map(|(m, s, _)| Resource::Texture(m, s)),
+            x if x == bindings::SHADOW_MATRICES => shadows.map(|(_, _, b)| Resource::Storage(b)),
+            x if x == bindings::ENVIRONMENT => self.environment.as_ref().map(|(c, s)| Resource::Texture(c, s)),
             _ => None,
         }
     }

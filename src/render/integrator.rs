@@ -1,5 +1,5 @@
 //! The seam between `SceneRenderer` and the renderer of each integrator: the rasterizer
-//! (`raster`), the ray tracers (`tracer`) and radiosity's display (`radiosity`). Each submits
+//! (`raster`), the ray tracers (`trace::renderer`) and radiosity's display (`radiosity`). Each submits
 //! frames into frame slots and finishes them; what only some can do has a default here (one
 //! frame in flight, no progress, no samples to add, no particles), so `SceneRenderer` asks
 //! its one renderer and never matches on which it is. Each renderer implements it in its
@@ -9,12 +9,15 @@ use std::time::Duration;
 
 use super::plan::FramePlan;
 use super::stats::RenderStats;
-use super::tracer::Progress;
 use crate::error::{Error, Result};
 use crate::gpu::Context;
 use crate::output::Pixels;
 use crate::scene::particles::Particle;
 use crate::scene::Scene;
+
+/// Called after each tile with (pixel samples traced, pixel samples planned) for the
+/// current sampling pass.
+pub type Progress = Box<dyn FnMut(u64, u64) + Send>;
 
 pub(crate) trait Integrator: Send {
     fn stats(&self) -> &RenderStats;

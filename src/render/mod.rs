@@ -1,20 +1,22 @@
 //! Rendering offscreen: a target, passes recorded into one command buffer, readback.
 
+pub mod bindings;
 pub mod frame;
 mod frame_slot;
+pub mod frustum;
 pub mod geometry;
 pub mod gpu_scene;
 pub mod gpu_types;
 pub mod graph;
-mod integrator;
-mod made_for;
+pub(crate) mod integrator;
+pub(crate) mod made_for;
 pub mod material_record;
 mod materials;
 pub mod passes;
 pub mod patch_levels;
 pub mod plan;
 pub mod portals;
-mod post;
+pub(crate) mod post;
 mod radiosity;
 mod raster;
 mod raster_graph;
@@ -23,8 +25,6 @@ pub mod sequence;
 pub mod shadow_fit;
 pub mod stats;
 pub mod target;
-mod tile_run;
-mod tracer;
 
 use ash::vk;
 use image::{Rgba32FImage, RgbaImage};
@@ -32,11 +32,11 @@ use image::{Rgba32FImage, RgbaImage};
 use crate::error::Result;
 use crate::gpu::{Commands, Context};
 use crate::output::Pixels;
+pub use integrator::Progress;
 pub use scene_renderer::{DisplacementPath, RenderOptions, SceneRenderer};
 pub use sequence::{render_sequence, SequenceOptions, SequenceStats};
 pub use stats::{RadiosityStats, RenderStats, TraceStats};
 pub use target::{Target, TargetDesc};
-pub use tracer::Progress;
 
 /// Something that records draws inside the target's rendering scope.
 pub trait Pass {

@@ -8,7 +8,7 @@
 
 use glam::{DMat4, DVec3, DVec4};
 
-use super::frame::Frustum;
+use super::frustum::Frustum;
 use crate::reference::clip::{sutherland_hodgman, ClipVertex};
 use crate::scene::{Camera, Cells, Projection};
 

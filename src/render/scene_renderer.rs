@@ -4,16 +4,17 @@
 //! renders as often as asked (camera, lights and transforms may change in between).
 
 use super::integrator::Integrator;
+use super::integrator::Progress;
 use super::plan::FramePlan;
 use super::radiosity::RadiosityRenderer;
 use super::raster::Rasterizer;
 pub use super::raster::{DisplacementPath, RenderOptions};
 use super::stats::RenderStats;
-use super::tracer::{Progress, Tracer};
 use crate::error::{Error, Result};
 use crate::gpu::Context;
 use crate::output::Pixels;
 use crate::scene::Scene;
+use crate::trace::renderer::Tracer;
 
 pub struct SceneRenderer {
     inner: Box<dyn Integrator>,

@@ -41,16 +41,22 @@ fn build(size: u32, f: impl Fn(Vec3) -> [f32; 4]) -> CubeMap {
     CubeMap { size, faces: [face(0), face(1), face(2), face(3), face(4), face(5)] }
 }
 
+/// An environment image as linear radiance: float files as they are, 8-bit ones decoded
+/// from sRGB.
+fn linear_image(path: &Path) -> Result<Rgba32FImage, String> {
+    let t = texture::load(path, ColorSpace::Srgb)?;
+    match t.format {
+        crate::gpu::ColorFormat::Rgba32F => Rgba32FImage::from_raw(t.width, t.height, bytemuck::pod_collect_to_vec(&t.pixels)),
+        _ => image::RgbaImage::from_raw(t.width, t.height, t.pixels).map(|i| crate::color::srgb8_to_linear(&i)),
+    }
+    .ok_or_else(|| format!("{}: unexpected size", path.display()))
+}
+
 /// Six square images of one size, in the order +x, -x, +y, -y, +z, -z.
 pub fn from_faces(paths: &[&Path; 6]) -> Result<CubeMap, String> {
     let mut faces = Vec::new();
     for p in paths {
-        let t = texture::load(p, ColorSpace::Srgb)?;
-        let img = match t.format {
-            crate::gpu::ColorFormat::Rgba32F => Rgba32FImage::from_raw(t.width, t.height, bytemuck::pod_collect_to_vec(&t.pixels)),
-            _ => image::RgbaImage::from_raw(t.width, t.height, t.pixels).map(|i| crate::output::Pixels::Ldr(i).to_rgba32f()),
-        }
-        .ok_or_else(|| format!("cube face {}: unexpected size", p.display()))?;
+        let img = linear_image(p).map_err(|e| format!("cube face {e}"))?;
         faces.push((p, img));
     }
     let size = faces[0].1.width();
@@ -66,12 +72,7 @@ pub fn from_faces(paths: &[&Path; 6]) -> Result<CubeMap, String> {
 
 /// Resamples a longitude-latitude image (u = angle about y, v = polar angle from +y).
 pub fn from_equirect(path: &Path, size: u32) -> Result<CubeMap, String> {
-    let t = texture::load(path, ColorSpace::Srgb)?;
-    let img = match t.format {
-        crate::gpu::ColorFormat::Rgba32F => Rgba32FImage::from_raw(t.width, t.height, bytemuck::pod_collect_to_vec(&t.pixels)),
-        _ => image::RgbaImage::from_raw(t.width, t.height, t.pixels).map(|i| crate::output::Pixels::Ldr(i).to_rgba32f()),
-    }
-    .ok_or_else(|| format!("environment {}: unexpected size", path.display()))?;
+    let img = linear_image(path).map_err(|e| format!("environment {e}"))?;
     let (w, h) = (img.width(), img.height());
     Ok(build(size, |d| {
         let u = 0.5 + d.x.atan2(-d.z) / TAU;

@@ -8,17 +8,16 @@ use std::time::{Duration, Instant};
 use ash::vk;
 use glam::Vec3;
 
+use super::buffers::TraceBuffers;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
-use crate::gpu::shader::{Binding, RaysComp};
+use crate::gpu::shader::RaysComp;
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, Commands, ComputeDesc, Context, Pipeline};
-use crate::render::passes::trace_buffers::TraceBuffers;
+use crate::render::bindings::{HITS, RAYS};
 use crate::render::RenderStats;
 use crate::scene::Scene;
 use crate::trace::TraceScene;
 
-const RAYS: Binding = Binding::storage(0, 21);
-const HITS: Binding = Binding::storage(0, 22);
 const GROUP: u32 = 64;
 /// Rays per submission (a GPU watchdog never sees a long one).
 const BATCH: usize = 1 << 20;

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use glam::{Affine3A, DMat4, Vec3};
 
-use crate::accel::{Blas, Bvh, Instance, MeshAccel, TwoLevel};
+use super::accel::{Blas, Bvh, Instance, MeshAccel, TwoLevel};
 use crate::scene::{Acceleration, Scene, ShadingModel};
 
 /// `TraceInstance` in `trace.glsl`: 112 bytes.

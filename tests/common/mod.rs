@@ -2,15 +2,12 @@
 //! the library's own comparison code.
 #![allow(dead_code)]
 
-#[cfg(not(all(feature = "harness", feature = "demo")))]
-compile_error!("the tests need the `harness` and `demo` features: run `cargo test --all-features` (scripts/test.sh does)");
-
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use ashlar::gpu::DebugReport;
-use ashlar::harness::golden::{self, Thresholds};
 use ashlar::{Context, ContextOptions};
+use ashlar_harness::golden::{self, Thresholds};
 use image::RgbaImage;
 
 /// A context with the validation layer on. No device is a failure, never a skip: CI must
@@ -38,8 +35,19 @@ pub fn assert_no_validation_errors(report: &Arc<DebugReport>) {
     assert_eq!(report.warnings(), 0, "validation warnings:\n{}", report.messages().join("\n"));
 }
 
+/// The repository's root: the library's folder, two above the program's (whose tests
+/// share this file).
+pub fn root() -> PathBuf {
+    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    if env!("CARGO_PKG_NAME") == "ashlar" {
+        manifest
+    } else {
+        manifest.join("../..")
+    }
+}
+
 pub fn out_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output")
+    root().join("target/test-output")
 }
 
 /// Compares with `tests/golden/NAME.png` through the harness's own verdict, at the default
@@ -49,7 +57,7 @@ pub fn out_dir() -> PathBuf {
 /// written (the difference is the FLIP heat map). A missing golden fails unless
 /// ASHLAR_BLESS=1.
 pub fn assert_golden(name: &str, actual: &RgbaImage) {
-    let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/{name}.png"));
+    let golden = root().join(format!("tests/golden/{name}.png"));
     let bless = std::env::var("ASHLAR_BLESS").is_ok_and(|v| v == "1");
     let verdict = golden::check(actual, &golden, &Thresholds::default(), bless).unwrap_or_else(|e| panic!("{name}: {e}"));
     println!("{name}: {verdict}");
@@ -69,13 +77,13 @@ use ashlar::render::{RenderOptions, RenderStats, SceneRenderer};
 use ashlar::scene::{MaterialDesc, MeshDesc, ObjectDesc, Primitive, Scene, SceneDesc, ShadingModel, TransformDesc};
 
 pub fn assets() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets")
+    root().join("assets")
 }
 
 /// A shipped scene file, `scenes/NAME`, resized for a test. Its paths are relative to
 /// `scenes/`, which `render_desc`'s base (`assets/`) resolves alike (`../assets/...`).
 pub fn scene_file(name: &str, width: u32, height: u32) -> SceneDesc {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
+    let path = root().join("scenes").join(name);
     let mut desc = ashlar::scene::load::read_scene_file(&path).unwrap_or_else(|e| panic!("{e}"));
     desc.output.width = width;
     desc.output.height = height;

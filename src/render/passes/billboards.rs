@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader;
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
-use crate::render::plan;
+use crate::render::bindings;
 use crate::scene::{AlphaMode, BillboardFacing, Scene};
 
 struct Group {
@@ -55,7 +55,7 @@ impl Billboards {
                     cull: CullMode::None,
                     depth: target.depth_test(!blend),
                     blend: if blend { Blend::Alpha } else { Blend::Off },
-                    bindings: &[plan::FRAME, plan::BILLBOARDS, plan::SPRITE],
+                    bindings: &[bindings::FRAME, bindings::BILLBOARDS, bindings::SPRITE],
                     push_constant_size: 32,
                     specialization: &[(0, !blend as u32)],
                     strip: true,

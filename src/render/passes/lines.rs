@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader;
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, CullMode, GraphicsDesc, Pipeline, VertexAttribute, VertexLayout};
-use crate::render::plan;
+use crate::render::bindings;
 use crate::scene::{Camera, Scene};
 use crate::Context;
 
@@ -111,7 +111,7 @@ impl LinePass {
                     cull: CullMode::None,
                     depth: target.depth_test(true),
                     blend: if mode == LineMode::Smooth { Blend::Alpha } else { Blend::Off },
-                    bindings: &[plan::FRAME],
+                    bindings: &[bindings::FRAME],
                     lines: Some(vk_mode(mode)),
                     ..GraphicsDesc::new(&name, shader::LINE_VERT)
                 },
@@ -124,7 +124,7 @@ impl LinePass {
     }
 
     pub fn write_sets(&self, frame: &Buffer) -> Result<()> {
-        self.sets.write(0, &[(plan::FRAME.binding, Resource::Uniform(frame))])
+        self.sets.write(0, &[(bindings::FRAME.binding, Resource::Uniform(frame))])
     }
 
     /// Flattens every line for this frame's camera into frame slot `slot`'s vertex buffer

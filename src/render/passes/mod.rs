@@ -10,8 +10,6 @@ pub mod particles;
 pub mod shadow;
 pub mod skybox;
 mod sprite;
-pub mod trace;
-pub mod trace_buffers;
 pub mod wireframe;
 
 pub use draws::{DrawTarget, Geometry, MeshRange};

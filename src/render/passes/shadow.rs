@@ -10,8 +10,8 @@ use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::sampler::Wrap;
 use crate::gpu::shader;
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline, Sampler, SamplerDesc};
+use crate::render::bindings;
 use crate::render::frame::Draw;
-use crate::render::plan::{self};
 
 /// Field order is drop order: the sets before the pipelines' layouts.
 pub struct ShadowPass {
@@ -59,7 +59,7 @@ impl ShadowPass {
             samples: 1,
             cull: CullMode::None,
             depth: DepthTest::ReverseZ { write: true },
-            bindings: &[plan::INSTANCES],
+            bindings: &[bindings::INSTANCES],
             push_constant_size: 64,
             depth_bias: Some((-2.0, -2.5)),
             ..GraphicsDesc::new("shadow depth", shader::SHADOW_VERT)
@@ -75,7 +75,7 @@ impl ShadowPass {
                 &GraphicsDesc {
                     name: "shadow depth, patches",
                     vertex: shader::PATCH_VERT,
-                    bindings: &[plan::FRAME, plan::INSTANCES],
+                    bindings: &[bindings::FRAME, bindings::INSTANCES],
                     // No culling by the camera's view: a patch out of it may cast into it.
                     specialization: &[(7, 0)],
                     tessellation: Some(tessellation),
@@ -98,9 +98,12 @@ impl ShadowPass {
     /// Points the pass's sets at the instance buffer (and the frame, which sets the patches'
     /// levels).
     pub fn write_sets(&self, instances: &Buffer, frame: &Buffer) -> Result<()> {
-        self.sets.write(0, &[(plan::INSTANCES.binding, Resource::Storage(instances))])?;
+        self.sets.write(0, &[(bindings::INSTANCES.binding, Resource::Storage(instances))])?;
         if let Some((sets, _)) = &self.patches {
-            sets.write(0, &[(plan::FRAME.binding, Resource::Uniform(frame)), (plan::INSTANCES.binding, Resource::Storage(instances))])?;
+            sets.write(
+                0,
+                &[(bindings::FRAME.binding, Resource::Uniform(frame)), (bindings::INSTANCES.binding, Resource::Storage(instances))],
+            )?;
         }
         Ok(())
     }

@@ -9,7 +9,7 @@ use crate::error::Result;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader;
 use crate::gpu::{Buffer, CullMode, DepthTest, GraphicsDesc, Image, Pipeline, Sampler};
-use crate::render::plan;
+use crate::render::bindings;
 
 /// Field order is drop order: the set before the pipeline's layout.
 pub struct SkyboxPass {
@@ -29,7 +29,7 @@ impl SkyboxPass {
                 samples: target.samples,
                 cull: CullMode::None,
                 depth: DepthTest::Far { reverse: target.reverse_z },
-                bindings: &[plan::FRAME, plan::ENVIRONMENT],
+                bindings: &[bindings::FRAME, bindings::ENVIRONMENT],
                 specialization: &[(0, target.reverse_z as u32)],
                 ..GraphicsDesc::new("skybox", shader::SKYBOX_VERT)
             },
@@ -40,8 +40,10 @@ impl SkyboxPass {
     }
 
     pub fn write_sets(&self, frame: &Buffer, cube: &Image, sampler: &Sampler) -> Result<()> {
-        self.sets
-            .write(0, &[(plan::FRAME.binding, Resource::Uniform(frame)), (plan::ENVIRONMENT.binding, Resource::Texture(cube, sampler))])
+        self.sets.write(
+            0,
+            &[(bindings::FRAME.binding, Resource::Uniform(frame)), (bindings::ENVIRONMENT.binding, Resource::Texture(cube, sampler))],
+        )
     }
 
     pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer) {

@@ -12,9 +12,9 @@ use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::{Binding, WireframeFrag, WireframeVert};
 use crate::gpu::{Buffer, CullMode, GraphicsDesc, Pipeline};
+use crate::render::bindings;
 use crate::render::frame::Draw;
 use crate::render::gpu_types::{with_instances, MeshVertex};
-use crate::render::plan;
 
 /// How the overlay draws edges.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -66,9 +66,9 @@ impl WireframePass {
         };
         let (vertex, fragment) = (WireframeVert { barycentric }.shader(), WireframeFrag { barycentric }.shader());
         let (base, bindings, name) = if barycentric {
-            (Default::default(), vec![plan::FRAME, VERTICES, INDICES], "wireframe (barycentric)")
+            (Default::default(), vec![bindings::FRAME, VERTICES, INDICES], "wireframe (barycentric)")
         } else {
-            (MeshVertex::position_layout(), vec![plan::FRAME], "wireframe (lines)")
+            (MeshVertex::position_layout(), vec![bindings::FRAME], "wireframe (lines)")
         };
         // The instance's placement rows only: the overlay has no use for its material.
         let mut layout = with_instances(base);
@@ -102,7 +102,7 @@ impl WireframePass {
     }
 
     pub fn write_sets(&self, frame: &Buffer, vertices: Option<&Buffer>, indices: Option<&Buffer>) -> Result<()> {
-        let mut writes = vec![(plan::FRAME.binding, Resource::Uniform(frame))];
+        let mut writes = vec![(bindings::FRAME.binding, Resource::Uniform(frame))];
         if self.barycentric {
             let (Some(v), Some(i)) = (vertices, indices) else { return Ok(()) };
             writes.push((VERTICES.binding, Resource::Storage(v)));

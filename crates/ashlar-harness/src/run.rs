@@ -10,11 +10,11 @@ use serde::{Deserialize, Serialize};
 use super::golden::{self, Verdict};
 use super::metrics::{flip_heatmap, Metrics};
 use super::suite::{Entry, Suite};
-use crate::error::{Error, Result};
-use crate::gpu::Context;
-use crate::output::Pixels;
-use crate::render::SceneRenderer;
-use crate::scene::Scene;
+use ashlar::error::{Error, Result};
+use ashlar::gpu::Context;
+use ashlar::output::Pixels;
+use ashlar::render::SceneRenderer;
+use ashlar::scene::Scene;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -43,7 +43,7 @@ pub struct SceneResult {
     /// CPU's reference rasterizer, compared pixel for pixel.
     pub reference_raster: Option<super::reference_raster::Agreement>,
     /// For `Status::Error`: bad input (no retry helps) or a device or machine failure.
-    pub failure: Option<crate::error::Failure>,
+    pub failure: Option<ashlar::error::Failure>,
     /// Loading, rendering, comparing and writing, in seconds.
     #[serde(with = "seconds")]
     pub elapsed: Duration,
@@ -80,7 +80,7 @@ impl SuiteReport {
     /// 1 a picture failed, 2 bad input (do not retry), 3 a device or machine failure (retry).
     pub fn exit_code(&self) -> u8 {
         let failures: Vec<_> = self.results.iter().filter(|r| r.status == Status::Error).map(|r| r.failure).collect();
-        if failures.iter().any(|f| *f != Some(crate::error::Failure::BadInput)) {
+        if failures.iter().any(|f| *f != Some(ashlar::error::Failure::BadInput)) {
             3
         } else if !failures.is_empty() {
             2

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::golden::Thresholds;
-use crate::error::{Error, Result};
+use ashlar::error::{Error, Result};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -54,7 +54,7 @@ pub struct Entry {
 impl Suite {
     pub fn load(path: &Path) -> Result<Suite> {
         let err = |key: String, problem: String| Error::Scene { file: path.display().to_string(), key, problem };
-        let text = crate::files::read_text(path, 64 << 20).map_err(|e| err("(file)".into(), e))?;
+        let text = ashlar::files::read_text(path, 64 << 20).map_err(|e| err("(file)".into(), e))?;
         Suite::parse(&text, path)
     }
 
@@ -87,5 +87,14 @@ impl Suite {
             return Err(err("scenes".into(), "the suite lists no scenes".into()));
         }
         Ok(Suite { source: path.into(), entries })
+    }
+}
+
+/// The fuzz entry point for suite files (`fuzz/`, and `tests/fuzz.rs` replays its corpus):
+/// any bytes give a suite or an error, never a panic. The other entry points are the
+/// library's, in `ashlar::fuzz_targets`.
+pub fn fuzz(data: &[u8]) {
+    if let Ok(t) = std::str::from_utf8(data) {
+        let _ = Suite::parse(t, Path::new("/nonexistent/suite.toml"));
     }
 }

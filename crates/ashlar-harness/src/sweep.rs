@@ -7,11 +7,11 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::metrics::{measure, Metrics};
-use crate::error::{Error, Result};
-use crate::gpu::Context;
-use crate::output::Pixels;
-use crate::render::SceneRenderer;
-use crate::scene::{Scene, SceneDesc};
+use ashlar::error::{Error, Result};
+use ashlar::gpu::Context;
+use ashlar::output::Pixels;
+use ashlar::render::SceneRenderer;
+use ashlar::scene::{Scene, SceneDesc};
 
 /// The settings a sweep can vary, with what each means.
 pub const KNOBS: &[(&str, &str)] = &[
@@ -32,7 +32,7 @@ pub const KNOBS: &[(&str, &str)] = &[
     ("tolerance_px", "every curve's tolerance_px"),
 ];
 
-fn each_map(desc: &mut SceneDesc, mut f: impl FnMut(&mut crate::scene::TextureDesc)) {
+fn each_map(desc: &mut SceneDesc, mut f: impl FnMut(&mut ashlar::scene::TextureDesc)) {
     for m in desc.materials.values_mut() {
         for t in [&mut m.diffuse_map, &mut m.normal_map, &mut m.bump_map, &mut m.displacement_map].into_iter().flatten() {
             f(t);
@@ -58,9 +58,9 @@ pub fn apply(desc: &mut SceneDesc, key: &str, value: &str) -> Result<()> {
         "supersampling" => desc.output.supersampling = num()?,
         "mip" => {
             let mode = match value {
-                "none" => crate::scene::MipMode::None,
-                "nearest" => crate::scene::MipMode::Nearest,
-                "linear" => crate::scene::MipMode::Linear,
+                "none" => ashlar::scene::MipMode::None,
+                "nearest" => ashlar::scene::MipMode::Nearest,
+                "linear" => ashlar::scene::MipMode::Linear,
                 _ => return Err(Error::invalid(format!("sweep setting mip={value}"), "expected none, nearest or linear")),
             };
             each_map(desc, |t| t.mipmap = mode);
@@ -232,7 +232,7 @@ pub fn run_points(
         let (px, median_ms, min_ms) = timed(ctx, &with_settings(base, &settings)?, base_dir, repeats)?;
         let metrics = measure(&px.to_rgba8(), &reference_img)?;
         let rel_mse = match (&px, &reference_px) {
-            (Pixels::Hdr(a), Pixels::Hdr(b)) => Some(crate::harness::metrics::rel_mse(a, b)?),
+            (Pixels::Hdr(a), Pixels::Hdr(b)) => Some(crate::metrics::rel_mse(a, b)?),
             _ => None,
         };
         let point = Point { settings, metrics, rel_mse, median_ms, min_ms, ratio: 0.0 };
@@ -295,7 +295,7 @@ pub fn table(points: &[Point]) -> String {
     if let Some((slope, n)) = rmse_slope(points, "spp") {
         s.push_str(&format!(
             "\nRMSE (sqrt relMSE, eps {}) against samples per pixel: log-log slope {slope:.3} (least squares over {n} points; -0.5 for unbiased Monte Carlo)\n",
-            crate::scene::render_settings::REL_MSE_EPSILON
+            ashlar::scene::render_settings::REL_MSE_EPSILON
         ));
     }
     s
@@ -389,11 +389,11 @@ pub fn plot(points: &[Point], title: &str, png: &Path, svg: &Path) -> Result<()>
     let fail = |path: &Path, m: String| Error::invalid(format!("plot {}", path.display()), m);
     let mut text = String::new();
     plot_on(SVGBackend::with_string(&mut text, (w, h)).into_drawing_area(), title, points).map_err(|m| fail(svg, m))?;
-    crate::output::write_file(svg, text.as_bytes())?;
+    ashlar::output::write_file(svg, text.as_bytes())?;
     let mut buf = vec![0u8; (w * h * 3) as usize];
     plot_on(BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(), title, points).map_err(|m| fail(png, m))?;
     let img = image::RgbImage::from_raw(w, h, buf).ok_or_else(|| fail(png, "buffer size".into()))?;
-    crate::output::Pixels::Ldr(image::DynamicImage::ImageRgb8(img).to_rgba8()).save(png)
+    ashlar::output::Pixels::Ldr(image::DynamicImage::ImageRgb8(img).to_rgba8()).save(png)
 }
 
 #[cfg(test)]
@@ -410,8 +410,8 @@ mod tests {
         assert_eq!(c[5], vec![("msaa".into(), "4".into()), ("supersampling".into(), "4".into())]);
         assert!(parse_axis("msaa").is_err() && parse_axis("msaa=").is_err());
         let mut d = SceneDesc::default();
-        d.objects.push(crate::scene::ObjectDesc {
-            mesh: crate::scene::MeshDesc { patches: Some("t.bpt".into()), ..Default::default() },
+        d.objects.push(ashlar::scene::ObjectDesc {
+            mesh: ashlar::scene::MeshDesc { patches: Some("t.bpt".into()), ..Default::default() },
             ..Default::default()
         });
         d.curves.push(Default::default());

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use super::run::{SceneResult, Status, SuiteReport};
 use super::shard::Shard;
 use super::suite::{Entry, Suite};
-use crate::error::{Error, Result};
+use ashlar::error::{Error, Result};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PartialDoc {
@@ -75,7 +75,7 @@ pub fn write_junit(out: &Path, shard: Shard, report: &SuiteReport) -> Result<Pat
     let path = out.join("shards").join(format!("junit-part-{}-of-{}.xml", shard.index, shard.count));
     let dir = out.join("shards");
     std::fs::create_dir_all(&dir).map_err(|cause| Error::Write { path: dir, cause })?;
-    crate::files::write_file(&path, super::report::junit(report)?.as_bytes())?;
+    ashlar::files::write_file(&path, super::report::junit(report)?.as_bytes())?;
     Ok(path)
 }
 
@@ -150,7 +150,7 @@ pub(crate) fn write_json(path: &Path, value: &impl Serialize, what: &str) -> Res
         std::fs::create_dir_all(dir).map_err(|cause| Error::Write { path: dir.into(), cause })?;
     }
     let json = serde_json::to_vec_pretty(value).map_err(|e| Error::invalid(what, e.to_string()))?;
-    crate::files::write_file(path, &json)
+    ashlar::files::write_file(path, &json)
 }
 
 /// Whether `dir/shards` holds partial files whose names start with `prefix`.
@@ -232,7 +232,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SuiteReport> {
                 std::fs::create_dir_all(parent).map_err(|cause| Error::Write { path: parent.into(), cause })?;
             }
             let bytes = std::fs::read(&from).map_err(|e| bad(format!("{}: {e}", from.display())))?;
-            crate::files::write_file(&to, &bytes)?;
+            ashlar::files::write_file(&to, &bytes)?;
         }
     }
     let mut devices: Vec<String> = parts.iter().map(|(_, d)| d.device.clone()).collect();

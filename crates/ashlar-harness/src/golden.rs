@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use super::compare::{compare, Comparison, Tolerance};
 use super::metrics::{flip_heatmap, measure, Metrics};
-use crate::error::{Error, Result};
-use crate::output::Pixels;
+use ashlar::error::{Error, Result};
+use ashlar::output::Pixels;
 
 /// When a picture still counts as its golden. Absent metric bounds are not checked.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

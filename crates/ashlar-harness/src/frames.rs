@@ -18,10 +18,10 @@ use serde::{Deserialize, Serialize};
 
 use super::partial::{file_hash, Fnv};
 use super::shard::Shard;
-use crate::error::{Error, Result};
-use crate::render::{render_sequence, RenderOptions, SceneRenderer, SequenceOptions};
-use crate::scene::desc::CameraDesc;
-use crate::scene::{Camera, Scene};
+use ashlar::error::{Error, Result};
+use ashlar::render::{render_sequence, RenderOptions, SceneRenderer, SequenceOptions};
+use ashlar::scene::desc::CameraDesc;
+use ashlar::scene::{Camera, Scene};
 
 /// More frames than this in one run is surely a mistake (a typo in `--frames`).
 pub const MAX_FRAMES: usize = 1_000_000;
@@ -81,7 +81,7 @@ pub fn orbit(base: &CameraDesc, frames: usize, degrees: f64) -> Result<Vec<Frame
 /// time i (K - 1) / (frames - 1), so a frame that falls on a key is that key exactly. The
 /// ends repeat their key, so the path starts and stops along its first and last chords.
 pub fn camera_path(keys: &[FrameCamera], frames: usize) -> Result<Vec<FrameCamera>> {
-    use crate::curves::basis::{Basis, Cubic};
+    use ashlar::curves::basis::{Basis, Cubic};
     use glam::DVec3;
     let what = "--cameras with --frames";
     if frames == 0 || frames > MAX_FRAMES {
@@ -144,7 +144,7 @@ pub fn camera_path(keys: &[FrameCamera], frames: usize) -> Result<Vec<FrameCamer
 /// keys of a scene's `[camera]`. Every camera is checked here, named by its place.
 pub fn load_cameras(path: &Path) -> Result<Vec<FrameCamera>> {
     let what = format!("--cameras {}", path.display());
-    let text = crate::files::read_text(path, 64 << 20).map_err(|p| bad(&what, p))?;
+    let text = ashlar::files::read_text(path, 64 << 20).map_err(|p| bad(&what, p))?;
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let file: CamerasFile = match ext.as_deref() {
         Some("toml") => toml::from_str(&text).map_err(|e| bad(&what, e.to_string()))?,
@@ -190,7 +190,7 @@ pub fn check_pattern(pattern: &Path, frames: usize) -> Result<()> {
             format!("{}: {frames} frames need a file name with a run of # for the frame number, like frame-####.png", pattern.display()),
         ));
     }
-    crate::output::check_output_path(&frame_path(pattern, 0), true)
+    ashlar::output::check_output_path(&frame_path(pattern, 0), true)
 }
 
 /// What a run (or a shard of one) wrote: the record `frames.json` holds.
@@ -262,7 +262,7 @@ fn folder_of(pattern: &Path) -> PathBuf {
 /// which is the same for every frame of one scene) into `pattern`'s numbered files, skipping
 /// frames a previous try wrote from the same inputs and left unchanged.
 pub fn render_frames(
-    ctx: &crate::Context,
+    ctx: &ashlar::Context,
     scene: &mut Scene,
     scene_file: &Path,
     cameras: &[FrameCamera],
@@ -350,7 +350,7 @@ pub fn render_frames(
                 let file = file_name(i);
                 let path = folder.join(&file);
                 let bytes = px.encode(&path)?;
-                crate::files::write_file(&path, &bytes)?;
+                ashlar::files::write_file(&path, &bytes)?;
                 let r = FrameRecord {
                     index: i,
                     name: cameras[i].name.clone(),
@@ -441,7 +441,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<FramesDoc> {
             return Err(fail(format!("frame {}: {} changed since its shard wrote it", r.index, from.display())));
         }
         if dir.as_path() != out {
-            crate::files::write_file(&out.join(&r.file), &bytes)?;
+            ashlar::files::write_file(&out.join(&r.file), &bytes)?;
         }
     }
     let mut devices: Vec<String> = parts.iter().map(|(_, d)| d.device.clone()).collect();
@@ -500,7 +500,7 @@ mod tests {
         assert!(camera_path(&keys[..1], 5).unwrap_err().to_string().contains("at least two"));
         let ortho = FrameCamera {
             camera: CameraDesc {
-                projection: crate::scene::desc::Projection::Orthographic,
+                projection: ashlar::scene::desc::Projection::Orthographic,
                 far: Some(10.0),
                 height: Some(2.0),
                 ..keys[1].camera.clone()

@@ -9,28 +9,25 @@ use std::time::{Duration, Instant};
 use ash::vk;
 use glam::DMat4;
 
-use super::frame;
-use super::gpu_scene::{host_buffer, upload_environment, upload_materials};
-use super::gpu_types::{FrameData, LightData};
-use super::graph::{Graph, Split, Step};
-use super::integrator::Integrator;
-use super::made_for::{transforms, MadeFor};
-use super::passes::trace::{SharedBuffers, TraceFrameData, TraceNode, TracePass, COUNTER_WORDS};
-use super::passes::{Build, DrawTarget};
-use super::plan::FramePlan;
-use super::stats::{RenderStats, TraceStats};
+use super::emitters::EmitterGpu;
+use super::pass::{SharedBuffers, TraceFrameData, TraceNode, TracePass, COUNTER_WORDS};
 use super::tile_run::{TileJob, TileRun};
+use super::{Emitters, TraceScene};
 use crate::error::{Error, Result};
 use crate::gi::estimate::{adaptive_targets, PictureError, PixelSums};
 use crate::gpu::{Buffer, Commands, Context, Image, Sampler};
 use crate::output::Pixels;
+use crate::render::frame;
+use crate::render::gpu_scene::{host_buffer, upload_environment, upload_materials};
+use crate::render::gpu_types::{FrameData, LightData};
+use crate::render::graph::{Graph, Split, Step};
+use crate::render::integrator::{Integrator, Progress};
+use crate::render::made_for::{transforms, MadeFor};
+use crate::render::passes::{Build, DrawTarget};
+use crate::render::plan::FramePlan;
+use crate::render::post;
+use crate::render::stats::{RenderStats, TraceStats};
 use crate::scene::{Projection, Scene};
-use crate::trace::emitters::EmitterGpu;
-use crate::trace::{Emitters, TraceScene};
-
-/// Called after each tile with (pixel samples traced, pixel samples planned) for the
-/// current sampling pass.
-pub type Progress = Box<dyn FnMut(u64, u64) + Send>;
 
 /// Field order is drop order: the command buffer and the pass first, the context last.
 pub(crate) struct Tracer {
@@ -388,7 +385,7 @@ impl Tracer {
         let t = Instant::now();
         let bytes = self.pass.readback.mapped().ok_or_else(|| Error::invalid("trace readback", "the buffer is not host-visible"))?;
         let floats: &[f32] = bytemuck::cast_slice(bytes);
-        super::post::deliver(self.plan.post, (w, h), super::post::Source::Floats(floats), &mut self.encode_scratch, out)?;
+        post::deliver(self.plan.post, (w, h), post::Source::Floats(floats), &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         Ok(())
     }

@@ -12,7 +12,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use ashlar::error::{Error, Result};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
@@ -130,11 +130,11 @@ pub fn assign(costs: &[f64], shards: usize) -> Vec<usize> {
 /// supersampling factor squared). A file that cannot be read costs 1: its shard reports the
 /// error.
 pub fn scene_cost(path: &Path) -> f64 {
-    crate::scene::load::read_scene_file(path).map_or(1.0, |d| desc_cost(&d))
+    ashlar::scene::load::read_scene_file(path).map_or(1.0, |d| desc_cost(&d))
 }
 
 /// `scene_cost` of a description.
-pub fn desc_cost(d: &crate::scene::SceneDesc) -> f64 {
+pub fn desc_cost(d: &ashlar::scene::SceneDesc) -> f64 {
     let o = &d.output;
     let ss = o.supersampling.max(1) as f64;
     let samples = if d.render.ray_traced() {

@@ -4,7 +4,7 @@
 use image::{GrayImage, RgbImage, RgbaImage};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use ashlar::error::{Error, Result};
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
@@ -57,8 +57,8 @@ pub fn rel_mse(actual: &image::Rgba32FImage, reference: &image::Rgba32FImage) ->
             format!("actual is {:?} but the reference is {:?}", actual.dimensions(), reference.dimensions()),
         ));
     }
-    let lum = |p: &image::Rgba<f32>| crate::color::luminance([0, 1, 2].map(|c| p.0[c] as f64));
-    let eps = crate::scene::render_settings::REL_MSE_EPSILON;
+    let lum = |p: &image::Rgba<f32>| ashlar::color::luminance([0, 1, 2].map(|c| p.0[c] as f64));
+    let eps = ashlar::scene::render_settings::REL_MSE_EPSILON;
     let n = actual.pixels().count().max(1) as f64;
     Ok(actual.pixels().zip(reference.pixels()).map(|(a, r)| (lum(a) - lum(r)).powi(2) / (lum(r).powi(2) + eps)).sum::<f64>() / n)
 }

@@ -3,6 +3,7 @@
 //! `ashlar merge`: the same summary.json as one unsharded run apart from timings, the same
 //! JUnit verdicts; a retried shard renders nothing again; exit codes a retry policy can use.
 
+#[path = "../../../tests/common/mod.rs"]
 mod common;
 
 use std::path::{Path, PathBuf};
@@ -10,12 +11,9 @@ use std::process::{Command, Output};
 
 use common::*;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
 fn ashlar(args: &[&str], env: &[(&str, String)]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_ashlar"));
+    c.current_dir(root());
     c.args(args);
     for var in [
         "ASHLAR_SHARD_INDEX",

@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 use base64::Engine as _;
 
 use super::run::{Status, SuiteReport};
-use crate::error::{Error, Result};
+use ashlar::error::{Error, Result};
 
 fn write(path: PathBuf, bytes: &[u8]) -> Result<PathBuf> {
-    crate::output::write_file(&path, bytes)?;
+    ashlar::output::write_file(&path, bytes)?;
     Ok(path)
 }
 

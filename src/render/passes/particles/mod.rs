@@ -5,6 +5,10 @@
 use ash::vk;
 use glam::DVec3;
 
+mod sort;
+
+use sort::KeysPush;
+
 use super::sprite;
 use super::Build;
 use crate::error::{Error, Result};
@@ -12,13 +16,11 @@ use crate::gpu::barrier;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::{self, Binding, ParticleVert};
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, ComputeDesc, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
+use crate::render::bindings::{self, PARTICLES, PARTICLE_ORDER};
 use crate::render::graph::Split;
-use crate::render::plan;
 use crate::scene::particles::{self, Emitter, Particle, ParticleBlend};
 use crate::scene::Scene;
 
-pub const PARTICLES: Binding = Binding::storage(0, 9);
-pub const PARTICLE_ORDER: Binding = Binding::storage(0, 10);
 const STATE: Binding = Binding::storage(0, 0);
 const ORDER: Binding = Binding::storage(0, 1);
 const GROUP: u32 = 256;
@@ -33,17 +35,6 @@ struct StepPush {
     shape: [f32; 4],
     spawn: [u32; 4],
     slot: [u32; 4],
-}
-
-/// `particle_keys.comp`'s push constants.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct KeysPush {
-    origin: [f32; 4],
-    /// xyz: the view direction; w: 1 for an orthographic view (sort by depth, not distance).
-    axis: [f32; 4],
-    count: u32,
-    padded: u32,
 }
 
 /// `particle.vert`'s push constants.
@@ -153,7 +144,7 @@ impl ParticleSystems {
             let alpha = blend == ParticleBlend::Alpha;
             let name = if alpha { "particles+alpha" } else { "particles+additive" };
             let vertex = ParticleVert { sorted: alpha }.shader();
-            let mut bindings = vec![plan::FRAME, plan::SPRITE, PARTICLES];
+            let mut bindings = vec![bindings::FRAME, bindings::SPRITE, PARTICLES];
             if alpha {
                 bindings.push(PARTICLE_ORDER);
             }
@@ -291,73 +282,6 @@ impl ParticleSystems {
             self.simulated += 1;
         }
         if self.simulated < self.wanted {
-            Split::Again
-        } else {
-            Split::Done
-        }
-    }
-
-    /// The sort's dispatches this frame, in order: for each alpha emitter, its keys (`None`)
-    /// and then its bitonic stages (k, j).
-    pub fn sort_steps(&self) -> Vec<SortStep> {
-        let mut steps = Vec::new();
-        if self.sort.is_none() {
-            return steps;
-        }
-        for (i, e) in self.emitters.iter().enumerate() {
-            if e.sort_sets.is_none() || e.order.is_none() {
-                continue;
-            }
-            let n = e.padded();
-            steps.push((i, None));
-            let mut k = 2;
-            while k <= n {
-                let mut j = k / 2;
-                while j > 0 {
-                    steps.push((i, Some([k, j])));
-                    j /= 2;
-                }
-                k *= 2;
-            }
-        }
-        steps
-    }
-
-    /// Records dispatch `*at` of `steps` (`sort_steps`), the sort of every alpha-blended
-    /// emitter for this frame's eye (depth along the axis in an orthographic view): the keys,
-    /// then the bitonic stages, one a call. The pass is split: the graph puts the barriers
-    /// between the calls.
-    pub fn record_sort(&self, dev: &ash::Device, cmd: vk::CommandBuffer, steps: &[SortStep], at: &mut usize) -> Split {
-        let (Some(&(i, stage)), Some((keys, bitonic))) = (steps.get(*at), &self.sort) else { return Split::Done };
-        let e = &self.emitters[i];
-        let Some((key_sets, sort_sets)) = &e.sort_sets else { return Split::Done };
-        let n = e.padded();
-        match stage {
-            None => {
-                let origin = (e.emitter.origin - self.last_eye).as_vec3();
-                let axis = self.last_axis.map_or([0.0; 4], |a| a.as_vec3().extend(1.0).to_array());
-                let push = KeysPush { origin: origin.extend(0.0).to_array(), axis, count: e.emitter.capacity, padded: n };
-                keys.bind(dev, cmd, key_sets.raw(0));
-                // SAFETY: the keys layout has a compute push range of KeysPush's size.
-                unsafe {
-                    dev.cmd_push_constants(cmd, keys.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(&push));
-                    dev.cmd_dispatch(cmd, n.div_ceil(GROUP), 1, 1);
-                }
-            }
-            Some([k, j]) => {
-                // Bound once an emitter, after its keys (barriers keep the binding).
-                if *at == 0 || steps[*at - 1].1.is_none() {
-                    bitonic.bind(dev, cmd, sort_sets.raw(0));
-                }
-                // SAFETY: the sort layout has a 12-byte compute push range.
-                unsafe {
-                    dev.cmd_push_constants(cmd, bitonic.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::cast_slice(&[k, j, n]));
-                    dev.cmd_dispatch(cmd, n.div_ceil(GROUP), 1, 1);
-                }
-            }
-        }
-        *at += 1;
-        if *at < steps.len() {
             Split::Again
         } else {
             Split::Done

@@ -5,27 +5,20 @@
 
 use ash::vk;
 
-use super::trace_buffers::TraceBuffers;
-use super::Build;
+use super::buffers::TraceBuffers;
+use super::TraceScene;
 use crate::error::{Error, Result};
 use crate::gpu::barrier::{BufferAccess, Shaders};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
-use crate::gpu::shader::{Binding, PathComp, Shader, WhittedComp};
+use crate::gpu::shader::{PathComp, Shader, WhittedComp};
 use crate::gpu::{Buffer, BufferMemory, ComputeDesc, Image, Pipeline, Sampler};
+use crate::render::bindings;
+use crate::render::bindings::{COUNTERS, EMITTERS, PIXELS, SUMS, TARGETS, TRACE_FRAME};
 use crate::render::gpu_scene::tracked_buffer;
 use crate::render::graph::{Graph, GraphBuilder};
-use crate::render::plan;
+use crate::render::passes::Build;
 use crate::scene::{FresnelTerm, Integrator, LightSampling, PixelFilter, Scene};
-use crate::trace::TraceScene;
 
-pub const TRACE_FRAME: Binding = Binding::uniform(0, 10);
-pub const PIXELS: Binding = Binding::storage(0, 18);
-pub const COUNTERS: Binding = Binding::storage(0, 19);
-pub const SUMS: Binding = Binding::storage(0, 20);
-/// Path tracing with area lights: the emitting triangles (`trace::Emitters`).
-pub const EMITTERS: Binding = Binding::storage(0, 21);
-/// Adaptive sampling: the samples each pixel ends with.
-pub const TARGETS: Binding = Binding::storage(0, 22);
 /// Bytes of a pixel's running sums (`Sum` in `tracer.glsl`).
 pub const SUM_BYTES: usize = 48;
 
@@ -198,18 +191,18 @@ impl TracePass {
 
         let variant = TraceShader::of(scene);
         let shader = variant.shader();
-        let mut bindings = vec![plan::MATERIALS, TRACE_FRAME, PIXELS, COUNTERS, SUMS];
+        let mut bindings = vec![bindings::MATERIALS, TRACE_FRAME, PIXELS, COUNTERS, SUMS];
         // The frame uniforms hold the ambient light, which only the Whitted shader adds.
         let frame_uniforms = r.integrator != crate::scene::Integrator::Path;
         if frame_uniforms {
-            bindings.push(plan::FRAME);
+            bindings.push(bindings::FRAME);
         }
         bindings.extend(structures.bindings(true));
         if p.needs_lights {
-            bindings.push(plan::LIGHTS);
+            bindings.push(bindings::LIGHTS);
         }
         if environment.is_some() {
-            bindings.push(plan::ENVIRONMENT);
+            bindings.push(bindings::ENVIRONMENT);
         }
         if variant.area_lights() {
             bindings.push(EMITTERS);
@@ -295,7 +288,7 @@ impl TracePass {
     pub fn write_sets(&self, shared: &SharedBuffers<'_>, environment: Option<(&Image, &Sampler)>) -> Result<()> {
         let SharedBuffers { frame, materials, lights, emitters } = *shared;
         let mut w = vec![
-            (plan::MATERIALS.binding, Resource::Storage(materials)),
+            (bindings::MATERIALS.binding, Resource::Storage(materials)),
             (TRACE_FRAME.binding, Resource::Uniform(&self.trace_frame)),
             (PIXELS.binding, Resource::Storage(&self.pixels)),
             (COUNTERS.binding, Resource::Storage(&self.counters)),
@@ -305,18 +298,18 @@ impl TracePass {
             w.push((TARGETS.binding, Resource::Storage(t)));
         }
         if let Some(l) = lights {
-            w.push((plan::LIGHTS.binding, Resource::Storage(l)));
+            w.push((bindings::LIGHTS.binding, Resource::Storage(l)));
         }
         w.extend(self.structures.writes(true));
         match frame {
-            Some(f) if self.frame_uniforms => w.push((plan::FRAME.binding, Resource::Uniform(f))),
+            Some(f) if self.frame_uniforms => w.push((bindings::FRAME.binding, Resource::Uniform(f))),
             None if self.frame_uniforms => {
                 return Err(Error::invalid("whitted set", "the shader reads the frame uniforms; none were given"))
             }
             _ => {}
         }
         if let Some((cube, sampler)) = environment {
-            w.push((plan::ENVIRONMENT.binding, Resource::Texture(cube, sampler)));
+            w.push((bindings::ENVIRONMENT.binding, Resource::Texture(cube, sampler)));
         }
         if let Some(e) = emitters {
             w.push((EMITTERS.binding, Resource::Storage(e)));

@@ -15,14 +15,14 @@
 use glam::{DMat4, DVec2, DVec3, DVec4, Mat4, Vec4};
 use serde::{Deserialize, Serialize};
 
-use crate::error::Result;
-use crate::gpu::shader;
-use crate::gpu::{ColorFormat, Context, CullMode, DepthTest};
-use crate::reference::clip::{sutherland_hodgman, ClipVertex, VIEW_VOLUME};
-use crate::reference::triangle::{Cull, DepthCompare, Target};
-use crate::render::passes::colored_mesh::{MeshDraw, MeshDrawDesc, Vertex};
-use crate::render::{Pass, Renderer, TargetDesc};
-use crate::scene::{DepthMapping, Projection, Scene};
+use ashlar::error::Result;
+use ashlar::gpu::shader;
+use ashlar::gpu::{ColorFormat, Context, CullMode, DepthTest};
+use ashlar::reference::clip::{sutherland_hodgman, ClipVertex, VIEW_VOLUME};
+use ashlar::reference::triangle::{Cull, DepthCompare, Target};
+use ashlar::render::passes::colored_mesh::{MeshDraw, MeshDrawDesc, Vertex};
+use ashlar::render::{Pass, Renderer, TargetDesc};
+use ashlar::scene::{DepthMapping, Projection, Scene};
 
 /// How the two rasterizations agree.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -89,7 +89,7 @@ impl Pass for Draws {
     fn name(&self) -> &str {
         "reference comparison"
     }
-    fn record(&self, dev: &ash::Device, cmd: ash::vk::CommandBuffer) -> Result<()> {
+    fn record(&self, dev: &ashlar::ash::Device, cmd: ashlar::ash::vk::CommandBuffer) -> Result<()> {
         self.0.iter().for_each(|d| d.record(dev, cmd));
         Ok(())
     }
@@ -140,7 +140,7 @@ pub fn compare(ctx: &Context, scene: &Scene) -> Result<Agreement> {
         out.objects += 1;
         let mesh = &scene.meshes[o.mesh];
         for t in &o.transforms {
-            let mirrored = crate::render::frame::mirrors(t);
+            let mirrored = ashlar::render::frame::mirrors(t);
             let model: DMat4 = proj * view * DMat4::from_translation(-cam.eye) * *t;
             for f in mesh.indices.chunks_exact(3) {
                 let mut p = [0, 1, 2].map(|i| {

@@ -2,7 +2,7 @@
 
 use image::{Rgba, RgbaImage};
 
-use crate::error::{Error, Result};
+use ashlar::error::{Error, Result};
 
 /// When two images count as the same picture.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,5 +1,5 @@
 //! How the trace pass's tiles are cut into dispatches and submissions: the split pass of a
-//! traced frame's graph (`passes::trace::TraceNode::Tiles`), one dispatch per call.
+//! traced frame's graph (`pass::TraceNode::Tiles`), one dispatch per call.
 //!
 //! A tile goes in dispatches of `batch` samples a pixel, chained in a submission of about
 //! 2^20 pixel samples (GPUs have watchdogs; a small tile with many samples needs few
@@ -8,10 +8,10 @@
 //! again in smaller steps, kept for the tiles and frames after; otherwise the batch grows to
 //! what half the budget allows.
 
-use super::graph::Split;
-use super::passes::trace::{TracePass, COUNTER_WORDS};
-use super::tracer::Progress;
+use super::pass::{TracePass, COUNTER_WORDS};
 use crate::error::{Error, Result};
+use crate::render::graph::Split;
+use crate::render::Progress;
 
 /// No dispatch traces more than about this many pixel samples, nor does a submission.
 const SUBMISSION_SAMPLES: u32 = 1 << 20;

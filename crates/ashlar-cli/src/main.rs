@@ -8,16 +8,16 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 use ashlar::demo::{Cube, CubeOptions, TexturedQuad, Triangle};
 use ashlar::gpu::{list_devices, ColorFormat, ContextOptions};
-use ashlar::harness::report::write_report;
-use ashlar::harness::run::{run_suite, RunOptions, Status};
-use ashlar::harness::shard::Shard;
-use ashlar::harness::suite::Suite;
-use ashlar::harness::sweep;
-use ashlar::harness::sweep_partial;
 use ashlar::render::passes::wireframe::Wireframe;
 use ashlar::render::{DisplacementPath, Pass, RenderOptions, Renderer, SceneRenderer, TargetDesc};
 use ashlar::scene::Scene;
 use ashlar::Context;
+use ashlar_harness::report::write_report;
+use ashlar_harness::run::{run_suite, RunOptions, Status};
+use ashlar_harness::shard::Shard;
+use ashlar_harness::suite::Suite;
+use ashlar_harness::sweep;
+use ashlar_harness::sweep_partial;
 use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Parser)]
@@ -218,12 +218,12 @@ fn run(cli: Cli) -> Result<()> {
             }
             match shard {
                 Some(s) => {
-                    let junit = ashlar::harness::partial::write_junit(&out, s, &report)?;
+                    let junit = ashlar_harness::partial::write_junit(&out, s, &report)?;
                     println!(
                         "ashlar harness: shard {s}: {} passed, {} failed; partial report: {}, {} (join the shards with `ashlar merge`)",
                         report.passed,
                         report.failed,
-                        ashlar::harness::partial::part_path(&out, s).display(),
+                        ashlar_harness::partial::part_path(&out, s).display(),
                         junit.display()
                     )
                 }
@@ -238,8 +238,8 @@ fn run(cli: Cli) -> Result<()> {
         Command::Merge { dirs, out } => {
             let out = out.unwrap_or_else(|| dirs[0].clone());
             check_output_dir(&out)?;
-            if ashlar::harness::frames::present(&dirs[0]) {
-                let doc = ashlar::harness::frames::merge(&dirs, &out)?;
+            if ashlar_harness::frames::present(&dirs[0]) {
+                let doc = ashlar_harness::frames::merge(&dirs, &out)?;
                 println!(
                     "ashlar merge: {} frames of {}; record: {}",
                     doc.frames.len(),
@@ -252,7 +252,7 @@ fn run(cli: Cli) -> Result<()> {
                 let (points, scene, devices) = sweep_partial::merge(&dirs)?;
                 return write_sweep(&points, &format!("{}: error against time on {devices}", scene.display()), &out);
             }
-            let report = ashlar::harness::partial::merge(&dirs, &out)?;
+            let report = ashlar_harness::partial::merge(&dirs, &out)?;
             let files = write_report(&report, &out)?;
             println!("ashlar merge: {} passed, {} failed; report: {}", report.passed, report.failed, files[0].display());
             exit_with(report.exit_code(), format!("{} of {} scenes failed", report.failed, report.results.len()))
@@ -426,7 +426,7 @@ struct Many {
 }
 
 fn render_many(m: Many, render: RenderOptions, context: ContextOptions) -> Result<()> {
-    use ashlar::harness::frames;
+    use ashlar_harness::frames;
     let shard = m.shard;
     let desc = ashlar::scene::load::read_scene_file(&m.scene)?;
     let cameras = match &m.source {

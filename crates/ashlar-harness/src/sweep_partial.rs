@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::shard::Shard;
 use super::sweep::{set_ratios, Point};
-use crate::error::{Error, Result};
+use ashlar::error::{Error, Result};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepPart {
@@ -41,8 +41,8 @@ pub struct ShardRun {
 /// inputs: a retried index measures only what it had not.
 #[allow(clippy::too_many_arguments)]
 pub fn run_shard(
-    ctx: &crate::Context,
-    desc: &crate::scene::SceneDesc,
+    ctx: &ashlar::Context,
+    desc: &ashlar::scene::SceneDesc,
     base_dir: &Path,
     scene: &Path,
     grid: &[(String, Vec<String>)],

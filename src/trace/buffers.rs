@@ -5,23 +5,16 @@
 
 use ash::vk;
 
+use super::scene_data::InstanceGpu;
+use super::TraceScene;
 use crate::error::Result;
 use crate::gpu::descriptor::Resource;
 use crate::gpu::shader::Binding;
 use crate::gpu::{upload, Buffer, BufferMemory, Commands, Context};
+use crate::render::bindings::{GRID, MESHES, NODES, SHADING, TOP_NODES, TRACE_INSTANCES, TRIANGLES};
 use crate::render::gpu_scene::tracked_buffer;
 use crate::render::stats::RenderStats;
 use crate::scene::{Acceleration, Scene};
-use crate::trace::scene_data::InstanceGpu;
-use crate::trace::TraceScene;
-
-pub const TOP_NODES: Binding = Binding::storage(0, 11);
-pub const INSTANCES: Binding = Binding::storage(0, 12);
-pub const NODES: Binding = Binding::storage(0, 13);
-pub const TRIANGLES: Binding = Binding::storage(0, 14);
-pub const SHADING: Binding = Binding::storage(0, 15);
-pub const MESHES: Binding = Binding::storage(0, 16);
-pub const GRID: Binding = Binding::storage(0, 17);
 
 pub struct TraceBuffers {
     pub top_nodes: Buffer,
@@ -86,7 +79,7 @@ impl TraceBuffers {
 
     /// The bindings a shader of this scene's structure declares (`shading`: with the normals).
     pub fn bindings(&self, shading: bool) -> Vec<Binding> {
-        let mut b = vec![TOP_NODES, INSTANCES, TRIANGLES, MESHES];
+        let mut b = vec![TOP_NODES, TRACE_INSTANCES, TRIANGLES, MESHES];
         if shading {
             b.push(SHADING);
         }
@@ -99,7 +92,7 @@ impl TraceBuffers {
     pub fn writes(&self, shading: bool) -> Vec<(u32, Resource<'_>)> {
         let mut w = vec![
             (TOP_NODES.binding, Resource::Storage(&self.top_nodes)),
-            (INSTANCES.binding, Resource::Storage(&self.instances)),
+            (TRACE_INSTANCES.binding, Resource::Storage(&self.instances)),
             (TRIANGLES.binding, Resource::Storage(&self.triangles)),
             (MESHES.binding, Resource::Storage(&self.meshes)),
         ];
