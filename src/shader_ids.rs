@@ -55,6 +55,13 @@ pub const BSDF_GGX: u32 = 4;
 pub const BSDF_MIRROR: u32 = 5;
 pub const BSDF_DIELECTRIC: u32 = 6;
 
+// Auto exposure's histogram (`exposure_histogram.comp`, `exposure.comp`): bins of 1/8 EV
+// over log2 luminance -16..16 (bin = (log2 L + offset) x bins per EV). The workgroups are
+// one bin an invocation, so the bin count is also their size (256).
+pub const EXPOSURE_BINS: u32 = 256;
+pub const EXPOSURE_BINS_PER_EV: u32 = 8;
+pub const EXPOSURE_EV_OFFSET: u32 = 16;
+
 /// Every constant above, by its GLSL name.
 pub const GLSL: &[(&str, u32)] = &[
     ("MODEL_UNLIT", MODEL_UNLIT),
@@ -94,6 +101,9 @@ pub const GLSL: &[(&str, u32)] = &[
     ("BSDF_GGX", BSDF_GGX),
     ("BSDF_MIRROR", BSDF_MIRROR),
     ("BSDF_DIELECTRIC", BSDF_DIELECTRIC),
+    ("EXPOSURE_BINS", EXPOSURE_BINS),
+    ("EXPOSURE_BINS_PER_EV", EXPOSURE_BINS_PER_EV),
+    ("EXPOSURE_EV_OFFSET", EXPOSURE_EV_OFFSET),
 ];
 
 #[cfg(test)]

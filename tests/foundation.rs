@@ -331,3 +331,69 @@ fn a_split_pass_is_recorded_again_within_and_across_submissions() {
     drop((cmds, work, out));
     finish(ctx);
 }
+
+/// Two transient buffers that no pass uses at the same time share their memory, and what
+/// each was filled with is what its copy out holds, frame after frame (the graph's barrier
+/// before the second's fill waits for the first's copy; synchronization validation is on).
+#[test]
+fn transient_buffers_that_never_meet_share_their_memory() {
+    use ashlar::gpu::barrier::BufferAccess;
+    use ashlar::render::graph::{GraphBuilder, Split, Step};
+    let ctx = context();
+    let usage = vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
+    let out = |name| Buffer::new(ctx.device(), BufferDesc { size: 4096, usage, memory: BufferMemory::Readback }, name).unwrap();
+    let outs = [out("out a"), out("out b")];
+    let mut g = GraphBuilder::new();
+    let transients = [g.transient_buffer("a", 4096, usage), g.transient_buffer("b", 4096, usage)];
+    for (k, (t, o)) in transients.iter().zip(&outs).enumerate() {
+        let o = g.import_buffer(&format!("out {k}"), o.handle());
+        g.output(o);
+        g.pass((k, true), format!("fill {k}"), |p| {
+            p.buffer(*t, BufferAccess::TransferDst);
+        });
+        g.pass((k, false), format!("copy {k}"), |p| {
+            p.buffer(*t, BufferAccess::TransferSrc).buffer(o, BufferAccess::TransferDst);
+        });
+    }
+    let mut graph = g.compile().unwrap();
+    let mut cmds = ashlar::gpu::Commands::new(ctx.device(), "transients").unwrap();
+    let err = graph.run(&mut cmds, 0, |_| false, |_, _, _| Ok(Split::Done)).unwrap_err();
+    assert!(err.to_string().contains("Graph::allocate"), "{err}");
+    graph.allocate(ctx.device()).unwrap();
+    let (needed, block) = graph.transient_memory();
+    assert_eq!(needed, 8192);
+    assert!((4096..8192).contains(&block), "one buffer's bytes for both: {block}");
+    let raw = transients.map(|t| graph.transient(t).unwrap().handle());
+    for frame in 0..3u32 {
+        graph
+            .run(
+                &mut cmds,
+                0,
+                |_| false,
+                |step, dev, cmd| {
+                    let Step::Pass(&(k, fill)) = step else { return Ok(Split::Done) };
+                    // SAFETY: live 4096-byte buffers with the transfer usages.
+                    unsafe {
+                        if fill {
+                            dev.cmd_fill_buffer(cmd, raw[k], 0, vk::WHOLE_SIZE, 10 * frame + k as u32 + 1);
+                        } else {
+                            dev.cmd_copy_buffer(
+                                cmd,
+                                raw[k],
+                                outs[k].handle(),
+                                &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size: 4096 }],
+                            );
+                        }
+                    }
+                    Ok(Split::Done)
+                },
+            )
+            .unwrap();
+        for (k, o) in outs.iter().enumerate() {
+            let words: Vec<u32> = bytemuck::pod_collect_to_vec(o.mapped().unwrap());
+            assert!(words.iter().all(|w| *w == 10 * frame + k as u32 + 1), "frame {frame}, buffer {k}: {:?}", &words[..4]);
+        }
+    }
+    drop((cmds, graph, outs));
+    finish(ctx);
+}

@@ -86,6 +86,23 @@ impl Buffer {
         Ok(buffer)
     }
 
+    /// A device-local buffer with no memory yet, and its memory requirements: for memory
+    /// shared by several buffers (`gpu::aliased`), which binds it.
+    pub(crate) fn unbound(device: &Arc<Device>, desc: BufferDesc, name: &str) -> Result<(Buffer, vk::MemoryRequirements)> {
+        if desc.size == 0 {
+            return Err(Error::invalid(format!("buffer {name}"), "size is 0"));
+        }
+        check_size(&device.info, &desc, name)?;
+        let info = vk::BufferCreateInfo::default().size(desc.size).usage(desc.usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
+        // SAFETY: a valid create info on a live device.
+        let raw = unsafe { device.raw.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
+        let buffer = Buffer { raw, desc, allocation: None, device: device.clone() };
+        // SAFETY: `raw` was just created on this device.
+        let requirements = unsafe { device.raw.get_buffer_memory_requirements(raw) };
+        device.set_name(raw, name);
+        Ok((buffer, requirements))
+    }
+
     /// The bytes of memory this buffer holds (its allocation, alignment included).
     pub fn memory_size(&self) -> u64 {
         self.allocation.as_ref().map_or(0, |a| a.size())

@@ -1,5 +1,6 @@
 //! The Vulkan layer: one module per object family, nothing scene-specific.
 
+pub mod aliased;
 pub mod barrier;
 pub mod buffer;
 pub mod commands;

@@ -23,7 +23,13 @@ pub struct Readback {
 impl Readback {
     pub fn new(device: &Arc<Device>, width: u32, height: u32, format: ColorFormat, name: &str) -> Result<Readback> {
         let size = width as u64 * height as u64 * format.bytes_per_pixel();
-        let desc = BufferDesc { size, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
+        // Float pixels may also be read by a shader after the copy (auto exposure's
+        // histogram): a usage flag, no memory of its own.
+        let usage = match format {
+            ColorFormat::Rgba32F => vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::STORAGE_BUFFER,
+            _ => vk::BufferUsageFlags::TRANSFER_DST,
+        };
+        let desc = BufferDesc { size, usage, memory: BufferMemory::Readback };
         Ok(Readback { buffer: Buffer::new(device, desc, name)?, width, height, format })
     }
 
@@ -46,6 +52,10 @@ impl Readback {
             .image_extent(vk::Extent3D { width: self.width, height: self.height, depth: 1 })];
         // SAFETY: the image is TRANSFER_SRC and the buffer is large enough for the extent.
         unsafe { dev.cmd_copy_image_to_buffer(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, self.buffer.raw, &region) };
+    }
+
+    pub fn buffer(&self) -> &Buffer {
+        &self.buffer
     }
 
     pub fn buffer_raw(&self) -> vk::Buffer {

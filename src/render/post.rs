@@ -4,6 +4,7 @@
 
 use image::{Rgba32FImage, RgbaImage};
 
+use super::passes::exposure::AutoExposure;
 use super::plan::Post;
 use crate::error::{Error, Result};
 use crate::gpu::readback::Readback;
@@ -28,6 +29,14 @@ impl Source<'_> {
             }
             Source::Floats(f) => Err(Error::invalid("frame pixels", format!("{} floats, fewer than the output's {}", f.len(), img.len()))),
         }
+    }
+}
+
+/// `post` with a frame's auto exposure, if it had one, on top of the scene's exposure.
+pub(crate) fn exposed(post: Post, auto: Option<AutoExposure>) -> Post {
+    match (post, auto) {
+        (Post::Encode { tonemap, exposure, encoding }, Some(a)) => Post::Encode { tonemap, exposure: exposure * a.exposure, encoding },
+        (post, _) => post,
     }
 }
 

@@ -62,7 +62,7 @@ impl RadiosityRenderer {
         let indices: Vec<u32> = solver.mesh.patches.iter().flat_map(|p| p.corners).collect();
         let target = Target::new(ctx, plan.target)?;
         let commands = Commands::new(ctx.device(), "radiosity frame")?;
-        let parts = raster_graph::Parts { plan: &plan, target: &target, slots: &[], shadows: None, particles: None, lines: None };
+        let parts = raster_graph::Parts { ctx, plan: &plan, target: &target, slots: &[], shadows: None, particles: None, lines: None };
         let graph = raster_graph::build(parts)?;
         let draw = MeshDraw::new(
             ctx,
@@ -79,7 +79,7 @@ impl RadiosityRenderer {
                 lines: None,
             },
         )?;
-        let stats = RenderStats {
+        let mut stats = RenderStats {
             graph: graph.graph.describe(),
             load: scene.load_time,
             upload: t.elapsed(),
@@ -92,6 +92,9 @@ impl RadiosityRenderer {
             radiosity: Some(RadiosityStats { report: solver.report.clone(), frames: 0 }),
             ..Default::default()
         };
+        if let Some(e) = &graph.exposure {
+            e.report(&graph.graph, &mut stats);
+        }
         Ok(RadiosityRenderer {
             commands,
             draw,
@@ -140,10 +143,11 @@ impl Integrator for RadiosityRenderer {
         self.stats.prepare = t.elapsed();
         let t = Instant::now();
         let (target, draw, graph) = (&self.target, &self.draw, &mut self.graph.graph);
+        let exposure = self.graph.exposure.as_ref();
         self.commands.run(|dev, cmd| {
             graph.record(dev, cmd, 0, |step, dev, cmd| {
                 // Reverse-Z, whatever the camera's own mapping (see the projection above).
-                match raster_graph::record_shared(step, target, dev, cmd, (clear, 0.0), 0) {
+                match raster_graph::record_shared(step, (target, exposure), dev, cmd, (clear, 0.0), 0)? {
                     None | Some(Node::Pass(PassKind::Resolve(_))) => Ok(Split::Done),
                     Some(Node::Pass(PassKind::RadiosityDisplay)) => {
                         draw.record(dev, cmd);
@@ -158,7 +162,9 @@ impl Integrator for RadiosityRenderer {
         let t = Instant::now();
         let (w, h) = (self.plan.target.width, self.plan.target.height);
         let src = super::post::Source::Readback(self.target.readback(0));
-        super::post::deliver(self.plan.post, (w, h), src, &mut self.encode_scratch, out)?;
+        self.stats.auto_exposure = self.graph.exposure.as_ref().map(|e| e.result(0)).transpose()?;
+        let post = super::post::exposed(self.plan.post, self.stats.auto_exposure);
+        super::post::deliver(post, (w, h), src, &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         if let Some(r) = &mut self.stats.radiosity {
             r.frames += 1;

@@ -9,6 +9,7 @@ use ash::vk;
 
 use super::frame_slot::FrameSlot;
 use super::graph::{BufferHandle, Graph, GraphBuilder, ImageHandle, PassBuilder, Step};
+use super::passes::exposure::{ExposurePass, ExposureStep};
 use super::passes::lines::LinePass;
 use super::passes::particles::ParticleSystems;
 use super::passes::shadow::ShadowPass;
@@ -16,6 +17,7 @@ use super::plan::{FramePlan, PassKind, Scope};
 use super::Target;
 use crate::error::Result;
 use crate::gpu::barrier::{BufferAccess, ImageAccess, Shaders};
+use crate::gpu::Context;
 
 /// One node of the rasterizer's graph.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -28,31 +30,39 @@ pub(crate) enum Node {
     Blit(usize),
     /// The final image into the slot's readback.
     CopyOut,
+    /// Auto exposure, over the readback.
+    Exposure(ExposureStep),
 }
 
 /// Records the steps every rasterized graph shares: the target's rendering scope (cleared
-/// to `clear` and `depth_clear`), the supersampling blits and the copy out into frame slot
-/// `slot`'s readback. Returns the node the caller records itself (a pass, the copies).
+/// to `clear` and `depth_clear`), the supersampling blits, the copy out into frame slot
+/// `slot`'s readback and the auto exposure. Returns the node the caller records itself (a
+/// pass, the copies).
 pub(crate) fn record_shared(
     step: Step<'_, Node>,
-    target: &Target,
+    (target, exposure): (&Target, Option<&ExposurePass>),
     dev: &ash::Device,
     cmd: vk::CommandBuffer,
     (clear, depth_clear): ([f32; 4], f32),
     slot: usize,
-) -> Option<Node> {
+) -> Result<Option<Node>> {
     match step {
         Step::BeginTarget => target.begin_rendering(dev, cmd, clear, depth_clear),
         Step::EndTarget => target.end_rendering(dev, cmd),
         Step::Pass(Node::Blit(level)) => target.record_blit(dev, cmd, *level),
         Step::Pass(Node::CopyOut) => target.record_copy_out(dev, cmd, slot),
-        Step::Pass(node) => return Some(*node),
+        Step::Pass(Node::Exposure(s)) => {
+            let missing = || crate::error::Error::invalid("auto exposure", "the plan names it but it was not built");
+            exposure.ok_or_else(missing)?.record(dev, cmd, *s, slot)?
+        }
+        Step::Pass(node) => return Ok(Some(*node)),
     }
-    None
+    Ok(None)
 }
 
 /// What the graph is built over.
 pub(crate) struct Parts<'a> {
+    pub ctx: &'a Context,
     pub plan: &'a FramePlan,
     pub target: &'a Target,
     pub slots: &'a [FrameSlot],
@@ -66,6 +76,8 @@ pub(crate) struct Parts<'a> {
 pub(crate) struct RasterGraph {
     pub graph: Graph<Node>,
     pub line_vertices: Option<BufferHandle>,
+    /// Only when the plan has `PassKind::AutoExposure`.
+    pub exposure: Option<ExposurePass>,
 }
 
 pub(crate) fn build(p: Parts<'_>) -> Result<RasterGraph> {
@@ -111,6 +123,7 @@ pub(crate) fn build(p: Parts<'_>) -> Result<RasterGraph> {
     let readback = g.import_buffer_per_slot("target readback", &readbacks);
     g.output(readback);
     let line_vertices = p.lines.map(|_| g.import_host_buffer("line vertices", &vec![vk::Buffer::null(); slots]));
+    let mut exposure = None;
 
     let mut first_in_target = true;
     for &kind in &p.plan.passes {
@@ -167,6 +180,11 @@ pub(crate) fn build(p: Parts<'_>) -> Result<RasterGraph> {
                 u.image(level_h.last().copied().or(resolve_h).unwrap_or(color_h), ImageAccess::TransferSrc)
                     .buffer(readback, BufferAccess::TransferDst);
             }),
+            PassKind::AutoExposure => {
+                let (w, h) = (p.plan.target.width as u64, p.plan.target.height as u64);
+                let e = exposure.insert(ExposurePass::new(p.ctx, w * h, slots)?);
+                e.declare(&mut g, readback, Node::Exposure);
+            }
             // After the fence, on the CPU.
             PassKind::Encode(_) => {}
             // Not drawn on the GPU in a frame: the tracer has its own loop, the solve runs once.
@@ -206,5 +224,11 @@ pub(crate) fn build(p: Parts<'_>) -> Result<RasterGraph> {
             _ => {}
         }
     }
-    Ok(RasterGraph { graph: g.compile()?, line_vertices })
+    let mut graph = g.compile()?;
+    graph.allocate(p.ctx.device())?;
+    if let Some(e) = &mut exposure {
+        let pixels: Vec<&crate::gpu::Buffer> = (0..slots).map(|s| p.target.readback(s).buffer()).collect();
+        e.bind(&graph, &pixels)?;
+    }
+    Ok(RasterGraph { graph, line_vertices, exposure })
 }

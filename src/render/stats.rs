@@ -14,6 +14,10 @@ pub struct RenderStats {
     pub graph: Vec<String>,
     /// Barriers the graph derived for the last frame.
     pub barriers_per_frame: usize,
+    /// The last frame's auto exposure (`output.auto_exposure`), measured on the GPU.
+    pub auto_exposure: Option<super::passes::exposure::AutoExposure>,
+    /// Bytes of the frame graph's transient buffers, and of the memory that holds them.
+    pub transient_memory: (u64, u64),
     /// Every buffer and image created for the scene, by name and the bytes of memory it holds.
     pub resources: Vec<(String, u64)>,
     /// The lights that emitters added as their far-field spots (rasterizer, Whitted), each as
@@ -212,6 +216,9 @@ impl fmt::Display for RenderStats {
             for line in &self.graph {
                 writeln!(f, "  {line}")?;
             }
+        }
+        if let Some(a) = self.auto_exposure {
+            writeln!(f, "auto exposure {:.4} (mean log2 luminance {:.3} over {} pixels)", a.exposure, a.mean_ev, a.counted)?;
         }
         let total: u64 = self.resources.iter().map(|(_, b)| b).sum();
         writeln!(f, "resources ({}, {:.1} MiB of memory in all):", self.resources.len(), total as f64 / (1 << 20) as f64)?;

@@ -209,8 +209,11 @@ pub struct OutputDesc {
     pub format: OutputFormat,
     /// For 8-bit output: how linear values above 1 are brought into range.
     pub tonemap: Tonemap,
-    /// Linear scale applied before tone mapping.
+    /// Linear scale applied before tone mapping (with `auto_exposure`, on top of it).
     pub exposure: f32,
+    /// For 8-bit output: scale each frame so that its mean log2 luminance is middle grey
+    /// (0.18), measured on the GPU from the frame's luminance histogram.
+    pub auto_exposure: bool,
     pub encoding: Encoding,
 }
 
@@ -225,6 +228,7 @@ impl Default for OutputDesc {
             format: OutputFormat::Srgb8,
             tonemap: Tonemap::None,
             exposure: 1.0,
+            auto_exposure: false,
             encoding: Encoding::Srgb,
         }
     }

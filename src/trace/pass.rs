@@ -16,6 +16,7 @@ use crate::render::bindings;
 use crate::render::bindings::{COUNTERS, EMITTERS, PIXELS, SUMS, TARGETS, TRACE_FRAME};
 use crate::render::gpu_scene::tracked_buffer;
 use crate::render::graph::{Graph, GraphBuilder};
+use crate::render::passes::exposure::{ExposurePass, ExposureStep};
 use crate::render::passes::Build;
 use crate::scene::{FresnelTerm, Integrator, LightSampling, PixelFilter, Scene};
 
@@ -94,6 +95,8 @@ pub enum TraceNode {
     Reset,
     Tiles,
     CopyOut,
+    /// Auto exposure, over the traced pixels.
+    Exposure(ExposureStep),
 }
 
 /// The scene's buffers the trace pass binds beside its own.
@@ -363,7 +366,9 @@ impl TracePass {
     /// dispatches and submissions as the tiles and the loop budget need) and the copies to
     /// the host, over every buffer the shader reads. `shared`: the scene's buffers the pass
     /// binds (materials, and the host-written frame uniforms, lights and emitters).
-    pub fn graph(&self, shared: &SharedBuffers<'_>) -> Result<Graph<TraceNode>> {
+    /// The traced frame's graph, with `exposure`'s passes after the tiles where the plan
+    /// asks for auto exposure.
+    pub fn graph(&self, shared: &SharedBuffers<'_>, exposure: Option<&mut ExposurePass>) -> Result<Graph<TraceNode>> {
         let mut g = GraphBuilder::new();
         let sums = g.import_buffer("trace sample sums", self.sums.raw);
         let pixels = g.import_buffer("trace pixels", self.pixels.raw);
@@ -409,6 +414,9 @@ impl TracePass {
                 .buffer(readback, BufferAccess::TransferDst)
                 .buffer(sums_readback, BufferAccess::TransferDst);
         });
+        if let Some(e) = exposure {
+            e.declare(&mut g, pixels, TraceNode::Exposure);
+        }
         g.compile()
     }
 }

@@ -23,8 +23,9 @@ use crate::render::gpu_types::{FrameData, LightData};
 use crate::render::graph::{Graph, Split, Step};
 use crate::render::integrator::{Integrator, Progress};
 use crate::render::made_for::{transforms, MadeFor};
+use crate::render::passes::exposure::ExposurePass;
 use crate::render::passes::{Build, DrawTarget};
-use crate::render::plan::FramePlan;
+use crate::render::plan::{FramePlan, PassKind};
 use crate::render::post;
 use crate::render::stats::{RenderStats, TraceStats};
 use crate::scene::{Projection, Scene};
@@ -34,6 +35,8 @@ pub(crate) struct Tracer {
     commands: Commands,
     /// The frame's passes and the states of the buffers they use, across frames.
     graph: Graph<TraceNode>,
+    /// Only when the plan has `PassKind::AutoExposure`.
+    exposure: Option<ExposurePass>,
     pass: TracePass,
     /// The frame uniforms (the ambient light), for the Whitted shader only.
     frame: Option<Buffer>,
@@ -117,8 +120,19 @@ impl Tracer {
         };
         let shared = SharedBuffers { frame: frame.as_ref(), materials: &materials, lights: lights.as_ref(), emitters: emitters.as_ref() };
         pass.write_sets(&shared, env)?;
-        let graph = pass.graph(&shared)?;
+        let mut exposure = match plan.has(PassKind::AutoExposure) {
+            true => Some(ExposurePass::new(ctx, plan.target.width as u64 * plan.target.height as u64, 1)?),
+            false => None,
+        };
+        let mut graph = pass.graph(&shared, exposure.as_mut())?;
+        graph.allocate(ctx.device())?;
+        if let Some(e) = &mut exposure {
+            e.bind(&graph, &[&pass.pixels])?;
+        }
         stats.graph = graph.describe();
+        if let Some(e) = &exposure {
+            e.report(&graph, &mut stats);
+        }
         stats.upload = t_upload.elapsed();
         stats.passes = plan.passes.iter().map(|p| p.name()).collect();
         stats.trace = Some(TraceStats {
@@ -136,6 +150,7 @@ impl Tracer {
         Ok(Tracer {
             commands,
             graph,
+            exposure,
             pass,
             frame,
             lights,
@@ -332,7 +347,7 @@ impl Tracer {
         };
         // An adaptive pixel's target sits in the buffer; the push constant's must not cap it.
         let target = if targets.is_some() { u32::MAX } else { uniform };
-        let Tracer { commands, graph, pass, batch, redone, progress, ctx, .. } = self;
+        let Tracer { commands, graph, exposure, pass, batch, redone, progress, ctx, .. } = self;
         let strata = scene.render.samples_per_pixel;
         let device = ctx.info().name.clone();
         let job = TileJob { pass, need, image: [w, h], strata, target, batch, redone, progress, source: &scene.source, device: &device };
@@ -349,6 +364,11 @@ impl Tracer {
                 Step::Pass(TraceNode::Tiles) => tiles.next(dev, cmd),
                 Step::Pass(TraceNode::CopyOut) => {
                     pass.record_copy_out(dev, cmd);
+                    Ok(Split::Done)
+                }
+                Step::Pass(TraceNode::Exposure(s)) => {
+                    let missing = || Error::invalid("auto exposure", "the plan names it but it was not built");
+                    exposure.as_ref().ok_or_else(missing)?.record(dev, cmd, *s, 0)?;
                     Ok(Split::Done)
                 }
                 Step::BeginTarget | Step::EndTarget => Ok(Split::Done),
@@ -385,7 +405,9 @@ impl Tracer {
         let t = Instant::now();
         let bytes = self.pass.readback.mapped().ok_or_else(|| Error::invalid("trace readback", "the buffer is not host-visible"))?;
         let floats: &[f32] = bytemuck::cast_slice(bytes);
-        post::deliver(self.plan.post, (w, h), post::Source::Floats(floats), &mut self.encode_scratch, out)?;
+        self.stats.auto_exposure = self.exposure.as_ref().map(|e| e.result(0)).transpose()?;
+        let post = post::exposed(self.plan.post, self.stats.auto_exposure);
+        post::deliver(post, (w, h), post::Source::Floats(floats), &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         Ok(())
     }

@@ -110,7 +110,7 @@ impl<P: Clone> GraphBuilder<P> {
     }
 
     fn resource(&mut self, name: &str, versions: Vec<Raw>, host_written: bool) -> usize {
-        self.resources.push(Resource { name: name.into(), versions, output: false, host_written });
+        self.resources.push(Resource { name: name.into(), versions, output: false, host_written, transient: None });
         self.resources.len() - 1
     }
 
@@ -132,6 +132,15 @@ impl<P: Clone> GraphBuilder<P> {
     /// A buffer made outside the graph with one version per frame slot (written by the device).
     pub fn import_buffer_per_slot(&mut self, name: &str, versions: &[vk::Buffer]) -> BufferHandle {
         BufferHandle(self.resource(name, versions.iter().map(|b| Raw::Buffer(*b)).collect(), false))
+    }
+
+    /// A buffer the graph makes (`Graph::allocate`) for this frame's passes: the first
+    /// pass that uses it must write it, and its bytes may be another transient's outside
+    /// the passes that use it.
+    pub fn transient_buffer(&mut self, name: &str, size: u64, usage: vk::BufferUsageFlags) -> BufferHandle {
+        let r = self.resource(name, vec![Raw::Buffer(vk::Buffer::null())], false);
+        self.resources[r].transient = Some((size, usage));
+        BufferHandle(r)
     }
 
     /// The host reads `h` after the frame: what writes it is kept, and its last write is
@@ -239,9 +248,27 @@ impl<P: Clone> GraphBuilder<P> {
             ));
         }
         check_scope(&resources, &nodes, &order)?;
+        check_transients(&resources, &nodes, &order)?;
         let states = resources.iter().map(|r| vec![State::default(); r.versions.len()]).collect();
-        Ok(Graph { resources, nodes, order, culled, states, scopes: 0, barriers_last: 0 })
+        Ok(Graph { resources, nodes, order, culled, states, scopes: 0, barriers_last: 0, transients: Default::default() })
     }
+}
+
+/// A transient holds nothing from before the frame, and the host cannot read it.
+fn check_transients<P>(resources: &[Resource], nodes: &[Node<P>], order: &[usize]) -> Result<()> {
+    for (r, res) in resources.iter().enumerate().filter(|(_, res)| res.transient.is_some()) {
+        let bad = |problem: &str| Err(Error::invalid(format!("frame graph transient {}", res.name), problem.to_string()));
+        if res.output {
+            return bad("is read by the host after the frame: a transient's bytes are not kept (import a buffer)");
+        }
+        let first = order.iter().find_map(|&i| nodes[i].uses.iter().find(|u| u.resource == r).map(|u| (i, u)));
+        if let Some((i, u)) = first {
+            if !u.writes() {
+                return bad(&format!("is read by {} before any pass writes it", nodes[i].name));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// No barrier may go inside a rendering scope, so its passes may share a resource only as

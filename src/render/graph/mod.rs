@@ -16,15 +16,24 @@
 //! recorded again, in the same submission (a chain of dispatches, the barriers between them
 //! derived as any other) or in the next one (the host looks at what it wrote first): the ray
 //! tracer's tiles and the batches its loop budget allows.
+//!
+//! A transient buffer is the graph's own (`GraphBuilder::transient_buffer`): made by
+//! `Graph::allocate` for the passes that use it, its contents living from the first pass,
+//! which must write it, to the last. Transients never alive at the same time share bytes of
+//! one block of memory (`alias.rs` places them), and the first pass of each waits for the
+//! last uses of those it shares with, as for any other dependency.
 
+mod alias;
 mod build;
 mod record;
+mod transient;
 
 use std::fmt::Write as _;
 
 use ash::vk;
 
-use crate::gpu::barrier;
+use crate::gpu::aliased::AliasedBuffers;
+use crate::gpu::{barrier, Buffer};
 pub use build::{GraphBuilder, PassBuilder};
 
 /// An image the graph knows.
@@ -50,6 +59,8 @@ struct Resource {
     output: bool,
     /// Written by the host each frame: must have a version per frame slot.
     host_written: bool,
+    /// Made by the graph: (size, usage) of a transient buffer.
+    transient: Option<(u64, vk::BufferUsageFlags)>,
 }
 
 /// One use of a resource by a pass.
@@ -140,6 +151,19 @@ pub struct Graph<P> {
     /// Rendering scopes recorded so far (each gets its own number).
     scopes: u64,
     barriers_last: usize,
+    transients: Transients,
+}
+
+/// The transient buffers `Graph::allocate` made, and where they lie.
+#[derive(Default)]
+struct Transients {
+    memory: Option<AliasedBuffers>,
+    /// Per resource: its buffer in `memory`, and its offset there.
+    placed: Vec<Option<(usize, u64)>>,
+    /// Per resource: the other transients whose bytes overlap its own.
+    shares: Vec<Vec<usize>>,
+    /// Per pass: the transients it uses first, which take over their shared bytes there.
+    takeover: Vec<Vec<usize>>,
 }
 
 impl<P> Graph<P> {
@@ -151,6 +175,21 @@ impl<P> Graph<P> {
     /// Barriers the last recording derived.
     pub fn barriers_last(&self) -> usize {
         self.barriers_last
+    }
+
+    /// The buffer the graph made for transient `h` (after `allocate`), for descriptor sets.
+    pub fn transient(&self, h: BufferHandle) -> Option<&Buffer> {
+        let (k, _) = self.transients.placed.get(h.0).copied().flatten()?;
+        self.transients.memory.as_ref().map(|m| &m.buffers()[k])
+    }
+
+    /// (bytes the transient buffers need one by one, bytes of the block that holds them).
+    pub fn transient_memory(&self) -> (u64, u64) {
+        let sum = (self.transients.placed.iter().enumerate())
+            .filter(|(_, p)| p.is_some())
+            .map(|(r, _)| self.resources[r].transient.map_or(0, |t| t.0))
+            .sum();
+        (sum, self.transients.memory.as_ref().map_or(0, |m| m.memory_size()))
     }
 
     /// The graph as `--stats` prints it: each pass with what it uses and how, the passes
@@ -174,6 +213,20 @@ impl<P> Graph<P> {
         }
         for c in &self.culled {
             out.push(format!("(left out, nothing reads its results) {c}"));
+        }
+        for (r, p) in self.transients.placed.iter().enumerate() {
+            if let (Some((_, at)), Some((size, _))) = (p, self.resources[r].transient) {
+                let shared: Vec<&str> = self.transients.shares[r].iter().map(|&o| self.resources[o].name.as_str()).collect();
+                let with = if shared.is_empty() { String::new() } else { format!(", sharing bytes with {}", shared.join(", ")) };
+                out.push(format!("(transient) {}: {size} bytes at {at}{with}", self.resources[r].name));
+            }
+        }
+        let (sum, block) = self.transient_memory();
+        if sum > 0 {
+            out.push(format!(
+                "(transient memory) {block} bytes for {sum} bytes of buffers, {} saved by aliasing",
+                sum.saturating_sub(block)
+            ));
         }
         out
     }

@@ -98,6 +98,9 @@ impl<P> Graph<P> {
 
     /// Refuses a frame slot that a host-written resource has no version for.
     pub fn check_slot(&self, slot: usize) -> Result<()> {
+        if let Some(name) = self.transients_missing() {
+            return Err(Error::invalid(format!("frame graph transient {name}"), "has no buffer: Graph::allocate was not called"));
+        }
         // A host-written resource, or one with a version per slot, must have this slot's.
         match self.resources.iter().find(|r| (r.host_written || r.versions.len() > 1) && r.versions.len() <= slot) {
             Some(r) => Err(Error::invalid(
@@ -143,6 +146,7 @@ impl<P> Graph<P> {
             let scope = in_target.then_some(*scopes);
             let mut due = Vec::new();
             for &i in &self.order[k..k + run] {
+                self.take_over(states, i);
                 due.extend(self.uses_of(states, i, slot, scope));
             }
             deps(&due);
@@ -271,6 +275,8 @@ impl<P> Graph<P> {
         }
         let mut at = 0;
         let mut barriers = 0;
+        // Whether pass `at` is yet to be recorded a first time (its transients taken over).
+        let mut fresh = true;
         loop {
             let before = self.states.clone();
             let finished = commands.run(|dev, cmd| loop {
@@ -279,6 +285,9 @@ impl<P> Graph<P> {
                     return Ok(true);
                 };
                 let mut states = std::mem::take(&mut self.states);
+                if std::mem::take(&mut fresh) {
+                    self.take_over(&mut states, i);
+                }
                 let deps: Vec<Dependency> = self.uses_of(&mut states, i, slot, None).into_iter().map(|d| d.1).collect();
                 self.states = states;
                 barriers += deps.len();
@@ -288,7 +297,7 @@ impl<P> Graph<P> {
                     return Err(self.refused(i));
                 }
                 match asked {
-                    Split::Done => at += 1,
+                    Split::Done => (at, fresh) = (at + 1, true),
                     Split::Again => {}
                     Split::Submit => {
                         barriers += self.end_submission(dev, cmd, slot);

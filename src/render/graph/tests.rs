@@ -241,3 +241,52 @@ fn a_split_pass_in_the_target_is_refused() {
     let err = g.compile().err().expect("refused");
     assert!(err.to_string().contains("draw") && err.to_string().contains("rendering scope"), "{err}");
 }
+
+/// Transients that no pass uses at the same time share bytes, and the second's first write
+/// waits for the first's last read (and, a frame later, the first's for the second's).
+#[test]
+fn transients_that_never_meet_share_bytes_and_wait_for_each_other() {
+    let mut g = GraphBuilder::new();
+    let usage = vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
+    let (first, second) = (g.transient_buffer("first", 64, usage), g.transient_buffer("second", 64, usage));
+    let (a, b) = (g.import_buffer("out a", vk::Buffer::from_raw(1)), g.import_buffer("out b", vk::Buffer::from_raw(2)));
+    g.output(a);
+    g.output(b);
+    for (t, out, n) in [(first, a, "a"), (second, b, "b")] {
+        g.pass(n, format!("fill {n}"), |p| {
+            p.buffer(t, BufferAccess::TransferDst);
+        });
+        g.pass(n, format!("copy {n}"), |p| {
+            p.buffer(t, BufferAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+        });
+    }
+    let mut g = g.compile().unwrap();
+    assert!(g.check_slot(0).unwrap_err().to_string().contains("Graph::allocate"));
+    g.lay_out_without_memory();
+    assert!(g.describe().iter().any(|l| l == "(transient) second: 64 bytes at 0, sharing bytes with first"), "{:?}", g.describe());
+    let waits = |deps: &[(String, Dependency)], pass: &str| {
+        deps.iter().find(|(p, d)| p == pass && d.dst.0 == S::ALL_TRANSFER).map(|(_, d)| d.src).expect("a barrier before the fill")
+    };
+    let frame = dependencies(&mut g, 0);
+    // fill a wrote the bytes and copy a read them: fill b waits for both, as any write after
+    // a write and a read of one resource does.
+    assert_eq!(waits(&frame, "fill b"), (S::ALL_TRANSFER, A::TRANSFER_WRITE));
+    assert!(!frame.iter().any(|(p, _)| p == "fill a"), "nothing came before the first frame's first fill");
+    let next = dependencies(&mut g, 0);
+    assert_eq!(waits(&next, "fill a"), (S::ALL_TRANSFER, A::TRANSFER_WRITE), "last frame's fill and copy of b used the same bytes");
+    // Alive together, they do not share: no wait between the fills.
+    let mut h = GraphBuilder::new();
+    let (first, second) = (h.transient_buffer("first", 64, usage), h.transient_buffer("second", 64, usage));
+    let out = h.import_buffer("out", vk::Buffer::from_raw(1));
+    h.output(out);
+    h.pass("fill", "fill", |p| {
+        p.buffer(first, BufferAccess::TransferDst).buffer(second, BufferAccess::TransferDst);
+    });
+    h.pass("copy", "copy", |p| {
+        p.buffer(first, BufferAccess::TransferSrc).buffer(second, BufferAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+    });
+    let mut h = h.compile().unwrap();
+    h.lay_out_without_memory();
+    assert_eq!(h.transient_memory().0, 128);
+    assert!(h.describe().iter().any(|l| l == "(transient) second: 64 bytes at 64"), "{:?}", h.describe());
+}

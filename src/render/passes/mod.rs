@@ -4,6 +4,7 @@
 pub mod billboards;
 pub mod colored_mesh;
 pub mod draws;
+pub mod exposure;
 pub mod forward;
 pub mod lines;
 pub mod particles;

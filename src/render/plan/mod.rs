@@ -59,6 +59,9 @@ pub enum PassKind {
     Resolve(u32),
     Downsample(u32),
     Readback,
+    /// Compute after the readback: the frame's exposure from its luminance histogram
+    /// (`output.auto_exposure`), for the tone map.
+    AutoExposure,
     /// On the CPU after the frame: tone map and encode to 8 bits.
     Encode(Tonemap),
 }
@@ -89,7 +92,7 @@ impl PassKind {
             | BillboardsBlended
             | ParticlesAlpha
             | ParticlesAdditive => Scope::Target,
-            Resolve(_) | Downsample(_) | Readback | Encode(_) => Scope::After,
+            Resolve(_) | Downsample(_) | Readback | AutoExposure | Encode(_) => Scope::After,
         }
     }
 
@@ -115,6 +118,7 @@ impl PassKind {
             Resolve(n) => format!("MSAA {n}x resolve"),
             Downsample(n) => format!("supersampling {n}x downsample (blits)"),
             Readback => "readback".into(),
+            AutoExposure => "auto exposure (compute: luminance histogram, then the exposure)".into(),
             Encode(t) => format!("tone map ({t:?}) and encode on the CPU"),
         }
     }
@@ -161,8 +165,18 @@ fn passes(scene: &Scene, shadow_maps: usize, has_transparent: bool, target: &Tar
     if target.supersampling > 1 {
         p.push(PassKind::Downsample(target.supersampling));
     }
-    p.push(PassKind::Readback);
+    p.extend(output_passes(scene, post));
+    p
+}
+
+/// What every integrator's frame ends with: the readback, the auto exposure when asked for
+/// (only where the pixels are tone mapped), the CPU's encoding.
+fn output_passes(scene: &Scene, post: Post) -> Vec<PassKind> {
+    let mut p = vec![PassKind::Readback];
     if let Post::Encode { tonemap, .. } = post {
+        if scene.output.auto_exposure {
+            p.push(PassKind::AutoExposure);
+        }
         p.push(PassKind::Encode(tonemap));
     }
     p
@@ -228,7 +242,9 @@ impl FramePlan {
         let o = &scene.output;
         let post = match o.format {
             OutputFormat::Hdr => Post::Hdr,
-            OutputFormat::Srgb8 if o.tonemap == Tonemap::None && o.encoding == Encoding::Srgb && o.exposure == 1.0 => Post::None,
+            OutputFormat::Srgb8 if o.tonemap == Tonemap::None && o.encoding == Encoding::Srgb && o.exposure == 1.0 && !o.auto_exposure => {
+                Post::None
+            }
             OutputFormat::Srgb8 => Post::Encode { tonemap: o.tonemap, exposure: o.exposure, encoding: o.encoding },
         };
         // Float targets are 32-bit: half floats overflow to infinity above 65504.
@@ -285,10 +301,8 @@ impl FramePlan {
         };
         let target =
             TargetDesc { width: o.width, height: o.height, format: ColorFormat::Rgba32F, samples: 1, depth: false, supersampling: 1 };
-        let mut passes = vec![PassKind::RayTrace(scene.render.integrator, scene.render.acceleration), PassKind::Readback];
-        if let Post::Encode { tonemap, .. } = post {
-            passes.push(PassKind::Encode(tonemap));
-        }
+        let mut passes = vec![PassKind::RayTrace(scene.render.integrator, scene.render.acceleration)];
+        passes.extend(output_passes(scene, post));
         FramePlan {
             passes,
             pipelines: Vec::new(),

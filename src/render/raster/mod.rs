@@ -149,6 +149,7 @@ impl Rasterizer {
             .collect();
         let slots = vec![FrameSlot::new(ctx, commands, &gpu, shadows.as_ref(), billboards.as_ref(), 0)?];
         let graph = raster_graph::build(raster_graph::Parts {
+            ctx,
             plan: &plan,
             target: &target,
             slots: &slots,
@@ -157,6 +158,9 @@ impl Rasterizer {
             lines: lines.as_ref(),
         })?;
         stats.graph = graph.graph.describe();
+        if let Some(e) = &graph.exposure {
+            e.report(&graph.graph, &mut stats);
+        }
         Ok(Rasterizer {
             graph,
             slots,
@@ -249,6 +253,7 @@ impl Integrator for Rasterizer {
         }
         // The graph again, over every slot's versions, from the states the frames so far left.
         let mut graph = raster_graph::build(raster_graph::Parts {
+            ctx: &self.ctx,
             plan: &self.plan,
             target: &self.target,
             slots: &self.slots,
@@ -323,7 +328,9 @@ impl Integrator for Rasterizer {
         let t = Instant::now();
         let (w, h) = (self.plan.target.width, self.plan.target.height);
         let src = super::post::Source::Readback(self.target.readback(slot));
-        super::post::deliver(self.plan.post, (w, h), src, &mut self.encode_scratch, out)?;
+        self.stats.auto_exposure = self.graph.exposure.as_ref().map(|e| e.result(slot)).transpose()?;
+        let post = super::post::exposed(self.plan.post, self.stats.auto_exposure);
+        super::post::deliver(post, (w, h), src, &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         Ok(())
     }

@@ -160,6 +160,7 @@ impl Rasterizer {
         let billboards = self.billboards.as_ref();
         let particles = &mut self.particles;
         let graph = &mut self.graph.graph;
+        let exposure = self.graph.exposure.as_ref();
         let missing = |pass: PassKind| Error::invalid(format!("pass {}", pass.name()), "the plan names it but it was not built");
         let (commands, copies) = self.slots[slot].parts();
         let steps = particles.as_ref().map_or(0, |p| p.steps_due());
@@ -167,7 +168,7 @@ impl Rasterizer {
         commands.submit(|dev, cmd| {
             let mut sort_at = 0;
             graph.record(dev, cmd, slot, |step, dev, cmd| {
-                let pass = match raster_graph::record_shared(step, target, dev, cmd, (clear, depth_clear), slot) {
+                let pass = match raster_graph::record_shared(step, (target, exposure), dev, cmd, (clear, depth_clear), slot)? {
                     None => return Ok(Split::Done),
                     Some(Node::Copies) => {
                         if copy {
@@ -206,7 +207,7 @@ impl Rasterizer {
                     PassKind::RayTrace(..) | PassKind::RadiositySolve | PassKind::RadiosityDisplay => return Err(missing(pass)),
                     // The resolve is the end of the rendering scope; the rest are the graph's
                     // own nodes, and encoding runs after the fence.
-                    PassKind::Resolve(_) | PassKind::Downsample(_) | PassKind::Readback | PassKind::Encode(_) => {}
+                    PassKind::Resolve(_) | PassKind::Downsample(_) | PassKind::Readback | PassKind::AutoExposure | PassKind::Encode(_) => {}
                 }
                 Ok(Split::Done)
             })

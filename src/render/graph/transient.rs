@@ -1,0 +1,120 @@
+//! Making a graph's transient buffers: each used by a kept pass gets a buffer, placed in
+//! one block of memory by lifetime (`alias.rs`), and each pass that uses one first is told
+//! which others share its bytes, so that it waits for their last uses there.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::alias::{self, Need};
+use super::{Graph, Raw, State};
+use crate::error::Result;
+use crate::gpu::aliased::AliasedBuffers;
+use crate::gpu::Device;
+
+impl<P> Graph<P> {
+    /// Makes the transient buffers of the passes kept (none without transients). Call once,
+    /// before the first recording; a graph with transients refuses to record without them.
+    pub fn allocate(&mut self, device: &Arc<Device>) -> Result<()> {
+        let (used, span) = self.spans();
+        let specs: Vec<(String, u64, vk::BufferUsageFlags)> = used
+            .iter()
+            .map(|&r| {
+                let (size, usage) = self.resources[r].transient.unwrap_or_default();
+                (self.resources[r].name.clone(), size, usage)
+            })
+            .collect();
+        let mut needs = Vec::new();
+        let memory = AliasedBuffers::new(device, "frame graph transients", &specs, |requirements| {
+            needs = used
+                .iter()
+                .zip(requirements)
+                .map(|(&r, q)| {
+                    let (first, last) = span[r].unwrap_or_default();
+                    Need { size: q.size, align: q.alignment, first, last }
+                })
+                .collect();
+            alias::place(&needs)
+        })?;
+        let raws: Vec<vk::Buffer> = memory.buffers().iter().map(|b| b.raw).collect();
+        self.lay_out(&used, &span, &needs, &raws);
+        self.transients.memory = Some(memory);
+        Ok(())
+    }
+
+    /// The transients kept passes use, and each one's first and last position in the order.
+    fn spans(&self) -> (Vec<usize>, Vec<Option<(usize, usize)>>) {
+        let mut span: Vec<Option<(usize, usize)>> = vec![None; self.resources.len()];
+        for (at, &i) in self.order.iter().enumerate() {
+            for u in &self.nodes[i].uses {
+                if self.resources[u.resource].transient.is_some() {
+                    let s = span[u.resource].get_or_insert((at, at));
+                    s.1 = at;
+                }
+            }
+        }
+        ((0..self.resources.len()).filter(|&r| span[r].is_some()).collect(), span)
+    }
+
+    /// Places the transients `used` (their `needs`) and records who shares bytes with whom
+    /// and where each is taken over; `raws` are their buffers.
+    fn lay_out(&mut self, used: &[usize], span: &[Option<(usize, usize)>], needs: &[Need], raws: &[vk::Buffer]) {
+        let (offsets, _) = alias::place(needs);
+        let shares = alias::sharing(needs, &offsets);
+        let t = &mut self.transients;
+        t.placed = vec![None; self.resources.len()];
+        t.shares = vec![Vec::new(); self.resources.len()];
+        t.takeover = vec![Vec::new(); self.nodes.len()];
+        for (k, &r) in used.iter().enumerate() {
+            t.placed[r] = Some((k, offsets[k]));
+            t.shares[r] = shares[k].iter().map(|&o| used[o]).collect();
+            if let Some((first, _)) = span[r] {
+                t.takeover[self.order[first]].push(r);
+            }
+            self.resources[r].versions = vec![Raw::Buffer(raws[k])];
+        }
+    }
+
+    /// The layout `allocate` makes for transients of `size` bytes each (alignment 1), with
+    /// made-up handles and no memory: for the graph's tests.
+    #[cfg(test)]
+    pub(super) fn lay_out_without_memory(&mut self) {
+        use ash::vk::Handle;
+        let (used, span) = self.spans();
+        let needs: Vec<Need> = used
+            .iter()
+            .map(|&r| {
+                let (first, last) = span[r].unwrap_or_default();
+                Need { size: self.resources[r].transient.map_or(0, |t| t.0), align: 1, first, last }
+            })
+            .collect();
+        let raws: Vec<vk::Buffer> = (0..used.len()).map(|k| vk::Buffer::from_raw(0x7000 + k as u64)).collect();
+        self.lay_out(&used, &span, &needs, &raws);
+    }
+
+    /// Before pass `i` uses its transients for the first time in a recording: each one's
+    /// state becomes that of every transient sharing its bytes, so its first write waits
+    /// for all of their uses so far.
+    pub(super) fn take_over(&self, states: &mut [Vec<State>], i: usize) {
+        let Some(taken) = self.transients.takeover.get(i) else { return };
+        for &r in taken {
+            let mut m = State::default();
+            for &o in std::iter::once(&r).chain(&self.transients.shares[r]) {
+                let s = states[o][0];
+                if let Some(w) = s.write {
+                    m.write = Some(m.write.map_or(w, |x| (x.0 | w.0, x.1 | w.1)));
+                }
+                m.reads |= s.reads;
+            }
+            states[r][0] = m;
+        }
+    }
+
+    /// Whether every transient a kept pass uses has its buffer.
+    pub(super) fn transients_missing(&self) -> Option<&str> {
+        self.order.iter().flat_map(|&i| &self.nodes[i].uses).find_map(|u| {
+            let res = &self.resources[u.resource];
+            (res.transient.is_some() && matches!(res.versions[0], Raw::Buffer(b) if b == vk::Buffer::null())).then_some(res.name.as_str())
+        })
+    }
+}
