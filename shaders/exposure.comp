@@ -20,7 +20,7 @@ shared uint s_count[EXPOSURE_BINS];
 void main() {
     uint k = gl_LocalInvocationIndex;
     uint n = b_histogram.bins[k];
-    float centre = (float(k) + 0.5) / float(EXPOSURE_BINS_PER_EV) - float(EXPOSURE_EV_OFFSET);
+    float centre = float(k) / float(EXPOSURE_BINS_PER_EV) - float(EXPOSURE_EV_OFFSET);
     s_sum[k] = float(n) * centre;
     s_count[k] = n;
     barrier();

@@ -56,8 +56,9 @@ pub const BSDF_MIRROR: u32 = 5;
 pub const BSDF_DIELECTRIC: u32 = 6;
 
 // Auto exposure's histogram (`exposure_histogram.comp`, `exposure.comp`): bins of 1/8 EV
-// over log2 luminance -16..16 (bin = (log2 L + offset) x bins per EV). The workgroups are
-// one bin an invocation, so the bin count is also their size (256).
+// over log2 luminance -16..16, bin k centred on k/8 - 16 EV (bin = floor((log2 L + offset)
+// x bins per EV + 1/2)). The workgroups are one bin an invocation, so the bin count is also
+// their size (256).
 pub const EXPOSURE_BINS: u32 = 256;
 pub const EXPOSURE_BINS_PER_EV: u32 = 8;
 pub const EXPOSURE_EV_OFFSET: u32 = 16;

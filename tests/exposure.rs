@@ -35,9 +35,10 @@ fn matches_the_twin(desc: &SceneDesc, what: &str) -> AutoExposure {
     let floats = float_pixels(desc);
     let twin = from_histogram(&histogram(floats.as_raw()));
     assert_eq!(gpu.counted, twin.counted, "{what}");
-    // A pixel one bin over moves the mean by 1/8 EV over the count.
-    assert!((gpu.mean_ev - twin.mean_ev).abs() <= 1e-3 / 8.0 + 1e-5, "{what}: GPU {gpu:?}, CPU {twin:?}");
-    assert!((gpu.exposure / twin.exposure - 1.0).abs() <= 2e-4, "{what}: GPU {gpu:?}, CPU {twin:?}");
+    // A pixel one bin over moves the mean by 1/8 EV over the count: one in a thousand is
+    // 1.25e-4 EV, 2^1.25e-4 - 1 = 8.7e-5 in exposure.
+    assert!((gpu.mean_ev - twin.mean_ev).abs() <= 1.25e-4, "{what}: GPU {gpu:?}, CPU {twin:?}");
+    assert!((gpu.exposure / twin.exposure - 1.0).abs() <= 8.7e-5, "{what}: GPU {gpu:?}, CPU {twin:?}");
     let o = &desc.output;
     assert_eq!(ldr(px), encode(&floats, o.tonemap, o.exposure * gpu.exposure, o.encoding), "{what}: the picture");
     gpu
@@ -72,8 +73,8 @@ fn a_uniform_grey_gets_the_exposure_of_its_bin() {
     desc.output.background = vec![0.3, 0.3, 0.3, 1.0];
     let (px, stats) = render_desc(&desc);
     let a = stats.auto_exposure.expect("auto exposure");
-    let bin = ((0.3f64.log2() + 16.0) * 8.0).floor();
-    let centre = (bin + 0.5) / 8.0 - 16.0;
+    let bin = ((0.3f64.log2() + 16.0) * 8.0 + 0.5).floor();
+    let centre = bin / 8.0 - 16.0;
     assert_eq!(a.counted, 64 * 48);
     assert!((a.mean_ev as f64 - centre).abs() < 1e-5, "{a:?}, bin centre {centre}");
     let exposure = 0.18 / centre.exp2();
@@ -95,8 +96,10 @@ fn four_times_the_light_leaves_an_auto_exposed_picture_unchanged() {
     let (a, sa) = render_desc(&base);
     let (b, sb) = render_desc(&bright);
     let (ea, eb) = (sa.auto_exposure.unwrap(), sb.auto_exposure.unwrap());
-    assert!((ea.exposure / eb.exposure / 4.0 - 1.0).abs() < 1e-5, "{ea:?} {eb:?}");
+    // Every count 16 bins over: the means differ by 2 EV up to the rounding of the f32 sums
+    // of count x centre (19,200 pixels at up to 16 EV: 1e-4 EV at most, 7e-5 in exposure).
     assert!((eb.mean_ev - ea.mean_ev - 2.0).abs() < 1e-4, "{ea:?} {eb:?}");
+    assert!((ea.exposure / eb.exposure / 4.0 - 1.0).abs() < 1e-4, "{ea:?} {eb:?}");
     let (a, b) = (ldr(a), ldr(b));
     let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
     let most = a.pixels().zip(b.pixels()).flat_map(|(p, q)| (0..3).map(move |c| (p[c] as i32 - q[c] as i32).abs())).max();

@@ -10,7 +10,7 @@ use ashlar::scene::Scene;
 use ashlar_harness::report::write_report;
 use ashlar_harness::run::{run_suite, RunOptions, Status};
 use ashlar_harness::suite::Suite;
-use common::{context, finish, out_dir};
+use common::{context, finish, four_verdicts_suite, out_dir};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -55,19 +55,7 @@ fn write_suite(dir: &Path, body: &str) -> PathBuf {
 fn failures_are_reported_and_do_not_stop_the_others() {
     let dir = out_dir().join("harness-fail");
     let _ = std::fs::remove_dir_all(&dir);
-    let scenes = root().join("scenes");
-    let golden = root().join("tests/golden/suite");
-    let suite = write_suite(
-        &dir,
-        &format!(
-            "[[scenes]]\nname = \"wrong-golden\"\nscene = \"{s}/shadows.toml\"\ngolden = \"{g}/visibility.png\"\n\
-             [[scenes]]\nname = \"missing-golden\"\nscene = \"{s}/visibility.json\"\ngolden = \"new/visibility.png\"\n\
-             [[scenes]]\nname = \"broken-scene\"\nscene = \"nope.toml\"\ngolden = \"x.png\"\n\
-             [[scenes]]\nname = \"good\"\nscene = \"{s}/visibility.json\"\ngolden = \"{g}/visibility.png\"\n",
-            s = scenes.display(),
-            g = golden.display()
-        ),
-    );
+    let suite = write_suite(&dir, &four_verdicts_suite());
     let ctx = context();
     let report = run_suite(&ctx, &Suite::load(&suite).unwrap(), &dir.join("report"), RunOptions::default()).unwrap();
     let status: Vec<Status> = report.results.iter().map(|r| r.status).collect();

@@ -219,6 +219,19 @@ pub fn memory(
     vk::MemoryBarrier2::default().src_stage_mask(src.0).src_access_mask(src.1).dst_stage_mask(dst.0).dst_access_mask(dst.1)
 }
 
+/// Records one synchronization2 barrier of global, image and buffer dependencies.
+pub fn record_all(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    memory: &[vk::MemoryBarrier2],
+    images: &[vk::ImageMemoryBarrier2],
+    buffers: &[vk::BufferMemoryBarrier2],
+) {
+    let dep = vk::DependencyInfo::default().memory_barriers(memory).image_memory_barriers(images).buffer_memory_barriers(buffers);
+    // SAFETY: `cmd` is in the recording state (callers hold it between begin and end).
+    unsafe { device.cmd_pipeline_barrier2(cmd, &dep) };
+}
+
 /// Records one synchronization2 barrier of global memory dependencies.
 pub fn record_memory(device: &ash::Device, cmd: vk::CommandBuffer, barriers: &[vk::MemoryBarrier2]) {
     let dep = vk::DependencyInfo::default().memory_barriers(barriers);

@@ -21,13 +21,13 @@ pub struct Readback {
 }
 
 impl Readback {
-    pub fn new(device: &Arc<Device>, width: u32, height: u32, format: ColorFormat, name: &str) -> Result<Readback> {
+    /// `for_shaders`: shaders read it as a storage buffer after the copy (auto exposure's
+    /// histogram), which puts it under the device's storage-buffer range.
+    pub fn new(device: &Arc<Device>, width: u32, height: u32, format: ColorFormat, for_shaders: bool, name: &str) -> Result<Readback> {
         let size = width as u64 * height as u64 * format.bytes_per_pixel();
-        // Float pixels may also be read by a shader after the copy (auto exposure's
-        // histogram): a usage flag, no memory of its own.
-        let usage = match format {
-            ColorFormat::Rgba32F => vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::STORAGE_BUFFER,
-            _ => vk::BufferUsageFlags::TRANSFER_DST,
+        let usage = match for_shaders {
+            true => vk::BufferUsageFlags::TRANSFER_DST | vk::BufferUsageFlags::STORAGE_BUFFER,
+            false => vk::BufferUsageFlags::TRANSFER_DST,
         };
         let desc = BufferDesc { size, usage, memory: BufferMemory::Readback };
         Ok(Readback { buffer: Buffer::new(device, desc, name)?, width, height, format })

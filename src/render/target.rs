@@ -20,11 +20,13 @@ pub struct TargetDesc {
     pub depth: bool,
     /// Render this many times larger in each direction and filter down (1, 2, 4, 8).
     pub supersampling: u32,
+    /// Shaders read the readback too (auto exposure's histogram): a usage flag on it.
+    pub readback_for_shaders: bool,
 }
 
 impl TargetDesc {
     pub fn new(width: u32, height: u32) -> Self {
-        TargetDesc { width, height, format: ColorFormat::Rgba8Srgb, samples: 1, depth: true, supersampling: 1 }
+        TargetDesc { width, height, format: ColorFormat::Rgba8Srgb, samples: 1, depth: true, supersampling: 1, readback_for_shaders: false }
     }
     pub fn supersampling(self, supersampling: u32) -> Self {
         TargetDesc { supersampling, ..self }
@@ -38,6 +40,9 @@ impl TargetDesc {
     }
     pub fn samples(self, samples: u32) -> Self {
         TargetDesc { samples, ..self }
+    }
+    pub fn depth(self, depth: bool) -> Self {
+        TargetDesc { depth, ..self }
     }
     pub fn depth_format(&self) -> Option<vk::Format> {
         self.depth.then_some(crate::gpu::conv::DEPTH_FORMAT)
@@ -151,7 +156,7 @@ impl Target {
             let usage = vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST;
             downsampled.push(Image::new(dev, ImageDesc::color(dw, dh, desc.format).usage(usage), &format!("target {dw}x{dh}"))?);
         }
-        let readback = Readback::new(dev, desc.width, desc.height, desc.format, "target readback")?;
+        let readback = Readback::new(dev, desc.width, desc.height, desc.format, desc.readback_for_shaders, "target readback")?;
         Ok(Target { desc, color, resolve, depth, downsampled, readbacks: vec![readback] })
     }
 
@@ -262,7 +267,7 @@ impl Target {
         let d = self.desc;
         while self.readbacks.len() < slots {
             let name = format!("target readback {}", self.readbacks.len());
-            self.readbacks.push(Readback::new(ctx.device(), d.width, d.height, d.format, &name)?);
+            self.readbacks.push(Readback::new(ctx.device(), d.width, d.height, d.format, d.readback_for_shaders, &name)?);
         }
         Ok(())
     }

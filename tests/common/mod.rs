@@ -46,6 +46,21 @@ pub fn root() -> PathBuf {
     }
 }
 
+/// A harness suite of four scenes, one a verdict each: a golden of another scene (fail), a
+/// golden not there (fail; `new/visibility.png` relative to the suite), a scene file not
+/// there (error), and a good one (pass).
+pub fn four_verdicts_suite() -> String {
+    let (s, g) = (root().join("scenes"), root().join("tests/golden/suite"));
+    format!(
+        "[[scenes]]\nname = \"wrong-golden\"\nscene = \"{s}/shadows.toml\"\ngolden = \"{g}/visibility.png\"\n\
+         [[scenes]]\nname = \"missing-golden\"\nscene = \"{s}/visibility.json\"\ngolden = \"new/visibility.png\"\n\
+         [[scenes]]\nname = \"broken-scene\"\nscene = \"nope.toml\"\ngolden = \"x.png\"\n\
+         [[scenes]]\nname = \"good\"\nscene = \"{s}/visibility.json\"\ngolden = \"{g}/visibility.png\"\n",
+        s = s.display(),
+        g = g.display()
+    )
+}
+
 pub fn out_dir() -> PathBuf {
     root().join("target/test-output")
 }

@@ -113,20 +113,8 @@ fn the_harness_command_exits_by_the_worst_verdict_and_blesses() {
     let dir = out_dir().join("harness-cli");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let (s, g) = (root().join("scenes"), root().join("tests/golden/suite"));
     let suite = dir.join("suite.toml");
-    std::fs::write(
-        &suite,
-        format!(
-            "[[scenes]]\nname = \"wrong-golden\"\nscene = \"{s}/shadows.toml\"\ngolden = \"{g}/visibility.png\"\n\
-             [[scenes]]\nname = \"missing-golden\"\nscene = \"{s}/visibility.json\"\ngolden = \"new/visibility.png\"\n\
-             [[scenes]]\nname = \"broken-scene\"\nscene = \"nope.toml\"\ngolden = \"x.png\"\n\
-             [[scenes]]\nname = \"good\"\nscene = \"{s}/visibility.json\"\ngolden = \"{g}/visibility.png\"\n",
-            s = s.display(),
-            g = g.display()
-        ),
-    )
-    .unwrap();
+    std::fs::write(&suite, common::four_verdicts_suite()).unwrap();
     let run = |args: &[&str]| ashlar().args(args).output().unwrap();
     let out = run(&["harness", suite.to_str().unwrap(), "--out", dir.join("cli").to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));

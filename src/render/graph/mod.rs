@@ -132,6 +132,9 @@ struct Dependency {
     src: StageMask,
     dst: StageMask,
     layouts: (vk::ImageLayout, vk::ImageLayout),
+    /// A transient taking over bytes that other buffers used: a barrier on all memory, not
+    /// on this buffer's range (the accesses waited for went through the others).
+    memory: bool,
 }
 
 /// What comes next while a graph records.
@@ -162,8 +165,6 @@ struct Transients {
     placed: Vec<Option<(usize, u64)>>,
     /// Per resource: the other transients whose bytes overlap its own.
     shares: Vec<Vec<usize>>,
-    /// Per pass: the transients it uses first, which take over their shared bytes there.
-    takeover: Vec<Vec<usize>>,
 }
 
 impl<P> Graph<P> {

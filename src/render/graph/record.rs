@@ -59,6 +59,26 @@ fn transition(s: State, u: &Use, scope: Option<u64>) -> (Option<(StageMask, vk::
     (None, next)
 }
 
+/// Where a walk of the order is: the position of the next pass, and the transients taken
+/// over so far (`take_over`), across the submissions of one `run`.
+struct Cursor {
+    at: usize,
+    taken: Vec<bool>,
+}
+
+impl Cursor {
+    fn new<P>(g: &Graph<P>) -> Cursor {
+        Cursor { at: 0, taken: vec![false; g.resources.len()] }
+    }
+}
+
+/// How a walk ended: every pass recorded (with the dependencies that make outputs visible
+/// to the host), or a split pass asked for a submission.
+enum Walked {
+    Finished(Vec<Dependency>),
+    Submit,
+}
+
 /// Where `walk` hands the dependencies due: (the pass that needs it, the dependency).
 type DependencySink<'a> = dyn FnMut(&[(usize, Dependency)]) + 'a;
 
@@ -120,44 +140,55 @@ impl<P> Graph<P> {
     pub(super) fn schedule(&self, slot: usize) -> Schedule {
         let (mut states, mut scopes) = (self.states.clone(), self.scopes);
         let mut deps = Vec::new();
-        let last = self.walk(&mut states, &mut scopes, slot, &mut |d| deps.extend_from_slice(d), &mut |_| Ok(Split::Done));
-        Schedule { deps, last: last.unwrap_or_default(), states, scopes }
+        let mut cursor = Cursor::new(self);
+        let walked = self
+            .walk(&self.order, &mut cursor, (&mut states, &mut scopes), slot, &mut |d| deps.extend_from_slice(d), &mut |_| Ok(Split::Done));
+        let last = match walked {
+            Ok(Walked::Finished(last)) => last,
+            _ => Vec::new(),
+        };
+        Schedule { deps, last, states, scopes }
     }
 
-    /// Walks one recording for `slot` from `states`, moving them on: `deps` gets the
+    /// Walks `order` for `slot` from `cursor` and `states`, moving them on: `deps` gets the
     /// dependencies due before each group (every pass of a rendering scope, or one pass
     /// outside it, again before each repetition of a split pass), `step` each step, and
-    /// answers for a pass what next. Returns the dependencies that make outputs visible to
-    /// the host at the end. A split pass may ask `Again`; `Submit` is `run`'s.
+    /// answers for a pass what next. A split pass may ask `Again` (recorded again here) or
+    /// `Submit` (the walk stops at it; walked again from the cursor, it is recorded again).
+    /// Finished, returns the dependencies that make outputs visible to the host. The one
+    /// walk of `record`, `run` and the graph's tests.
     fn walk(
         &self,
-        states: &mut [Vec<State>],
-        scopes: &mut u64,
+        order: &[usize],
+        cursor: &mut Cursor,
+        (states, scopes): (&mut [Vec<State>], &mut u64),
         slot: usize,
         deps: &mut DependencySink<'_>,
         step: &mut dyn FnMut(Step<'_, P>) -> Result<Split>,
-    ) -> Result<Vec<Dependency>> {
-        let mut k = 0;
-        while k < self.order.len() {
-            let in_target = self.nodes[self.order[k]].in_target;
-            let run = if in_target { self.order[k..].iter().take_while(|&&i| self.nodes[i].in_target).count() } else { 1 };
+    ) -> Result<Walked> {
+        while cursor.at < order.len() {
+            let k = cursor.at;
+            let in_target = self.nodes[order[k]].in_target;
+            let run = if in_target { order[k..].iter().take_while(|&&i| self.nodes[i].in_target).count() } else { 1 };
             // Scopes are numbered across recordings: last frame's scope is not this one's.
             *scopes += in_target as u64;
             let scope = in_target.then_some(*scopes);
             let mut due = Vec::new();
-            for &i in &self.order[k..k + run] {
-                self.take_over(states, i);
-                due.extend(self.uses_of(states, i, slot, scope));
+            for &i in &order[k..k + run] {
+                let now = self.take_over(states, i, &mut cursor.taken)?;
+                due.extend(self.uses_of(states, i, slot, scope, &now));
             }
             deps(&due);
             if in_target {
                 step(Step::BeginTarget)?;
             }
-            for &i in &self.order[k..k + run] {
+            for &i in &order[k..k + run] {
                 loop {
                     match step(Step::Pass(&self.nodes[i].payload))? {
                         Split::Done => break,
-                        Split::Again if self.nodes[i].split => deps(&self.uses_of(states, i, slot, None)),
+                        Split::Again if self.nodes[i].split => deps(&self.uses_of(states, i, slot, None, &[])),
+                        // Never in the target: a split pass is refused there.
+                        Split::Submit if self.nodes[i].split => return Ok(Walked::Submit),
                         _ => return Err(self.refused(i)),
                     }
                 }
@@ -165,9 +196,9 @@ impl<P> Graph<P> {
             if in_target {
                 step(Step::EndTarget)?;
             }
-            k += run;
+            cursor.at = k + run;
         }
-        Ok(self.host_reads(states, slot))
+        Ok(Walked::Finished(self.host_reads(states, slot)))
     }
 
     /// The error for pass `i` asking for what it may not: to go again unsplit, or (split,
@@ -183,14 +214,17 @@ impl<P> Graph<P> {
 
     /// The dependencies of pass `i` from `states`, which it moves on (`scope`: the rendering
     /// scope it is in, if any).
-    fn uses_of(&self, states: &mut [Vec<State>], i: usize, slot: usize, scope: Option<u64>) -> Vec<(usize, Dependency)> {
+    /// `taken`: the transients that take their bytes over here (`take_over`), whose
+    /// dependencies are on all memory.
+    fn uses_of(&self, states: &mut [Vec<State>], i: usize, slot: usize, scope: Option<u64>, taken: &[usize]) -> Vec<(usize, Dependency)> {
         let mut deps = Vec::new();
         for u in &self.nodes[i].uses {
             let v = self.version(u.resource, slot);
             let (dep, next) = transition(states[u.resource][v], u, scope);
             states[u.resource][v] = next;
             if let Some((src, old)) = dep {
-                deps.push((i, Dependency { resource: u.resource, src, dst: (u.stage, u.access), layouts: (old, u.layout) }));
+                let memory = taken.contains(&u.resource);
+                deps.push((i, Dependency { resource: u.resource, src, dst: (u.stage, u.access), layouts: (old, u.layout), memory }));
             }
         }
         deps
@@ -219,7 +253,7 @@ impl<P> Graph<P> {
             // The host's reads end the submission: later writes wait on its fence.
             states[r][v] = State { reads: vk::PipelineStageFlags2::NONE, ..next };
             if let Some((src, old)) = dep {
-                last.push(Dependency { resource: r, src, dst: (host.stage, host.access), layouts: (old, host.layout) });
+                last.push(Dependency { resource: r, src, dst: (host.stage, host.access), layouts: (old, host.layout), memory: false });
             }
         }
         last
@@ -244,7 +278,11 @@ impl<P> Graph<P> {
                 barriers += d.len();
                 self.record_dependencies(dev, cmd, slot, &d.iter().map(|x| x.1).collect::<Vec<_>>());
             };
-            self.walk(&mut states, &mut scopes, slot, &mut deps, &mut |s| record(s, dev, cmd))?
+            let mut cursor = Cursor::new(self);
+            match self.walk(&self.order, &mut cursor, (&mut states, &mut scopes), slot, &mut deps, &mut |s| record(s, dev, cmd))? {
+                Walked::Finished(last) => last,
+                Walked::Submit => return Err(self.refused(self.order[cursor.at])),
+            }
         };
         self.record_dependencies(dev, cmd, slot, &last);
         self.barriers_last = barriers + last.len();
@@ -273,35 +311,29 @@ impl<P> Graph<P> {
                 "draws into the target: Graph::record records it",
             ));
         }
-        let mut at = 0;
+        let mut cursor = Cursor::new(self);
         let mut barriers = 0;
-        // Whether pass `at` is yet to be recorded a first time (its transients taken over).
-        let mut fresh = true;
         loop {
             let before = self.states.clone();
-            let finished = commands.run(|dev, cmd| loop {
-                let Some(&i) = order.get(at) else {
-                    barriers += self.end_submission(dev, cmd, slot);
-                    return Ok(true);
+            let finished = commands.run(|dev, cmd| {
+                let (mut states, mut scopes) = (std::mem::take(&mut self.states), self.scopes);
+                let walked = {
+                    let mut deps = |d: &[(usize, Dependency)]| {
+                        barriers += d.len();
+                        self.record_dependencies(dev, cmd, slot, &d.iter().map(|x| x.1).collect::<Vec<_>>());
+                    };
+                    self.walk(&order, &mut cursor, (&mut states, &mut scopes), slot, &mut deps, &mut |s| record(s, dev, cmd))
                 };
-                let mut states = std::mem::take(&mut self.states);
-                if std::mem::take(&mut fresh) {
-                    self.take_over(&mut states, i);
-                }
-                let deps: Vec<Dependency> = self.uses_of(&mut states, i, slot, None).into_iter().map(|d| d.1).collect();
-                self.states = states;
-                barriers += deps.len();
-                self.record_dependencies(dev, cmd, slot, &deps);
-                let asked = record(Step::Pass(&self.nodes[i].payload), dev, cmd)?;
-                if asked != Split::Done && !self.nodes[i].split {
-                    return Err(self.refused(i));
-                }
-                match asked {
-                    Split::Done => (at, fresh) = (at + 1, true),
-                    Split::Again => {}
-                    Split::Submit => {
+                (self.states, self.scopes) = (states, scopes);
+                match walked? {
+                    Walked::Finished(last) => {
+                        barriers += last.len();
+                        self.record_dependencies(dev, cmd, slot, &last);
+                        Ok(true)
+                    }
+                    Walked::Submit => {
                         barriers += self.end_submission(dev, cmd, slot);
-                        return Ok(false);
+                        Ok(false)
                     }
                 }
             });
@@ -336,14 +368,14 @@ impl<P> Graph<P> {
         if deps.is_empty() {
             return;
         }
-        let mut images = Vec::new();
-        let mut buffers = Vec::new();
+        let (mut memory, mut images, mut buffers) = (Vec::new(), Vec::new(), Vec::new());
         for d in deps {
             match self.resources[d.resource].versions[self.version(d.resource, slot)] {
+                Raw::Buffer(_) if d.memory => memory.push(barrier::memory(d.src, d.dst)),
                 Raw::Image { image, range } => images.push(barrier::image_barrier(image, range, d.src, d.dst, d.layouts)),
                 Raw::Buffer(buffer) => buffers.push(barrier::buffer_barrier(buffer, d.src, d.dst)),
             }
         }
-        barrier::record(dev, cmd, &images, &buffers);
+        barrier::record_all(dev, cmd, &memory, &images, &buffers);
     }
 }

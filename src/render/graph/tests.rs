@@ -252,9 +252,10 @@ fn transients_that_never_meet_share_bytes_and_wait_for_each_other() {
     let (a, b) = (g.import_buffer("out a", vk::Buffer::from_raw(1)), g.import_buffer("out b", vk::Buffer::from_raw(2)));
     g.output(a);
     g.output(b);
-    for (t, out, n) in [(first, a, "a"), (second, b, "b")] {
+    // a is filled by a transfer, b written by a compute shader: who waits for whom shows.
+    for (t, out, n, fill) in [(first, a, "a", BufferAccess::TransferDst), (second, b, "b", BufferAccess::StorageWrite(Shaders::Compute))] {
         g.pass(n, format!("fill {n}"), |p| {
-            p.buffer(t, BufferAccess::TransferDst);
+            p.buffer(t, fill);
         });
         g.pass(n, format!("copy {n}"), |p| {
             p.buffer(t, BufferAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
@@ -265,15 +266,18 @@ fn transients_that_never_meet_share_bytes_and_wait_for_each_other() {
     g.lay_out_without_memory();
     assert!(g.describe().iter().any(|l| l == "(transient) second: 64 bytes at 0, sharing bytes with first"), "{:?}", g.describe());
     let waits = |deps: &[(String, Dependency)], pass: &str| {
-        deps.iter().find(|(p, d)| p == pass && d.dst.0 == S::ALL_TRANSFER).map(|(_, d)| d.src).expect("a barrier before the fill")
+        let d = deps.iter().find(|(p, d)| p == pass && d.memory).map(|(_, d)| *d);
+        d.unwrap_or_else(|| panic!("no barrier on all memory before {pass}: {deps:?}")).src
     };
     let frame = dependencies(&mut g, 0);
     // fill a wrote the bytes and copy a read them: fill b waits for both, as any write after
     // a write and a read of one resource does.
     assert_eq!(waits(&frame, "fill b"), (S::ALL_TRANSFER, A::TRANSFER_WRITE));
     assert!(!frame.iter().any(|(p, _)| p == "fill a"), "nothing came before the first frame's first fill");
+    // Last frame b was written by a compute shader and read by a copy: fill a waits for
+    // those (its own last uses were transfers only).
     let next = dependencies(&mut g, 0);
-    assert_eq!(waits(&next, "fill a"), (S::ALL_TRANSFER, A::TRANSFER_WRITE), "last frame's fill and copy of b used the same bytes");
+    assert_eq!(waits(&next, "fill a"), (S::ALL_TRANSFER | S::COMPUTE_SHADER, A::TRANSFER_WRITE | A::SHADER_STORAGE_WRITE));
     // Alive together, they do not share: no wait between the fills.
     let mut h = GraphBuilder::new();
     let (first, second) = (h.transient_buffer("first", 64, usage), h.transient_buffer("second", 64, usage));
@@ -289,4 +293,27 @@ fn transients_that_never_meet_share_bytes_and_wait_for_each_other() {
     h.lay_out_without_memory();
     assert_eq!(h.transient_memory().0, 128);
     assert!(h.describe().iter().any(|l| l == "(transient) second: 64 bytes at 64"), "{:?}", h.describe());
+}
+
+/// Passes in the target's rendering scope get their barriers before it begins: transients
+/// used by two of them are alive through the whole scope, so they never share bytes.
+#[test]
+fn transients_in_one_rendering_scope_never_share_bytes() {
+    let mut g = GraphBuilder::new();
+    let usage = vk::BufferUsageFlags::STORAGE_BUFFER;
+    let (first, second) = (g.transient_buffer("first", 64, usage), g.transient_buffer("second", 64, usage));
+    let color = image(&mut g, "color", 1);
+    let out = g.import_buffer("out", vk::Buffer::from_raw(2));
+    g.output(out);
+    for (n, t) in [("draw 1", first), ("draw 2", second)] {
+        g.pass(n, n, |p| {
+            p.in_target().image(color, ImageAccess::Color).buffer(t, BufferAccess::StorageWrite(Shaders::Fragment));
+        });
+    }
+    g.pass("copy", "copy", |p| {
+        p.image(color, ImageAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+    });
+    let mut g = g.compile().unwrap();
+    g.lay_out_without_memory();
+    assert!(g.describe().iter().any(|l| l == "(transient) second: 64 bytes at 64"), "{:?}", g.describe());
 }

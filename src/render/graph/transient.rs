@@ -8,7 +8,7 @@ use ash::vk;
 
 use super::alias::{self, Need};
 use super::{Graph, Raw, State};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::gpu::aliased::AliasedBuffers;
 use crate::gpu::Device;
 
@@ -16,6 +16,10 @@ impl<P> Graph<P> {
     /// Makes the transient buffers of the passes kept (none without transients). Call once,
     /// before the first recording; a graph with transients refuses to record without them.
     pub fn allocate(&mut self, device: &Arc<Device>) -> Result<()> {
+        if self.transients.memory.is_some() {
+            // Passes hold the buffers' handles: new ones would leave them on freed memory.
+            return Err(Error::invalid("frame graph", "its transients were already made (Graph::allocate is called once)"));
+        }
         let (used, span) = self.spans();
         let specs: Vec<(String, u64, vk::BufferUsageFlags)> = used
             .iter()
@@ -37,19 +41,31 @@ impl<P> Graph<P> {
             alias::place(&needs)
         })?;
         let raws: Vec<vk::Buffer> = memory.buffers().iter().map(|b| b.raw).collect();
-        self.lay_out(&used, &span, &needs, &raws);
+        self.lay_out(&used, &needs, &raws);
         self.transients.memory = Some(memory);
         Ok(())
     }
 
     /// The transients kept passes use, and each one's first and last position in the order.
+    /// A use inside the target's rendering scope counts as a use all through it: the
+    /// scope's barriers all go before it, so nothing could order two transients' uses there.
     fn spans(&self) -> (Vec<usize>, Vec<Option<(usize, usize)>>) {
+        let in_target = |at: usize| self.nodes[self.order[at]].in_target;
         let mut span: Vec<Option<(usize, usize)>> = vec![None; self.resources.len()];
         for (at, &i) in self.order.iter().enumerate() {
+            let (mut from, mut to) = (at, at);
+            if in_target(at) {
+                while from > 0 && in_target(from - 1) {
+                    from -= 1;
+                }
+                while to + 1 < self.order.len() && in_target(to + 1) {
+                    to += 1;
+                }
+            }
             for u in &self.nodes[i].uses {
                 if self.resources[u.resource].transient.is_some() {
-                    let s = span[u.resource].get_or_insert((at, at));
-                    s.1 = at;
+                    let s = span[u.resource].get_or_insert((from, to));
+                    *s = (s.0.min(from), s.1.max(to));
                 }
             }
         }
@@ -58,19 +74,15 @@ impl<P> Graph<P> {
 
     /// Places the transients `used` (their `needs`) and records who shares bytes with whom
     /// and where each is taken over; `raws` are their buffers.
-    fn lay_out(&mut self, used: &[usize], span: &[Option<(usize, usize)>], needs: &[Need], raws: &[vk::Buffer]) {
+    fn lay_out(&mut self, used: &[usize], needs: &[Need], raws: &[vk::Buffer]) {
         let (offsets, _) = alias::place(needs);
         let shares = alias::sharing(needs, &offsets);
         let t = &mut self.transients;
         t.placed = vec![None; self.resources.len()];
         t.shares = vec![Vec::new(); self.resources.len()];
-        t.takeover = vec![Vec::new(); self.nodes.len()];
         for (k, &r) in used.iter().enumerate() {
             t.placed[r] = Some((k, offsets[k]));
             t.shares[r] = shares[k].iter().map(|&o| used[o]).collect();
-            if let Some((first, _)) = span[r] {
-                t.takeover[self.order[first]].push(r);
-            }
             self.resources[r].versions = vec![Raw::Buffer(raws[k])];
         }
     }
@@ -89,17 +101,28 @@ impl<P> Graph<P> {
             })
             .collect();
         let raws: Vec<vk::Buffer> = (0..used.len()).map(|k| vk::Buffer::from_raw(0x7000 + k as u64)).collect();
-        self.lay_out(&used, &span, &needs, &raws);
+        self.lay_out(&used, &needs, &raws);
     }
 
-    /// Before pass `i` uses its transients for the first time in a recording: each one's
-    /// state becomes that of every transient sharing its bytes, so its first write waits
-    /// for all of their uses so far.
-    pub(super) fn take_over(&self, states: &mut [Vec<State>], i: usize) {
-        let Some(taken) = self.transients.takeover.get(i) else { return };
-        for &r in taken {
+    /// Before pass `i` is first recorded: each transient it uses that this recording has not
+    /// `taken` yet takes its bytes over, its state becoming that of every transient sharing
+    /// them, so that its first write waits for all of their uses so far. Returns those taken
+    /// here; refuses a transient whose first use in the recording reads it.
+    pub(super) fn take_over(&self, states: &mut [Vec<State>], i: usize, taken: &mut [bool]) -> Result<Vec<usize>> {
+        let mut now = Vec::new();
+        for u in &self.nodes[i].uses {
+            let r = u.resource;
+            if self.resources[r].transient.is_none() || std::mem::replace(&mut taken[r], true) {
+                continue;
+            }
+            if !u.writes() {
+                return Err(Error::invalid(
+                    format!("frame graph transient {}", self.resources[r].name),
+                    format!("is read by {} before any pass recorded writes it", self.nodes[i].name),
+                ));
+            }
             let mut m = State::default();
-            for &o in std::iter::once(&r).chain(&self.transients.shares[r]) {
+            for &o in std::iter::once(&r).chain(self.transients.shares.get(r).into_iter().flatten()) {
                 let s = states[o][0];
                 if let Some(w) = s.write {
                     m.write = Some(m.write.map_or(w, |x| (x.0 | w.0, x.1 | w.1)));
@@ -107,7 +130,9 @@ impl<P> Graph<P> {
                 m.reads |= s.reads;
             }
             states[r][0] = m;
+            now.push(r);
         }
+        Ok(now)
     }
 
     /// Whether every transient a kept pass uses has its buffer.

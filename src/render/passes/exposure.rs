@@ -127,10 +127,14 @@ impl ExposurePass {
             }
             ExposureStep::Histogram => {
                 self.histogram.bind(dev, cmd, sets.0.raw(0));
+                // Rows of at most 65535 workgroups (every device's least maxComputeWorkGroupCount):
+                // 2^32 pixels are 257 rows.
+                let groups = self.count.div_ceil(GROUP).max(1);
+                let row = groups.min(65535);
                 // SAFETY: the layout has a 4-byte compute push range.
                 unsafe {
                     dev.cmd_push_constants(cmd, self.histogram.layout, vk::ShaderStageFlags::COMPUTE, 0, &self.count.to_le_bytes());
-                    dev.cmd_dispatch(cmd, self.count.div_ceil(GROUP), 1, 1);
+                    dev.cmd_dispatch(cmd, row, groups.div_ceil(row), 1);
                 }
             }
             ExposureStep::Reduce => {
@@ -168,18 +172,22 @@ pub fn histogram(rgba: &[f32]) -> Vec<u32> {
     for p in rgba.chunks_exact(4) {
         let l = 0.2126f32 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
         if l > 0.0 && l.is_finite() {
-            let at = (l.log2() + EXPOSURE_EV_OFFSET as f32) * EXPOSURE_BINS_PER_EV as f32;
+            let at = (l.log2() + EXPOSURE_EV_OFFSET as f32) * EXPOSURE_BINS_PER_EV as f32 + 0.5;
             bins[at.floor().clamp(0.0, (EXPOSURE_BINS - 1) as f32) as usize] += 1;
         }
     }
     bins
 }
 
-/// What `exposure.comp` makes of a histogram: bin centres summed as its tree does.
+/// What `exposure.comp` makes of a histogram (of `EXPOSURE_BINS` bins; other lengths are
+/// summed alike, none counted is exposure 1): bin centres summed as its tree does.
 pub fn from_histogram(bins: &[u32]) -> AutoExposure {
     let mut sum: Vec<f32> =
-        (0..bins.len()).map(|k| bins[k] as f32 * ((k as f32 + 0.5) / EXPOSURE_BINS_PER_EV as f32 - EXPOSURE_EV_OFFSET as f32)).collect();
-    let mut count: Vec<u32> = bins.to_vec();
+        (0..bins.len()).map(|k| bins[k] as f32 * (k as f32 / EXPOSURE_BINS_PER_EV as f32 - EXPOSURE_EV_OFFSET as f32)).collect();
+    let mut count: Vec<u64> = bins.iter().map(|&n| n as u64).collect();
+    if bins.is_empty() {
+        (sum, count) = (vec![0.0], vec![0]);
+    }
     let mut stride = bins.len() / 2;
     while stride > 0 {
         for k in 0..stride {
@@ -189,15 +197,16 @@ pub fn from_histogram(bins: &[u32]) -> AutoExposure {
         stride /= 2;
     }
     let (total, mean) = (count[0], if count[0] > 0 { sum[0] / count[0] as f32 } else { 0.0 });
-    AutoExposure { exposure: if total > 0 { 0.18 / mean.exp2() } else { 1.0 }, mean_ev: mean, counted: total }
+    let counted = total.min(u32::MAX as u64) as u32;
+    AutoExposure { exposure: if total > 0 { 0.18 / mean.exp2() } else { 1.0 }, mean_ev: mean, counted }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// A grey of luminance 2^e lands in the bin of e, and the exposure maps that bin's
-    /// centre to 0.18.
+    /// A grey of luminance 2^e lands in the bin centred nearest e, and the exposure maps
+    /// that bin's centre to 0.18.
     #[test]
     fn a_uniform_grey_gets_the_exposure_of_its_bin() {
         for e in [-3.0f32, 0.0, 0.3, 5.5] {
@@ -205,12 +214,13 @@ mod tests {
             let px: Vec<f32> = (0..100).flat_map(|_| [l, l, l, 1.0]).collect();
             let r = from_histogram(&histogram(&px));
             assert_eq!(r.counted, 100);
-            let centre = ((e * 8.0).floor() + 0.5) / 8.0;
+            let centre = (e * 8.0 + 0.5).floor() / 8.0;
             assert!((r.mean_ev - centre).abs() < 1e-5, "{e}: {r:?}");
             assert!((r.exposure - 0.18 / centre.exp2()).abs() < 1e-5 * r.exposure, "{e}: {r:?}");
         }
         // Black, NaN and infinity are not counted; nothing counted is exposure 1.
         let r = from_histogram(&histogram(&[0.0, 0.0, 0.0, 1.0, f32::NAN, 0.0, 0.0, 1.0, f32::INFINITY, 1.0, 1.0, 1.0]));
         assert_eq!((r.counted, r.exposure), (0, 1.0));
+        assert_eq!(from_histogram(&[]).exposure, 1.0);
     }
 }

@@ -249,7 +249,16 @@ impl FramePlan {
         };
         // Float targets are 32-bit: half floats overflow to infinity above 65504.
         let format = if post == Post::None { ColorFormat::Rgba8Srgb } else { ColorFormat::Rgba32F };
-        let target = TargetDesc { width: o.width, height: o.height, format, samples: o.msaa, depth: true, supersampling: o.supersampling };
+        let auto_exposure = o.auto_exposure && post != Post::Hdr;
+        let target = TargetDesc {
+            width: o.width,
+            height: o.height,
+            format,
+            samples: o.msaa,
+            depth: true,
+            supersampling: o.supersampling,
+            readback_for_shaders: auto_exposure,
+        };
         let has_transparent = pipelines.iter().any(|p| p.blend);
         let needs_tangents = pipelines.iter().any(PipelineKey::tangents);
         let passes = passes(scene, shadow_lights.len(), has_transparent, &target, post);
@@ -299,8 +308,9 @@ impl FramePlan {
             OutputFormat::Hdr => Post::Hdr,
             OutputFormat::Srgb8 => Post::Encode { tonemap: o.tonemap, exposure: o.exposure, encoding: o.encoding },
         };
-        let target =
-            TargetDesc { width: o.width, height: o.height, format: ColorFormat::Rgba32F, samples: 1, depth: false, supersampling: 1 };
+        let target = TargetDesc { readback_for_shaders: o.auto_exposure && post != Post::Hdr, ..TargetDesc::new(o.width, o.height) }
+            .format(ColorFormat::Rgba32F)
+            .depth(false);
         let mut passes = vec![PassKind::RayTrace(scene.render.integrator, scene.render.acceleration)];
         passes.extend(output_passes(scene, post));
         FramePlan {
