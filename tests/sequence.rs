@@ -168,8 +168,9 @@ fn in_flight_equals_alone(ctx: &ashlar::Context, scene: &mut Scene, options: &as
 }
 
 /// One scene with every rasterizer pass kind (forward, shadows, lines, ribbons and tubes,
-/// billboards, particles, skybox, portals, patches, and the wireframe overlay), and a
-/// Whitted and a path-traced scene: seven frames in flight are the frames rendered alone.
+/// billboards, particles, skybox, portals, patches, and the wireframe overlay), again with
+/// auto exposure, and a Whitted and a path-traced scene: seven frames in flight are the
+/// frames rendered alone.
 #[test]
 fn every_pass_kind_in_flight_draws_each_frame_as_it_draws_alone() {
     let ctx = context();
@@ -188,6 +189,11 @@ fn every_pass_kind_in_flight_draws_each_frame_as_it_draws_alone() {
         assert!(pipelines.contains("patch"), "bicubic patches on the GPU: {pipelines}");
     }
     in_flight_equals_alone(&ctx, &mut scene, &options, 7, "every raster pass");
+    // Auto exposure: a result per frame slot, the graph's one histogram shared by them all.
+    let mut exposed = desc.clone();
+    (exposed.output.auto_exposure, exposed.output.tonemap) = (true, Tonemap::Aces);
+    let mut exposed = Scene::from_desc(&exposed, path.parent().unwrap(), "all-passes").unwrap_or_else(|e| panic!("{e}"));
+    in_flight_equals_alone(&ctx, &mut exposed, &options, 7, "every raster pass, auto exposure");
     for integrator in [Integrator::Whitted, Integrator::Path] {
         let mut d = desc_traced();
         d.render = RenderDesc { integrator, samples_per_pixel: 4, max_depth: 3, ..Default::default() };

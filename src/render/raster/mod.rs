@@ -263,6 +263,8 @@ impl Integrator for Rasterizer {
         })?;
         graph.graph.inherit(&self.graph.graph);
         self.graph = graph;
+        self.stats.graph = self.graph.graph.describe();
+        self.stats.transient_memory = self.graph.graph.transient_memory();
         Ok(())
     }
 
