@@ -162,8 +162,7 @@ impl Integrator for RadiosityRenderer {
         let t = Instant::now();
         let (w, h) = (self.plan.target.width, self.plan.target.height);
         let src = super::post::Source::Readback(self.target.readback(0));
-        self.stats.auto_exposure = self.graph.exposure.as_ref().map(|e| e.result(0)).transpose()?;
-        let post = super::post::exposed(self.plan.post, self.stats.auto_exposure);
+        let post = super::post::exposed(self.plan.post, self.graph.exposure.as_ref(), 0, &mut self.stats)?;
         super::post::deliver(post, (w, h), src, &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         if let Some(r) = &mut self.stats.radiosity {

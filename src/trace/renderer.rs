@@ -405,8 +405,7 @@ impl Tracer {
         let t = Instant::now();
         let bytes = self.pass.readback.mapped().ok_or_else(|| Error::invalid("trace readback", "the buffer is not host-visible"))?;
         let floats: &[f32] = bytemuck::cast_slice(bytes);
-        self.stats.auto_exposure = self.exposure.as_ref().map(|e| e.result(0)).transpose()?;
-        let post = post::exposed(self.plan.post, self.stats.auto_exposure);
+        let post = post::exposed(self.plan.post, self.exposure.as_ref(), 0, &mut self.stats)?;
         post::deliver(post, (w, h), post::Source::Floats(floats), &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         Ok(())
