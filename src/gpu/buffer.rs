@@ -53,15 +53,8 @@ pub fn check_size(info: &super::DeviceInfo, desc: &BufferDesc, name: &str) -> Re
 
 impl Buffer {
     pub fn new(device: &Arc<Device>, desc: BufferDesc, name: &str) -> Result<Buffer> {
-        if desc.size == 0 {
-            return Err(Error::invalid(format!("buffer {name}"), "size is 0"));
-        }
-        check_size(&device.info, &desc, name)?;
-        let info = vk::BufferCreateInfo::default().size(desc.size).usage(desc.usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
-        // SAFETY: a valid create info on a live device.
-        let raw = unsafe { device.raw.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
-        // SAFETY: `raw` was just created on this device.
-        let requirements = unsafe { device.raw.get_buffer_memory_requirements(raw) };
+        // From here on `buffer` owns its handle, so every early return frees it.
+        let (mut buffer, requirements) = Buffer::unbound(device, desc, name)?;
         let location = match desc.memory {
             BufferMemory::Device => MemoryLocation::GpuOnly,
             BufferMemory::Upload => MemoryLocation::CpuToGpu,
@@ -73,21 +66,17 @@ impl Buffer {
             location,
             linear: true,
             allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-        });
-        // From here on `buffer` owns `raw`, so every early return frees it.
-        let mut buffer = Buffer { raw, desc, allocation: None, device: device.clone() };
-        let alloc = alloc?;
+        })?;
         // SAFETY: the allocation satisfies the buffer's requirements and is not bound elsewhere.
-        let bound = unsafe { device.raw.bind_buffer_memory(raw, alloc.memory(), alloc.offset()) };
+        let bound = unsafe { device.raw.bind_buffer_memory(buffer.raw, alloc.memory(), alloc.offset()) };
         // Owned before the bind's result is looked at, so a failed bind frees it in `Drop`.
         buffer.allocation = Some(alloc);
         fail_bind_for_tests(bound).vk("vkBindBufferMemory")?;
-        device.set_name(raw, name);
         Ok(buffer)
     }
 
-    /// A device-local buffer with no memory yet, and its memory requirements: for memory
-    /// shared by several buffers (`gpu::aliased`), which binds it.
+    /// A buffer with no memory yet, named, and its memory requirements: `new` allocates and
+    /// binds it; memory shared by several buffers (`gpu::aliased`) binds them itself.
     pub(crate) fn unbound(device: &Arc<Device>, desc: BufferDesc, name: &str) -> Result<(Buffer, vk::MemoryRequirements)> {
         if desc.size == 0 {
             return Err(Error::invalid(format!("buffer {name}"), "size is 0"));

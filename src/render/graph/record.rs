@@ -67,8 +67,9 @@ struct Cursor {
 }
 
 impl Cursor {
+    /// No `taken` at all in a graph without transients: nothing to take over each frame.
     fn new<P>(g: &Graph<P>) -> Cursor {
-        Cursor { at: 0, taken: vec![false; g.resources.len()] }
+        Cursor { at: 0, taken: if g.has_transients() { vec![false; g.resources.len()] } else { Vec::new() } }
     }
 }
 

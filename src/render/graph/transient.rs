@@ -28,7 +28,7 @@ impl<P> Graph<P> {
                 (self.resources[r].name.clone(), size, usage)
             })
             .collect();
-        let mut needs = Vec::new();
+        let (mut needs, mut offsets) = (Vec::new(), Vec::new());
         let memory = AliasedBuffers::new(device, "frame graph transients", &specs, |requirements| {
             needs = used
                 .iter()
@@ -38,10 +38,12 @@ impl<P> Graph<P> {
                     Need { size: q.size, align: q.alignment, first, last }
                 })
                 .collect();
-            alias::place(&needs)
+            let (at, size) = alias::place(&needs);
+            offsets.clone_from(&at);
+            (at, size)
         })?;
         let raws: Vec<vk::Buffer> = memory.buffers().iter().map(|b| b.raw).collect();
-        self.lay_out(&used, &needs, &raws);
+        self.lay_out(&used, &needs, &offsets, &raws);
         self.transients.memory = Some(memory);
         Ok(())
     }
@@ -72,11 +74,10 @@ impl<P> Graph<P> {
         ((0..self.resources.len()).filter(|&r| span[r].is_some()).collect(), span)
     }
 
-    /// Places the transients `used` (their `needs`) and records who shares bytes with whom
-    /// and where each is taken over; `raws` are their buffers.
-    fn lay_out(&mut self, used: &[usize], needs: &[Need], raws: &[vk::Buffer]) {
-        let (offsets, _) = alias::place(needs);
-        let shares = alias::sharing(needs, &offsets);
+    /// Records where the transients `used` (their `needs`) were placed, who shares bytes
+    /// with whom, and their buffers `raws`.
+    fn lay_out(&mut self, used: &[usize], needs: &[Need], offsets: &[u64], raws: &[vk::Buffer]) {
+        let shares = alias::sharing(needs, offsets);
         let t = &mut self.transients;
         t.placed = vec![None; self.resources.len()];
         t.shares = vec![Vec::new(); self.resources.len()];
@@ -101,7 +102,8 @@ impl<P> Graph<P> {
             })
             .collect();
         let raws: Vec<vk::Buffer> = (0..used.len()).map(|k| vk::Buffer::from_raw(0x7000 + k as u64)).collect();
-        self.lay_out(&used, &needs, &raws);
+        let (offsets, _) = alias::place(&needs);
+        self.lay_out(&used, &needs, &offsets, &raws);
     }
 
     /// Before pass `i` is first recorded: each transient it uses that this recording has not
@@ -110,6 +112,10 @@ impl<P> Graph<P> {
     /// here; refuses a transient whose first use in the recording reads it.
     pub(super) fn take_over(&self, states: &mut [Vec<State>], i: usize, taken: &mut [bool]) -> Result<Vec<usize>> {
         let mut now = Vec::new();
+        if taken.is_empty() {
+            // A graph without transients (`Cursor::new`).
+            return Ok(now);
+        }
         for u in &self.nodes[i].uses {
             let r = u.resource;
             if self.resources[r].transient.is_none() || std::mem::replace(&mut taken[r], true) {
@@ -135,11 +141,14 @@ impl<P> Graph<P> {
         Ok(now)
     }
 
-    /// Whether every transient a kept pass uses has its buffer.
+    /// A transient, if the graph has one and `allocate` has not made them.
     pub(super) fn transients_missing(&self) -> Option<&str> {
-        self.order.iter().flat_map(|&i| &self.nodes[i].uses).find_map(|u| {
-            let res = &self.resources[u.resource];
-            (res.transient.is_some() && matches!(res.versions[0], Raw::Buffer(b) if b == vk::Buffer::null())).then_some(res.name.as_str())
-        })
+        let first = self.resources.iter().find(|r| r.transient.is_some())?;
+        self.transients.memory.is_none().then_some(first.name.as_str())
+    }
+
+    /// Whether the graph declares a transient.
+    pub(super) fn has_transients(&self) -> bool {
+        self.resources.iter().any(|r| r.transient.is_some())
     }
 }

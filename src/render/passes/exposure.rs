@@ -17,8 +17,10 @@ use crate::render::graph::{BufferHandle, Graph, GraphBuilder};
 use crate::render::stats::RenderStats;
 use crate::shader_ids::{EXPOSURE_BINS, EXPOSURE_BINS_PER_EV, EXPOSURE_EV_OFFSET};
 
+// `exposure_histogram.comp`'s, then `exposure.comp`'s.
 const PIXELS: Binding = Binding::storage(0, 0);
 const HISTOGRAM: Binding = Binding::storage(0, 1);
+const BINS: Binding = Binding::storage(0, 0);
 const RESULT: Binding = Binding::storage(0, 1);
 /// The shaders' workgroup size, one bin an invocation.
 const GROUP: u32 = 256;
@@ -52,7 +54,8 @@ pub struct ExposurePass {
     sets: Vec<(DescriptorSets, DescriptorSets)>,
     results: Vec<Buffer>,
     count: u32,
-    handles: Option<(BufferHandle, BufferHandle)>,
+    /// The histogram's handle in the graph `declare` went into.
+    histogram_handle: Option<BufferHandle>,
     /// The graph's histogram buffer, once bound.
     histogram_buffer: vk::Buffer,
 }
@@ -66,7 +69,7 @@ impl ExposurePass {
             Pipeline::compute(ctx.device(), &ComputeDesc { name, shader, bindings, push_constant_size: push, specialization: &[] })
         };
         let histogram = compute("auto exposure histogram", shader::EXPOSURE_HISTOGRAM_COMP, &[PIXELS, HISTOGRAM], 4)?;
-        let reduce = compute("auto exposure", shader::EXPOSURE_COMP, &[Binding::storage(0, 0), RESULT], 0)?;
+        let reduce = compute("auto exposure", shader::EXPOSURE_COMP, &[BINS, RESULT], 0)?;
         let mut sets = Vec::new();
         let mut results = Vec::new();
         for s in 0..slots.max(1) {
@@ -74,7 +77,7 @@ impl ExposurePass {
             let desc = BufferDesc { size: RESULT_BYTES, usage: vk::BufferUsageFlags::STORAGE_BUFFER, memory: BufferMemory::Readback };
             results.push(Buffer::new(ctx.device(), desc, &format!("auto exposure {s}"))?);
         }
-        Ok(ExposurePass { histogram, reduce, sets, results, count, handles: None, histogram_buffer: vk::Buffer::null() })
+        Ok(ExposurePass { histogram, reduce, sets, results, count, histogram_handle: None, histogram_buffer: vk::Buffer::null() })
     }
 
     /// Declares the pass's three nodes after whatever writes `pixels`: the histogram (a
@@ -95,19 +98,19 @@ impl ExposurePass {
         g.pass(node(ExposureStep::Reduce), "auto exposure: the exposure", |u| {
             u.buffer(histogram, BufferAccess::StorageRead(Shaders::Compute)).buffer(result, BufferAccess::StorageWrite(Shaders::Compute));
         });
-        self.handles = Some((histogram, result));
+        self.histogram_handle = Some(histogram);
     }
 
     /// Writes the descriptor sets once `graph` (which `declare` went into) has made its
     /// transients: `pixels[slot]` is what slot `slot`'s frames are read from (one for all).
     pub fn bind<P>(&mut self, graph: &Graph<P>, pixels: &[&Buffer]) -> Result<()> {
         let unbound = || Error::invalid("auto exposure", "bound before the frame graph made its histogram");
-        let (h, _) = self.handles.ok_or_else(unbound)?;
+        let h = self.histogram_handle.ok_or_else(unbound)?;
         let histogram = graph.transient(h).ok_or_else(unbound)?;
         for (s, (hist_set, reduce_set)) in self.sets.iter().enumerate() {
             let px = pixels.get(s).or(pixels.last()).ok_or_else(|| Error::invalid("auto exposure", "no pixels to read"))?;
             hist_set.write(0, &[(PIXELS.binding, Resource::Storage(px)), (HISTOGRAM.binding, Resource::Storage(histogram))])?;
-            reduce_set.write(0, &[(0, Resource::Storage(histogram)), (RESULT.binding, Resource::Storage(&self.results[s]))])?;
+            reduce_set.write(0, &[(BINS.binding, Resource::Storage(histogram)), (RESULT.binding, Resource::Storage(&self.results[s]))])?;
         }
         self.histogram_buffer = histogram.raw;
         Ok(())
