@@ -2,6 +2,7 @@
 
 pub mod bindings;
 pub mod frame;
+pub(crate) mod frame_graph;
 mod frame_slot;
 pub mod frustum;
 pub mod geometry;
@@ -19,7 +20,6 @@ pub mod portals;
 pub(crate) mod post;
 mod radiosity;
 mod raster;
-mod raster_graph;
 mod scene_renderer;
 pub mod sequence;
 pub mod shadow_fit;

@@ -4,9 +4,7 @@
 
 use image::{Rgba32FImage, RgbaImage};
 
-use super::passes::exposure::ExposurePass;
 use super::plan::Post;
-use super::stats::RenderStats;
 use crate::error::{Error, Result};
 use crate::gpu::readback::Readback;
 use crate::output::{self, Pixels};
@@ -31,16 +29,6 @@ impl Source<'_> {
             Source::Floats(f) => Err(Error::invalid("frame pixels", format!("{} floats, fewer than the output's {}", f.len(), img.len()))),
         }
     }
-}
-
-/// `post` with frame slot `slot`'s auto exposure (where the renderer has the pass) on top of
-/// the scene's exposure; the measured one goes into `stats`.
-pub(crate) fn exposed(post: Post, pass: Option<&ExposurePass>, slot: usize, stats: &mut RenderStats) -> Result<Post> {
-    stats.auto_exposure = pass.map(|e| e.result(slot)).transpose()?;
-    Ok(match (post, stats.auto_exposure) {
-        (Post::Encode { tonemap, exposure, encoding }, Some(a)) => Post::Encode { tonemap, exposure: exposure * a.exposure, encoding },
-        (post, _) => post,
-    })
 }
 
 /// Delivers the frame in `src` (`w` x `h`) into `out` as `post` says. Float pixels on their

@@ -9,12 +9,12 @@ use std::time::Instant;
 
 use glam::{DMat4, DVec3};
 
+use super::frame_graph::{Around, Declare, FrameGraph, FrameKind, FramePass, Over, Rec};
 use super::graph::Split;
 use super::integrator::Integrator;
 use super::made_for::MadeFor;
 use super::passes::colored_mesh::{MeshDraw, MeshDrawDesc, Vertex};
 use super::plan::{FramePlan, PassKind};
-use super::raster_graph::{self, Node, RasterGraph};
 use super::stats::{RadiosityStats, RenderStats};
 use super::Target;
 use crate::error::{Error, Result};
@@ -29,7 +29,7 @@ use crate::scene::{Projection, Scene};
 pub(crate) struct RadiosityRenderer {
     commands: Commands,
     draw: MeshDraw,
-    graph: RasterGraph,
+    frame: FrameGraph<Radiosity>,
     target: Target,
     /// The display mesh's positions are relative to this point (f32 near it is finest).
     origin: DVec3,
@@ -62,8 +62,8 @@ impl RadiosityRenderer {
         let indices: Vec<u32> = solver.mesh.patches.iter().flat_map(|p| p.corners).collect();
         let target = Target::new(ctx, plan.target)?;
         let commands = Commands::new(ctx.device(), "radiosity frame")?;
-        let parts = raster_graph::Parts { ctx, plan: &plan, target: &target, slots: &[], shadows: None, particles: None, lines: None };
-        let graph = raster_graph::build(parts)?;
+        let over = Over { ctx, plan: &plan, slots: 1, target: Some(&target), staged: Vec::new(), pixels: Vec::new() };
+        let frame = FrameGraph::build(&over, vec![Box::new(Display)])?;
         let draw = MeshDraw::new(
             ctx,
             &plan.target,
@@ -80,7 +80,6 @@ impl RadiosityRenderer {
             },
         )?;
         let mut stats = RenderStats {
-            graph: graph.graph.describe(),
             load: scene.load_time,
             upload: t.elapsed(),
             pipelines: vec![format!("radiosity display ({} + {})", shader::MESH_VERT, shader::COLOR_FRAG)],
@@ -92,13 +91,11 @@ impl RadiosityRenderer {
             radiosity: Some(RadiosityStats { report: solver.report.clone(), frames: 0 }),
             ..Default::default()
         };
-        if let Some(e) = &graph.exposure {
-            e.report(&graph.graph, &mut stats);
-        }
+        frame.report(&mut stats);
         Ok(RadiosityRenderer {
             commands,
             draw,
-            graph,
+            frame,
             target,
             origin,
             made: MadeFor::radiosity(scene),
@@ -108,6 +105,32 @@ impl RadiosityRenderer {
             encode_scratch: None,
             ctx: ctx.clone(),
         })
+    }
+}
+
+/// Radiosity's kind of frame graph: a recording lends the display mesh.
+struct Radiosity;
+
+impl FrameKind for Radiosity {
+    type Frame<'a> = &'a MeshDraw;
+}
+
+/// The display pass: the solution's mesh, into the target.
+struct Display;
+
+impl FramePass<Radiosity> for Display {
+    fn draws(&self, kind: PassKind) -> bool {
+        kind == PassKind::RadiosityDisplay
+    }
+
+    fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {
+        d.draw_in_target(0, kind.name(), |_| {});
+        Ok(())
+    }
+
+    fn record(&mut self, _step: u32, r: &Rec<'_>, mesh: &mut &MeshDraw) -> Result<Split> {
+        mesh.record(r.dev, r.cmd);
+        Ok(Split::Done)
     }
 }
 
@@ -142,27 +165,16 @@ impl Integrator for RadiosityRenderer {
         let clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
         self.stats.prepare = t.elapsed();
         let t = Instant::now();
-        let (target, draw, graph) = (&self.target, &self.draw, &mut self.graph.graph);
-        let exposure = self.graph.exposure.as_ref();
-        self.commands.run(|dev, cmd| {
-            graph.record(dev, cmd, 0, |step, dev, cmd| {
-                // Reverse-Z, whatever the camera's own mapping (see the projection above).
-                match raster_graph::record_shared(step, (target, exposure), dev, cmd, (clear, 0.0), 0)? {
-                    None | Some(Node::Pass(PassKind::Resolve(_))) => Ok(Split::Done),
-                    Some(Node::Pass(PassKind::RadiosityDisplay)) => {
-                        draw.record(dev, cmd);
-                        Ok(Split::Done)
-                    }
-                    Some(node) => Err(Error::invalid(format!("frame graph node {node:?}"), "is not radiosity's")),
-                }
-            })
-        })?;
-        self.stats.barriers_per_frame = self.graph.graph.barriers_last();
+        // Reverse-Z, whatever the camera's own mapping (see the projection above).
+        let around = Around { target: Some(&self.target), clear, depth_clear: 0.0, copies: None };
+        let (frame, mut draw) = (&mut self.frame, &self.draw);
+        self.commands.run(|dev, cmd| frame.record(&Rec { dev, cmd, slot: 0 }, &mut draw, &around))?;
+        self.stats.barriers_per_frame = self.frame.graph.barriers_last();
         self.stats.render = t.elapsed();
         let t = Instant::now();
         let (w, h) = (self.plan.target.width, self.plan.target.height);
         let src = super::post::Source::Readback(self.target.readback(0));
-        let post = super::post::exposed(self.plan.post, self.graph.exposure.as_ref(), 0, &mut self.stats)?;
+        let post = self.frame.post(0, self.plan.post, &mut self.stats)?;
         super::post::deliver(post, (w, h), src, &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         if let Some(r) = &mut self.stats.radiosity {

@@ -9,6 +9,7 @@
 pub mod accel;
 pub mod buffers;
 pub mod emitters;
+mod nodes;
 pub mod pass;
 pub mod query;
 pub(crate) mod renderer;

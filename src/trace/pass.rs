@@ -1,22 +1,19 @@
 //! The ray-tracing pass: the compute shader `whitted.comp` in the variant a scene needs (its
 //! bottom-level structure, an environment, procedural patterns), the storage buffers it
-//! walks, its dispatches over tiles of the image (`tile_run` cuts them), and the frame's
-//! graph of passes (`TracePass::graph`).
+//! walks, and its dispatches over tiles of the image (`tile_run` cuts them; `nodes` puts
+//! them in the frame graph).
 
 use ash::vk;
 
 use super::buffers::TraceBuffers;
 use super::TraceScene;
 use crate::error::{Error, Result};
-use crate::gpu::barrier::{BufferAccess, Shaders};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::{PathComp, Shader, WhittedComp};
 use crate::gpu::{Buffer, BufferMemory, ComputeDesc, Image, Pipeline, Sampler};
 use crate::render::bindings;
 use crate::render::bindings::{COUNTERS, EMITTERS, PIXELS, SUMS, TARGETS, TRACE_FRAME};
 use crate::render::gpu_scene::tracked_buffer;
-use crate::render::graph::{Graph, GraphBuilder};
-use crate::render::passes::exposure::{ExposurePass, ExposureStep};
 use crate::render::passes::Build;
 use crate::scene::{FresnelTerm, Integrator, LightSampling, PixelFilter, Scene};
 
@@ -89,16 +86,6 @@ impl TraceShader {
     }
 }
 
-/// A traced frame's passes, as its graph holds them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TraceNode {
-    Reset,
-    Tiles,
-    CopyOut,
-    /// Auto exposure, over the traced pixels.
-    Exposure(ExposureStep),
-}
-
 /// The scene's buffers the trace pass binds beside its own.
 pub struct SharedBuffers<'a> {
     /// The frame uniforms, where the shader reads them (`reads_frame_uniforms`).
@@ -112,12 +99,12 @@ pub struct SharedBuffers<'a> {
 pub struct TracePass {
     sets: DescriptorSets,
     pipeline: Pipeline,
-    shader: Shader,
+    pub(super) shader: Shader,
     pub trace_frame: Buffer,
     pub structures: TraceBuffers,
     pub pixels: Buffer,
     /// Each pixel's running sums across a frame's submissions and continuations.
-    sums: Buffer,
+    pub(super) sums: Buffer,
     /// Their host copy, for the error estimate and adaptive sampling.
     pub sums_readback: Buffer,
     /// Adaptive sampling: the samples each pixel ends with.
@@ -127,7 +114,7 @@ pub struct TracePass {
     pub readback: Buffer,
     pub tiles: Vec<[u32; 4]>,
     /// The shader reads the frame uniforms (ambient light).
-    frame_uniforms: bool,
+    pub(super) frame_uniforms: bool,
     /// `render.seed`.
     seed: u32,
     /// The shader samples area lights (the scene has emitters and is path traced).
@@ -360,63 +347,5 @@ impl TracePass {
             dev.cmd_copy_buffer(cmd, self.pixels.raw, self.readback.raw, &[region]);
             dev.cmd_copy_buffer(cmd, self.sums.raw, self.sums_readback.raw, &[sums]);
         }
-    }
-
-    /// The frame as a graph: the sums reset, the tiles traced (one pass, split into as many
-    /// dispatches and submissions as the tiles and the loop budget need) and the copies to
-    /// the host, over every buffer the shader reads. `shared`: the scene's buffers the pass
-    /// binds (materials, and the host-written frame uniforms, lights and emitters).
-    /// The traced frame's graph, with `exposure`'s passes after the tiles where the plan
-    /// asks for auto exposure.
-    pub fn graph(&self, shared: &SharedBuffers<'_>, exposure: Option<&mut ExposurePass>) -> Result<Graph<TraceNode>> {
-        let mut g = GraphBuilder::new();
-        let sums = g.import_buffer("trace sample sums", self.sums.raw);
-        let pixels = g.import_buffer("trace pixels", self.pixels.raw);
-        let counters = g.import_host_buffer("trace counters", &[self.counters.raw]);
-        let readback = g.import_buffer("trace pixels readback", self.readback.raw);
-        let sums_readback = g.import_buffer("trace sample sums readback", self.sums_readback.raw);
-        for out in [counters, readback, sums_readback] {
-            g.output(out);
-        }
-        let mut reads = vec![
-            (g.import_buffer("materials", shared.materials.raw), BufferAccess::StorageRead(Shaders::Compute)),
-            (g.import_host_buffer("trace frame", &[self.trace_frame.raw]), BufferAccess::Uniform(Shaders::Compute)),
-        ];
-        for (name, raw, host) in self.structures.buffers() {
-            let h = if host { g.import_host_buffer(name, &[raw]) } else { g.import_buffer(name, raw) };
-            reads.push((h, BufferAccess::StorageRead(Shaders::Compute)));
-        }
-        if let Some(f) = shared.frame.filter(|_| self.frame_uniforms) {
-            reads.push((g.import_host_buffer("frame uniforms", &[f.raw]), BufferAccess::Uniform(Shaders::Compute)));
-        }
-        let host_read =
-            [("lights", shared.lights), ("emitting triangles", shared.emitters), ("adaptive sample targets", self.targets.as_ref())];
-        for (name, buffer) in host_read {
-            if let Some(b) = buffer {
-                reads.push((g.import_host_buffer(name, &[b.raw]), BufferAccess::StorageRead(Shaders::Compute)));
-            }
-        }
-        g.pass(TraceNode::Reset, "reset sums", |p| {
-            p.buffer(sums, BufferAccess::TransferDst);
-        });
-        g.pass(TraceNode::Tiles, format!("trace tiles ({})", self.shader), |p| {
-            p.split()
-                .buffer(sums, BufferAccess::Storage(Shaders::Compute))
-                .buffer(pixels, BufferAccess::StorageWrite(Shaders::Compute))
-                .buffer(counters, BufferAccess::Storage(Shaders::Compute));
-            for (h, a) in &reads {
-                p.buffer(*h, *a);
-            }
-        });
-        g.pass(TraceNode::CopyOut, "copy to host", |p| {
-            p.buffer(pixels, BufferAccess::TransferSrc)
-                .buffer(sums, BufferAccess::TransferSrc)
-                .buffer(readback, BufferAccess::TransferDst)
-                .buffer(sums_readback, BufferAccess::TransferDst);
-        });
-        if let Some(e) = exposure {
-            e.declare(&mut g, pixels, TraceNode::Exposure);
-        }
-        g.compile()
     }
 }

@@ -10,7 +10,8 @@ use ash::vk;
 use glam::DMat4;
 
 use super::emitters::EmitterGpu;
-use super::pass::{SharedBuffers, TraceFrameData, TraceNode, TracePass, COUNTER_WORDS};
+use super::nodes::{self, Trace, TraceFrame, TraceNodes};
+use super::pass::{SharedBuffers, TraceFrameData, TracePass, COUNTER_WORDS};
 use super::tile_run::{TileJob, TileRun};
 use super::{Emitters, TraceScene};
 use crate::error::{Error, Result};
@@ -18,14 +19,13 @@ use crate::gi::estimate::{adaptive_targets, PictureError, PixelSums};
 use crate::gpu::{Buffer, Commands, Context, Image, Sampler};
 use crate::output::Pixels;
 use crate::render::frame;
+use crate::render::frame_graph::{FrameGraph, Over};
 use crate::render::gpu_scene::{host_buffer, upload_environment, upload_materials};
 use crate::render::gpu_types::{FrameData, LightData};
-use crate::render::graph::{Graph, Split, Step};
 use crate::render::integrator::{Integrator, Progress};
 use crate::render::made_for::{transforms, MadeFor};
-use crate::render::passes::exposure::ExposurePass;
 use crate::render::passes::{Build, DrawTarget};
-use crate::render::plan::{FramePlan, PassKind};
+use crate::render::plan::FramePlan;
 use crate::render::post;
 use crate::render::stats::{RenderStats, TraceStats};
 use crate::scene::{Projection, Scene};
@@ -33,10 +33,9 @@ use crate::scene::{Projection, Scene};
 /// Field order is drop order: the command buffer and the pass first, the context last.
 pub(crate) struct Tracer {
     commands: Commands,
-    /// The frame's passes and the states of the buffers they use, across frames.
-    graph: Graph<TraceNode>,
-    /// Only when the plan has `PassKind::AutoExposure`.
-    exposure: Option<ExposurePass>,
+    /// The frame's passes (the trace pass's nodes, and auto exposure where the plan asks for
+    /// it) and the states of the buffers they use, across frames.
+    graph: FrameGraph<Trace>,
     pass: TracePass,
     /// The frame uniforms (the ambient light), for the Whitted shader only.
     frame: Option<Buffer>,
@@ -120,19 +119,9 @@ impl Tracer {
         };
         let shared = SharedBuffers { frame: frame.as_ref(), materials: &materials, lights: lights.as_ref(), emitters: emitters.as_ref() };
         pass.write_sets(&shared, env)?;
-        let mut exposure = match plan.has(PassKind::AutoExposure) {
-            true => Some(ExposurePass::new(ctx, plan.target.width as u64 * plan.target.height as u64, 1)?),
-            false => None,
-        };
-        let mut graph = pass.graph(&shared, exposure.as_mut())?;
-        graph.allocate(ctx.device())?;
-        if let Some(e) = &mut exposure {
-            e.bind(&graph, &[&pass.pixels])?;
-        }
-        stats.graph = graph.describe();
-        if let Some(e) = &exposure {
-            e.report(&graph, &mut stats);
-        }
+        let over = Over { ctx, plan: &plan, slots: 1, target: None, staged: Vec::new(), pixels: vec![&pass.pixels] };
+        let graph = FrameGraph::build(&over, vec![Box::new(TraceNodes::new(&pass, &shared))])?;
+        graph.report(&mut stats);
         stats.upload = t_upload.elapsed();
         stats.passes = plan.passes.iter().map(|p| p.name()).collect();
         stats.trace = Some(TraceStats {
@@ -150,7 +139,6 @@ impl Tracer {
         Ok(Tracer {
             commands,
             graph,
-            exposure,
             pass,
             frame,
             lights,
@@ -347,34 +335,13 @@ impl Tracer {
         };
         // An adaptive pixel's target sits in the buffer; the push constant's must not cap it.
         let target = if targets.is_some() { u32::MAX } else { uniform };
-        let Tracer { commands, graph, exposure, pass, batch, redone, progress, ctx, .. } = self;
+        let Tracer { commands, graph, pass, batch, redone, progress, ctx, .. } = self;
         let strata = scene.render.samples_per_pixel;
         let device = ctx.info().name.clone();
         let job = TileJob { pass, need, image: [w, h], strata, target, batch, redone, progress, source: &scene.source, device: &device };
-        let mut tiles = TileRun::new(job);
-        graph.run(
-            commands,
-            0,
-            |node| *node == TraceNode::Reset && !reset,
-            |step, dev, cmd| match step {
-                Step::Pass(TraceNode::Reset) => {
-                    pass.record_reset(dev, cmd);
-                    Ok(Split::Done)
-                }
-                Step::Pass(TraceNode::Tiles) => tiles.next(dev, cmd),
-                Step::Pass(TraceNode::CopyOut) => {
-                    pass.record_copy_out(dev, cmd);
-                    Ok(Split::Done)
-                }
-                Step::Pass(TraceNode::Exposure(s)) => {
-                    let missing = || Error::invalid("auto exposure", "the plan names it but it was not built");
-                    exposure.as_ref().ok_or_else(missing)?.record(dev, cmd, *s, 0)?;
-                    Ok(Split::Done)
-                }
-                Step::BeginTarget | Step::EndTarget => Ok(Split::Done),
-            },
-        )?;
-        self.barriers += self.graph.barriers_last();
+        let mut lent = TraceFrame { pass, tiles: TileRun::new(job) };
+        graph.run(commands, 0, |node| nodes::is_reset(node) && !reset, &mut lent)?;
+        self.barriers += self.graph.graph.barriers_last();
         if targets.is_none() {
             self.samples = uniform.max(self.samples);
         } else {
@@ -405,7 +372,7 @@ impl Tracer {
         let t = Instant::now();
         let bytes = self.pass.readback.mapped().ok_or_else(|| Error::invalid("trace readback", "the buffer is not host-visible"))?;
         let floats: &[f32] = bytemuck::cast_slice(bytes);
-        let post = post::exposed(self.plan.post, self.exposure.as_ref(), 0, &mut self.stats)?;
+        let post = self.graph.post(0, self.plan.post, &mut self.stats)?;
         post::deliver(post, (w, h), post::Source::Floats(floats), &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         Ok(())

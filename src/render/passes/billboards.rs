@@ -4,6 +4,7 @@
 use ash::vk;
 
 use super::draws::{self};
+use super::draws::{Raster, RasterFrame};
 use super::sprite;
 use super::Build;
 use crate::error::{Error, Result};
@@ -11,6 +12,9 @@ use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader;
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
 use crate::render::bindings;
+use crate::render::frame_graph::{Declare, FramePass, Rec};
+use crate::render::graph::Split;
+use crate::render::plan::PassKind;
 use crate::scene::{AlphaMode, BillboardFacing, Scene};
 
 struct Group {
@@ -115,5 +119,23 @@ impl Billboards {
                 dev.cmd_draw(cmd, 4, g.count, 0, 0);
             }
         }
+    }
+}
+
+/// The alpha-tested groups (step 0), after the opaque draws, and the blended ones (step 1)
+/// among the transparent.
+impl FramePass<Raster> for Billboards {
+    fn draws(&self, kind: PassKind) -> bool {
+        matches!(kind, PassKind::BillboardsAlphaTested | PassKind::BillboardsBlended)
+    }
+
+    fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {
+        d.draw_in_target((kind == PassKind::BillboardsBlended) as u32, kind.name(), |_| {});
+        Ok(())
+    }
+
+    fn record(&mut self, step: u32, r: &Rec<'_>, _f: &mut RasterFrame<'_>) -> Result<Split> {
+        Billboards::record(self, r.dev, r.cmd, step == 1);
+        Ok(Split::Done)
     }
 }

@@ -5,7 +5,26 @@ use ash::vk;
 
 use crate::gpu::descriptor::DescriptorSets;
 use crate::gpu::{Buffer, DepthTest, Pipeline};
-use crate::render::frame::Draw;
+use crate::render::frame::{Draw, Prepared};
+use crate::render::frame_graph::FrameKind;
+use crate::render::plan::FramePlan;
+
+/// The rasterizer's kind of frame graph.
+pub(crate) struct Raster;
+
+/// What a rasterized frame's recording lends its passes.
+pub(crate) struct RasterFrame<'a> {
+    pub geo: Geometry<'a>,
+    /// The frame's draw lists and shadow matrices.
+    pub prepared: &'a Prepared,
+    pub plan: &'a FramePlan,
+    /// Displacement and patches run in tessellation shaders.
+    pub tessellate: bool,
+}
+
+impl FrameKind for Raster {
+    type Frame<'a> = RasterFrame<'a>;
+}
 
 /// The colour and depth target a pass's pipelines draw into.
 #[derive(Debug, Clone, Copy)]

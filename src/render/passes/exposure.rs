@@ -13,7 +13,9 @@ use crate::gpu::barrier::{BufferAccess, Shaders};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::{self, Binding};
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, ComputeDesc, Context, Pipeline};
-use crate::render::graph::{BufferHandle, Graph, GraphBuilder};
+use crate::render::frame_graph::{Bound, Declare, FrameKind, FramePass, NodeId, Rec};
+use crate::render::graph::{BufferHandle, Graph, Split};
+use crate::render::plan::{PassKind, Post};
 use crate::render::stats::RenderStats;
 use crate::shader_ids::{EXPOSURE_BINS, EXPOSURE_BINS_PER_EV, EXPOSURE_EV_OFFSET};
 
@@ -28,13 +30,10 @@ const _: () = assert!(EXPOSURE_BINS == GROUP);
 /// `exposure.comp`'s result: exposure, mean EV, pixels counted, padding.
 const RESULT_BYTES: u64 = 16;
 
-/// One node of the pass in a frame graph.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ExposureStep {
-    Clear,
-    Histogram,
-    Reduce,
-}
+// The pass's steps in the frame graph.
+const CLEAR: u32 = 0;
+const HISTOGRAM_STEP: u32 = 1;
+const REDUCE: u32 = 2;
 
 /// What a frame's pixels said.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,35 +79,54 @@ impl ExposurePass {
         Ok(ExposurePass { histogram, reduce, sets, results, count, histogram_handle: None, histogram_buffer: vk::Buffer::null() })
     }
 
-    /// Declares the pass's three nodes after whatever writes `pixels`: the histogram (a
-    /// transient) cleared, filled, and reduced into this slot's result, which the host reads.
-    pub fn declare<P: Clone>(&mut self, g: &mut GraphBuilder<P>, pixels: BufferHandle, node: impl Fn(ExposureStep) -> P) {
+    /// Slot `slot`'s result, once its frame's fence has signalled.
+    pub fn result(&self, slot: usize) -> Result<AutoExposure> {
+        let bytes = self.results.get(slot).and_then(|b| b.mapped()).ok_or_else(|| Error::invalid("auto exposure", "no result to read"))?;
+        let word = |k: usize| [bytes[4 * k], bytes[4 * k + 1], bytes[4 * k + 2], bytes[4 * k + 3]];
+        Ok(AutoExposure {
+            exposure: f32::from_le_bytes(word(0)),
+            mean_ev: f32::from_le_bytes(word(1)),
+            counted: u32::from_le_bytes(word(2)),
+        })
+    }
+}
+
+impl<K: FrameKind> FramePass<K> for ExposurePass {
+    fn draws(&self, kind: PassKind) -> bool {
+        kind == PassKind::AutoExposure
+    }
+
+    /// Three nodes after whatever writes the frame's pixels: the histogram (a transient)
+    /// cleared, filled, and reduced into this slot's result, which the host reads.
+    fn declare(&mut self, _kind: PassKind, d: &mut Declare<'_>) -> Result<()> {
+        let pixels = d.shared.pixels.ok_or_else(|| Error::invalid("auto exposure", "the frame has no float pixels to read"))?;
         let bytes = EXPOSURE_BINS as u64 * 4;
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
-        let histogram = g.transient_buffer("auto exposure histogram", bytes, usage);
+        let histogram = d.g.transient_buffer("auto exposure histogram", bytes, usage);
         let raws: Vec<vk::Buffer> = self.results.iter().map(|b| b.raw).collect();
-        let result = g.import_buffer_per_slot("auto exposure", &raws);
-        g.output(result);
-        g.pass(node(ExposureStep::Clear), "auto exposure: clear the histogram", |u| {
+        let result = d.g.import_buffer_per_slot("auto exposure", &raws);
+        d.g.output(result);
+        d.node(CLEAR, "auto exposure: clear the histogram", |u| {
             u.buffer(histogram, BufferAccess::TransferDst);
         });
-        g.pass(node(ExposureStep::Histogram), "auto exposure: histogram of log2 luminance", |u| {
+        d.node(HISTOGRAM_STEP, "auto exposure: histogram of log2 luminance", |u| {
             u.buffer(pixels, BufferAccess::StorageRead(Shaders::Compute)).buffer(histogram, BufferAccess::Storage(Shaders::Compute));
         });
-        g.pass(node(ExposureStep::Reduce), "auto exposure: the exposure", |u| {
+        d.node(REDUCE, "auto exposure: the exposure", |u| {
             u.buffer(histogram, BufferAccess::StorageRead(Shaders::Compute)).buffer(result, BufferAccess::StorageWrite(Shaders::Compute));
         });
         self.histogram_handle = Some(histogram);
+        Ok(())
     }
 
-    /// Writes the descriptor sets once `graph` (which `declare` went into) has made its
-    /// transients: `pixels[slot]` is what slot `slot`'s frames are read from (one for all).
-    pub fn bind<P>(&mut self, graph: &Graph<P>, pixels: &[&Buffer]) -> Result<()> {
+    /// Writes the descriptor sets over the graph's histogram: `b.pixels[slot]` is what slot
+    /// `slot`'s frames are read from (one for all).
+    fn bind(&mut self, b: &Bound<'_>) -> Result<()> {
         let unbound = || Error::invalid("auto exposure", "bound before the frame graph made its histogram");
         let h = self.histogram_handle.ok_or_else(unbound)?;
-        let histogram = graph.transient(h).ok_or_else(unbound)?;
+        let histogram = b.graph.transient(h).ok_or_else(unbound)?;
         for (s, (hist_set, reduce_set)) in self.sets.iter().enumerate() {
-            let px = pixels.get(s).or(pixels.last()).ok_or_else(|| Error::invalid("auto exposure", "no pixels to read"))?;
+            let px = b.pixels.get(s).or(b.pixels.last()).ok_or_else(|| Error::invalid("auto exposure", "no pixels to read"))?;
             hist_set.write(0, &[(PIXELS.binding, Resource::Storage(px)), (HISTOGRAM.binding, Resource::Storage(histogram))])?;
             reduce_set.write(0, &[(BINS.binding, Resource::Storage(histogram)), (RESULT.binding, Resource::Storage(&self.results[s]))])?;
         }
@@ -116,19 +134,19 @@ impl ExposurePass {
         Ok(())
     }
 
-    /// Records `step` for frame slot `slot`.
-    pub fn record(&self, dev: &ash::Device, cmd: vk::CommandBuffer, step: ExposureStep, slot: usize) -> Result<()> {
+    fn record(&mut self, step: u32, r: &Rec<'_>, _frame: &mut K::Frame<'_>) -> Result<Split> {
         if self.histogram_buffer == vk::Buffer::null() {
             return Err(Error::invalid("auto exposure", "recorded before bind"));
         }
-        let sets = &self.sets[slot.min(self.sets.len() - 1)];
+        let (dev, cmd) = (r.dev, r.cmd);
+        let sets = &self.sets[r.slot.min(self.sets.len() - 1)];
         match step {
-            ExposureStep::Clear => {
+            CLEAR => {
                 // SAFETY: the histogram is the graph's live buffer with TRANSFER_DST usage;
                 // the graph ordered its earlier uses before this.
                 unsafe { dev.cmd_fill_buffer(cmd, self.histogram_buffer, 0, vk::WHOLE_SIZE, 0) };
             }
-            ExposureStep::Histogram => {
+            HISTOGRAM_STEP => {
                 self.histogram.bind(dev, cmd, sets.0.raw(0));
                 // Rows of at most 65535 workgroups (every device's least maxComputeWorkGroupCount):
                 // 2^32 pixels are 257 rows.
@@ -140,31 +158,29 @@ impl ExposurePass {
                     dev.cmd_dispatch(cmd, row, groups.div_ceil(row), 1);
                 }
             }
-            ExposureStep::Reduce => {
+            _ => {
                 self.reduce.bind(dev, cmd, sets.1.raw(0));
                 // SAFETY: a bound compute pipeline, one workgroup of one invocation a bin.
                 unsafe { dev.cmd_dispatch(cmd, 1, 1, 1) };
             }
         }
-        Ok(())
+        Ok(Split::Done)
     }
 
-    /// Adds what the pass built to `stats`: its two pipelines, its result buffers, and the
-    /// graph's transient memory (the histogram).
-    pub fn report<P>(&self, graph: &Graph<P>, stats: &mut RenderStats) {
+    /// Its two pipelines, its result buffers, and the graph's transient memory (the histogram).
+    fn report(&self, graph: &Graph<NodeId>, stats: &mut RenderStats) {
         stats.pipelines.push(format!("auto exposure ({} + {})", shader::EXPOSURE_HISTOGRAM_COMP, shader::EXPOSURE_COMP));
         stats.resources.extend(self.results.iter().enumerate().map(|(s, b)| (format!("auto exposure {s}"), b.memory_size())));
         stats.transient_memory = graph.transient_memory();
     }
 
-    /// Slot `slot`'s result, once its frame's fence has signalled.
-    pub fn result(&self, slot: usize) -> Result<AutoExposure> {
-        let bytes = self.results.get(slot).and_then(|b| b.mapped()).ok_or_else(|| Error::invalid("auto exposure", "no result to read"))?;
-        let word = |k: usize| [bytes[4 * k], bytes[4 * k + 1], bytes[4 * k + 2], bytes[4 * k + 3]];
-        Ok(AutoExposure {
-            exposure: f32::from_le_bytes(word(0)),
-            mean_ev: f32::from_le_bytes(word(1)),
-            counted: u32::from_le_bytes(word(2)),
+    /// The tone map's exposure times the one slot `slot`'s pixels asked for (into `stats`).
+    fn post(&self, slot: usize, post: Post, stats: &mut RenderStats) -> Result<Post> {
+        let a = self.result(slot)?;
+        stats.auto_exposure = Some(a);
+        Ok(match post {
+            Post::Encode { tonemap, exposure, encoding } => Post::Encode { tonemap, exposure: exposure * a.exposure, encoding },
+            post => post,
         })
     }
 }

@@ -5,14 +5,19 @@
 use ash::vk;
 
 use super::draws::{self, DrawTarget, Geometry};
+use super::draws::{Raster, RasterFrame};
 use super::Build;
 use crate::error::{Error, Result};
+use crate::gpu::barrier::{ImageAccess, Shaders};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::Binding;
 use crate::gpu::{Blend, CullMode, GraphicsDesc, Image, Pipeline, Tessellation};
 use crate::render::frame::Draw;
+use crate::render::frame_graph::{Declare, FramePass, Rec};
 use crate::render::gpu_types::{with_instances, with_tangents, MeshVertex};
+use crate::render::graph::Split;
 use crate::render::materials::{self, MaterialMaps};
+use crate::render::plan::PassKind;
 use crate::render::plan::{FramePlan, PipelineKey};
 use crate::Context;
 
@@ -112,5 +117,29 @@ impl ForwardPass {
         let pipelines: Vec<_> = self.pipelines.iter().map(|f| (&f.pipeline, &f.sets)).collect();
         let material_sets: Vec<_> = self.material_maps.iter().map(|m| m.as_ref().map(|m| &m.sets)).collect();
         draws::record_draws(dev, cmd, geo, &pipelines, &material_sets, list);
+    }
+}
+
+/// The opaque draws (step 0) and the transparent ones (step 1), into the target, sampling
+/// the shadow map where there is one.
+impl FramePass<Raster> for ForwardPass {
+    fn draws(&self, kind: PassKind) -> bool {
+        matches!(kind, PassKind::Opaque | PassKind::Transparent)
+    }
+
+    fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {
+        let shadow_map = d.shared.shadow_map;
+        d.draw_in_target((kind == PassKind::Transparent) as u32, kind.name(), |u| {
+            if let Some(m) = shadow_map {
+                u.image(m, ImageAccess::Sampled(Shaders::Fragment));
+            }
+        });
+        Ok(())
+    }
+
+    fn record(&mut self, step: u32, r: &Rec<'_>, f: &mut RasterFrame<'_>) -> Result<Split> {
+        let list = if step == 0 { &f.prepared.opaque } else { &f.prepared.transparent };
+        ForwardPass::record(self, r.dev, r.cmd, &f.geo, list);
+        Ok(Split::Done)
     }
 }

@@ -9,14 +9,20 @@ use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 
 use super::draws;
+use super::draws::{Raster, RasterFrame};
 use super::Build;
 use crate::curves::shape::dashes;
 use crate::curves::{Curve, CurveStyle, LineMode};
 use crate::error::{Error, Result};
+use crate::gpu::barrier::BufferAccess;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader;
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, CullMode, GraphicsDesc, Pipeline, VertexAttribute, VertexLayout};
 use crate::render::bindings;
+use crate::render::frame_graph::{Declare, FramePass, Rec};
+use crate::render::graph::BufferHandle;
+use crate::render::graph::Split;
+use crate::render::plan::PassKind;
 use crate::scene::{Camera, Scene};
 use crate::Context;
 
@@ -52,6 +58,8 @@ pub struct LinePass {
     /// One vertex buffer per frame slot, made when the slot first draws lines.
     vertices: Vec<Option<Buffer>>,
     runs: Vec<Run>,
+    /// The vertices as the frame graph knows them (a version per frame slot).
+    graph_vertices: Option<BufferHandle>,
     ctx: Context,
 }
 
@@ -120,7 +128,7 @@ impl LinePass {
             pipelines.push((mode, pipeline));
         }
         let sets = pipelines[0].1.set0("lines")?;
-        Ok(Some(LinePass { sets, pipelines, vertices: Vec::new(), runs: Vec::new(), ctx: ctx.clone() }))
+        Ok(Some(LinePass { sets, pipelines, vertices: Vec::new(), runs: Vec::new(), graph_vertices: None, ctx: ctx.clone() }))
     }
 
     pub fn write_sets(&self, frame: &Buffer) -> Result<()> {
@@ -233,4 +241,39 @@ pub fn segments(curves: &[Curve], camera: &Camera, width: u32, height: u32) -> V
         out.push(list);
     }
     out
+}
+
+/// The lines, into the target, from the frame slot's own vertex buffer (each slot's is a
+/// version of one graph resource, set as `prepare` makes it).
+impl FramePass<Raster> for LinePass {
+    fn draws(&self, kind: PassKind) -> bool {
+        kind == PassKind::Lines
+    }
+
+    fn import(&mut self, d: &mut Declare<'_>) {
+        let slots = d.shared.slots;
+        self.graph_vertices = Some(d.g.import_host_buffer("line vertices", &vec![vk::Buffer::null(); slots]));
+    }
+
+    fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {
+        let v = self.graph_vertices;
+        d.draw_in_target(0, kind.name(), |u| {
+            if let Some(v) = v {
+                u.buffer(v, BufferAccess::Vertex);
+            }
+        });
+        Ok(())
+    }
+
+    fn record(&mut self, _step: u32, r: &Rec<'_>, _f: &mut RasterFrame<'_>) -> Result<Split> {
+        LinePass::record(self, r.dev, r.cmd, r.slot);
+        Ok(Split::Done)
+    }
+}
+
+impl LinePass {
+    /// The vertices' handle in the frame graph, once declared.
+    pub(crate) fn graph_vertices(&self) -> Option<BufferHandle> {
+        self.graph_vertices
+    }
 }

@@ -1,5 +1,6 @@
 //! The passes of a scene frame, one module each, each owning its GPU resources and
-//! recording itself. `plan::PassKind` lists them in order; the renderer walks that list.
+//! recording itself (`frame_graph::FramePass`). `plan::PassKind` lists them in order; the
+//! frame graph asks the pass that draws each to declare it.
 
 pub mod billboards;
 pub mod colored_mesh;
@@ -15,8 +16,10 @@ pub mod wireframe;
 
 pub use draws::{DrawTarget, Geometry, MeshRange};
 
+use crate::error::Result;
 use crate::gpu::{Commands, Context};
-use crate::render::plan::FramePlan;
+use crate::render::frame_graph::{FrameKind, FramePass, Over};
+use crate::render::plan::{FramePlan, PassKind};
 use crate::render::stats::RenderStats;
 use crate::scene::Scene;
 
@@ -32,4 +35,14 @@ pub struct Build<'a> {
     pub target: DrawTarget,
     pub commands: &'a mut Commands,
     pub stats: &'a mut RenderStats,
+}
+
+/// The pass every integrator runs for `kind`, made for the graph `over` describes; `None`
+/// for kinds an integrator draws itself.
+pub(crate) fn shared_pass<K: FrameKind>(kind: PassKind, over: &Over<'_>) -> Result<Option<Box<dyn FramePass<K>>>> {
+    let pixels = over.plan.target.width as u64 * over.plan.target.height as u64;
+    Ok(match kind {
+        PassKind::AutoExposure => Some(Box::new(exposure::ExposurePass::new(over.ctx, pixels, over.slots)?)),
+        _ => None,
+    })
 }

@@ -4,14 +4,20 @@
 use ash::vk;
 
 use super::draws::{self, Geometry};
+use super::draws::{Raster, RasterFrame};
 use super::Build;
+use crate::error::Error;
 use crate::error::Result;
+use crate::gpu::barrier::ImageAccess;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::sampler::Wrap;
 use crate::gpu::shader;
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, CullMode, DepthTest, GraphicsDesc, Image, ImageDesc, Pipeline, Sampler, SamplerDesc};
 use crate::render::bindings;
 use crate::render::frame::Draw;
+use crate::render::frame_graph::{Declare, FramePass, Rec};
+use crate::render::graph::Split;
+use crate::render::plan::PassKind;
 
 /// Field order is drop order: the sets before the pipelines' layouts.
 pub struct ShadowPass {
@@ -165,5 +171,41 @@ impl ShadowPass {
         }
         // SAFETY: matches the begin above.
         unsafe { dev.cmd_end_rendering(cmd) };
+    }
+}
+
+/// Layer `n` of the map is step `n`: each draws every caster from its light.
+impl FramePass<Raster> for ShadowPass {
+    fn draws(&self, kind: PassKind) -> bool {
+        matches!(kind, PassKind::ShadowMap(_))
+    }
+
+    fn import(&mut self, d: &mut Declare<'_>) {
+        d.shared.shadow_map = Some(d.g.import_image("shadow map", self.map.raw, self.map.full_range()));
+    }
+
+    fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {
+        let PassKind::ShadowMap(layer) = kind else { return Ok(()) };
+        let map = d.shared.shadow_map;
+        d.draw(layer as u32, kind.name(), |u| {
+            // Layer 0 starts the map afresh: each layer clears itself.
+            match (map, layer) {
+                (Some(m), 0) => u.image_discarding(m, ImageAccess::Depth),
+                (Some(m), _) => u.image(m, ImageAccess::Depth),
+                (None, _) => u,
+            };
+        });
+        Ok(())
+    }
+
+    fn record(&mut self, step: u32, r: &Rec<'_>, f: &mut RasterFrame<'_>) -> Result<Split> {
+        let layer = step as usize;
+        let m = f
+            .prepared
+            .shadow_matrices
+            .get(layer)
+            .ok_or_else(|| Error::invalid(format!("shadow map {layer}"), "the frame has no matrix for it"))?;
+        self.record_layer(r.dev, r.cmd, &f.geo, layer, m, &f.prepared.shadow_casters);
+        Ok(Split::Done)
     }
 }

@@ -4,12 +4,16 @@
 use ash::vk;
 
 use super::draws::{self};
+use super::draws::{Raster, RasterFrame};
 use super::Build;
 use crate::error::Result;
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader;
 use crate::gpu::{Buffer, CullMode, DepthTest, GraphicsDesc, Image, Pipeline, Sampler};
 use crate::render::bindings;
+use crate::render::frame_graph::{Declare, FramePass, Rec};
+use crate::render::graph::Split;
+use crate::render::plan::PassKind;
 
 /// Field order is drop order: the set before the pipeline's layout.
 pub struct SkyboxPass {
@@ -50,5 +54,21 @@ impl SkyboxPass {
         draws::bind(dev, cmd, &self.pipeline, &self.sets);
         // SAFETY: inside the target's rendering scope; the pipeline has no vertex input.
         unsafe { dev.cmd_draw(cmd, 3, 1, 0, 0) };
+    }
+}
+
+impl FramePass<Raster> for SkyboxPass {
+    fn draws(&self, kind: PassKind) -> bool {
+        kind == PassKind::Skybox
+    }
+
+    fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {
+        d.draw_in_target(0, kind.name(), |_| {});
+        Ok(())
+    }
+
+    fn record(&mut self, _step: u32, r: &Rec<'_>, _f: &mut RasterFrame<'_>) -> Result<Split> {
+        SkyboxPass::record(self, r.dev, r.cmd);
+        Ok(Split::Done)
     }
 }

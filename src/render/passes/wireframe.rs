@@ -6,7 +6,7 @@
 
 use ash::vk;
 
-use super::draws::Geometry;
+use super::draws::{Geometry, Raster, RasterFrame};
 use super::Build;
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
@@ -14,7 +14,10 @@ use crate::gpu::shader::{Binding, WireframeFrag, WireframeVert};
 use crate::gpu::{Buffer, CullMode, GraphicsDesc, Pipeline};
 use crate::render::bindings;
 use crate::render::frame::Draw;
+use crate::render::frame_graph::{Declare, FramePass, Rec};
 use crate::render::gpu_types::{with_instances, MeshVertex};
+use crate::render::graph::Split;
+use crate::render::plan::PassKind;
 
 /// How the overlay draws edges.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -136,5 +139,25 @@ impl WireframePass {
                 }
             }
         }
+    }
+}
+
+/// Over the opaque draws, after them.
+impl FramePass<Raster> for WireframePass {
+    fn draws(&self, kind: PassKind) -> bool {
+        kind == PassKind::Wireframe
+    }
+
+    fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {
+        d.draw_in_target(0, kind.name(), |_| {});
+        Ok(())
+    }
+
+    fn record(&mut self, _step: u32, r: &Rec<'_>, f: &mut RasterFrame<'_>) -> Result<Split> {
+        // Displaced surfaces are outlined by nothing: their triangles are made on the GPU.
+        let displaced = |d: &&Draw| f.tessellate && f.plan.pipelines[d.pipeline].displaced;
+        let outlined: Vec<Draw> = f.prepared.opaque.iter().filter(|d| !displaced(d)).copied().collect();
+        WireframePass::record(self, r.dev, r.cmd, &f.geo, &outlined);
+        Ok(Split::Done)
     }
 }

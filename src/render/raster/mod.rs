@@ -6,12 +6,16 @@
 
 use std::time::Instant;
 
+use ash::vk;
+
 use super::frame;
+use super::frame_graph::{FrameGraph, FramePass, Over};
 use super::frame_slot::FrameSlot;
 use super::gpu_scene::GpuScene;
 use super::integrator::Integrator;
 use super::made_for::MadeFor;
 use super::passes::billboards::Billboards;
+use super::passes::draws::Raster;
 use super::passes::forward::ForwardPass;
 use super::passes::lines::LinePass;
 use super::passes::particles::ParticleSystems;
@@ -20,7 +24,6 @@ use super::passes::skybox::SkyboxPass;
 use super::passes::wireframe::WireframePass;
 use super::passes::{Build, DrawTarget};
 use super::plan::{FramePlan, PassKind, PipelineKey};
-use super::raster_graph::{self, RasterGraph};
 use super::stats::RenderStats;
 use super::Target;
 use crate::error::{Error, Result};
@@ -57,18 +60,10 @@ pub(crate) struct Rasterizer {
     /// Frames in flight: one slot unless `set_frames_in_flight` asked for more. Slot 0's
     /// command buffer also carries the uploads and the particle readbacks.
     slots: Vec<FrameSlot>,
-    forward: ForwardPass,
-    shadows: Option<ShadowPass>,
-    skybox: Option<SkyboxPass>,
-    /// Only in scenes with billboards.
-    billboards: Option<Billboards>,
-    /// Only in scenes with emitters.
-    particles: Option<ParticleSystems>,
-    lines: Option<LinePass>,
-    /// Only with `RenderOptions::wireframe`.
-    wireframe: Option<WireframePass>,
-    /// The frame as passes and the resources they use: the order and every barrier.
-    graph: RasterGraph,
+    /// The frame's passes (only those the plan names: shadows, skybox, billboards, particles,
+    /// lines, wireframe where the scene has them), and the graph of what they use: the order
+    /// and every barrier.
+    frame: FrameGraph<Raster>,
     gpu: GpuScene,
     target: Target,
     /// Displacement runs in tessellation shaders (else displaced meshes were made on the CPU).
@@ -148,29 +143,18 @@ impl Rasterizer {
             .map(|o| plan.pipelines.iter().position(|k| *k == PipelineKey::of_object(scene, o, tessellate)).unwrap_or(0))
             .collect();
         let slots = vec![FrameSlot::new(ctx, commands, &gpu, shadows.as_ref(), billboards.as_ref(), 0)?];
-        let graph = raster_graph::build(raster_graph::Parts {
-            ctx,
-            plan: &plan,
-            target: &target,
-            slots: &slots,
-            shadows: shadows.as_ref(),
-            particles: particles.as_ref(),
-            lines: lines.as_ref(),
-        })?;
-        stats.graph = graph.graph.describe();
-        if let Some(e) = &graph.exposure {
-            e.report(&graph.graph, &mut stats);
+        let mut passes: Vec<Box<dyn FramePass<Raster>>> = vec![Box::new(forward)];
+        fn boxed<P: FramePass<Raster> + 'static>(p: Option<P>) -> Option<Box<dyn FramePass<Raster>>> {
+            p.map(|p| Box::new(p) as Box<dyn FramePass<Raster>>)
         }
+        passes.extend(
+            [boxed(shadows), boxed(skybox), boxed(billboards), boxed(particles), boxed(lines), boxed(wireframe)].into_iter().flatten(),
+        );
+        let frame = FrameGraph::build(&over(ctx, &plan, &target, &slots), passes)?;
+        frame.report(&mut stats);
         Ok(Rasterizer {
-            graph,
+            frame,
             slots,
-            forward,
-            shadows,
-            skybox,
-            billboards,
-            particles,
-            lines,
-            wireframe,
             gpu,
             target,
             tessellate,
@@ -187,11 +171,11 @@ impl Rasterizer {
     }
 
     fn check_same_scene(&self, scene: &Scene) -> Result<()> {
-        let sizes_changed = match &self.billboards {
+        let sizes_changed = match self.frame.get::<Billboards>() {
             Some(b) => !b.matches(scene),
             None => !scene.billboards.is_empty(),
         };
-        let particles_changed = match &self.particles {
+        let particles_changed = match self.frame.get::<ParticleSystems>() {
             Some(p) => !p.matches(scene),
             None => !scene.particles.is_empty(),
         };
@@ -210,6 +194,19 @@ impl Rasterizer {
         };
         problem.map_or(Ok(()), |p| Err(super::made_for::refused(scene, p)))
     }
+}
+
+/// What the rasterizer's graph is built over: the target, and each slot's host copies of
+/// the frame data with the buffers they fill.
+fn over<'a>(ctx: &'a Context, plan: &'a FramePlan, target: &'a Target, slots: &[FrameSlot]) -> Over<'a> {
+    let first: Vec<(&str, vk::Buffer, vk::Buffer)> = slots.first().map(|s| s.staging().collect()).unwrap_or_default();
+    let staged = (first.iter().enumerate())
+        .map(|(k, (name, _, bound))| {
+            let versions = slots.iter().filter_map(|s| s.staging().nth(k).map(|(_, host, _)| host)).collect();
+            (name.to_string(), versions, *bound)
+        })
+        .collect();
+    Over { ctx, plan, slots: slots.len(), target: Some(target), staged, pixels: Vec::new() }
 }
 
 impl Integrator for Rasterizer {
@@ -249,22 +246,12 @@ impl Integrator for Rasterizer {
             if let Some(t) = self.slots.first().map(|s| s.commands.timeout()) {
                 commands.set_timeout(t);
             }
-            self.slots.push(FrameSlot::new(&self.ctx, commands, &self.gpu, self.shadows.as_ref(), self.billboards.as_ref(), i)?);
+            let (shadows, billboards) = (self.frame.get::<ShadowPass>(), self.frame.get::<Billboards>());
+            self.slots.push(FrameSlot::new(&self.ctx, commands, &self.gpu, shadows, billboards, i)?);
         }
         // The graph again, over every slot's versions, from the states the frames so far left.
-        let mut graph = raster_graph::build(raster_graph::Parts {
-            ctx: &self.ctx,
-            plan: &self.plan,
-            target: &self.target,
-            slots: &self.slots,
-            shadows: self.shadows.as_ref(),
-            particles: self.particles.as_ref(),
-            lines: self.lines.as_ref(),
-        })?;
-        graph.graph.inherit(&self.graph.graph);
-        self.graph = graph;
-        self.stats.graph = self.graph.graph.describe();
-        self.stats.transient_memory = self.graph.graph.transient_memory();
+        self.frame.rebuild(&over(&self.ctx, &self.plan, &self.target, &self.slots))?;
+        self.frame.describe_into(&mut self.stats);
         Ok(())
     }
 
@@ -330,7 +317,7 @@ impl Integrator for Rasterizer {
         let t = Instant::now();
         let (w, h) = (self.plan.target.width, self.plan.target.height);
         let src = super::post::Source::Readback(self.target.readback(slot));
-        let post = super::post::exposed(self.plan.post, self.graph.exposure.as_ref(), slot, &mut self.stats)?;
+        let post = self.frame.post(slot, self.plan.post, &mut self.stats)?;
         super::post::deliver(post, (w, h), src, &mut self.encode_scratch, out)?;
         self.stats.readback = t.elapsed();
         Ok(())
@@ -338,14 +325,14 @@ impl Integrator for Rasterizer {
 
     /// Moves every particle system `frames` fixed steps on; the next render shows the result.
     fn advance(&mut self, frames: u64) {
-        if let Some(p) = &mut self.particles {
+        if let Some(p) = self.frame.get_mut::<ParticleSystems>() {
             p.wanted += frames;
         }
     }
 
     /// The simulation step the next frame shows (0 without particles).
     fn frame_number(&self) -> u64 {
-        self.particles.as_ref().map_or(0, |p| p.wanted)
+        self.frame.get::<ParticleSystems>().map_or(0, |p| p.wanted)
     }
 
     /// Emitter `index`'s particles at the step the next frame shows (running the steps

@@ -11,17 +11,20 @@ use crate::render::passes::particles::ParticleSystems;
 
 impl Rasterizer {
     pub(super) fn read_particle_buffer(&mut self, index: usize, order: bool) -> Result<Vec<u8>> {
-        let Some(systems) = &mut self.particles else { return Err(Error::invalid("particles", "the scene has no particle emitters")) };
+        let Rasterizer { frame, slots, ctx, .. } = self;
+        let Some(systems) = frame.get_mut::<ParticleSystems>() else {
+            return Err(Error::invalid("particles", "the scene has no particle emitters"));
+        };
         let what = if order { "an alpha emitter's sort order" } else { "an emitter" };
         let size = systems
             .buffer(index, order)
             .map(|b| b.desc.size)
             .ok_or_else(|| Error::invalid(format!("particles[{index}]"), format!("is not {what}")))?;
         let desc = BufferDesc { size, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback };
-        let readback = Buffer::new(self.ctx.device(), desc, "particle readback")?;
+        let readback = Buffer::new(ctx.device(), desc, "particle readback")?;
         // The readback buffer is dropped on return: a timed-out copy is waited out first.
-        self.slots.iter_mut().try_for_each(|s| s.commands.finish())?;
-        self.slots[0].commands.run_settled(|dev, cmd| {
+        slots.iter_mut().try_for_each(|s| s.commands.finish())?;
+        slots[0].commands.run_settled(|dev, cmd| {
             // Outside the frame graph (a readback for tools), so its own barriers, one full
             // barrier after everything before and after each dispatch of the simulation and
             // the sort (the graph's states stay true for the next frame).

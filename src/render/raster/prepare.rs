@@ -7,15 +7,16 @@ use std::time::Instant;
 use glam::Mat4;
 
 use super::Rasterizer;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::render::frame::{self, Draw};
+use crate::render::frame_graph::{Around, Rec};
 use crate::render::gpu_types::{FrameData, InstanceData};
-use crate::render::graph::Split;
+use crate::render::passes::draws::RasterFrame;
+use crate::render::passes::lines::LinePass;
+use crate::render::passes::particles::ParticleSystems;
 use crate::render::passes::Geometry;
 use crate::render::patch_levels::{self, LevelRule};
-use crate::render::plan::PassKind;
-use crate::render::raster_graph::{self, Node};
-use crate::scene::{ParticleBlend, Scene};
+use crate::scene::Scene;
 
 /// What a frame's CPU work (`frame::prepare`) is derived from, beyond what the renderer was
 /// made for: when none of it changed, the last frame's data is reused as it is, and neither
@@ -132,87 +133,30 @@ impl Rasterizer {
     }
 
     /// Records the frame (`copy`: the slot's host copies into the bound buffers first) by
-    /// walking the plan's passes, and submits it.
+    /// walking the frame graph, and submits it.
     pub(super) fn record_and_submit(&mut self, scene: &Scene, slot: usize, p: &frame::Prepared, copy: bool) -> Result<()> {
         let t = Instant::now();
         let bg = &scene.output.background;
         let clear = [bg[0], bg[1], bg[2], bg.get(3).copied().unwrap_or(1.0)];
         let depth_clear = if self.reverse_z { 0.0 } else { 1.0 };
-        if let Some(ps) = &mut self.particles {
+        if let Some(ps) = self.frame.get_mut::<ParticleSystems>() {
             ps.set_view(scene.camera.eye, scene.camera.ortho_axis());
         }
-        let geo = Geometry { instances: Some(&self.gpu.instances), ..self.gpu.geometry.view() };
-        if let Some(l) = &mut self.lines {
+        let steps = self.frame.get::<ParticleSystems>().map_or(0, |p| p.steps_due());
+        if let Some(l) = self.frame.get_mut::<LinePass>() {
             self.stats.line_segments = l.prepare(scene, slot)?;
-            if let (Some(h), Some(raw)) = (self.graph.line_vertices, l.vertex_buffer(slot)) {
-                self.graph.graph.set_buffer_version(h, slot, raw);
+            let version = l.graph_vertices().zip(l.vertex_buffer(slot));
+            if let Some((h, raw)) = version {
+                self.frame.graph.set_buffer_version(h, slot, raw);
             }
         }
-        let lines = self.lines.as_ref();
-        let wireframe = self.wireframe.as_ref();
-        // Displaced surfaces are outlined by nothing: their triangles are made on the GPU.
-        let outlined: Vec<Draw> = if wireframe.is_some() {
-            p.opaque.iter().filter(|d| !(self.tessellate && self.plan.pipelines[d.pipeline].displaced)).copied().collect()
-        } else {
-            Vec::new()
-        };
-        let (target, forward, shadows, skybox) = (&self.target, &self.forward, &self.shadows, &self.skybox);
-        let billboards = self.billboards.as_ref();
-        let particles = &mut self.particles;
-        let graph = &mut self.graph.graph;
-        let exposure = self.graph.exposure.as_ref();
-        let missing = |pass: PassKind| Error::invalid(format!("pass {}", pass.name()), "the plan names it but it was not built");
+        let geo = Geometry { instances: Some(&self.gpu.instances), ..self.gpu.geometry.view() };
+        let mut lent = RasterFrame { geo, prepared: p, plan: &self.plan, tessellate: self.tessellate };
+        let frame = &mut self.frame;
         let (commands, copies) = self.slots[slot].parts();
-        let steps = particles.as_ref().map_or(0, |p| p.steps_due());
-        let sort_steps = particles.as_ref().map(|p| p.sort_steps()).unwrap_or_default();
-        commands.submit(|dev, cmd| {
-            let mut sort_at = 0;
-            graph.record(dev, cmd, slot, |step, dev, cmd| {
-                let pass = match raster_graph::record_shared(step, (target, exposure), dev, cmd, (clear, depth_clear), slot)? {
-                    None => return Ok(Split::Done),
-                    Some(Node::Copies) => {
-                        if copy {
-                            copies.record(dev, cmd);
-                        }
-                        return Ok(Split::Done);
-                    }
-                    Some(Node::Pass(pass)) => pass,
-                    Some(node) => return Err(Error::invalid(format!("frame graph node {node:?}"), "is not the rasterizer's")),
-                };
-                match pass {
-                    PassKind::ParticleSimulation => {
-                        return Ok(particles.as_mut().ok_or_else(|| missing(pass))?.record_simulation(dev, cmd))
-                    }
-                    PassKind::ParticleSort => {
-                        return Ok(particles.as_ref().ok_or_else(|| missing(pass))?.record_sort(dev, cmd, &sort_steps, &mut sort_at))
-                    }
-                    PassKind::ShadowMap(layer) => {
-                        let s = shadows.as_ref().ok_or_else(|| missing(pass))?;
-                        let m = p.shadow_matrices.get(layer).ok_or_else(|| missing(pass))?;
-                        s.record_layer(dev, cmd, &geo, layer, m, &p.shadow_casters);
-                    }
-                    PassKind::Opaque => forward.record(dev, cmd, &geo, &p.opaque),
-                    PassKind::Lines => lines.ok_or_else(|| missing(pass))?.record(dev, cmd, slot),
-                    PassKind::Wireframe => wireframe.ok_or_else(|| missing(pass))?.record(dev, cmd, &geo, &outlined),
-                    PassKind::BillboardsAlphaTested => billboards.ok_or_else(|| missing(pass))?.record(dev, cmd, false),
-                    PassKind::Skybox => skybox.as_ref().ok_or_else(|| missing(pass))?.record(dev, cmd),
-                    PassKind::Transparent => forward.record(dev, cmd, &geo, &p.transparent),
-                    PassKind::BillboardsBlended => billboards.ok_or_else(|| missing(pass))?.record(dev, cmd, true),
-                    PassKind::ParticlesAlpha => {
-                        particles.as_ref().ok_or_else(|| missing(pass))?.record_draws(dev, cmd, ParticleBlend::Alpha)
-                    }
-                    PassKind::ParticlesAdditive => {
-                        particles.as_ref().ok_or_else(|| missing(pass))?.record_draws(dev, cmd, ParticleBlend::Additive)
-                    }
-                    PassKind::RayTrace(..) | PassKind::RadiositySolve | PassKind::RadiosityDisplay => return Err(missing(pass)),
-                    // The resolve is the end of the rendering scope; the rest are the graph's
-                    // own nodes, and encoding runs after the fence.
-                    PassKind::Resolve(_) | PassKind::Downsample(_) | PassKind::Readback | PassKind::AutoExposure | PassKind::Encode(_) => {}
-                }
-                Ok(Split::Done)
-            })
-        })?;
-        self.stats.barriers_per_frame = self.graph.graph.barriers_last();
+        let around = Around { target: Some(&self.target), clear, depth_clear, copies: copy.then_some(copies) };
+        commands.submit(|dev, cmd| frame.record(&Rec { dev, cmd, slot }, &mut lent, &around))?;
+        self.stats.barriers_per_frame = self.frame.graph.barriers_last();
         self.stats.simulation_steps = steps;
         self.stats.render = t.elapsed();
         self.stats.instances_drawn = p.instances_drawn;

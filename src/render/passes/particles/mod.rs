@@ -5,6 +5,7 @@
 use ash::vk;
 use glam::DVec3;
 
+mod graph;
 mod sort;
 
 use sort::KeysPush;
@@ -17,7 +18,7 @@ use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::{self, Binding, ParticleVert};
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, ComputeDesc, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
 use crate::render::bindings::{self, PARTICLES, PARTICLE_ORDER};
-use crate::render::graph::Split;
+use crate::render::graph::{BufferHandle, Split};
 use crate::scene::particles::{self, Emitter, Particle, ParticleBlend};
 use crate::scene::Scene;
 
@@ -84,6 +85,10 @@ pub struct ParticleSystems {
     pub last_eye: DVec3,
     /// The view axis of the last frame's orthographic camera (`None` in perspective).
     pub last_axis: Option<DVec3>,
+    /// The state buffers and sort orders (`true`) as the frame graph knows them.
+    handles: Vec<(BufferHandle, bool)>,
+    /// The sort's next dispatch in this recording.
+    sort_at: usize,
 }
 
 fn blend_index(b: ParticleBlend) -> usize {
@@ -236,6 +241,8 @@ impl ParticleSystems {
             fresh: true,
             last_eye: scene.camera.eye,
             last_axis: None,
+            handles: Vec::new(),
+            sort_at: 0,
         }))
     }
 

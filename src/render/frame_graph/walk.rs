@@ -1,0 +1,233 @@
+//! Building a frame's graph from the plan and its passes, and recording it.
+
+use ash::vk;
+
+use super::{Bound, Declare, FrameKind, FramePass, NodeId, Rec, Shared};
+use crate::error::{Error, Result};
+use crate::gpu::barrier::{BufferAccess, ImageAccess};
+use crate::gpu::{Buffer, Commands, Context};
+use crate::render::frame_slot::Copies;
+use crate::render::graph::{BufferHandle, Graph, GraphBuilder, ImageHandle, Split, Step};
+use crate::render::passes::shared_pass;
+use crate::render::plan::{FramePlan, PassKind, Post};
+use crate::render::stats::RenderStats;
+use crate::render::Target;
+
+/// What a frame's graph is built over.
+pub(crate) struct Over<'a> {
+    pub ctx: &'a Context,
+    pub plan: &'a FramePlan,
+    /// Frame slots (at least 1).
+    pub slots: usize,
+    /// The target the plan draws into, where it has one: its images, its steps and its
+    /// readbacks (the frame's pixels).
+    pub target: Option<&'a Target>,
+    /// (name, its host copy in each slot, the buffer it fills) for each piece of frame data.
+    pub staged: Vec<(String, Vec<vk::Buffer>, vk::Buffer)>,
+    /// The frame's float pixels per slot where no target holds them (a traced frame's).
+    pub pixels: Vec<&'a Buffer>,
+}
+
+/// Around a recording: the target's scope and the frame data's copies.
+pub(crate) struct Around<'a> {
+    pub target: Option<&'a Target>,
+    pub clear: [f32; 4],
+    /// 0 for reverse-Z, 1 for conventional depth.
+    pub depth_clear: f32,
+    /// The slot's host copies, where the bound buffers do not hold this frame's data yet.
+    pub copies: Option<Copies<'a>>,
+}
+
+/// A frame graph and the passes its nodes record. Field order is drop order: the graph's
+/// transients before the passes whose sets name them.
+pub(crate) struct FrameGraph<K: FrameKind> {
+    pub graph: Graph<NodeId>,
+    passes: Vec<Box<dyn FramePass<K>>>,
+    /// The integrator's own passes; those after were made for this graph (`shared_pass`).
+    own: usize,
+}
+
+/// The target's images and readback in a graph.
+struct TargetNodes {
+    color: ImageHandle,
+    resolve: Option<ImageHandle>,
+    levels: Vec<(ImageHandle, u32, u32)>,
+    readback: BufferHandle,
+}
+
+impl<K: FrameKind> FrameGraph<K> {
+    /// The graph of `over`'s plan, drawn by `passes` and the passes every integrator shares.
+    pub fn build(over: &Over<'_>, mut passes: Vec<Box<dyn FramePass<K>>>) -> Result<FrameGraph<K>> {
+        let own = passes.len();
+        let graph = compose(over, &mut passes, own)?;
+        Ok(FrameGraph { graph, passes, own })
+    }
+
+    /// The graph again (for more frame slots), from the states the frames so far left.
+    pub fn rebuild(&mut self, over: &Over<'_>) -> Result<()> {
+        let mut graph = compose(over, &mut self.passes, self.own)?;
+        graph.inherit(&self.graph);
+        self.graph = graph;
+        Ok(())
+    }
+
+    /// The graph's description and transient memory, and what the shared passes built.
+    pub fn report(&self, stats: &mut RenderStats) {
+        self.describe_into(stats);
+        self.passes[self.own..].iter().for_each(|p| p.report(&self.graph, stats));
+    }
+
+    /// The graph's description and transient memory.
+    pub fn describe_into(&self, stats: &mut RenderStats) {
+        stats.graph = self.graph.describe();
+        stats.transient_memory = self.graph.transient_memory();
+    }
+
+    /// The pass of type `T`, where the frame has one.
+    pub fn get<T: 'static>(&self) -> Option<&T> {
+        self.passes.iter().find_map(|p| (**p).as_any().downcast_ref::<T>())
+    }
+
+    pub fn get_mut<T: 'static>(&mut self) -> Option<&mut T> {
+        self.passes.iter_mut().find_map(|p| (**p).as_any_mut().downcast_mut::<T>())
+    }
+
+    /// The host's post-processing of slot `slot`'s pixels, through every pass's `post`.
+    pub fn post(&self, slot: usize, post: Post, stats: &mut RenderStats) -> Result<Post> {
+        self.passes.iter().try_fold(post, |post, p| p.post(slot, post, stats))
+    }
+
+    /// Records the frame for slot `slot` into `cmd`.
+    pub fn record(&mut self, r: &Rec<'_>, frame: &mut K::Frame<'_>, around: &Around<'_>) -> Result<()> {
+        let FrameGraph { graph, passes, .. } = self;
+        let slot = r.slot;
+        graph.record(r.dev, r.cmd, slot, |step, dev, cmd| one_step(step, passes, &Rec { dev, cmd, slot }, frame, around))
+    }
+
+    /// Records and submits the frame for slot `slot` (no target), leaving out the nodes
+    /// `skip` names: submission by submission as split passes ask.
+    pub fn run(&mut self, commands: &mut Commands, slot: usize, skip: impl Fn(&NodeId) -> bool, frame: &mut K::Frame<'_>) -> Result<()> {
+        let FrameGraph { graph, passes, .. } = self;
+        let around = Around { target: None, clear: [0.0; 4], depth_clear: 0.0, copies: None };
+        graph.run(commands, slot, skip, |step, dev, cmd| one_step(step, passes, &Rec { dev, cmd, slot }, frame, &around))
+    }
+}
+
+fn one_step<K: FrameKind>(
+    step: Step<'_, NodeId>,
+    passes: &mut [Box<dyn FramePass<K>>],
+    r: &Rec<'_>,
+    frame: &mut K::Frame<'_>,
+    around: &Around<'_>,
+) -> Result<Split> {
+    let target = || around.target.ok_or_else(|| Error::invalid("frame graph", "a target step in a frame with no target"));
+    let (dev, cmd) = (r.dev, r.cmd);
+    match step {
+        Step::BeginTarget => target()?.begin_rendering(dev, cmd, around.clear, around.depth_clear),
+        Step::EndTarget => target()?.end_rendering(dev, cmd),
+        Step::Pass(NodeId::Copies) => {
+            if let Some(c) = &around.copies {
+                c.record(dev, cmd);
+            }
+        }
+        Step::Pass(NodeId::Resolve) => {}
+        Step::Pass(NodeId::Blit(level)) => target()?.record_blit(dev, cmd, *level),
+        Step::Pass(NodeId::CopyOut) => target()?.record_copy_out(dev, cmd, r.slot),
+        Step::Pass(NodeId::Pass { pass, step }) => {
+            let missing = || Error::invalid(format!("frame graph pass {pass}"), "the graph names it but the frame has no such pass");
+            return passes.get_mut(*pass).ok_or_else(missing)?.record(*step, r, frame);
+        }
+    }
+    Ok(Split::Done)
+}
+
+/// Declares `over`'s frame: the frame data's copies, the target, then each of the plan's
+/// kinds by the pass that draws it (one of `passes`, a target step, or a shared pass made
+/// now, after the first `own`); compiled, its transients made and bound.
+fn compose<K: FrameKind>(over: &Over<'_>, passes: &mut Vec<Box<dyn FramePass<K>>>, own: usize) -> Result<Graph<NodeId>> {
+    passes.truncate(own);
+    let mut g = GraphBuilder::new();
+    let slots = over.slots.max(1);
+    let mut shared = Shared { slots, first_in_target: true, ..Shared::default() };
+    if !over.staged.is_empty() {
+        let mut staged = Vec::new();
+        for (name, versions, bound) in &over.staged {
+            staged.push(g.import_host_buffer(&format!("{name} (host copy)"), versions));
+            shared.frame_data.push(g.import_buffer(name, *bound));
+        }
+        let bound = shared.frame_data.clone();
+        g.pass(NodeId::Copies, "frame data copies", |u| {
+            staged.iter().for_each(|h| {
+                u.buffer(*h, BufferAccess::TransferSrc);
+            });
+            bound.iter().for_each(|h| {
+                u.buffer(*h, BufferAccess::TransferDst);
+            });
+        });
+    }
+    let target = over.target.map(|t| {
+        let (color, resolve, depth, levels) = t.graph_images();
+        let color_h = g.import_image("target colour", color.raw, color.full_range());
+        let resolve = resolve.map(|r| g.import_image("target resolve", r.raw, r.full_range()));
+        shared.depth = depth.map(|d| g.import_image("target depth", d.raw, d.full_range()));
+        let levels = (levels.iter())
+            .map(|l| {
+                (g.import_image(&format!("target {}x{}", l.desc.width, l.desc.height), l.raw, l.full_range()), l.desc.width, l.desc.height)
+            })
+            .collect();
+        let readbacks: Vec<vk::Buffer> = (0..slots).map(|s| t.readback(s).buffer_raw()).collect();
+        let readback = g.import_buffer_per_slot("target readback", &readbacks);
+        g.output(readback);
+        shared.color = Some(color_h);
+        shared.pixels = Some(readback);
+        TargetNodes { color: color_h, resolve, levels, readback }
+    });
+    for (i, p) in passes.iter_mut().enumerate() {
+        p.import(&mut Declare { g: &mut g, shared: &mut shared, pass: i });
+    }
+    for &kind in &over.plan.passes {
+        if let Some(i) = passes.iter().position(|p| p.draws(kind)) {
+            passes[i].declare(kind, &mut Declare { g: &mut g, shared: &mut shared, pass: i })?;
+            continue;
+        }
+        match (kind, &target) {
+            (PassKind::Resolve(_), Some(t)) => g.pass(NodeId::Resolve, kind.name(), |u| {
+                // Ending the rendering scope averages the samples into the resolve image.
+                u.in_target().image(t.color, ImageAccess::Color);
+                if let Some(r) = t.resolve {
+                    u.image_discarding(r, ImageAccess::Color);
+                }
+            }),
+            (PassKind::Downsample(_), Some(t)) => {
+                for (k, &(level, w, h)) in t.levels.iter().enumerate() {
+                    let src = if k == 0 { t.resolve.unwrap_or(t.color) } else { t.levels[k - 1].0 };
+                    g.pass(NodeId::Blit(k), format!("supersampling blit to {w}x{h}"), |u| {
+                        u.image(src, ImageAccess::TransferSrc).image_discarding(level, ImageAccess::TransferDst);
+                    });
+                }
+            }
+            (PassKind::Readback, Some(t)) => g.pass(NodeId::CopyOut, kind.name(), |u| {
+                u.image(t.levels.last().map(|l| l.0).or(t.resolve).unwrap_or(t.color), ImageAccess::TransferSrc)
+                    .buffer(t.readback, BufferAccess::TransferDst);
+            }),
+            // On the CPU: the encoding after the fence, the radiosity solve once.
+            (PassKind::Encode(_) | PassKind::RadiositySolve, _) => {}
+            _ => {
+                let made = shared_pass::<K>(kind, over)?;
+                let mut p =
+                    made.ok_or_else(|| Error::invalid(format!("pass {}", kind.name()), "the plan names it but nothing draws it"))?;
+                p.declare(kind, &mut Declare { g: &mut g, shared: &mut shared, pass: passes.len() })?;
+                passes.push(p);
+            }
+        }
+    }
+    let mut graph = g.compile()?;
+    graph.allocate(over.ctx.device())?;
+    let readbacks: Vec<&Buffer> = match over.target {
+        Some(t) => (0..slots).map(|s| t.readback(s).buffer()).collect(),
+        None => over.pixels.clone(),
+    };
+    let bound = Bound { graph: &graph, pixels: &readbacks };
+    passes.iter_mut().try_for_each(|p| p.bind(&bound))?;
+    Ok(graph)
+}
