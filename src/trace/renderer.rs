@@ -1,6 +1,6 @@
 //! The ray tracer's side of `SceneRenderer`: the scene's acceleration structures built once
 //! on the CPU and uploaded, and per frame the camera-relative instances and top level, the
-//! frame and light buffers, then the frame's graph (`TracePass::graph`): the sums reset,
+//! frame and light buffers, then the frame's graph (`nodes::TraceNodes`): the sums reset,
 //! the tiles in as many submissions as they need (`tile_run`: no single submission runs
 //! long, GPUs have watchdogs) and the copies to the host, whose pixels are then delivered.
 

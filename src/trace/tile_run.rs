@@ -1,5 +1,5 @@
 //! How the trace pass's tiles are cut into dispatches and submissions: the split pass of a
-//! traced frame's graph (`pass::TraceNode::Tiles`), one dispatch per call.
+//! traced frame's graph (`nodes::TraceNodes`' tiles step), one dispatch per call.
 //!
 //! A tile goes in dispatches of `batch` samples a pixel, chained in a submission of about
 //! 2^20 pixel samples (GPUs have watchdogs; a small tile with many samples needs few
