@@ -113,6 +113,7 @@ struct Radiosity;
 
 impl FrameKind for Radiosity {
     type Frame<'a> = &'a MeshDraw;
+    type Bindings<'a> = ();
 }
 
 /// The display pass: the solution's mesh, into the target.

@@ -29,6 +29,7 @@ pub(crate) struct TraceFrame<'a> {
 
 impl FrameKind for Trace {
     type Frame<'a> = TraceFrame<'a>;
+    type Bindings<'a> = ();
 }
 
 /// A buffer the tiles use: (name, buffer, written by the host, how the shader reads it).

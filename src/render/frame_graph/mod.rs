@@ -33,6 +33,8 @@ pub(crate) use walk::{Around, FrameGraph, Over};
 /// An integrator's kind of frame: what its recordings lend the passes.
 pub(crate) trait FrameKind: 'static {
     type Frame<'a>;
+    /// What the passes bind their descriptor sets to once all are made (`connect`).
+    type Bindings<'a>;
 }
 
 /// A node of a frame graph.
@@ -151,10 +153,20 @@ impl<T: Any> AsAny for T {
     }
 }
 
+/// The pass of type `T` among `passes`.
+pub(crate) fn find<T: 'static, K: FrameKind>(passes: &[Box<dyn FramePass<K>>]) -> Option<&T> {
+    passes.iter().find_map(|p| (**p).as_any().downcast_ref::<T>())
+}
+
 /// One pass of a frame, for integrators of kind `K`.
 pub(crate) trait FramePass<K: FrameKind>: AsAny + Send {
     /// Whether this pass draws `kind` of the plan.
     fn draws(&self, kind: PassKind) -> bool;
+
+    /// Writes the descriptor sets over the scene's resources and the other passes'.
+    fn connect(&self, _bindings: &K::Bindings<'_>) -> Result<()> {
+        Ok(())
+    }
 
     /// Imports the resources the pass owns into the graph, before any pass declares its
     /// nodes (publishing in `Declare::shared` those others use).
@@ -180,3 +192,6 @@ pub(crate) trait FramePass<K: FrameKind>: AsAny + Send {
         Ok(post)
     }
 }
+
+#[cfg(test)]
+mod tests;

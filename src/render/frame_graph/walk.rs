@@ -85,7 +85,7 @@ impl<K: FrameKind> FrameGraph<K> {
 
     /// The pass of type `T`, where the frame has one.
     pub fn get<T: 'static>(&self) -> Option<&T> {
-        self.passes.iter().find_map(|p| (**p).as_any().downcast_ref::<T>())
+        super::find(&self.passes)
     }
 
     pub fn get_mut<T: 'static>(&mut self) -> Option<&mut T> {
@@ -216,7 +216,9 @@ fn compose<K: FrameKind>(over: &Over<'_>, passes: &mut Vec<Box<dyn FramePass<K>>
                 let made = shared_pass::<K>(kind, over)?;
                 let mut p =
                     made.ok_or_else(|| Error::invalid(format!("pass {}", kind.name()), "the plan names it but nothing draws it"))?;
-                p.declare(kind, &mut Declare { g: &mut g, shared: &mut shared, pass: passes.len() })?;
+                let d = &mut Declare { g: &mut g, shared: &mut shared, pass: passes.len() };
+                p.import(d);
+                p.declare(kind, d)?;
                 passes.push(p);
             }
         }

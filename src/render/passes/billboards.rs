@@ -6,7 +6,7 @@ use ash::vk;
 use super::draws::{self};
 use super::draws::{Raster, RasterFrame};
 use super::sprite;
-use super::Build;
+use super::{Build, Inputs};
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader;
@@ -120,6 +120,11 @@ impl Billboards {
             }
         }
     }
+}
+
+/// The billboard groups, where the scene has some.
+pub(crate) fn make(b: &mut Build<'_>, i: &Inputs<'_>) -> Result<Option<Box<dyn FramePass<Raster>>>> {
+    Ok(super::boxed(Billboards::new(b, &i.gpu.frame)?))
 }
 
 /// The alpha-tested groups (step 0), after the opaque draws, and the blended ones (step 1)

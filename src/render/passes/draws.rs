@@ -24,6 +24,7 @@ pub(crate) struct RasterFrame<'a> {
 
 impl FrameKind for Raster {
     type Frame<'a> = RasterFrame<'a>;
+    type Bindings<'a> = super::Bindings<'a>;
 }
 
 /// The colour and depth target a pass's pipelines draw into.

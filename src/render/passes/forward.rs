@@ -6,14 +6,16 @@ use ash::vk;
 
 use super::draws::{self, DrawTarget, Geometry};
 use super::draws::{Raster, RasterFrame};
+use super::shadow::ShadowPass;
 use super::Build;
+use super::{Bindings, Inputs};
 use crate::error::{Error, Result};
 use crate::gpu::barrier::{ImageAccess, Shaders};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::Binding;
 use crate::gpu::{Blend, CullMode, GraphicsDesc, Image, Pipeline, Tessellation};
 use crate::render::frame::Draw;
-use crate::render::frame_graph::{Declare, FramePass, Rec};
+use crate::render::frame_graph::{find, Declare, FramePass, Rec};
 use crate::render::gpu_types::{with_instances, with_tangents, MeshVertex};
 use crate::render::graph::Split;
 use crate::render::materials::{self, MaterialMaps};
@@ -120,11 +122,22 @@ impl ForwardPass {
     }
 }
 
+/// The forward pass, always.
+pub(crate) fn make(b: &mut Build<'_>, i: &Inputs<'_>) -> Result<Option<Box<dyn FramePass<Raster>>>> {
+    Ok(super::boxed(Some(ForwardPass::new(b, &i.gpu.textures)?)))
+}
+
 /// The opaque draws (step 0) and the transparent ones (step 1), into the target, sampling
 /// the shadow map where there is one.
 impl FramePass<Raster> for ForwardPass {
     fn draws(&self, kind: PassKind) -> bool {
         matches!(kind, PassKind::Opaque | PassKind::Transparent)
+    }
+
+    /// On the scene's resources and the shadow pass's map.
+    fn connect(&self, s: &Bindings<'_>) -> Result<()> {
+        let shadows = find::<ShadowPass, Raster>(s.passes).map(|p| (&p.map, &p.sampler, &p.matrices));
+        self.write_sets(|bind| s.gpu.resource(bind, shadows))
     }
 
     fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {

@@ -10,7 +10,7 @@ use glam::DVec3;
 
 use super::draws;
 use super::draws::{Raster, RasterFrame};
-use super::Build;
+use super::{Bindings, Build, Inputs};
 use crate::curves::shape::dashes;
 use crate::curves::{Curve, CurveStyle, LineMode};
 use crate::error::{Error, Result};
@@ -243,11 +243,20 @@ pub fn segments(curves: &[Curve], camera: &Camera, width: u32, height: u32) -> V
     out
 }
 
+/// The line pass, where the scene draws lines.
+pub(crate) fn make(b: &mut Build<'_>, _i: &Inputs<'_>) -> Result<Option<Box<dyn FramePass<Raster>>>> {
+    Ok(super::boxed(LinePass::new(b)?))
+}
+
 /// The lines, into the target, from the frame slot's own vertex buffer (each slot's is a
 /// version of one graph resource, set as `prepare` makes it).
 impl FramePass<Raster> for LinePass {
     fn draws(&self, kind: PassKind) -> bool {
         kind == PassKind::Lines
+    }
+
+    fn connect(&self, s: &Bindings<'_>) -> Result<()> {
+        self.write_sets(&s.gpu.frame)
     }
 
     fn import(&mut self, d: &mut Declare<'_>) {

@@ -14,11 +14,13 @@ pub mod skybox;
 mod sprite;
 pub mod wireframe;
 
+pub(crate) use draws::Raster;
 pub use draws::{DrawTarget, Geometry, MeshRange};
 
 use crate::error::Result;
 use crate::gpu::{Commands, Context};
 use crate::render::frame_graph::{FrameKind, FramePass, Over};
+use crate::render::gpu_scene::GpuScene;
 use crate::render::plan::{FramePlan, PassKind};
 use crate::render::stats::RenderStats;
 use crate::scene::Scene;
@@ -35,6 +37,32 @@ pub struct Build<'a> {
     pub target: DrawTarget,
     pub commands: &'a mut Commands,
     pub stats: &'a mut RenderStats,
+}
+
+/// What a rasterizer pass is made from beyond `Build`: the uploaded scene, the wireframe
+/// asked for.
+pub(crate) struct Inputs<'a> {
+    pub gpu: &'a GpuScene,
+    pub wireframe: Option<&'a wireframe::Wireframe>,
+}
+
+/// What a rasterizer pass binds once every pass is made (`FramePass::connect`): the uploaded
+/// scene, and the other passes (the shading passes sample the shadow pass's map).
+pub(crate) struct Bindings<'a> {
+    pub gpu: &'a GpuScene,
+    pub passes: &'a [Box<dyn FramePass<Raster>>],
+}
+
+/// Makes a rasterizer pass where the plan names what it draws.
+pub(crate) type Make = fn(&mut Build<'_>, &Inputs<'_>) -> Result<Option<Box<dyn FramePass<Raster>>>>;
+
+/// The rasterizer's passes, each made only where the scene needs it.
+pub(crate) const RASTER_PASSES: [Make; 7] =
+    [forward::make, shadow::make, skybox::make, billboards::make, particles::make, lines::make, wireframe::make];
+
+/// `pass`, boxed as a rasterizer pass.
+fn boxed<P: FramePass<Raster> + 'static>(pass: Option<P>) -> Option<Box<dyn FramePass<Raster>>> {
+    pass.map(|p| Box::new(p) as Box<dyn FramePass<Raster>>)
 }
 
 /// The pass every integrator runs for `kind`, made for the graph `over` describes; `None`

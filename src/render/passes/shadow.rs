@@ -5,7 +5,7 @@ use ash::vk;
 
 use super::draws::{self, Geometry};
 use super::draws::{Raster, RasterFrame};
-use super::Build;
+use super::{Bindings, Build, Inputs};
 use crate::error::Error;
 use crate::error::Result;
 use crate::gpu::barrier::ImageAccess;
@@ -174,10 +174,20 @@ impl ShadowPass {
     }
 }
 
+/// The shadow pass where the plan has a shadow-casting light.
+pub(crate) fn make(b: &mut Build<'_>, _i: &Inputs<'_>) -> Result<Option<Box<dyn FramePass<Raster>>>> {
+    Ok(super::boxed(ShadowPass::new(b)?))
+}
+
 /// Layer `n` of the map is step `n`: each draws every caster from its light.
 impl FramePass<Raster> for ShadowPass {
     fn draws(&self, kind: PassKind) -> bool {
         matches!(kind, PassKind::ShadowMap(_))
+    }
+
+    /// On the instances (and the frame, which sets the patches' levels).
+    fn connect(&self, s: &Bindings<'_>) -> Result<()> {
+        self.write_sets(&s.gpu.instances, &s.gpu.frame)
     }
 
     fn import(&mut self, d: &mut Declare<'_>) {

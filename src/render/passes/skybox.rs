@@ -5,8 +5,8 @@ use ash::vk;
 
 use super::draws::{self};
 use super::draws::{Raster, RasterFrame};
-use super::Build;
-use crate::error::Result;
+use super::{Bindings, Build, Inputs};
+use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader;
 use crate::gpu::{Buffer, CullMode, DepthTest, GraphicsDesc, Image, Pipeline, Sampler};
@@ -57,9 +57,23 @@ impl SkyboxPass {
     }
 }
 
+/// The skybox where the plan draws one.
+pub(crate) fn make(b: &mut Build<'_>, _i: &Inputs<'_>) -> Result<Option<Box<dyn FramePass<Raster>>>> {
+    if !b.plan.has(PassKind::Skybox) {
+        return Ok(None);
+    }
+    Ok(super::boxed(Some(SkyboxPass::new(b)?)))
+}
+
 impl FramePass<Raster> for SkyboxPass {
     fn draws(&self, kind: PassKind) -> bool {
         kind == PassKind::Skybox
+    }
+
+    /// On the environment cube.
+    fn connect(&self, s: &Bindings<'_>) -> Result<()> {
+        let (cube, sampler) = s.gpu.environment.as_ref().ok_or_else(|| Error::invalid("skybox", "the scene has no environment map"))?;
+        self.write_sets(&s.gpu.frame, cube, sampler)
     }
 
     fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {

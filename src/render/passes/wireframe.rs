@@ -7,7 +7,7 @@
 use ash::vk;
 
 use super::draws::{Geometry, Raster, RasterFrame};
-use super::Build;
+use super::{Bindings, Build, Inputs};
 use crate::error::{Error, Result};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::{Binding, WireframeFrag, WireframeVert};
@@ -142,10 +142,22 @@ impl WireframePass {
     }
 }
 
+/// The wireframe, where it was asked for.
+pub(crate) fn make(b: &mut Build<'_>, i: &Inputs<'_>) -> Result<Option<Box<dyn FramePass<Raster>>>> {
+    let Some(w) = i.wireframe else { return Ok(None) };
+    Ok(super::boxed(Some(WireframePass::new(b, w)?)))
+}
+
 /// Over the opaque draws, after them.
 impl FramePass<Raster> for WireframePass {
     fn draws(&self, kind: PassKind) -> bool {
         kind == PassKind::Wireframe
+    }
+
+    /// On the frame uniforms and the geometry.
+    fn connect(&self, s: &Bindings<'_>) -> Result<()> {
+        let g = &s.gpu.geometry;
+        self.write_sets(&s.gpu.frame, g.vertices.as_ref(), g.indices.as_ref())
     }
 
     fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {

@@ -9,21 +9,16 @@ use std::time::Instant;
 use ash::vk;
 
 use super::frame;
-use super::frame_graph::{FrameGraph, FramePass, Over};
+use super::frame_graph::{find, FrameGraph, FramePass, Over};
 use super::frame_slot::FrameSlot;
 use super::gpu_scene::GpuScene;
 use super::integrator::Integrator;
 use super::made_for::MadeFor;
 use super::passes::billboards::Billboards;
-use super::passes::draws::Raster;
-use super::passes::forward::ForwardPass;
-use super::passes::lines::LinePass;
 use super::passes::particles::ParticleSystems;
 use super::passes::shadow::ShadowPass;
-use super::passes::skybox::SkyboxPass;
-use super::passes::wireframe::WireframePass;
-use super::passes::{Build, DrawTarget};
-use super::plan::{FramePlan, PassKind, PipelineKey};
+use super::passes::{Bindings, Build, DrawTarget, Inputs, Raster, RASTER_PASSES};
+use super::plan::{FramePlan, PipelineKey};
 use super::stats::RenderStats;
 use super::Target;
 use crate::error::{Error, Result};
@@ -110,46 +105,23 @@ impl Rasterizer {
         build.stats.upload = t_upload.elapsed();
 
         let t_pipelines = Instant::now();
-        let forward = ForwardPass::new(&mut build, &gpu.textures)?;
-        let shadows = ShadowPass::new(&mut build)?;
-        let skybox = if plan.has(PassKind::Skybox) { Some(SkyboxPass::new(&mut build)?) } else { None };
-        let billboards = Billboards::new(&mut build, &gpu.frame)?;
-        let particles = ParticleSystems::new(&mut build, &gpu.frame)?;
-        let lines = LinePass::new(&mut build)?;
-        let wireframe = options.wireframe.map(|w| WireframePass::new(&mut build, &w)).transpose()?;
+        let mut passes: Vec<Box<dyn FramePass<Raster>>> = Vec::new();
+        let inputs = Inputs { gpu: &gpu, wireframe: options.wireframe.as_ref() };
+        for make in RASTER_PASSES {
+            passes.extend(make(&mut build, &inputs)?);
+        }
         stats.pipeline_creation = t_pipelines.elapsed();
-        stats.passes = plan.passes.iter().map(|p| p.name()).collect();
-
         // Bind what each pass reads.
-        let shadow_res = shadows.as_ref().map(|s| (&s.map, &s.sampler, &s.matrices));
-        forward.write_sets(|b| gpu.resource(b, shadow_res))?;
-        if let Some(s) = &shadows {
-            s.write_sets(&gpu.instances, &gpu.frame)?;
-        }
-        if let Some(l) = &lines {
-            l.write_sets(&gpu.frame)?;
-        }
-        if let Some(w) = &wireframe {
-            w.write_sets(&gpu.frame, gpu.geometry.vertices.as_ref(), gpu.geometry.indices.as_ref())?;
-        }
-        if let Some(sky) = &skybox {
-            let (cube, sampler) = gpu.environment.as_ref().ok_or_else(|| Error::invalid("skybox", "the scene has no environment map"))?;
-            sky.write_sets(&gpu.frame, cube, sampler)?;
-        }
+        passes.iter().try_for_each(|p| p.connect(&Bindings { gpu: &gpu, passes: &passes }))?;
+        stats.passes = plan.passes.iter().map(|p| p.name()).collect();
 
         let pipeline_of: Vec<usize> = scene
             .objects
             .iter()
             .map(|o| plan.pipelines.iter().position(|k| *k == PipelineKey::of_object(scene, o, tessellate)).unwrap_or(0))
             .collect();
-        let slots = vec![FrameSlot::new(ctx, commands, &gpu, shadows.as_ref(), billboards.as_ref(), 0)?];
-        let mut passes: Vec<Box<dyn FramePass<Raster>>> = vec![Box::new(forward)];
-        fn boxed<P: FramePass<Raster> + 'static>(p: Option<P>) -> Option<Box<dyn FramePass<Raster>>> {
-            p.map(|p| Box::new(p) as Box<dyn FramePass<Raster>>)
-        }
-        passes.extend(
-            [boxed(shadows), boxed(skybox), boxed(billboards), boxed(particles), boxed(lines), boxed(wireframe)].into_iter().flatten(),
-        );
+        let (shadows, billboards) = (find::<ShadowPass, Raster>(&passes), find::<Billboards, Raster>(&passes));
+        let slots = vec![FrameSlot::new(ctx, commands, &gpu, shadows, billboards, 0)?];
         let frame = FrameGraph::build(&over(ctx, &plan, &target, &slots), passes)?;
         frame.report(&mut stats);
         Ok(Rasterizer {

@@ -8,12 +8,18 @@ use crate::gpu::barrier::{BufferAccess, Shaders};
 use crate::render::frame_graph::{Declare, FramePass, Rec};
 use crate::render::graph::Split;
 use crate::render::passes::draws::{Raster, RasterFrame};
+use crate::render::passes::{Build, Inputs};
 use crate::render::plan::PassKind;
 use crate::scene::ParticleBlend;
 
 const SIMULATION: u32 = 0;
 const SORT: u32 = 1;
 const ALPHA: u32 = 2;
+
+/// The particle systems, where the scene has emitters.
+pub(crate) fn make(b: &mut Build<'_>, i: &Inputs<'_>) -> Result<Option<Box<dyn FramePass<Raster>>>> {
+    Ok(crate::render::passes::boxed(ParticleSystems::new(b, &i.gpu.frame)?))
+}
 
 impl FramePass<Raster> for ParticleSystems {
     fn draws(&self, kind: PassKind) -> bool {

@@ -6,6 +6,7 @@ use ash::vk;
 use glam::DVec3;
 
 mod graph;
+pub(crate) use graph::make;
 mod sort;
 
 use sort::KeysPush;
