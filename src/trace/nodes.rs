@@ -8,9 +8,9 @@ use ash::vk;
 
 use super::pass::{SharedBuffers, TracePass};
 use super::tile_run::TileRun;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::gpu::barrier::{BufferAccess, Shaders};
-use crate::render::frame_graph::{Declare, FrameKind, FramePass, NodeId, Rec};
+use crate::render::frame_graph::{unknown_step, Declare, FrameGraph, FrameKind, FramePass, NodeId, Rec};
 use crate::render::graph::{BufferHandle, Split};
 use crate::render::plan::PassKind;
 
@@ -44,9 +44,19 @@ pub(crate) struct TraceNodes {
     readback: vk::Buffer,
     sums_readback: vk::Buffer,
     reads: Vec<Read>,
-    /// Their handles in the graph (`import`): sums, pixels, counters, readback, sums
-    /// readback, then the reads.
-    handles: Vec<BufferHandle>,
+    /// Their handles in the graph, once imported.
+    handles: Option<Handles>,
+}
+
+/// The trace pass's buffers as the graph knows them.
+struct Handles {
+    sums: BufferHandle,
+    pixels: BufferHandle,
+    counters: BufferHandle,
+    readback: BufferHandle,
+    sums_readback: BufferHandle,
+    /// `TraceNodes::reads`, with how the shader reads each.
+    reads: Vec<(BufferHandle, BufferAccess)>,
 }
 
 impl TraceNodes {
@@ -73,7 +83,7 @@ impl TraceNodes {
             readback: pass.readback.raw,
             sums_readback: pass.sums_readback.raw,
             reads,
-            handles: Vec::new(),
+            handles: None,
         }
     }
 }
@@ -84,46 +94,46 @@ impl FramePass<Trace> for TraceNodes {
     }
 
     fn import(&mut self, d: &mut Declare<'_>) {
-        let g = &mut *d.g;
-        let mut h = vec![
-            g.import_buffer("trace sample sums", self.sums),
-            g.import_buffer("trace pixels", self.pixels),
-            g.import_host_buffer("trace counters", &[self.counters]),
-            g.import_buffer("trace pixels readback", self.readback),
-            g.import_buffer("trace sample sums readback", self.sums_readback),
-        ];
-        for out in &h[2..5] {
-            g.output(*out);
+        let h = Handles {
+            sums: d.import_buffer("trace sample sums", self.sums),
+            pixels: d.import_buffer("trace pixels", self.pixels),
+            counters: d.import_host_buffer("trace counters", &[self.counters]),
+            readback: d.import_buffer("trace pixels readback", self.readback),
+            sums_readback: d.import_buffer("trace sample sums readback", self.sums_readback),
+            reads: Vec::new(),
+        };
+        for out in [h.counters, h.readback, h.sums_readback] {
+            d.output(out);
         }
-        for (name, raw, host, _) in &self.reads {
-            h.push(if *host { g.import_host_buffer(name, &[*raw]) } else { g.import_buffer(name, *raw) });
-        }
-        d.shared.pixels = Some(h[1]);
-        self.handles = h;
+        let reads = (self.reads.iter())
+            .map(|(name, raw, host, access)| {
+                (if *host { d.import_host_buffer(name, &[*raw]) } else { d.import_buffer(name, *raw) }, *access)
+            })
+            .collect();
+        d.shared.pixels = Some(h.pixels);
+        self.handles = Some(Handles { reads, ..h });
     }
 
     fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {
-        let h = &self.handles;
-        let (sums, pixels, counters, readback, sums_readback) = (h[0], h[1], h[2], h[3], h[4]);
+        let h = self.handles.as_ref().ok_or_else(|| Error::invalid("trace nodes", "declared before their buffers were imported"))?;
         if kind == PassKind::Readback {
             d.node(COPY_OUT, "copy to host", |p| {
-                p.buffer(pixels, BufferAccess::TransferSrc)
-                    .buffer(sums, BufferAccess::TransferSrc)
-                    .buffer(readback, BufferAccess::TransferDst)
-                    .buffer(sums_readback, BufferAccess::TransferDst);
+                p.buffer(h.pixels, BufferAccess::TransferSrc)
+                    .buffer(h.sums, BufferAccess::TransferSrc)
+                    .buffer(h.readback, BufferAccess::TransferDst)
+                    .buffer(h.sums_readback, BufferAccess::TransferDst);
             });
             return Ok(());
         }
         d.node(RESET, "reset sums", |p| {
-            p.buffer(sums, BufferAccess::TransferDst);
+            p.buffer(h.sums, BufferAccess::TransferDst);
         });
-        let reads = &self.reads;
         d.node(TILES, self.name.clone(), |p| {
             p.split()
-                .buffer(sums, BufferAccess::Storage(Shaders::Compute))
-                .buffer(pixels, BufferAccess::StorageWrite(Shaders::Compute))
-                .buffer(counters, BufferAccess::Storage(Shaders::Compute));
-            for (handle, (_, _, _, access)) in h[5..].iter().zip(reads) {
+                .buffer(h.sums, BufferAccess::Storage(Shaders::Compute))
+                .buffer(h.pixels, BufferAccess::StorageWrite(Shaders::Compute))
+                .buffer(h.counters, BufferAccess::Storage(Shaders::Compute));
+            for (handle, access) in &h.reads {
                 p.buffer(*handle, *access);
             }
         });
@@ -134,14 +144,14 @@ impl FramePass<Trace> for TraceNodes {
         match step {
             RESET => f.pass.record_reset(r.dev, r.cmd),
             TILES => return f.tiles.next(r.dev, r.cmd),
-            _ => f.pass.record_copy_out(r.dev, r.cmd),
+            COPY_OUT => f.pass.record_copy_out(r.dev, r.cmd),
+            _ => return Err(unknown_step("trace nodes", step)),
         }
         Ok(Split::Done)
     }
 }
 
-/// Whether `node` is the reset of the sums (left out of a frame that goes on from them),
-/// in a graph whose first pass is the tracer's `TraceNodes`.
-pub(crate) fn is_reset(node: &NodeId) -> bool {
-    *node == NodeId::Pass { pass: 0, step: RESET }
+/// The node of `graph` that resets the sums (left out of a frame that goes on from them).
+pub(crate) fn reset_node(graph: &FrameGraph<Trace>) -> Option<NodeId> {
+    graph.index_of::<TraceNodes>().map(|pass| NodeId::Pass { pass, step: RESET })
 }

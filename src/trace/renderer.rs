@@ -340,7 +340,8 @@ impl Tracer {
         let device = ctx.info().name.clone();
         let job = TileJob { pass, need, image: [w, h], strata, target, batch, redone, progress, source: &scene.source, device: &device };
         let mut lent = TraceFrame { pass, tiles: TileRun::new(job) };
-        graph.run(commands, 0, |node| nodes::is_reset(node) && !reset, &mut lent)?;
+        let skipped = nodes::reset_node(graph).filter(|_| !reset);
+        graph.run(commands, 0, |node| Some(*node) == skipped, &mut lent)?;
         self.barriers += self.graph.graph.barriers_last();
         if targets.is_none() {
             self.samples = uniform.max(self.samples);

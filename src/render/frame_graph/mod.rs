@@ -66,8 +66,9 @@ pub(crate) struct Shared {
     pub pixels: Option<BufferHandle>,
     /// Published by the shadow pass, sampled by the passes that shade.
     pub shadow_map: Option<ImageHandle>,
-    /// No pass has drawn into the target yet: the next starts its attachments afresh.
-    first_in_target: bool,
+    /// A pass has drawn into the target: the next draws over it (the first starts the
+    /// attachments afresh).
+    target_drawn: bool,
 }
 
 impl Shared {
@@ -82,12 +83,39 @@ impl Shared {
 
 /// What a pass declares its nodes with.
 pub(crate) struct Declare<'a> {
-    pub g: &'a mut GraphBuilder<NodeId>,
+    g: &'a mut GraphBuilder<NodeId>,
     pub shared: &'a mut Shared,
     pass: usize,
 }
 
 impl Declare<'_> {
+    pub fn import_image(&mut self, name: &str, image: vk::Image, range: vk::ImageSubresourceRange) -> ImageHandle {
+        self.g.import_image(name, image, range)
+    }
+
+    pub fn import_buffer(&mut self, name: &str, buffer: vk::Buffer) -> BufferHandle {
+        self.g.import_buffer(name, buffer)
+    }
+
+    /// A buffer the host writes every frame, a version per frame slot.
+    pub fn import_host_buffer(&mut self, name: &str, versions: &[vk::Buffer]) -> BufferHandle {
+        self.g.import_host_buffer(name, versions)
+    }
+
+    pub fn import_buffer_per_slot(&mut self, name: &str, versions: &[vk::Buffer]) -> BufferHandle {
+        self.g.import_buffer_per_slot(name, versions)
+    }
+
+    /// A buffer the graph makes (`Graph::transient` once it is made).
+    pub fn transient_buffer(&mut self, name: &str, size: u64, usage: vk::BufferUsageFlags) -> BufferHandle {
+        self.g.transient_buffer(name, size, usage)
+    }
+
+    /// The host reads `h` after the frame: the passes that write it are kept.
+    pub fn output(&mut self, h: BufferHandle) {
+        self.g.output(h);
+    }
+
     /// Node `step` of this pass.
     pub fn node(&mut self, step: u32, name: impl Into<String>, uses: impl FnOnce(&mut PassBuilder<'_>)) {
         self.g.pass(NodeId::Pass { pass: self.pass, step }, name, uses);
@@ -106,7 +134,7 @@ impl Declare<'_> {
     /// clears both when it begins: its first pass starts them afresh, the others draw over
     /// what it drew.
     pub fn draw_in_target(&mut self, step: u32, name: impl Into<String>, uses: impl FnOnce(&mut PassBuilder<'_>)) {
-        let first = std::mem::take(&mut self.shared.first_in_target);
+        let first = !std::mem::replace(&mut self.shared.target_drawn, true);
         let s = &*self.shared;
         self.g.pass(NodeId::Pass { pass: self.pass, step }, name, |u| {
             u.in_target();
@@ -153,6 +181,11 @@ impl<T: Any> AsAny for T {
     }
 }
 
+/// The error for a step that pass `pass` never declared.
+pub(crate) fn unknown_step(pass: &str, step: u32) -> crate::error::Error {
+    crate::error::Error::invalid(format!("frame graph pass {pass}"), format!("has no step {step}"))
+}
+
 /// The pass of type `T` among `passes`.
 pub(crate) fn find<T: 'static, K: FrameKind>(passes: &[Box<dyn FramePass<K>>]) -> Option<&T> {
     passes.iter().find_map(|p| (**p).as_any().downcast_ref::<T>())
@@ -163,13 +196,17 @@ pub(crate) trait FramePass<K: FrameKind>: AsAny + Send {
     /// Whether this pass draws `kind` of the plan.
     fn draws(&self, kind: PassKind) -> bool;
 
-    /// Writes the descriptor sets over the scene's resources and the other passes'.
+    /// Writes the descriptor sets over the scene's resources and the other passes' (the
+    /// integrator calls it once all its passes are made: the rasterizer's shading passes
+    /// sample the shadow pass's map).
     fn connect(&self, _bindings: &K::Bindings<'_>) -> Result<()> {
         Ok(())
     }
 
-    /// Imports the resources the pass owns into the graph, before any pass declares its
-    /// nodes (publishing in `Declare::shared` those others use).
+    /// Imports the resources the pass owns into the graph, publishing in `Declare::shared`
+    /// those others use: for the integrator's own passes before any pass declares its
+    /// nodes, for a shared pass just before it declares its own. A rebuilt graph imports
+    /// again, in the same order, so the handles a pass keeps come out the same.
     fn import(&mut self, _d: &mut Declare<'_>) {}
 
     /// Declares the nodes that draw `kind`.
@@ -183,7 +220,8 @@ pub(crate) trait FramePass<K: FrameKind>: AsAny + Send {
     /// Records step `step` (say what next: a step declared `split` may go again).
     fn record(&mut self, step: u32, r: &Rec<'_>, frame: &mut K::Frame<'_>) -> Result<Split>;
 
-    /// Adds what the pass built to `stats` (pipelines, resources), once its graph is made.
+    /// Adds what the pass built to `stats` (pipelines, resources), once its graph is made
+    /// (the rasterizer's passes add theirs as they are made, through `Build::stats`).
     fn report(&self, _graph: &Graph<NodeId>, _stats: &mut RenderStats) {}
 
     /// The host's post-processing of frame slot `slot`'s pixels once its fence signalled,

@@ -71,7 +71,8 @@ fn each_kind_is_recorded_by_the_pass_that_draws_it_and_a_kind_nothing_draws_is_r
     assert_eq!(frame.get::<Steps>().map(|s| s.again), Some(0));
     // Left out as the tracer leaves out its reset when a frame goes on.
     seen.clear();
-    frame.run(&mut commands, 0, |n| *n == NodeId::Pass { pass: 0, step: 0 }, &mut seen).unwrap();
+    let first = NodeId::Pass { pass: frame.index_of::<Steps>().unwrap(), step: 0 };
+    frame.run(&mut commands, 0, |n| *n == first, &mut seen).unwrap();
     assert_eq!(seen, [(1, 0)]);
 
     let tonemap = crate::scene::Tonemap::Aces;

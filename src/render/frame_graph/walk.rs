@@ -58,23 +58,27 @@ struct TargetNodes {
 impl<K: FrameKind> FrameGraph<K> {
     /// The graph of `over`'s plan, drawn by `passes` and the passes every integrator shares.
     pub fn build(over: &Over<'_>, mut passes: Vec<Box<dyn FramePass<K>>>) -> Result<FrameGraph<K>> {
+        let (graph, made) = compose(over, &mut passes)?;
         let own = passes.len();
-        let graph = compose(over, &mut passes, own)?;
+        passes.extend(made);
         Ok(FrameGraph { graph, passes, own })
     }
 
-    /// The graph again (for more frame slots), from the states the frames so far left.
+    /// The graph again (for more frame slots), from the states the frames so far left; the
+    /// shared passes made anew. Where that fails, the graph and passes stay as they were.
     pub fn rebuild(&mut self, over: &Over<'_>) -> Result<()> {
-        let mut graph = compose(over, &mut self.passes, self.own)?;
+        let (mut graph, made) = compose(over, &mut self.passes[..self.own])?;
         graph.inherit(&self.graph);
         self.graph = graph;
+        self.passes.truncate(self.own);
+        self.passes.extend(made);
         Ok(())
     }
 
-    /// The graph's description and transient memory, and what the shared passes built.
+    /// The graph's description and transient memory, and what its passes built.
     pub fn report(&self, stats: &mut RenderStats) {
         self.describe_into(stats);
-        self.passes[self.own..].iter().for_each(|p| p.report(&self.graph, stats));
+        self.passes.iter().for_each(|p| p.report(&self.graph, stats));
     }
 
     /// The graph's description and transient memory.
@@ -86,6 +90,11 @@ impl<K: FrameKind> FrameGraph<K> {
     /// The pass of type `T`, where the frame has one.
     pub fn get<T: 'static>(&self) -> Option<&T> {
         super::find(&self.passes)
+    }
+
+    /// The place of the pass of type `T` in the frame's list (its nodes' `NodeId::Pass`).
+    pub fn index_of<T: 'static>(&self) -> Option<usize> {
+        self.passes.iter().position(|p| (**p).as_any().is::<T>())
     }
 
     pub fn get_mut<T: 'static>(&mut self) -> Option<&mut T> {
@@ -142,13 +151,15 @@ fn one_step<K: FrameKind>(
 }
 
 /// Declares `over`'s frame: the frame data's copies, the target, then each of the plan's
-/// kinds by the pass that draws it (one of `passes`, a target step, or a shared pass made
-/// now, after the first `own`); compiled, its transients made and bound.
-fn compose<K: FrameKind>(over: &Over<'_>, passes: &mut Vec<Box<dyn FramePass<K>>>, own: usize) -> Result<Graph<NodeId>> {
-    passes.truncate(own);
+/// kinds by the pass that draws it (one of the integrator's `own`, a target step, or a
+/// shared pass made now, placed after them); compiled, its transients made and bound.
+/// Returns the graph and the shared passes made for it.
+#[allow(clippy::type_complexity)]
+fn compose<K: FrameKind>(over: &Over<'_>, own: &mut [Box<dyn FramePass<K>>]) -> Result<(Graph<NodeId>, Vec<Box<dyn FramePass<K>>>)> {
+    let mut made: Vec<Box<dyn FramePass<K>>> = Vec::new();
     let mut g = GraphBuilder::new();
     let slots = over.slots.max(1);
-    let mut shared = Shared { slots, first_in_target: true, ..Shared::default() };
+    let mut shared = Shared { slots, ..Shared::default() };
     if !over.staged.is_empty() {
         let mut staged = Vec::new();
         for (name, versions, bound) in &over.staged {
@@ -182,12 +193,12 @@ fn compose<K: FrameKind>(over: &Over<'_>, passes: &mut Vec<Box<dyn FramePass<K>>
         shared.pixels = Some(readback);
         TargetNodes { color: color_h, resolve, levels, readback }
     });
-    for (i, p) in passes.iter_mut().enumerate() {
+    for (i, p) in own.iter_mut().enumerate() {
         p.import(&mut Declare { g: &mut g, shared: &mut shared, pass: i });
     }
     for &kind in &over.plan.passes {
-        if let Some(i) = passes.iter().position(|p| p.draws(kind)) {
-            passes[i].declare(kind, &mut Declare { g: &mut g, shared: &mut shared, pass: i })?;
+        if let Some(i) = own.iter().position(|p| p.draws(kind)) {
+            own[i].declare(kind, &mut Declare { g: &mut g, shared: &mut shared, pass: i })?;
             continue;
         }
         match (kind, &target) {
@@ -213,13 +224,12 @@ fn compose<K: FrameKind>(over: &Over<'_>, passes: &mut Vec<Box<dyn FramePass<K>>
             // On the CPU: the encoding after the fence, the radiosity solve once.
             (PassKind::Encode(_) | PassKind::RadiositySolve, _) => {}
             _ => {
-                let made = shared_pass::<K>(kind, over)?;
-                let mut p =
-                    made.ok_or_else(|| Error::invalid(format!("pass {}", kind.name()), "the plan names it but nothing draws it"))?;
-                let d = &mut Declare { g: &mut g, shared: &mut shared, pass: passes.len() };
+                let mut p = shared_pass::<K>(kind, over)?
+                    .ok_or_else(|| Error::invalid(format!("pass {}", kind.name()), "the plan names it but nothing draws it"))?;
+                let d = &mut Declare { g: &mut g, shared: &mut shared, pass: own.len() + made.len() };
                 p.import(d);
                 p.declare(kind, d)?;
-                passes.push(p);
+                made.push(p);
             }
         }
     }
@@ -230,6 +240,6 @@ fn compose<K: FrameKind>(over: &Over<'_>, passes: &mut Vec<Box<dyn FramePass<K>>
         None => over.pixels.clone(),
     };
     let bound = Bound { graph: &graph, pixels: &readbacks };
-    passes.iter_mut().try_for_each(|p| p.bind(&bound))?;
-    Ok(graph)
+    own.iter_mut().chain(made.iter_mut()).try_for_each(|p| p.bind(&bound))?;
+    Ok((graph, made))
 }

@@ -10,8 +10,9 @@
 //! before it begins (none may go inside dynamic rendering), and no barrier separates two of
 //! them on the attachments they share (rasterization order keeps their draws in order).
 //!
-//! The graph holds no pass objects: a pass carries a payload `P` (for the rasterizer, its
-//! `PassKind`), and `record` calls back with each payload in order, into one command buffer.
+//! The graph holds no pass objects: a pass carries a payload `P` (for a frame,
+//! `frame_graph::NodeId`), and `record` calls back with each payload in order, into one
+//! command buffer.
 //! `run` records and submits itself, and lets a compute pass declared `split` ask to be
 //! recorded again, in the same submission (a chain of dispatches, the barriers between them
 //! derived as any other) or in the next one (the host looks at what it wrote first): the ray

@@ -12,7 +12,7 @@ use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader;
 use crate::gpu::{Blend, Buffer, BufferDesc, BufferMemory, CullMode, GraphicsDesc, Image, Pipeline, Sampler};
 use crate::render::bindings;
-use crate::render::frame_graph::{Declare, FramePass, Rec};
+use crate::render::frame_graph::{unknown_step, Declare, FramePass, Rec};
 use crate::render::graph::Split;
 use crate::render::plan::PassKind;
 use crate::scene::{AlphaMode, BillboardFacing, Scene};
@@ -140,6 +140,9 @@ impl FramePass<Raster> for Billboards {
     }
 
     fn record(&mut self, step: u32, r: &Rec<'_>, _f: &mut RasterFrame<'_>) -> Result<Split> {
+        if step > 1 {
+            return Err(unknown_step("billboards", step));
+        }
         Billboards::record(self, r.dev, r.cmd, step == 1);
         Ok(Split::Done)
     }

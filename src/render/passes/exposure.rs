@@ -13,7 +13,7 @@ use crate::gpu::barrier::{BufferAccess, Shaders};
 use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::{self, Binding};
 use crate::gpu::{Buffer, BufferDesc, BufferMemory, ComputeDesc, Context, Pipeline};
-use crate::render::frame_graph::{Bound, Declare, FrameKind, FramePass, NodeId, Rec};
+use crate::render::frame_graph::{unknown_step, Bound, Declare, FrameKind, FramePass, NodeId, Rec};
 use crate::render::graph::{BufferHandle, Graph, Split};
 use crate::render::plan::{PassKind, Post};
 use crate::render::stats::RenderStats;
@@ -102,10 +102,10 @@ impl<K: FrameKind> FramePass<K> for ExposurePass {
         let pixels = d.shared.pixels.ok_or_else(|| Error::invalid("auto exposure", "the frame has no float pixels to read"))?;
         let bytes = EXPOSURE_BINS as u64 * 4;
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
-        let histogram = d.g.transient_buffer("auto exposure histogram", bytes, usage);
+        let histogram = d.transient_buffer("auto exposure histogram", bytes, usage);
         let raws: Vec<vk::Buffer> = self.results.iter().map(|b| b.raw).collect();
-        let result = d.g.import_buffer_per_slot("auto exposure", &raws);
-        d.g.output(result);
+        let result = d.import_buffer_per_slot("auto exposure", &raws);
+        d.output(result);
         d.node(CLEAR, "auto exposure: clear the histogram", |u| {
             u.buffer(histogram, BufferAccess::TransferDst);
         });
@@ -158,20 +158,21 @@ impl<K: FrameKind> FramePass<K> for ExposurePass {
                     dev.cmd_dispatch(cmd, row, groups.div_ceil(row), 1);
                 }
             }
-            _ => {
+            REDUCE => {
                 self.reduce.bind(dev, cmd, sets.1.raw(0));
                 // SAFETY: a bound compute pipeline, one workgroup of one invocation a bin.
                 unsafe { dev.cmd_dispatch(cmd, 1, 1, 1) };
             }
+            _ => return Err(unknown_step("auto exposure", step)),
         }
         Ok(Split::Done)
     }
 
-    /// Its two pipelines, its result buffers, and the graph's transient memory (the histogram).
-    fn report(&self, graph: &Graph<NodeId>, stats: &mut RenderStats) {
+    /// Its two pipelines and its result buffers (the histogram is in the graph's transient
+    /// memory).
+    fn report(&self, _graph: &Graph<NodeId>, stats: &mut RenderStats) {
         stats.pipelines.push(format!("auto exposure ({} + {})", shader::EXPOSURE_HISTOGRAM_COMP, shader::EXPOSURE_COMP));
         stats.resources.extend(self.results.iter().enumerate().map(|(s, b)| (format!("auto exposure {s}"), b.memory_size())));
-        stats.transient_memory = graph.transient_memory();
     }
 
     /// The tone map's exposure times the one slot `slot`'s pixels asked for (into `stats`).

@@ -15,7 +15,7 @@ use crate::gpu::descriptor::{DescriptorSets, Resource};
 use crate::gpu::shader::Binding;
 use crate::gpu::{Blend, CullMode, GraphicsDesc, Image, Pipeline, Tessellation};
 use crate::render::frame::Draw;
-use crate::render::frame_graph::{find, Declare, FramePass, Rec};
+use crate::render::frame_graph::{find, unknown_step, Declare, FramePass, Rec};
 use crate::render::gpu_types::{with_instances, with_tangents, MeshVertex};
 use crate::render::graph::Split;
 use crate::render::materials::{self, MaterialMaps};
@@ -151,7 +151,11 @@ impl FramePass<Raster> for ForwardPass {
     }
 
     fn record(&mut self, step: u32, r: &Rec<'_>, f: &mut RasterFrame<'_>) -> Result<Split> {
-        let list = if step == 0 { &f.prepared.opaque } else { &f.prepared.transparent };
+        let list = match step {
+            0 => &f.prepared.opaque,
+            1 => &f.prepared.transparent,
+            _ => return Err(unknown_step("forward", step)),
+        };
         ForwardPass::record(self, r.dev, r.cmd, &f.geo, list);
         Ok(Split::Done)
     }

@@ -261,7 +261,7 @@ impl FramePass<Raster> for LinePass {
 
     fn import(&mut self, d: &mut Declare<'_>) {
         let slots = d.shared.slots;
-        self.graph_vertices = Some(d.g.import_host_buffer("line vertices", &vec![vk::Buffer::null(); slots]));
+        self.graph_vertices = Some(d.import_host_buffer("line vertices", &vec![vk::Buffer::null(); slots]));
     }
 
     fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {

@@ -191,7 +191,7 @@ impl FramePass<Raster> for ShadowPass {
     }
 
     fn import(&mut self, d: &mut Declare<'_>) {
-        d.shared.shadow_map = Some(d.g.import_image("shadow map", self.map.raw, self.map.full_range()));
+        d.shared.shadow_map = Some(d.import_image("shadow map", self.map.raw, self.map.full_range()));
     }
 
     fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {

@@ -55,9 +55,9 @@ pub(crate) struct Rasterizer {
     /// Frames in flight: one slot unless `set_frames_in_flight` asked for more. Slot 0's
     /// command buffer also carries the uploads and the particle readbacks.
     slots: Vec<FrameSlot>,
-    /// The frame's passes (only those the plan names: shadows, skybox, billboards, particles,
-    /// lines, wireframe where the scene has them), and the graph of what they use: the order
-    /// and every barrier.
+    /// The frame's passes (each only where the scene needs it: shadows, skybox, billboards,
+    /// particles, lines, the wireframe), and the graph of what they use: the order and
+    /// every barrier.
     frame: FrameGraph<Raster>,
     gpu: GpuScene,
     target: Target,

@@ -5,7 +5,7 @@
 use super::ParticleSystems;
 use crate::error::Result;
 use crate::gpu::barrier::{BufferAccess, Shaders};
-use crate::render::frame_graph::{Declare, FramePass, Rec};
+use crate::render::frame_graph::{unknown_step, Declare, FramePass, Rec};
 use crate::render::graph::Split;
 use crate::render::passes::draws::{Raster, RasterFrame};
 use crate::render::passes::{Build, Inputs};
@@ -15,6 +15,7 @@ use crate::scene::ParticleBlend;
 const SIMULATION: u32 = 0;
 const SORT: u32 = 1;
 const ALPHA: u32 = 2;
+const ADDITIVE: u32 = 3;
 
 /// The particle systems, where the scene has emitters.
 pub(crate) fn make(b: &mut Build<'_>, i: &Inputs<'_>) -> Result<Option<Box<dyn FramePass<Raster>>>> {
@@ -28,7 +29,7 @@ impl FramePass<Raster> for ParticleSystems {
     }
 
     fn import(&mut self, d: &mut Declare<'_>) {
-        self.handles = self.graph_buffers().into_iter().map(|(name, raw, order)| (d.g.import_buffer(&name, raw), order)).collect();
+        self.handles = self.graph_buffers().into_iter().map(|(name, raw, order)| (d.import_buffer(&name, raw), order)).collect();
     }
 
     fn declare(&mut self, kind: PassKind, d: &mut Declare<'_>) -> Result<()> {
@@ -54,7 +55,7 @@ impl FramePass<Raster> for ParticleSystems {
                 }
             }),
             _ => {
-                let step = if kind == PassKind::ParticlesAlpha { ALPHA } else { ALPHA + 1 };
+                let step = if kind == PassKind::ParticlesAlpha { ALPHA } else { ADDITIVE };
                 d.draw_in_target(step, name, |u| {
                     for (h, _) in handles {
                         u.buffer(*h, BufferAccess::StorageRead(Shaders::Vertex));
@@ -73,8 +74,12 @@ impl FramePass<Raster> for ParticleSystems {
                 self.record_simulation(r.dev, r.cmd)
             }
             SORT => {
+                // The frame's dispatches, worked out at its first.
+                if self.sort_at == 0 {
+                    self.sort_plan = self.sort_steps();
+                }
                 let mut at = self.sort_at;
-                let next = self.record_sort(r.dev, r.cmd, &self.sort_steps(), &mut at);
+                let next = self.record_sort(r.dev, r.cmd, &self.sort_plan, &mut at);
                 self.sort_at = if next == Split::Done { 0 } else { at };
                 next
             }
@@ -82,10 +87,11 @@ impl FramePass<Raster> for ParticleSystems {
                 self.record_draws(r.dev, r.cmd, ParticleBlend::Alpha);
                 Split::Done
             }
-            _ => {
+            ADDITIVE => {
                 self.record_draws(r.dev, r.cmd, ParticleBlend::Additive);
                 Split::Done
             }
+            _ => return Err(unknown_step("particles", step)),
         })
     }
 }

@@ -88,8 +88,9 @@ pub struct ParticleSystems {
     pub last_axis: Option<DVec3>,
     /// The state buffers and sort orders (`true`) as the frame graph knows them.
     handles: Vec<(BufferHandle, bool)>,
-    /// The sort's next dispatch in this recording.
+    /// The sort's next dispatch in this recording, and the frame's dispatches.
     sort_at: usize,
+    sort_plan: Vec<SortStep>,
 }
 
 fn blend_index(b: ParticleBlend) -> usize {
@@ -244,6 +245,7 @@ impl ParticleSystems {
             last_axis: None,
             handles: Vec::new(),
             sort_at: 0,
+            sort_plan: Vec::new(),
         }))
     }
 
