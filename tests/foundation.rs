@@ -397,3 +397,83 @@ fn transient_buffers_that_never_meet_share_their_memory() {
     drop((cmds, graph, outs));
     finish(ctx);
 }
+
+/// Two transient images that no pass uses at the same time share their memory, and what
+/// each was cleared to is what its copy out holds, frame after frame (the graph's barrier
+/// before the second's clear starts it from UNDEFINED and waits for the first's copy;
+/// synchronization validation is on).
+#[test]
+fn transient_images_that_never_meet_share_their_memory() {
+    use ashlar::gpu::barrier::{BufferAccess, ImageAccess};
+    use ashlar::gpu::{ColorFormat, ImageDesc};
+    use ashlar::render::graph::{GraphBuilder, Split, Step};
+    let ctx = context();
+    let (w, h) = (16u32, 16u32);
+    let desc = ImageDesc::color(w, h, ColorFormat::Rgba8Unorm).usage(vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST);
+    let size = (w * h * 4) as u64;
+    let out = |name| {
+        Buffer::new(ctx.device(), BufferDesc { size, usage: vk::BufferUsageFlags::TRANSFER_DST, memory: BufferMemory::Readback }, name)
+            .unwrap()
+    };
+    let outs = [out("out a"), out("out b")];
+    let mut g = GraphBuilder::new();
+    let transients = [g.transient_image("a", desc), g.transient_image("b", desc)];
+    for (k, (t, o)) in transients.iter().zip(&outs).enumerate() {
+        let o = g.import_buffer(&format!("out {k}"), o.handle());
+        g.output(o);
+        g.pass((k, true), format!("clear {k}"), |p| {
+            p.image_discarding(*t, ImageAccess::TransferDst);
+        });
+        g.pass((k, false), format!("copy {k}"), |p| {
+            p.image(*t, ImageAccess::TransferSrc).buffer(o, BufferAccess::TransferDst);
+        });
+    }
+    let mut graph = g.compile().unwrap();
+    graph.allocate(ctx.device()).unwrap();
+    let (needed, block) = graph.transient_memory();
+    assert!(needed >= 2 * size, "{needed}");
+    assert!((size..needed).contains(&block), "one image's bytes for both: {block} of {needed}");
+    let raw = transients.map(|t| graph.transient_image(t).unwrap().handle());
+    let mut cmds = ashlar::gpu::Commands::new(ctx.device(), "transient images").unwrap();
+    let range =
+        vk::ImageSubresourceRange { aspect_mask: vk::ImageAspectFlags::COLOR, level_count: 1, layer_count: 1, ..Default::default() };
+    for frame in 0..3u32 {
+        let value = |k: usize| (20 * frame + 50 * k as u32 + 10) as f32 / 255.0;
+        graph
+            .run(
+                &mut cmds,
+                0,
+                |_| false,
+                |step, dev, cmd| {
+                    let Step::Pass(&(k, clear)) = step else { return Ok(Split::Done) };
+                    // SAFETY: live images in the layouts the graph put them in; the buffers
+                    // hold the whole image.
+                    unsafe {
+                        if clear {
+                            let color = vk::ClearColorValue { float32: [value(k), 0.0, 0.0, 1.0] };
+                            dev.cmd_clear_color_image(cmd, raw[k], vk::ImageLayout::TRANSFER_DST_OPTIMAL, &color, &[range]);
+                        } else {
+                            let region = vk::BufferImageCopy::default()
+                                .image_subresource(vk::ImageSubresourceLayers {
+                                    aspect_mask: vk::ImageAspectFlags::COLOR,
+                                    mip_level: 0,
+                                    base_array_layer: 0,
+                                    layer_count: 1,
+                                })
+                                .image_extent(vk::Extent3D { width: w, height: h, depth: 1 });
+                            dev.cmd_copy_image_to_buffer(cmd, raw[k], vk::ImageLayout::TRANSFER_SRC_OPTIMAL, outs[k].handle(), &[region]);
+                        }
+                    }
+                    Ok(Split::Done)
+                },
+            )
+            .unwrap();
+        for (k, o) in outs.iter().enumerate() {
+            let texels = o.mapped().unwrap();
+            let want = [(20 * frame + 50 * k as u32 + 10) as u8, 0, 0, 255];
+            assert!(texels.chunks_exact(4).all(|t| t == want), "frame {frame}, image {k}: {:?}", &texels[..8]);
+        }
+    }
+    drop((cmds, graph, outs));
+    finish(ctx);
+}

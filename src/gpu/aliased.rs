@@ -1,6 +1,6 @@
-//! Buffers that share one block of device memory, each bound at an offset its owner chose:
-//! the frame graph's transient buffers, where those never alive at the same time take the
-//! same bytes. The owner also orders every use of shared bytes (the graph derives those
+//! Buffers, and images, that share one block of device memory each, bound at offsets their
+//! owner chose: the frame graph's transients, where those never alive at the same time take
+//! the same bytes. The owner also orders every use of shared bytes (the graph derives those
 //! barriers). Dropped in order: the buffers, then the memory.
 
 use std::sync::Arc;
@@ -9,7 +9,7 @@ use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use gpu_allocator::MemoryLocation;
 
-use super::{Buffer, BufferDesc, BufferMemory, Device};
+use super::{Buffer, BufferDesc, BufferMemory, Device, Image, ImageDesc};
 use crate::error::{Error, Result, VkContext};
 
 pub struct AliasedBuffers {
@@ -38,33 +38,11 @@ impl AliasedBuffers {
         if specs.is_empty() {
             return Ok(out);
         }
-        let (offsets, size) = place(&requirements);
-        let types = requirements.iter().fold(u32::MAX, |t, r| t & r.memory_type_bits);
-        if types == 0 || offsets.len() != specs.len() {
-            return Err(Error::invalid(format!("transient buffers ({name})"), "no memory type suits them all"));
-        }
-        let block = vk::MemoryRequirements {
-            size,
-            alignment: requirements.iter().map(|r| r.alignment).max().unwrap_or(1),
-            memory_type_bits: types,
-        };
-        let memory = device.allocate(&AllocationCreateDesc {
-            name,
-            requirements: block,
-            location: MemoryLocation::GpuOnly,
-            linear: true,
-            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-        })?;
+        let (memory, offsets) = block(device, name, "buffers", &requirements, true, place)?;
         let memory = out.memory.insert(memory);
-        for ((b, r), at) in out.buffers.iter().zip(&requirements).zip(&offsets) {
-            if at % r.alignment.max(1) != 0 || at + r.size > size {
-                return Err(Error::invalid(
-                    format!("transient buffers ({name})"),
-                    format!("offset {at} does not suit a buffer of {} bytes", r.size),
-                ));
-            }
-            // SAFETY: the block satisfies every buffer's memory type, and each offset its
-            // alignment and size (checked above); the owner orders uses of shared bytes.
+        for (b, at) in out.buffers.iter().zip(&offsets) {
+            // SAFETY: `block` checked that the memory suits every buffer at its offset; the
+            // owner orders uses of shared bytes.
             unsafe { device.raw.bind_buffer_memory(b.raw, memory.memory(), memory.offset() + at) }.vk("vkBindBufferMemory")?;
         }
         Ok(out)
@@ -77,6 +55,107 @@ impl AliasedBuffers {
     /// The bytes of the one block.
     pub fn memory_size(&self) -> u64 {
         self.memory.as_ref().map_or(0, |m| m.size())
+    }
+}
+
+/// One block of device memory for resources with `requirements` (`linear`: buffers; else
+/// optimally tiled images, kept apart from buffers so that no granularity rule applies),
+/// each at the offset `place` gives, checked against its alignment, size and memory types.
+fn block(
+    device: &Arc<Device>,
+    name: &str,
+    what: &str,
+    requirements: &[vk::MemoryRequirements],
+    linear: bool,
+    place: impl FnOnce(&[vk::MemoryRequirements]) -> (Vec<u64>, u64),
+) -> Result<(Allocation, Vec<u64>)> {
+    let (offsets, size) = place(requirements);
+    let types = requirements.iter().fold(u32::MAX, |t, r| t & r.memory_type_bits);
+    if types == 0 || offsets.len() != requirements.len() {
+        return Err(Error::invalid(format!("transient {what} ({name})"), "no memory type suits them all"));
+    }
+    for (r, at) in requirements.iter().zip(&offsets) {
+        if at % r.alignment.max(1) != 0 || at + r.size > size {
+            return Err(Error::invalid(format!("transient {what} ({name})"), format!("offset {at} does not suit one of {} bytes", r.size)));
+        }
+    }
+    // One allocation holds them all: name the limit, not "out of memory".
+    if size > device.info.max_memory_allocation_size {
+        return Err(Error::TooLarge {
+            what: format!("transient {what} ({name})"),
+            size,
+            limit_name: "maxMemoryAllocationSize",
+            limit: device.info.max_memory_allocation_size,
+        });
+    }
+    let block =
+        vk::MemoryRequirements { size, alignment: requirements.iter().map(|r| r.alignment).max().unwrap_or(1), memory_type_bits: types };
+    let memory = device.allocate(&AllocationCreateDesc {
+        name,
+        requirements: block,
+        location: MemoryLocation::GpuOnly,
+        linear,
+        allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+    })?;
+    Ok((memory, offsets))
+}
+
+/// Images that share one block of device memory, as `AliasedBuffers` do buffers: the
+/// frame graph's transient images. Dropped in order: the images, then the memory.
+pub struct AliasedImages {
+    images: Vec<Image>,
+    memory: Option<Allocation>,
+    device: Arc<Device>,
+}
+
+impl AliasedImages {
+    /// Creates an image for each (name, description) of `specs`, asks `place` where each
+    /// goes given their memory requirements, allocates one block for them all, binds them
+    /// and makes their views.
+    pub fn new(
+        device: &Arc<Device>,
+        name: &str,
+        specs: &[(String, ImageDesc)],
+        place: impl FnOnce(&[vk::MemoryRequirements]) -> (Vec<u64>, u64),
+    ) -> Result<AliasedImages> {
+        let mut out = AliasedImages { images: Vec::new(), memory: None, device: device.clone() };
+        let mut requirements = Vec::new();
+        for (n, desc) in specs {
+            let (image, r) = Image::unbound(device, *desc, n)?;
+            out.images.push(image);
+            requirements.push(r);
+        }
+        if specs.is_empty() {
+            return Ok(out);
+        }
+        let (memory, offsets) = block(device, name, "images", &requirements, false, place)?;
+        // SAFETY: the block lives until the images are dropped (`Drop`).
+        let (raw, base) = unsafe { (memory.memory(), memory.offset()) };
+        out.memory = Some(memory);
+        for ((image, at), (n, _)) in out.images.iter_mut().zip(&offsets).zip(specs) {
+            // SAFETY: `block` checked that the memory suits every image at its offset, and
+            // the images go before it (`Drop`); the owner orders uses of shared bytes.
+            unsafe { image.bind(raw, base + at, n) }?;
+        }
+        Ok(out)
+    }
+
+    pub fn images(&self) -> &[Image] {
+        &self.images
+    }
+
+    /// The bytes of the one block.
+    pub fn memory_size(&self) -> u64 {
+        self.memory.as_ref().map_or(0, |m| m.size())
+    }
+}
+
+impl Drop for AliasedImages {
+    fn drop(&mut self) {
+        self.images.clear();
+        if let Some(m) = self.memory.take() {
+            self.device.free(m, "transient images");
+        }
     }
 }
 

@@ -99,16 +99,38 @@ pub struct Image {
     pub(crate) layer_views: Vec<vk::ImageView>,
     pub desc: ImageDesc,
     allocation: Option<Allocation>,
+    /// The bytes of memory it needs.
+    bytes: u64,
     device: Arc<Device>,
 }
 
 impl Image {
-    /// The bytes of device memory this image holds (its allocation, alignment included).
+    /// The bytes of device memory this image holds (its allocation, alignment included; the
+    /// bytes it needs where it shares memory it does not own).
     pub fn memory_size(&self) -> u64 {
-        self.allocation.as_ref().map_or(0, |a| a.size())
+        self.allocation.as_ref().map_or(self.bytes, |a| a.size())
     }
 
     pub fn new(device: &Arc<Device>, desc: ImageDesc, name: &str) -> Result<Image> {
+        let (mut image, requirements) = Image::unbound(device, desc, name)?;
+        let alloc = device.allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location: MemoryLocation::GpuOnly,
+            linear: false,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        })?;
+        // SAFETY: the allocation satisfies the image's requirements and lives as long as it.
+        let (memory, offset) = unsafe { (alloc.memory(), alloc.offset()) };
+        image.allocation = Some(alloc);
+        // SAFETY: as above.
+        unsafe { image.bind(memory, offset, name) }?;
+        Ok(image)
+    }
+
+    /// An image with no memory yet, and its memory requirements: `new` allocates and binds
+    /// it; memory shared by several images (`gpu::aliased`) binds them itself.
+    pub(crate) fn unbound(device: &Arc<Device>, desc: ImageDesc, name: &str) -> Result<(Image, vk::MemoryRequirements)> {
         check_extent(device, desc.width, desc.height)?;
         let samples = conv::sample_count_flag(desc.samples)
             .ok_or_else(|| Error::invalid(format!("image {name}"), format!("{} samples is not a power of two", desc.samples)))?;
@@ -125,7 +147,8 @@ impl Image {
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: a valid create info on a live device.
         let raw = unsafe { device.raw.create_image(&info, None) }.vk("vkCreateImage")?;
-        let mut image = Image { raw, view: vk::ImageView::null(), layer_views: Vec::new(), desc, allocation: None, device: device.clone() };
+        let mut image =
+            Image { raw, view: vk::ImageView::null(), layer_views: Vec::new(), desc, allocation: None, bytes: 0, device: device.clone() };
         // SAFETY: `raw` was just created on this device.
         let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
         // A 16384² RGBA32F image needs 4 GiB: name the image and the limit, not "out of memory".
@@ -137,18 +160,20 @@ impl Image {
                 limit: device.info.max_memory_allocation_size,
             });
         }
-        let alloc = device.allocate(&AllocationCreateDesc {
-            name,
-            requirements,
-            location: MemoryLocation::GpuOnly,
-            linear: false,
-            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-        })?;
-        // SAFETY: the allocation satisfies the image's requirements.
-        let bound = unsafe { device.raw.bind_image_memory(raw, alloc.memory(), alloc.offset()) };
-        image.allocation = Some(alloc);
-        bound.vk("vkBindImageMemory")?;
+        device.set_name(raw, name);
+        image.bytes = requirements.size;
+        Ok((image, requirements))
+    }
 
+    /// Binds the image to `memory` at `offset` and makes its views.
+    ///
+    /// # Safety
+    /// The memory at `offset` satisfies the image's requirements and outlives the image.
+    pub(crate) unsafe fn bind(&mut self, memory: vk::DeviceMemory, offset: u64, name: &str) -> Result<()> {
+        let device = self.device.clone();
+        // SAFETY: the caller's promise.
+        unsafe { device.raw.bind_image_memory(self.raw, memory, offset) }.vk("vkBindImageMemory")?;
+        let desc = self.desc;
         // Transfer-only images (blit intermediates) cannot have views.
         let viewable = vk::ImageUsageFlags::SAMPLED
             | vk::ImageUsageFlags::STORAGE
@@ -156,8 +181,7 @@ impl Image {
             | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
             | vk::ImageUsageFlags::INPUT_ATTACHMENT;
         if !desc.usage.intersects(viewable) {
-            device.set_name(raw, name);
-            return Ok(image);
+            return Ok(());
         }
         let is_array = !desc.cube && (desc.array_view || desc.layers > 1);
         let view_type = match (desc.cube, is_array) {
@@ -165,13 +189,14 @@ impl Image {
             (false, true) => vk::ImageViewType::TYPE_2D_ARRAY,
             (false, false) => vk::ImageViewType::TYPE_2D,
         };
+        let raw = self.raw;
         let view_info =
-            vk::ImageViewCreateInfo::default().image(raw).view_type(view_type).format(desc.format).subresource_range(image.full_range());
+            vk::ImageViewCreateInfo::default().image(raw).view_type(view_type).format(desc.format).subresource_range(self.full_range());
         // SAFETY: the image is bound to memory and the range lies within it.
-        image.view = unsafe { device.raw.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+        self.view = unsafe { device.raw.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
         if is_array {
             for layer in 0..desc.layers {
-                let range = vk::ImageSubresourceRange { base_array_layer: layer, layer_count: 1, ..image.full_range() };
+                let range = vk::ImageSubresourceRange { base_array_layer: layer, layer_count: 1, ..self.full_range() };
                 let info = vk::ImageViewCreateInfo::default()
                     .image(raw)
                     .view_type(vk::ImageViewType::TYPE_2D)
@@ -180,12 +205,16 @@ impl Image {
                 // SAFETY: as above, one layer of the image.
                 let view = unsafe { device.raw.create_image_view(&info, None) }.vk("vkCreateImageView")?;
                 device.set_name(view, &format!("{name} layer {layer}"));
-                image.layer_views.push(view);
+                self.layer_views.push(view);
             }
         }
-        device.set_name(raw, name);
-        device.set_name(image.view, &format!("{name} view"));
-        Ok(image)
+        device.set_name(self.view, &format!("{name} view"));
+        Ok(())
+    }
+
+    /// The Vulkan handle, for code that records its own commands on Ashlar's device.
+    pub fn handle(&self) -> vk::Image {
+        self.raw
     }
 
     pub fn full_range(&self) -> vk::ImageSubresourceRange {

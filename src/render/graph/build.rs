@@ -3,9 +3,10 @@
 
 use ash::vk;
 
-use super::{BufferHandle, Graph, ImageHandle, Node, Raw, Resource, State, Use};
+use super::{BufferHandle, Graph, ImageHandle, Node, Raw, Resource, State, Transient, Use};
 use crate::error::{Error, Result};
 use crate::gpu::barrier::{BufferAccess, ImageAccess, StageAccess};
+use crate::gpu::ImageDesc;
 
 /// Declares one pass's uses.
 pub struct PassBuilder<'a> {
@@ -139,8 +140,24 @@ impl<P: Clone> GraphBuilder<P> {
     /// the passes that use it.
     pub fn transient_buffer(&mut self, name: &str, size: u64, usage: vk::BufferUsageFlags) -> BufferHandle {
         let r = self.resource(name, vec![Raw::Buffer(vk::Buffer::null())], false);
-        self.resources[r].transient = Some((size, usage));
+        self.resources[r].transient = Some(Transient::Buffer { size, usage });
         BufferHandle(r)
+    }
+
+    /// An image the graph makes (`Graph::allocate`) for this frame's passes: the first pass
+    /// that uses it in a frame must overwrite it whole (`image_discarding`), and its bytes
+    /// may be another transient image's outside the passes that use it.
+    pub fn transient_image(&mut self, name: &str, desc: ImageDesc) -> ImageHandle {
+        let range = vk::ImageSubresourceRange {
+            aspect_mask: desc.aspect(),
+            base_mip_level: 0,
+            level_count: desc.mip_levels,
+            base_array_layer: 0,
+            layer_count: desc.layers.max(1),
+        };
+        let r = self.resource(name, vec![Raw::Image { image: vk::Image::null(), range }], false);
+        self.resources[r].transient = Some(Transient::Image(desc));
+        ImageHandle(r)
     }
 
     /// The host reads `h` after the frame: what writes it is kept, and its last write is
@@ -254,7 +271,8 @@ impl<P: Clone> GraphBuilder<P> {
     }
 }
 
-/// A transient holds nothing from before the frame, and the host cannot read it.
+/// A transient holds nothing from before the frame (an image is overwritten whole first),
+/// and the host cannot read it.
 fn check_transients<P>(resources: &[Resource], nodes: &[Node<P>], order: &[usize]) -> Result<()> {
     for (r, res) in resources.iter().enumerate().filter(|(_, res)| res.transient.is_some()) {
         let bad = |problem: &str| Err(Error::invalid(format!("frame graph transient {}", res.name), problem.to_string()));
@@ -265,6 +283,9 @@ fn check_transients<P>(resources: &[Resource], nodes: &[Node<P>], order: &[usize
         if let Some((i, u)) = first {
             if !u.writes() {
                 return bad(&format!("is read by {} before any pass writes it", nodes[i].name));
+            }
+            if matches!(res.transient, Some(Transient::Image(_))) && !u.discard {
+                return bad(&format!("is not overwritten whole by {}, its first use (declare it `image_discarding`)", nodes[i].name));
             }
         }
     }

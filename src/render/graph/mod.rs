@@ -18,11 +18,12 @@
 //! derived as any other) or in the next one (the host looks at what it wrote first): the ray
 //! tracer's tiles and the batches its loop budget allows.
 //!
-//! A transient buffer is the graph's own (`GraphBuilder::transient_buffer`): made by
-//! `Graph::allocate` for the passes that use it, its contents living from the first pass,
-//! which must write it, to the last. Transients never alive at the same time share bytes of
-//! one block of memory (`alias.rs` places them), and the first pass of each waits for the
-//! last uses of those it shares with, as for any other dependency.
+//! A transient buffer or image is the graph's own (`GraphBuilder::transient_buffer`,
+//! `transient_image`): made by `Graph::allocate` for the passes that use it, its contents
+//! living from the first pass, which must write it (an image: overwrite it whole), to the
+//! last. Transients never alive at the same time share bytes of one block of memory (one
+//! for buffers, one for images; `alias.rs` places them), and the first pass of each waits
+//! for the last uses of those it shares with, as for any other dependency.
 
 mod alias;
 mod build;
@@ -33,8 +34,8 @@ use std::fmt::Write as _;
 
 use ash::vk;
 
-use crate::gpu::aliased::AliasedBuffers;
-use crate::gpu::{barrier, Buffer};
+use crate::gpu::aliased::{AliasedBuffers, AliasedImages};
+use crate::gpu::{barrier, Buffer, Image, ImageDesc};
 pub use build::{GraphBuilder, PassBuilder};
 
 /// An image the graph knows.
@@ -60,8 +61,15 @@ struct Resource {
     output: bool,
     /// Written by the host each frame: must have a version per frame slot.
     host_written: bool,
-    /// Made by the graph: (size, usage) of a transient buffer.
-    transient: Option<(u64, vk::BufferUsageFlags)>,
+    /// Made by the graph.
+    transient: Option<Transient>,
+}
+
+/// What the graph makes for a transient.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Transient {
+    Buffer { size: u64, usage: vk::BufferUsageFlags },
+    Image(ImageDesc),
 }
 
 /// One use of a resource by a pass.
@@ -138,6 +146,15 @@ struct Dependency {
     memory: bool,
 }
 
+/// Where `Graph::allocate` put a transient.
+#[derive(Debug, Clone, Copy)]
+struct Placed {
+    /// Its buffer or image in its block's list.
+    index: usize,
+    offset: u64,
+    bytes: u64,
+}
+
 /// What comes next while a graph records.
 pub enum Step<'a, P> {
     BeginTarget,
@@ -158,12 +175,15 @@ pub struct Graph<P> {
     transients: Transients,
 }
 
-/// The transient buffers `Graph::allocate` made, and where they lie.
+/// The transients `Graph::allocate` made, and where they lie: buffers in one block, images
+/// in another.
 #[derive(Default)]
 struct Transients {
     memory: Option<AliasedBuffers>,
-    /// Per resource: its buffer in `memory`, and its offset there.
-    placed: Vec<Option<(usize, u64)>>,
+    images: Option<AliasedImages>,
+    /// Per resource: its buffer in `memory` or its image in `images`, its offset in that
+    /// block, and its bytes.
+    placed: Vec<Option<Placed>>,
     /// Per resource: the other transients whose bytes overlap its own.
     shares: Vec<Vec<usize>>,
 }
@@ -181,17 +201,23 @@ impl<P> Graph<P> {
 
     /// The buffer the graph made for transient `h` (after `allocate`), for descriptor sets.
     pub fn transient(&self, h: BufferHandle) -> Option<&Buffer> {
-        let (k, _) = self.transients.placed.get(h.0).copied().flatten()?;
-        self.transients.memory.as_ref().map(|m| &m.buffers()[k])
+        let p = self.transients.placed.get(h.0).copied().flatten()?;
+        let is_buffer = matches!(self.resources[h.0].transient, Some(Transient::Buffer { .. }));
+        self.transients.memory.as_ref().filter(|_| is_buffer).map(|m| &m.buffers()[p.index])
     }
 
-    /// (bytes the transient buffers need one by one, bytes of the block that holds them).
+    /// The image the graph made for transient `h` (after `allocate`).
+    pub fn transient_image(&self, h: ImageHandle) -> Option<&Image> {
+        let p = self.transients.placed.get(h.0).copied().flatten()?;
+        let is_image = matches!(self.resources[h.0].transient, Some(Transient::Image(_)));
+        self.transients.images.as_ref().filter(|_| is_image).map(|m| &m.images()[p.index])
+    }
+
+    /// (bytes the transients need one by one, bytes of the blocks that hold them).
     pub fn transient_memory(&self) -> (u64, u64) {
-        let sum = (self.transients.placed.iter().enumerate())
-            .filter(|(_, p)| p.is_some())
-            .map(|(r, _)| self.resources[r].transient.map_or(0, |t| t.0))
-            .sum();
-        (sum, self.transients.memory.as_ref().map_or(0, |m| m.memory_size()))
+        let sum = self.transients.placed.iter().flatten().map(|p| p.bytes).sum();
+        let t = &self.transients;
+        (sum, t.memory.as_ref().map_or(0, |m| m.memory_size()) + t.images.as_ref().map_or(0, |m| m.memory_size()))
     }
 
     /// The graph as `--stats` prints it: each pass with what it uses and how, the passes
@@ -217,10 +243,11 @@ impl<P> Graph<P> {
             out.push(format!("(left out, nothing reads its results) {c}"));
         }
         for (r, p) in self.transients.placed.iter().enumerate() {
-            if let (Some((_, at)), Some((size, _))) = (p, self.resources[r].transient) {
+            if let Some(Placed { offset, bytes, .. }) = p {
                 let shared: Vec<&str> = self.transients.shares[r].iter().map(|&o| self.resources[o].name.as_str()).collect();
                 let with = if shared.is_empty() { String::new() } else { format!(", sharing bytes with {}", shared.join(", ")) };
-                out.push(format!("(transient) {}: {size} bytes at {at}{with}", self.resources[r].name));
+                let block = if matches!(self.resources[r].transient, Some(Transient::Image(_))) { " of the images' block" } else { "" };
+                out.push(format!("(transient) {}: {bytes} bytes at {offset}{block}{with}", self.resources[r].name));
             }
         }
         let (sum, block) = self.transient_memory();

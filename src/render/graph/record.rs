@@ -373,7 +373,14 @@ impl<P> Graph<P> {
         for d in deps {
             match self.resources[d.resource].versions[self.version(d.resource, slot)] {
                 Raw::Buffer(_) if d.memory => memory.push(barrier::memory(d.src, d.dst)),
-                Raw::Image { image, range } => images.push(barrier::image_barrier(image, range, d.src, d.dst, d.layouts)),
+                Raw::Image { image, range } => {
+                    // An image taking over shared bytes: its layout from UNDEFINED, and the
+                    // accesses through the others waited for on all memory.
+                    if d.memory {
+                        memory.push(barrier::memory(d.src, d.dst));
+                    }
+                    images.push(barrier::image_barrier(image, range, d.src, d.dst, d.layouts))
+                }
                 Raw::Buffer(buffer) => buffers.push(barrier::buffer_barrier(buffer, d.src, d.dst)),
             }
         }

@@ -317,3 +317,54 @@ fn transients_in_one_rendering_scope_never_share_bytes() {
     g.lay_out_without_memory();
     assert!(g.describe().iter().any(|l| l == "(transient) second: 64 bytes at 64"), "{:?}", g.describe());
 }
+
+/// Transient images that never meet share bytes of the images' block (apart from the
+/// buffers'), and the second's first use starts it from UNDEFINED, waiting on all memory
+/// for the first's last uses; an image whose first use keeps its texels is refused.
+#[test]
+fn transient_images_that_never_meet_share_bytes_and_start_undefined() {
+    use crate::gpu::{ColorFormat, ImageDesc};
+    let desc = ImageDesc::color(8, 8, ColorFormat::Rgba8Unorm).usage(vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST);
+    let mut g = GraphBuilder::new();
+    let (first, second) = (g.transient_image("first", desc), g.transient_image("second", desc));
+    let usage = vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
+    let scratch = g.transient_buffer("scratch", 256, usage);
+    let out = g.import_buffer("out", vk::Buffer::from_raw(1));
+    g.output(out);
+    for (t, n) in [(first, "a"), (second, "b")] {
+        g.pass(n, format!("clear {n}"), |p| {
+            p.image_discarding(t, ImageAccess::TransferDst);
+        });
+        g.pass(n, format!("copy {n}"), |p| {
+            p.image(t, ImageAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+        });
+    }
+    g.pass("scratch", "scratch", |p| {
+        p.buffer(scratch, BufferAccess::TransferDst).buffer(out, BufferAccess::TransferDst);
+    });
+    let mut g = g.compile().unwrap();
+    g.lay_out_without_memory();
+    let lines = g.describe();
+    assert!(lines.iter().any(|l| l == "(transient) second: 256 bytes at 0 of the images' block, sharing bytes with first"), "{lines:?}");
+    assert!(lines.iter().any(|l| l == "(transient) scratch: 256 bytes at 0"), "the buffer shares with no image: {lines:?}");
+    let frame = dependencies(&mut g, 0);
+    let clear_b = frame.iter().find(|(p, d)| p == "clear b" && d.resource == second.0).map(|(_, d)| *d).expect("a barrier before clear b");
+    assert!(clear_b.memory, "on all memory: {clear_b:?}");
+    assert_eq!(clear_b.layouts, (vk::ImageLayout::UNDEFINED, vk::ImageLayout::TRANSFER_DST_OPTIMAL));
+    // The copy of a read it last (after the transition that made the clear's write visible):
+    // b's clear waits for that transfer stage; nothing of a's is left to make available.
+    assert_eq!(clear_b.src, (S::ALL_TRANSFER, A::NONE), "{clear_b:?}");
+
+    let mut h = GraphBuilder::new();
+    let t = h.transient_image("kept", desc);
+    let out = h.import_buffer("out", vk::Buffer::from_raw(1));
+    h.output(out);
+    h.pass("draw", "draw over", |p| {
+        p.image(t, ImageAccess::TransferDst);
+    });
+    h.pass("copy", "copy", |p| {
+        p.image(t, ImageAccess::TransferSrc).buffer(out, BufferAccess::TransferDst);
+    });
+    let e = h.compile().err().expect("refused");
+    assert!(e.to_string().contains("kept") && e.to_string().contains("not overwritten whole by draw over"), "{e}");
+}

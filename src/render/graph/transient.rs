@@ -1,15 +1,16 @@
-//! Making a graph's transient buffers: each used by a kept pass gets a buffer, placed in
-//! one block of memory by lifetime (`alias.rs`), and each pass that uses one first is told
-//! which others share its bytes, so that it waits for their last uses there.
+//! Making a graph's transients: each used by a kept pass gets a buffer or an image, placed
+//! by lifetime (`alias.rs`) in one block of memory for buffers and one for images, and each
+//! pass that uses one first is told which others share its bytes, so that it waits for
+//! their last uses there.
 
 use std::sync::Arc;
 
 use ash::vk;
 
 use super::alias::{self, Need};
-use super::{Graph, Raw, State};
+use super::{Graph, Placed, Raw, State, Transient};
 use crate::error::{Error, Result};
-use crate::gpu::aliased::AliasedBuffers;
+use crate::gpu::aliased::{AliasedBuffers, AliasedImages};
 use crate::gpu::Device;
 
 impl<P> Graph<P> {
@@ -17,34 +18,54 @@ impl<P> Graph<P> {
     /// before the first recording; a graph with transients refuses to record without them.
     pub fn allocate(&mut self, device: &Arc<Device>) -> Result<()> {
         if self.transients.memory.is_some() {
-            // Passes hold the buffers' handles: new ones would leave them on freed memory.
+            // Passes hold the transients' handles: new ones would leave them on freed memory.
             return Err(Error::invalid("frame graph", "its transients were already made (Graph::allocate is called once)"));
         }
         let (used, span) = self.spans();
-        let specs: Vec<(String, u64, vk::BufferUsageFlags)> = used
-            .iter()
-            .map(|&r| {
-                let (size, usage) = self.resources[r].transient.unwrap_or_default();
-                (self.resources[r].name.clone(), size, usage)
-            })
-            .collect();
-        let (mut needs, mut offsets) = (Vec::new(), Vec::new());
-        let memory = AliasedBuffers::new(device, "frame graph transients", &specs, |requirements| {
-            needs = used
-                .iter()
-                .zip(requirements)
-                .map(|(&r, q)| {
-                    let (first, last) = span[r].unwrap_or_default();
-                    Need { size: q.size, align: q.alignment, first, last }
-                })
-                .collect();
-            let (at, size) = alias::place(&needs);
-            offsets.clone_from(&at);
+        let need = |r: usize, q: &vk::MemoryRequirements| {
+            let (first, last) = span[r].unwrap_or_default();
+            Need { size: q.size, align: q.alignment, first, last }
+        };
+        let mut buffer_specs = Vec::new();
+        let mut image_specs = Vec::new();
+        let (mut buffers, mut images) = (Vec::new(), Vec::new());
+        for &r in &used {
+            match self.resources[r].transient {
+                Some(Transient::Buffer { size, usage }) => {
+                    buffers.push(r);
+                    buffer_specs.push((self.resources[r].name.clone(), size, usage));
+                }
+                Some(Transient::Image(desc)) => {
+                    images.push(r);
+                    image_specs.push((self.resources[r].name.clone(), desc));
+                }
+                None => {}
+            }
+        }
+        let (mut needs, mut offsets) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()));
+        let memory = AliasedBuffers::new(device, "frame graph transients", &buffer_specs, |requirements| {
+            needs.0 = buffers.iter().zip(requirements).map(|(&r, q)| need(r, q)).collect();
+            let (at, size) = alias::place(&needs.0);
+            offsets.0.clone_from(&at);
             (at, size)
         })?;
-        let raws: Vec<vk::Buffer> = memory.buffers().iter().map(|b| b.raw).collect();
-        self.lay_out(&used, &needs, &offsets, &raws);
+        let image_memory = AliasedImages::new(device, "frame graph transient images", &image_specs, |requirements| {
+            needs.1 = images.iter().zip(requirements).map(|(&r, q)| need(r, q)).collect();
+            let (at, size) = alias::place(&needs.1);
+            offsets.1.clone_from(&at);
+            (at, size)
+        })?;
+        self.transients.placed = vec![None; self.resources.len()];
+        self.transients.shares = vec![Vec::new(); self.resources.len()];
+        // Buffers are sized as declared, images as the device needs them.
+        let buffer_raws: Vec<Raw> = memory.buffers().iter().map(|b| Raw::Buffer(b.raw)).collect();
+        let sizes: Vec<u64> = buffer_specs.iter().map(|s| s.1).collect();
+        self.lay_out(&buffers, &needs.0, &offsets.0, &sizes, buffer_raws);
+        let image_raws: Vec<Raw> = (image_memory.images().iter()).map(|i| Raw::Image { image: i.raw, range: i.full_range() }).collect();
+        let sizes: Vec<u64> = needs.1.iter().map(|n| n.size).collect();
+        self.lay_out(&images, &needs.1, &offsets.1, &sizes, image_raws);
         self.transients.memory = Some(memory);
+        self.transients.images = Some(image_memory);
         Ok(())
     }
 
@@ -74,36 +95,52 @@ impl<P> Graph<P> {
         ((0..self.resources.len()).filter(|&r| span[r].is_some()).collect(), span)
     }
 
-    /// Records where the transients `used` (their `needs`) were placed, who shares bytes
-    /// with whom, and their buffers `raws`.
-    fn lay_out(&mut self, used: &[usize], needs: &[Need], offsets: &[u64], raws: &[vk::Buffer]) {
+    /// Records where the transients `group` (of one block, their `needs`) were placed at
+    /// `offsets`, their `bytes`, who shares bytes with whom, and their handles `raws`.
+    fn lay_out(&mut self, group: &[usize], needs: &[Need], offsets: &[u64], bytes: &[u64], raws: Vec<Raw>) {
         let shares = alias::sharing(needs, offsets);
         let t = &mut self.transients;
-        t.placed = vec![None; self.resources.len()];
-        t.shares = vec![Vec::new(); self.resources.len()];
-        for (k, &r) in used.iter().enumerate() {
-            t.placed[r] = Some((k, offsets[k]));
-            t.shares[r] = shares[k].iter().map(|&o| used[o]).collect();
-            self.resources[r].versions = vec![Raw::Buffer(raws[k])];
+        for (k, (&r, raw)) in group.iter().zip(raws).enumerate() {
+            t.placed[r] = Some(Placed { index: k, offset: offsets[k], bytes: bytes[k] });
+            t.shares[r] = shares[k].iter().map(|&o| group[o]).collect();
+            self.resources[r].versions = vec![raw];
         }
     }
 
-    /// The layout `allocate` makes for transients of `size` bytes each (alignment 1), with
-    /// made-up handles and no memory: for the graph's tests.
+    /// The layout `allocate` makes, with made-up handles and no memory, buffers of their
+    /// declared size and images of 4 bytes a texel and sample (alignment 1): for the
+    /// graph's tests.
     #[cfg(test)]
     pub(super) fn lay_out_without_memory(&mut self) {
         use ash::vk::Handle;
         let (used, span) = self.spans();
-        let needs: Vec<Need> = used
-            .iter()
-            .map(|&r| {
-                let (first, last) = span[r].unwrap_or_default();
-                Need { size: self.resources[r].transient.map_or(0, |t| t.0), align: 1, first, last }
-            })
-            .collect();
-        let raws: Vec<vk::Buffer> = (0..used.len()).map(|k| vk::Buffer::from_raw(0x7000 + k as u64)).collect();
-        let (offsets, _) = alias::place(&needs);
-        self.lay_out(&used, &needs, &offsets, &raws);
+        self.transients.placed = vec![None; self.resources.len()];
+        self.transients.shares = vec![Vec::new(); self.resources.len()];
+        for images in [false, true] {
+            let group: Vec<usize> =
+                used.iter().copied().filter(|&r| matches!(self.resources[r].transient, Some(Transient::Image(_))) == images).collect();
+            let needs: Vec<Need> = group
+                .iter()
+                .map(|&r| {
+                    let (first, last) = span[r].unwrap_or_default();
+                    let size = match self.resources[r].transient {
+                        Some(Transient::Buffer { size, .. }) => size,
+                        Some(Transient::Image(d)) => d.width as u64 * d.height as u64 * 4 * d.samples.max(1) as u64,
+                        None => 0,
+                    };
+                    Need { size, align: 1, first, last }
+                })
+                .collect();
+            let raws: Vec<Raw> = (0..group.len())
+                .map(|k| match self.resources[group[k]].versions[0] {
+                    Raw::Image { range, .. } => Raw::Image { image: vk::Image::from_raw(0x8000 + k as u64), range },
+                    Raw::Buffer(_) => Raw::Buffer(vk::Buffer::from_raw(0x7000 + k as u64)),
+                })
+                .collect();
+            let (offsets, _) = alias::place(&needs);
+            let bytes: Vec<u64> = needs.iter().map(|n| n.size).collect();
+            self.lay_out(&group, &needs, &offsets, &bytes, raws);
+        }
     }
 
     /// Before pass `i` is first recorded: each transient it uses that this recording has not
@@ -121,11 +158,15 @@ impl<P> Graph<P> {
             if self.resources[r].transient.is_none() || std::mem::replace(&mut taken[r], true) {
                 continue;
             }
-            if !u.writes() {
-                return Err(Error::invalid(
-                    format!("frame graph transient {}", self.resources[r].name),
-                    format!("is read by {} before any pass recorded writes it", self.nodes[i].name),
-                ));
+            let image = matches!(self.resources[r].transient, Some(Transient::Image(_)));
+            if !u.writes() || (image && !u.discard) {
+                let n = &self.nodes[i].name;
+                let problem = if image {
+                    format!("is not overwritten whole by {n}, its first use in the frame (its texels are not kept between frames)")
+                } else {
+                    format!("is read by {n} before any pass recorded writes it")
+                };
+                return Err(Error::invalid(format!("frame graph transient {}", self.resources[r].name), problem));
             }
             let mut m = State::default();
             for &o in std::iter::once(&r).chain(self.transients.shares.get(r).into_iter().flatten()) {
