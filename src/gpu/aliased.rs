@@ -1,7 +1,7 @@
 //! Buffers, and images, that share one block of device memory each, bound at offsets their
 //! owner chose: the frame graph's transients, where those never alive at the same time take
 //! the same bytes. The owner also orders every use of shared bytes (the graph derives those
-//! barriers). Dropped in order: the buffers, then the memory.
+//! barriers). Dropped in order: the buffers or images, then the memory.
 
 use std::sync::Arc;
 
@@ -38,7 +38,7 @@ impl AliasedBuffers {
         if specs.is_empty() {
             return Ok(out);
         }
-        let (memory, offsets) = block(device, name, "buffers", &requirements, true, place)?;
+        let (memory, offsets) = block(device, name, "buffer", &requirements, true, place)?;
         let memory = out.memory.insert(memory);
         for (b, at) in out.buffers.iter().zip(&offsets) {
             // SAFETY: `block` checked that the memory suits every buffer at its offset; the
@@ -72,17 +72,20 @@ fn block(
     let (offsets, size) = place(requirements);
     let types = requirements.iter().fold(u32::MAX, |t, r| t & r.memory_type_bits);
     if types == 0 || offsets.len() != requirements.len() {
-        return Err(Error::invalid(format!("transient {what} ({name})"), "no memory type suits them all"));
+        return Err(Error::invalid(format!("transient {what}s ({name})"), "no memory type suits them all"));
     }
     for (r, at) in requirements.iter().zip(&offsets) {
         if at % r.alignment.max(1) != 0 || at + r.size > size {
-            return Err(Error::invalid(format!("transient {what} ({name})"), format!("offset {at} does not suit one of {} bytes", r.size)));
+            return Err(Error::invalid(
+                format!("transient {what}s ({name})"),
+                format!("offset {at} does not suit a {what} of {} bytes", r.size),
+            ));
         }
     }
     // One allocation holds them all: name the limit, not "out of memory".
     if size > device.info.max_memory_allocation_size {
         return Err(Error::TooLarge {
-            what: format!("transient {what} ({name})"),
+            what: format!("transient {what}s ({name})"),
             size,
             limit_name: "maxMemoryAllocationSize",
             limit: device.info.max_memory_allocation_size,
@@ -128,7 +131,7 @@ impl AliasedImages {
         if specs.is_empty() {
             return Ok(out);
         }
-        let (memory, offsets) = block(device, name, "images", &requirements, false, place)?;
+        let (memory, offsets) = block(device, name, "image", &requirements, false, place)?;
         // SAFETY: the block lives until the images are dropped (`Drop`).
         let (raw, base) = unsafe { (memory.memory(), memory.offset()) };
         out.memory = Some(memory);

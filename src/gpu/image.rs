@@ -71,6 +71,17 @@ impl ImageDesc {
     pub fn cube(self) -> Self {
         ImageDesc { layers: 6, cube: true, ..self }
     }
+    /// Every level and layer of an image of this description.
+    pub fn full_range(&self) -> vk::ImageSubresourceRange {
+        vk::ImageSubresourceRange {
+            aspect_mask: self.aspect(),
+            base_mip_level: 0,
+            level_count: self.mip_levels,
+            base_array_layer: 0,
+            layer_count: self.layers.max(1),
+        }
+    }
+
     pub fn aspect(&self) -> vk::ImageAspectFlags {
         if self.format == DEPTH_FORMAT {
             vk::ImageAspectFlags::DEPTH
@@ -99,16 +110,14 @@ pub struct Image {
     pub(crate) layer_views: Vec<vk::ImageView>,
     pub desc: ImageDesc,
     allocation: Option<Allocation>,
-    /// The bytes of memory it needs.
-    bytes: u64,
     device: Arc<Device>,
 }
 
 impl Image {
-    /// The bytes of device memory this image holds (its allocation, alignment included; the
-    /// bytes it needs where it shares memory it does not own).
+    /// The bytes of device memory this image holds (its allocation, alignment included; 0
+    /// where it is bound into memory another owns, as a frame graph's transients are).
     pub fn memory_size(&self) -> u64 {
-        self.allocation.as_ref().map_or(self.bytes, |a| a.size())
+        self.allocation.as_ref().map_or(0, |a| a.size())
     }
 
     pub fn new(device: &Arc<Device>, desc: ImageDesc, name: &str) -> Result<Image> {
@@ -147,8 +156,7 @@ impl Image {
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: a valid create info on a live device.
         let raw = unsafe { device.raw.create_image(&info, None) }.vk("vkCreateImage")?;
-        let mut image =
-            Image { raw, view: vk::ImageView::null(), layer_views: Vec::new(), desc, allocation: None, bytes: 0, device: device.clone() };
+        let image = Image { raw, view: vk::ImageView::null(), layer_views: Vec::new(), desc, allocation: None, device: device.clone() };
         // SAFETY: `raw` was just created on this device.
         let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
         // A 16384² RGBA32F image needs 4 GiB: name the image and the limit, not "out of memory".
@@ -161,14 +169,14 @@ impl Image {
             });
         }
         device.set_name(raw, name);
-        image.bytes = requirements.size;
         Ok((image, requirements))
     }
 
     /// Binds the image to `memory` at `offset` and makes its views.
     ///
     /// # Safety
-    /// The memory at `offset` satisfies the image's requirements and outlives the image.
+    /// The image is not bound yet (this is called once, after `unbound`), and the memory at
+    /// `offset` satisfies its requirements and outlives it.
     pub(crate) unsafe fn bind(&mut self, memory: vk::DeviceMemory, offset: u64, name: &str) -> Result<()> {
         let device = self.device.clone();
         // SAFETY: the caller's promise.
@@ -218,13 +226,7 @@ impl Image {
     }
 
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
-        vk::ImageSubresourceRange {
-            aspect_mask: self.desc.aspect(),
-            base_mip_level: 0,
-            level_count: self.desc.mip_levels,
-            base_array_layer: 0,
-            layer_count: self.desc.layers.max(1),
-        }
+        self.desc.full_range()
     }
 
     pub fn extent(&self) -> vk::Extent2D {

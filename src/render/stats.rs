@@ -16,7 +16,8 @@ pub struct RenderStats {
     pub barriers_per_frame: usize,
     /// The last frame's auto exposure (`output.auto_exposure`), measured on the GPU.
     pub auto_exposure: Option<super::passes::exposure::AutoExposure>,
-    /// Bytes of the frame graph's transient buffers, and of the memory that holds them.
+    /// Bytes of the frame graph's transients one by one, and of the memory blocks that hold
+    /// them.
     pub transient_memory: (u64, u64),
     /// Every buffer and image created for the scene, by name and the bytes of memory it holds.
     pub resources: Vec<(String, u64)>,

@@ -1,9 +1,9 @@
-//! Where the graph's transient buffers go in their one block of memory: each at the lowest
-//! aligned offset that overlaps no buffer alive at the same time, the largest first (greedy
-//! packing of intervals). Buffers whose passes never overlap share bytes. Pure: tested
-//! without a device.
+//! Where the graph's transients go in their block of memory (one for buffers, one for
+//! images): each at the lowest aligned offset that overlaps no transient alive at the same
+//! time, the largest first (greedy packing of intervals). Transients whose passes never
+//! overlap share bytes. Pure: tested without a device.
 
-/// A transient buffer's needs: its memory requirements, and the positions in the graph's
+/// A transient's needs: its memory requirements, and the positions in the graph's
 /// order of the first and last pass that uses it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) struct Need {

@@ -148,14 +148,7 @@ impl<P: Clone> GraphBuilder<P> {
     /// that uses it in a frame must overwrite it whole (`image_discarding`), and its bytes
     /// may be another transient image's outside the passes that use it.
     pub fn transient_image(&mut self, name: &str, desc: ImageDesc) -> ImageHandle {
-        let range = vk::ImageSubresourceRange {
-            aspect_mask: desc.aspect(),
-            base_mip_level: 0,
-            level_count: desc.mip_levels,
-            base_array_layer: 0,
-            layer_count: desc.layers.max(1),
-        };
-        let r = self.resource(name, vec![Raw::Image { image: vk::Image::null(), range }], false);
+        let r = self.resource(name, vec![Raw::Image { image: vk::Image::null(), range: desc.full_range() }], false);
         self.resources[r].transient = Some(Transient::Image(desc));
         ImageHandle(r)
     }
@@ -285,7 +278,7 @@ fn check_transients<P>(resources: &[Resource], nodes: &[Node<P>], order: &[usize
                 return bad(&format!("is read by {} before any pass writes it", nodes[i].name));
             }
             if matches!(res.transient, Some(Transient::Image(_))) && !u.discard {
-                return bad(&format!("is not overwritten whole by {}, its first use (declare it `image_discarding`)", nodes[i].name));
+                return bad(&super::transient::not_overwritten(&nodes[i].name));
             }
         }
     }

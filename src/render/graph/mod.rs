@@ -141,8 +141,9 @@ struct Dependency {
     src: StageMask,
     dst: StageMask,
     layouts: (vk::ImageLayout, vk::ImageLayout),
-    /// A transient taking over bytes that other buffers used: a barrier on all memory, not
-    /// on this buffer's range (the accesses waited for went through the others).
+    /// A transient taking over bytes that other transients used: a barrier on all memory
+    /// (the accesses waited for went through the others; an image also gets its own, for
+    /// its layout).
     memory: bool,
 }
 

@@ -120,7 +120,7 @@ impl<P> Graph<P> {
     /// Refuses a frame slot that a host-written resource has no version for.
     pub fn check_slot(&self, slot: usize) -> Result<()> {
         if let Some(name) = self.transients_missing() {
-            return Err(Error::invalid(format!("frame graph transient {name}"), "has no buffer: Graph::allocate was not called"));
+            return Err(Error::invalid(format!("frame graph transient {name}"), "was not made: Graph::allocate was not called"));
         }
         // A host-written resource, or one with a version per slot, must have this slot's.
         match self.resources.iter().find(|r| (r.host_written || r.versions.len() > 1) && r.versions.len() <= slot) {
@@ -370,19 +370,24 @@ impl<P> Graph<P> {
             return;
         }
         let (mut memory, mut images, mut buffers) = (Vec::new(), Vec::new(), Vec::new());
+        let mut first = Vec::new();
         for d in deps {
             match self.resources[d.resource].versions[self.version(d.resource, slot)] {
                 Raw::Buffer(_) if d.memory => memory.push(barrier::memory(d.src, d.dst)),
-                Raw::Image { image, range } => {
-                    // An image taking over shared bytes: its layout from UNDEFINED, and the
-                    // accesses through the others waited for on all memory.
-                    if d.memory {
-                        memory.push(barrier::memory(d.src, d.dst));
-                    }
-                    images.push(barrier::image_barrier(image, range, d.src, d.dst, d.layouts))
+                // An image taking over shared bytes: the others' accesses waited for and
+                // their writes made visible on all memory first, then its layout from
+                // UNDEFINED in a barrier chained after that one (a barrier's layout
+                // transition is ordered only after its own source's writes are available).
+                Raw::Image { image, range } if d.memory => {
+                    first.push(barrier::memory(d.src, d.dst));
+                    images.push(barrier::image_barrier(image, range, (d.dst.0, vk::AccessFlags2::NONE), d.dst, d.layouts));
                 }
+                Raw::Image { image, range } => images.push(barrier::image_barrier(image, range, d.src, d.dst, d.layouts)),
                 Raw::Buffer(buffer) => buffers.push(barrier::buffer_barrier(buffer, d.src, d.dst)),
             }
+        }
+        if !first.is_empty() {
+            barrier::record_all(dev, cmd, &first, &[], &[]);
         }
         barrier::record_all(dev, cmd, &memory, &images, &buffers);
     }

@@ -13,8 +13,13 @@ use crate::error::{Error, Result};
 use crate::gpu::aliased::{AliasedBuffers, AliasedImages};
 use crate::gpu::Device;
 
+/// Why a transient image's first use in a frame, by `pass`, is refused.
+pub(super) fn not_overwritten(pass: &str) -> String {
+    format!("is not overwritten whole by {pass}, its first use in a frame (its texels are not kept between frames: declare it `image_discarding`)")
+}
+
 impl<P> Graph<P> {
-    /// Makes the transient buffers of the passes kept (none without transients). Call once,
+    /// Makes the transient buffers and images of the passes kept (none without transients). Call once,
     /// before the first recording; a graph with transients refuses to record without them.
     pub fn allocate(&mut self, device: &Arc<Device>) -> Result<()> {
         if self.transients.memory.is_some() {
@@ -125,7 +130,9 @@ impl<P> Graph<P> {
                     let (first, last) = span[r].unwrap_or_default();
                     let size = match self.resources[r].transient {
                         Some(Transient::Buffer { size, .. }) => size,
-                        Some(Transient::Image(d)) => d.width as u64 * d.height as u64 * 4 * d.samples.max(1) as u64,
+                        Some(Transient::Image(d)) => {
+                            d.width as u64 * d.height as u64 * 4 * d.samples.max(1) as u64 * d.layers.max(1) as u64
+                        }
                         None => 0,
                     };
                     Need { size, align: 1, first, last }
@@ -161,11 +168,7 @@ impl<P> Graph<P> {
             let image = matches!(self.resources[r].transient, Some(Transient::Image(_)));
             if !u.writes() || (image && !u.discard) {
                 let n = &self.nodes[i].name;
-                let problem = if image {
-                    format!("is not overwritten whole by {n}, its first use in the frame (its texels are not kept between frames)")
-                } else {
-                    format!("is read by {n} before any pass recorded writes it")
-                };
+                let problem = if image { not_overwritten(n) } else { format!("is read by {n} before any pass recorded writes it") };
                 return Err(Error::invalid(format!("frame graph transient {}", self.resources[r].name), problem));
             }
             let mut m = State::default();
