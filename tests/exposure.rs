@@ -117,14 +117,18 @@ fn four_times_the_light_leaves_an_auto_exposed_picture_unchanged() {
 /// (its pixels are not tone mapped).
 #[test]
 fn nothing_of_it_is_built_where_it_is_not_asked_for() {
-    let (_, stats) = render_desc(&scene_file("showcase.toml", 64, 48));
-    assert!(stats.auto_exposure.is_none() && stats.transient_memory == (0, 0));
-    assert!(!stats.graph.iter().any(|l| l.contains("exposure")), "{:?}", stats.graph);
+    let (_, plain) = render_desc(&scene_file("showcase.toml", 64, 48));
+    assert!(plain.auto_exposure.is_none());
+    assert!(!plain.graph.iter().any(|l| l.contains("exposure")), "{:?}", plain.graph);
+    // Without it the graph's transients are the target's images alone.
+    let target: u64 = plain.resources.iter().filter(|(n, _)| n.starts_with("target ") && !n.contains("readback")).map(|r| r.1).sum();
+    assert_eq!(plain.transient_memory.0, target, "{:?}", plain.resources);
     let mut hdr_out = auto(scene_file("showcase.toml", 64, 48), Tonemap::Aces);
     hdr_out.output.format = OutputFormat::Hdr;
     let (_, stats) = render_desc(&hdr_out);
     assert!(stats.auto_exposure.is_none() && !stats.passes.iter().any(|p| p.contains("exposure")), "{:?}", stats.passes);
     let (_, stats) = render_desc(&auto(scene_file("showcase.toml", 64, 48), Tonemap::Aces));
-    assert_eq!(stats.transient_memory.0, 256 * 4, "the histogram, the graph's one transient");
+    let target: u64 = stats.resources.iter().filter(|(n, _)| n.starts_with("target ") && !n.contains("readback")).map(|r| r.1).sum();
+    assert_eq!(stats.transient_memory.0 - target, 256 * 4, "the histogram, its one transient beside the target's images");
     assert!(stats.graph.iter().any(|l| l.starts_with("(transient) auto exposure histogram")), "{:?}", stats.graph);
 }

@@ -113,6 +113,43 @@ fn more_frames_in_flight_than_fit_are_refused() {
     finish(ctx);
 }
 
+/// The target's images are the frame graph's transients: the supersampling level, used
+/// only after the rendering scope, shares bytes with its attachments, and a graph rebuilt
+/// for more frames in flight takes the same memory for them (not made anew while the old
+/// graph still holds its own), so that each slot adds its readback and host copies, not
+/// another set of attachments. The pictures stay the same.
+#[test]
+fn more_frames_in_flight_share_the_targets_images() {
+    let ctx = limited(1 << 30);
+    let base = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut desc = scene_file("shadows.toml", 256, 192);
+    (desc.output.msaa, desc.output.supersampling) = (4, 2);
+    let s = Scene::from_desc(&desc, &base, "shadows.toml").unwrap();
+    let mut r = SceneRenderer::new(&ctx, &s).unwrap();
+    let first = ldr(r.render(&s).unwrap());
+    let stats = r.stats().clone();
+    let images: u64 =
+        stats.resources.iter().filter(|(n, _)| n.starts_with("target ") && !n.starts_with("target readback")).map(|r| r.1).sum();
+    // Colour and depth at 512x384 with 4 samples, the resolve image, the level at 256x192.
+    assert!(images >= 512 * 384 * 4 * 9 + 256 * 192 * 4, "{:?}", stats.resources);
+    let (alone, held) = stats.transient_memory;
+    assert!(held + 256 * 192 * 4 <= alone, "the level shares the attachments' bytes: {:?}", stats.graph);
+    // Within a quarter of the images' bytes more: the old graph holds its transients until
+    // the new one is made, so new ones would not fit.
+    let before = in_use(&ctx);
+    ctx.set_memory_limit(Some(before + images / 4));
+    r.set_frames_in_flight(3).expect("two more frame slots without another set of attachments");
+    ctx.set_memory_limit(None);
+    let grown = in_use(&ctx) - before;
+    assert!(grown < images / 4, "two more slots took {grown} bytes; the target's images are {images}");
+    for _ in 0..3 {
+        assert_eq!(ldr(r.render(&s).unwrap()), first);
+    }
+    drop(r);
+    assert_eq!(in_use(&ctx), 0);
+    finish(ctx);
+}
+
 /// In the harness the scene that does not fit is an error of kind `device` (exit code 3, a
 /// retry elsewhere may pass), and the scenes after it render.
 #[test]

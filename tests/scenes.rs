@@ -156,8 +156,12 @@ fn only_what_the_scene_uses_is_built() {
     assert!(s.resources.iter().any(|(n, _)| n == "lights"));
     // The frame graph runs the same passes, after the frame data's copies, and says what
     // each uses: the shadow map written as depth, then sampled by both forward passes.
-    let names: Vec<&str> = s.graph.iter().map(|l| l.split(':').next().unwrap_or("").trim_end_matches(" [target]")).collect();
+    let (transients, passes): (Vec<&String>, Vec<&String>) = s.graph.iter().partition(|l| l.starts_with("(transient"));
+    let names: Vec<&str> = passes.iter().map(|l| l.split(':').next().unwrap_or("").trim_end_matches(" [target]")).collect();
     assert_eq!(names, ["frame data copies", "shadow map 0", "opaque", "transparent (sorted back to front)", "MSAA 4x resolve", "readback"]);
+    // The graph's transients: the target's images, nothing else.
+    let made: Vec<&str> = transients.iter().filter_map(|l| l.strip_prefix("(transient) ")?.split(':').next()).collect();
+    assert_eq!(made, ["target colour 96x72 Rgba8Srgb x4", "target resolve 96x72 Rgba8Srgb", "target depth 96x72 D32 x4"]);
     assert!(s.graph[1].contains("depth shadow map"), "{}", s.graph[1]);
     assert!(s.graph[2].contains("sampled shadow map") && s.graph[3].contains("sampled shadow map"), "{:?}", s.graph);
     assert!(s.graph[5].contains("transfer_src target resolve"), "{}", s.graph[5]);

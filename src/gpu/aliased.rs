@@ -1,7 +1,7 @@
-//! Buffers, and images, that share one block of device memory each, bound at offsets their
-//! owner chose: the frame graph's transients, where those never alive at the same time take
-//! the same bytes. The owner also orders every use of shared bytes (the graph derives those
-//! barriers). Dropped in order: the buffers or images, then the memory.
+//! Buffers that share one block of device memory, and images that share blocks of their
+//! own, bound at offsets their owner chose: the frame graph's transients, where those never
+//! alive at the same time take the same bytes. The owner also orders every use of shared
+//! bytes (the graph derives those barriers). Dropped in order: the buffers or images, then the memory.
 
 use std::sync::Arc;
 
@@ -38,7 +38,8 @@ impl AliasedBuffers {
         if specs.is_empty() {
             return Ok(out);
         }
-        let (memory, offsets) = block(device, name, "buffer", &requirements, true, place)?;
+        let (offsets, size) = place(&requirements);
+        let memory = block(device, name, "buffer", &requirements, &offsets, size, true)?;
         let memory = out.memory.insert(memory);
         for (b, at) in out.buffers.iter().zip(&offsets) {
             // SAFETY: `block` checked that the memory suits every buffer at its offset; the
@@ -58,23 +59,24 @@ impl AliasedBuffers {
     }
 }
 
-/// One block of device memory for resources with `requirements` (`linear`: buffers; else
-/// optimally tiled images, kept apart from buffers so that no granularity rule applies),
-/// each at the offset `place` gives, checked against its alignment, size and memory types.
+/// One block of device memory of `size` bytes for resources with `requirements`
+/// (`linear`: buffers; else optimally tiled images, kept apart from buffers so that no
+/// granularity rule applies), each at its offset of `offsets`, checked against its
+/// alignment, size and memory types. The allocation is named `name`, with what it holds.
 fn block(
     device: &Arc<Device>,
     name: &str,
     what: &str,
     requirements: &[vk::MemoryRequirements],
+    offsets: &[u64],
+    size: u64,
     linear: bool,
-    place: impl FnOnce(&[vk::MemoryRequirements]) -> (Vec<u64>, u64),
-) -> Result<(Allocation, Vec<u64>)> {
-    let (offsets, size) = place(requirements);
+) -> Result<Allocation> {
     let types = requirements.iter().fold(u32::MAX, |t, r| t & r.memory_type_bits);
     if types == 0 || offsets.len() != requirements.len() {
         return Err(Error::invalid(format!("transient {what}s ({name})"), "no memory type suits them all"));
     }
-    for (r, at) in requirements.iter().zip(&offsets) {
+    for (r, at) in requirements.iter().zip(offsets) {
         if at % r.alignment.max(1) != 0 || at + r.size > size {
             return Err(Error::invalid(
                 format!("transient {what}s ({name})"),
@@ -93,35 +95,43 @@ fn block(
     }
     let block =
         vk::MemoryRequirements { size, alignment: requirements.iter().map(|r| r.alignment).max().unwrap_or(1), memory_type_bits: types };
-    let memory = device.allocate(&AllocationCreateDesc {
+    device.allocate(&AllocationCreateDesc {
         name,
         requirements: block,
         location: MemoryLocation::GpuOnly,
         linear,
         allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-    })?;
-    Ok((memory, offsets))
+    })
 }
 
-/// Images that share one block of device memory, as `AliasedBuffers` do buffers: the
-/// frame graph's transient images. Dropped in order: the images, then the memory.
+/// Where `AliasedImages::new`'s caller put each image: its block, its offset there, and
+/// each block's size.
+pub struct Placement {
+    pub block: Vec<usize>,
+    pub offsets: Vec<u64>,
+    pub sizes: Vec<u64>,
+}
+
+/// Images that share blocks of device memory, as `AliasedBuffers` do buffers: the frame
+/// graph's transient images, in as many blocks as one allocation's limit asks for.
+/// Dropped in order: the images, then the memory.
 pub struct AliasedImages {
     images: Vec<Image>,
-    memory: Option<Allocation>,
+    memory: Vec<Allocation>,
     device: Arc<Device>,
 }
 
 impl AliasedImages {
     /// Creates an image for each (name, description) of `specs`, asks `place` where each
-    /// goes given their memory requirements, allocates one block for them all, binds them
-    /// and makes their views.
+    /// goes given their memory requirements (the block of each, with the offset there, and
+    /// each block's size), allocates the blocks, binds the images and makes their views.
     pub fn new(
         device: &Arc<Device>,
         name: &str,
         specs: &[(String, ImageDesc)],
-        place: impl FnOnce(&[vk::MemoryRequirements]) -> (Vec<u64>, u64),
+        place: impl FnOnce(&[vk::MemoryRequirements]) -> Placement,
     ) -> Result<AliasedImages> {
-        let mut out = AliasedImages { images: Vec::new(), memory: None, device: device.clone() };
+        let mut out = AliasedImages { images: Vec::new(), memory: Vec::new(), device: device.clone() };
         let mut requirements = Vec::new();
         for (n, desc) in specs {
             let (image, r) = Image::unbound(device, *desc, n)?;
@@ -131,14 +141,26 @@ impl AliasedImages {
         if specs.is_empty() {
             return Ok(out);
         }
-        let (memory, offsets) = block(device, name, "image", &requirements, false, place)?;
-        // SAFETY: the block lives until the images are dropped (`Drop`).
-        let (raw, base) = unsafe { (memory.memory(), memory.offset()) };
-        out.memory = Some(memory);
-        for ((image, at), (n, _)) in out.images.iter_mut().zip(&offsets).zip(specs) {
-            // SAFETY: `block` checked that the memory suits every image at its offset, and
-            // the images go before it (`Drop`); the owner orders uses of shared bytes.
-            unsafe { image.bind(raw, base + at, n) }?;
+        let p = place(&requirements);
+        if p.block.len() != specs.len() || p.offsets.len() != specs.len() || p.block.iter().any(|&b| b >= p.sizes.len()) {
+            return Err(Error::invalid(format!("transient images ({name})"), "placed in no block"));
+        }
+        for (b, &size) in p.sizes.iter().enumerate() {
+            let in_block: Vec<usize> = (0..specs.len()).filter(|&k| p.block[k] == b).collect();
+            // The allocation named with what it holds: an out-of-memory error says.
+            let names: Vec<&str> = in_block.iter().map(|&k| specs[k].0.as_str()).collect();
+            let what = format!("{name} ({})", names.join(", "));
+            let reqs: Vec<vk::MemoryRequirements> = in_block.iter().map(|&k| requirements[k]).collect();
+            let at: Vec<u64> = in_block.iter().map(|&k| p.offsets[k]).collect();
+            let memory = block(device, &what, "image", &reqs, &at, size, false)?;
+            // SAFETY: the block lives until the images are dropped (`Drop`).
+            let (raw, base) = unsafe { (memory.memory(), memory.offset()) };
+            out.memory.push(memory);
+            for (&k, at) in in_block.iter().zip(at) {
+                // SAFETY: `block` checked that the memory suits every image at its offset,
+                // and the images go before it (`Drop`); the owner orders uses of shared bytes.
+                unsafe { out.images[k].bind(raw, base + at, &specs[k].0) }?;
+            }
         }
         Ok(out)
     }
@@ -147,16 +169,21 @@ impl AliasedImages {
         &self.images
     }
 
-    /// The bytes of the one block.
+    /// The bytes of all its blocks.
     pub fn memory_size(&self) -> u64 {
-        self.memory.as_ref().map_or(0, |m| m.size())
+        self.memory.iter().map(|m| m.size()).sum()
+    }
+
+    /// The blocks of memory.
+    pub fn blocks(&self) -> usize {
+        self.memory.len()
     }
 }
 
 impl Drop for AliasedImages {
     fn drop(&mut self) {
         self.images.clear();
-        if let Some(m) = self.memory.take() {
+        for m in self.memory.drain(..) {
             self.device.free(m, "transient images");
         }
     }

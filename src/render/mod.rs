@@ -77,9 +77,9 @@ impl Renderer {
         let clear = self.clear;
         self.commands.run(|dev, cmd| {
             // Reverse-Z: depth clears to 0, infinitely far.
-            target.begin(dev, cmd, clear, 0.0);
+            target.begin(dev, cmd, clear, 0.0)?;
             let recorded = passes.iter().try_for_each(|p| p.record(dev, cmd));
-            target.end(dev, cmd);
+            target.end(dev, cmd)?;
             recorded
         })
     }

@@ -60,7 +60,7 @@ impl RadiosityRenderer {
             .map(|(p, l)| Vertex { position: (*p - origin).as_vec3().to_array(), color: l.map(|c| c as f32), uv: [0.0; 2] })
             .collect();
         let indices: Vec<u32> = solver.mesh.patches.iter().flat_map(|p| p.corners).collect();
-        let target = Target::new(ctx, plan.target)?;
+        let target = Target::for_graph(ctx, plan.target)?;
         let commands = Commands::new(ctx.device(), "radiosity frame")?;
         let over = Over { ctx, plan: &plan, slots: 1, target: Some(&target), staged: Vec::new(), pixels: Vec::new() };
         let frame = FrameGraph::build(&over, vec![Box::new(Display)])?;
@@ -91,6 +91,7 @@ impl RadiosityRenderer {
             radiosity: Some(RadiosityStats { report: solver.report.clone(), frames: 0 }),
             ..Default::default()
         };
+        stats.resources.extend(target.resources());
         frame.report(&mut stats);
         Ok(RadiosityRenderer {
             commands,

@@ -221,8 +221,15 @@ impl fmt::Display for RenderStats {
         if let Some(a) = self.auto_exposure {
             writeln!(f, "auto exposure {:.4} (mean log2 luminance {:.3} over {} pixels)", a.exposure, a.mean_ev, a.counted)?;
         }
-        let total: u64 = self.resources.iter().map(|(_, b)| b).sum();
-        writeln!(f, "resources ({}, {:.1} MiB of memory in all):", self.resources.len(), total as f64 / (1 << 20) as f64)?;
+        // The frame graph's transients are listed one by one; those that share bytes count once.
+        let (alone, held) = self.transient_memory;
+        let total = self.resources.iter().map(|(_, b)| b).sum::<u64>().saturating_sub(alone.saturating_sub(held));
+        let mib = |b: u64| b as f64 / (1 << 20) as f64;
+        write!(f, "resources ({}, {:.1} MiB of memory in all", self.resources.len(), mib(total))?;
+        match alone.saturating_sub(held) {
+            0 => writeln!(f, "):")?,
+            saved => writeln!(f, ", {:.1} MiB less than listed: transients that share bytes count once):", mib(saved))?,
+        }
         for (name, bytes) in &self.resources {
             writeln!(f, "  {name}: {bytes} bytes")?;
         }

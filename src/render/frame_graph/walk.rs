@@ -11,7 +11,7 @@ use crate::render::graph::{BufferHandle, Graph, GraphBuilder, ImageHandle, Split
 use crate::render::passes::shared_pass;
 use crate::render::plan::{FramePlan, PassKind, Post};
 use crate::render::stats::RenderStats;
-use crate::render::Target;
+use crate::render::target::{Attachments, Target};
 
 /// What a frame's graph is built over.
 pub(crate) struct Over<'a> {
@@ -19,8 +19,8 @@ pub(crate) struct Over<'a> {
     pub plan: &'a FramePlan,
     /// Frame slots (at least 1).
     pub slots: usize,
-    /// The target the plan draws into, where it has one: its images, its steps and its
-    /// readbacks (the frame's pixels).
+    /// The target the plan draws into, where it has one: its images (the graph's
+    /// transients, `TargetDesc::images`) and its readbacks (the frame's pixels).
     pub target: Option<&'a Target>,
     /// (name, its host copy in each slot, the buffer it fills) for each piece of frame data.
     pub staged: Vec<(String, Vec<vk::Buffer>, vk::Buffer)>,
@@ -45,39 +45,51 @@ pub(crate) struct FrameGraph<K: FrameKind> {
     passes: Vec<Box<dyn FramePass<K>>>,
     /// The integrator's own passes; those after were made for this graph (`shared_pass`).
     own: usize,
+    /// The target's images and readback in the graph, where the frame has a target.
+    target: Option<TargetNodes>,
 }
 
-/// The target's images and readback in a graph.
+/// The target's images (transients, in the order of `TargetDesc::images`) and readback in
+/// a graph.
 struct TargetNodes {
+    images: Vec<ImageHandle>,
     color: ImageHandle,
     resolve: Option<ImageHandle>,
     levels: Vec<(ImageHandle, u32, u32)>,
     readback: BufferHandle,
 }
 
+/// What `compose` made: the graph, the shared passes made for it, the target's nodes.
+type Composed<K> = (Graph<NodeId>, Vec<Box<dyn FramePass<K>>>, Option<TargetNodes>);
+
 impl<K: FrameKind> FrameGraph<K> {
     /// The graph of `over`'s plan, drawn by `passes` and the passes every integrator shares.
     pub fn build(over: &Over<'_>, mut passes: Vec<Box<dyn FramePass<K>>>) -> Result<FrameGraph<K>> {
-        let (graph, made) = compose(over, &mut passes)?;
+        let (graph, made, target) = compose(over, &mut passes, None)?;
         let own = passes.len();
         passes.extend(made);
-        Ok(FrameGraph { graph, passes, own })
+        Ok(FrameGraph { graph, passes, own, target })
     }
 
-    /// The graph again (for more frame slots), from the states the frames so far left; the
+    /// The graph again (for more frame slots), from the states the frames so far left, its
+    /// transients (the target's images) the same memory where laid out the same; the
     /// shared passes made anew. Where that fails, the graph and passes stay as they were.
     pub fn rebuild(&mut self, over: &Over<'_>) -> Result<()> {
-        let (mut graph, made) = compose(over, &mut self.passes[..self.own])?;
+        let (mut graph, made, target) = compose(over, &mut self.passes[..self.own], Some(&self.graph))?;
         graph.inherit(&self.graph);
         self.graph = graph;
+        self.target = target;
         self.passes.truncate(self.own);
         self.passes.extend(made);
         Ok(())
     }
 
-    /// The graph's description and transient memory, and what its passes built.
+    /// The graph's description and transient memory, the transients it made (the target's
+    /// images among them; each with the bytes it needs, the description says which share
+    /// them), and what its passes built.
     pub fn report(&self, stats: &mut RenderStats) {
         self.describe_into(stats);
+        stats.resources.extend(self.graph.transients().into_iter().map(|(name, bytes)| (name.to_string(), bytes)));
         self.passes.iter().for_each(|p| p.report(&self.graph, stats));
     }
 
@@ -108,9 +120,21 @@ impl<K: FrameKind> FrameGraph<K> {
 
     /// Records the frame for slot `slot` into `cmd`.
     pub fn record(&mut self, r: &Rec<'_>, frame: &mut K::Frame<'_>, around: &Around<'_>) -> Result<()> {
-        let FrameGraph { graph, passes, .. } = self;
+        let FrameGraph { graph, passes, target, .. } = self;
         let slot = r.slot;
-        graph.record(r.dev, r.cmd, slot, |step, dev, cmd| one_step(step, passes, &Rec { dev, cmd, slot }, frame, around))
+        // The target's images, held apart from the graph while it records.
+        let held = match (target.as_ref(), around.target) {
+            (Some(t), Some(_)) => {
+                Some(graph.hold_images(&t.images).ok_or_else(|| Error::invalid("frame graph", "the target's images were not made"))?)
+            }
+            _ => None,
+        };
+        let attachments = match (&held, around.target) {
+            (Some(h), Some(t)) => Some(Attachments::new(&t.desc, h.all())?),
+            _ => None,
+        };
+        let at = TargetSteps { attachments: attachments.as_ref(), around };
+        graph.record(r.dev, r.cmd, slot, |step, dev, cmd| one_step(step, passes, &Rec { dev, cmd, slot }, frame, &at))
     }
 
     /// Records and submits the frame for slot `slot` (no target), leaving out the nodes
@@ -118,8 +142,16 @@ impl<K: FrameKind> FrameGraph<K> {
     pub fn run(&mut self, commands: &mut Commands, slot: usize, skip: impl Fn(&NodeId) -> bool, frame: &mut K::Frame<'_>) -> Result<()> {
         let FrameGraph { graph, passes, .. } = self;
         let around = Around { target: None, clear: [0.0; 4], depth_clear: 0.0, copies: None };
-        graph.run(commands, slot, skip, |step, dev, cmd| one_step(step, passes, &Rec { dev, cmd, slot }, frame, &around))
+        let at = TargetSteps { attachments: None, around: &around };
+        graph.run(commands, slot, skip, |step, dev, cmd| one_step(step, passes, &Rec { dev, cmd, slot }, frame, &at))
     }
+}
+
+/// What a recording records the target's own steps over: its images, and the scope's
+/// clear values and the readbacks (`Around`).
+struct TargetSteps<'a> {
+    attachments: Option<&'a Attachments<'a>>,
+    around: &'a Around<'a>,
 }
 
 fn one_step<K: FrameKind>(
@@ -127,21 +159,24 @@ fn one_step<K: FrameKind>(
     passes: &mut [Box<dyn FramePass<K>>],
     r: &Rec<'_>,
     frame: &mut K::Frame<'_>,
-    around: &Around<'_>,
+    t: &TargetSteps<'_>,
 ) -> Result<Split> {
-    let target = || around.target.ok_or_else(|| Error::invalid("frame graph", "a target step in a frame with no target"));
+    let images = || t.attachments.ok_or_else(|| Error::invalid("frame graph", "a target step in a frame with no target"));
     let (dev, cmd) = (r.dev, r.cmd);
     match step {
-        Step::BeginTarget => target()?.begin_rendering(dev, cmd, around.clear, around.depth_clear),
-        Step::EndTarget => target()?.end_rendering(dev, cmd),
+        Step::BeginTarget => images()?.begin_rendering(dev, cmd, t.around.clear, t.around.depth_clear),
+        Step::EndTarget => images()?.end_rendering(dev, cmd),
         Step::Pass(NodeId::Copies) => {
-            if let Some(c) = &around.copies {
+            if let Some(c) = &t.around.copies {
                 c.record(dev, cmd);
             }
         }
         Step::Pass(NodeId::Resolve) => {}
-        Step::Pass(NodeId::Blit(level)) => target()?.record_blit(dev, cmd, *level),
-        Step::Pass(NodeId::CopyOut) => target()?.record_copy_out(dev, cmd, r.slot),
+        Step::Pass(NodeId::Blit(level)) => images()?.record_blit(dev, cmd, *level)?,
+        Step::Pass(NodeId::CopyOut) => {
+            let target = t.around.target.ok_or_else(|| Error::invalid("frame graph", "a copy out in a frame with no target"))?;
+            target.readback_of(r.slot)?.record_image_copy(dev, cmd, images()?.last());
+        }
         Step::Pass(NodeId::Pass { pass, step }) => {
             let missing = || Error::invalid(format!("frame graph pass {pass}"), "the graph names it but the frame has no such pass");
             return passes.get_mut(*pass).ok_or_else(missing)?.record(*step, r, frame);
@@ -152,10 +187,10 @@ fn one_step<K: FrameKind>(
 
 /// Declares `over`'s frame: the frame data's copies, the target, then each of the plan's
 /// kinds by the pass that draws it (one of the integrator's `own`, a target step, or a
-/// shared pass made now, placed after them); compiled, its transients made and bound.
-/// Returns the graph and the shared passes made for it.
-#[allow(clippy::type_complexity)]
-fn compose<K: FrameKind>(over: &Over<'_>, own: &mut [Box<dyn FramePass<K>>]) -> Result<(Graph<NodeId>, Vec<Box<dyn FramePass<K>>>)> {
+/// shared pass made now, placed after them); compiled, its transients made (`old`'s where
+/// laid out the same) and bound. Returns the graph, the shared passes made for it and the
+/// target's nodes.
+fn compose<K: FrameKind>(over: &Over<'_>, own: &mut [Box<dyn FramePass<K>>], old: Option<&Graph<NodeId>>) -> Result<Composed<K>> {
     let mut made: Vec<Box<dyn FramePass<K>>> = Vec::new();
     let mut g = GraphBuilder::new();
     let slots = over.slots.max(1);
@@ -176,22 +211,28 @@ fn compose<K: FrameKind>(over: &Over<'_>, own: &mut [Box<dyn FramePass<K>>]) -> 
             });
         });
     }
+    // The target's images are the graph's: those never alive at the same time (the
+    // supersampling levels past the rendering scope, the scope's attachments) share bytes.
     let target = over.target.map(|t| {
-        let (color, resolve, depth, levels) = t.graph_images();
-        let color_h = g.import_image("target colour", color.raw, color.full_range());
-        let resolve = resolve.map(|r| g.import_image("target resolve", r.raw, r.full_range()));
-        shared.depth = depth.map(|d| g.import_image("target depth", d.raw, d.full_range()));
-        let levels = (levels.iter())
-            .map(|l| {
-                (g.import_image(&format!("target {}x{}", l.desc.width, l.desc.height), l.raw, l.full_range()), l.desc.width, l.desc.height)
+        let images: Vec<ImageHandle> = t.desc.images().into_iter().map(|(name, desc)| g.transient_image(&name, desc)).collect();
+        let color = images[0];
+        let resolve = (t.desc.samples > 1).then(|| images[1]);
+        let after = 1 + resolve.is_some() as usize;
+        shared.depth = t.desc.depth.then(|| images[after]);
+        let first_level = after + t.desc.depth as usize;
+        let (mut w, mut h) = t.desc.render_size();
+        let levels = (images[first_level..].iter())
+            .map(|&l| {
+                (w, h) = (w / 2, h / 2);
+                (l, w, h)
             })
             .collect();
         let readbacks: Vec<vk::Buffer> = (0..slots).map(|s| t.readback(s).buffer_raw()).collect();
         let readback = g.import_buffer_per_slot("target readback", &readbacks);
         g.output(readback);
-        shared.color = Some(color_h);
+        shared.color = Some(color);
         shared.pixels = Some(readback);
-        TargetNodes { color: color_h, resolve, levels, readback }
+        TargetNodes { images, color, resolve, levels, readback }
     });
     for (i, p) in own.iter_mut().enumerate() {
         p.import(&mut Declare { g: &mut g, shared: &mut shared, pass: i });
@@ -234,12 +275,12 @@ fn compose<K: FrameKind>(over: &Over<'_>, own: &mut [Box<dyn FramePass<K>>]) -> 
         }
     }
     let mut graph = g.compile()?;
-    graph.allocate(over.ctx.device())?;
+    graph.allocate_reusing(over.ctx.device(), old)?;
     let readbacks: Vec<&Buffer> = match over.target {
         Some(t) => (0..slots).map(|s| t.readback(s).buffer()).collect(),
         None => over.pixels.clone(),
     };
     let bound = Bound { graph: &graph, pixels: &readbacks };
     own.iter_mut().chain(made.iter_mut()).try_for_each(|p| p.bind(&bound))?;
-    Ok((graph, made))
+    Ok((graph, made, target))
 }

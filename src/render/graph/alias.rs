@@ -49,10 +49,40 @@ pub(super) fn place(needs: &[Need]) -> (Vec<u64>, u64) {
     (offsets, end)
 }
 
-/// For each buffer, the others whose bytes overlap its own (whatever their lifetimes).
-pub(super) fn sharing(needs: &[Need], offsets: &[u64]) -> Vec<Vec<usize>> {
+/// Where each transient goes when no block may exceed `max` bytes (one allocation's
+/// limit): in order, each joins the current block unless placing it there would make the
+/// block larger than `max`, else it starts the next. Returns each one's block and offset in
+/// it, and each block's size. One larger than `max` alone gets a block of its own (which
+/// the device then refuses, naming the limit).
+pub(super) fn place_in_blocks(needs: &[Need], max: u64) -> (Vec<usize>, Vec<u64>, Vec<u64>) {
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut current: Vec<usize> = Vec::new();
+    for i in 0..needs.len() {
+        current.push(i);
+        let with: Vec<Need> = current.iter().map(|&k| needs[k]).collect();
+        if current.len() > 1 && place(&with).1 > max {
+            current.pop();
+            groups.push(std::mem::replace(&mut current, vec![i]));
+        }
+    }
+    groups.extend((!current.is_empty()).then_some(current));
+    let (mut block, mut offsets, mut sizes) = (vec![0; needs.len()], vec![0; needs.len()], Vec::new());
+    for (b, group) in groups.iter().enumerate() {
+        let (at, size) = place(&group.iter().map(|&k| needs[k]).collect::<Vec<_>>());
+        for (&k, at) in group.iter().zip(at) {
+            (block[k], offsets[k]) = (b, at);
+        }
+        sizes.push(size);
+    }
+    (block, offsets, sizes)
+}
+
+/// For each transient, the others whose bytes overlap its own (whatever their lifetimes):
+/// in the same block (`blocks`), at overlapping `offsets`.
+pub(super) fn sharing(needs: &[Need], blocks: &[usize], offsets: &[u64]) -> Vec<Vec<usize>> {
     let range = |i: usize| (offsets[i], offsets[i] + needs[i].size);
-    (0..needs.len()).map(|i| (0..needs.len()).filter(|&j| j != i && range(i).0 < range(j).1 && range(j).0 < range(i).1).collect()).collect()
+    let overlap = |i: usize, j: usize| blocks[i] == blocks[j] && range(i).0 < range(j).1 && range(j).0 < range(i).1;
+    (0..needs.len()).map(|i| (0..needs.len()).filter(|&j| j != i && overlap(i, j)).collect()).collect()
 }
 
 #[cfg(test)]
@@ -99,9 +129,29 @@ mod tests {
         let (offsets, end) = place(&needs);
         assert_eq!(offsets[0], offsets[1], "a and b take the same bytes");
         assert_eq!(end, 4096 + 1024);
-        assert_eq!(sharing(&needs, &offsets), [vec![1], vec![0], vec![]]);
+        assert_eq!(sharing(&needs, &[0; 3], &offsets), [vec![1], vec![0], vec![]]);
         // All alive at once: nothing shared.
         let (_, end) = place(&[need(4096, 0, 3), need(4096, 0, 3), need(1024, 0, 3)]);
         assert_eq!(end, 4096 * 2 + 1024);
+    }
+
+    /// Past one allocation's limit the transients go into several blocks, each within it;
+    /// within a block they still share bytes, across blocks never.
+    #[test]
+    fn transients_past_one_allocation_go_into_blocks_within_the_limit() {
+        // a (0-1) and b (2-3) never meet; c (0-3) meets both; d (0-3) too.
+        let needs = [need(4096, 0, 1), need(4096, 2, 3), need(2048, 0, 3), need(4096, 0, 3)];
+        let (blocks, _, sizes) = place_in_blocks(&needs, 1 << 20);
+        assert_eq!((blocks, sizes), (vec![0; 4], vec![4096 + 2048 + 4096]), "one block where all fit");
+        let (blocks, offsets2, sizes) = place_in_blocks(&needs, 6144);
+        assert_eq!(blocks, [0, 0, 0, 1], "d would make the first block 10240 bytes");
+        assert_eq!(sizes, [6144, 4096]);
+        assert_eq!(offsets2[0], offsets2[1], "a and b still share bytes");
+        let shares = sharing(&needs, &blocks, &offsets2);
+        assert_eq!(shares[0], [1]);
+        assert!(shares[3].is_empty(), "d at offset 0 of its own block overlaps nothing: {shares:?}");
+        // One alone larger than the limit: a block of its own, past the limit.
+        let (blocks, _, sizes) = place_in_blocks(&[need(512, 0, 0), need(8192, 0, 0), need(512, 0, 0)], 4096);
+        assert_eq!((blocks, sizes), (vec![0, 1, 2], vec![512, 8192, 512]));
     }
 }

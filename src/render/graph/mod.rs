@@ -31,6 +31,7 @@ mod record;
 mod transient;
 
 use std::fmt::Write as _;
+use std::sync::Arc;
 
 use ash::vk;
 
@@ -150,10 +151,24 @@ struct Dependency {
 /// Where `Graph::allocate` put a transient.
 #[derive(Debug, Clone, Copy)]
 struct Placed {
-    /// Its buffer or image in its block's list.
+    /// Its buffer or image in its kind's list.
     index: usize,
+    /// Its block of memory (images may need several).
+    block: usize,
     offset: u64,
     bytes: u64,
+}
+
+/// Transient images held apart from their graph (`Graph::hold_images`), in the order asked.
+pub struct HeldImages {
+    images: Arc<AliasedImages>,
+    at: Vec<usize>,
+}
+
+impl HeldImages {
+    pub fn all(&self) -> Vec<&Image> {
+        self.at.iter().map(|&k| &self.images.images()[k]).collect()
+    }
 }
 
 /// What comes next while a graph records.
@@ -177,11 +192,13 @@ pub struct Graph<P> {
 }
 
 /// The transients `Graph::allocate` made, and where they lie: buffers in one block, images
-/// in another.
-#[derive(Default)]
+/// in others. Shared with a graph rebuilt over the same layout.
+#[derive(Default, Clone)]
 struct Transients {
-    memory: Option<AliasedBuffers>,
-    images: Option<AliasedImages>,
+    memory: Option<Arc<AliasedBuffers>>,
+    images: Option<Arc<AliasedImages>>,
+    /// What they were laid out for.
+    key: transient::LayoutKey,
     /// Per resource: its buffer in `memory` or its image in `images`, its offset in that
     /// block, and its bytes.
     placed: Vec<Option<Placed>>,
@@ -214,6 +231,26 @@ impl<P> Graph<P> {
         self.transients.images.as_ref().filter(|_| is_image).map(|m| &m.images()[p.index])
     }
 
+    /// Each transient made (after `allocate`), by name, with the bytes it needs: those that
+    /// share bytes (`describe` says which) each count theirs.
+    pub fn transients(&self) -> Vec<(&str, u64)> {
+        let placed = self.transients.placed.iter().enumerate();
+        placed.filter_map(|(r, p)| Some((self.resources[r].name.as_str(), p.as_ref()?.bytes))).collect()
+    }
+
+    /// Transient images `hs` (after `allocate`), held apart from the graph: a recording
+    /// uses them while the graph records. None where one is not a transient image made.
+    pub fn hold_images(&self, hs: &[ImageHandle]) -> Option<HeldImages> {
+        let images = self.transients.images.clone()?;
+        let at = (hs.iter())
+            .map(|h| {
+                let is_image = matches!(self.resources.get(h.0)?.transient, Some(Transient::Image(_)));
+                self.transients.placed.get(h.0).copied().flatten().filter(|_| is_image).map(|p| p.index)
+            })
+            .collect::<Option<Vec<usize>>>()?;
+        Some(HeldImages { images, at })
+    }
+
     /// (bytes the transients need one by one, bytes of the blocks that hold them).
     pub fn transient_memory(&self) -> (u64, u64) {
         let sum = self.transients.placed.iter().flatten().map(|p| p.bytes).sum();
@@ -244,17 +281,21 @@ impl<P> Graph<P> {
             out.push(format!("(left out, nothing reads its results) {c}"));
         }
         for (r, p) in self.transients.placed.iter().enumerate() {
-            if let Some(Placed { offset, bytes, .. }) = p {
+            if let Some(Placed { offset, bytes, block, .. }) = p {
                 let shared: Vec<&str> = self.transients.shares[r].iter().map(|&o| self.resources[o].name.as_str()).collect();
                 let with = if shared.is_empty() { String::new() } else { format!(", sharing bytes with {}", shared.join(", ")) };
-                let block = if matches!(self.resources[r].transient, Some(Transient::Image(_))) { " of the images' block" } else { "" };
+                let block = match (self.resources[r].transient, self.transients.images.as_ref().map_or(1, |i| i.blocks())) {
+                    (Some(Transient::Image(_)), 0 | 1) => " of the images' block".to_string(),
+                    (Some(Transient::Image(_)), _) => format!(" of the images' block {block}"),
+                    _ => String::new(),
+                };
                 out.push(format!("(transient) {}: {bytes} bytes at {offset}{block}{with}", self.resources[r].name));
             }
         }
         let (sum, block) = self.transient_memory();
         if sum > 0 {
             out.push(format!(
-                "(transient memory) {block} bytes for {sum} bytes of buffers, {} saved by aliasing",
+                "(transient memory) {block} bytes for {sum} bytes of transients, {} saved by aliasing",
                 sum.saturating_sub(block)
             ));
         }

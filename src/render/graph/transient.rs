@@ -1,5 +1,6 @@
 //! Making a graph's transients: each used by a kept pass gets a buffer or an image, placed
-//! by lifetime (`alias.rs`) in one block of memory for buffers and one for images, and each
+//! by lifetime (`alias.rs`) in one block of memory for buffers and one for images (more
+//! where one allocation's limit asks), and each
 //! pass that uses one first is told which others share its bytes, so that it waits for
 //! their last uses there.
 
@@ -10,7 +11,7 @@ use ash::vk;
 use super::alias::{self, Need};
 use super::{Graph, Placed, Raw, State, Transient};
 use crate::error::{Error, Result};
-use crate::gpu::aliased::{AliasedBuffers, AliasedImages};
+use crate::gpu::aliased::{AliasedBuffers, AliasedImages, Placement};
 use crate::gpu::Device;
 
 /// Why a transient image's first use in a frame, by `pass`, is refused.
@@ -18,15 +19,37 @@ pub(super) fn not_overwritten(pass: &str) -> String {
     format!("is not overwritten whole by {pass}, its first use in a frame (its texels are not kept between frames: declare it `image_discarding`)")
 }
 
+/// What decides the transients' layout: each one used (its resource, name, what is made,
+/// first and last position in the order). Two graphs with the same key can share them.
+pub(super) type LayoutKey = Vec<(usize, String, Transient, (usize, usize))>;
+
 impl<P> Graph<P> {
-    /// Makes the transient buffers and images of the passes kept (none without transients). Call once,
-    /// before the first recording; a graph with transients refuses to record without them.
+    /// Makes the transient buffers and images of the passes kept (none without transients).
+    /// Call once, before the first recording; a graph with transients refuses to record
+    /// without them.
     pub fn allocate(&mut self, device: &Arc<Device>) -> Result<()> {
+        self.allocate_reusing(device, None::<&Graph<P>>)
+    }
+
+    /// `allocate`, taking `old`'s transients where they are laid out the same (a graph
+    /// rebuilt for more frame slots): the memory is shared, not made twice, and the handles
+    /// passes bound stay valid for as long as either graph holds them.
+    pub fn allocate_reusing<Q>(&mut self, device: &Arc<Device>, old: Option<&Graph<Q>>) -> Result<()> {
         if self.transients.memory.is_some() {
             // Passes hold the transients' handles: new ones would leave them on freed memory.
             return Err(Error::invalid("frame graph", "its transients were already made (Graph::allocate is called once)"));
         }
         let (used, span) = self.spans();
+        let key: LayoutKey = (used.iter())
+            .filter_map(|&r| Some((r, self.resources[r].name.clone(), self.resources[r].transient?, span[r].unwrap_or_default())))
+            .collect();
+        if let Some(old) = old.filter(|o| o.transients.memory.is_some() && o.transients.key == key) {
+            self.transients = old.transients.clone();
+            for &r in &used {
+                self.resources[r].versions.clone_from(&old.resources[r].versions);
+            }
+            return Ok(());
+        }
         let need = |r: usize, q: &vk::MemoryRequirements| {
             let (first, last) = span[r].unwrap_or_default();
             Need { size: q.size, align: q.alignment, first, last }
@@ -54,23 +77,27 @@ impl<P> Graph<P> {
             offsets.0.clone_from(&at);
             (at, size)
         })?;
+        // Images in as many blocks as one allocation's limit asks for.
+        let mut image_blocks = Vec::new();
         let image_memory = AliasedImages::new(device, "frame graph transient images", &image_specs, |requirements| {
             needs.1 = images.iter().zip(requirements).map(|(&r, q)| need(r, q)).collect();
-            let (at, size) = alias::place(&needs.1);
+            let (block, at, sizes) = alias::place_in_blocks(&needs.1, device.info.max_memory_allocation_size);
             offsets.1.clone_from(&at);
-            (at, size)
+            image_blocks.clone_from(&block);
+            Placement { block, offsets: at, sizes }
         })?;
         self.transients.placed = vec![None; self.resources.len()];
         self.transients.shares = vec![Vec::new(); self.resources.len()];
         // Buffers are sized as declared, images as the device needs them.
         let buffer_raws: Vec<Raw> = memory.buffers().iter().map(|b| Raw::Buffer(b.raw)).collect();
         let sizes: Vec<u64> = buffer_specs.iter().map(|s| s.1).collect();
-        self.lay_out(&buffers, &needs.0, &offsets.0, &sizes, buffer_raws);
+        self.lay_out(&buffers, &needs.0, &vec![0; buffers.len()], &offsets.0, &sizes, buffer_raws);
         let image_raws: Vec<Raw> = (image_memory.images().iter()).map(|i| Raw::Image { image: i.raw, range: i.full_range() }).collect();
         let sizes: Vec<u64> = needs.1.iter().map(|n| n.size).collect();
-        self.lay_out(&images, &needs.1, &offsets.1, &sizes, image_raws);
-        self.transients.memory = Some(memory);
-        self.transients.images = Some(image_memory);
+        self.lay_out(&images, &needs.1, &image_blocks, &offsets.1, &sizes, image_raws);
+        self.transients.memory = Some(Arc::new(memory));
+        self.transients.images = Some(Arc::new(image_memory));
+        self.transients.key = key;
         Ok(())
     }
 
@@ -100,13 +127,14 @@ impl<P> Graph<P> {
         ((0..self.resources.len()).filter(|&r| span[r].is_some()).collect(), span)
     }
 
-    /// Records where the transients `group` (of one block, their `needs`) were placed at
-    /// `offsets`, their `bytes`, who shares bytes with whom, and their handles `raws`.
-    fn lay_out(&mut self, group: &[usize], needs: &[Need], offsets: &[u64], bytes: &[u64], raws: Vec<Raw>) {
-        let shares = alias::sharing(needs, offsets);
+    /// Records where the transients `group` (of one kind, their `needs`) were placed, in
+    /// `blocks` at `offsets`, their `bytes`, who shares bytes with whom, and their handles
+    /// `raws`.
+    fn lay_out(&mut self, group: &[usize], needs: &[Need], blocks: &[usize], offsets: &[u64], bytes: &[u64], raws: Vec<Raw>) {
+        let shares = alias::sharing(needs, blocks, offsets);
         let t = &mut self.transients;
         for (k, (&r, raw)) in group.iter().zip(raws).enumerate() {
-            t.placed[r] = Some(Placed { index: k, offset: offsets[k], bytes: bytes[k] });
+            t.placed[r] = Some(Placed { index: k, block: blocks[k], offset: offsets[k], bytes: bytes[k] });
             t.shares[r] = shares[k].iter().map(|&o| group[o]).collect();
             self.resources[r].versions = vec![raw];
         }
@@ -146,7 +174,7 @@ impl<P> Graph<P> {
                 .collect();
             let (offsets, _) = alias::place(&needs);
             let bytes: Vec<u64> = needs.iter().map(|n| n.size).collect();
-            self.lay_out(&group, &needs, &offsets, &bytes, raws);
+            self.lay_out(&group, &needs, &vec![0; group.len()], &offsets, &bytes, raws);
         }
     }
 

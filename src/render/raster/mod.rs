@@ -87,14 +87,16 @@ impl Rasterizer {
         let t_upload = Instant::now();
         super::target::check_scene_output(ctx, &plan.target, &scene.source)?;
         // Memory can still run out: say which input asked for it.
-        let target = Target::new(ctx, plan.target).map_err(|e| match e {
+        let too_big = |e| match e {
             Error::Alloc { .. } | Error::TooLarge { .. } => Error::Scene {
                 file: scene.source.clone(),
                 key: "output".into(),
                 problem: format!("the render target does not fit in memory: {e}"),
             },
             e => e,
-        })?;
+        };
+        // Its images are the frame graph's, made with it.
+        let target = Target::for_graph(ctx, plan.target).map_err(too_big)?;
         stats.resources.extend(target.resources());
         let mut commands = Commands::new(ctx.device(), "scene frame")?;
         let reverse_z = scene.camera.reverse_z();
@@ -122,7 +124,7 @@ impl Rasterizer {
             .collect();
         let (shadows, billboards) = (find::<ShadowPass, Raster>(&passes), find::<Billboards, Raster>(&passes));
         let slots = vec![FrameSlot::new(ctx, commands, &gpu, shadows, billboards, 0)?];
-        let frame = FrameGraph::build(&over(ctx, &plan, &target, &slots), passes)?;
+        let frame = FrameGraph::build(&over(ctx, &plan, &target, &slots), passes).map_err(too_big)?;
         frame.report(&mut stats);
         Ok(Rasterizer {
             frame,
