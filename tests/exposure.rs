@@ -129,6 +129,6 @@ fn nothing_of_it_is_built_where_it_is_not_asked_for() {
     assert!(stats.auto_exposure.is_none() && !stats.passes.iter().any(|p| p.contains("exposure")), "{:?}", stats.passes);
     let (_, stats) = render_desc(&auto(scene_file("showcase.toml", 64, 48), Tonemap::Aces));
     let target: u64 = stats.resources.iter().filter(|(n, _)| n.starts_with("target ") && !n.contains("readback")).map(|r| r.1).sum();
-    assert_eq!(stats.transient_memory.0 - target, 256 * 4, "the histogram, its one transient beside the target's images");
+    assert_eq!(stats.transient_memory.0, target + 256 * 4, "the histogram, its one transient beside the target's images");
     assert!(stats.graph.iter().any(|l| l.starts_with("(transient) auto exposure histogram")), "{:?}", stats.graph);
 }

@@ -6,7 +6,7 @@
 
 mod common;
 
-use ashlar::render::SceneRenderer;
+use ashlar::render::{render_sequence, SceneRenderer, SequenceOptions};
 use ashlar::scene::Scene;
 use ashlar::{Context, ContextOptions, Error, Failure};
 use ashlar_harness::run::{run_suite, RunOptions, Status};
@@ -142,9 +142,25 @@ fn more_frames_in_flight_share_the_targets_images() {
     ctx.set_memory_limit(None);
     let grown = in_use(&ctx) - before;
     assert!(grown < images / 4, "two more slots took {grown} bytes; the target's images are {images}");
-    for _ in 0..3 {
-        assert_eq!(ldr(r.render(&s).unwrap()), first);
-    }
+    // Frames on all three slots at once, over the one set of attachments.
+    let mut s = s;
+    let frames = std::sync::Mutex::new(Vec::new());
+    let options = SequenceOptions { workers: 2, depth: 3, in_flight: 3 };
+    render_sequence(
+        &mut r,
+        &mut s,
+        6,
+        options,
+        |_, _| Ok(()),
+        |_, px| {
+            frames.lock().unwrap().push(ldr(px.clone()));
+            Ok(())
+        },
+    )
+    .unwrap();
+    let frames = frames.into_inner().unwrap();
+    assert_eq!(frames.len(), 6);
+    assert!(frames.iter().all(|f| *f == first), "a frame differs from the first with three slots in flight");
     drop(r);
     assert_eq!(in_use(&ctx), 0);
     finish(ctx);

@@ -39,7 +39,9 @@ impl AliasedBuffers {
             return Ok(out);
         }
         let (offsets, size) = place(&requirements);
-        let memory = block(device, name, "buffer", &requirements, &offsets, size, true)?;
+        // The allocation named with what it holds: an out-of-memory error says.
+        let names: Vec<&str> = specs.iter().map(|s| s.0.as_str()).collect();
+        let memory = block(device, &format!("{name}: {}", names.join(", ")), "buffer", &requirements, &offsets, size, true)?;
         let memory = out.memory.insert(memory);
         for (b, at) in out.buffers.iter().zip(&offsets) {
             // SAFETY: `block` checked that the memory suits every buffer at its offset; the
@@ -149,7 +151,7 @@ impl AliasedImages {
             let in_block: Vec<usize> = (0..specs.len()).filter(|&k| p.block[k] == b).collect();
             // The allocation named with what it holds: an out-of-memory error says.
             let names: Vec<&str> = in_block.iter().map(|&k| specs[k].0.as_str()).collect();
-            let what = format!("{name} ({})", names.join(", "));
+            let what = format!("{name}: {}", names.join(", "));
             let reqs: Vec<vk::MemoryRequirements> = in_block.iter().map(|&k| requirements[k]).collect();
             let at: Vec<u64> = in_block.iter().map(|&k| p.offsets[k]).collect();
             let memory = block(device, &what, "image", &reqs, &at, size, false)?;

@@ -223,7 +223,7 @@ impl fmt::Display for RenderStats {
         }
         // The frame graph's transients are listed one by one; those that share bytes count once.
         let (alone, held) = self.transient_memory;
-        let total = self.resources.iter().map(|(_, b)| b).sum::<u64>().saturating_sub(alone.saturating_sub(held));
+        let total = (self.resources.iter().map(|(_, b)| b).sum::<u64>() + held).saturating_sub(alone);
         let mib = |b: u64| b as f64 / (1 << 20) as f64;
         write!(f, "resources ({}, {:.1} MiB of memory in all", self.resources.len(), mib(total))?;
         match alone.saturating_sub(held) {

@@ -5,7 +5,7 @@ use ash::vk;
 use super::{Bound, Declare, FrameKind, FramePass, NodeId, Rec, Shared};
 use crate::error::{Error, Result};
 use crate::gpu::barrier::{BufferAccess, ImageAccess};
-use crate::gpu::{Buffer, Commands, Context};
+use crate::gpu::{Buffer, Commands, Context, Image};
 use crate::render::frame_slot::Copies;
 use crate::render::graph::{BufferHandle, Graph, GraphBuilder, ImageHandle, Split, Step};
 use crate::render::passes::shared_pass;
@@ -47,15 +47,17 @@ pub(crate) struct FrameGraph<K: FrameKind> {
     own: usize,
     /// The target's images and readback in the graph, where the frame has a target.
     target: Option<TargetNodes>,
+    /// Frame slots it was built for.
+    slots: usize,
 }
 
 /// The target's images (transients, in the order of `TargetDesc::images`) and readback in
 /// a graph.
 struct TargetNodes {
     images: Vec<ImageHandle>,
-    color: ImageHandle,
-    resolve: Option<ImageHandle>,
-    levels: Vec<(ImageHandle, u32, u32)>,
+    roles: Attachments<ImageHandle>,
+    /// Each supersampling level's size.
+    level_sizes: Vec<(u32, u32)>,
     readback: BufferHandle,
 }
 
@@ -68,17 +70,28 @@ impl<K: FrameKind> FrameGraph<K> {
         let (graph, made, target) = compose(over, &mut passes, None)?;
         let own = passes.len();
         passes.extend(made);
-        Ok(FrameGraph { graph, passes, own, target })
+        Ok(FrameGraph { graph, passes, own, target, slots: over.slots.max(1) })
     }
 
     /// The graph again (for more frame slots), from the states the frames so far left, its
     /// transients (the target's images) the same memory where laid out the same; the
     /// shared passes made anew. Where that fails, the graph and passes stay as they were.
     pub fn rebuild(&mut self, over: &Over<'_>) -> Result<()> {
-        let (mut graph, made, target) = compose(over, &mut self.passes[..self.own], Some(&self.graph))?;
+        let (mut graph, made, target) = match compose(over, &mut self.passes[..self.own], Some(&self.graph)) {
+            Ok(c) => c,
+            Err(e) => {
+                // Own passes bound before the failure name the new graph's transients: bound
+                // again to the graph kept.
+                let pixels = pixels_of(over);
+                let bound = Bound { graph: &self.graph, pixels: &pixels[..self.slots.min(pixels.len())] };
+                self.passes[..self.own].iter_mut().try_for_each(|p| p.bind(&bound))?;
+                return Err(e);
+            }
+        };
         graph.inherit(&self.graph);
         self.graph = graph;
         self.target = target;
+        self.slots = over.slots.max(1);
         self.passes.truncate(self.own);
         self.passes.extend(made);
         Ok(())
@@ -150,7 +163,7 @@ impl<K: FrameKind> FrameGraph<K> {
 /// What a recording records the target's own steps over: its images, and the scope's
 /// clear values and the readbacks (`Around`).
 struct TargetSteps<'a> {
-    attachments: Option<&'a Attachments<'a>>,
+    attachments: Option<&'a Attachments<&'a Image>>,
     around: &'a Around<'a>,
 }
 
@@ -213,27 +226,18 @@ fn compose<K: FrameKind>(over: &Over<'_>, own: &mut [Box<dyn FramePass<K>>], old
     }
     // The target's images are the graph's: those never alive at the same time (the
     // supersampling levels past the rendering scope, the scope's attachments) share bytes.
-    let target = over.target.map(|t| {
-        let images: Vec<ImageHandle> = t.desc.images().into_iter().map(|(name, desc)| g.transient_image(&name, desc)).collect();
-        let color = images[0];
-        let resolve = (t.desc.samples > 1).then(|| images[1]);
-        let after = 1 + resolve.is_some() as usize;
-        shared.depth = t.desc.depth.then(|| images[after]);
-        let first_level = after + t.desc.depth as usize;
-        let (mut w, mut h) = t.desc.render_size();
-        let levels = (images[first_level..].iter())
-            .map(|&l| {
-                (w, h) = (w / 2, h / 2);
-                (l, w, h)
-            })
-            .collect();
+    let mut target = None;
+    if let Some(t) = over.target {
+        let specs = t.desc.images();
+        let images: Vec<ImageHandle> = specs.iter().map(|(name, desc)| g.transient_image(name, *desc)).collect();
+        let roles = Attachments::new(&t.desc, images.clone())?;
+        let level_sizes = Attachments::new(&t.desc, specs.iter().map(|(_, d)| (d.width, d.height)).collect())?.levels;
         let readbacks: Vec<vk::Buffer> = (0..slots).map(|s| t.readback(s).buffer_raw()).collect();
         let readback = g.import_buffer_per_slot("target readback", &readbacks);
         g.output(readback);
-        shared.color = Some(color);
-        shared.pixels = Some(readback);
-        TargetNodes { images, color, resolve, levels, readback }
-    });
+        (shared.color, shared.depth, shared.pixels) = (Some(roles.color), roles.depth, Some(readback));
+        target = Some(TargetNodes { images, roles, level_sizes, readback });
+    }
     for (i, p) in own.iter_mut().enumerate() {
         p.import(&mut Declare { g: &mut g, shared: &mut shared, pass: i });
     }
@@ -245,22 +249,20 @@ fn compose<K: FrameKind>(over: &Over<'_>, own: &mut [Box<dyn FramePass<K>>], old
         match (kind, &target) {
             (PassKind::Resolve(_), Some(t)) => g.pass(NodeId::Resolve, kind.name(), |u| {
                 // Ending the rendering scope averages the samples into the resolve image.
-                u.in_target().image(t.color, ImageAccess::Color);
-                if let Some(r) = t.resolve {
+                u.in_target().image(t.roles.color, ImageAccess::Color);
+                if let Some(r) = t.roles.resolve {
                     u.image_discarding(r, ImageAccess::Color);
                 }
             }),
             (PassKind::Downsample(_), Some(t)) => {
-                for (k, &(level, w, h)) in t.levels.iter().enumerate() {
-                    let src = if k == 0 { t.resolve.unwrap_or(t.color) } else { t.levels[k - 1].0 };
+                for (k, (&level, &(w, h))) in t.roles.levels.iter().zip(&t.level_sizes).enumerate() {
                     g.pass(NodeId::Blit(k), format!("supersampling blit to {w}x{h}"), |u| {
-                        u.image(src, ImageAccess::TransferSrc).image_discarding(level, ImageAccess::TransferDst);
+                        u.image(t.roles.blit_source(k), ImageAccess::TransferSrc).image_discarding(level, ImageAccess::TransferDst);
                     });
                 }
             }
             (PassKind::Readback, Some(t)) => g.pass(NodeId::CopyOut, kind.name(), |u| {
-                u.image(t.levels.last().map(|l| l.0).or(t.resolve).unwrap_or(t.color), ImageAccess::TransferSrc)
-                    .buffer(t.readback, BufferAccess::TransferDst);
+                u.image(t.roles.last(), ImageAccess::TransferSrc).buffer(t.readback, BufferAccess::TransferDst);
             }),
             // On the CPU: the encoding after the fence, the radiosity solve once.
             (PassKind::Encode(_) | PassKind::RadiositySolve, _) => {}
@@ -276,11 +278,16 @@ fn compose<K: FrameKind>(over: &Over<'_>, own: &mut [Box<dyn FramePass<K>>], old
     }
     let mut graph = g.compile()?;
     graph.allocate_reusing(over.ctx.device(), old)?;
-    let readbacks: Vec<&Buffer> = match over.target {
-        Some(t) => (0..slots).map(|s| t.readback(s).buffer()).collect(),
-        None => over.pixels.clone(),
-    };
+    let readbacks = pixels_of(over);
     let bound = Bound { graph: &graph, pixels: &readbacks };
     own.iter_mut().chain(made.iter_mut()).try_for_each(|p| p.bind(&bound))?;
     Ok((graph, made, target))
+}
+
+/// The frame's float pixels per slot: the target's readbacks, or what `over` names.
+fn pixels_of<'a>(over: &Over<'a>) -> Vec<&'a Buffer> {
+    match over.target {
+        Some(t) => (0..over.slots.max(1)).map(|s| t.readback(s).buffer()).collect(),
+        None => over.pixels.clone(),
+    }
 }

@@ -1,5 +1,5 @@
-//! Where the graph's transients go in their block of memory (one for buffers, one for
-//! images): each at the lowest aligned offset that overlaps no transient alive at the same
+//! Where the graph's transients go in their blocks of memory (one for buffers, one or more
+//! for images): each at the lowest aligned offset that overlaps no transient alive at the same
 //! time, the largest first (greedy packing of intervals). Transients whose passes never
 //! overlap share bytes. Pure: tested without a device.
 
@@ -9,6 +9,9 @@
 pub(super) struct Need {
     pub size: u64,
     pub align: u64,
+    /// The memory types it may go in (`memoryTypeBits`): a block holds only transients
+    /// with a type in common.
+    pub types: u32,
     pub first: usize,
     pub last: usize,
 }
@@ -50,8 +53,9 @@ pub(super) fn place(needs: &[Need]) -> (Vec<u64>, u64) {
 }
 
 /// Where each transient goes when no block may exceed `max` bytes (one allocation's
-/// limit): in order, each joins the current block unless placing it there would make the
-/// block larger than `max`, else it starts the next. Returns each one's block and offset in
+/// limit) and a block's transients must have a memory type in common (colour and depth
+/// images need not): in order, each joins the current block unless placing it there would
+/// make the block larger than `max` or leave no common type, else it starts the next. Returns each one's block and offset in
 /// it, and each block's size. One larger than `max` alone gets a block of its own (which
 /// the device then refuses, naming the limit).
 pub(super) fn place_in_blocks(needs: &[Need], max: u64) -> (Vec<usize>, Vec<u64>, Vec<u64>) {
@@ -60,7 +64,8 @@ pub(super) fn place_in_blocks(needs: &[Need], max: u64) -> (Vec<usize>, Vec<u64>
     for i in 0..needs.len() {
         current.push(i);
         let with: Vec<Need> = current.iter().map(|&k| needs[k]).collect();
-        if current.len() > 1 && place(&with).1 > max {
+        let types = with.iter().fold(u32::MAX, |t, n| t & n.types);
+        if current.len() > 1 && (types == 0 || place(&with).1 > max) {
             current.pop();
             groups.push(std::mem::replace(&mut current, vec![i]));
         }
@@ -90,7 +95,7 @@ mod tests {
     use super::*;
 
     fn need(size: u64, first: usize, last: usize) -> Need {
-        Need { size, align: 256, first, last }
+        Need { size, align: 256, types: 0b11, first, last }
     }
 
     /// Whatever the order, no two buffers alive together share a byte, every offset is
@@ -107,7 +112,7 @@ mod tests {
             let needs: Vec<Need> = (0..1 + next(12))
                 .map(|_| {
                     let first = next(10) as usize;
-                    Need { size: 1 + next(5000), align: 1 << next(9), first, last: first + next(4) as usize }
+                    Need { size: 1 + next(5000), align: 1 << next(9), types: 1, first, last: first + next(4) as usize }
                 })
                 .collect();
             let (offsets, end) = place(&needs);
@@ -150,6 +155,10 @@ mod tests {
         let shares = sharing(&needs, &blocks, &offsets2);
         assert_eq!(shares[0], [1]);
         assert!(shares[3].is_empty(), "d at offset 0 of its own block overlaps nothing: {shares:?}");
+        // One with no memory type in common with the block before starts the next.
+        let apart = Need { types: 0b100, ..need(512, 0, 0) };
+        let (blocks, _, _) = place_in_blocks(&[need(512, 0, 0), apart, need(512, 0, 0)], 1 << 20);
+        assert_eq!(blocks, [0, 1, 2]);
         // One alone larger than the limit: a block of its own, past the limit.
         let (blocks, _, sizes) = place_in_blocks(&[need(512, 0, 0), need(8192, 0, 0), need(512, 0, 0)], 4096);
         assert_eq!((blocks, sizes), (vec![0, 1, 2], vec![512, 8192, 512]));

@@ -21,9 +21,10 @@
 //! A transient buffer or image is the graph's own (`GraphBuilder::transient_buffer`,
 //! `transient_image`): made by `Graph::allocate` for the passes that use it, its contents
 //! living from the first pass, which must write it (an image: overwrite it whole), to the
-//! last. Transients never alive at the same time share bytes of one block of memory (one
-//! for buffers, one for images; `alias.rs` places them), and the first pass of each waits
-//! for the last uses of those it shares with, as for any other dependency.
+//! last. Transients never alive at the same time share bytes of a block of memory (one for
+//! buffers; for images one, or more where one allocation's limit or their memory types
+//! ask; `alias.rs` places them), and the first pass of each waits for the last uses of
+//! those it shares with, as for any other dependency.
 
 mod alias;
 mod build;

@@ -216,7 +216,7 @@ impl<P> Graph<P> {
     /// The dependencies of pass `i` from `states`, which it moves on (`scope`: the rendering
     /// scope it is in, if any).
     /// `taken`: the transients that take their bytes over here (`take_over`), whose
-    /// dependencies are on all memory.
+    /// dependencies are on all memory where they share bytes.
     fn uses_of(&self, states: &mut [Vec<State>], i: usize, slot: usize, scope: Option<u64>, taken: &[usize]) -> Vec<(usize, Dependency)> {
         let mut deps = Vec::new();
         for u in &self.nodes[i].uses {
@@ -224,7 +224,10 @@ impl<P> Graph<P> {
             let (dep, next) = transition(states[u.resource][v], u, scope);
             states[u.resource][v] = next;
             if let Some((src, old)) = dep {
-                let memory = taken.contains(&u.resource);
+                // On all memory only where other transients used the bytes: alone, its own
+                // last uses are all there is to wait for.
+                let shares = self.transients.shares.get(u.resource).is_some_and(|s| !s.is_empty());
+                let memory = taken.contains(&u.resource) && shares;
                 deps.push((i, Dependency { resource: u.resource, src, dst: (u.stage, u.access), layouts: (old, u.layout), memory }));
             }
         }

@@ -52,7 +52,7 @@ impl<P> Graph<P> {
         }
         let need = |r: usize, q: &vk::MemoryRequirements| {
             let (first, last) = span[r].unwrap_or_default();
-            Need { size: q.size, align: q.alignment, first, last }
+            Need { size: q.size, align: q.alignment, types: q.memory_type_bits, first, last }
         };
         let mut buffer_specs = Vec::new();
         let mut image_specs = Vec::new();
@@ -71,7 +71,7 @@ impl<P> Graph<P> {
             }
         }
         let (mut needs, mut offsets) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()));
-        let memory = AliasedBuffers::new(device, "frame graph transients", &buffer_specs, |requirements| {
+        let memory = AliasedBuffers::new(device, "frame graph", &buffer_specs, |requirements| {
             needs.0 = buffers.iter().zip(requirements).map(|(&r, q)| need(r, q)).collect();
             let (at, size) = alias::place(&needs.0);
             offsets.0.clone_from(&at);
@@ -79,7 +79,7 @@ impl<P> Graph<P> {
         })?;
         // Images in as many blocks as one allocation's limit asks for.
         let mut image_blocks = Vec::new();
-        let image_memory = AliasedImages::new(device, "frame graph transient images", &image_specs, |requirements| {
+        let image_memory = AliasedImages::new(device, "frame graph", &image_specs, |requirements| {
             needs.1 = images.iter().zip(requirements).map(|(&r, q)| need(r, q)).collect();
             let (block, at, sizes) = alias::place_in_blocks(&needs.1, device.info.max_memory_allocation_size);
             offsets.1.clone_from(&at);
@@ -163,7 +163,7 @@ impl<P> Graph<P> {
                         }
                         None => 0,
                     };
-                    Need { size, align: 1, first, last }
+                    Need { size, align: 1, types: u32::MAX, first, last }
                 })
                 .collect();
             let raws: Vec<Raw> = (0..group.len())

@@ -91,7 +91,7 @@ impl Rasterizer {
             Error::Alloc { .. } | Error::TooLarge { .. } => Error::Scene {
                 file: scene.source.clone(),
                 key: "output".into(),
-                problem: format!("the render target does not fit in memory: {e}"),
+                problem: format!("the render target or the frame graph's other transients do not fit in memory: {e}"),
             },
             e => e,
         };

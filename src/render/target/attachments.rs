@@ -31,31 +31,41 @@ impl TargetDesc {
         if self.depth {
             out.push((format!("target depth {w}x{h} D32 x{samples}"), ImageDesc::depth(w, h).samples(samples)));
         }
-        let (mut dw, mut dh) = (w, h);
-        while dw > self.width {
-            (dw, dh) = (dw / 2, dh / 2);
+        for k in 1..=self.levels() {
+            let (dw, dh) = (w >> k, h >> k);
             let usage = vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST;
             out.push((format!("target supersampling level {dw}x{dh} {format:?}"), ImageDesc::color(dw, dh, format).usage(usage)));
         }
         out
     }
+
+    /// Supersampling levels: one per halving (the factor is 1, 2, 4 or 8: `check`).
+    fn levels(&self) -> usize {
+        self.supersampling.max(1).ilog2() as usize
+    }
+
+    /// How many images `images` lists.
+    pub(crate) fn image_count(&self) -> usize {
+        1 + (self.samples > 1) as usize + self.depth as usize + self.levels()
+    }
 }
 
-/// The target's images, borrowed for a recording.
-pub(crate) struct Attachments<'a> {
+/// The target's images by role: the images themselves for a recording, their handles in a
+/// frame graph, or anything else listed in the order of `TargetDesc::images`.
+pub(crate) struct Attachments<T> {
     /// Rendered into; multisampled when `samples > 1`.
-    pub color: &'a Image,
+    pub color: T,
     /// The single-sampled image MSAA resolves into; absent without MSAA.
-    pub resolve: Option<&'a Image>,
-    pub depth: Option<&'a Image>,
+    pub resolve: Option<T>,
+    pub depth: Option<T>,
     /// Supersampling: each image half the size of the one before, the last at output size.
-    pub levels: Vec<&'a Image>,
+    pub levels: Vec<T>,
 }
 
-impl<'a> Attachments<'a> {
+impl<T> Attachments<T> {
     /// `images` in the order of `desc.images()`.
-    pub fn new(desc: &TargetDesc, images: Vec<&'a Image>) -> Result<Attachments<'a>> {
-        let expected = desc.images().len();
+    pub fn new(desc: &TargetDesc, images: Vec<T>) -> Result<Attachments<T>> {
+        let expected = desc.image_count();
         if images.len() != expected {
             return Err(Error::invalid("target", format!("{} images for a target of {expected}", images.len())));
         }
@@ -65,17 +75,30 @@ impl<'a> Attachments<'a> {
         let depth = if desc.depth { it.next() } else { None };
         Ok(Attachments { color, resolve, depth, levels: it.collect() })
     }
+}
 
+impl<T: Copy> Attachments<T> {
     /// The single-sampled image rendering ends in.
-    pub fn rendered(&self) -> &'a Image {
+    pub fn rendered(&self) -> T {
         self.resolve.unwrap_or(self.color)
     }
 
     /// The image at output size: the last supersampling level, or the rendered image.
-    pub fn last(&self) -> &'a Image {
+    pub fn last(&self) -> T {
         self.levels.last().copied().unwrap_or(self.rendered())
     }
 
+    /// Supersampling level `level`'s source: the level before, or the rendered image.
+    pub fn blit_source(&self, level: usize) -> T {
+        if level == 0 {
+            self.rendered()
+        } else {
+            self.levels[level - 1]
+        }
+    }
+}
+
+impl Attachments<&Image> {
     /// Begins dynamic rendering with the attachments already in their layouts, clearing
     /// colour and depth. `depth_clear`: 0 for reverse-Z, 1 for conventional depth.
     pub fn begin_rendering(&self, dev: &ash::Device, cmd: vk::CommandBuffer, clear: [f32; 4], depth_clear: f32) {
@@ -132,7 +155,7 @@ impl<'a> Attachments<'a> {
     pub fn record_blit(&self, dev: &ash::Device, cmd: vk::CommandBuffer, level: usize) -> Result<()> {
         let missing = || Error::invalid("target", format!("has no supersampling level {level}"));
         let dst = self.levels.get(level).ok_or_else(missing)?;
-        let src = if level == 0 { self.rendered() } else { self.levels[level - 1] };
+        let src = self.blit_source(level);
         // Checked when the target was described: the format supports linear blits.
         mipmaps::blit_linear(dev, cmd, src, 0, dst, 0);
         Ok(())

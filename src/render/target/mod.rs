@@ -161,7 +161,7 @@ impl Target {
     }
 
     /// Its own images, for a recording outside any frame graph.
-    fn own(&self) -> Result<Attachments<'_>> {
+    fn own(&self) -> Result<Attachments<&Image>> {
         if self.images.is_empty() {
             return Err(Error::invalid("target", "its images are a frame graph's: it has none of its own to begin"));
         }
