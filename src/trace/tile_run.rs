@@ -6,7 +6,7 @@
 //! submissions). Where the device ends an invocation's loops after a budget (llvmpipe), a
 //! submission some of whose invocations ran into it left those pixels as they were, and goes
 //! again in smaller steps, kept for the tiles and frames after; otherwise the batch grows to
-//! what half the budget allows.
+//! what a quarter of the budget allows (`BUDGET_SHARE`).
 
 use super::pass::{TracePass, COUNTER_WORDS};
 use crate::error::{Error, Result};
@@ -15,6 +15,14 @@ use crate::render::Progress;
 
 /// No dispatch traces more than about this many pixel samples, nor does a submission.
 const SUBMISSION_SAMPLES: u32 = 1 << 20;
+
+/// The share of the loop budget a dispatch is sized for, from the most iterations a sample
+/// took. llvmpipe counts loop iterations per SIMD vector of invocations (one counter for
+/// its 8 lanes), and a vector runs every loop any of its lanes is in, so its count passes
+/// the most of any one lane (which the shader counts) where the lanes diverge. At a half,
+/// a 128x128 Cornell box at 256 samples threw away a quarter of the samples it traced in
+/// batches cut short (docs/ray-tracing.md); at a quarter, 5%.
+const BUDGET_SHARE: u32 = 4;
 
 /// What a frame's tiles are traced for, and the tracer's settings the run may change.
 pub(super) struct TileJob<'a> {
@@ -107,7 +115,7 @@ impl<'a> TileRun<'a> {
         self.done += self.chain * self.step;
         if let Some(budget) = self.job.pass.loop_budget {
             // Counter word 9: the most iterations a sample of this tile has taken so far.
-            if let Some(fit) = (budget / 2).checked_div(self.counter(self.tile, 9)) {
+            if let Some(fit) = (budget / BUDGET_SHARE).checked_div(self.counter(self.tile, 9)) {
                 *self.job.batch = fit.clamp(1, 4096);
             }
         }
