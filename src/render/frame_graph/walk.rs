@@ -82,7 +82,7 @@ impl<K: FrameKind> FrameGraph<K> {
             Err(e) => {
                 // Own passes bound before the failure name the new graph's transients: bound
                 // again to the graph kept.
-                let pixels = pixels_of(over);
+                let pixels = pixels_of(over)?;
                 let bound = Bound { graph: &self.graph, pixels: &pixels[..self.slots.min(pixels.len())] };
                 self.passes[..self.own].iter_mut().try_for_each(|p| p.bind(&bound))?;
                 return Err(e);
@@ -137,15 +137,13 @@ impl<K: FrameKind> FrameGraph<K> {
         let slot = r.slot;
         // The target's images, held apart from the graph while it records.
         let held = match (target.as_ref(), around.target) {
-            (Some(t), Some(_)) => {
-                Some(graph.hold_images(&t.images).ok_or_else(|| Error::invalid("frame graph", "the target's images were not made"))?)
+            (Some(nodes), Some(t)) => {
+                let missing = || Error::invalid("frame graph", "the target's images were not made");
+                Some((graph.hold_images(&nodes.images).ok_or_else(missing)?, t))
             }
             _ => None,
         };
-        let attachments = match (&held, around.target) {
-            (Some(h), Some(t)) => Some(Attachments::new(&t.desc, h.all())?),
-            _ => None,
-        };
+        let attachments = held.as_ref().map(|(h, t)| Attachments::new(&t.desc, h.all())).transpose()?;
         let at = TargetSteps { attachments: attachments.as_ref(), around };
         graph.record(r.dev, r.cmd, slot, |step, dev, cmd| one_step(step, passes, &Rec { dev, cmd, slot }, frame, &at))
     }
@@ -232,7 +230,7 @@ fn compose<K: FrameKind>(over: &Over<'_>, own: &mut [Box<dyn FramePass<K>>], old
         let images: Vec<ImageHandle> = specs.iter().map(|(name, desc)| g.transient_image(name, *desc)).collect();
         let roles = Attachments::new(&t.desc, images.clone())?;
         let level_sizes = Attachments::new(&t.desc, specs.iter().map(|(_, d)| (d.width, d.height)).collect())?.levels;
-        let readbacks: Vec<vk::Buffer> = (0..slots).map(|s| t.readback(s).buffer_raw()).collect();
+        let readbacks = (0..slots).map(|s| Ok(t.readback_of(s)?.buffer_raw())).collect::<Result<Vec<vk::Buffer>>>()?;
         let readback = g.import_buffer_per_slot("target readback", &readbacks);
         g.output(readback);
         (shared.color, shared.depth, shared.pixels) = (Some(roles.color), roles.depth, Some(readback));
@@ -278,16 +276,16 @@ fn compose<K: FrameKind>(over: &Over<'_>, own: &mut [Box<dyn FramePass<K>>], old
     }
     let mut graph = g.compile()?;
     graph.allocate_reusing(over.ctx.device(), old)?;
-    let readbacks = pixels_of(over);
+    let readbacks = pixels_of(over)?;
     let bound = Bound { graph: &graph, pixels: &readbacks };
     own.iter_mut().chain(made.iter_mut()).try_for_each(|p| p.bind(&bound))?;
     Ok((graph, made, target))
 }
 
 /// The frame's float pixels per slot: the target's readbacks, or what `over` names.
-fn pixels_of<'a>(over: &Over<'a>) -> Vec<&'a Buffer> {
+fn pixels_of<'a>(over: &Over<'a>) -> Result<Vec<&'a Buffer>> {
     match over.target {
-        Some(t) => (0..over.slots.max(1)).map(|s| t.readback(s).buffer()).collect(),
-        None => over.pixels.clone(),
+        Some(t) => (0..over.slots.max(1)).map(|s| Ok(t.readback_of(s)?.buffer())).collect(),
+        None => Ok(over.pixels.clone()),
     }
 }
